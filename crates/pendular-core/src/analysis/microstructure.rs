@@ -1,0 +1,1 @@
+//! Per-bridge microstructure tensors (filled by the capillary work).

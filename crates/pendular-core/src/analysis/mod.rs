@@ -1,0 +1,7 @@
+//! Homogenization: contact and capillary stresses, microstructure tensors, fabric.
+//!
+//! - [`stress`]: Love-Weber contact stress, fabric, coordination (engine work).
+//! - [`microstructure`]: per-bridge microstructure tensors of Duriez et al. (2017),
+//!   Eqs. 21-25 and 29 (capillary work).
+pub mod microstructure;
+pub mod stress;

@@ -1,0 +1,1 @@
+//! Love-Weber stresses, fabric and coordination (filled by the engine work).

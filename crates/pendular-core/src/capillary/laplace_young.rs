@@ -1,0 +1,1 @@
+//! Exact Laplace-Young capillary bridge solver (filled by the capillary work).

@@ -1,0 +1,1 @@
+//! Error-controlled capillary bridge table (filled by the capillary work).

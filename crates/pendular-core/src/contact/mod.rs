@@ -1,0 +1,1 @@
+//! contact (filled by the engine work).

@@ -1,0 +1,1 @@
+//! integrate (filled by the engine work).

@@ -1,0 +1,1 @@
+//! io (filled by the engine work).

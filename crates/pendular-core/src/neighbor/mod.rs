@@ -1,0 +1,1 @@
+//! neighbor (filled by the engine work).

@@ -1,0 +1,1 @@
+//! Random packings: seeded generation of non-overlapping spheres in a periodic cell.

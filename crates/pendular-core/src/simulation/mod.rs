@@ -1,0 +1,1 @@
+//! The simulation: state, time loop, and the experiments built on it.

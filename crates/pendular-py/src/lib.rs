@@ -1,0 +1,16 @@
+//! PyO3 bindings of pendular-core: conversions and `#[pyclass]` wrappers only.
+//! No physics lives here. Each area registers its own functions and classes.
+use pyo3::prelude::*;
+
+mod capillary;
+mod engine;
+mod errors;
+
+/// The compiled extension module `pendular._core`.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    capillary::register(m)?;
+    engine::register(m)?;
+    Ok(())
+}

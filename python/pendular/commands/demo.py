@@ -1,0 +1,10 @@
+"""`pendular demo` (filled by its issue's work)."""
+from __future__ import annotations
+
+
+def add_parser(sub):
+    return sub.add_parser("demo", help="(not yet available)")
+
+
+def main(args) -> int:
+    raise ValueError("'pendular demo' is not available yet in this build")
