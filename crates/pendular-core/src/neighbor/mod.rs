@@ -1,1 +1,398 @@
-//! neighbor (filled by the engine work).
+//! Neighbour search: a half pair list (`i < j`) from cell lists with a Verlet skin,
+//! periodic-aware, with an interaction range beyond contact for long-range pair laws
+//! (capillary bridges act up to about `0.25 (R1 + R2)` beyond contact).
+//!
+//! A pair `(i, j, shift)` is listed when `|l| < R_i + R_j + range(R_i, R_j) + skin`, with
+//! `l` the branch vector to the image `shift` of `j`. The list stays valid while no pair
+//! distance can have shrunk by more than the skin: the rebuild test
+//! [`NeighborList::needs_rebuild`] bounds that shrinkage by twice the largest particle
+//! displacement plus what the cell's compression does to the longest listed distance.
+//!
+//! Pairs are sorted by `i`, then `j`, then shift. Each particle finds the pairs where it
+//! is `j` through a CSR index, so forces can be gathered per particle in a fixed order
+//! (deterministic, no atomics).
+use crate::geometry::{dot, wrap_unit, PeriodicCell, Shift, Vec3};
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// One listed pair: particles `i < j` and the image shift of `j` (in cell edges).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Pair {
+    /// First particle (particle 1 of the pair law).
+    pub i: u32,
+    /// Second particle (particle 2), seen through its image `shift`.
+    pub j: u32,
+    /// Image shift of `j`, in cell edges.
+    pub shift: Shift,
+}
+
+/// The pair list and what is needed to decide when to rebuild it.
+#[derive(Debug, Clone, Default)]
+pub struct NeighborList {
+    /// Listed pairs, sorted by `(i, j, shift)`.
+    pub pairs: Vec<Pair>,
+    /// CSR offsets: the pairs with `i == p` are `pairs[i_offsets[p]..i_offsets[p+1]]`.
+    pub i_offsets: Vec<u32>,
+    /// CSR offsets into [`Self::j_pairs`] for the pairs where `j == p`.
+    pub j_offsets: Vec<u32>,
+    /// Indices of the pairs where each particle is `j`, grouped per particle, ascending.
+    pub j_pairs: Vec<u32>,
+    /// Verlet skin [m].
+    pub skin: f64,
+    /// Largest pair cutoff `R_i + R_j + range + skin` [m] over the packing.
+    pub max_cutoff: f64,
+    /// Reduced positions when the list was built.
+    pub ref_positions: Vec<Vec3>,
+    /// Cell edges when the list was built [m].
+    pub ref_lengths: Vec3,
+    /// Number of builds so far.
+    pub builds: u64,
+}
+
+/// Cells per axis for a grid of cells at least `size` [m] wide, or `None` when some axis
+/// would have fewer than 3 cells (then the search is all-pairs).
+pub fn grid_dims(lengths: Vec3, size: f64) -> Option<[usize; 3]> {
+    let mut n = [0usize; 3];
+    for k in 0..3 {
+        let c = (lengths[k] / size).floor();
+        if !(c >= 3.0) {
+            return None;
+        }
+        n[k] = c.min(1024.0) as usize;
+    }
+    Some(n)
+}
+
+#[inline]
+fn cell_coords(s: Vec3, n: [usize; 3]) -> [usize; 3] {
+    let mut c = [0usize; 3];
+    for k in 0..3 {
+        c[k] = ((s[k] * n[k] as f64) as usize).min(n[k] - 1);
+    }
+    c
+}
+
+#[inline]
+fn cell_index(c: [usize; 3], n: [usize; 3]) -> usize {
+    (c[2] * n[1] + c[1]) * n[0] + c[0]
+}
+
+/// Permutation `perm[new] = old` that orders particles by grid cell (z, then y, then x;
+/// stable within a cell). Positions must be wrapped into `[0, 1)`. Neighbouring particles
+/// then sit near each other in memory.
+pub fn cell_order(reduced: &[Vec3], n: [usize; 3]) -> Vec<u32> {
+    let total = n[0] * n[1] * n[2];
+    let mut count = vec![0u32; total + 1];
+    let idx: Vec<usize> = reduced.iter().map(|s| cell_index(cell_coords(*s, n), n)).collect();
+    for &c in &idx {
+        count[c + 1] += 1;
+    }
+    for c in 0..total {
+        count[c + 1] += count[c];
+    }
+    let mut perm = vec![0u32; reduced.len()];
+    for (p, &c) in idx.iter().enumerate() {
+        perm[count[c] as usize] = p as u32;
+        count[c] += 1;
+    }
+    perm
+}
+
+/// Build the half pair list. `reduced` must be wrapped into `[0, 1)`; `range(R1, R2)`
+/// is the interaction range beyond contact [m] (non-decreasing in the radii). Pairs of a
+/// particle with its own image are not listed (they need a cell edge under the cutoff,
+/// which packing validation excludes).
+pub fn build_pairs(
+    reduced: &[Vec3],
+    radii: &[f64],
+    cell: &PeriodicCell,
+    range: &(dyn Fn(f64, f64) -> f64 + Sync),
+    skin: f64,
+) -> (Vec<Pair>, f64) {
+    let n = reduced.len();
+    let r_max = radii.iter().cloned().fold(0.0, f64::max);
+    let max_cutoff = 2.0 * r_max + range(r_max, r_max) + skin;
+    let l = cell.lengths;
+    let cutoff2 = |i: usize, j: usize| {
+        let c = radii[i] + radii[j] + range(radii[i], radii[j]) + skin;
+        c * c
+    };
+    const CHUNK: usize = 256;
+    let chunks: Vec<Vec<Pair>> = match grid_dims(l, max_cutoff) {
+        Some(dims) => {
+            let total = dims[0] * dims[1] * dims[2];
+            let mut start = vec![0u32; total + 1];
+            let coords: Vec<[usize; 3]> = reduced.iter().map(|s| cell_coords(*s, dims)).collect();
+            for c in &coords {
+                start[cell_index(*c, dims) + 1] += 1;
+            }
+            for c in 0..total {
+                start[c + 1] += start[c];
+            }
+            let mut fill = start.clone();
+            let mut members = vec![0u32; n];
+            for (p, c) in coords.iter().enumerate() {
+                let ci = cell_index(*c, dims);
+                members[fill[ci] as usize] = p as u32;
+                fill[ci] += 1;
+            }
+            (0..n.div_ceil(CHUNK))
+                .into_par_iter()
+                .map(|ch| {
+                    let mut out = Vec::new();
+                    let mut local: Vec<Pair> = Vec::new();
+                    for i in ch * CHUNK..((ch + 1) * CHUNK).min(n) {
+                        local.clear();
+                        let ci = coords[i];
+                        for dz in -1i64..=1 {
+                            for dy in -1i64..=1 {
+                                for dx in -1i64..=1 {
+                                    let d = [dx, dy, dz];
+                                    let mut cj = [0usize; 3];
+                                    let mut shift = [0i32; 3];
+                                    for k in 0..3 {
+                                        let raw = ci[k] as i64 + d[k];
+                                        let nk = dims[k] as i64;
+                                        shift[k] = raw.div_euclid(nk) as i32;
+                                        cj[k] = raw.rem_euclid(nk) as usize;
+                                    }
+                                    let c = cell_index(cj, dims);
+                                    for &j in &members[start[c] as usize..start[c + 1] as usize] {
+                                        let j = j as usize;
+                                        if j <= i {
+                                            continue;
+                                        }
+                                        let b = cell.branch(reduced[i], reduced[j], shift);
+                                        if dot(b, b) < cutoff2(i, j) {
+                                            local.push(Pair { i: i as u32, j: j as u32, shift });
+                                        }
+                                    }
+                                }
+                            }
+                        }
+                        local.sort_unstable_by_key(|p| (p.j, p.shift));
+                        out.extend_from_slice(&local);
+                    }
+                    out
+                })
+                .collect()
+        }
+        None => {
+            // Small boxes: all pairs, every image that can be within the cutoff.
+            let m: [i32; 3] = std::array::from_fn(|k| (max_cutoff / l[k]).ceil() as i32);
+            (0..n.div_ceil(CHUNK))
+                .into_par_iter()
+                .map(|ch| {
+                    let mut out = Vec::new();
+                    for i in ch * CHUNK..((ch + 1) * CHUNK).min(n) {
+                        for j in i + 1..n {
+                            for sx in -m[0]..=m[0] {
+                                for sy in -m[1]..=m[1] {
+                                    for sz in -m[2]..=m[2] {
+                                        let shift = [sx, sy, sz];
+                                        let b = cell.branch(reduced[i], reduced[j], shift);
+                                        if dot(b, b) < cutoff2(i, j) {
+                                            out.push(Pair { i: i as u32, j: j as u32, shift });
+                                        }
+                                    }
+                                }
+                            }
+                        }
+                    }
+                    out
+                })
+                .collect()
+        }
+    };
+    let mut pairs = Vec::with_capacity(chunks.iter().map(|c| c.len()).sum());
+    for c in chunks {
+        pairs.extend_from_slice(&c);
+    }
+    (pairs, max_cutoff)
+}
+
+impl NeighborList {
+    /// Install a freshly built pair list for `n` particles at positions `reduced` in
+    /// `cell`, and build the CSR indices.
+    pub fn install(&mut self, pairs: Vec<Pair>, n: usize, reduced: &[Vec3], cell: &PeriodicCell, max_cutoff: f64) {
+        let mut i_off = vec![0u32; n + 1];
+        let mut j_off = vec![0u32; n + 1];
+        for p in &pairs {
+            i_off[p.i as usize + 1] += 1;
+            j_off[p.j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            i_off[k + 1] += i_off[k];
+            j_off[k + 1] += j_off[k];
+        }
+        let mut fill = j_off.clone();
+        let mut j_pairs = vec![0u32; pairs.len()];
+        for (k, p) in pairs.iter().enumerate() {
+            let f = &mut fill[p.j as usize];
+            j_pairs[*f as usize] = k as u32;
+            *f += 1;
+        }
+        self.pairs = pairs;
+        self.i_offsets = i_off;
+        self.j_offsets = j_off;
+        self.j_pairs = j_pairs;
+        self.max_cutoff = max_cutoff;
+        self.ref_positions.clear();
+        self.ref_positions.extend_from_slice(reduced);
+        self.ref_lengths = cell.lengths;
+        self.builds += 1;
+    }
+
+    /// Whether some pair may have come closer than its listed cutoff minus the skin:
+    /// `2 max|u| + max_cutoff (1 - min_k L_k / L_ref_k) >= skin`, with `u` the
+    /// displacements since the build (in the current cell) [m].
+    pub fn needs_rebuild(&self, reduced: &[Vec3], cell: &PeriodicCell) -> bool {
+        if self.ref_positions.len() != reduced.len() {
+            return true;
+        }
+        let l = cell.lengths;
+        let max_u2 = reduced
+            .par_iter()
+            .zip(self.ref_positions.par_iter())
+            .with_min_len(4096)
+            .map(|(s, r)| {
+                let u = [(s[0] - r[0]) * l[0], (s[1] - r[1]) * l[1], (s[2] - r[2]) * l[2]];
+                dot(u, u)
+            })
+            .reduce(|| 0.0, f64::max);
+        let mut shrink = 0.0f64;
+        for k in 0..3 {
+            shrink = shrink.max(1.0 - l[k] / self.ref_lengths[k]);
+        }
+        2.0 * max_u2.sqrt() + self.max_cutoff * shrink >= self.skin
+    }
+}
+
+/// Wrap reduced positions into `[0, 1)`, returning the integer cell offsets removed.
+pub fn wrap_positions(reduced: &mut [Vec3]) -> Vec<Shift> {
+    reduced
+        .iter_mut()
+        .map(|s| {
+            let mut w = [0i32; 3];
+            for k in 0..3 {
+                let (r, wk) = wrap_unit(s[k]);
+                s[k] = r;
+                w[k] = wk;
+            }
+            w
+        })
+        .collect()
+}
+
+/// A small multiplicative hasher (the Fx hash of rustc): pair keys are a few integers,
+/// so SipHash's protection against adversarial keys only costs time here.
+#[derive(Default)]
+pub struct FxHasher(u64);
+
+impl Hasher for FxHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(b as u64);
+        }
+    }
+    fn write_u32(&mut self, i: u32) {
+        self.write_u64(i as u64);
+    }
+    fn write_i32(&mut self, i: i32) {
+        self.write_u64(i as u32 as u64);
+    }
+    fn write_u64(&mut self, i: u64) {
+        self.0 = (self.0.rotate_left(5) ^ i).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+/// For each new pair, the old pair that is the same interaction (and whether the roles of
+/// 1 and 2 swapped), so per-pair histories survive a rebuild. `new_of_old[p]` is the new
+/// index of old particle `p`; `wraps[p]` the cell offsets removed from old particle `p`'s
+/// position at this rebuild; `keep(k)` says whether old pair `k` carries any state.
+pub fn match_pairs(
+    old: &[Pair],
+    new: &[Pair],
+    new_of_old: &[u32],
+    wraps: &[Shift],
+    keep: &dyn Fn(usize) -> bool,
+) -> Vec<Option<(u32, bool)>> {
+    let mut map: HashMap<Pair, (u32, bool), BuildHasherDefault<FxHasher>> = HashMap::default();
+    for (k, p) in old.iter().enumerate() {
+        if !keep(k) {
+            continue;
+        }
+        let (i, j) = (p.i as usize, p.j as usize);
+        let a = new_of_old[i];
+        let b = new_of_old[j];
+        // Old branch: s_j - s_i + shift; with s = wrapped + w the new shift is
+        // shift + w_j - w_i.
+        let sh: Shift = std::array::from_fn(|k| p.shift[k] + wraps[j][k] - wraps[i][k]);
+        let (key, flipped) = if a < b {
+            (Pair { i: a, j: b, shift: sh }, false)
+        } else {
+            (Pair { i: b, j: a, shift: [-sh[0], -sh[1], -sh[2]] }, true)
+        };
+        map.insert(key, (k as u32, flipped));
+    }
+    if map.is_empty() {
+        return vec![None; new.len()];
+    }
+    new.par_iter().map(|p| map.get(p).copied()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::packing::Packing;
+
+    fn brute(reduced: &[Vec3], radii: &[f64], cell: &PeriodicCell, extra: f64) -> Vec<Pair> {
+        let mut out = Vec::new();
+        for i in 0..reduced.len() {
+            for j in i + 1..reduced.len() {
+                let sh = cell.min_image_shift(reduced[i], reduced[j]);
+                let b = cell.branch(reduced[i], reduced[j], sh);
+                let c = radii[i] + radii[j] + extra;
+                if dot(b, b) < c * c {
+                    out.push(Pair { i: i as u32, j: j as u32, shift: sh });
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn cell_list_finds_exactly_the_brute_force_pairs() {
+        let pk = Packing::random(600, 0.25e-3, 0.30e-3, 3, 0.3).unwrap();
+        let cell = PeriodicCell::new(pk.cell).unwrap();
+        let reduced: Vec<Vec3> = pk.centers.iter().map(|x| cell.to_reduced(*x)).collect();
+        let skin = 0.03e-3;
+        let range = |r1: f64, r2: f64| 0.25 * (r1 + r2);
+        let (pairs, _) = build_pairs(&reduced, &pk.radii, &cell, &range, skin);
+        assert!(grid_dims(cell.lengths, 0.3e-3 * 1.25 + skin).is_some());
+        let mut expect = Vec::new();
+        for i in 0..reduced.len() {
+            for j in i + 1..reduced.len() {
+                let sh = cell.min_image_shift(reduced[i], reduced[j]);
+                let b = cell.branch(reduced[i], reduced[j], sh);
+                let c = 1.25 * (pk.radii[i] + pk.radii[j]) + skin;
+                if dot(b, b) < c * c {
+                    expect.push(Pair { i: i as u32, j: j as u32, shift: sh });
+                }
+            }
+        }
+        assert!(!expect.is_empty());
+        assert_eq!(pairs, expect);
+        // All-pairs path (small box) agrees with the minimum image.
+        let small = Packing::random(8, 0.25e-3, 0.30e-3, 3, 0.05).unwrap();
+        let c2 = PeriodicCell::new(small.cell).unwrap();
+        let r2: Vec<Vec3> = small.centers.iter().map(|x| c2.to_reduced(*x)).collect();
+        let (p2, mc) = build_pairs(&r2, &small.radii, &c2, &|_, _| 0.0, 0.15e-3);
+        assert!(grid_dims(c2.lengths, mc).is_none() && mc < 0.5 * c2.lengths[0]);
+        assert_eq!(p2, brute(&r2, &small.radii, &c2, 0.15e-3));
+    }
+}

@@ -1,1 +1,749 @@
-//! The simulation: state, time loop, and the experiments built on it.
+//! The simulation: particle state, the periodic cell and its controller, the pair laws,
+//! the time loop, and the experiments built on it ([`experiments`]).
+//!
+//! One step (leapfrog, forces always consistent with the current positions):
+//! 1. the cell controller sets the strain rates from the total stress (sum of the parts);
+//! 2. kick-drift every particle with the forces of the previous pass (Cundall damping),
+//!    then deform the cell (`L_k <- L_k (1 + eps_dot_k dt)`), which moves all particles
+//!    affinely since positions are reduced coordinates;
+//! 3. rebuild the neighbour list if the skin may be exhausted (wrap, sort by cell,
+//!    carry histories over);
+//! 4. evaluate every pair law over the pair list (parallel, per pair), gather per-particle
+//!    forces and torques in a fixed order, sum the stress parts.
+//!
+//! Every reduction has a fixed order, so results are bit-identical for any thread count.
+pub mod experiments;
+pub mod law_slot;
+
+pub use law_slot::{LawSlot, PairPart, PassContext, PAIR_CHUNK};
+
+use crate::analysis::stress as st;
+use crate::contact::{check_friction, LinearCoulomb, Material, PairForce};
+use crate::control::{AxisControl, CellController};
+use crate::geometry::{add_outer, dot, mat_add, Mat3, PeriodicCell, Shift, Vec3, ZERO_MAT};
+use crate::integrate;
+use crate::neighbor::{self, NeighborList, Pair};
+use crate::packing::Packing;
+use crate::InvalidInput;
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// Per-particle state, structure of arrays. Internal order changes at neighbour-list
+/// rebuilds (spatial sorting); `ids` maps back to the user's order.
+#[derive(Debug, Clone, Default)]
+pub struct Particles {
+    /// Index of each particle in the packing it came from.
+    pub ids: Vec<u32>,
+    /// Radius [m].
+    pub radius: Vec<f64>,
+    /// Mass used in the dynamics [kg] (density scaling included).
+    pub mass: Vec<f64>,
+    /// Moment of inertia used in the dynamics `2/5 m R^2` [kg m²].
+    pub inertia: Vec<f64>,
+    /// Reduced positions (fractions of the cell edges; wrapped at rebuilds only).
+    pub pos: Vec<Vec3>,
+    /// Fluctuating velocity [m/s].
+    pub vel: Vec<Vec3>,
+    /// Angular velocity [rad/s].
+    pub angvel: Vec<Vec3>,
+    /// Total force of the last pass [N].
+    pub force: Vec<Vec3>,
+    /// Total torque of the last pass [N m].
+    pub torque: Vec<Vec3>,
+}
+
+/// Engine settings that are not material parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimOptions {
+    /// Cundall local damping coefficient in [0, 1) (default 0.2).
+    pub damping: f64,
+    /// Safety factor on `sqrt(m_min / kn_max)` in (0, 1] (default 0.3).
+    pub dt_safety: f64,
+    /// Imposed time step [s], overriding the safety factor.
+    pub dt: Option<f64>,
+    /// Density scaling factor >= 1 applied to masses and inertias (1: off).
+    pub density_scaling: f64,
+    /// Verlet skin [m]; default 0.1 of the mean diameter.
+    pub skin: Option<f64>,
+    /// Extra search range beyond contact, as a gap [m] (default 0).
+    pub search_gap: f64,
+    /// Extra search range beyond contact, as a fraction of `R1 + R2` (default 0).
+    pub search_fraction: f64,
+    /// Worker threads; `None` follows rayon's global pool (`RAYON_NUM_THREADS`).
+    pub threads: Option<usize>,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        Self {
+            damping: integrate::DEFAULT_DAMPING,
+            dt_safety: integrate::DEFAULT_DT_SAFETY,
+            dt: None,
+            density_scaling: 1.0,
+            skin: None,
+            search_gap: 0.0,
+            search_fraction: 0.0,
+            threads: None,
+        }
+    }
+}
+
+impl SimOptions {
+    /// Check every field; errors name the field.
+    pub fn check(&self) -> Result<(), InvalidInput> {
+        if !(self.damping.is_finite() && (0.0..1.0).contains(&self.damping)) {
+            return Err(InvalidInput::new("damping", format!("is {}; valid range [0, 1)", self.damping)));
+        }
+        if !(self.dt_safety.is_finite() && self.dt_safety > 0.0 && self.dt_safety <= 1.0) {
+            return Err(InvalidInput::new("dt_safety", format!("is {}; valid range (0, 1]", self.dt_safety)));
+        }
+        if let Some(dt) = self.dt {
+            if !(dt.is_finite() && dt > 0.0) {
+                return Err(InvalidInput::new("dt", format!("is {dt} s; valid range > 0, finite")));
+            }
+        }
+        if !(self.density_scaling.is_finite() && self.density_scaling >= 1.0) {
+            return Err(InvalidInput::new("density_scaling", format!("is {}; valid range >= 1 (1: off)", self.density_scaling)));
+        }
+        if let Some(s) = self.skin {
+            if !(s.is_finite() && s > 0.0) {
+                return Err(InvalidInput::new("skin", format!("is {s} m; valid range > 0, finite")));
+            }
+        }
+        if !(self.search_gap.is_finite() && self.search_gap >= 0.0) {
+            return Err(InvalidInput::new("search_gap", format!("is {} m; valid range >= 0", self.search_gap)));
+        }
+        if !(self.search_fraction.is_finite() && (0.0..=1.0).contains(&self.search_fraction)) {
+            return Err(InvalidInput::new("search_fraction", format!("is {}; valid range [0, 1]", self.search_fraction)));
+        }
+        if let Some(t) = self.threads {
+            if t == 0 {
+                return Err(InvalidInput::new("threads", "is 0; valid range >= 1 (or None for RAYON_NUM_THREADS)"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One interaction of the pair list, for analysis (see [`Simulation::interactions`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InteractionRecord {
+    /// Particle 1 (user index).
+    pub i: u32,
+    /// Particle 2 (user index).
+    pub j: u32,
+    /// Image shift of particle 2 (in cell edges, for the user's wrapped positions).
+    pub shift: Shift,
+    /// Branch vector from centre 1 to centre 2 [m].
+    pub branch: Vec3,
+    /// Surface gap [m].
+    pub gap: f64,
+    /// Force on particle 2 [N] and whether the pair is active, for this law.
+    pub force: PairForce,
+}
+
+/// A DEM simulation of spheres in a deformable periodic cell.
+pub struct Simulation {
+    pub(crate) p: Particles,
+    pub(crate) cell: PeriodicCell,
+    pub(crate) material: Material,
+    pub(crate) contact: LawSlot<LinearCoulomb>,
+    pub(crate) extras: Vec<Box<dyn PairPart>>,
+    pub(crate) nl: NeighborList,
+    pub(crate) control: CellController,
+    pub(crate) opts: SimOptions,
+    pub(crate) dt: f64,
+    pub(crate) step: u64,
+    pub(crate) time: f64,
+    pool: Option<Arc<rayon::ThreadPool>>,
+}
+
+impl Clone for Simulation {
+    fn clone(&self) -> Self {
+        Self {
+            p: self.p.clone(),
+            cell: self.cell,
+            material: self.material,
+            contact: self.contact.clone(),
+            extras: self.extras.iter().map(|e| e.clone_box()).collect(),
+            nl: self.nl.clone(),
+            control: self.control,
+            opts: self.opts,
+            dt: self.dt,
+            step: self.step,
+            time: self.time,
+            pool: self.pool.clone(),
+        }
+    }
+}
+
+fn make_pool(threads: Option<usize>) -> Result<Option<Arc<rayon::ThreadPool>>, InvalidInput> {
+    match threads {
+        None => Ok(None),
+        Some(t) => rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .map(|p| Some(Arc::new(p)))
+            .map_err(|e| InvalidInput::new("threads", format!("{t}: could not start the thread pool ({e})"))),
+    }
+}
+
+/// Default maximum strain rate of stress-controlled axes [1/s]: the inertial-number bound
+/// `I = eps_dot d sqrt(rho / p) <= 1e-3` (quasi-static, GDR MiDi 2004) at a reference
+/// stress of 10 kPa and the mean diameter. Experiments set their own.
+pub fn quasi_static_strain_rate(inertial_number: f64, d_mean: f64, density: f64, stress: f64) -> f64 {
+    inertial_number / (d_mean * (density / stress).sqrt())
+}
+
+impl Simulation {
+    /// A simulation of `packing` with `material`; the cell is fixed until a control is set.
+    pub fn new(packing: &Packing, material: Material, opts: SimOptions) -> Result<Self, InvalidInput> {
+        opts.check()?;
+        let pk = Packing::from_arrays(packing.centers.clone(), packing.radii.clone(), packing.cell, 1.0 - 1e-12)?;
+        let cell = PeriodicCell::new(pk.cell)?;
+        let n = pk.len();
+        let rho = material.density * opts.density_scaling;
+        let mut p = Particles::default();
+        for k in 0..n {
+            let r = pk.radii[k];
+            let m = rho * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+            p.ids.push(k as u32);
+            p.radius.push(r);
+            p.mass.push(m);
+            p.inertia.push(0.4 * m * r * r);
+            p.pos.push(cell.to_reduced(pk.centers[k]));
+        }
+        p.vel = vec![[0.0; 3]; n];
+        p.angvel = vec![[0.0; 3]; n];
+        p.force = vec![[0.0; 3]; n];
+        p.torque = vec![[0.0; 3]; n];
+        let law = LinearCoulomb::from_material(&material);
+        let m_min = p.mass.iter().cloned().fold(f64::INFINITY, f64::min);
+        let r_max = p.radius.iter().cloned().fold(0.0, f64::max);
+        let dt = opts.dt.unwrap_or_else(|| integrate::time_step(m_min, law.kn(r_max, r_max), opts.dt_safety));
+        let d_mean = 2.0 * p.radius.iter().sum::<f64>() / n as f64;
+        let mut nl = NeighborList::default();
+        nl.skin = opts.skin.unwrap_or(0.1 * d_mean);
+        let mut sim = Self {
+            p,
+            cell,
+            material,
+            contact: LawSlot::new(law),
+            extras: Vec::new(),
+            nl,
+            control: CellController::fixed(quasi_static_strain_rate(1e-3, d_mean, material.density, 1e4)),
+            opts,
+            dt,
+            step: 0,
+            time: 0.0,
+            pool: make_pool(opts.threads)?,
+        };
+        sim.in_pool(|s| {
+            s.rebuild();
+            s.compute_forces();
+        });
+        Ok(sim)
+    }
+
+    fn in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Self) -> R + Send) -> R {
+        match self.pool.clone() {
+            Some(pool) => pool.install(|| f(self)),
+            None => f(self),
+        }
+    }
+
+    /// Use `threads` worker threads from now on (`None`: rayon's global pool, sized by
+    /// `RAYON_NUM_THREADS`). Results do not depend on it.
+    pub fn set_threads(&mut self, threads: Option<usize>) -> Result<(), InvalidInput> {
+        if threads == Some(0) {
+            return Err(InvalidInput::new("threads", "is 0; valid range >= 1 (or None)"));
+        }
+        self.pool = make_pool(threads)?;
+        self.opts.threads = threads;
+        Ok(())
+    }
+
+    /// Add a second (or further) pair law: its forces are gathered with the others and
+    /// its stress part enters the total the controller servoes on. The neighbour list is
+    /// rebuilt to cover its range, and its forces evaluated at the current state.
+    pub fn add_pair_part(&mut self, part: Box<dyn PairPart>) -> Result<(), InvalidInput> {
+        if part.name() == LinearCoulomb::NAME_STR || self.extras.iter().any(|e| e.name() == part.name()) {
+            return Err(InvalidInput::new("part", format!("a pair law named '{}' is already present", part.name())));
+        }
+        self.extras.push(part);
+        self.nl.ref_positions.clear();
+        self.in_pool(|s| {
+            s.rebuild();
+            s.compute_forces();
+        });
+        Ok(())
+    }
+
+    /// The extra pair laws (everything but the contact law), in the order added.
+    pub fn extra_parts(&self) -> &[Box<dyn PairPart>] {
+        &self.extras
+    }
+    /// Mutable access to the extra pair laws (to change a law's parameters).
+    pub fn extra_parts_mut(&mut self) -> &mut [Box<dyn PairPart>] {
+        &mut self.extras
+    }
+
+    /// Interaction range beyond contact [m] for a pair of radii: the largest over the
+    /// laws and the configured search range.
+    pub fn search_range(&self, r1: f64, r2: f64) -> f64 {
+        let mut r = self.opts.search_gap.max(self.opts.search_fraction * (r1 + r2));
+        r = r.max(self.contact.range(r1, r2));
+        for e in &self.extras {
+            r = r.max(e.range(r1, r2));
+        }
+        r
+    }
+
+    fn rebuild(&mut self) {
+        let n = self.p.radius.len();
+        let wraps = neighbor::wrap_positions(&mut self.p.pos);
+        let r_max = self.p.radius.iter().cloned().fold(0.0, f64::max);
+        let max_cut = 2.0 * r_max + self.search_range(r_max, r_max) + self.nl.skin;
+        // Spatial sort: particles of one grid cell become contiguous in memory.
+        let perm: Vec<u32> = match neighbor::grid_dims(self.cell.lengths, max_cut) {
+            Some(dims) => neighbor::cell_order(&self.p.pos, dims),
+            None => (0..n as u32).collect(),
+        };
+        let mut new_of_old = vec![0u32; n];
+        for (new, &old) in perm.iter().enumerate() {
+            new_of_old[old as usize] = new as u32;
+        }
+        let identity = perm.iter().enumerate().all(|(a, &b)| a as u32 == b);
+        if !identity {
+            let pm = |v: &Vec<Vec3>| -> Vec<Vec3> { perm.iter().map(|&o| v[o as usize]).collect() };
+            let ps = |v: &Vec<f64>| -> Vec<f64> { perm.iter().map(|&o| v[o as usize]).collect() };
+            self.p.ids = perm.iter().map(|&o| self.p.ids[o as usize]).collect();
+            self.p.radius = ps(&self.p.radius);
+            self.p.mass = ps(&self.p.mass);
+            self.p.inertia = ps(&self.p.inertia);
+            self.p.pos = pm(&self.p.pos);
+            self.p.vel = pm(&self.p.vel);
+            self.p.angvel = pm(&self.p.angvel);
+            self.p.force = pm(&self.p.force);
+            self.p.torque = pm(&self.p.torque);
+        }
+        let cell = self.cell;
+        let ranges: Vec<&dyn PairPart> = std::iter::once(&self.contact as &dyn PairPart).chain(self.extras.iter().map(|b| b.as_ref())).collect();
+        let (sg, sf) = (self.opts.search_gap, self.opts.search_fraction);
+        let range = |r1: f64, r2: f64| {
+            let mut r = sg.max(sf * (r1 + r2));
+            for part in &ranges {
+                r = r.max(part.range(r1, r2));
+            }
+            r
+        };
+        let (pairs, max_cutoff) = neighbor::build_pairs(&self.p.pos, &self.p.radius, &cell, &range, self.nl.skin);
+        let old_pairs = std::mem::take(&mut self.nl.pairs);
+        let mapping = {
+            let contact = &self.contact;
+            let extras = &self.extras;
+            let keep = |k: usize| contact.has_state(k) || extras.iter().any(|e| e.has_state(k));
+            neighbor::match_pairs(&old_pairs, &pairs, &new_of_old, &wraps, &keep)
+        };
+        self.contact.remap(&mapping);
+        for e in &mut self.extras {
+            e.remap(&mapping);
+        }
+        self.nl.install(pairs, n, &self.p.pos, &cell, max_cutoff);
+    }
+
+    fn context(&self) -> PassContext<'_> {
+        PassContext {
+            pairs: &self.nl.pairs,
+            positions: &self.p.pos,
+            velocities: &self.p.vel,
+            angvels: &self.p.angvel,
+            radii: &self.p.radius,
+            lengths: self.cell.lengths,
+            strain_rate: self.control.rates,
+            volume: self.cell.volume(),
+            dt: self.dt,
+        }
+    }
+
+    fn compute_forces(&mut self) {
+        {
+            let ctx = PassContext {
+                pairs: &self.nl.pairs,
+                positions: &self.p.pos,
+                velocities: &self.p.vel,
+                angvels: &self.p.angvel,
+                radii: &self.p.radius,
+                lengths: self.cell.lengths,
+                strain_rate: self.control.rates,
+                volume: self.cell.volume(),
+                dt: self.dt,
+            };
+            self.contact.compute(&ctx);
+            for e in &mut self.extras {
+                e.compute(&ctx);
+            }
+        }
+        let nl = &self.nl;
+        let cf = &self.contact.forces;
+        let extras = &self.extras;
+        self.p
+            .force
+            .par_iter_mut()
+            .zip(self.p.torque.par_iter_mut())
+            .enumerate()
+            .with_min_len(512)
+            .for_each(|(q, (f, t))| {
+                let mut fs = [0.0f64; 3];
+                let mut ts = [0.0f64; 3];
+                let (a, b) = (nl.i_offsets[q] as usize, nl.i_offsets[q + 1] as usize);
+                let (c, d) = (nl.j_offsets[q] as usize, nl.j_offsets[q + 1] as usize);
+                let mut gather = |forces: &[PairForce]| {
+                    for pf in &forces[a..b] {
+                        for k in 0..3 {
+                            fs[k] -= pf.force[k];
+                            ts[k] += pf.torque1[k];
+                        }
+                    }
+                    for &pk in &nl.j_pairs[c..d] {
+                        let pf = &forces[pk as usize];
+                        for k in 0..3 {
+                            fs[k] += pf.force[k];
+                            ts[k] += pf.torque2[k];
+                        }
+                    }
+                };
+                gather(cf);
+                for e in extras {
+                    gather(e.forces());
+                }
+                *f = fs;
+                *t = ts;
+            });
+    }
+
+    fn step_once(&mut self) {
+        let stress = self.stress();
+        let stiff = self.servo_stiffness();
+        let rates = self.control.update(&stress, stiff, self.dt);
+        let dt = self.dt;
+        let mut lengths = self.cell.lengths;
+        for k in 0..3 {
+            lengths[k] *= 1.0 + rates[k] * dt;
+        }
+        let lambda = self.opts.damping;
+        let p = &mut self.p;
+        let (mass, inertia, force, torque) = (&p.mass, &p.inertia, &p.force, &p.torque);
+        p.pos
+            .par_iter_mut()
+            .zip(p.vel.par_iter_mut())
+            .zip(p.angvel.par_iter_mut())
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(q, ((s, v), w))| {
+                integrate::leapfrog(s, v, w, force[q], torque[q], 1.0 / mass[q], 1.0 / inertia[q], lengths, dt, lambda);
+            });
+        self.cell.lengths = lengths;
+        if self.nl.needs_rebuild(&self.p.pos, &self.cell) {
+            self.rebuild();
+        }
+        self.compute_forces();
+        self.step += 1;
+        self.time += dt;
+    }
+
+    /// Advance `steps` time steps under the current cell control.
+    pub fn run(&mut self, steps: u64) {
+        self.in_pool(|s| {
+            for _ in 0..steps {
+                s.step_once();
+            }
+        });
+    }
+
+    // ---- control ----
+
+    /// Set the control of axis `axis` (0 = x, 1 = y, 2 = z).
+    pub fn set_axis_control(&mut self, axis: usize, c: AxisControl) -> Result<(), InvalidInput> {
+        if axis > 2 {
+            return Err(InvalidInput::new("axis", format!("is {axis}; valid range 0..=2")));
+        }
+        CellController::check(axis, c)?;
+        self.control.axes[axis] = c;
+        Ok(())
+    }
+    /// The cell controller (axes, limits, current rates).
+    pub fn controller(&self) -> &CellController {
+        &self.control
+    }
+    /// Set the largest strain rate of stress-controlled axes [1/s] (> 0).
+    pub fn set_max_strain_rate(&mut self, rate: f64) -> Result<(), InvalidInput> {
+        if !(rate.is_finite() && rate > 0.0) {
+            return Err(InvalidInput::new("max_strain_rate", format!("is {rate} 1/s; valid range > 0, finite")));
+        }
+        self.control.max_strain_rate = rate;
+        Ok(())
+    }
+    /// Set the servo time constant in steps (>= 1).
+    pub fn set_relaxation_steps(&mut self, steps: f64) -> Result<(), InvalidInput> {
+        if !(steps.is_finite() && steps >= 1.0) {
+            return Err(InvalidInput::new("relaxation_steps", format!("is {steps}; valid range >= 1")));
+        }
+        self.control.relaxation_steps = steps;
+        Ok(())
+    }
+
+    /// Change the contact friction angle [deg] in [0, 90). Existing shear forces above the
+    /// new Coulomb limit are brought back to it at the next step.
+    pub fn set_friction(&mut self, friction_deg: f64) -> Result<(), InvalidInput> {
+        check_friction("friction_deg", friction_deg)?;
+        self.contact.law.tan_phi = friction_deg.to_radians().tan();
+        Ok(())
+    }
+    /// Current contact friction angle [deg].
+    pub fn friction_deg(&self) -> f64 {
+        self.contact.law.tan_phi.atan().to_degrees()
+    }
+    /// Set the Cundall damping coefficient in [0, 1).
+    pub fn set_damping(&mut self, damping: f64) -> Result<(), InvalidInput> {
+        let o = SimOptions { damping, ..self.opts };
+        o.check()?;
+        self.opts = o;
+        Ok(())
+    }
+
+    // ---- state access ----
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.p.radius.len()
+    }
+    /// Whether there is no particle (never, for a valid simulation).
+    pub fn is_empty(&self) -> bool {
+        self.p.radius.is_empty()
+    }
+    /// Time step [s].
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+    /// Steps done.
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+    /// Simulated time [s].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Cell edges [m].
+    pub fn cell(&self) -> Vec3 {
+        self.cell.lengths
+    }
+    /// The material.
+    pub fn material(&self) -> Material {
+        self.material
+    }
+    /// Engine options.
+    pub fn options(&self) -> SimOptions {
+        self.opts
+    }
+    /// Number of neighbour-list builds so far.
+    pub fn neighbor_builds(&self) -> u64 {
+        self.nl.builds
+    }
+    /// Number of listed pairs.
+    pub fn pair_count(&self) -> usize {
+        self.nl.pairs.len()
+    }
+    /// Internal order → user order.
+    pub fn ids(&self) -> &[u32] {
+        &self.p.ids
+    }
+
+    fn user_order<T: Copy + Default>(&self, v: &[T]) -> Vec<T> {
+        let mut out = vec![T::default(); v.len()];
+        for (k, &id) in self.p.ids.iter().enumerate() {
+            out[id as usize] = v[k];
+        }
+        out
+    }
+
+    /// Positions [m], wrapped into the cell, user order.
+    pub fn positions(&self) -> Vec<Vec3> {
+        let c = self.cell;
+        self.user_order(&self.p.pos.iter().map(|s| c.to_real(c.to_reduced(c.to_real(*s)))).collect::<Vec<_>>())
+    }
+    /// Radii [m], user order.
+    pub fn radii(&self) -> Vec<f64> {
+        self.user_order(&self.p.radius)
+    }
+    /// Fluctuating velocities [m/s], user order.
+    pub fn velocities(&self) -> Vec<Vec3> {
+        self.user_order(&self.p.vel)
+    }
+    /// Angular velocities [rad/s], user order.
+    pub fn angular_velocities(&self) -> Vec<Vec3> {
+        self.user_order(&self.p.angvel)
+    }
+    /// Total force on each particle from the last pass [N], user order.
+    pub fn forces(&self) -> Vec<Vec3> {
+        self.user_order(&self.p.force)
+    }
+    /// Set fluctuating velocities [m/s] (user order), e.g. for impact tests.
+    pub fn set_velocities(&mut self, v: &[Vec3]) -> Result<(), InvalidInput> {
+        if v.len() != self.len() || !v.iter().flatten().all(|x| x.is_finite()) {
+            return Err(InvalidInput::new("velocities", format!("need {} finite 3-vectors [m/s]", self.len())));
+        }
+        for (k, &id) in self.p.ids.iter().enumerate() {
+            self.p.vel[k] = v[id as usize];
+        }
+        Ok(())
+    }
+    /// The current packing (user order).
+    pub fn packing(&self) -> Packing {
+        Packing { centers: self.positions(), radii: self.radii(), cell: self.cell.lengths }
+    }
+
+    /// Contact stress (Love-Weber over contacts) [Pa].
+    pub fn contact_stress(&self) -> Mat3 {
+        self.contact.stress()
+    }
+    /// Stress part of the law `name` (`"contact"` or an extra law's name) [Pa].
+    pub fn stress_part(&self, name: &str) -> Result<Mat3, InvalidInput> {
+        if name == LinearCoulomb::NAME_STR {
+            return Ok(self.contact.stress());
+        }
+        self.extras.iter().find(|e| e.name() == name).map(|e| e.stress()).ok_or_else(|| {
+            let mut names = vec!["total".to_string(), "contact".to_string()];
+            names.extend(self.extras.iter().map(|e| e.name().to_string()));
+            InvalidInput::new("part", format!("is '{name}'; valid values: {}", names.join(", ")))
+        })
+    }
+    /// Names of the stress parts present (`"contact"` first).
+    pub fn part_names(&self) -> Vec<&'static str> {
+        std::iter::once(LinearCoulomb::NAME_STR).chain(self.extras.iter().map(|e| e.name())).collect()
+    }
+    /// Total stress: the sum of all parts [Pa]. This is what the cell controller servoes on.
+    pub fn stress(&self) -> Mat3 {
+        let mut s = self.contact.stress();
+        for e in &self.extras {
+            s = mat_add(&s, &e.stress());
+        }
+        s
+    }
+    fn servo_stiffness(&self) -> Vec3 {
+        let mut k = self.contact.stiffness();
+        for e in &self.extras {
+            let ke = e.stiffness();
+            for a in 0..3 {
+                k[a] += ke[a];
+            }
+        }
+        k
+    }
+    /// Solid volume [m³].
+    pub fn solid_volume(&self) -> f64 {
+        self.p.radius.iter().map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r).sum()
+    }
+    /// Void ratio `e = V / V_s - 1`.
+    pub fn void_ratio(&self) -> f64 {
+        self.cell.volume() / self.solid_volume() - 1.0
+    }
+    /// Number of active contacts.
+    pub fn contact_count(&self) -> usize {
+        self.contact.forces.par_iter().with_min_len(4096).filter(|f| f.active).count()
+    }
+    /// Coordination number `2 nc / N` (contacts of the contact law).
+    pub fn coordination(&self) -> f64 {
+        st::coordination(self.contact_count(), self.len())
+    }
+    /// Fabric tensor `(1/nc) sum n ⊗ n` over contacts.
+    pub fn fabric(&self) -> Mat3 {
+        let ctx = self.context();
+        let mut m = ZERO_MAT;
+        let mut nc = 0usize;
+        for (k, f) in self.contact.forces.iter().enumerate() {
+            if f.active {
+                let g = law_slot::pair_geometry(&ctx, &self.nl.pairs[k]);
+                add_outer(&mut m, g.normal, g.normal);
+                nc += 1;
+            }
+        }
+        if nc > 0 {
+            crate::geometry::mat_scale(&m, 1.0 / nc as f64)
+        } else {
+            m
+        }
+    }
+    /// Unbalanced force ratio: mean norm of the total force on the particles over the mean
+    /// norm of the active interaction forces (all laws). Infinite when there is no
+    /// interaction but some force; 0 when nothing acts.
+    pub fn unbalanced_force(&self) -> f64 {
+        let fsum: f64 = self.p.force.iter().map(|f| dot(*f, *f).sqrt()).sum();
+        let mut isum = 0.0;
+        let mut ni = 0usize;
+        let mut add = |forces: &[PairForce]| {
+            for f in forces {
+                if f.active {
+                    isum += dot(f.force, f.force).sqrt();
+                    ni += 1;
+                }
+            }
+        };
+        add(&self.contact.forces);
+        for e in &self.extras {
+            add(e.forces());
+        }
+        let n = self.len() as f64;
+        if ni == 0 || isum == 0.0 {
+            return if fsum == 0.0 { 0.0 } else { f64::INFINITY };
+        }
+        (fsum / n) / (isum / ni as f64)
+    }
+    /// Kinetic energy of the fluctuating motion `sum m v²/2 + I w²/2` [J], physical masses
+    /// (density scaling divided out).
+    pub fn kinetic_energy(&self) -> f64 {
+        let mut e = 0.0;
+        for k in 0..self.len() {
+            e += 0.5 * self.p.mass[k] * dot(self.p.vel[k], self.p.vel[k]) + 0.5 * self.p.inertia[k] * dot(self.p.angvel[k], self.p.angvel[k]);
+        }
+        e / self.opts.density_scaling
+    }
+
+    /// The pair list with geometry and the forces of law `part` (`"contact"` or an extra
+    /// law's name), user indices; `active_only` keeps only active pairs.
+    pub fn interactions(&self, part: &str, active_only: bool) -> Result<Vec<InteractionRecord>, InvalidInput> {
+        let forces: &[PairForce] = if part == LinearCoulomb::NAME_STR {
+            &self.contact.forces
+        } else {
+            self.extras.iter().find(|e| e.name() == part).map(|e| e.forces()).ok_or_else(|| {
+                InvalidInput::new("part", format!("is '{part}'; valid values: {}", self.part_names().join(", ")))
+            })?
+        };
+        let ctx = self.context();
+        let mut out = Vec::new();
+        for (k, pr) in self.nl.pairs.iter().enumerate() {
+            let f = forces[k];
+            if active_only && !f.active {
+                continue;
+            }
+            let g = law_slot::pair_geometry(&ctx, pr);
+            // Shift for the user's wrapped positions: s_j - s_i + shift is invariant.
+            let (i, j) = (pr.i as usize, pr.j as usize);
+            let wi: [f64; 3] = std::array::from_fn(|a| self.p.pos[i][a].floor());
+            let wj: [f64; 3] = std::array::from_fn(|a| self.p.pos[j][a].floor());
+            let shift: Shift = std::array::from_fn(|a| pr.shift[a] + (wj[a] - wi[a]) as i32);
+            out.push(InteractionRecord { i: self.p.ids[i], j: self.p.ids[j], shift, branch: g.branch, gap: g.gap, force: f });
+        }
+        Ok(out)
+    }
+
+    /// The internal pair list (internal particle indices).
+    pub fn pairs(&self) -> &[Pair] {
+        &self.nl.pairs
+    }
+}
+
+impl LinearCoulomb {
+    /// [`crate::contact::PairLaw::NAME`] as an inherent constant.
+    pub const NAME_STR: &'static str = "contact";
+}

@@ -1,0 +1,338 @@
+//! The experiments: isotropic compression to a target stress (and void ratio) and
+//! stress-controlled triaxial compression, recording a time series.
+use super::{quasi_static_strain_rate, Simulation};
+use crate::analysis::stress::mean_stress;
+use crate::control::AxisControl;
+use crate::geometry::{Mat3, Vec3};
+use crate::InvalidInput;
+
+/// Progress handed to a callback during an experiment.
+#[derive(Debug, Clone, Copy)]
+pub struct Progress<'a> {
+    /// Stage name (`"compaction"`, `"equilibrium"`, `"triaxial"`).
+    pub stage: &'a str,
+    /// Step count.
+    pub step: u64,
+    /// Mean total stress [Pa].
+    pub mean_stress: f64,
+    /// Void ratio.
+    pub void_ratio: f64,
+    /// Unbalanced force ratio.
+    pub unbalanced: f64,
+    /// Current contact friction angle [deg].
+    pub friction_deg: f64,
+    /// Fraction of the experiment done, in [0, 1] where known (triaxial), else NaN-free -1.
+    pub fraction: f64,
+}
+
+/// A progress callback; returning `false` stops the experiment (reported as interrupted).
+pub type Callback<'a> = &'a mut dyn FnMut(&Progress<'_>) -> bool;
+
+/// Options of [`Simulation::compress_isotropic`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IsotropicOptions {
+    /// Target normal stress on every axis [Pa] (> 0).
+    pub stress: f64,
+    /// Target void ratio: friction is lowered during compaction until the void ratio is
+    /// at or below it (YADE's triaxial-test recipe), then restored.
+    pub void_ratio: Option<f64>,
+    /// Friction angle during compaction [deg]; `None`: the working friction (decreased
+    /// toward `void_ratio` when that is given).
+    pub compaction_friction_deg: Option<f64>,
+    /// Equilibrium: unbalanced force ratio below this (default 0.01).
+    pub unbalanced_tol: f64,
+    /// Equilibrium: every `|sigma_kk / target - 1|` below this (default 0.005).
+    pub stress_tol: f64,
+    /// Each friction decrease multiplies `tan(phi)` by this factor in (0, 1) (default 0.8).
+    pub friction_factor: f64,
+    /// Inertial number bounding the compaction strain rate (default 0.01).
+    pub inertial_number: f64,
+    /// Steps between checks (default 200).
+    pub check_every: u64,
+    /// Give up after this many steps (default 3e6).
+    pub max_steps: u64,
+}
+
+impl IsotropicOptions {
+    /// Defaults for a target stress [Pa].
+    pub fn new(stress: f64) -> Self {
+        Self {
+            stress,
+            void_ratio: None,
+            compaction_friction_deg: None,
+            unbalanced_tol: 0.01,
+            stress_tol: 0.005,
+            friction_factor: 0.8,
+            inertial_number: 0.01,
+            check_every: 200,
+            max_steps: 3_000_000,
+        }
+    }
+}
+
+/// Result of [`Simulation::compress_isotropic`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IsotropicReport {
+    /// Steps taken.
+    pub steps: u64,
+    /// Final void ratio.
+    pub void_ratio: f64,
+    /// Final coordination number.
+    pub coordination: f64,
+    /// Final total stress [Pa].
+    pub stress: Mat3,
+    /// Final unbalanced force ratio.
+    pub unbalanced: f64,
+    /// Friction angle at the end of compaction [deg].
+    pub compaction_friction_deg: f64,
+    /// Whether equilibrium was reached within `max_steps`.
+    pub converged: bool,
+    /// Whether the callback stopped it.
+    pub interrupted: bool,
+}
+
+/// Options of [`Simulation::triaxial`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TriaxialOptions {
+    /// Axial strain to reach, `1 - L_y / L_y0`, in (0, 0.9] (the paper: 0.45).
+    pub axial_strain: f64,
+    /// Lateral (x and z) stress held [Pa] (> 0).
+    pub lateral_stress: f64,
+    /// Axial strain rate [1/s]; `None`: from the inertial number.
+    pub strain_rate: Option<f64>,
+    /// Inertial number `I = eps_dot d_mean sqrt(rho / sigma_lateral)` setting the default
+    /// rate (default 1e-3: quasi-static, GDR MiDi 2004, doi:10.1140/epje/i2003-10153-0).
+    pub inertial_number: f64,
+    /// Steps between records; `None`: about 200 records.
+    pub record_every: Option<u64>,
+}
+
+impl TriaxialOptions {
+    /// Defaults for a final axial strain and a lateral stress [Pa].
+    pub fn new(axial_strain: f64, lateral_stress: f64) -> Self {
+        Self { axial_strain, lateral_stress, strain_rate: None, inertial_number: 1e-3, record_every: None }
+    }
+}
+
+/// Time series of a triaxial test (one entry per record).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TimeSeries {
+    /// Step count.
+    pub step: Vec<u64>,
+    /// Time [s].
+    pub time: Vec<f64>,
+    /// Axial strain `1 - L_y / L_y0` (compression positive).
+    pub axial_strain: Vec<f64>,
+    /// Volumetric strain `1 - V / V0` (compression positive).
+    pub volumetric_strain: Vec<f64>,
+    /// Total stress [Pa].
+    pub stress: Vec<Mat3>,
+    /// Contact stress [Pa].
+    pub contact_stress: Vec<Mat3>,
+    /// Void ratio.
+    pub void_ratio: Vec<f64>,
+    /// Coordination number.
+    pub coordination: Vec<f64>,
+    /// Fabric tensor.
+    pub fabric: Vec<Mat3>,
+    /// Unbalanced force ratio.
+    pub unbalanced: Vec<f64>,
+    /// Cell edges [m].
+    pub cell: Vec<Vec3>,
+    /// The strain rate used [1/s].
+    pub strain_rate: f64,
+    /// Whether the callback stopped it.
+    pub interrupted: bool,
+}
+
+impl Simulation {
+    fn progress<'a>(&self, stage: &'a str, fraction: f64) -> Progress<'a> {
+        Progress {
+            stage,
+            step: self.step,
+            mean_stress: mean_stress(&self.stress()),
+            void_ratio: self.void_ratio(),
+            unbalanced: self.unbalanced_force(),
+            friction_deg: self.friction_deg(),
+            fraction,
+        }
+    }
+
+    fn d_mean(&self) -> f64 {
+        2.0 * self.p.radius.iter().sum::<f64>() / self.len() as f64
+    }
+
+    fn stress_error(&self, target: f64) -> f64 {
+        let s = self.stress();
+        (0..3).map(|k| (s[k][k] / target - 1.0).abs()).fold(0.0, f64::max)
+    }
+
+    /// Isotropic compression to `opts.stress` on every axis, by servo-control of the cell,
+    /// ending in static equilibrium (unbalanced force ratio below `opts.unbalanced_tol`
+    /// and every normal stress within `opts.stress_tol` of the target). With a target
+    /// void ratio and no compaction friction, friction is lowered step by step (each time
+    /// the packing is near equilibrium and still too loose) until the void ratio reaches
+    /// the target; then the working friction is restored and equilibrium found again.
+    pub fn compress_isotropic(&mut self, opts: &IsotropicOptions, mut callback: Option<Callback<'_>>) -> Result<IsotropicReport, InvalidInput> {
+        if !(opts.stress.is_finite() && opts.stress > 0.0) {
+            return Err(InvalidInput::new("stress", format!("is {} Pa; valid range > 0, finite", opts.stress)));
+        }
+        if let Some(e) = opts.void_ratio {
+            if !(e.is_finite() && e > 0.0) {
+                return Err(InvalidInput::new("void_ratio", format!("is {e}; valid range > 0, finite")));
+            }
+        }
+        if let Some(f) = opts.compaction_friction_deg {
+            crate::contact::check_friction("compaction_friction_deg", f)?;
+        }
+        for (name, v, lo, hi) in [
+            ("unbalanced_tol", opts.unbalanced_tol, 0.0, 1.0),
+            ("stress_tol", opts.stress_tol, 0.0, 1.0),
+            ("friction_factor", opts.friction_factor, 0.0, 1.0),
+            ("inertial_number", opts.inertial_number, 0.0, 1.0),
+        ] {
+            if !(v.is_finite() && v > lo && v < hi) {
+                return Err(InvalidInput::new(name, format!("is {v}; valid range ({lo}, {hi})")));
+            }
+        }
+        if opts.check_every == 0 {
+            return Err(InvalidInput::new("check_every", "is 0; valid range >= 1"));
+        }
+        let working = self.friction_deg();
+        let start = self.step;
+        let rate = quasi_static_strain_rate(opts.inertial_number, self.d_mean(), self.material.density * self.opts.density_scaling, opts.stress);
+        self.set_max_strain_rate(rate)?;
+        for k in 0..3 {
+            self.set_axis_control(k, AxisControl::Stress(opts.stress))?;
+        }
+        let mut friction = opts.compaction_friction_deg.unwrap_or(working);
+        self.set_friction(friction)?;
+        let lower = opts.void_ratio.is_some() && opts.compaction_friction_deg.is_none();
+        let mut interrupted = false;
+        let mut converged = false;
+        let equilibrated = |s: &Simulation| s.unbalanced_force() < opts.unbalanced_tol && s.stress_error(opts.stress) < opts.stress_tol;
+        // Compaction.
+        while self.step - start < opts.max_steps {
+            self.run(opts.check_every);
+            if let Some(cb) = callback.as_mut() {
+                if !cb(&self.progress("compaction", -1.0)) {
+                    interrupted = true;
+                    break;
+                }
+            }
+            let too_loose = opts.void_ratio.is_some_and(|e| self.void_ratio() > e);
+            if lower && too_loose {
+                // Lower friction only once the packing has settled at the target stress,
+                // so each decrease acts on a jammed state.
+                if self.unbalanced_force() < 5.0 * opts.unbalanced_tol && self.stress_error(opts.stress) < 4.0 * opts.stress_tol {
+                    if friction < 1e-3 {
+                        break; // target unreachable even frictionless: keep the densest state
+                    }
+                    let t = friction.to_radians().tan() * opts.friction_factor;
+                    friction = if t.atan().to_degrees() < 1e-3 { 0.0 } else { t.atan().to_degrees() };
+                    self.set_friction(friction)?;
+                }
+                continue;
+            }
+            if equilibrated(self) {
+                break;
+            }
+        }
+        // Restore the working friction, find equilibrium again.
+        self.set_friction(working)?;
+        if !interrupted {
+            while self.step - start < opts.max_steps {
+                if equilibrated(self) {
+                    converged = true;
+                    break;
+                }
+                self.run(opts.check_every);
+                if let Some(cb) = callback.as_mut() {
+                    if !cb(&self.progress("equilibrium", -1.0)) {
+                        interrupted = true;
+                        break;
+                    }
+                }
+            }
+        }
+        Ok(IsotropicReport {
+            steps: self.step - start,
+            void_ratio: self.void_ratio(),
+            coordination: self.coordination(),
+            stress: self.stress(),
+            unbalanced: self.unbalanced_force(),
+            compaction_friction_deg: friction,
+            converged,
+            interrupted,
+        })
+    }
+
+    fn record(&self, ts: &mut TimeSeries, l0: Vec3) {
+        let l = self.cell.lengths;
+        ts.step.push(self.step);
+        ts.time.push(self.time);
+        ts.axial_strain.push(1.0 - l[1] / l0[1]);
+        ts.volumetric_strain.push(1.0 - (l[0] * l[1] * l[2]) / (l0[0] * l0[1] * l0[2]));
+        ts.stress.push(self.stress());
+        ts.contact_stress.push(self.contact_stress());
+        ts.void_ratio.push(self.void_ratio());
+        ts.coordination.push(self.coordination());
+        ts.fabric.push(self.fabric());
+        ts.unbalanced.push(self.unbalanced_force());
+        ts.cell.push(l);
+    }
+
+    /// Triaxial compression along y at a constant strain rate while x and z are servoed to
+    /// `opts.lateral_stress`, until the axial strain `1 - L_y / L_y0` reaches
+    /// `opts.axial_strain`. Records the time series every `record_every` steps (and at
+    /// the start and the end).
+    ///
+    /// Default rate: `eps_dot = I / (d_mean sqrt(rho / sigma_lateral))` with `I = 1e-3`
+    /// (density scaling, if on, enters `rho`). Lateral axes may move up to twice that.
+    pub fn triaxial(&mut self, opts: &TriaxialOptions, mut callback: Option<Callback<'_>>) -> Result<TimeSeries, InvalidInput> {
+        if !(opts.axial_strain.is_finite() && opts.axial_strain > 0.0 && opts.axial_strain <= 0.9) {
+            return Err(InvalidInput::new("axial_strain", format!("is {}; valid range (0, 0.9]", opts.axial_strain)));
+        }
+        if !(opts.lateral_stress.is_finite() && opts.lateral_stress > 0.0) {
+            return Err(InvalidInput::new("lateral_stress", format!("is {} Pa; valid range > 0, finite", opts.lateral_stress)));
+        }
+        if !(opts.inertial_number.is_finite() && opts.inertial_number > 0.0 && opts.inertial_number < 1.0) {
+            return Err(InvalidInput::new("inertial_number", format!("is {}; valid range (0, 1)", opts.inertial_number)));
+        }
+        let rate = match opts.strain_rate {
+            Some(r) if !(r.is_finite() && r > 0.0) => {
+                return Err(InvalidInput::new("strain_rate", format!("is {r} 1/s; valid range > 0, finite")))
+            }
+            Some(r) => r,
+            None => quasi_static_strain_rate(opts.inertial_number, self.d_mean(), self.material.density * self.opts.density_scaling, opts.lateral_stress),
+        };
+        if opts.record_every == Some(0) {
+            return Err(InvalidInput::new("record_every", "is 0; valid range >= 1"));
+        }
+        let total_steps = ((-(1.0 - opts.axial_strain).ln() / rate) / self.dt).ceil() as u64;
+        let every = opts.record_every.unwrap_or((total_steps / 200).max(1));
+        self.set_axis_control(0, AxisControl::Stress(opts.lateral_stress))?;
+        self.set_axis_control(2, AxisControl::Stress(opts.lateral_stress))?;
+        self.set_axis_control(1, AxisControl::StrainRate(-rate))?;
+        self.set_max_strain_rate(2.0 * rate)?;
+        let l0 = self.cell.lengths;
+        let mut ts = TimeSeries { strain_rate: rate, ..Default::default() };
+        self.record(&mut ts, l0);
+        let target_ly = l0[1] * (1.0 - opts.axial_strain);
+        while self.cell.lengths[1] > target_ly {
+            // Steps left to the target at this rate (>= 1), capped at the record interval.
+            let left = (((self.cell.lengths[1] / target_ly).ln() / rate) / self.dt).ceil().max(1.0) as u64;
+            self.run(left.min(every));
+            self.record(&mut ts, l0);
+            if let Some(cb) = callback.as_mut() {
+                let frac = (*ts.axial_strain.last().unwrap() / opts.axial_strain).min(1.0);
+                if !cb(&self.progress("triaxial", frac)) {
+                    ts.interrupted = true;
+                    break;
+                }
+            }
+        }
+        self.set_axis_control(1, AxisControl::StrainRate(0.0))?;
+        Ok(ts)
+    }
+}
