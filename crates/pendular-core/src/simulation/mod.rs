@@ -279,6 +279,13 @@ impl Simulation {
         Ok(())
     }
 
+    /// Rebuild the neighbour list now (normally automatic). Histories are carried over;
+    /// forces are not re-evaluated, so the state stays the same interaction for
+    /// interaction.
+    pub fn rebuild_neighbors(&mut self) {
+        self.in_pool(|s| s.rebuild());
+    }
+
     /// The extra pair laws (everything but the contact law), in the order added.
     pub fn extra_parts(&self) -> &[Box<dyn PairPart>] {
         &self.extras
