@@ -4,7 +4,15 @@ Rigid spheres held together by capillary bridges solved exactly from the Laplace
 equation, with the micromechanical stress decomposition of Duriez, Eghbalian, Wan & Darve,
 J. Mech. Phys. Solids (2017), doi:10.1016/j.jmps.2017.03.006. SI units everywhere,
 compression positive.
+
+>>> import pendular
+>>> mat = pendular.Material(kn_over_d=10e6, kt_over_kn=0.21, friction_deg=20.0, density=2500.0)
+>>> pk = pendular.Packing.random(n=100, d_min=0.25e-3, d_max=0.30e-3, seed=1)
+>>> sim = pendular.Simulation(pk, mat)
 """
 from ._core import __version__
+from .material import Material
+from .packing import Packing
+from .simulation import Simulation
 
-__all__ = ["__version__"]
+__all__ = ["__version__", "Material", "Packing", "Simulation"]

@@ -1,0 +1,321 @@
+"""The DEM simulation: spheres in a deformable, stress-controlled periodic cell."""
+from __future__ import annotations
+
+import os
+from typing import Callable
+
+import numpy as np
+
+from . import _core
+from .material import Material
+from .packing import Packing, _float_array
+
+ProgressCallback = Callable[[dict], "bool | None"]
+
+
+def _progress_bar(total: float | None, desc: str):
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc=desc, unit="%" if total else " checks", leave=False)
+
+
+class Simulation:
+    """A dry DEM simulation (linear contact with Coulomb friction, Cundall damping,
+    leapfrog time stepping) of a packing in a periodic cell whose axes are each stress- or
+    strain-rate-controlled. SI units everywhere, compression positive.
+
+    Engine options (keyword-only): ``damping`` (Cundall local damping, [0, 1), default
+    0.2), ``dt_safety`` (dt = dt_safety * sqrt(m_min / kn_max), (0, 1], default 0.3),
+    ``dt`` [s] (overrides), ``density_scaling`` (>= 1, 1 = off; reported in ``repr``),
+    ``skin`` [m] (Verlet skin, default 0.1 mean diameter), ``search_gap`` [m] and
+    ``search_fraction`` (extra neighbour range beyond contact, as a gap or a fraction of
+    R1+R2), ``threads`` (default: ``RAYON_NUM_THREADS``; results do not depend on it).
+
+    >>> pk = Packing.random(n=100, d_min=0.25e-3, d_max=0.30e-3, seed=1)
+    >>> sim = Simulation(pk, Material())
+    >>> sim.run(10); sim.step_count
+    10
+    """
+
+    __slots__ = ("_inner",)
+
+    def __init__(self, packing: Packing, material: Material, *, damping: float = 0.2,
+                 dt_safety: float = 0.3, dt: float | None = None,
+                 density_scaling: float = 1.0, skin: float | None = None,
+                 search_gap: float = 0.0, search_fraction: float = 0.0,
+                 threads: int | None = None):
+        if not isinstance(packing, Packing):
+            raise TypeError("packing: expected a pendular.Packing")
+        if not isinstance(material, Material):
+            raise TypeError("material: expected a pendular.Material")
+        self._inner = _core.Simulation(
+            packing._inner, material._inner, damping=float(damping),
+            dt_safety=float(dt_safety), dt=None if dt is None else float(dt),
+            density_scaling=float(density_scaling),
+            skin=None if skin is None else float(skin), search_gap=float(search_gap),
+            search_fraction=float(search_fraction), threads=_threads(threads))
+
+    @classmethod
+    def _wrap(cls, inner: _core.Simulation) -> "Simulation":
+        obj = cls.__new__(cls)
+        obj._inner = inner
+        return obj
+
+    # ---- running ----
+    def run(self, steps: int) -> None:
+        """Advance ``steps`` time steps under the current cell control."""
+        if int(steps) != steps or steps < 0:
+            raise ValueError(f"steps: is {steps}; valid range: integer >= 0")
+        self._inner.run(int(steps))
+
+    def compress_isotropic(self, stress: float, void_ratio: float | None = None, *,
+                           compaction_friction_deg: float | None = None,
+                           unbalanced_tol: float = 0.01, stress_tol: float = 0.005,
+                           friction_factor: float = 0.8, inertial_number: float = 0.01,
+                           check_every: int = 200, max_steps: int = 3_000_000,
+                           callback: ProgressCallback | None = None,
+                           progress: bool = False) -> dict:
+        """Isotropic compression to ``stress`` [Pa] on every axis, ending in static
+        equilibrium (unbalanced force ratio < ``unbalanced_tol``, each normal stress within
+        ``stress_tol`` of the target). With ``void_ratio`` (and no
+        ``compaction_friction_deg``), friction is multiplied (in tan) by
+        ``friction_factor`` each time the packing settles while still looser than the
+        target, then the working friction is restored. Compaction strain rate bounded by
+        the inertial number ``inertial_number``.
+
+        ``callback(info: dict)`` is called every ``check_every`` steps (``False`` stops);
+        ``progress=True`` shows a tqdm bar. Returns a dict: ``steps``, ``void_ratio``,
+        ``coordination``, ``stress_Pa`` (3, 3), ``unbalanced_force``,
+        ``compaction_friction_deg``, ``converged``, ``interrupted``.
+        """
+        cb, close = _compose(callback, progress, None, "compress")
+        try:
+            return self._inner.compress_isotropic(
+                float(stress), None if void_ratio is None else float(void_ratio),
+                None if compaction_friction_deg is None else float(compaction_friction_deg),
+                float(unbalanced_tol), float(stress_tol), float(friction_factor),
+                float(inertial_number), _count("check_every", check_every),
+                _count("max_steps", max_steps), cb)
+        finally:
+            close()
+
+    def triaxial(self, axial_strain: float = 0.45, lateral_stress: float = 10e3, *,
+                 strain_rate: float | None = None, inertial_number: float = 1e-3,
+                 record_every: int | None = None,
+                 callback: ProgressCallback | None = None, progress: bool = False) -> dict:
+        """Triaxial compression along y (strain rate imposed) with x and z held at
+        ``lateral_stress`` [Pa], to the axial strain ``1 - Ly/Ly0`` = ``axial_strain``.
+        Default rate: ``I / (d_mean sqrt(rho / lateral_stress))`` with inertial number
+        ``I = 1e-3`` (quasi-static). Records every ``record_every`` steps (default: about
+        200 records); ``callback(info)`` is called at each record.
+
+        Returns a dict of numpy arrays: ``step``, ``time_s``, ``axial_strain``,
+        ``volumetric_strain`` (``1 - V/V0``), ``stress_Pa`` (n, 3, 3; total),
+        ``contact_stress_Pa`` (n, 3, 3), ``void_ratio``, ``coordination``, ``fabric``
+        (n, 3, 3), ``unbalanced_force``, ``cell_m`` (n, 3); and ``strain_rate_per_s``,
+        ``interrupted``.
+        """
+        cb, close = _compose(callback, progress, 100.0, "triaxial")
+        try:
+            return self._inner.triaxial(
+                float(axial_strain), float(lateral_stress),
+                None if strain_rate is None else float(strain_rate), float(inertial_number),
+                None if record_every is None else _count("record_every", record_every), cb)
+        finally:
+            close()
+
+    def set_axis_control(self, axis: int, *, stress: float | None = None,
+                         strain_rate: float | None = None) -> None:
+        """Control axis 0, 1 or 2 (x, y, z) by a target stress [Pa] or a strain rate
+        ``d ln L / dt`` [1/s] (negative compresses)."""
+        self._inner.set_axis_control(int(axis), stress=stress, strain_rate=strain_rate)
+
+    def axis_controls(self) -> list[tuple[str, float]]:
+        """Per axis ``("stress", Pa)`` or ``("strain_rate", 1/s)``."""
+        return self._inner.axis_controls()
+
+    def set_max_strain_rate(self, rate: float) -> None:
+        """Largest strain rate [1/s] of stress-controlled axes."""
+        self._inner.set_max_strain_rate(float(rate))
+
+    # ---- state ----
+    def stress(self, part: str = "total") -> np.ndarray:
+        """Stress (3, 3) [Pa], compression positive: ``"total"`` (sum of parts, what the
+        cell control targets) or one part (``"contact"``; later ``"capillary"``)."""
+        return self._inner.stress(part)
+
+    def part_names(self) -> list[str]:
+        """Names of the stress parts present."""
+        return self._inner.part_names()
+
+    def void_ratio(self) -> float:
+        """Void ratio ``V / V_s - 1``."""
+        return self._inner.void_ratio()
+
+    def coordination(self) -> float:
+        """Coordination number ``2 nc / N`` (all particles)."""
+        return self._inner.coordination()
+
+    def fabric(self) -> np.ndarray:
+        """Fabric tensor ``(1/nc) sum n n`` over contacts (3, 3)."""
+        return self._inner.fabric()
+
+    def unbalanced_force(self) -> float:
+        """Mean resultant force on particles over mean interaction force."""
+        return self._inner.unbalanced_force()
+
+    def kinetic_energy(self) -> float:
+        """Kinetic energy of the fluctuating motion (translation + rotation) [J]."""
+        return self._inner.kinetic_energy()
+
+    def packing(self) -> Packing:
+        """The current packing (positions wrapped into the cell)."""
+        return Packing(self._inner.packing())
+
+    def positions(self) -> np.ndarray:
+        """Centres (N, 3) [m], wrapped into the cell."""
+        return self._inner.positions()
+
+    def velocities(self) -> np.ndarray:
+        """Velocities relative to the cell's affine deformation (N, 3) [m/s]."""
+        return self._inner.velocities()
+
+    def set_velocities(self, v) -> None:
+        """Set velocities relative to the affine field (N, 3) [m/s]."""
+        self._inner.set_velocities(_float_array("velocities", v, (3,), 2))
+
+    def angular_velocities(self) -> np.ndarray:
+        """Angular velocities (N, 3) [rad/s]."""
+        return self._inner.angular_velocities()
+
+    def forces(self) -> np.ndarray:
+        """Resultant force on each particle (N, 3) [N]."""
+        return self._inner.forces()
+
+    def radii(self) -> np.ndarray:
+        """Radii (N,) [m]."""
+        return self._inner.radii()
+
+    def interactions(self, part: str = "contact", active_only: bool = True) -> dict:
+        """The pair list as numpy arrays: ``i``, ``j`` (particle indices), ``shift``
+        (n, 3; periodic image of j), ``branch_m`` (n, 3; centre i to centre j),
+        ``gap_m``, ``force_N`` (n, 3; on j), ``normal_force_N`` (repulsion positive),
+        ``tangential_force_N`` (n, 3), ``active``."""
+        return self._inner.interactions(part, bool(active_only))
+
+    @property
+    def step_count(self) -> int:
+        """Steps done."""
+        return self._inner.step_count
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+        return self._inner.time
+
+    @property
+    def dt(self) -> float:
+        """Time step [s]."""
+        return self._inner.dt
+
+    @property
+    def cell(self) -> np.ndarray:
+        """Cell edges (3,) [m]."""
+        return self._inner.cell
+
+    @property
+    def strain_rate(self) -> np.ndarray:
+        """Current cell strain rates ``d ln L / dt`` (3,) [1/s]."""
+        return self._inner.strain_rate
+
+    @property
+    def friction_deg(self) -> float:
+        """Contact friction angle [deg] (settable)."""
+        return self._inner.friction_deg
+
+    @friction_deg.setter
+    def friction_deg(self, value: float) -> None:
+        self._inner.friction_deg = float(value)
+
+    @property
+    def damping(self) -> float:
+        """Cundall damping coefficient (settable)."""
+        return self._inner.damping
+
+    @damping.setter
+    def damping(self, value: float) -> None:
+        self._inner.damping = float(value)
+
+    @property
+    def density_scaling(self) -> float:
+        """Density scaling factor (1: off)."""
+        return self._inner.density_scaling
+
+    @property
+    def threads(self) -> int | None:
+        """Worker threads (None: RAYON_NUM_THREADS); settable."""
+        return self._inner.threads
+
+    @threads.setter
+    def threads(self, value: int | None) -> None:
+        self._inner.threads = _threads(value)
+
+    @property
+    def material(self) -> Material:
+        """The material."""
+        return Material._wrap(self._inner.material)
+
+    def __len__(self) -> int:
+        return self._inner.n_particles
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Save the whole state (versioned binary, atomic write); resuming it is
+        bit-identical to an uninterrupted run."""
+        self._inner.save(os.fspath(path))
+
+    @classmethod
+    def load(cls, path: str | os.PathLike, threads: int | None = None) -> "Simulation":
+        """Load a state saved by ``save``."""
+        return cls._wrap(_core.Simulation.load(os.fspath(path), _threads(threads)))
+
+    def copy(self) -> "Simulation":
+        """An independent copy of the whole state."""
+        return self._wrap(self._inner.copy())
+
+    def __repr__(self) -> str:
+        ds = f", density_scaling={self.density_scaling}" if self.density_scaling != 1.0 else ""
+        return (f"Simulation(n={len(self)}, step={self.step_count}, e={self.void_ratio():.4f}, "
+                f"p={np.trace(self.stress()) / 3:.4g} Pa{ds})")
+
+
+def _threads(t):
+    if t is None:
+        return None
+    if int(t) != t or t < 1:
+        raise ValueError(f"threads: is {t}; valid range: integer >= 1 or None")
+    return int(t)
+
+
+def _count(name: str, v) -> int:
+    if int(v) != v or v < 1:
+        raise ValueError(f"{name}: is {v}; valid range: integer >= 1")
+    return int(v)
+
+
+def _compose(callback, progress: bool, total, desc):
+    """Combine a user callback and an optional tqdm bar into one callback."""
+    if not progress:
+        return callback, lambda: None
+    bar = _progress_bar(total, desc)
+
+    def cb(info: dict):
+        if "fraction" in info:
+            bar.n = round(100.0 * info["fraction"], 1)
+        else:
+            bar.update(1)
+        bar.set_postfix(e=f"{info['void_ratio']:.4f}", p=f"{info['mean_stress_Pa']:.4g}",
+                        unb=f"{info['unbalanced_force']:.2g}", refresh=False)
+        bar.refresh()
+        return None if callback is None else callback(info)
+
+    return cb, bar.close
