@@ -1,1 +1,862 @@
-//! Exact Laplace-Young capillary bridge solver (filled by the capillary work).
+//! Exact axisymmetric Laplace-Young capillary bridge between two spheres.
+//!
+//! # Formulation
+//! Gravity is neglected, so the liquid-gas interface (the meniscus) is axisymmetric about
+//! the axis `e` joining the sphere centres and has constant total curvature
+//! `uc / gamma` (Laplace-Young, Duriez et al. 2017 Eq. 7, doi:10.1016/j.jmps.2017.03.006).
+//!
+//! All lengths are scaled by the smaller radius `R1` ([`Dimensionless`]):
+//! `r = R2/R1 >= 1`, `d* = d/R1`, `u = uc R1 / gamma`. Sphere 1 is centred at the origin,
+//! sphere 2 on the `+z` axis at `1 + r + d*`. The meridian of the meniscus is written in
+//! arc-length form, robust for concave, convex, necked and neckless profiles:
+//!
+//! ```text
+//! dz/ds = cos(psi),   dy/ds = sin(psi),   dpsi/ds = u + cos(psi) / y
+//! ```
+//!
+//! (`y` the distance to the axis, `psi` the tangent angle to `+z`; the outer normal of the
+//! liquid is `n = (-sin psi, cos psi)`). The shot starts at the contact line on sphere 1 at
+//! filling angle `delta1`, `(z, y) = (cos delta1, sin delta1)`, with the contact angle
+//! imposed: `psi0 = delta1 + theta - pi/2`. It ends at the first point where a sphere of
+//! radius `r`, centred on the axis, meets the profile with the contact angle `theta`:
+//! there `delta2 = pi/2 - theta - psi` and `y = r sin(delta2)`; that sphere's centre gives
+//! the distance `d*(delta1)`. One shot costs one integration (Dormand-Prince 5(4) with
+//! step-size control, event located by regula falsi on the step length), plus the
+//! variational equations that give `dd*/ddelta1` exactly.
+//!
+//! Along the profile, `F* = pi u y^2 + 2 pi y cos(psi)` is a first integral (the axial force
+//! transmitted through any cross-section, Eq. 30): its drift measures the integration error.
+//!
+//! # Branches and rupture
+//! At fixed suction `d*(delta1)` rises from `0` (a vanishing thread, small `delta1`) to its
+//! maximum `d_rupt` at `delta1*`, then decreases (through `d = 0` and into overlaps). The
+//! bridges with `delta1 < delta1*` have the thinner neck and the smaller volume and are
+//! unstable at imposed suction; [`Branch::Stable`] (the default) is `delta1 > delta1*`, the
+//! larger-volume solution, [`Branch::Unstable`] the other one. The two meet at rupture,
+//! `dd*/ddelta1 = 0`, located by a root find on the variational derivative.
+//!
+//! # Precision
+//! The integration tolerance defaults to `1e-11` (relative and absolute, lengths in units
+//! of `R1`) and the distance equation is solved to `|d*(delta1) - d*| < 1e-12`; outputs are
+//! then accurate to about `1e-9` relative (see the convergence test). Within a relative
+//! distance `eps = 1 - d/d_rupt < 1e-6` of rupture, `delta1` is a square-root function of
+//! `eps`, so the distance residual `1e-12` becomes an error of about `sqrt(1e-12 / eps)`
+//! times `1e-6`... in practice a relative error below `1e-6` down to `eps ~ 1e-10`; exactly at
+//! rupture the outputs are those of `delta1*` itself.
+//!
+//! Overlapping spheres (`d < 0`) are supported while both contact lines lie outside the
+//! overlap lens; the volume is then the true liquid volume (the lens is not subtracted
+//! twice), while wetted areas are the full caps `2 pi R^2 (1 - cos delta)` of physics.md.
+
+use crate::InvalidInput;
+use std::f64::consts::PI;
+
+/// Number of ODE states: `z, y, psi`, their derivatives with respect to `delta1`, and the
+/// quadratures `V_pappus = ∫ pi y^2 dz`, `S = ∫ 2 pi y ds`, `nn33 = ∫ 2 pi y sin^2 psi ds`,
+/// `V_div = ∫ (x·n) 2 pi y ds / 3`.
+const NS: usize = 10;
+/// States that enter the step-size error norm (the sensitivities do not: they only steer
+/// Newton and the rupture root find, whose results are checked on `d` itself).
+const NERR: [usize; 7] = [0, 1, 2, 6, 7, 8, 9];
+
+type State = [f64; NS];
+
+/// Which of the two solutions at imposed suction to return.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Branch {
+    /// `delta1 > delta1*`: the larger-volume, thicker-neck bridge, stable at imposed suction.
+    Stable,
+    /// `delta1 < delta1*`: the smaller-volume, thinner-neck bridge, unstable.
+    Unstable,
+}
+
+/// Solver settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LaplaceYoung {
+    /// Relative and absolute tolerance of the ODE integration (dimensionless, lengths in
+    /// units of `R1`). Default `1e-11`.
+    pub tol: f64,
+    /// Tolerance on the dimensionless distance residual `|d*(delta1) - d*|`. Default `1e-12`.
+    pub distance_tol: f64,
+}
+
+impl Default for LaplaceYoung {
+    fn default() -> Self {
+        Self { tol: 1e-11, distance_tol: 1e-12 }
+    }
+}
+
+/// One integration of the meniscus from sphere 1 for a given filling angle (dimensionless,
+/// lengths in units of `R1`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shot {
+    /// Filling angle on sphere 1 [rad].
+    pub delta1: f64,
+    /// Filling angle on sphere 2 [rad].
+    pub delta2: f64,
+    /// Surface-to-surface distance `d/R1` [-].
+    pub distance: f64,
+    /// `d(d/R1)/d(delta1)` [1/rad].
+    pub ddistance_ddelta1: f64,
+    /// Liquid volume `Vm / R1^3` by the Pappus quadrature `∫ pi y^2 dz` minus caps [-].
+    pub volume: f64,
+    /// Liquid volume `Vm / R1^3` by the divergence form `(1/3) ∮ x·n dS` [-].
+    pub volume_div: f64,
+    /// Meniscus lateral area `Sm / R1^2` [-].
+    pub area: f64,
+    /// `nn33 / R1^2 = ∫ n_axial^2 dS / R1^2` over the meniscus [-].
+    pub nn33: f64,
+    /// Force `F / (gamma R1)` from the contact line on sphere 1 (Eq. 30) [-].
+    pub force1: f64,
+    /// Force `F / (gamma R1)` from the contact line on sphere 2 (Eq. 30) [-].
+    pub force2: f64,
+    /// Neck radius / R1 [-]: the minimum of `y` over the profile.
+    pub neck_radius: f64,
+    /// Number of accepted integration steps.
+    pub steps: usize,
+}
+
+/// Problem in dimensionless form (all lengths divided by the smaller radius `R1`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dimensionless {
+    /// `r = R2 / R1 >= 1` [-].
+    pub ratio: f64,
+    /// `u = uc R1 / gamma` [-].
+    pub suction: f64,
+    /// Contact angle [rad], in `[0, pi/2)`.
+    pub theta: f64,
+}
+
+/// The rupture point at imposed suction (dimensionless).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rupture {
+    /// Rupture distance `d_rupt / R1` [-].
+    pub distance: f64,
+    /// Filling angle on sphere 1 at rupture [rad].
+    pub delta1: f64,
+    /// The bridge at rupture.
+    pub shot: Shot,
+}
+
+/// A solved bridge in SI units. Sphere 1 and 2 are as the caller gave them (not reordered).
+/// When `exists` is false every quantity is 0.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Bridge {
+    /// Whether a Laplace-Young solution exists at this distance and suction.
+    pub exists: bool,
+    /// Filling angle on sphere 1 [rad].
+    pub delta1: f64,
+    /// Filling angle on sphere 2 [rad].
+    pub delta2: f64,
+    /// Liquid volume `Vm` [m^3].
+    pub volume: f64,
+    /// Lateral fluid-fluid (meniscus) area `Sm` [m^2].
+    pub area: f64,
+    /// Neck radius: the smallest distance from the axis to the meniscus [m].
+    pub neck_radius: f64,
+    /// Attractive force norm from the contact line on sphere 1 (Eq. 30) [N].
+    pub force: f64,
+    /// The same from sphere 2; equals `force` at equilibrium [N].
+    pub force2: f64,
+    /// Wetted area of sphere 1, `2 pi R1^2 (1 - cos delta1)` [m^2].
+    pub wetted_area1: f64,
+    /// Wetted area of sphere 2 [m^2].
+    pub wetted_area2: f64,
+    /// Contact-line length on sphere 1, `2 pi R1 sin delta1` [m].
+    pub contact_line1: f64,
+    /// Contact-line length on sphere 2 [m].
+    pub contact_line2: f64,
+    /// `∫_Sm n_1^2 dS`, one transverse component of the meniscus normal moment [m^2].
+    pub nn11: f64,
+    /// `∫_Sm n_axial^2 dS` [m^2]. `area = 2 nn11 + nn33`.
+    pub nn33: f64,
+}
+
+fn finite(name: &str, v: f64) -> Result<f64, InvalidInput> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(InvalidInput::new(name, format!("must be finite, got {v}")))
+    }
+}
+
+fn positive(name: &str, v: f64) -> Result<f64, InvalidInput> {
+    finite(name, v)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(InvalidInput::new(name, format!("must be > 0, got {v}")))
+    }
+}
+
+/// Check a contact angle [rad]: finite, in `[0, pi/2)`.
+pub fn check_theta(theta: f64) -> Result<f64, InvalidInput> {
+    finite("contact_angle", theta)?;
+    if (0.0..PI / 2.0).contains(&theta) {
+        Ok(theta)
+    } else {
+        Err(InvalidInput::new(
+            "contact_angle",
+            format!("must be in [0, pi/2) rad = [0, 90) deg, got {theta} rad"),
+        ))
+    }
+}
+
+/// Validate SI inputs and build the dimensionless problem. Returns the problem, `R1` (the
+/// smaller radius) and whether the caller's spheres were swapped.
+pub fn nondimensionalise(
+    r1: f64,
+    r2: f64,
+    theta: f64,
+    uc: f64,
+    gamma: f64,
+) -> Result<(Dimensionless, f64, bool), InvalidInput> {
+    positive("r1", r1)?;
+    positive("r2", r2)?;
+    positive("surface_tension", gamma)?;
+    finite("suction", uc)?;
+    check_theta(theta)?;
+    let (small, large, swapped) = if r1 <= r2 { (r1, r2, false) } else { (r2, r1, true) };
+    Ok((Dimensionless { ratio: large / small, suction: uc * small / gamma, theta }, small, swapped))
+}
+
+#[inline(always)]
+fn rhs(x: &State, u: f64) -> State {
+    let (z, y, psi) = (x[0], x[1], x[2]);
+    let (sp, cp) = psi.sin_cos();
+    let inv_y = 1.0 / y;
+    let (dz, dy, dpsi) = (x[3], x[4], x[5]);
+    [
+        cp,
+        sp,
+        u + cp * inv_y,
+        -sp * dpsi,
+        cp * dpsi,
+        -cp * inv_y * inv_y * dy - sp * inv_y * dpsi,
+        PI * y * y * cp,
+        2.0 * PI * y,
+        2.0 * PI * y * sp * sp,
+        2.0 * PI * y * (-z * sp + y * cp) / 3.0,
+    ]
+}
+
+// Dormand-Prince 5(4) coefficients (Hairer, Norsett & Wanner, Solving ODEs I, Table 5.2).
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const B1: f64 = 35.0 / 384.0;
+const B3: f64 = 500.0 / 1113.0;
+const B4: f64 = 125.0 / 192.0;
+const B5: f64 = -2187.0 / 6784.0;
+const B6: f64 = 11.0 / 84.0;
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+
+#[inline(always)]
+fn comb(x: &State, h: f64, terms: &[(f64, &State)]) -> State {
+    let mut out = *x;
+    for (c, k) in terms {
+        let ch = c * h;
+        for i in 0..NS {
+            out[i] += ch * k[i];
+        }
+    }
+    out
+}
+
+/// One Dormand-Prince step from `x` with `k1 = f(x)`: returns the 5th-order state, its
+/// derivative (FSAL) and the scaled error norm.
+#[inline(always)]
+fn dp_step(x: &State, k1: &State, h: f64, u: f64, tol: f64) -> (State, State, f64) {
+    let k2 = rhs(&comb(x, h, &[(A21, k1)]), u);
+    let k3 = rhs(&comb(x, h, &[(A31, k1), (A32, &k2)]), u);
+    let k4 = rhs(&comb(x, h, &[(A41, k1), (A42, &k2), (A43, &k3)]), u);
+    let k5 = rhs(&comb(x, h, &[(A51, k1), (A52, &k2), (A53, &k3), (A54, &k4)]), u);
+    let k6 = rhs(&comb(x, h, &[(A61, k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)]), u);
+    let xn = comb(x, h, &[(B1, k1), (B3, &k3), (B4, &k4), (B5, &k5), (B6, &k6)]);
+    let k7 = rhs(&xn, u);
+    let mut err2: f64 = 0.0;
+    for &i in NERR.iter() {
+        let e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+        let sc = tol * (1.0 + x[i].abs().max(xn[i].abs()));
+        err2 = err2.max((e / sc).abs());
+    }
+    (xn, k7, err2)
+}
+
+/// Event function: zero where a sphere of radius `r` centred on the axis meets the profile
+/// at the contact angle. Negative before the physical end point, positive after.
+#[inline(always)]
+fn event(x: &State, r: f64, theta: f64) -> f64 {
+    x[1] - r * (theta + x[2]).cos()
+}
+
+/// Cap volume of a unit-radius-scaled sphere of radius `a` with half-angle `delta`.
+fn cap_volume(a: f64, delta: f64) -> f64 {
+    let h = a * (1.0 - delta.cos());
+    PI * h * h * (3.0 * a - h) / 3.0
+}
+
+/// Optional recorder of the meridian profile.
+type Recorder<'a> = Option<&'a mut Vec<[f64; 2]>>;
+
+/// Integrate the meniscus from sphere 1 at filling angle `delta1` (dimensionless).
+///
+/// Returns `None` when no physical end point exists for this `delta1` (the profile turns
+/// back, reaches the axis, or a contact line falls inside the other sphere).
+pub fn shoot(p: &Dimensionless, delta1: f64, tol: f64) -> Option<Shot> {
+    shoot_impl(p, delta1, tol, None, f64::INFINITY)
+}
+
+fn shoot_impl(
+    p: &Dimensionless,
+    delta1: f64,
+    tol: f64,
+    mut rec: Recorder<'_>,
+    h_max: f64,
+) -> Option<Shot> {
+    let (r, u, theta) = (p.ratio, p.suction, p.theta);
+    if !(delta1 > 0.0 && delta1 + theta < PI) {
+        return None;
+    }
+    let (s1, c1) = delta1.sin_cos();
+    let mut x: State = [c1, s1, delta1 + theta - PI / 2.0, -s1, c1, 1.0, 0.0, 0.0, 0.0, 0.0];
+    let mut k = rhs(&x, u);
+    let mut g = event(&x, r, theta);
+    // A profile that starts with g > 0 must first dip below zero: the start point itself is
+    // the degenerate zero-length bridge, not the physical end point.
+    let mut armed = g < 0.0;
+    // The bridge length never exceeds a few sphere circumferences; this caps runaway shots.
+    let s_max = 4.0 * PI * (1.0 + r);
+    let mut s = 0.0;
+    let mut h = (0.05 * s1).clamp(1e-6, 0.1).min(h_max);
+    let mut steps = 0usize;
+    let mut y_min = x[1];
+    if let Some(v) = rec.as_deref_mut() {
+        v.push([x[0], x[1]]);
+    }
+    loop {
+        if s > s_max || steps > 100_000 {
+            return None;
+        }
+        let (xn, kn, err) = dp_step(&x, &k, h, u, tol);
+        if !(err <= 1.0) {
+            // err is NaN when a trial stage crossed the axis: shrink hard.
+            let fac = if err.is_finite() { (0.9 * err.powf(-0.2)).clamp(0.1, 0.9) } else { 0.25 };
+            h *= fac;
+            if h < 1e-14 {
+                return None;
+            }
+            continue;
+        }
+        let gn = event(&xn, r, theta);
+        if armed && gn >= 0.0 {
+            // Locate the end point by regula falsi (Illinois) on the step length, each trial
+            // a full 5th-order step from the saved state, so the end point has the accuracy
+            // of the integration and not of a dense-output interpolant.
+            let (mut a, mut ga, mut b, mut gb) = (0.0, g, h, gn);
+            let mut xe = xn;
+            let mut side = 0i32;
+            for _ in 0..60 {
+                let m = (a * gb - b * ga) / (gb - ga);
+                let (xm, _, _) = dp_step(&x, &k, m, u, tol);
+                let gm = event(&xm, r, theta);
+                xe = xm;
+                if gm.abs() < 1e-15 || (b - a).abs() < 1e-16 {
+                    break;
+                }
+                if gm < 0.0 {
+                    a = m;
+                    ga = gm;
+                    if side == -1 {
+                        gb *= 0.5;
+                    }
+                    side = -1;
+                } else {
+                    b = m;
+                    gb = gm;
+                    if side == 1 {
+                        ga *= 0.5;
+                    }
+                    side = 1;
+                }
+            }
+            y_min = y_min.min(xe[1]);
+            if let Some(v) = rec.as_deref_mut() {
+                v.push([xe[0], xe[1]]);
+            }
+            return finish(p, delta1, &xe, steps + 1, y_min);
+        }
+        if gn < 0.0 {
+            armed = true;
+        }
+        s += h;
+        x = xn;
+        k = kn;
+        g = gn;
+        steps += 1;
+        y_min = y_min.min(x[1]);
+        if let Some(v) = rec.as_deref_mut() {
+            v.push([x[0], x[1]]);
+        }
+        if x[1] <= 0.0 || x[2].abs() > PI {
+            return None;
+        }
+        let fac = if err > 0.0 { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) } else { 5.0 };
+        h = (h * fac).min(h_max);
+    }
+}
+
+fn finish(p: &Dimensionless, delta1: f64, x: &State, steps: usize, y_min: f64) -> Option<Shot> {
+    let (r, u, theta) = (p.ratio, p.suction, p.theta);
+    let psi = x[2];
+    let delta2 = PI / 2.0 - theta - psi;
+    if !(delta2 > 0.0 && delta2 < PI) {
+        return None;
+    }
+    let (s2, c2) = delta2.sin_cos();
+    let zc2 = x[0] + r * c2;
+    let distance = zc2 - 1.0 - r;
+    // A contact line inside the other sphere is not a bridge (the overlap lens is dry).
+    let (s1, c1) = delta1.sin_cos();
+    if (c1 - zc2).powi(2) + s1 * s1 < r * r * (1.0 - 1e-12) {
+        return None;
+    }
+    if (zc2 - r * c2).powi(2) + (r * s2).powi(2) < 1.0 - 1e-12 {
+        return None;
+    }
+    // Sensitivity of the end point: the event moves by ds/ddelta1 = -(grad g · X) / (grad g · f).
+    let f = rhs(x, u);
+    let st = (theta + psi).sin();
+    let gx = [0.0, 1.0, r * st];
+    let num = gx[1] * x[4] + gx[2] * x[5];
+    let den = gx[1] * f[1] + gx[2] * f[2];
+    let ds = -num / den;
+    let dz = x[3] + f[0] * ds;
+    let dpsi = x[5] + f[2] * ds;
+    let ddist = dz + r * (theta + psi).cos() * dpsi;
+
+    // Overlap lens: intersection of the two spheres, to count its volume once.
+    let dc = 1.0 + r + distance;
+    let (lens_v, lens_cap1, lens_cap2) = if distance < 0.0 {
+        let h = -distance;
+        let v = PI * h * h * (dc * dc + 2.0 * dc * (1.0 + r) - 3.0 * (r - 1.0).powi(2)) / (12.0 * dc);
+        // Half-angles of the lens caps on each sphere (law of cosines).
+        let ca1 = ((dc * dc + 1.0 - r * r) / (2.0 * dc)).clamp(-1.0, 1.0);
+        let ca2 = ((dc * dc + r * r - 1.0) / (2.0 * dc * r)).clamp(-1.0, 1.0);
+        (v, ca1.acos(), ca2.acos())
+    } else {
+        (0.0, 0.0, 0.0)
+    };
+    let volume = x[6] - cap_volume(1.0, delta1) - cap_volume(r, delta2) + lens_v;
+    // Divergence form: meniscus part plus the dry-of-lens parts of both caps
+    // (x·n = -1 on sphere 1; on sphere 2 x·n = -(r + zc2 n_z)).
+    let s_cap1 = 2.0 * PI * (1.0 - c1) - 2.0 * PI * (1.0 - lens_cap1.cos());
+    let s_cap2 = 2.0 * PI * r * r * (1.0 - c2) - 2.0 * PI * r * r * (1.0 - lens_cap2.cos());
+    let nz2 = PI * r * r * (s2 * s2 - lens_cap2.sin().powi(2));
+    let volume_div = x[9] + (-s_cap1 - r * s_cap2 + zc2 * nz2) / 3.0;
+    let force1 = PI * s1 * (u * s1 + 2.0 * (theta + delta1).sin());
+    let force2 = PI * r * s2 * (u * r * s2 + 2.0 * (theta + delta2).sin());
+    // Interior neck: where psi = 0 with y minimal, from the first integral
+    // pi u y^2 + 2 pi y = F (the smaller root, written without cancellation).
+    let neck = if psi > 0.0 && delta1 + theta < PI / 2.0 {
+        let disc = 1.0 + u * force1 / PI;
+        if disc >= 0.0 {
+            force1 / (PI * (1.0 + disc.sqrt()))
+        } else {
+            y_min
+        }
+    } else {
+        y_min.min(s1).min(x[1])
+    };
+    Some(Shot {
+        delta1,
+        delta2,
+        distance,
+        ddistance_ddelta1: ddist,
+        volume,
+        volume_div,
+        area: x[7],
+        nn33: x[8],
+        force1,
+        force2,
+        neck_radius: neck,
+        steps,
+    })
+}
+
+/// Upper limit of `delta1` that can still give a bridge: the contact line must stay on the
+/// near side of sphere 1 with room for the contact angle.
+fn delta1_limit(p: &Dimensionless) -> f64 {
+    PI - p.theta - 1e-6
+}
+
+impl LaplaceYoung {
+    /// Solver with integration tolerance `tol` (dimensionless, in `(1e-14, 1e-3)`).
+    pub fn with_tolerance(tol: f64) -> Result<Self, InvalidInput> {
+        if !(tol > 1e-14 && tol < 1e-3) {
+            return Err(InvalidInput::new("tol", format!("must be in (1e-14, 1e-3), got {tol}")));
+        }
+        Ok(Self { tol, distance_tol: (tol * 0.1).max(1e-14) })
+    }
+
+    /// The rupture point at imposed suction: the maximum of `d*(delta1)`, found as the root
+    /// of the variational derivative `dd*/ddelta1` (dimensionless).
+    ///
+    /// Returns `None` where no maximum exists in the admissible range of `delta1` (e.g.
+    /// strongly negative suction).
+    pub fn rupture_dimensionless(&self, p: &Dimensionless) -> Option<Rupture> {
+        let lim = delta1_limit(p);
+        // Scan geometrically from small filling angles (the rising, unstable branch) to the
+        // first negative derivative. The scan start scales with the natural size of a
+        // bridge at high suction, delta1 ~ u^-1/2.
+        let mut a = (0.3 / (1.0 + p.suction.max(0.0)).sqrt()).min(0.3);
+        let mut sa = loop {
+            match shoot(p, a, self.tol) {
+                Some(s) => break s,
+                None => {
+                    a *= 1.5;
+                    if a >= lim {
+                        return None;
+                    }
+                }
+            }
+        };
+        if sa.ddistance_ddelta1 <= 0.0 {
+            // Started past the maximum: walk down until the derivative is positive.
+            let mut b = a;
+            let mut sb = sa;
+            loop {
+                let na = a * 0.5;
+                if na < 1e-7 {
+                    return None;
+                }
+                match shoot(p, na, self.tol) {
+                    Some(s) if s.ddistance_ddelta1 > 0.0 => {
+                        a = na;
+                        sa = s;
+                        break;
+                    }
+                    Some(s) => {
+                        b = na;
+                        sb = s;
+                        a = na;
+                    }
+                    None => return None,
+                }
+            }
+            return self.refine_rupture(p, sa, sb).or(Some(Rupture { distance: sb.distance, delta1: b, shot: sb }));
+        }
+        let mut step = 0.25 * a.max(0.02);
+        loop {
+            let b = (a + step).min(lim);
+            match shoot(p, b, self.tol) {
+                Some(sb) if sb.ddistance_ddelta1 <= 0.0 => return self.refine_rupture(p, sa, sb),
+                Some(sb) => {
+                    a = b;
+                    sa = sb;
+                    step *= 1.5;
+                }
+                None => {
+                    // The branch ends before turning over, or the step jumped past where
+                    // shots fail: refine the step before giving up.
+                    step *= 0.25;
+                    if step < 1e-9 {
+                        return None;
+                    }
+                }
+            }
+            if b >= lim {
+                return None;
+            }
+        }
+    }
+
+    fn refine_rupture(&self, p: &Dimensionless, mut sa: Shot, mut sb: Shot) -> Option<Rupture> {
+        // Illinois on the derivative with a bracket [a, b]: D(a) > 0 >= D(b).
+        let mut side = 0i32;
+        let (mut da, mut db) = (sa.ddistance_ddelta1, sb.ddistance_ddelta1);
+        let mut best = if sa.distance > sb.distance { sa } else { sb };
+        for _ in 0..80 {
+            let m = (sa.delta1 * db - sb.delta1 * da) / (db - da);
+            let m = if m > sa.delta1 && m < sb.delta1 { m } else { 0.5 * (sa.delta1 + sb.delta1) };
+            let sm = shoot(p, m, self.tol)?;
+            if sm.distance > best.distance {
+                best = sm;
+            }
+            // The distance is quadratic at the maximum, so a bracket of width w leaves an
+            // error of order curvature * w^2 in d_rupt: 1e-7 in delta1 is far below tol.
+            if (sb.delta1 - sa.delta1) < 1e-9 || sm.ddistance_ddelta1 == 0.0 {
+                break;
+            }
+            if sm.ddistance_ddelta1 > 0.0 {
+                sa = sm;
+                da = sm.ddistance_ddelta1;
+                if side == 1 {
+                    db *= 0.5;
+                }
+                side = 1;
+            } else {
+                sb = sm;
+                db = sm.ddistance_ddelta1;
+                if side == -1 {
+                    da *= 0.5;
+                }
+                side = -1;
+            }
+            if (sb.delta1 - sa.delta1) < 1e-10 {
+                break;
+            }
+        }
+        Some(Rupture { distance: best.distance, delta1: best.delta1, shot: best })
+    }
+
+    /// Solve `d*(delta1) = target` on a branch, given the rupture point (dimensionless).
+    /// Returns `None` beyond rupture or where the branch does not reach `target`.
+    pub fn solve_on_branch(
+        &self,
+        p: &Dimensionless,
+        rupt: &Rupture,
+        target: f64,
+        branch: Branch,
+        guess: Option<f64>,
+    ) -> Option<Shot> {
+        if target > rupt.distance {
+            return None;
+        }
+        if rupt.distance - target <= self.distance_tol {
+            return Some(rupt.shot);
+        }
+        // Bracket [lo, hi] in delta1 with f = d - target changing sign; `inner` is the
+        // rupture side (f > 0).
+        let inner = rupt.shot;
+        let sign = match branch {
+            Branch::Stable => 1.0,
+            Branch::Unstable => -1.0,
+        };
+        let lim = match branch {
+            Branch::Stable => delta1_limit(p),
+            Branch::Unstable => 1e-9,
+        };
+        // Find an outer point with d < target.
+        let mut outer: Option<Shot> = None;
+        let mut last_in = inner;
+        if let Some(g) = guess {
+            if (g - inner.delta1) * sign > 0.0 {
+                if let Some(s) = shoot(p, g, self.tol) {
+                    if s.distance < target {
+                        outer = Some(s);
+                    } else if s.ddistance_ddelta1 * sign <= 0.0 {
+                        last_in = s;
+                    }
+                }
+            }
+        }
+        let mut step = 0.05 * inner.delta1.max(0.05);
+        let mut fails = 0;
+        while outer.is_none() {
+            let cand = last_in.delta1 + sign * step;
+            let cand = if sign > 0.0 { cand.min(lim) } else { cand.max(lim) };
+            match shoot(p, cand, self.tol) {
+                Some(s) if s.distance < target => outer = Some(s),
+                Some(s) => {
+                    last_in = s;
+                    step *= 2.0;
+                }
+                None => {
+                    step *= 0.3;
+                    fails += 1;
+                    if fails > 40 {
+                        return None;
+                    }
+                }
+            }
+            if (cand - lim).abs() < 1e-12 && outer.is_none() {
+                return None;
+            }
+        }
+        let outer = outer?;
+        // Safeguarded Newton in the bracket (derivative from the variational equations).
+        let (mut a, mut fa) = (last_in, last_in.distance - target);
+        let (mut b, mut fb) = (outer, outer.distance - target);
+        let mut x = if fb.abs() < fa.abs() { b } else { a };
+        for _ in 0..100 {
+            let fx = x.distance - target;
+            if fx.abs() <= self.distance_tol {
+                return Some(x);
+            }
+            let mut next = x.delta1 - fx / x.ddistance_ddelta1;
+            let (l, h) = if a.delta1 < b.delta1 { (a.delta1, b.delta1) } else { (b.delta1, a.delta1) };
+            if !(next > l && next < h) || !next.is_finite() {
+                // Regula falsi fallback keeps the bracket shrinking.
+                next = (a.delta1 * fb - b.delta1 * fa) / (fb - fa);
+                if !(next > l && next < h) {
+                    next = 0.5 * (l + h);
+                }
+            }
+            let s = shoot(p, next, self.tol)?;
+            let fs = s.distance - target;
+            if fs > 0.0 {
+                a = s;
+                fa = fs;
+            } else {
+                b = s;
+                fb = fs;
+            }
+            x = s;
+            if (b.delta1 - a.delta1).abs() < 1e-15 {
+                return Some(x);
+            }
+        }
+        Some(x)
+    }
+
+    /// Solve the stable bridge (SI units). See [`LaplaceYoung::solve_branch`].
+    ///
+    /// ```
+    /// use pendular_core::capillary::laplace_young::LaplaceYoung;
+    /// let b = LaplaceYoung::default().solve(1e-4, 1.2e-4, 1e-6, 0.1745, 2000.0, 0.073).unwrap();
+    /// assert!(b.exists && (b.force - b.force2).abs() < 1e-9 * b.force);
+    /// ```
+    pub fn solve(
+        &self,
+        r1: f64,
+        r2: f64,
+        distance: f64,
+        theta: f64,
+        uc: f64,
+        gamma: f64,
+    ) -> Result<Bridge, InvalidInput> {
+        self.solve_branch(r1, r2, distance, theta, uc, gamma, Branch::Stable)
+    }
+
+    /// Solve a bridge between spheres of radii `r1`, `r2` [m] at surface distance
+    /// `distance` [m] (negative: overlap), contact angle `theta` [rad] in `[0, pi/2)`,
+    /// suction `uc = un - uw` [Pa] and surface tension `gamma` [N/m], on the given branch.
+    /// Beyond rupture (or where no solution exists) `exists` is false and all quantities 0.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve_branch(
+        &self,
+        r1: f64,
+        r2: f64,
+        distance: f64,
+        theta: f64,
+        uc: f64,
+        gamma: f64,
+        branch: Branch,
+    ) -> Result<Bridge, InvalidInput> {
+        let (p, rs, swapped) = nondimensionalise(r1, r2, theta, uc, gamma)?;
+        finite("distance", distance)?;
+        let Some(rupt) = self.rupture_dimensionless(&p) else {
+            return Ok(Bridge::default());
+        };
+        let shot = self.solve_on_branch(&p, &rupt, distance / rs, branch, None);
+        Ok(shot.map_or_else(Bridge::default, |s| to_si(&p, &s, rs, gamma, swapped)))
+    }
+
+    /// Rupture distance `d_rupt` [m] at imposed suction, or `None` where no rupture
+    /// maximum exists in the admissible filling angles.
+    pub fn rupture_distance(
+        &self,
+        r1: f64,
+        r2: f64,
+        theta: f64,
+        uc: f64,
+        gamma: f64,
+    ) -> Result<Option<f64>, InvalidInput> {
+        let (p, rs, _) = nondimensionalise(r1, r2, theta, uc, gamma)?;
+        Ok(self.rupture_dimensionless(&p).map(|r| r.distance * rs))
+    }
+
+    /// The meridian profile of the stable bridge as `(z, y)` points [m]: `z` along the
+    /// axis from the centre of sphere 1 (as given by the caller) towards sphere 2, `y` the
+    /// distance to the axis. Empty when the bridge does not exist.
+    pub fn profile(
+        &self,
+        r1: f64,
+        r2: f64,
+        distance: f64,
+        theta: f64,
+        uc: f64,
+        gamma: f64,
+    ) -> Result<Vec<[f64; 2]>, InvalidInput> {
+        let (p, rs, swapped) = nondimensionalise(r1, r2, theta, uc, gamma)?;
+        finite("distance", distance)?;
+        let Some(rupt) = self.rupture_dimensionless(&p) else { return Ok(vec![]) };
+        let Some(shot) = self.solve_on_branch(&p, &rupt, distance / rs, Branch::Stable, None) else {
+            return Ok(vec![]);
+        };
+        let mut pts = Vec::new();
+        // A step cap gives a smooth curve for plotting; accuracy is unaffected.
+        shoot_impl(&p, shot.delta1, self.tol, Some(&mut pts), 0.02);
+        let dc = 1.0 + p.ratio + shot.distance;
+        Ok(pts
+            .into_iter()
+            .map(|[z, y]| if swapped { [(dc - z) * rs, y * rs] } else { [z * rs, y * rs] })
+            .collect())
+    }
+}
+
+/// Convert a dimensionless shot into SI quantities for the caller's sphere order.
+pub fn to_si(p: &Dimensionless, s: &Shot, rs: f64, gamma: f64, swapped: bool) -> Bridge {
+    let r = p.ratio;
+    let (l, a, v) = (rs, rs * rs, rs * rs * rs);
+    let wet1 = 2.0 * PI * (1.0 - s.delta1.cos()) * a;
+    let wet2 = 2.0 * PI * r * r * (1.0 - s.delta2.cos()) * a;
+    let cl1 = 2.0 * PI * s.delta1.sin() * l;
+    let cl2 = 2.0 * PI * r * s.delta2.sin() * l;
+    let mut b = Bridge {
+        exists: true,
+        delta1: s.delta1,
+        delta2: s.delta2,
+        volume: s.volume * v,
+        area: s.area * a,
+        neck_radius: s.neck_radius * l,
+        force: s.force1 * gamma * l,
+        force2: s.force2 * gamma * l,
+        wetted_area1: wet1,
+        wetted_area2: wet2,
+        contact_line1: cl1,
+        contact_line2: cl2,
+        nn11: 0.5 * (s.area - s.nn33) * a,
+        nn33: s.nn33 * a,
+    };
+    if swapped {
+        std::mem::swap(&mut b.delta1, &mut b.delta2);
+        std::mem::swap(&mut b.force, &mut b.force2);
+        std::mem::swap(&mut b.wetted_area1, &mut b.wetted_area2);
+        std::mem::swap(&mut b.contact_line1, &mut b.contact_line2);
+    }
+    b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn first_integral_and_volumes_agree() {
+        let p = Dimensionless { ratio: 1.3, suction: 10.0, theta: 0.2 };
+        let ly = LaplaceYoung::default();
+        let r = ly.rupture_dimensionless(&p).expect("rupture exists");
+        let s = ly.solve_on_branch(&p, &r, 0.5 * r.distance, Branch::Stable, None).unwrap();
+        assert!((s.force1 - s.force2).abs() < 1e-8 * s.force1, "{s:?}");
+        assert!((s.volume - s.volume_div).abs() < 1e-8 * s.volume, "{s:?}");
+    }
+}
