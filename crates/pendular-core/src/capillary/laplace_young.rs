@@ -36,13 +36,16 @@
 //! `dd*/ddelta1 = 0`, located by a root find on the variational derivative.
 //!
 //! # Precision
-//! The integration tolerance defaults to `1e-11` (relative and absolute, lengths in units
-//! of `R1`) and the distance equation is solved to `|d*(delta1) - d*| < 1e-12`; outputs are
-//! then accurate to about `1e-9` relative (see the convergence test). Within a relative
-//! distance `eps = 1 - d/d_rupt < 1e-6` of rupture, `delta1` is a square-root function of
-//! `eps`, so the distance residual `1e-12` becomes an error of about `sqrt(1e-12 / eps)`
-//! times `1e-6`... in practice a relative error below `1e-6` down to `eps ~ 1e-10`; exactly at
-//! rupture the outputs are those of `delta1*` itself.
+//! The integration tolerance defaults to `1e-9` (relative and absolute, lengths in units
+//! of `R1`) and the distance equation is solved to `|d*(delta1) - d*| < 1e-11`; outputs
+//! then agree with a `1e-13` solve to better than `1e-8` relative (test
+//! `convergence_with_tolerance`; error roughly proportional to `tol`). Near rupture
+//! `delta1 - delta1*` grows like `sqrt(eps)`, `eps = 1 - d/d_rupt`, so a distance error
+//! `e_d` becomes a `delta1` error of order `sqrt(e_d / d_rupt)` once `eps` falls below
+//! `e_d / d_rupt`: with the defaults that happens only within `eps ~ 1e-9` of rupture,
+//! where outputs stay within about `1e-5` relative of the exact values (square-root
+//! sensitivity); for `eps` in `[1e-6, 1]` the `1e-6` bound holds. At `d = d_rupt` exactly the
+//! outputs are those of `delta1*`.
 //!
 //! Overlapping spheres (`d < 0`) are supported while both contact lines lie outside the
 //! overlap lens; the volume is then the true liquid volume (the lens is not subtracted
@@ -60,6 +63,8 @@ const NS: usize = 10;
 const NERR: [usize; 7] = [0, 1, 2, 6, 7, 8, 9];
 
 type State = [f64; NS];
+#[doc(hidden)]
+pub static SHOTS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
 /// Which of the two solutions at imposed suction to return.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -74,15 +79,16 @@ pub enum Branch {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LaplaceYoung {
     /// Relative and absolute tolerance of the ODE integration (dimensionless, lengths in
-    /// units of `R1`). Default `1e-11`.
+    /// units of `R1`). Default `1e-9`: outputs then agree with a `1e-13` solve to about
+    /// `1e-8` relative (example `ly_tol`), 100 times below the `1e-6` requirement.
     pub tol: f64,
-    /// Tolerance on the dimensionless distance residual `|d*(delta1) - d*|`. Default `1e-12`.
+    /// Tolerance on the dimensionless distance residual `|d*(delta1) - d*|`. Default `1e-11`.
     pub distance_tol: f64,
 }
 
 impl Default for LaplaceYoung {
     fn default() -> Self {
-        Self { tol: 1e-11, distance_tol: 1e-12 }
+        Self { tol: 1e-9, distance_tol: 1e-11 }
     }
 }
 
@@ -136,6 +142,9 @@ pub struct Rupture {
     pub delta1: f64,
     /// The bridge at rupture.
     pub shot: Shot,
+    /// Estimate of `-d2(d/R1)/d(delta1)^2` at rupture [1/rad^2] (secant of the
+    /// variational derivative), used to start root finds near rupture.
+    pub curvature: f64,
 }
 
 /// A solved bridge in SI units. Sphere 1 and 2 are as the caller gave them (not reordered).
@@ -225,7 +234,7 @@ fn rhs(x: &State, u: f64) -> State {
     let (z, y, psi) = (x[0], x[1], x[2]);
     let (sp, cp) = psi.sin_cos();
     let inv_y = 1.0 / y;
-    let (dz, dy, dpsi) = (x[3], x[4], x[5]);
+    let (_dz, dy, dpsi) = (x[3], x[4], x[5]);
     [
         cp,
         sp,
@@ -321,6 +330,7 @@ type Recorder<'a> = Option<&'a mut Vec<[f64; 2]>>;
 /// Returns `None` when no physical end point exists for this `delta1` (the profile turns
 /// back, reaches the axis, or a contact line falls inside the other sphere).
 pub fn shoot(p: &Dimensionless, delta1: f64, tol: f64) -> Option<Shot> {
+    SHOTS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     shoot_impl(p, delta1, tol, None, f64::INFINITY)
 }
 
@@ -513,7 +523,7 @@ impl LaplaceYoung {
         if !(tol > 1e-14 && tol < 1e-3) {
             return Err(InvalidInput::new("tol", format!("must be in (1e-14, 1e-3), got {tol}")));
         }
-        Ok(Self { tol, distance_tol: (tol * 0.1).max(1e-14) })
+        Ok(Self { tol, distance_tol: (tol * 0.01).max(1e-14) })
     }
 
     /// The rupture point at imposed suction: the maximum of `d*(delta1)`, found as the root
@@ -522,6 +532,44 @@ impl LaplaceYoung {
     /// Returns `None` where no maximum exists in the admissible range of `delta1` (e.g.
     /// strongly negative suction).
     pub fn rupture_dimensionless(&self, p: &Dimensionless) -> Option<Rupture> {
+        // Fast path: the derivative is nearly linear in delta1 around its root, so an
+        // unbracketed secant from the natural bridge size converges in a few shots; any
+        // trouble (failed shot, divergence) falls back to the bracketing scan below.
+        if let Some(r) = self.rupture_secant(p) {
+            return Some(r);
+        }
+        self.rupture_scan(p)
+    }
+
+    fn rupture_secant(&self, p: &Dimensionless) -> Option<Rupture> {
+        let lim = delta1_limit(p);
+        let a0 = (0.6 / (1.0 + p.suction.max(0.0)).sqrt()).min(0.6);
+        let mut s0 = shoot(p, a0, self.tol)?;
+        let mut s1 = shoot(p, a0 * 1.2, self.tol)?;
+        for _ in 0..30 {
+            let (d0, d1) = (s0.ddistance_ddelta1, s1.ddistance_ddelta1);
+            let slope = (d1 - d0) / (s1.delta1 - s0.delta1);
+            if !(slope < 0.0) {
+                return None;
+            }
+            let next = s1.delta1 - d1 / slope;
+            // Limit each move to keep the secant on the hump it started on.
+            let next = next.clamp(0.5 * s1.delta1, (2.0 * s1.delta1).min(lim));
+            let sn = shoot(p, next, self.tol)?;
+            s0 = s1;
+            s1 = sn;
+            if sn.ddistance_ddelta1.abs() < 1e-8 || (s1.delta1 - s0.delta1).abs() < 1e-10 {
+                let curvature = ((s0.ddistance_ddelta1 - s1.ddistance_ddelta1)
+                    / (s1.delta1 - s0.delta1))
+                    .abs()
+                    .max(1e-3);
+                return Some(Rupture { distance: sn.distance, delta1: sn.delta1, shot: sn, curvature });
+            }
+        }
+        None
+    }
+
+    fn rupture_scan(&self, p: &Dimensionless) -> Option<Rupture> {
         let lim = delta1_limit(p);
         // Scan geometrically from small filling angles (the rising, unstable branch) to the
         // first negative derivative. The scan start scales with the natural size of a
@@ -549,7 +597,6 @@ impl LaplaceYoung {
                 }
                 match shoot(p, na, self.tol) {
                     Some(s) if s.ddistance_ddelta1 > 0.0 => {
-                        a = na;
                         sa = s;
                         break;
                     }
@@ -561,7 +608,12 @@ impl LaplaceYoung {
                     None => return None,
                 }
             }
-            return self.refine_rupture(p, sa, sb).or(Some(Rupture { distance: sb.distance, delta1: b, shot: sb }));
+            return self.refine_rupture(p, sa, sb).or(Some(Rupture {
+                distance: sb.distance,
+                delta1: b,
+                shot: sb,
+                curvature: 1.0,
+            }));
         }
         let mut step = 0.25 * a.max(0.02);
         loop {
@@ -605,6 +657,11 @@ impl LaplaceYoung {
             if (sb.delta1 - sa.delta1) < 1e-9 || sm.ddistance_ddelta1 == 0.0 {
                 break;
             }
+            // |D| small enough that the distance is at its maximum to within
+            // D^2 / (2 d'') ~ 1e-16: further iterations cannot change d_rupt.
+            if sm.ddistance_ddelta1.abs() < 1e-8 {
+                break;
+            }
             if sm.ddistance_ddelta1 > 0.0 {
                 sa = sm;
                 da = sm.ddistance_ddelta1;
@@ -624,7 +681,8 @@ impl LaplaceYoung {
                 break;
             }
         }
-        Some(Rupture { distance: best.distance, delta1: best.delta1, shot: best })
+        let curvature = ((sa.ddistance_ddelta1 - sb.ddistance_ddelta1) / (sb.delta1 - sa.delta1)).abs().max(1e-3);
+        Some(Rupture { distance: best.distance, delta1: best.delta1, shot: best, curvature })
     }
 
     /// Solve `d*(delta1) = target` on a branch, given the rupture point (dimensionless).
@@ -654,6 +712,31 @@ impl LaplaceYoung {
             Branch::Stable => delta1_limit(p),
             Branch::Unstable => 1e-9,
         };
+        // Without a caller's guess, the parabola d = d_r - c (delta1 - delta1*)^2 / 2 about
+        // the rupture point gives one; it is exact near rupture, where roots are hardest.
+        let guess = guess.or_else(|| {
+            Some(inner.delta1 + sign * (2.0 * (rupt.distance - target) / rupt.curvature).sqrt())
+        });
+        // Fast path: plain Newton from the guess, kept on the branch's side of delta1*.
+        // d(delta1) is unimodal, so a converged root with the branch's slope sign is the
+        // branch's unique root; otherwise the bracketed search below takes over.
+        if let Some(g) = guess {
+            let mut x = g;
+            for _ in 0..12 {
+                if (x - inner.delta1) * sign <= 0.0 || (sign > 0.0 && x >= lim) || x <= 0.0 {
+                    break;
+                }
+                let Some(sx) = shoot(p, x, self.tol) else { break };
+                let fx = sx.distance - target;
+                if sx.ddistance_ddelta1 * sign >= 0.0 {
+                    break;
+                }
+                if fx.abs() <= self.distance_tol {
+                    return Some(sx);
+                }
+                x -= fx / sx.ddistance_ddelta1;
+            }
+        }
         // Find an outer point with d < target.
         let mut outer: Option<Shot> = None;
         let mut last_in = inner;
