@@ -401,7 +401,8 @@ impl BridgeTable {
     /// ```
     /// use pendular_core::capillary::table::{BridgeTable, Lookup, TableSpec};
     /// let t = BridgeTable::build(TableSpec::new(0.1745, (1.0, 1.25), (5.0, 50.0))).unwrap();
-    /// match t.lookup(1e-4, 1.1e-4, 1e-6, 3000.0, 0.073) {
+    /// // uc R1 / gamma = 13.7 lies in the table's (5, 50).
+    /// match t.lookup(1e-4, 1.1e-4, 1e-6, 10000.0, 0.073) {
     ///     Lookup::Bridge(b) => assert!(b.force > 0.0),
     ///     other => panic!("{other:?}"),
     /// }
