@@ -1,1 +1,131 @@
-//! Per-bridge microstructure tensors (filled by the capillary work).
+//! Per-bridge microstructure tensors of Duriez, Eghbalian, Wan & Darve (2017),
+//! doi:10.1016/j.jmps.2017.03.006, Eqs. 21-25, specialised to two spheres.
+//!
+//! For one bridge with unit axis `e` (centre 1 to centre 2) the contributions are
+//! - volume: `Vm I` [m^3];
+//! - wetted caps: `R1 C1 + R2 C2` [m^3], `C_i = ∫cap_i n⊗n dS` (closed form in
+//!   [`cap_nn`]; sphere 2's cap axis is `-e`, which leaves `e⊗e` unchanged);
+//! - meniscus: `Sm I - ∫Sm n⊗n dS = Sm I - nn33 e⊗e - nn11 (I - e⊗e)` [m^2];
+//! - contact lines: `R1 G1 + R2 G2` [m^2], `G_i = ∫Gamma_i nu⊗n dl` ([`contact_line_nu_n`]).
+//!
+//! The capillary stress of Eq. 25 sums `-(1/V) [uc (volume + wetted) + gamma (meniscus +
+//! contact_line)]` over bridges. By the equilibrium of each bridge (liquid and interface as
+//! one free body) this per-bridge sum equals `F (R1 + R2 + d) e⊗e` as a full tensor
+//! ([`BridgeTensors::capillary_sum`]); the tests check it to solver precision. For
+//! overlapping spheres (`d < 0`) the two full caps overlap and the identity needs the lens
+//! volume removed from `Vm`; these functions take the bridge as given.
+
+use crate::capillary::laplace_young::Bridge;
+
+/// A 3x3 tensor, row-major.
+pub type Tensor = [[f64; 3]; 3];
+
+fn axial_split(a: f64, b: f64, e: [f64; 3]) -> Tensor {
+    // a e⊗e + b (I - e⊗e)
+    let mut t = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            let ee = e[i] * e[j];
+            t[i][j] = a * ee + b * ((i == j) as u8 as f64 - ee);
+        }
+    }
+    t
+}
+
+fn add(a: &Tensor, b: &Tensor, sb: f64) -> Tensor {
+    let mut t = *a;
+    for i in 0..3 {
+        for j in 0..3 {
+            t[i][j] += sb * b[i][j];
+        }
+    }
+    t
+}
+
+fn unit(e: [f64; 3]) -> [f64; 3] {
+    let n = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
+    [e[0] / n, e[1] / n, e[2] / n]
+}
+
+/// `∫cap n⊗n dS` [m^2] over a spherical cap of radius `radius` [m] and half-angle `delta`
+/// [rad] about the axis `e` (any sign, normalised here):
+/// `2 pi R^2 [ (1 - cos^3 d)/3 e⊗e + (2/3 - cos d + cos^3 d / 3)/2 (I - e⊗e) ]`.
+/// Its trace is the cap area `2 pi R^2 (1 - cos d)`.
+///
+/// ```
+/// use pendular_core::analysis::microstructure::cap_nn;
+/// let c = cap_nn(1.0, std::f64::consts::PI, [0.0, 0.0, 1.0]);
+/// // the whole sphere: 4 pi R^2 / 3 I
+/// assert!((c[0][0] - 4.0 * std::f64::consts::PI / 3.0).abs() < 1e-12);
+/// ```
+pub fn cap_nn(radius: f64, delta: f64, e: [f64; 3]) -> Tensor {
+    let c = delta.cos();
+    let c3 = c * c * c;
+    let k = 2.0 * std::f64::consts::PI * radius * radius;
+    axial_split(k * (1.0 - c3) / 3.0, k * (2.0 / 3.0 - c + c3 / 3.0) / 2.0, unit(e))
+}
+
+/// `∫Gamma nu⊗n dl` [m] on the contact circle of a cap of radius `radius` [m], half-angle
+/// `delta` [rad] about `e`, contact angle `theta` [rad]; `nu` the meniscus conormal
+/// (`nu·n = sin theta`): `R sin(d) pi [2 sin(theta+d) cos(d) e⊗e - cos(theta+d) sin(d) (I - e⊗e)]`.
+/// Its trace is `Gamma sin theta`, `Gamma = 2 pi R sin d`.
+pub fn contact_line_nu_n(radius: f64, delta: f64, theta: f64, e: [f64; 3]) -> Tensor {
+    let (sd, cd) = delta.sin_cos();
+    let k = radius * sd * std::f64::consts::PI;
+    axial_split(k * 2.0 * (theta + delta).sin() * cd, -k * (theta + delta).cos() * sd, unit(e))
+}
+
+/// The four microstructure contributions of one bridge.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BridgeTensors {
+    /// `Vm I` [m^3].
+    pub volume: Tensor,
+    /// `R1 C1 + R2 C2` [m^3].
+    pub wetted: Tensor,
+    /// `Sm I - ∫Sm n⊗n dS` [m^2].
+    pub meniscus: Tensor,
+    /// `R1 G1 + R2 G2` [m^2].
+    pub contact_line: Tensor,
+}
+
+impl BridgeTensors {
+    /// `uc (volume + wetted) + gamma (meniscus + contact_line)` [N m], with suction `uc`
+    /// [Pa] and surface tension `gamma` [N/m]: equals `F (R1 + R2 + d) e⊗e` at equilibrium.
+    pub fn capillary_sum(&self, uc: f64, gamma: f64) -> Tensor {
+        let a = add(&self.volume, &self.wetted, 1.0);
+        let b = add(&self.meniscus, &self.contact_line, 1.0);
+        let mut t = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                t[i][j] = uc * a[i][j] + gamma * b[i][j];
+            }
+        }
+        t
+    }
+}
+
+/// Microstructure contributions of a solved bridge between spheres of radii `r1`, `r2`
+/// [m] (the bridge's sphere order), contact angle `theta` [rad], axis `e` from centre 1 to
+/// centre 2 (normalised here). A bridge with `exists == false` gives zero tensors.
+pub fn bridge_tensors(r1: f64, r2: f64, theta: f64, bridge: &Bridge, e: [f64; 3]) -> BridgeTensors {
+    if !bridge.exists {
+        let z = [[0.0; 3]; 3];
+        return BridgeTensors { volume: z, wetted: z, meniscus: z, contact_line: z };
+    }
+    let e = unit(e);
+    let wetted = add(&cap_nn(r1, bridge.delta1, e), &cap_nn(r2, bridge.delta2, e), r2 / r1);
+    let wetted = wetted.map(|row| row.map(|v| v * r1));
+    let cl = add(
+        &contact_line_nu_n(r1, bridge.delta1, theta, e),
+        &contact_line_nu_n(r2, bridge.delta2, theta, e),
+        r2 / r1,
+    )
+    .map(|row| row.map(|v| v * r1));
+    let sm = bridge.area;
+    BridgeTensors {
+        volume: axial_split(bridge.volume, bridge.volume, e),
+        wetted,
+        meniscus: axial_split(sm - bridge.nn33, sm - bridge.nn11, e),
+        contact_line: cl,
+    }
+}

@@ -1,1 +1,3 @@
 //! io (filled by the engine work).
+
+pub mod table_cache;
