@@ -1,0 +1,236 @@
+//! Physics and numerics checks of the exact Laplace-Young solver.
+use pendular_core::capillary::laplace_young::*;
+use std::f64::consts::PI;
+
+const GAMMA: f64 = 0.073;
+
+/// A spread of bridges: ratios 1-10, angles 0-60 deg, dimensionless suctions 0.5-1000,
+/// distances from touching to 99 % of rupture.
+fn cases() -> Vec<(f64, f64, f64, f64, f64)> {
+    let r1 = 1e-4;
+    let mut out = vec![];
+    for ratio in [1.0, 1.5, 3.0, 10.0] {
+        for theta_deg in [0.0f64, 10.0, 30.0, 60.0] {
+            for u in [0.5, 5.0, 50.0, 1000.0] {
+                let uc = u * GAMMA / r1;
+                let dr = LaplaceYoung::default()
+                    .rupture_distance(r1, ratio * r1, theta_deg.to_radians(), uc, GAMMA)
+                    .unwrap()
+                    .expect("rupture exists for positive suction");
+                for f in [0.0, 0.3, 0.7, 0.99] {
+                    out.push((r1, ratio * r1, f * dr, theta_deg.to_radians(), uc));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Eq. 30 from both spheres must agree: their difference is the drift of the first
+/// integral of the meridian ODE, of order the integration tolerance (1e-9) times the
+/// profile length; 1e-7 leaves a margin of 100.
+#[test]
+fn force_from_sphere_1_equals_force_from_sphere_2() {
+    for (r1, r2, d, th, uc) in cases() {
+        let b = LaplaceYoung::default().solve(r1, r2, d, th, uc, GAMMA).unwrap();
+        assert!(b.exists, "{r1} {r2} {d} {th} {uc}");
+        assert!((b.force - b.force2).abs() < 1e-7 * b.force, "{b:?}");
+    }
+}
+
+/// Eq. 36 (Duriez et al. 2017, Appendix B) is an exact identity of equilibrium bridges;
+/// both sides are O(F l) and computed from quadratures accurate to ~1e-9: bound 1e-7.
+#[test]
+fn eq36_identity_holds() {
+    for (r1, r2, d, th, uc) in cases() {
+        let b = LaplaceYoung::default().solve(r1, r2, d, th, uc, GAMMA).unwrap();
+        let lhs = uc * (3.0 * b.volume + r1 * b.wetted_area1 + r2 * b.wetted_area2)
+            + GAMMA * (2.0 * b.area + (r1 * b.contact_line1 + r2 * b.contact_line2) * th.sin());
+        let rhs = (uc * PI * r1 * r1 * b.delta1.sin().powi(2) + GAMMA * b.contact_line1 * (th + b.delta1).sin())
+            * (r1 + r2 + d);
+        assert!((lhs - rhs).abs() < 1e-7 * rhs.abs(), "lhs {lhs} rhs {rhs} for {b:?}");
+    }
+}
+
+/// Two independent quadratures (Pappus `∫ pi y^2 dz` minus caps, and the divergence form
+/// `(1/3) ∮ x·n dS`) agree to the integration accuracy: bound 1e-7 relative.
+#[test]
+fn volume_from_two_quadratures_agrees() {
+    let ly = LaplaceYoung::default();
+    for ratio in [1.0, 2.0, 10.0] {
+        for theta in [0.0, 0.5, 1.0] {
+            for u in [-0.5, 0.0, 2.0, 100.0] {
+                let p = Dimensionless { ratio, suction: u, theta };
+                let Some(r) = ly.rupture_dimensionless(&p) else { continue };
+                for f in [-0.02, 0.0, 0.5, 0.999] {
+                    let target = if f < 0.0 { f * r.distance.abs() } else { f * r.distance };
+                    if let Some(s) = ly.solve_on_branch(&p, &r, target, Branch::Stable, None) {
+                        assert!((s.volume - s.volume_div).abs() < 1e-7 * s.volume, "{p:?} {s:?}");
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The vanishing bridge between touching spheres: F -> 2 pi R* gamma cos(theta),
+/// R* = 2 R1 R2 / (R1 + R2). The correction is O(delta1) ~ O(u^-1/2): at u = 1e6 it is
+/// below 1e-2, and it must shrink as u grows.
+#[test]
+fn vanishing_bridge_force_limit() {
+    for (ratio, theta) in [(1.0, 0.0f64), (2.0, 0.3), (5.0, 0.8)] {
+        let rs = 2.0 * ratio / (1.0 + ratio);
+        let limit = 2.0 * PI * rs * theta.cos();
+        let mut prev = f64::INFINITY;
+        for u in [1e3, 1e4, 1e5, 1e6] {
+            let b = LaplaceYoung::default().solve(1.0, ratio, 0.0, theta, u, 1.0).unwrap();
+            let rel = (b.force / limit - 1.0).abs();
+            assert!(rel < prev, "ratio {ratio} theta {theta} u {u}: {rel} !< {prev}");
+            prev = rel;
+        }
+        assert!(prev < 1e-2, "ratio {ratio} theta {theta}: {prev}");
+    }
+}
+
+/// Equal spheres: the bridge is mirror symmetric, delta1 = delta2 to solver precision.
+#[test]
+fn equal_radii_give_equal_filling_angles() {
+    for th in [0.0, 0.4] {
+        for uc in [100.0, 5000.0] {
+            let b = LaplaceYoung::default().solve(1e-4, 1e-4, 2e-6, th, uc, GAMMA).unwrap();
+            assert!((b.delta1 - b.delta2).abs() < 1e-8 * b.delta1, "{b:?}");
+        }
+    }
+}
+
+/// Swapping the spheres swaps the per-sphere outputs and leaves the rest unchanged.
+#[test]
+fn sphere_order_does_not_matter() {
+    let ly = LaplaceYoung::default();
+    let a = ly.solve(1e-4, 3e-4, 1e-5, 0.2, 2000.0, GAMMA).unwrap();
+    let b = ly.solve(3e-4, 1e-4, 1e-5, 0.2, 2000.0, GAMMA).unwrap();
+    assert_eq!(a.delta1, b.delta2);
+    assert_eq!(a.wetted_area1, b.wetted_area2);
+    assert_eq!(a.contact_line2, b.contact_line1);
+    assert_eq!(a.volume, b.volume);
+    assert_eq!(a.force, b.force2);
+}
+
+/// Outputs converge with the integration tolerance: the 1e-9 default agrees with a
+/// 1e-13 solve to 1e-7 relative (measured ~1e-8), the 1e-11 one to 1e-9.
+#[test]
+fn convergence_with_tolerance() {
+    let fine = LaplaceYoung::with_tolerance(1e-13).unwrap();
+    for (tol, bound) in [(1e-9, 1e-7), (1e-11, 1e-9)] {
+        let ly = LaplaceYoung::with_tolerance(tol).unwrap();
+        for (r1, r2, d, th, uc) in [(1e-4, 1.2e-4, 1e-6, 0.17, 14600.0), (1e-4, 5e-4, 5e-6, 0.5, 300.0), (1e-4, 1e-4, 0.0, 0.0, 1e5)] {
+            let a = ly.solve(r1, r2, d, th, uc, GAMMA).unwrap();
+            let b = fine.solve(r1, r2, d, th, uc, GAMMA).unwrap();
+            for (x, y) in [(a.force, b.force), (a.volume, b.volume), (a.delta1, b.delta1), (a.delta2, b.delta2), (a.area, b.area), (a.nn33, b.nn33), (a.neck_radius, b.neck_radius)] {
+                assert!(((x - y) / y).abs() < bound, "tol {tol}: {x} vs {y}");
+            }
+        }
+    }
+}
+
+/// At the rupture point dd/ddelta1 = 0: the variational derivative is ~0 there, a central
+/// finite difference of the distance confirms it (difference / step below 1e-5, against
+/// slopes of order 1 away from rupture), and the two branches meet.
+#[test]
+fn rupture_is_where_the_branches_meet() {
+    let ly = LaplaceYoung::default();
+    for (ratio, u, theta) in [(1.0, 10.0, 0.0), (1.1, 20.0, 10f64.to_radians()), (4.0, 2.0, 0.6), (1.5, 0.0, 0.3), (1.5, -0.5, 0.3)] {
+        let p = Dimensionless { ratio, suction: u, theta };
+        let r = ly.rupture_dimensionless(&p).unwrap();
+        assert!(r.shot.ddistance_ddelta1.abs() < 1e-6, "{r:?}");
+        let h = 1e-4;
+        let a = shoot(&p, r.delta1 - h, ly.tol).unwrap();
+        let b = shoot(&p, r.delta1 + h, ly.tol).unwrap();
+        assert!(((b.distance - a.distance) / (2.0 * h)).abs() < 1e-5, "{a:?} {b:?}");
+        assert!(a.distance < r.distance && b.distance < r.distance);
+        // Both branches at 1 - 1e-8 of rupture have delta1 within ~sqrt(2e-8 d_r / c).
+        let t = r.distance * (1.0 - 1e-8);
+        let s = ly.solve_on_branch(&p, &r, t, Branch::Stable, None).unwrap();
+        let v = ly.solve_on_branch(&p, &r, t, Branch::Unstable, None).unwrap();
+        assert!(s.delta1 > r.delta1 && v.delta1 < r.delta1);
+        assert!(s.delta1 - v.delta1 < 1e-2, "{} {}", s.delta1, v.delta1);
+        // The stable branch is the larger-volume one.
+        assert!(s.volume > v.volume);
+        // Beyond rupture there is no bridge.
+        assert!(ly.solve_on_branch(&p, &r, r.distance * (1.0 + 1e-6), Branch::Stable, None).is_none());
+    }
+}
+
+#[test]
+fn stable_branch_has_the_larger_volume() {
+    let ly = LaplaceYoung::default();
+    for (r1, r2, th, uc) in [(1e-4, 1e-4, 0.0, 2000.0), (1e-4, 3e-4, 0.5, 500.0)] {
+        let dr = ly.rupture_distance(r1, r2, th, uc, GAMMA).unwrap().unwrap();
+        for f in [0.2, 0.6, 0.95] {
+            let s = ly.solve_branch(r1, r2, f * dr, th, uc, GAMMA, Branch::Stable).unwrap();
+            let u = ly.solve_branch(r1, r2, f * dr, th, uc, GAMMA, Branch::Unstable).unwrap();
+            assert!(s.exists && u.exists);
+            assert!(s.volume > u.volume && s.neck_radius > u.neck_radius && s.delta1 > u.delta1);
+        }
+    }
+}
+
+#[test]
+fn beyond_rupture_does_not_exist_and_is_zero() {
+    let ly = LaplaceYoung::default();
+    let dr = ly.rupture_distance(1e-4, 1.2e-4, 0.1, 3000.0, GAMMA).unwrap().unwrap();
+    let b = ly.solve(1e-4, 1.2e-4, dr * 1.001, 0.1, 3000.0, GAMMA).unwrap();
+    assert!(!b.exists);
+    assert_eq!(b, Bridge::default());
+}
+
+/// Overlaps (d < 0), zero and negative suction solve where solutions exist.
+#[test]
+fn overlap_zero_and_negative_suction() {
+    let ly = LaplaceYoung::default();
+    let b = ly.solve(1e-4, 1.2e-4, -1e-6, 0.17, 2000.0, GAMMA).unwrap();
+    assert!(b.exists && b.volume > 0.0 && (b.force - b.force2).abs() < 1e-7 * b.force);
+    let c = ly.solve(1e-4, 1.2e-4, 0.0, 0.17, 2000.0, GAMMA).unwrap();
+    assert!(b.delta1 > c.delta1, "more overlap, larger filling angle on the stable branch");
+    for uc in [0.0, -200.0] {
+        let b = ly.solve(1e-4, 1.5e-4, 1e-5, 0.3, uc, GAMMA).unwrap();
+        assert!(b.exists && (b.force - b.force2).abs() < 1e-7 * b.force.abs(), "{uc}: {b:?}");
+    }
+}
+
+#[test]
+fn invalid_input_names_the_parameter() {
+    let ly = LaplaceYoung::default();
+    let cases: [(&str, (f64, f64, f64, f64, f64, f64)); 7] = [
+        ("r1", (0.0, 1e-4, 0.0, 0.1, 1e3, GAMMA)),
+        ("r2", (1e-4, -1e-4, 0.0, 0.1, 1e3, GAMMA)),
+        ("distance", (1e-4, 1e-4, f64::NAN, 0.1, 1e3, GAMMA)),
+        ("contact_angle", (1e-4, 1e-4, 0.0, PI / 2.0, 1e3, GAMMA)),
+        ("contact_angle", (1e-4, 1e-4, 0.0, -0.1, 1e3, GAMMA)),
+        ("suction", (1e-4, 1e-4, 0.0, 0.1, f64::INFINITY, GAMMA)),
+        ("surface_tension", (1e-4, 1e-4, 0.0, 0.1, 1e3, 0.0)),
+    ];
+    for (name, (a, b, d, t, u, g)) in cases {
+        let e = ly.solve(a, b, d, t, u, g).unwrap_err();
+        assert_eq!(e.parameter, name, "{e}");
+        assert!(e.to_string().contains(name));
+    }
+}
+
+/// The profile starts on sphere 1's contact line and ends on sphere 2's, whichever order
+/// the spheres are given in.
+#[test]
+fn profile_ends_on_both_contact_lines() {
+    let ly = LaplaceYoung::default();
+    let (r1, r2, d) = (2e-4, 1e-4, 1e-5);
+    let b = ly.solve(r1, r2, d, 0.2, 2000.0, GAMMA).unwrap();
+    let pts = ly.profile(r1, r2, d, 0.2, 2000.0, GAMMA).unwrap();
+    assert!(pts.len() > 20);
+    let first = pts[0];
+    let last = *pts.last().unwrap();
+    let c2 = r1 + r2 + d;
+    let p1 = [r1 * b.delta1.cos(), r1 * b.delta1.sin()];
+    let p2 = [c2 - r2 * b.delta2.cos(), r2 * b.delta2.sin()];
+    let close = |a: [f64; 2], b: [f64; 2]| ((a[0] - b[0]).hypot(a[1] - b[1])) < 1e-9 * r1;
+    assert!((close(first, p1) && close(last, p2)) || (close(first, p2) && close(last, p1)), "{first:?} {last:?} {p1:?} {p2:?}");
+}
