@@ -887,7 +887,7 @@ impl LaplaceYoung {
         };
         let mut pts = Vec::new();
         // A step cap gives a smooth curve for plotting; accuracy is unaffected.
-        shoot_impl(&p, shot.delta1, self.tol, Some(&mut pts), 0.02);
+        shoot_impl(&p, shot.delta1, self.tol, Some(&mut pts), 0.01 * shot.delta1.sin().max(0.01));
         let dc = 1.0 + p.ratio + shot.distance;
         Ok(pts
             .into_iter()
