@@ -1,10 +1,113 @@
-"""`pendular bridge` (filled by its issue's work)."""
+"""`pendular bridge`: solve one capillary bridge exactly, print it, optionally plot it.
+
+Example::
+
+    pendular bridge --r1 1.25e-4 --r2 1.5e-4 --distance 2e-6 --suction 4000 --theta-deg 10
+    pendular bridge --r1 1e-4 --r2 1e-4 --distance 0 --suction 2000 --json
+    pendular bridge --r1 1e-4 --r2 2e-4 --distance 5e-6 --suction 1000 --plot bridge.png
+"""
 from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
 
 
 def add_parser(sub):
-    return sub.add_parser("bridge", help="(not yet available)")
+    p = sub.add_parser(
+        "bridge",
+        help="solve one capillary bridge exactly (Laplace-Young) and print or plot it",
+        description="Solve the stable Laplace-Young capillary bridge between two spheres (SI units).",
+    )
+    p.add_argument("--r1", type=float, required=True, help="radius of sphere 1 [m]")
+    p.add_argument("--r2", type=float, required=True, help="radius of sphere 2 [m]")
+    p.add_argument("--distance", type=float, required=True,
+                   help="surface-to-surface distance [m] (0 touching, < 0 overlap)")
+    p.add_argument("--suction", type=float, required=True, help="suction uc = u_gas - u_liquid [Pa]")
+    p.add_argument("--surface-tension", type=float, default=0.073, help="surface tension [N/m] (default 0.073)")
+    p.add_argument("--theta-deg", type=float, default=0.0, help="contact angle [deg] in [0, 90) (default 0)")
+    p.add_argument("--unstable", action="store_true", help="return the unstable (smaller-volume) solution")
+    p.add_argument("--json", action="store_true", help="print the bridge as JSON")
+    p.add_argument("--plot", metavar="PNG", help="draw the meniscus between the two spheres into this file")
+    return p
+
+
+def _bridge_dict(args):
+    from pendular import capillary
+
+    theta = math.radians(args.theta_deg)
+    b = capillary.solve(args.r1, args.r2, args.distance, args.suction, args.surface_tension, theta,
+                        stable=not args.unstable)
+    out = {
+        "r1_m": args.r1, "r2_m": args.r2, "distance_m": args.distance, "suction_pa": args.suction,
+        "surface_tension_n_per_m": args.surface_tension, "contact_angle_rad": theta,
+        "branch": "unstable" if args.unstable else "stable",
+        "rupture_distance_m": float(capillary.rupture_distance(args.r1, args.r2, args.suction,
+                                                               args.surface_tension, theta)),
+    }
+    units = {"exists": "", "delta1": "rad", "delta2": "rad", "volume": "m3", "area": "m2", "neck_radius": "m",
+             "force": "N", "force2": "N", "wetted_area1": "m2", "wetted_area2": "m2", "contact_line1": "m",
+             "contact_line2": "m", "nn11": "m2", "nn33": "m2"}
+    for k, u in units.items():
+        v = getattr(b, k)
+        out[f"{k}_{u}" if u else k] = bool(v) if k == "exists" else float(v)
+    return out, theta
+
+
+def _plot(args, theta, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from pendular import capillary
+
+    z, y = capillary.profile(args.r1, args.r2, args.distance, args.suction, args.surface_tension, theta)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    c2 = args.r1 + args.r2 + args.distance
+    for c, r in ((0.0, args.r1), (c2, args.r2)):
+        ax.add_patch(plt.Circle((c, 0.0), r, color="0.75", zorder=1))
+    if len(z):
+        zz = np.concatenate([z, z[::-1]])
+        yy = np.concatenate([y, -y[::-1]])
+        ax.fill(zz, yy, color="tab:blue", alpha=0.35, zorder=0, label="liquid")
+        ax.plot(z, y, "tab:blue", z, -y, "tab:blue", zorder=2)
+        title = "meniscus"
+    else:
+        title = "no bridge (beyond rupture)"
+    ax.set_aspect("equal")
+    ax.set_xlim(-1.1 * args.r1, c2 + 1.1 * args.r2)
+    h = 1.1 * max(args.r1, args.r2)
+    ax.set_ylim(-h, h)
+    ax.set_xlabel("z [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"{title}: uc = {args.suction:g} Pa, theta = {args.theta_deg:g} deg, d = {args.distance:g} m")
+    fig.tight_layout()
+    # Atomic write: a temporary file in the target folder, then rename.
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(suffix=".png", dir=folder)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=150)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        plt.close(fig)
 
 
 def main(args) -> int:
-    raise ValueError("'pendular bridge' is not available yet in this build")
+    out, theta = _bridge_dict(args)
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        width = max(len(k) for k in out)
+        for k, v in out.items():
+            print(f"{k:<{width}}  {v:.10g}" if isinstance(v, float) else f"{k:<{width}}  {v}")
+    if args.plot:
+        _plot(args, theta, args.plot)
+        if not args.json:
+            print(f"plot written to {args.plot}")
+    return 0
