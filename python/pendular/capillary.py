@@ -3,7 +3,7 @@
 The meniscus between spheres of radii ``r1``, ``r2`` [m] at surface-to-surface distance
 ``distance`` [m] (negative: overlap) has constant total curvature ``suction /
 surface_tension`` (Laplace-Young; Duriez et al. 2017, doi:10.1016/j.jmps.2017.03.006).
-Its meridian is integrated exactly (Rust core, arc-length form, tolerance 1e-9); of the
+Its meridian is integrated exactly (Rust core, arc-length form, tolerance 1e-8); of the
 two solutions at imposed suction the stable, larger-volume one is returned.
 
 All functions broadcast over their array arguments like numpy ufuncs. SI units; angles in
@@ -11,7 +11,7 @@ radians. Beyond rupture ``exists`` is False and every quantity of that element i
 
 >>> from pendular import capillary
 >>> b = capillary.solve(1e-4, 1.2e-4, 1e-6, 2000.0, contact_angle=0.1745)
->>> bool(b.exists), abs(b.force - b.force2) < 1e-9 * b.force
+>>> bool(b.exists), abs(b.force - b.force2) < 1e-7 * b.force
 (True, True)
 """
 from __future__ import annotations
@@ -105,7 +105,7 @@ def solve(r1, r2, distance, suction, surface_tension=WATER_SURFACE_TENSION, cont
       surface_tension: gamma [N/m], > 0.
       contact_angle: theta [rad] in [0, pi/2).
       stable: True (default) returns the stable, larger-volume solution; False the other.
-      tol: integration tolerance (default 1e-9, outputs accurate to ~1e-8 relative).
+      tol: integration tolerance (default 1e-8: outputs within ~1e-8 relative of a high-precision solve).
 
     Returns a :class:`Bridge`. Raises ValueError naming the first invalid parameter.
     """

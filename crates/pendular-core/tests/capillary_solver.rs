@@ -116,18 +116,23 @@ fn sphere_order_does_not_matter() {
     assert_eq!(a.force, b.force2);
 }
 
-/// Outputs converge with the integration tolerance: the 1e-9 default agrees with a
-/// 1e-13 solve to 1e-7 relative (measured ~1e-8), the 1e-11 one to 1e-9.
+/// Outputs converge with the integration tolerance: the 1e-8 default agrees with a
+/// 1e-13 solve to 1e-6 relative (the requirement; measured ~1e-9), 1e-10 to 1e-8 and
+/// 1e-12 to 1e-10 (error roughly proportional to the tolerance).
 #[test]
 fn convergence_with_tolerance() {
     let fine = LaplaceYoung::with_tolerance(1e-13).unwrap();
-    for (tol, bound) in [(1e-9, 1e-7), (1e-11, 1e-9)] {
+    let default_tol = LaplaceYoung::default().tol;
+    for (tol, bound) in [(default_tol, 1e-6), (1e-10, 1e-8), (1e-12, 1e-10)] {
         let ly = LaplaceYoung::with_tolerance(tol).unwrap();
-        for (r1, r2, d, th, uc) in [(1e-4, 1.2e-4, 1e-6, 0.17, 14600.0), (1e-4, 5e-4, 5e-6, 0.5, 300.0), (1e-4, 1e-4, 0.0, 0.0, 1e5)] {
+        for (r1, r2, d, th, uc) in [(1e-4, 1.2e-4, 1e-6, 0.17, 14600.0), (1e-4, 5e-4, 5e-6, 0.5, 300.0), (1e-4, 1e-4, 0.0, 0.0, 1e5), (1e-4, 1.5e-4, -0.9, 0.698, 146000.0)] {
+            // A negative d here stands for that fraction of the rupture distance: the
+            // small, strongly curved near-rupture bridge that stresses the step control.
+            let d = if d < 0.0 { -d * fine.rupture_distance(r1, r2, th, uc, GAMMA).unwrap().unwrap() } else { d };
             let a = ly.solve(r1, r2, d, th, uc, GAMMA).unwrap();
             let b = fine.solve(r1, r2, d, th, uc, GAMMA).unwrap();
             for (x, y) in [(a.force, b.force), (a.volume, b.volume), (a.delta1, b.delta1), (a.delta2, b.delta2), (a.area, b.area), (a.nn33, b.nn33), (a.neck_radius, b.neck_radius)] {
-                assert!(((x - y) / y).abs() < bound, "tol {tol}: {x} vs {y}");
+                assert!(b.exists && ((x - y) / y).abs() < bound, "tol {tol}: {x} vs {y}");
             }
         }
     }

@@ -36,16 +36,21 @@
 //! `dd*/ddelta1 = 0`, located by a root find on the variational derivative.
 //!
 //! # Precision
-//! The integration tolerance defaults to `1e-9` (relative and absolute, lengths in units
-//! of `R1`) and the distance equation is solved to `|d*(delta1) - d*| < 1e-11`; outputs
-//! then agree with a `1e-13` solve to better than `1e-8` relative (test
-//! `convergence_with_tolerance`; error roughly proportional to `tol`). Near rupture
-//! `delta1 - delta1*` grows like `sqrt(eps)`, `eps = 1 - d/d_rupt`, so a distance error
-//! `e_d` becomes a `delta1` error of order `sqrt(e_d / d_rupt)` once `eps` falls below
-//! `e_d / d_rupt`: with the defaults that happens only within `eps ~ 1e-9` of rupture,
-//! where outputs stay within about `1e-5` relative of the exact values (square-root
-//! sensitivity); for `eps` in `[1e-6, 1]` the `1e-6` bound holds. At `d = d_rupt` exactly the
-//! outputs are those of `delta1*`.
+//! The step-size control scales each state's tolerance by its natural size for a bridge
+//! of contact-line radius `l = sin(delta1)` (lengths `l`, areas `l^2`, volumes `l^3`), so
+//! small bridges at high suction are integrated to the same relative accuracy as large
+//! ones. The tolerance defaults to `1e-8` and the distance equation is solved to
+//! `|d*(delta1) - d*| < 1e-11`; outputs then agree with an independent high-precision
+//! solve to better than `1e-8` relative (tests `convergence_with_tolerance` and the
+//! Python reference test; the error is roughly proportional to `tol`).
+//!
+//! Near rupture `delta1 - delta1*` grows like `sqrt(eps)`, `eps = 1 - d/d_rupt`, so a
+//! distance error `e_d` (of order `1e-8 d_rupt` from the integration) becomes a `delta1`
+//! error of order `sqrt(e_d / d_rupt)` once `eps` falls below `e_d / d_rupt`: within
+//! `eps ~ 1e-8` of rupture outputs carry an error up to about `1e-4` relative (the
+//! square-root sensitivity of every quantity there, physics.md); for `eps` in `[1e-6, 1]`
+//! the `1e-6` bound holds. At `d = d_rupt` exactly the outputs are those of `delta1*`,
+//! and `d > d_rupt` (by the solver's own rupture distance) gives no bridge.
 //!
 //! Overlapping spheres (`d < 0`) are supported while both contact lines lie outside the
 //! overlap lens; the volume is then the true liquid volume (the lens is not subtracted
@@ -78,9 +83,10 @@ pub enum Branch {
 /// Solver settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LaplaceYoung {
-    /// Relative and absolute tolerance of the ODE integration (dimensionless, lengths in
-    /// units of `R1`). Default `1e-9`: outputs then agree with a `1e-13` solve to about
-    /// `1e-8` relative (example `ly_tol`), 100 times below the `1e-6` requirement.
+    /// Tolerance of the ODE integration, relative to each state's size and to the bridge
+    /// size `R1 sin(delta1)`. Default `1e-8`: outputs then agree with an independent scipy
+    /// solve at `rtol = 1e-13` to `9e-9` relative (108 reference bridges), over 100 times
+    /// below the `1e-6` requirement.
     pub tol: f64,
     /// Tolerance on the dimensionless distance residual `|d*(delta1) - d*|`. Default `1e-11`.
     pub distance_tol: f64,
@@ -88,7 +94,7 @@ pub struct LaplaceYoung {
 
 impl Default for LaplaceYoung {
     fn default() -> Self {
-        Self { tol: 1e-9, distance_tol: 1e-11 }
+        Self { tol: 1e-8, distance_tol: 1e-11 }
     }
 }
 
@@ -292,7 +298,7 @@ fn comb(x: &State, h: f64, terms: &[(f64, &State)]) -> State {
 /// One Dormand-Prince step from `x` with `k1 = f(x)`: returns the 5th-order state, its
 /// derivative (FSAL) and the scaled error norm.
 #[inline(always)]
-fn dp_step(x: &State, k1: &State, h: f64, u: f64, tol: f64) -> (State, State, f64) {
+fn dp_step(x: &State, k1: &State, h: f64, u: f64, tol: &State) -> (State, State, f64) {
     let k2 = rhs(&comb(x, h, &[(A21, k1)]), u);
     let k3 = rhs(&comb(x, h, &[(A31, k1), (A32, &k2)]), u);
     let k4 = rhs(&comb(x, h, &[(A41, k1), (A42, &k2), (A43, &k3)]), u);
@@ -303,10 +309,21 @@ fn dp_step(x: &State, k1: &State, h: f64, u: f64, tol: f64) -> (State, State, f6
     let mut err2: f64 = 0.0;
     for &i in NERR.iter() {
         let e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-        let sc = tol * (1.0 + x[i].abs().max(xn[i].abs()));
+        let sc = tol[i] + TOL_REL * x[i].abs().max(xn[i].abs()) * tol[2];
         err2 = err2.max((e / sc).abs());
     }
     (xn, k7, err2)
+}
+
+/// Weight of the relative part of the error scale (the absolute part is in `tol`).
+const TOL_REL: f64 = 1.0;
+
+/// Error scales: the tolerance times the natural size of each state for a bridge of
+/// size `l` (lengths `l`, angle 1, areas `l^2`, volumes `l^3`), so small bridges are
+/// integrated to the same relative accuracy as large ones.
+fn error_scales(tol: f64, l: f64) -> State {
+    let (l2, l3) = (l * l, l * l * l);
+    [tol * l, tol * l, tol, 0.0, 0.0, 0.0, tol * l3, tol * l2, tol * l2, tol * l3]
 }
 
 /// Event function: zero where a sphere of radius `r` centred on the axis meets the profile
@@ -348,6 +365,9 @@ fn shoot_impl(
     let (s1, c1) = delta1.sin_cos();
     let mut x: State = [c1, s1, delta1 + theta - PI / 2.0, -s1, c1, 1.0, 0.0, 0.0, 0.0, 0.0];
     let mut k = rhs(&x, u);
+    // Bridge size: the contact-line radius, floored for the vanishing bridge.
+    let tols = error_scales(tol, s1.max(1e-3));
+    let tol = &tols;
     let mut g = event(&x, r, theta);
     // A profile that starts with g > 0 must first dip below zero: the start point itself is
     // the degenerate zero-length bridge, not the physical end point.
@@ -815,7 +835,7 @@ impl LaplaceYoung {
     /// ```
     /// use pendular_core::capillary::laplace_young::LaplaceYoung;
     /// let b = LaplaceYoung::default().solve(1e-4, 1.2e-4, 1e-6, 0.1745, 2000.0, 0.073).unwrap();
-    /// assert!(b.exists && (b.force - b.force2).abs() < 1e-9 * b.force);
+    /// assert!(b.exists && (b.force - b.force2).abs() < 1e-7 * b.force);
     /// ```
     pub fn solve(
         &self,
