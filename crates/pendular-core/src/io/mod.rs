@@ -31,6 +31,8 @@
 //! results (force on 2 N, torque on 1 and 2 N m, stiffness N/m, `u8` active), the
 //! law's stress part (9 `f64`, Pa) and stiffness (3 `f64`, Pa); finally `END\n`.
 //! Saving everything the next step reads makes a resumed run bit-identical.
+
+pub mod table_cache;
 use crate::contact::{Material, PairForce};
 use crate::control::AxisControl;
 use crate::geometry::Vec3;
