@@ -1,0 +1,660 @@
+"""Experiment configuration files (TOML), checked against a schema before any computation.
+
+A config file names its experiment and gives values by section::
+
+    experiment = "wet_triaxial"
+    [packing]
+    n = 10000
+    d_min = "0.25 mm"           # a string with a unit, or a number in SI (0.25e-3)
+    [capillary]
+    suctions = ["4 kPa", "40 kPa"]
+    [quick.packing]            # overrides applied by --quick
+    n = 400
+
+Each experiment has a ``Schema``: sections of ``Key`` s, each with a type, a physical
+dimension, a default (or required), a valid range and a doc line. ``load_config`` parses
+the file, converts every value to SI (angles to radians), applies ``[quick]`` overrides
+when asked, checks everything and returns a ``Config``; any problem raises
+``ConfigError`` (a ``ValueError``) naming the file, the section and the key, with the
+closest valid key for a typo.
+
+Units: ``m mm um nm cm``, ``Pa kPa MPa GPa bar``, ``N mN``, ``N/m mN/m``, ``kg/m^3 g/cm^3``
+(also ``kg/m3``), ``s ms min h``, ``1/s /s s^-1``, ``rad deg``, ``%`` (dimensionless,
+``"45 %"`` is 0.45), and products/quotients of SI symbols with prefixes n u µ m c k M G.
+A plain number is read as SI; an angle given as a plain number is in radians, which is
+why the angle keys' ranges stop short of 20 (a ``friction_angle = 20`` meant in degrees
+fails its range check with a hint to write ``"20 deg"``).
+"""
+from __future__ import annotations
+
+import difflib
+import hashlib
+import json
+import math
+import os
+import re
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib  # type: ignore[no-redef]
+
+__all__ = ["ConfigError", "Key", "Schema", "Config", "SCHEMAS", "load_config", "parse_quantity",
+           "prepare_output_dir", "REQUIRED"]
+
+
+class ConfigError(ValueError):
+    """A problem in a config file; the message names the file and the key."""
+
+
+class _Required:
+    def __repr__(self) -> str:
+        return "REQUIRED"
+
+
+#: Marker default of a key that the file must give.
+REQUIRED: Any = _Required()
+
+# ---------------------------------------------------------------------------- units
+# Dimension exponents over (m, kg, s, rad). The angle is its own dimension so that a
+# length or a plain stress given for an angle is caught.
+_BASE = {
+    "m": (1.0, (1, 0, 0, 0)), "g": (1e-3, (0, 1, 0, 0)), "s": (1.0, (0, 0, 1, 0)),
+    "Pa": (1.0, (-1, 1, -2, 0)), "N": (1.0, (1, 1, -2, 0)), "J": (1.0, (2, 1, -2, 0)),
+    "rad": (1.0, (0, 0, 0, 1)),
+}
+_NO_PREFIX = {
+    "deg": (math.pi / 180, (0, 0, 0, 1)), "min": (60.0, (0, 0, 1, 0)),
+    "h": (3600.0, (0, 0, 1, 0)), "bar": (1e5, (-1, 1, -2, 0)), "%": (1e-2, (0, 0, 0, 0)),
+    "°": (math.pi / 180, (0, 0, 0, 1)),
+}
+_PREFIX = {"n": 1e-9, "u": 1e-6, "µ": 1e-6, "μ": 1e-6, "m": 1e-3, "c": 1e-2, "k": 1e3,
+           "M": 1e6, "G": 1e9}
+
+#: Named dimensions used by the schemas: exponents and example units for messages.
+DIMENSIONS: dict[str, tuple[tuple[int, ...], str]] = {
+    "dimensionless": ((0, 0, 0, 0), "a plain number or '%'"),
+    "length": ((1, 0, 0, 0), "m, mm, um"),
+    "pressure": ((-1, 1, -2, 0), "Pa, kPa, MPa"),
+    "angle": ((0, 0, 0, 1), "deg, rad"),
+    "surface_tension": ((0, 1, -2, 0), "N/m, mN/m"),
+    "density": ((-3, 1, 0, 0), "kg/m^3, g/cm^3"),
+    "time": ((0, 0, 1, 0), "s, ms"),
+    "rate": ((0, 0, -1, 0), "1/s"),
+    "force": ((1, 1, -2, 0), "N, mN"),
+}
+_SI_UNIT = {"dimensionless": "", "length": "m", "pressure": "Pa", "angle": "rad",
+            "surface_tension": "N/m", "density": "kg/m^3", "time": "s", "rate": "1/s",
+            "force": "N"}
+
+_TOKEN = re.compile(r"^([A-Za-zµμ%°]+)(?:\^?([-+]?\d+))?$")
+_NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+
+
+def _symbol(sym: str) -> tuple[float, tuple[int, ...]]:
+    if sym in _BASE:
+        return _BASE[sym]
+    if sym in _NO_PREFIX:
+        return _NO_PREFIX[sym]
+    if len(sym) > 1 and sym[0] in _PREFIX and sym[1:] in _BASE:
+        f, d = _BASE[sym[1:]]
+        return _PREFIX[sym[0]] * f, d
+    raise ValueError(f"unknown unit {sym!r}")
+
+
+def parse_unit(text: str) -> tuple[float, tuple[int, ...]]:
+    """(factor to SI, dimension exponents over m, kg, s, rad) of a unit expression
+    such as ``"kPa"``, ``"N/m"``, ``"kg/m^3"``, ``"1/s"``, ``"s^-1"``, ``"%"``."""
+    text = text.strip()
+    if not text:
+        return 1.0, (0, 0, 0, 0)
+    num, _, den = text.partition("/")
+    factor, dims = 1.0, [0, 0, 0, 0]
+    for part, sign in ((num, 1), (den, -1)):
+        for tok in re.split(r"[\s*·]+", part.strip()):
+            if tok in ("", "1"):
+                continue
+            m = _TOKEN.match(tok)
+            if not m:
+                raise ValueError(f"cannot read unit {tok!r} in {text!r}")
+            f, d = _symbol(m.group(1))
+            e = sign * int(m.group(2) or 1)
+            factor *= f ** e
+            dims = [a + e * b for a, b in zip(dims, d)]
+    if "/" in den:
+        raise ValueError(f"unit {text!r}: at most one '/'")
+    return factor, tuple(dims)
+
+
+def _dimension_name(dims: tuple[int, ...]) -> str:
+    for name, (d, _) in DIMENSIONS.items():
+        if tuple(d) == tuple(dims):
+            return f"a {name.replace('_', ' ')}" if name != "dimensionless" else "dimensionless"
+    return f"dimension m^{dims[0]} kg^{dims[1]} s^{dims[2]} rad^{dims[3]}"
+
+
+def parse_quantity(value, dimension: str) -> float:
+    """``value`` (a number in SI, or a string ``"<number> <unit>"``) in SI as a float.
+
+    Raises ValueError (without file context) for a bool, an unreadable string or a
+    unit of another dimension.
+    """
+    if dimension not in DIMENSIONS:
+        raise ValueError(f"unknown dimension {dimension!r}")
+    want, examples = DIMENSIONS[dimension]
+    if isinstance(value, bool):
+        raise ValueError(f"expected a number, got the boolean {value!r}")
+    if isinstance(value, (int, float)):
+        return float(value)
+    if not isinstance(value, str):
+        raise ValueError(f"expected a number or a string with a unit ({examples}), "
+                         f"got {type(value).__name__} {value!r}")
+    m = _NUMBER.match(value)
+    if not m:
+        raise ValueError(f"cannot read {value!r} as '<number> <unit>' ({examples})")
+    factor, dims = parse_unit(m.group(2))
+    if tuple(dims) != tuple(want):
+        raise ValueError(f"wrong unit in {value!r}: expected {_dimension_name(want)} "
+                         f"({examples}), got {_dimension_name(dims)}")
+    return float(m.group(1)) * factor
+
+
+def _fmt(x: float, dimension: str) -> str:
+    unit = _SI_UNIT[dimension]
+    s = "%.6g" % x
+    if dimension == "angle":
+        return f"{s} rad ({math.degrees(x):.6g} deg)"
+    return f"{s} {unit}".rstrip()
+
+
+# ---------------------------------------------------------------------------- schema
+@dataclass(frozen=True)
+class Key:
+    """One configuration key.
+
+    kind: ``"float"``, ``"floats"`` (a non-empty list), ``"int"``, ``"bool"``, ``"str"``.
+    dim: physical dimension of a float/floats key (a ``DIMENSIONS`` name).
+    default: the value (SI) when the file omits the key; ``REQUIRED`` if it must be
+    given; ``None`` for an optional key with no value. lo/hi: SI bounds, ``lo_open``/
+    ``hi_open`` excluding them. choices: the valid values of a str key. doc: one line,
+    with the paper's value where there is one.
+    """
+
+    name: str
+    kind: str
+    doc: str
+    default: Any = REQUIRED
+    dim: str = "dimensionless"
+    lo: float | None = None
+    hi: float | None = None
+    lo_open: bool = False
+    hi_open: bool = False
+    choices: tuple[str, ...] | None = None
+
+    def range_text(self) -> str:
+        lo = "-inf" if self.lo is None else _fmt(self.lo, self.dim)
+        hi = "inf" if self.hi is None else _fmt(self.hi, self.dim)
+        return f"{'(' if self.lo_open or self.lo is None else '['}{lo}, {hi}" \
+               f"{')' if self.hi_open or self.hi is None else ']'}"
+
+    def check_range(self, x: float) -> str | None:
+        bad = ((self.lo is not None and (x < self.lo or (self.lo_open and x == self.lo)))
+               or (self.hi is not None and (x > self.hi or (self.hi_open and x == self.hi))))
+        if not bad:
+            return None
+        msg = f"{_fmt(x, self.dim)} is out of range {self.range_text()}"
+        if self.dim == "angle" and x > 2 * math.pi:
+            msg += f" (a plain number is in radians: write \"{x:g} deg\" for degrees)"
+        return msg
+
+
+@dataclass
+class Schema:
+    """An experiment's keys by section, plus cross-key ``checks``.
+
+    A check is ``f(values: dict[section, dict[key, value]], explicit: set[(section,
+    key)]) -> None | (section, key, message)``.
+    """
+
+    experiment: str
+    doc: str
+    sections: dict[str, dict[str, Key]]
+    checks: list[Callable] = field(default_factory=list)
+
+
+@dataclass
+class Section:
+    """Read-only attribute access to one section's values (``cfg.packing.n``)."""
+
+    _name: str
+    _values: dict
+
+    def __getattr__(self, key):
+        try:
+            return self._values[key]
+        except KeyError:
+            raise AttributeError(f"config section [{self._name}] has no key {key!r}") from None
+
+    def __getitem__(self, key):
+        return self._values[key]
+
+    def as_dict(self) -> dict:
+        """The section's values, SI units."""
+        return dict(self._values)
+
+
+class Config:
+    """A checked configuration: ``cfg.<section>.<key>`` in SI units.
+
+    Attributes: experiment, path (the file), quick (whether ``[quick]`` was applied),
+    values (``{section: {key: value}}``), explicit (``{(section, key)}`` the file gave),
+    schema.
+    """
+
+    def __init__(self, schema: Schema, path: Path, values: dict, explicit: set, quick: bool,
+                 title: str = ""):
+        self.schema = schema
+        self.experiment = schema.experiment
+        self.path = path
+        self.values = values
+        self.explicit = explicit
+        self.quick = quick
+        self.title = title
+
+    def __getattr__(self, name):
+        values = self.__dict__.get("values", {})
+        if name in values:
+            return Section(name, values[name])
+        raise AttributeError(f"config has no section {name!r}")
+
+    def to_toml(self) -> str:
+        """The resolved configuration (every key, SI units) as TOML text; loading it
+        gives the same values."""
+        lines = [f"# resolved configuration of {self.path} (SI units; angles in rad)",
+                 f"# quick = {str(self.quick).lower()}",
+                 f"experiment = {json.dumps(self.experiment)}"]
+        if self.title:
+            lines.append(f"title = {json.dumps(self.title)}")
+        for sec, keys in self.values.items():
+            lines.append(f"\n[{sec}]")
+            for k, v in keys.items():
+                if v is None:
+                    lines.append(f"# {k}: not set")
+                else:
+                    lines.append(f"{k} = {_toml_value(v)}")
+        return "\n".join(lines) + "\n"
+
+    @property
+    def sha256(self) -> str:
+        """Hash of the resolved values (not of the file: comments do not change it)."""
+        body = "\n".join(l for l in self.to_toml().splitlines() if not l.startswith("#"))
+        return hashlib.sha256(body.encode()).hexdigest()
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {v!r} as TOML")
+
+
+# ------------------------------------------------------------------------- loading
+def _err(path, where: str, msg: str) -> ConfigError:
+    return ConfigError(f"{path}: {where}: {msg}")
+
+
+def _where(section: str | None, key: str) -> str:
+    return f"[{section}] {key}" if section else key
+
+
+def _convert(key: Key, raw, path, section) -> Any:
+    where = _where(section, key.name)
+    try:
+        if key.kind == "bool":
+            if not isinstance(raw, bool):
+                raise ValueError(f"expected true or false, got {raw!r}")
+            return raw
+        if key.kind == "int":
+            if isinstance(raw, bool) or not isinstance(raw, int):
+                if isinstance(raw, float) and raw.is_integer():
+                    raw = int(raw)
+                else:
+                    raise ValueError(f"expected an integer, got {type(raw).__name__} {raw!r}")
+            msg = key.check_range(raw)
+            if msg:
+                raise ValueError(msg)
+            return int(raw)
+        if key.kind == "str":
+            if not isinstance(raw, str):
+                raise ValueError(f"expected a string, got {type(raw).__name__} {raw!r}")
+            if key.choices is not None and raw not in key.choices:
+                close = difflib.get_close_matches(raw, key.choices, n=1)
+                hint = f"; did you mean {close[0]!r}?" if close else ""
+                raise ValueError(f"{raw!r} is not one of {', '.join(map(repr, key.choices))}{hint}")
+            return raw
+        if key.kind == "float":
+            x = parse_quantity(raw, key.dim)
+            if not math.isfinite(x):
+                raise ValueError(f"must be finite, got {raw!r}")
+            msg = key.check_range(x)
+            if msg:
+                raise ValueError(msg)
+            return x
+        if key.kind == "floats":
+            items = raw if isinstance(raw, list) else None
+            if not items:
+                raise ValueError(f"expected a non-empty list, got {raw!r}")
+            out = []
+            for n, item in enumerate(items):
+                try:
+                    x = parse_quantity(item, key.dim)
+                    if not math.isfinite(x):
+                        raise ValueError(f"must be finite, got {item!r}")
+                    msg = key.check_range(x)
+                    if msg:
+                        raise ValueError(msg)
+                except ValueError as exc:
+                    raise ValueError(f"item {n} ({item!r}): {exc}") from None
+                out.append(x)
+            return out
+    except ValueError as exc:
+        raise _err(path, where, str(exc)) from None
+    raise AssertionError(f"schema error: key {key.name} has unknown kind {key.kind}")
+
+
+def _unknown(path, where_prefix: str, name: str, valid) -> ConfigError:
+    close = difflib.get_close_matches(name, list(valid), n=1)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    what = f"unknown key {name!r} in {where_prefix}" if where_prefix else f"unknown key {name!r}"
+    return ConfigError(f"{path}: {what}{hint} (valid: {', '.join(valid)})")
+
+
+def _read_sections(schema: Schema, data: Mapping, path, values, explicit, prefix=""):
+    for sec, body in data.items():
+        if sec not in schema.sections:
+            raise _unknown(path, prefix or "the file", sec if not prefix else sec,
+                           list(schema.sections) + ([] if prefix else ["quick"]))
+        if not isinstance(body, dict):
+            raise _err(path, f"{prefix}[{sec}]".strip(), "expected a table (a [section])")
+        keys = schema.sections[sec]
+        for k, raw in body.items():
+            if k not in keys:
+                raise _unknown(path, f"[{prefix}{sec}]", k, keys)
+            values[sec][k] = _convert(keys[k], raw, path, f"{prefix}{sec}")
+            explicit.add((sec, k))
+
+
+def load_config(path: str | os.PathLike, quick: bool = False) -> Config:
+    """Read and check a config file; ``quick`` applies its ``[quick.*]`` overrides.
+
+    Raises ConfigError (naming the file and the key) for a TOML syntax error, an unknown
+    experiment, section or key, a missing required value, a wrong type or unit, a value
+    out of range, or a failed cross-key check. The ``[quick]`` overrides are checked
+    whether or not ``quick`` is set, so a broken quick section is found at once.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read the config file: {exc.strerror}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: not valid TOML: {exc}") from None
+    exp = data.pop("experiment", None)
+    if exp is None:
+        raise ConfigError(f"{path}: experiment: required key missing (one of "
+                          f"{', '.join(map(repr, SCHEMAS))})")
+    if not isinstance(exp, str) or exp not in SCHEMAS:
+        close = difflib.get_close_matches(str(exp), list(SCHEMAS), n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise ConfigError(f"{path}: experiment: unknown experiment {exp!r}{hint} "
+                          f"(known: {', '.join(SCHEMAS)})")
+    schema = SCHEMAS[exp]
+    title = data.pop("title", "")
+    if not isinstance(title, str):
+        raise ConfigError(f"{path}: title: expected a string, got {title!r}")
+    quick_data = data.pop("quick", {})
+    if not isinstance(quick_data, dict):
+        raise ConfigError(f"{path}: quick: expected a table of [quick.<section>] tables")
+    values = {sec: {k: key.default for k, key in keys.items()}
+              for sec, keys in schema.sections.items()}
+    explicit: set = set()
+    _read_sections(schema, data, path, values, explicit)
+    quick_values = {sec: {} for sec in schema.sections}
+    _read_sections(schema, quick_data, path, quick_values, set(), prefix="quick.")
+    if quick:
+        for sec, kv in quick_values.items():
+            values[sec].update(kv)
+            explicit.update((sec, k) for k in kv)
+    for sec, keys in values.items():
+        for k, v in keys.items():
+            if v is REQUIRED:
+                key = schema.sections[sec][k]
+                raise ConfigError(f"{path}: [{sec}] {k}: required value missing ({key.doc})")
+    for check in schema.checks:
+        problem = check(values, explicit)
+        if problem:
+            sec, k, msg = problem
+            raise _err(path, _where(sec, k), msg)
+    return Config(schema, path, values, explicit, quick, title)
+
+
+def prepare_output_dir(cfg: Config, out: str | os.PathLike | None = None) -> Path:
+    """Create the run's output folder (``out``, else ``[output] dir``) and check that it
+    is writable, before any computation. Raises ConfigError naming the option or key."""
+    where = "--out" if out is not None else "[output] dir"
+    folder = Path(out if out is not None else cfg.values["output"]["dir"]).expanduser()
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(dir=folder, prefix=".write-test.")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise ConfigError(f"{cfg.path}: {where}: output folder {str(folder)!r} is not "
+                          f"writable ({exc.strerror or exc})") from None
+    return folder
+
+
+# ------------------------------------------------------------------------- schemas
+def _f(name, dim, default, doc, **kw) -> Key:
+    return Key(name, "float", doc, default, dim, **kw)
+
+
+def _packing(n_default: int) -> dict[str, Key]:
+    return {k.name: k for k in [
+        Key("n", "int", "number of spheres (the paper does not state its sample size)",
+            n_default, lo=2),
+        _f("d_min", "length", 0.25e-3, "smallest diameter, uniform-in-number PSD "
+           "(Table 1: 0.25 mm)", lo=0, lo_open=True),
+        _f("d_max", "length", 0.30e-3, "largest diameter (Table 1: 0.30 mm)", lo=0,
+           lo_open=True),
+        _f("void_ratio", "dimensionless", 0.61, "target void ratio of the dense packing "
+           "(paper: e = 0.61)", lo=0.3, hi=2.0),
+        Key("seed", "int", "seed of the random sphere placement and radii", 1, lo=0),
+        Key("file", "str", "a pendular-packing v1 file to start from instead of generating "
+            "one (\"\": generate)", ""),
+    ]}
+
+
+def _material() -> dict[str, Key]:
+    return {k.name: k for k in [
+        _f("kn_over_d", "pressure", 10e6, "normal stiffness over the pair's harmonic-mean "
+           "diameter, kn = kn_over_d * 4 R1 R2/(R1+R2) (Table 1: 10 MPa)", lo=0, lo_open=True),
+        _f("kt_over_kn", "dimensionless", 0.21, "tangential over normal stiffness (Table 1: "
+           "0.21)", lo=0, hi=10),
+        _f("friction_angle", "angle", math.radians(20), "contact friction angle "
+           "(Table 1: 20 deg)", lo=0, hi=math.pi / 2, hi_open=True),
+        _f("density", "density", 2500.0, "solid density (not in the paper: quasi-static "
+           "runs; glass beads)", lo=0, lo_open=True),
+        _f("damping", "dimensionless", 0.2, "local non-viscous (Cundall) damping "
+           "coefficient (YADE's default)", lo=0, hi=1, hi_open=True),
+    ]}
+
+
+def _capillary(rule: str, suctions_default, single: bool = False) -> dict[str, Key]:
+    keys = [
+        _f("surface_tension", "surface_tension", 0.073, "air-water surface tension "
+           "(Table 1: 0.073 N/m)", lo=0, lo_open=True),
+        _f("contact_angle", "angle", math.radians(10), "contact angle (Table 1: 10 deg)",
+           lo=0, hi=math.pi / 2, hi_open=True),
+        Key("suctions", "floats", "capillary pressures uc = un - uw imposed in turn",
+            suctions_default, "pressure", lo=0, lo_open=True),
+        Key("rule", "str", "bridge creation: 'equilibrium' (every pair with a Laplace-Young "
+            "solution; Sections 4.1-4.2) or 'contact' (at contacts only, kept until "
+            "rupture; Section 4.3)", rule, choices=("equilibrium", "contact")),
+        Key("overlap_as_touching", "bool", "compute bridges of overlapping spheres at d = 0 "
+            "(the paper's YADE model)", True),
+    ]
+    return {k.name: k for k in keys}
+
+
+def _output(name: str, steps: bool = True) -> dict[str, Key]:
+    keys = [Key("dir", "str", "output folder (relative to the working directory; --out "
+                "overrides)", f"runs/{name}"),
+            Key("figures", "bool", "draw the PNG figures at the end", True)]
+    if steps:
+        keys += [
+            Key("record_every", "int", "steps between two table rows (each stage's end is "
+                "always recorded)", 1000, lo=1),
+            Key("checkpoint_every", "int", "steps between two checkpoints (0: at stage ends "
+                "only)", 200_000, lo=0),
+            Key("vtk_every", "int", "steps between two VTK frames (0: at stage ends only)",
+                0, lo=0),
+            Key("vtk_encoding", "str", "VTK data encoding", "binary",
+                choices=("binary", "ascii")),
+        ]
+    return {k.name: k for k in keys}
+
+
+def _equilibrium() -> dict[str, Key]:
+    return {k.name: k for k in [
+        _f("unbalanced_force", "dimensionless", 1e-3, "equilibrium when the unbalanced-force "
+           "ratio is below this", lo=0, lo_open=True, hi=1),
+        _f("stress_tolerance", "dimensionless", 1e-3, "and every controlled stress is within "
+           "this relative tolerance of its target", lo=0, lo_open=True, hi=0.5),
+        Key("max_steps", "int", "give up (error) if a stage needs more steps", 5_000_000, lo=1),
+        _f("timestep_safety", "dimensionless", 0.3, "time step as a fraction of the critical "
+           "time step sqrt(m_min/kn_max)", lo=0, lo_open=True, hi=1),
+    ]}
+
+
+def _shear_rate_check(values, explicit):
+    ld = values["loading"]
+    if ld.get("strain_rate") is not None and ("loading", "inertial_number") in explicit:
+        return ("loading", "strain_rate", "give strain_rate or inertial_number, not both")
+    return None
+
+
+def _psd_check(values, explicit):
+    p = values.get("packing")
+    if p and p["d_min"] > p["d_max"]:
+        return ("packing", "d_min", f"d_min = {p['d_min']:g} m exceeds d_max = {p['d_max']:g} m")
+    return None
+
+
+def _triaxial_loading(strain: float) -> dict[str, Key]:
+    return {k.name: k for k in [
+        _f("lateral_stress", "pressure", 10e3, "constant lateral total stresses Sigma_xx = "
+           "Sigma_zz, also the isotropic preparation stress (paper: 10 kPa)", lo=0,
+           lo_open=True),
+        _f("axial_strain", "dimensionless", strain, "final axial (y) strain, compression "
+           "positive (paper: 45 % for the critical state)", lo=0, lo_open=True, hi=0.9),
+        _f("strain_rate", "rate", None, "axial strain rate; if unset, it follows from "
+           "inertial_number", lo=0, lo_open=True),
+        _f("inertial_number", "dimensionless", 1e-3, "I = strain_rate d_mean sqrt(density/"
+           "lateral_stress); quasi-static below 1e-3 (not in the paper)", lo=0, lo_open=True,
+           hi=0.1),
+    ]}
+
+
+SCHEMAS: dict[str, Schema] = {}
+
+
+def _add(schema: Schema) -> None:
+    SCHEMAS[schema.experiment] = schema
+
+
+_SUCTIONS_HYDRAULIC = [1e3, 2e3, 4e3, 7e3, 10e3, 20e3, 40e3, 70e3, 100e3, 150e3]
+
+_add(Schema(
+    "isotropic_hydraulic",
+    "Experiment 1 (Section 4.1, Figs. 4-5): isotropic packing under 10 kPa total stress, "
+    "hydraulic loading at equilibrium over a range of suctions.",
+    {
+        "packing": _packing(10_000),
+        "material": _material(),
+        "capillary": _capillary("equilibrium", _SUCTIONS_HYDRAULIC),
+        "loading": {k.name: k for k in [
+            _f("stress", "pressure", 10e3, "isotropic total stress Sigma_xx = Sigma_yy = "
+               "Sigma_zz held during the hydraulic loading (paper: 10 kPa)", lo=0,
+               lo_open=True)]},
+        "equilibrium": _equilibrium(),
+        "output": _output("isotropic_hydraulic"),
+    },
+    [_psd_check],
+))
+
+_add(Schema(
+    "critical_state",
+    "Experiment 2 (Section 4.2, Figs. 6, 7, 9, 10): dry triaxial compression to 45 % "
+    "axial strain under 10 kPa lateral stress, then hydraulic loading at equilibrium.",
+    {
+        "packing": _packing(10_000),
+        "material": _material(),
+        "capillary": _capillary("equilibrium", _SUCTIONS_HYDRAULIC),
+        "loading": _triaxial_loading(0.45),
+        "equilibrium": _equilibrium(),
+        "output": _output("critical_state"),
+    },
+    [_psd_check, _shear_rate_check],
+))
+
+_add(Schema(
+    "wet_triaxial",
+    "Experiment 4 (Section 4.3, Figs. 11-12): drained triaxial compressions at constant "
+    "suction (4 and 40 kPa), 10 kPa confinement, bridges formed at contacts only.",
+    {
+        "packing": _packing(10_000),
+        "material": _material(),
+        "capillary": _capillary("contact", [4e3, 40e3]),
+        "loading": _triaxial_loading(0.45),
+        "equilibrium": _equilibrium(),
+        "output": _output("wet_triaxial"),
+    },
+    [_psd_check, _shear_rate_check],
+))
+
+_add(Schema(
+    "single_bridge",
+    "Experiment 3 (Fig. 8): t/m of mu_Snw for one bridge, R2/R1 = 1.1, against d/R2 for "
+    "several dimensionless suctions.",
+    {
+        "bridge": {k.name: k for k in [
+            _f("radius_ratio", "dimensionless", 1.1, "R2/R1 >= 1 (paper: 1.1)", lo=1, hi=100),
+            _f("r1", "length", 0.125e-3, "radius of the smaller sphere (results depend on "
+               "R2 only through the dimensionless variables)", lo=0, lo_open=True),
+            _f("surface_tension", "surface_tension", 0.073, "surface tension (0.073 N/m)",
+               lo=0, lo_open=True),
+            _f("contact_angle", "angle", math.radians(10), "contact angle (10 deg)", lo=0,
+               hi=math.pi / 2, hi_open=True),
+            Key("uc_star", "floats", "dimensionless suctions uc R2/gamma, one curve each "
+                "(2-200 spans 1-100 kPa at R2 = 0.15 mm)", [2.0, 5.0, 20.0, 50.0, 200.0],
+                lo=0, lo_open=True),
+            Key("n_distances", "int", "distances per curve, from contact to rupture", 60,
+                lo=2, hi=100_000),
+        ]},
+        "output": _output("single_bridge", steps=False),
+    },
+))
