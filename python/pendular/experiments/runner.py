@@ -1,0 +1,416 @@
+"""A staged runner for long experiments: output folder, checkpoints, ``--resume``.
+
+An experiment driver is a subclass of ``Experiment``::
+
+    class IsotropicHydraulic(Experiment):
+        name = "isotropic_hydraulic"                 # the config's ``experiment``
+
+        def stages(self):                            # fixed, ordered stage names
+            return ["prepare", "hydraulic"]
+
+        def create(self, ctx):                       # the initial simulation
+            return pendular.Simulation(...)
+
+        def load(self, path):                        # a simulation from sim.save(path)
+            return pendular.Simulation.load(path)
+
+        def run_stage(self, name, sim, ctx):         # advance sim through one stage
+            k = ctx.state.get("k", 0)                # loop state survives a resume
+            suctions = self.config.capillary.suctions
+            while k < len(suctions):
+                ... sim.run(n) ...                   # n from sim's own step counter
+                ctx.record({"step": sim.step, "suction_Pa": suctions[k], ...})
+                k += 1
+                ctx.state["k"] = k
+                ctx.tick(sim, sim.step)              # checkpoint / VTK when due
+
+        def vtk_data(self, sim):                     # optional: kwargs of VtkSeries.frame
+            return {"centers": ..., "radii": ..., "cell": ..., "bridges": {...}}
+
+        def finish(self, sim, ctx):                  # optional: figures from ctx.table()
+            plots.fig04(ctx.table(), ctx.out / "fig04.png")
+
+``Runner(experiment, out, resume=False, quiet=False).run()`` does the rest.
+
+The simulation object needs ``save(path)`` (write its full state to the file ``path``)
+and the driver's ``load(path)`` to rebuild it; everything that decides the rest of the
+trajectory (positions, velocities, histories, bridges, RNG state, step counter) must be
+in that state, plus the small JSON-able ``ctx.state`` dict for the driver's own loop
+counters. Chunk boundaries (how many steps each ``sim.run`` call does) must follow from
+the simulation's step counter or ``ctx.state``, never from how many chunks this process
+ran: then a resumed run gives exactly the same table and final state as an
+uninterrupted one.
+
+Output folder::
+
+    config.toml            the config file, verbatim
+    config.resolved.toml   every value in SI after --quick overrides (as run)
+    version.txt            software versions, platform, command line, config hash
+    timeseries.csv         the tidy table (pendular.io.table), rewritten atomically
+    state/checkpoint.json  marker: the last complete checkpoint (written last)
+    state/ckpt-<seq>.sim   checkpoints; the two newest are kept
+    state/snap-<name>.sim  named snapshots (``ctx.save_snapshot``): e.g. the prepared
+                           isotropic state both wet triaxials start from
+    final.sim              the final state
+    vtk/*.vtu, *.vtp, *.pvd  ParaView series (pendular.io.vtk)
+    fig*.png               figures (``finish``)
+    run.json               wall time of each stage and of the run, steps, finish time
+
+A checkpoint is taken every ``[output] checkpoint_every`` steps (at the first ``tick``
+past each multiple) and at the end of every stage. It flushes the table, saves the
+simulation to a temporary name, renames it, and only then rewrites the marker, so a
+kill at any instant leaves the previous checkpoint valid. ``--resume`` reads the marker,
+drops the table rows and VTK frames recorded after it, reloads the simulation and the
+stage's ``ctx.state``, and continues in the stage it was in. A run started without
+``--resume`` refuses a folder that already holds one.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import os
+import platform
+import shutil
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from .. import config as C
+from ..io.atomic import fsync_dir, write_json, write_text
+from ..io.table import TimeSeries, read_table
+from ..io.vtk import VtkSeries
+from ..progress import Progress
+
+__all__ = ["Experiment", "StageContext", "Runner", "get_experiment", "add_run_arguments",
+           "run_command", "software_version"]
+
+MARKER = "checkpoint.json"
+KEEP_CHECKPOINTS = 2
+
+
+def software_version() -> str:
+    """The pendular version: the compiled extension's, else the installed package's."""
+    try:
+        from .. import _core
+        return str(_core.__version__)
+    except Exception:  # the extension may be missing in a pure-Python checkout
+        try:
+            from importlib.metadata import version
+            return version("pendular")
+        except Exception:
+            return "unknown"
+
+
+class Experiment:
+    """Base class of experiment drivers; see the module docstring for the contract.
+
+    config: the checked ``pendular.config.Config`` of the run.
+    """
+
+    #: The ``experiment`` name of the configs this driver runs.
+    name: str = ""
+
+    def __init__(self, config):
+        self.config = config
+
+    def stages(self) -> list[str]:
+        """The ordered stage names (identifiers; they appear in the table's ``stage``)."""
+        raise NotImplementedError
+
+    def create(self, ctx: "StageContext"):
+        """Build the initial simulation (called once, on a fresh run)."""
+        raise NotImplementedError
+
+    def load(self, path: Path):
+        """Rebuild a simulation from a file written by its ``save(path)``."""
+        raise NotImplementedError
+
+    def run_stage(self, name: str, sim, ctx: "StageContext"):
+        """Advance ``sim`` through stage ``name``; may return a replacement simulation
+        (e.g. one loaded from a snapshot), else None."""
+        raise NotImplementedError
+
+    def vtk_data(self, sim) -> dict | None:
+        """Keyword arguments of ``VtkSeries.frame`` (centers, radii, cell, ...) for the
+        current state, or None for no VTK output (the default)."""
+        return None
+
+    def finish(self, sim, ctx: "StageContext") -> None:
+        """After the last stage: draw the figures (``ctx.table()``, ``ctx.out``)."""
+
+
+class StageContext:
+    """What a stage sees of the runner.
+
+    out: the output folder. config: the run's Config. stage: the current stage name.
+    state: the stage's JSON-able loop state (restored on resume; reset to {} at a new
+    stage). resumed: whether this stage continues from a mid-stage checkpoint.
+    """
+
+    def __init__(self, runner: "Runner"):
+        self._r = runner
+        self.out: Path = runner.out
+        self.config = runner.experiment.config
+        self.stage: str = ""
+        self.state: dict[str, Any] = {}
+        self.resumed = False
+
+    def record(self, row: dict) -> None:
+        """Append one row to the time-series table (``stage`` is added)."""
+        self._r.table.append({"stage": self.stage, **row})
+
+    def table(self):
+        """The table recorded so far, as a ``Table`` of numpy arrays."""
+        return self._r.table.to_table()
+
+    def tick(self, sim, step: int) -> None:
+        """Call after each chunk of steps: checkpoints and writes VTK frames when a
+        multiple of ``checkpoint_every`` / ``vtk_every`` has been passed since the last."""
+        self._r._tick(sim, int(step))
+
+    def progress(self, total, desc: str = "", unit: str = "step", initial: float = 0) -> Progress:
+        """A progress bar (quiet if the runner is); ``initial`` for a resumed stage."""
+        return Progress(total, desc or self.stage, unit, quiet=self._r.quiet, initial=initial)
+
+    def save_snapshot(self, name: str, sim) -> None:
+        """Save ``sim`` as the named snapshot (atomically); it survives resumes."""
+        self._r._save_sim(sim, self._r.state_dir / f"snap-{name}.sim")
+        self._r.snapshots = sorted(set(self._r.snapshots) | {name})
+
+    def load_snapshot(self, name: str):
+        """The simulation saved as snapshot ``name``."""
+        if name not in self._r.snapshots:
+            raise ValueError(f"no snapshot {name!r} (saved: {self._r.snapshots})")
+        return self._r.experiment.load(self._r.state_dir / f"snap-{name}.sim")
+
+    def log(self, message: str) -> None:
+        """Print a line for the user (stderr) unless quiet."""
+        if not self._r.quiet:
+            print(message, file=sys.stderr, flush=True)
+
+
+class Runner:
+    """Runs an Experiment's stages in ``out`` with checkpoints; ``resume`` continues.
+
+    out: output folder (created; checked writable). resume: continue from the last
+    checkpoint (a fresh start if there is none). quiet: no progress bars or messages.
+    argv: the command line, recorded in version.txt.
+    """
+
+    def __init__(self, experiment: Experiment, out, resume: bool = False, quiet: bool = False,
+                 argv: list[str] | None = None):
+        self.experiment = experiment
+        cfg = experiment.config
+        self.out = C.prepare_output_dir(cfg, out)
+        self.resume = resume
+        self.quiet = quiet
+        self.argv = list(sys.argv if argv is None else argv)
+        self.state_dir = self.out / "state"
+        o = cfg.values["output"]
+        self.checkpoint_every = int(o.get("checkpoint_every", 0))
+        self.vtk_every = int(o.get("vtk_every", 0))
+        self.vtk_encoding = o.get("vtk_encoding", "binary")
+        self.table = TimeSeries(self.out / "timeseries.csv",
+                                {"software": f"pendular {software_version()}",
+                                 "experiment": cfg.experiment,
+                                 "config_sha256": cfg.sha256})
+        self.vtk = None
+        self.seq = 0
+        self.last_ckpt_step = 0
+        self.last_vtk_step = 0
+        self.snapshots: list[str] = []
+        self.wall: dict[str, float] = {}
+        self.ctx = StageContext(self)
+        self._stage_index = 0
+
+    # ----------------------------------------------------------------- checkpoints
+    def _save_sim(self, sim, path: Path) -> None:
+        tmp = path.with_name(f".{path.name}.partial")
+        sim.save(str(tmp))
+        with open(tmp, "rb") as f:  # the simulation's own writer may not fsync
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+        fsync_dir(path.parent)
+
+    def _vtk_series(self) -> VtkSeries:
+        if self.vtk is None:
+            self.vtk = VtkSeries(self.out / "vtk", self.vtk_encoding)
+        return self.vtk
+
+    def _vtk_frame(self, sim, step: int) -> None:
+        data = self.experiment.vtk_data(sim)
+        if data is None:
+            return
+        data = dict(data)
+        time_s = float(data.pop("time", step))
+        series = self._vtk_series()
+        series.frame(series.n_frames(), time_s, **data)
+        self.last_vtk_step = step
+
+    def checkpoint(self, sim, step: int, stage_complete: bool) -> None:
+        """Write a checkpoint now (the table, the simulation, then the marker)."""
+        self.state_dir.mkdir(exist_ok=True)
+        self.table.flush()
+        self.seq += 1
+        name = f"ckpt-{self.seq:06d}.sim"
+        self._save_sim(sim, self.state_dir / name)
+        write_json(self.state_dir / MARKER, {
+            "seq": self.seq, "file": name, "step": step,
+            "stage_index": self._stage_index, "stage": self.ctx.stage,
+            "stage_complete": stage_complete, "stage_state": self.ctx.state,
+            "table_rows": len(self.table),
+            "vtk_frames": self._vtk_series().n_frames() if self.vtk is not None else 0,
+            "last_vtk_step": self.last_vtk_step, "snapshots": self.snapshots,
+            "wall_s": self.wall, "config_sha256": self.experiment.config.sha256,
+            "finished": False,
+        })
+        self.last_ckpt_step = step
+        for old in sorted(self.state_dir.glob("ckpt-*.sim"))[:-KEEP_CHECKPOINTS]:
+            old.unlink()
+
+    def _tick(self, sim, step: int) -> None:
+        if self.vtk_every and step // self.vtk_every > self.last_vtk_step // self.vtk_every:
+            self._vtk_frame(sim, step)
+        if (self.checkpoint_every
+                and step // self.checkpoint_every > self.last_ckpt_step // self.checkpoint_every):
+            self.checkpoint(sim, step, stage_complete=False)
+
+    # ----------------------------------------------------------------- set-up
+    def _write_run_files(self) -> None:
+        cfg = self.experiment.config
+        shutil.copyfile(cfg.path, self.out / ".config.toml.partial")
+        os.replace(self.out / ".config.toml.partial", self.out / "config.toml")
+        write_text(self.out / "config.resolved.toml", cfg.to_toml())
+        import numpy
+        write_text(self.out / "version.txt", "".join(f"{k}: {v}\n" for k, v in [
+            ("pendular", software_version()), ("python", sys.version.split()[0]),
+            ("numpy", numpy.__version__), ("platform", platform.platform()),
+            ("command", " ".join(self.argv)), ("config", str(cfg.path)),
+            ("config_sha256", cfg.sha256), ("quick", cfg.quick),
+        ]))
+
+    def _start(self):
+        """(sim, first stage index) for a fresh or resumed run."""
+        cfg = self.experiment.config
+        marker_path = self.state_dir / MARKER
+        has_run = marker_path.exists() or (self.out / "timeseries.csv").exists()
+        if not self.resume:
+            if has_run:
+                raise C.ConfigError(f"{cfg.path}: output folder {str(self.out)!r} already "
+                                    "holds a run; pass --resume to continue it or choose "
+                                    "another --out")
+            self._write_run_files()
+            return self.experiment.create(self.ctx), 0
+        if not marker_path.exists():
+            self.ctx.log(f"{self.out}: no checkpoint to resume from; starting from the "
+                         "beginning")
+            for stale in ("timeseries.csv",):
+                if (self.out / stale).exists():
+                    (self.out / stale).unlink()
+            self._write_run_files()
+            return self.experiment.create(self.ctx), 0
+        m = json.loads(marker_path.read_text())
+        if m["config_sha256"] != cfg.sha256:
+            raise C.ConfigError(
+                f"{cfg.path}: the configuration differs from the one the run in "
+                f"{str(self.out)!r} was started with (see its config.resolved.toml); "
+                "resume with the same config and --quick setting, or choose another --out")
+        self.seq = m["seq"]
+        self.last_ckpt_step = m["step"]
+        self.last_vtk_step = m["last_vtk_step"]
+        self.snapshots = list(m["snapshots"])
+        self.wall = dict(m["wall_s"])
+        self.table = TimeSeries.open(self.out / "timeseries.csv")
+        self.table.truncate(m["table_rows"])
+        if (self.out / "vtk").exists():
+            self._vtk_series().truncate(m["vtk_frames"])
+        sim = self.experiment.load(self.state_dir / m["file"])
+        index = m["stage_index"]
+        if m.get("finished"):
+            return sim, len(self.experiment.stages())
+        if m["stage_complete"]:
+            return sim, index + 1
+        self.ctx.stage = m["stage"]
+        self.ctx.state = dict(m["stage_state"])
+        self.ctx.resumed = True
+        self.ctx.log(f"resuming stage {m['stage']!r} from step {m['step']}")
+        return sim, index
+
+    # ----------------------------------------------------------------- run
+    def run(self):
+        """Run (or resume) every stage, then ``finish``; returns the final simulation."""
+        t_run = time.monotonic()
+        sim, first = self._start()
+        stages = list(self.experiment.stages())
+        for k in range(first, len(stages)):
+            name = stages[k]
+            self._stage_index = k
+            if self.ctx.stage != name or not self.ctx.resumed:
+                self.ctx.stage, self.ctx.state, self.ctx.resumed = name, {}, False
+            self.ctx.log(f"[{k + 1}/{len(stages)}] stage {name}")
+            t0 = time.monotonic()
+            replaced = self.experiment.run_stage(name, sim, self.ctx)
+            if replaced is not None:
+                sim = replaced
+            self.wall[name] = self.wall.get(name, 0.0) + time.monotonic() - t0
+            step = int(getattr(sim, "step", self.last_ckpt_step))
+            self._vtk_frame(sim, step)
+            self.checkpoint(sim, step, stage_complete=True)
+            self.ctx.resumed = False
+        self._save_sim(sim, self.out / "final.sim")
+        self.table.flush()
+        if self.experiment.config.values["output"].get("figures", True):
+            self.experiment.finish(sim, self.ctx)
+        self.wall["total"] = self.wall.get("total", 0.0) + time.monotonic() - t_run
+        marker = self.state_dir / MARKER
+        if marker.exists():
+            m = json.loads(marker.read_text())
+            m.update(finished=True, wall_s=self.wall)
+            write_json(marker, m)
+        write_json(self.out / "run.json", {
+            "experiment": self.experiment.config.experiment, "stages": stages,
+            "wall_s": self.wall, "rows": len(self.table),
+            "finished_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+        })
+        self.ctx.log(f"done: {self.out}")
+        return sim
+
+
+# --------------------------------------------------------------------- command line
+def get_experiment(name: str) -> type[Experiment]:
+    """The driver class for experiment ``name``: ``pendular.experiments.<name>`` must
+    define ``EXPERIMENT`` (an Experiment subclass)."""
+    try:
+        module = importlib.import_module(f"pendular.experiments.{name}")
+    except ModuleNotFoundError as exc:
+        if exc.name == f"pendular.experiments.{name}":
+            raise ValueError(f"experiment {name!r} has no driver in this build "
+                             f"(pendular.experiments.{name} is missing)") from None
+        raise
+    cls = getattr(module, "EXPERIMENT", None)
+    if not (isinstance(cls, type) and issubclass(cls, Experiment)):
+        raise ValueError(f"pendular.experiments.{name} defines no EXPERIMENT driver class")
+    return cls
+
+
+def add_run_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """The ``pendular run`` arguments: config, --out, --quick, --resume, --quiet."""
+    parser.add_argument("config", help="experiment config file (TOML), e.g. "
+                        "experiments/isotropic_hydraulic.toml")
+    parser.add_argument("--out", help="output folder (default: the config's [output] dir)")
+    parser.add_argument("--quick", action="store_true",
+                        help="apply the config's [quick] overrides: a small run in minutes")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue the run in the output folder from its last checkpoint")
+    parser.add_argument("--quiet", action="store_true", help="no progress bars")
+    return parser
+
+
+def run_command(args: argparse.Namespace) -> int:
+    """``pendular run``: check the config and the output folder, then run or resume."""
+    cfg = C.load_config(args.config, quick=args.quick)
+    driver = get_experiment(cfg.experiment)
+    Runner(driver(cfg), args.out, resume=args.resume, quiet=args.quiet).run()
+    return 0
