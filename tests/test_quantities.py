@@ -96,3 +96,20 @@ def test_register_conflict():
     Q.register(Q.Quantity("test_custom_m", "m", "a test length"))  # same: fine
     with pytest.raises(ValueError, match="already registered"):
         Q.register(Q.Quantity("test_custom_m", "Pa", "other"))
+
+
+def test_make_row_builds_a_complete_checked_row():
+    V, uc, gamma = 2e-9, 4e3, 0.073
+    tensors = {"sigma": np.diag([10e3, 12e3, 10e3]), "sigma_cont": np.diag([10.5e3, 12.6e3, 10.5e3]),
+               "mu_vw": 1e-12 * np.eye(3), "mu_ssw": np.diag([1e-14, 2e-14, 1e-14]),
+               "mu_snw": 1e-8 * np.eye(3), "mu_gamma": np.diag([1e-9, 3e-9, 1e-9]),
+               "fabric": np.diag([0.3, 0.4, 0.3])}
+    row = Q.make_row({"step": 7, "suction_Pa": uc, "volume_m3": V, "saturation": 0.01},
+                     tensors, surface_tension=gamma)
+    assert row["q_Pa"] == pytest.approx(2e3) and row["t_F"] == pytest.approx(0.1)
+    assert row["q_cont_Pa"] / row["p_cont_Pa"] == pytest.approx(row["stress_ratio_cont"])
+    assert row["q_cap_ssw_Pa"] == pytest.approx(-uc / V * 1e-14)
+    assert row["p_cap_gamma_Pa"] == pytest.approx(-gamma / V * 5e-9 / 3)
+    assert row["p_bishop_Pa"] == pytest.approx(-40.0)
+    with pytest.raises(ValueError, match="did you mean 'suction_Pa'"):
+        Q.make_row({"suction_pa": 1.0})

@@ -220,3 +220,25 @@ def test_resume_of_a_finished_run_changes_nothing(tmp_path):
 def test_get_experiment_errors():
     with pytest.raises(ValueError, match="no driver"):
         get_experiment("no_such_experiment")
+
+
+def test_rerun_after_death_before_first_checkpoint(tmp_path):
+    """Killed before any checkpoint (only stage ends checkpoint here) after two VTK
+    frames: neither a fresh start nor --resume may keep those stale frames."""
+    p = tmp_path / "late.toml"
+    p.write_text(CONFIG.replace("checkpoint_every = 25", "checkpoint_every = 0"))
+    Runner(FakeWalk(C.load_config(p)), tmp_path / "ref", quiet=True, argv=["t"]).run()
+    code = (f"import sys; sys.path.insert(0, {str(HERE)!r}); sys.path.insert(0, "
+            f"{str(HERE.parent / 'python')!r})\n"
+            "import test_runner as T\nfrom pathlib import Path\nfrom pendular import config as C\n"
+            f"exp = T.FakeWalk(C.load_config({str(p)!r})); exp.kill_at = 90\n"
+            f"T.Runner(exp, Path({str(tmp_path / 'dead')!r}), quiet=True, argv=['t']).run()\n")
+    for resume in (False, True):
+        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+        assert r.returncode == 17, r.stderr
+        assert len(list((tmp_path / "dead" / "vtk").glob("spheres_*.vtu"))) == 2
+        assert not (tmp_path / "dead" / "state" / "checkpoint.json").exists()
+        Runner(FakeWalk(C.load_config(p)), tmp_path / "dead", resume=resume, quiet=True).run()
+        assert snapshot(tmp_path / "dead") == snapshot(tmp_path / "ref")
+        import shutil
+        shutil.rmtree(tmp_path / "dead")

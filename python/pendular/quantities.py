@@ -61,6 +61,7 @@ __all__ = [
     "trace_identity_residual",
     "label",
     "check_names",
+    "make_row",
 ]
 
 #: Tensor component suffixes, row-major.
@@ -255,12 +256,11 @@ def is_known(name: str) -> bool:
     return name in QUANTITIES
 
 
-def label(name: str, unit: str | None = None, scale: float = 1.0) -> str:
+def label(name: str, unit: str | None = None) -> str:
     """An axis label for quantity ``name``: ``"symbol [unit]"``.
 
-    unit: override the printed unit (e.g. ``"kPa"`` when the data is divided by 1e3,
-    or ``"%"`` for fractions shown in per cent); ``scale`` is not applied here, it is
-    the caller's; it is accepted so call sites read ``label(n, "kPa", 1e3)``.
+    unit: override the printed unit (e.g. ``"kPa"`` when the caller plots the data
+    divided by 1e3, or ``"%"`` for fractions shown in per cent).
     """
     q = lookup(name)
     sym = q.symbol or q.name
@@ -426,3 +426,24 @@ def check_names(names: Iterable[str]) -> None:
         if not _NAME_RE.match(n):
             raise ValueError(f"column name {n!r} is not an identifier")
         lookup(n)
+
+
+def make_row(values: Mapping[str, object], tensors: Mapping[str, object] | None = None,
+             surface_tension: float | None = None) -> dict:
+    """One table row from scalar ``values`` and 3x3 ``tensors`` keyed by ``TENSORS``
+    prefix: the tensors flattened into their nine columns, their ``m``/``t`` scalars,
+    ``stress_ratio_cont``, and, when ``surface_tension`` [N/m] is given and the row has
+    ``suction_Pa``, ``volume_m3`` and the four ``mu_*`` tensors, the ``p_cap_<k>_Pa`` /
+    ``q_cap_<k>_Pa`` contributions and ``p_bishop_Pa`` (with ``saturation``).
+
+    Every name is checked against the registry (ValueError with the closest match).
+    """
+    row: dict = dict(values)
+    for prefix, T in (tensors or {}).items():
+        row.update(flatten_tensor(prefix, T))
+    add_tensor_scalars(row)
+    have_mu = all(TENSORS[f"mu_{k}"].m_name in row for k in _CAP_TERMS)
+    if surface_tension is not None and have_mu and "suction_Pa" in row and "volume_m3" in row:
+        add_capillary_contributions(row, surface_tension)
+    check_names(row)
+    return row

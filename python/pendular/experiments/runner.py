@@ -227,6 +227,7 @@ class Runner:
 
     # ----------------------------------------------------------------- checkpoints
     def _save_sim(self, sim, path: Path) -> None:
+        path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f".{path.name}.partial")
         sim.save(str(tmp))
         with open(tmp, "rb") as f:  # the simulation's own writer may not fsync
@@ -291,6 +292,16 @@ class Runner:
             ("config_sha256", cfg.sha256), ("quick", cfg.quick),
         ]))
 
+    def _fresh(self):
+        # Whatever a run that died before its first checkpoint left (VTK frames, a
+        # table) is not part of any valid state: start from an empty series.
+        if (self.out / "timeseries.csv").exists():
+            (self.out / "timeseries.csv").unlink()
+        if (self.out / "vtk").exists():
+            self._vtk_series().truncate(0)
+        self._write_run_files()
+        return self.experiment.create(self.ctx), 0
+
     def _start(self):
         """(sim, first stage index) for a fresh or resumed run."""
         cfg = self.experiment.config
@@ -301,16 +312,11 @@ class Runner:
                 raise C.ConfigError(f"{cfg.path}: output folder {str(self.out)!r} already "
                                     "holds a run; pass --resume to continue it or choose "
                                     "another --out")
-            self._write_run_files()
-            return self.experiment.create(self.ctx), 0
+            return self._fresh()
         if not marker_path.exists():
             self.ctx.log(f"{self.out}: no checkpoint to resume from; starting from the "
                          "beginning")
-            for stale in ("timeseries.csv",):
-                if (self.out / stale).exists():
-                    (self.out / stale).unlink()
-            self._write_run_files()
-            return self.experiment.create(self.ctx), 0
+            return self._fresh()
         m = json.loads(marker_path.read_text())
         if m["config_sha256"] != cfg.sha256:
             raise C.ConfigError(
@@ -326,8 +332,13 @@ class Runner:
         self.table.truncate(m["table_rows"])
         if (self.out / "vtk").exists():
             self._vtk_series().truncate(m["vtk_frames"])
-        sim = self.experiment.load(self.state_dir / m["file"])
         index = m["stage_index"]
+        stages = list(self.experiment.stages())
+        if index >= len(stages) or stages[index] != m["stage"]:
+            raise C.ConfigError(f"{cfg.path}: the checkpoint in {str(self.out)!r} is at "
+                                f"stage {m['stage']!r}, which this driver's stages "
+                                f"{stages} do not have at position {index}")
+        sim = self.experiment.load(self.state_dir / m["file"])
         if m.get("finished"):
             return sim, len(self.experiment.stages())
         if m["stage_complete"]:

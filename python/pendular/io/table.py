@@ -47,9 +47,6 @@ class Table(dict):
         super().__init__(columns)
         self.meta = dict(meta or {})
 
-    def __len__(self) -> int:  # number of columns, as for a dict
-        return super().__len__()
-
     @property
     def n_rows(self) -> int:
         """Number of rows (0 for a table without columns)."""
