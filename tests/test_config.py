@@ -178,3 +178,22 @@ def test_output_folder_checks(tmp_path):
         ro.chmod(0o500)
         with pytest.raises(ConfigError, match="not writable"):
             prepare_output_dir(c, ro)
+
+
+def test_committed_configs_document_every_key():
+    import re
+    for name, schema in SCHEMAS.items():
+        if name not in {f.stem for f in EXPERIMENTS.glob("*.toml")}:
+            continue  # schemas registered by other tests
+        text = (EXPERIMENTS / f"{name}.toml").read_text()
+        for sec, keys in schema.sections.items():
+            for k in keys:
+                line = re.search(rf"^\s*#?\s*{k}\s*=.*$", text, re.M)
+                assert line, f"{name}.toml: [{sec}] {k} not in the file"
+
+
+def test_describe_lists_every_key():
+    from pendular.config import describe
+    md = describe("wet_triaxial")
+    assert "`[loading] lateral_stress`" in md and "10000 Pa" in md
+    assert md.count("\n| `[") == sum(len(k) for k in SCHEMAS["wet_triaxial"].sections.values())

@@ -117,3 +117,10 @@ def test_missing_column_is_named(tmp_path):
     with pytest.raises(ValueError, match="fig04: column 'm_ssw_m3' missing"):
         plots.fig04(t, tmp_path / "x.png")
     assert not (tmp_path / "x.png").exists()
+
+
+def test_figure_inputs_use_registered_names():
+    # The synthetic tables carry exactly the columns the figures read; all must be
+    # registry names, or the drivers (whose tables are checked) could not feed them.
+    for t in (hydraulic_table(0.2), triaxial_table(4e3)):
+        Q.check_names(t)

@@ -44,7 +44,7 @@ except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib  # type: ignore[no-redef]
 
 __all__ = ["ConfigError", "Key", "Schema", "Config", "SCHEMAS", "load_config", "parse_quantity",
-           "prepare_output_dir", "REQUIRED"]
+           "prepare_output_dir", "describe", "REQUIRED"]
 
 
 class ConfigError(ValueError):
@@ -465,6 +465,31 @@ def prepare_output_dir(cfg: Config, out: str | os.PathLike | None = None) -> Pat
         raise ConfigError(f"{cfg.path}: {where}: output folder {str(folder)!r} is not "
                           f"writable ({exc.strerror or exc})") from None
     return folder
+
+
+def describe(experiment: str) -> str:
+    """A Markdown table of every key of ``experiment``'s schema: section, key, type,
+    default (SI), valid range, meaning."""
+    schema = SCHEMAS[experiment]
+    lines = [f"### `{experiment}`", "", schema.doc, "",
+             "| key | type | default | range | meaning |", "|---|---|---|---|---|"]
+    for sec, keys in schema.sections.items():
+        for k, key in keys.items():
+            kind = key.kind if key.kind not in ("float", "floats") else \
+                f"{key.kind} ({key.dim.replace('_', ' ')})"
+            if key.default is REQUIRED:
+                default = "required"
+            elif key.default is None:
+                default = "unset"
+            elif key.kind in ("float", "floats"):
+                vals = key.default if isinstance(key.default, list) else [key.default]
+                default = ", ".join(_fmt(v, key.dim) for v in vals)
+            else:
+                default = repr(key.default)
+            rng = ", ".join(key.choices) if key.choices else (
+                key.range_text() if key.kind in ("float", "floats", "int") else "")
+            lines.append(f"| `[{sec}] {k}` | {kind} | {default} | {rng} | {key.doc} |")
+    return "\n".join(lines) + "\n"
 
 
 # ------------------------------------------------------------------------- schemas
