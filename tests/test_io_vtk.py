@@ -160,3 +160,22 @@ def test_vtk_library_reads_our_files(tmp_path, system):
         p = rd.GetOutput()
         assert p.GetNumberOfLines() == 3
         assert vtk_to_numpy(p.GetCellData().GetArray("volume")).tolist() == [1.0, 2.0, 2.0]
+
+
+def test_segments_property_random_pairs():
+    """Random spheres (some outside the box), pairs and shifts: every segment starts at a
+    wrapped real sphere inside the box and carries exactly l (whole) or l/2 (halves)."""
+    rng = np.random.default_rng(11)
+    H = np.array([[1.0, 0.2, 0.0], [0.0, 1.5, 0.0], [0.0, 0.0, 0.8]])  # sheared cell
+    x = rng.uniform(-1, 2, (30, 3))
+    i, j = rng.integers(0, 30, 200), rng.integers(0, 30, 200)
+    shift = rng.integers(-2, 3, (200, 3))
+    pts, pair, half = V.pair_segments(x, H, i, j, shift)
+    l = x[j] + shift @ H.T - x[i]
+    seg = pts.reshape(-1, 2, 3)
+    frac = np.linalg.solve(H, seg[:, 0].T).T
+    assert np.all((frac > -1e-12) & (frac < 1 + 1e-12))  # starts inside the box
+    want = np.where(half[:, None] == 0, l[pair], np.where(half[:, None] == 1, 0.5, -0.5) * l[pair])
+    # 1e-12 m: rounding of the wrap (coordinates of order 1 m).
+    np.testing.assert_allclose(seg[:, 1] - seg[:, 0], want, rtol=0, atol=1e-12)
+    assert np.all(np.bincount(pair, minlength=200) == np.where(np.isin(np.arange(200), pair[half == 0]), 1, 2))

@@ -207,20 +207,16 @@ def pair_segments(centers, cell, i, j, shift, wrap: bool = True):
     else:
         xw, eff = x, s
     whole = np.all(eff == 0, axis=1)
-    pts, pair_idx, half = [], [], []
-    for p in range(m):
-        a = xw[i[p]]
-        if whole[p]:
-            pts += [a, a + branch[p]]
-            pair_idx.append(p)
-            half.append(0)
-        else:
-            b = xw[j[p]]
-            pts += [a, a + 0.5 * branch[p], b, b - 0.5 * branch[p]]
-            pair_idx += [p, p]
-            half += [1, 2]
-    points = np.array(pts, dtype=float).reshape(-1, 3)
-    return points, np.array(pair_idx, dtype=np.int64), np.array(half, dtype=np.int64)
+    # Vectorised over pairs: one segment per whole pair, two per split pair, in pair order.
+    seg_pair = np.repeat(np.arange(m, dtype=np.int64), np.where(whole, 1, 2))
+    first = np.ones(seg_pair.size, dtype=bool)
+    first[1:] = seg_pair[1:] != seg_pair[:-1]
+    half = np.where(whole[seg_pair], 0, np.where(first, 1, 2)).astype(np.int64)
+    start = np.where((half == 2)[:, None], xw[j[seg_pair]], xw[i[seg_pair]])
+    frac = np.select([half == 0, half == 1], [1.0, 0.5], -0.5)
+    end = start + frac[:, None] * branch[seg_pair]
+    points = np.stack([start, end], axis=1).reshape(-1, 3)
+    return points, seg_pair, half
 
 
 def write_pairs_vtp(path, centers, cell, i, j, shift, *, cell_data=None,
