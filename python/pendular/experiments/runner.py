@@ -224,6 +224,7 @@ class Runner:
         self.wall: dict[str, float] = {}
         self.ctx = StageContext(self)
         self._stage_index = 0
+        self._stage_t0: float | None = None
 
     # ----------------------------------------------------------------- checkpoints
     def _save_sim(self, sim, path: Path) -> None:
@@ -264,12 +265,21 @@ class Runner:
             "table_rows": len(self.table),
             "vtk_frames": self._vtk_series().n_frames() if self.vtk is not None else 0,
             "last_vtk_step": self.last_vtk_step, "snapshots": self.snapshots,
-            "wall_s": self.wall, "config_sha256": self.experiment.config.sha256,
+            "wall_s": self._wall_now(stage_complete), "config_sha256": self.experiment.config.sha256,
             "finished": False,
         })
         self.last_ckpt_step = step
         for old in sorted(self.state_dir.glob("ckpt-*.sim"))[:-KEEP_CHECKPOINTS]:
             old.unlink()
+
+    def _wall_now(self, stage_complete: bool) -> dict[str, float]:
+        """Wall times so far, with the running stage's time up to now (so that a resumed
+        run's run.json counts the time spent before the interruption's checkpoint)."""
+        wall = dict(self.wall)
+        if not stage_complete and self._stage_t0 is not None:
+            name = self.ctx.stage
+            wall[name] = wall.get(name, 0.0) + time.monotonic() - self._stage_t0
+        return wall
 
     def _tick(self, sim, step: int) -> None:
         if self.vtk_every and step // self.vtk_every > self.last_vtk_step // self.vtk_every:
@@ -352,7 +362,6 @@ class Runner:
     # ----------------------------------------------------------------- run
     def run(self):
         """Run (or resume) every stage, then ``finish``; returns the final simulation."""
-        t_run = time.monotonic()
         sim, first = self._start()
         stages = list(self.experiment.stages())
         for k in range(first, len(stages)):
@@ -361,20 +370,25 @@ class Runner:
             if self.ctx.stage != name or not self.ctx.resumed:
                 self.ctx.stage, self.ctx.state, self.ctx.resumed = name, {}, False
             self.ctx.log(f"[{k + 1}/{len(stages)}] stage {name}")
-            t0 = time.monotonic()
+            self._stage_t0 = time.monotonic()
             replaced = self.experiment.run_stage(name, sim, self.ctx)
             if replaced is not None:
                 sim = replaced
-            self.wall[name] = self.wall.get(name, 0.0) + time.monotonic() - t0
+            self.wall[name] = self.wall.get(name, 0.0) + time.monotonic() - self._stage_t0
+            self._stage_t0 = None
             step = int(getattr(sim, "step", self.last_ckpt_step))
             self._vtk_frame(sim, step)
             self.checkpoint(sim, step, stage_complete=True)
             self.ctx.resumed = False
+        t_fin = time.monotonic()
         self._save_sim(sim, self.out / "final.sim")
         self.table.flush()
         if self.experiment.config.values["output"].get("figures", True):
             self.experiment.finish(sim, self.ctx)
-        self.wall["total"] = self.wall.get("total", 0.0) + time.monotonic() - t_run
+        self.wall["finish"] = self.wall.get("finish", 0.0) + time.monotonic() - t_fin
+        # The sum over stages, not this process's time: a resumed run counts the time
+        # spent before its checkpoint too (the time after it, recomputed, is not counted).
+        self.wall["total"] = sum(v for k, v in self.wall.items() if k != "total")
         marker = self.state_dir / MARKER
         if marker.exists():
             m = json.loads(marker.read_text())
