@@ -242,3 +242,20 @@ def test_rerun_after_death_before_first_checkpoint(tmp_path):
         assert snapshot(tmp_path / "dead") == snapshot(tmp_path / "ref")
         import shutil
         shutil.rmtree(tmp_path / "dead")
+
+
+def test_run_command_end_to_end(tmp_path, monkeypatch):
+    import argparse
+    from pendular.experiments import runner as R
+    monkeypatch.setitem(sys.modules, "pendular.experiments.fake_walk",
+                        types.SimpleNamespace(EXPERIMENT=FakeWalk))
+    parser = R.add_run_arguments(argparse.ArgumentParser())
+    (tmp_path / "fake.toml").write_text(CONFIG)
+    args = parser.parse_args([str(tmp_path / "fake.toml"), "--out", str(tmp_path / "o"), "--quiet"])
+    assert R.run_command(args) == 0
+    wall = json.loads((tmp_path / "o" / "run.json").read_text())["wall_s"]
+    assert set(wall) == {"prepare", "hydraulic", "finish", "total"}
+    assert wall["total"] == pytest.approx(sum(v for k, v in wall.items() if k != "total"))
+    args = parser.parse_args([str(tmp_path / "fake.toml"), "--out", str(tmp_path / "o")])
+    with pytest.raises(C.ConfigError, match="already holds a run"):
+        R.run_command(args)
