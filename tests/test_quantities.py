@@ -113,3 +113,30 @@ def test_make_row_builds_a_complete_checked_row():
     assert row["p_bishop_Pa"] == pytest.approx(-40.0)
     with pytest.raises(ValueError, match="did you mean 'suction_Pa'"):
         Q.make_row({"suction_pa": 1.0})
+
+
+def test_from_engine_record():
+    n = 3
+    rec = {"step": np.arange(n), "time_s": np.linspace(0, 1e-3, n), "axial_strain": np.zeros(n),
+           "stress_Pa": np.tile(np.diag([10e3, 15e3, 10e3]), (n, 1, 1)),
+           "fabric": np.tile(np.eye(3) / 3, (n, 1, 1)), "cell_m": np.ones((n, 3)) * 2e-3,
+           "interrupted": False}
+    cols = Q.from_engine_record(rec)
+    assert cols["q_Pa"].tolist() == [5e3] * 3 and cols["cell_y_m"].tolist() == [2e-3] * 3
+    assert "interrupted" not in cols
+    Q.check_names(cols)
+    with pytest.raises(ValueError, match="'new_output'"):
+        Q.from_engine_record({**rec, "new_output": np.zeros(n)})
+
+
+def test_bridge_mu_snw_trace_and_axis():
+    sm, n11, n33 = np.array([3.0, 5.0]), np.array([1.2, 2.0]), np.array([0.6, 1.0])
+    Ty = Q.bridge_mu_snw(sm, n11, n33, [[0, 1, 0], [0, 2, 0]])
+    np.testing.assert_allclose(np.trace(Ty, axis1=1, axis2=2), 2 * sm, rtol=1e-15)
+    np.testing.assert_allclose(Q.deviatoric_scalar(Ty), n11 - n33, rtol=1e-15)
+    # Rotating the axis rotates the tensor: R T(e) R^T = T(R e).
+    rng = np.random.default_rng(2)
+    e = rng.normal(size=3)
+    Rm, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    np.testing.assert_allclose(Rm @ Q.bridge_mu_snw(3.0, 1.2, 0.6, e) @ Rm.T,
+                               Q.bridge_mu_snw(3.0, 1.2, 0.6, Rm @ e), atol=1e-14)

@@ -62,6 +62,8 @@ __all__ = [
     "label",
     "check_names",
     "make_row",
+    "from_engine_record",
+    "bridge_mu_snw",
 ]
 
 #: Tensor component suffixes, row-major.
@@ -143,12 +145,13 @@ _SCALARS = [
     Quantity("time_s", "s", "simulated time", r"$t$"),
     Quantity("wall_time_s", "s", "wall-clock time since the run started", r"wall time"),
     Quantity("stage", "", "name of the runner stage that recorded the row", "stage", "str"),
-    Quantity("axial_strain", "", "axial (y) strain, compression positive, "
-             "-ln(Ly/Ly0) (logarithmic)", r"$\varepsilon_{yy}$"),
-    Quantity("lateral_strain", "", "mean lateral (x, z) strain, compression positive",
+    Quantity("axial_strain", "", "axial (y) strain, compression positive, 1 - Ly/Ly0",
+             r"$\varepsilon_{yy}$"),
+    Quantity("lateral_strain", "", "mean lateral (x, z) strain, compression positive, "
+             "1 - L/L0",
              r"$\varepsilon_{xx}$"),
-    Quantity("volumetric_strain", "", "volumetric strain, contraction positive, "
-             "-ln(V/V0)", r"$\varepsilon_v$"),
+    Quantity("volumetric_strain", "", "volumetric strain, contraction positive, 1 - V/V0",
+             r"$\varepsilon_v$"),
     Quantity("void_ratio", "", "void ratio e = V_voids / V_solid", r"$e$"),
     Quantity("porosity", "", "porosity n = V_voids / V", r"$n$"),
     Quantity("volume_m3", "m^3", "volume V of the periodic cell", r"$V$"),
@@ -447,3 +450,57 @@ def make_row(values: Mapping[str, object], tensors: Mapping[str, object] | None 
         add_capillary_contributions(row, surface_tension)
     check_names(row)
     return row
+
+
+#: Names of ``Simulation.triaxial`` record arrays (engine branch) -> tensor prefix.
+ENGINE_TENSORS = {"stress_Pa": "sigma", "contact_stress_Pa": "sigma_cont",
+                  "capillary_stress_Pa": "sigma_cap_dem", "fabric": "fabric"}
+
+
+def from_engine_record(record: Mapping[str, object], strict: bool = True,
+                       ignore: Iterable[str] = ("interrupted", "strain_rate_per_s")) -> dict:
+    """Table columns from a record dict of the engine (``Simulation.triaxial`` returns
+    one: ``step``, ``time_s``, ``axial_strain``, ``stress_Pa`` (n, 3, 3), ``fabric``
+    (n, 3, 3), ``cell_m`` (n, 3), ...): tensors flattened (``ENGINE_TENSORS``) with their
+    scalars, ``cell_m`` split into ``cell_x_m``..., registered names passed through.
+
+    strict: a key that is neither mapped, registered nor in ``ignore`` raises ValueError
+    (so a new engine output is noticed rather than silently dropped).
+    """
+    out: dict = {}
+    skip = set(ignore)
+    for k, v in record.items():
+        if k in skip:
+            continue
+        if k in ENGINE_TENSORS:
+            out.update(flatten_tensor(ENGINE_TENSORS[k], v))
+        elif k == "cell_m":
+            c = np.asarray(v, dtype=float)
+            for a, axis in enumerate("xyz"):
+                out[f"cell_{axis}_m"] = c[..., a].copy()
+        elif k in QUANTITIES:
+            out[k] = np.asarray(v).copy() if np.ndim(v) else v
+        elif strict:
+            raise ValueError(f"engine record key {k!r} has no table column (map it in "
+                             "pendular.quantities.from_engine_record or pass strict=False)")
+    add_tensor_scalars(out)
+    return out
+
+
+def bridge_mu_snw(area, nn11, nn33, axis) -> np.ndarray:
+    """mu_Snw of single bridges, ``Sm I - [nn33 e(x)e + nn11 (I - e(x)e)]`` (physics.md),
+    shape (..., 3, 3) [m^2].
+
+    area: meniscus area Sm [m^2]; nn11, nn33: the transverse and axial moments of the
+    meniscus normal [m^2] (``pendular.capillary`` gives all three); axis: the unit bridge
+    axis e (..., 3) (normalised here). Its trace is 2 Sm; along y, ``t = nn11 - nn33``.
+    """
+    e = np.asarray(axis, dtype=float)
+    norm = np.linalg.norm(e, axis=-1, keepdims=True)
+    if np.any(norm == 0):
+        raise ValueError("bridge_mu_snw: axis has a zero vector")
+    e = e / norm
+    sm, n11, n33 = (np.asarray(a, dtype=float)[..., None, None] for a in (area, nn11, nn33))
+    ee = e[..., :, None] * e[..., None, :]
+    eye = np.eye(3)
+    return sm * eye - (n33 * ee + n11 * (eye - ee))

@@ -32,8 +32,9 @@ An experiment driver is a subclass of ``Experiment``::
 
 ``Runner(experiment, out, resume=False, quiet=False).run()`` does the rest.
 
-The simulation object needs ``save(path)`` (write its full state to the file ``path``)
-and the driver's ``load(path)`` to rebuild it; everything that decides the rest of the
+The simulation object needs ``save(path)`` (write its full state to the file ``path``),
+a step counter ``step_count`` (as ``pendular.Simulation`` has; or ``step``) and the
+driver's ``load(path)`` to rebuild it (``pendular.Simulation.load``); everything that decides the rest of the
 trajectory (positions, velocities, histories, bridges, RNG state, step counter) must be
 in that state, plus the small JSON-able ``ctx.state`` dict for the driver's own loop
 counters. Chunk boundaries (how many steps each ``sim.run`` call does) must follow from
@@ -376,7 +377,7 @@ class Runner:
                 sim = replaced
             self.wall[name] = self.wall.get(name, 0.0) + time.monotonic() - self._stage_t0
             self._stage_t0 = None
-            step = int(getattr(sim, "step", self.last_ckpt_step))
+            step = _sim_step(sim, self.last_ckpt_step)
             self._vtk_frame(sim, step)
             self.checkpoint(sim, step, stage_complete=True)
             self.ctx.resumed = False
@@ -401,6 +402,15 @@ class Runner:
         })
         self.ctx.log(f"done: {self.out}")
         return sim
+
+
+def _sim_step(sim, default: int) -> int:
+    """The simulation's step counter (``pendular.Simulation.step_count``, or ``step``)."""
+    for name in ("step_count", "step"):
+        v = getattr(sim, name, None)
+        if isinstance(v, (int,)) or (v is not None and hasattr(v, "__index__")):
+            return int(v)
+    return default
 
 
 # --------------------------------------------------------------------- command line
