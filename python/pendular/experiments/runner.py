@@ -80,7 +80,7 @@ from typing import Any
 
 from .. import config as C
 from ..io.atomic import fsync_dir, write_json, write_text
-from ..io.table import TimeSeries, read_table
+from ..io.table import TimeSeries
 from ..io.vtk import VtkSeries
 from ..progress import Progress
 
