@@ -20,6 +20,9 @@ from pendular.experiments.runner import Experiment, Runner, get_experiment
 from pendular.io.table import read_table
 
 HERE = Path(__file__).resolve().parent
+# The child processes below import pendular from where this process found it.
+import pendular as _pendular  # noqa: E402
+PENDULAR_ROOT = str(Path(_pendular.__file__).resolve().parent.parent)
 
 # A test experiment schema: a packing seed, a list of "suctions", and the output section.
 C.SCHEMAS.setdefault("fake_walk", C.Schema("fake_walk", "test only", {
@@ -181,7 +184,7 @@ def test_hard_kill_then_resume(tmp_path):
     last checkpoint's, and a resume reproduces the uninterrupted run byte for byte."""
     run(tmp_path, "ref")
     code = (f"import sys; sys.path.insert(0, {str(HERE)!r}); sys.path.insert(0, "
-            f"{str(HERE.parent / 'python')!r})\n"
+            f"{PENDULAR_ROOT!r})\n"
             "import test_runner as T\nfrom pathlib import Path\n"
             f"tmp = Path({str(tmp_path)!r})\n"
             "exp = T.FakeWalk(T.make_config(tmp)); exp.kill_at = 143\n"
@@ -229,7 +232,7 @@ def test_rerun_after_death_before_first_checkpoint(tmp_path):
     p.write_text(CONFIG.replace("checkpoint_every = 25", "checkpoint_every = 0"))
     Runner(FakeWalk(C.load_config(p)), tmp_path / "ref", quiet=True, argv=["t"]).run()
     code = (f"import sys; sys.path.insert(0, {str(HERE)!r}); sys.path.insert(0, "
-            f"{str(HERE.parent / 'python')!r})\n"
+            f"{PENDULAR_ROOT!r})\n"
             "import test_runner as T\nfrom pathlib import Path\nfrom pendular import config as C\n"
             f"exp = T.FakeWalk(C.load_config({str(p)!r})); exp.kill_at = 90\n"
             f"T.Runner(exp, Path({str(tmp_path / 'dead')!r}), quiet=True, argv=['t']).run()\n")

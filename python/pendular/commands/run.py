@@ -1,10 +1,17 @@
-"""`pendular run` (filled by its issue's work)."""
+"""`pendular run <config> [--out DIR] [--quick] [--resume]`: run a documented experiment
+config (``experiments/*.toml``) through the staged runner."""
 from __future__ import annotations
 
 
 def add_parser(sub):
-    return sub.add_parser("run", help="(not yet available)")
+    from pendular.experiments.runner import add_run_arguments
+
+    return add_run_arguments(sub.add_parser(
+        "run", help="run an experiment config (experiments/*.toml)",
+        description="Run an experiment config file; see experiments/*.toml for the keys."))
 
 
 def main(args) -> int:
-    raise ValueError("'pendular run' is not available yet in this build")
+    from pendular.experiments.runner import run_command
+
+    return run_command(args)
