@@ -104,7 +104,7 @@ fn cache_round_trip_and_key() {
     let (b, hit_b) = table_cache::load_or_build(spec, Some(&dir)).unwrap();
     assert!(!hit_a && hit_b);
     assert_eq!(a.data, b.data);
-    assert_eq!(a.ln_rupture, b.ln_rupture);
+    assert_eq!(a.rupture, b.rupture);
     assert_eq!(a.max_relative_error, b.max_relative_error);
     assert_eq!(a.spec, b.spec);
     let other = TableSpec { theta: 0.21, ..spec };

@@ -561,11 +561,19 @@ impl LaplaceYoung {
         self.rupture_scan(p)
     }
 
+    /// Loose tolerance for the first iterations of root finds: they only need to get
+    /// close, and a 1000 times looser tolerance takes about 4 times fewer steps. Every
+    /// returned shot is integrated at `self.tol`.
+    fn coarse_tol(&self) -> f64 {
+        (self.tol * 1e3).min(1e-5).max(self.tol)
+    }
+
     fn rupture_secant(&self, p: &Dimensionless) -> Option<Rupture> {
         let lim = delta1_limit(p);
         let a0 = (0.6 / (1.0 + p.suction.max(0.0)).sqrt()).min(0.6);
-        let mut s0 = shoot(p, a0, self.tol)?;
-        let mut s1 = shoot(p, a0 * 1.2, self.tol)?;
+        let mut tol = self.coarse_tol();
+        let mut s0 = shoot(p, a0, tol)?;
+        let mut s1 = shoot(p, a0 * 1.2, tol)?;
         for _ in 0..30 {
             let (d0, d1) = (s0.ddistance_ddelta1, s1.ddistance_ddelta1);
             let slope = (d1 - d0) / (s1.delta1 - s0.delta1);
@@ -575,10 +583,15 @@ impl LaplaceYoung {
             let next = s1.delta1 - d1 / slope;
             // Limit each move to keep the secant on the hump it started on.
             let next = next.clamp(0.5 * s1.delta1, (2.0 * s1.delta1).min(lim));
-            let sn = shoot(p, next, self.tol)?;
+            let mut sn = shoot(p, next, tol)?;
+            if tol > self.tol && (sn.ddistance_ddelta1.abs() < 1e-4 || (next - s1.delta1).abs() < 1e-6) {
+                // Close enough: continue at full accuracy from here.
+                tol = self.tol;
+                sn = shoot(p, next, tol)?;
+            }
             s0 = s1;
             s1 = sn;
-            if sn.ddistance_ddelta1.abs() < 1e-8 || (s1.delta1 - s0.delta1).abs() < 1e-10 {
+            if tol == self.tol && (sn.ddistance_ddelta1.abs() < 1e-7 || (s1.delta1 - s0.delta1).abs() < 1e-10) {
                 let curvature = ((s0.ddistance_ddelta1 - s1.ddistance_ddelta1)
                     / (s1.delta1 - s0.delta1))
                     .abs()
@@ -742,19 +755,26 @@ impl LaplaceYoung {
         // branch's unique root; otherwise the bracketed search below takes over.
         if let Some(g) = guess {
             let mut x = g;
+            let mut tol = self.coarse_tol();
+            // Coarse iterations stop once the residual is near the coarse accuracy.
+            let coarse_enough = 1e-2 * tol * rupt.distance.abs().max(target.abs()).max(1e-3);
             for _ in 0..12 {
                 if (x - inner.delta1) * sign <= 0.0 || (sign > 0.0 && x >= lim) || x <= 0.0 {
                     break;
                 }
-                let Some(sx) = shoot(p, x, self.tol) else { break };
+                let Some(sx) = shoot(p, x, tol) else { break };
                 let fx = sx.distance - target;
                 if sx.ddistance_ddelta1 * sign >= 0.0 {
                     break;
                 }
-                if fx.abs() <= self.distance_tol {
+                if tol == self.tol && fx.abs() <= self.distance_tol {
                     return Some(sx);
                 }
-                x -= fx / sx.ddistance_ddelta1;
+                let step = fx / sx.ddistance_ddelta1;
+                if tol > self.tol && fx.abs() < coarse_enough.max(1e3 * self.distance_tol) {
+                    tol = self.tol;
+                }
+                x -= step;
             }
         }
         // Find an outer point with d < target.

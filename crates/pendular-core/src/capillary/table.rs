@@ -9,8 +9,9 @@
 //! filling angle, and `delta1 - delta1*` is analytic in `t = sqrt(1 - d/d_rupt)`. The table
 //! therefore stores, on a uniform grid in `(r, ln u, t)`, the logarithms of `delta1`,
 //! `delta2`, `Vm/R1^3`, `Sm/R1^2`, `F/(gamma R1)`, `nn33/R1^2` and the neck radius, and
-//! interpolates them with tensor-product cubic Lagrange polynomials (4 points a direction).
-//! The rupture distance `ln(d_rupt/R1)` is stored on a 4-times finer `(r, ln u)` grid:
+//! interpolates them with tensor-product cubic Lagrange polynomials (4 points a direction);
+//! the force is stored as is (no `exp` in the hot loop). The rupture distance `d_rupt/R1`
+//! is stored on a 4-times finer `(r, ln u)` grid:
 //! near rupture an error `eta` in `d_rupt` shifts `t` by about `sqrt(eta)`, so `d_rupt` must
 //! be known far better (about `1e-8`) than the quantities (`1e-3`).
 //!
@@ -164,25 +165,42 @@ pub struct BridgeTable {
     pub spec: TableSpec,
     /// Measured maximum relative errors against the exact solver.
     pub max_relative_error: ErrorReport,
-    /// `ln(d_rupt/R1)` on the fine `(r, ln u)` grid, row-major in ratio.
-    pub ln_rupture: Vec<f64>,
-    /// Logs of the quantities, index `((i nu + j) nt + k) NQ + q`.
+    /// `d_rupt/R1` on the fine `(r, ln u)` grid, row-major in ratio.
+    pub rupture: Vec<f64>,
+    /// Stored quantities (logs, force as is), index `((i nu + j) nt + k) NQ + q`.
     pub data: Vec<f64>,
     /// Seconds the last build took (0 when loaded from disk).
     pub build_seconds: f64,
     /// `ln` of the suction bounds, precomputed for the hot loop.
     ln_u: (f64, f64),
+    /// Grid axes, precomputed for the hot loop: ratio, ln u, t, fine ratio, fine ln u.
+    axes: [Axis; 5],
 }
 
-/// Cubic Lagrange weights on a uniform grid of `n` nodes over `[a, b]`: first stencil
-/// index and 4 weights. The stencil is clamped at the edges (one-sided, still cubic).
-#[inline(always)]
-fn stencil(x: f64, a: f64, b: f64, n: usize) -> (usize, [f64; 4]) {
-    let s = (x - a) / (b - a) * (n - 1) as f64;
-    let i = (s.floor() as isize).clamp(1, n as isize - 3) as usize;
-    let f = s - i as f64;
-    let (fm, f1, f2) = (f + 1.0, f - 1.0, f - 2.0);
-    (i - 1, [-f * f1 * f2 / 6.0, fm * f1 * f2 * 0.5, -fm * f * f2 * 0.5, fm * f * f1 / 6.0])
+/// A uniform grid axis: origin, inverse spacing, node count.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Axis {
+    a: f64,
+    inv_h: f64,
+    n: usize,
+}
+
+impl Axis {
+    fn new(a: f64, b: f64, n: usize) -> Self {
+        Self { a, inv_h: (n - 1) as f64 / (b - a), n }
+    }
+
+    /// Cubic Lagrange stencil: first index and 4 weights. Clamped at the edges (one-sided,
+    /// still cubic).
+    #[inline(always)]
+    fn stencil(&self, x: f64) -> (usize, [f64; 4]) {
+        let s = (x - self.a) * self.inv_h;
+        let i = (s as isize).clamp(1, self.n as isize - 3) as usize;
+        let f = s - i as f64;
+        let (fm, f1, f2) = (f + 1.0, f - 1.0, f - 2.0);
+        let ff1 = f * f1;
+        (i - 1, [-ff1 * f2 * (1.0 / 6.0), fm * f1 * f2 * 0.5, -fm * f * f2 * 0.5, fm * ff1 * (1.0 / 6.0)])
+    }
 }
 
 /// splitmix64: a small, seeded generator for the error-measurement points.
@@ -198,13 +216,15 @@ impl SplitMix {
     }
 }
 
+/// Stored form of each quantity: logs, except the force, stored as is so the hot-loop
+/// force lookup needs no `exp` (it is O(1) to O(10) and smooth, and interpolates as well).
 fn shot_logs(s: &Shot) -> [f64; NQ] {
     [
         s.delta1.ln(),
         s.delta2.ln(),
         s.volume.ln(),
         s.area.ln(),
-        s.force1.ln(),
+        s.force1,
         s.nn33.ln(),
         s.neck_radius.ln(),
     ]
@@ -220,20 +240,29 @@ impl BridgeTable {
     pub fn from_parts(
         spec: TableSpec,
         max_relative_error: ErrorReport,
-        ln_rupture: Vec<f64>,
+        rupture: Vec<f64>,
         data: Vec<f64>,
     ) -> Result<Self, InvalidInput> {
         spec.validate()?;
         let (nr, nu, nt) = spec.nodes;
         let nf = ((nr - 1) * RUPT_REFINE + 1) * ((nu - 1) * RUPT_REFINE + 1);
-        if ln_rupture.len() != nf || data.len() != nr * nu * nt * NQ {
+        if rupture.len() != nf || data.len() != nr * nu * nt * NQ {
             return Err(InvalidInput::new(
                 "table",
-                format!("array sizes {} and {} do not match nodes {:?}", ln_rupture.len(), data.len(), spec.nodes),
+                format!("array sizes {} and {} do not match nodes {:?}", rupture.len(), data.len(), spec.nodes),
             ));
         }
         let ln_u = (spec.suction_star.0.ln(), spec.suction_star.1.ln());
-        Ok(Self { spec, max_relative_error, ln_rupture, data, build_seconds: 0.0, ln_u })
+        let (ra, rb) = spec.ratio;
+        let (nrf, nuf) = ((nr - 1) * RUPT_REFINE + 1, (nu - 1) * RUPT_REFINE + 1);
+        let axes = [
+            Axis::new(ra, rb, nr),
+            Axis::new(ln_u.0, ln_u.1, nu),
+            Axis::new(0.0, 1.0, nt),
+            Axis::new(ra, rb, nrf),
+            Axis::new(ln_u.0, ln_u.1, nuf),
+        ];
+        Ok(Self { spec, max_relative_error, rupture, data, build_seconds: 0.0, ln_u, axes })
     }
 
     /// Build a table with the exact solver in parallel, measure its error and refine until
@@ -274,11 +303,11 @@ impl BridgeTable {
         };
         // Rupture distances on the fine grid.
         let (nrf, nuf) = ((nr - 1) * RUPT_REFINE + 1, (nu - 1) * RUPT_REFINE + 1);
-        let ln_rupture: Vec<f64> = (0..nrf * nuf)
+        let rupture: Vec<f64> = (0..nrf * nuf)
             .into_par_iter()
             .map(|idx| {
                 let p = problem(coord(idx / nuf, nrf, ra, rb), coord(idx % nuf, nuf, la, lb));
-                solver.rupture_dimensionless(&p).map(|r| r.distance.ln()).ok_or_else(|| fail(&p, "rupture"))
+                solver.rupture_dimensionless(&p).map(|r| r.distance).ok_or_else(|| fail(&p, "rupture"))
             })
             .collect::<Result<_, _>>()?;
         // Quantities along t at every coarse (r, u) node, warm-starting each root find from
@@ -303,39 +332,36 @@ impl BridgeTable {
             })
             .collect::<Result<_, InvalidInput>>()?;
         let data = rows.concat();
-        if data.iter().any(|v| !v.is_finite()) || ln_rupture.iter().any(|v| !v.is_finite()) {
+        if data.iter().any(|v| !v.is_finite()) || rupture.iter().any(|v| !v.is_finite()) {
             return Err(InvalidInput::new(
                 "suction_star",
                 "a node gave a non-positive quantity (log undefined); narrow the domain".to_string(),
             ));
         }
-        Self::from_parts(spec, ErrorReport::default(), ln_rupture, data)
+        Self::from_parts(spec, ErrorReport::default(), rupture, data)
     }
 
     /// Interpolated dimensionless rupture distance `d_rupt/R1` at `(r, ln u)` (in range).
     #[inline(always)]
     fn rupture_star(&self, r: f64, lu: f64) -> f64 {
-        let ((ra, rb), (la, lb)) = self.axes();
-        let (nr, nu, _) = self.spec.nodes;
-        let (nrf, nuf) = ((nr - 1) * RUPT_REFINE + 1, (nu - 1) * RUPT_REFINE + 1);
-        let (i0, wi) = stencil(r, ra, rb, nrf);
-        let (j0, wj) = stencil(lu, la, lb, nuf);
+        let nuf = self.axes[4].n;
+        let (i0, wi) = self.axes[3].stencil(r);
+        let (j0, wj) = self.axes[4].stencil(lu);
         let mut acc = 0.0;
         for (a, wa) in wi.iter().enumerate() {
-            let row = &self.ln_rupture[(i0 + a) * nuf + j0..(i0 + a) * nuf + j0 + 4];
+            let row = &self.rupture[(i0 + a) * nuf + j0..(i0 + a) * nuf + j0 + 4];
             acc += wa * (wj[0] * row[0] + wj[1] * row[1] + wj[2] * row[2] + wj[3] * row[3]);
         }
-        acc.exp()
+        acc
     }
 
     /// Interpolate the logs of the quantities at `(r, ln u, t)` (all in range).
     #[inline(always)]
     fn interp(&self, r: f64, lu: f64, t: f64) -> [f64; NQ] {
-        let ((ra, rb), (la, lb)) = self.axes();
-        let (nr, nu, nt) = self.spec.nodes;
-        let (i0, wi) = stencil(r, ra, rb, nr);
-        let (j0, wj) = stencil(lu, la, lb, nu);
-        let (k0, wk) = stencil(t, 0.0, 1.0, nt);
+        let (nu, nt) = (self.axes[1].n, self.axes[2].n);
+        let (i0, wi) = self.axes[0].stencil(r);
+        let (j0, wj) = self.axes[1].stencil(lu);
+        let (k0, wk) = self.axes[2].stencil(t);
         let mut out = [0.0; NQ];
         for (a, wa) in wi.iter().enumerate() {
             for (b, wb) in wj.iter().enumerate() {
@@ -356,11 +382,10 @@ impl BridgeTable {
     /// Interpolate the log of quantity `q` alone.
     #[inline(always)]
     fn interp_one(&self, r: f64, lu: f64, t: f64, q: usize) -> f64 {
-        let ((ra, rb), (la, lb)) = self.axes();
-        let (nr, nu, nt) = self.spec.nodes;
-        let (i0, wi) = stencil(r, ra, rb, nr);
-        let (j0, wj) = stencil(lu, la, lb, nu);
-        let (k0, wk) = stencil(t, 0.0, 1.0, nt);
+        let (nu, nt) = (self.axes[1].n, self.axes[2].n);
+        let (i0, wi) = self.axes[0].stencil(r);
+        let (j0, wj) = self.axes[1].stencil(lu);
+        let (k0, wk) = self.axes[2].stencil(t);
         let mut out = 0.0;
         for (a, wa) in wi.iter().enumerate() {
             for (b, wb) in wj.iter().enumerate() {
@@ -428,12 +453,13 @@ impl BridgeTable {
                     volume_div: f64::NAN,
                     area: q[Q_AREA].exp(),
                     nn33: q[Q_NN33].exp(),
-                    force1: q[Q_FORCE].exp(),
-                    force2: q[Q_FORCE].exp(),
+                    force1: q[Q_FORCE],
+                    force2: q[Q_FORCE],
                     neck_radius: q[Q_NECK].exp(),
                     steps: 0,
                 };
-                let p = Dimensionless { ratio: r, suction: lu.exp(), theta: self.spec.theta };
+                // to_si reads only the ratio of the problem.
+                let p = Dimensionless { ratio: r, suction: u, theta: self.spec.theta };
                 Lookup::Bridge(to_si(&p, &s, rs, gamma, swapped))
             }
         }
@@ -451,7 +477,7 @@ impl BridgeTable {
         match self.locate(r1.max(r2) / rs, uc * rs / gamma, distance / rs) {
             Err(true) => Ok(None),
             Err(false) => Err(()),
-            Ok((r, lu, t, _)) => Ok(Some(self.interp_one(r, lu, t, Q_FORCE).exp() * gamma * rs)),
+            Ok((r, lu, t, _)) => Ok(Some(self.interp_one(r, lu, t, Q_FORCE) * gamma * rs)),
         }
     }
 
@@ -510,7 +536,7 @@ impl BridgeTable {
                     let q = self.interp(r, lu, tt);
                     let e = shot_logs(&exact);
                     for i in 0..NQ {
-                        errs[i] = (q[i].exp() / e[i].exp() - 1.0).abs();
+                        errs[i] = if i == Q_FORCE { (q[i] / e[i] - 1.0).abs() } else { (q[i] - e[i]).exp_m1().abs() };
                     }
                 }
                 Some((errs, dr_err))

@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8; 8] = b"PNDLTBL\0";
 /// Bumped whenever the file layout or the meaning of the stored values changes.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 fn io_err(path: &Path, e: std::io::Error) -> InvalidInput {
     InvalidInput::new("cache_dir", format!("cannot use table cache file {}: {e}", path.display()))
@@ -92,7 +92,7 @@ pub fn save(path: &Path, requested: &TableSpec, table: &BridgeTable) -> Result<(
         b.extend_from_slice(&v.to_le_bytes());
     }
     b.extend_from_slice(&(e.points as u64).to_le_bytes());
-    put_f64s(&mut b, &table.ln_rupture);
+    put_f64s(&mut b, &table.rupture);
     put_f64s(&mut b, &table.data);
     if let Some(parent) = path.parent() {
         std::fs::create_dir_all(parent).map_err(|e| io_err(parent, e))?;
@@ -161,15 +161,15 @@ pub fn load(path: &Path, requested: &TableSpec) -> Result<Option<BridgeTable>, I
         }
         let rupture_distance = r.f64()?;
         let points = r.u64()? as usize;
-        let ln_rupture = r.f64s()?;
+        let rupture = r.f64s()?;
         let data = r.f64s()?;
-        Some((req, spec, ErrorReport { max, rupture_distance, points }, ln_rupture, data))
+        Some((req, spec, ErrorReport { max, rupture_distance, points }, rupture, data))
     })();
-    let Some((req, spec, err, ln_rupture, data)) = parsed else { return Ok(None) };
+    let Some((req, spec, err, rupture, data)) = parsed else { return Ok(None) };
     if spec_bytes(&req) != spec_bytes(requested) {
         return Ok(None);
     }
-    BridgeTable::from_parts(spec, err, ln_rupture, data).map(Some)
+    BridgeTable::from_parts(spec, err, rupture, data).map(Some)
 }
 
 /// Load the table for `spec` from `dir` (default: [`default_cache_dir`]) or build it and
