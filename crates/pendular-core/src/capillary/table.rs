@@ -175,6 +175,9 @@ pub struct BridgeTable {
     ln_u: (f64, f64),
     /// Grid axes, precomputed for the hot loop: ratio, ln u, t, fine ratio, fine ln u.
     axes: [Axis; 5],
+    /// The force column alone, contiguous along t, so the force lookup reads 16 short
+    /// rows of 4 adjacent values instead of 16 rows strided by all quantities.
+    force_data: Vec<f64>,
 }
 
 /// A uniform grid axis: origin, inverse spacing, node count.
@@ -262,7 +265,8 @@ impl BridgeTable {
             Axis::new(ra, rb, nrf),
             Axis::new(ln_u.0, ln_u.1, nuf),
         ];
-        Ok(Self { spec, max_relative_error, rupture, data, build_seconds: 0.0, ln_u, axes })
+        let force_data = data.iter().skip(Q_FORCE).step_by(NQ).copied().collect();
+        Ok(Self { spec, max_relative_error, rupture, data, build_seconds: 0.0, ln_u, axes, force_data })
     }
 
     /// Build a table with the exact solver in parallel, measure its error and refine until
@@ -379,20 +383,22 @@ impl BridgeTable {
         out
     }
 
-    /// Interpolate the log of quantity `q` alone.
+    /// Interpolate the stored force alone.
     #[inline(always)]
-    fn interp_one(&self, r: f64, lu: f64, t: f64, q: usize) -> f64 {
+    fn interp_force(&self, r: f64, lu: f64, t: f64) -> f64 {
         let (nu, nt) = (self.axes[1].n, self.axes[2].n);
         let (i0, wi) = self.axes[0].stencil(r);
         let (j0, wj) = self.axes[1].stencil(lu);
         let (k0, wk) = self.axes[2].stencil(t);
         let mut out = 0.0;
         for (a, wa) in wi.iter().enumerate() {
+            let mut row_sum = 0.0;
             for (b, wb) in wj.iter().enumerate() {
-                let base = (((i0 + a) * nu + j0 + b) * nt + k0) * NQ + q;
-                let c = &self.data[base..base + 3 * NQ + 1];
-                out += wa * wb * (wk[0] * c[0] + wk[1] * c[NQ] + wk[2] * c[2 * NQ] + wk[3] * c[3 * NQ]);
+                let base = ((i0 + a) * nu + j0 + b) * nt + k0;
+                let c = &self.force_data[base..base + 4];
+                row_sum += wb * (wk[0] * c[0] + wk[1] * c[1] + wk[2] * c[2] + wk[3] * c[3]);
             }
+            out += wa * row_sum;
         }
         out
     }
@@ -474,10 +480,11 @@ impl BridgeTable {
         if !(rs > 0.0 && gamma > 0.0) {
             return Err(());
         }
-        match self.locate(r1.max(r2) / rs, uc * rs / gamma, distance / rs) {
+        let inv = 1.0 / rs;
+        match self.locate(r1.max(r2) * inv, uc * rs / gamma, distance * inv) {
             Err(true) => Ok(None),
             Err(false) => Err(()),
-            Ok((r, lu, t, _)) => Ok(Some(self.interp_one(r, lu, t, Q_FORCE) * gamma * rs)),
+            Ok((r, lu, t, _)) => Ok(Some(self.interp_force(r, lu, t) * gamma * rs)),
         }
     }
 
