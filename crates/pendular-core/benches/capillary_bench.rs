@@ -60,7 +60,6 @@ fn main() {
         .collect();
 
     // Exact solves, one core (this thread), each including its rupture search.
-    let mut acc = 0.0;
     let per_solve = time_per_op(3, n, &mut || {
         pairs.iter().map(|&(r1, r2, d, uc)| ly.solve(r1, r2, d, theta, uc, gamma).unwrap().force).sum()
     });
@@ -136,5 +135,4 @@ fn main() {
     });
     println!("table lookup, all quantities: {:.0} ns = {:.2e} lookups/s (one core)", full * 1e9, 1.0 / full);
     println!("table lookup, force only:     {:.0} ns = {:.2e} lookups/s (one core)", force * 1e9, 1.0 / force);
-    println!("(checksum {acc:.6e})");
 }
