@@ -171,3 +171,10 @@ def test_cli_json_and_plot(tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     bad = _cli("--r1=-1e-4", "--r2", "1e-4", "--distance", "0", "--suction", "1000")
     assert bad.returncode == 2 and "r1" in bad.stderr
+
+
+def test_module_docstring_example_runs():
+    import doctest
+
+    failures, tried = doctest.testmod(capillary, verbose=False)
+    assert tried > 0 and failures == 0

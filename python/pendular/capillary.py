@@ -11,7 +11,7 @@ radians. Beyond rupture ``exists`` is False and every quantity of that element i
 
 >>> from pendular import capillary
 >>> b = capillary.solve(1e-4, 1.2e-4, 1e-6, 2000.0, contact_angle=0.1745)
->>> bool(b.exists), abs(b.force - b.force2) < 1e-7 * b.force
+>>> bool(b.exists), bool(abs(b.force - b.force2) < 1e-7 * b.force)
 (True, True)
 """
 from __future__ import annotations
