@@ -178,3 +178,20 @@ def test_module_docstring_example_runs():
 
     failures, tried = doctest.testmod(capillary, verbose=False)
     assert tried > 0 and failures == 0
+
+
+def test_wide_random_sweep_exists_below_rupture_and_balances():
+    """2000 seeded bridges over ratios 1-20, contact angles 0-85 deg, uc R1/gamma 0.01-1e4,
+    d in [0, d_rupt): every rupture is found, every bridge below it exists, and Eq. 30
+    from both spheres agrees to 1e-6 (the precision requirement)."""
+    rng = np.random.default_rng(1)
+    n = 2000
+    ratio = np.exp(rng.uniform(0, np.log(20), n))
+    theta = np.radians(rng.uniform(0, 85, n))
+    u = np.exp(rng.uniform(np.log(0.01), np.log(1e4), n))
+    dr = capillary.rupture_distance(1.0, ratio, u, 1.0, theta)
+    assert not np.isnan(dr).any()
+    b = capillary.solve(1.0, ratio, dr * rng.uniform(0, 1, n), u, 1.0, theta)
+    assert b.exists.all()
+    assert np.abs(b.force / b.force2 - 1).max() < 1e-6
+    assert (b.volume > 0).all() and (b.neck_radius > 0).all()

@@ -239,3 +239,28 @@ fn profile_ends_on_both_contact_lines() {
     let close = |a: [f64; 2], b: [f64; 2]| ((a[0] - b[0]).hypot(a[1] - b[1])) < 1e-9 * r1;
     assert!((close(first, p1) && close(last, p2)) || (close(first, p2) && close(last, p1)), "{first:?} {last:?} {p1:?} {p2:?}");
 }
+
+/// Hard corners: contact angles near 90 deg at low suction (tiny bridges, found by the
+/// fallback scan), and convex bridges at negative suction, with or without a rupture
+/// maximum. Every solved bridge must satisfy the force identity (1e-6: the requirement).
+#[test]
+fn near_90_degrees_and_convex_bridges() {
+    let ly = LaplaceYoung::default();
+    // theta = 82 deg, u = 0.05: the maximum sits at delta1 ~ 0.05.
+    let p = Dimensionless { ratio: 1.0, suction: 0.05, theta: 82f64.to_radians() };
+    let r = ly.rupture_dimensionless(&p).expect("rupture exists for positive suction");
+    assert!(r.delta1 < 0.1 && r.distance > 0.0);
+    // u = -0.43, theta = 4 deg, ratio 4.18: d(delta1) rises without a maximum until the
+    // meniscus would overhang; bridges still exist along it.
+    let q = Dimensionless { ratio: 4.18, suction: -0.427, theta: 4f64.to_radians() };
+    assert!(ly.rupture_dimensionless(&q).is_none());
+    let s = ly.solve_dimensionless(&q, 0.5, Branch::Stable).expect("monotone family reaches d* = 0.5");
+    assert!((s.distance - 0.5).abs() < 1e-9 && (s.force1 - s.force2).abs() < 1e-6 * s.force1.abs());
+    // u = -0.4, theta = 76.5 deg, ratio 2.46: a maximum exists in the pendular family; a
+    // second family of huge barrels (d* ~ 12) must not be mistaken for it.
+    let w = Dimensionless { ratio: 2.46, suction: -0.398, theta: 76.5f64.to_radians() };
+    let rw = ly.rupture_dimensionless(&w).unwrap();
+    assert!(rw.distance < 0.1, "pendular rupture, not the far family: {}", rw.distance);
+    let sw = ly.solve_on_branch(&w, &rw, 0.5 * rw.distance, Branch::Stable, None).unwrap();
+    assert!(sw.volume < 0.01 && (sw.force1 - sw.force2).abs() < 1e-6 * sw.force1.abs());
+}

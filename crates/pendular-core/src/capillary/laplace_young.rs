@@ -344,8 +344,9 @@ type Recorder<'a> = Option<&'a mut Vec<[f64; 2]>>;
 
 /// Integrate the meniscus from sphere 1 at filling angle `delta1` (dimensionless).
 ///
-/// Returns `None` when no physical end point exists for this `delta1` (the profile turns
-/// back, reaches the axis, or a contact line falls inside the other sphere).
+/// Returns `None` when no physical end point exists for this `delta1`: the profile
+/// overhangs (`|psi| >= pi/2`, possible only for negative suction), reaches the axis, or a
+/// contact line falls inside the other sphere.
 pub fn shoot(p: &Dimensionless, delta1: f64, tol: f64) -> Option<Shot> {
     SHOTS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     shoot_impl(p, delta1, tol, None, f64::INFINITY)
@@ -445,7 +446,10 @@ fn shoot_impl(
         if let Some(v) = rec.as_deref_mut() {
             v.push([x[0], x[1]]);
         }
-        if x[1] <= 0.0 || x[2].abs() > PI {
+        // Pendular bridges are graphs over the axis (|psi| < pi/2). For u >= 0 every
+        // bridge is (psi increases monotonically from psi0 > -pi/2 to psi_end < pi/2); for
+        // u < 0 this rejects drop-like shapes that bulge back and meet a far-away sphere.
+        if x[1] <= 0.0 || x[2].abs() >= PI / 2.0 {
             return None;
         }
         let fac = if err > 0.0 { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) } else { 5.0 };
@@ -531,6 +535,16 @@ fn finish(p: &Dimensionless, delta1: f64, x: &State, steps: usize, y_min: f64) -
     })
 }
 
+/// Whether two shots at neighbouring filling angles lie on one continuous solution
+/// family: the change in distance must match the variational derivatives (trapezoid
+/// rule) to within half of itself plus a small floor. A jump to another family (huge
+/// barrel-shaped bridges at negative suction) fails this by orders of magnitude.
+fn continuous(a: &Shot, b: &Shot) -> bool {
+    let dd = b.distance - a.distance;
+    let predicted = 0.5 * (a.ddistance_ddelta1 + b.ddistance_ddelta1) * (b.delta1 - a.delta1);
+    (dd - predicted).abs() <= 0.5 * dd.abs().max(predicted.abs()) + 1e-3 * (b.delta1 - a.delta1).abs()
+}
+
 /// Upper limit of `delta1` that can still give a bridge: the contact line must stay on the
 /// near side of sphere 1 with room for the contact angle.
 fn delta1_limit(p: &Dimensionless) -> f64 {
@@ -555,6 +569,12 @@ impl LaplaceYoung {
         // Fast path: the derivative is nearly linear in delta1 around its root, so an
         // unbracketed secant from the natural bridge size converges in a few shots; any
         // trouble (failed shot, divergence) falls back to the bracketing scan below.
+        // At negative suction d(delta1) can jump to a second family of huge barrel-shaped
+        // solutions (far larger than the spheres); the scan from small filling angles
+        // finds the pendular family's maximum first, so it goes first there.
+        if p.suction <= 0.0 {
+            return self.rupture_scan(p).or_else(|| self.rupture_secant(p));
+        }
         if let Some(r) = self.rupture_secant(p) {
             return Some(r);
         }
@@ -603,73 +623,46 @@ impl LaplaceYoung {
     }
 
     fn rupture_scan(&self, p: &Dimensionless) -> Option<Rupture> {
+        // Fallback, so robustness over speed: a geometric grid of filling angles from
+        // 1e-4 rad to the admissible limit (near theta = 90 deg bridges at low suction
+        // only exist at very small filling angles), then the first rising-to-falling pair
+        // of consecutive valid shots brackets the maximum.
+        let mut found = None;
+        self.scan_family(p, |sa, sb| {
+            if sa.ddistance_ddelta1 > 0.0 && sb.ddistance_ddelta1 <= 0.0 {
+                found = Some((*sa, *sb));
+                true
+            } else {
+                false
+            }
+        });
+        let (sa, sb) = found?;
+        self.refine_rupture(p, sa, sb)
+    }
+
+    /// Walk the pendular solution family on a geometric grid of filling angles from
+    /// 1e-4 rad (a vanishing bridge) upwards, calling `stop` on consecutive shots until it
+    /// returns true. The walk ends where the family ends: a failed shot after valid ones,
+    /// or a jump to another family ([`continuous`]). A family whose first shot is not a
+    /// vanishing bridge (volume above 1e-6 R1^3) is not the pendular one: no walk.
+    fn scan_family(&self, p: &Dimensionless, mut stop: impl FnMut(&Shot, &Shot) -> bool) {
         let lim = delta1_limit(p);
-        // Scan geometrically from small filling angles (the rising, unstable branch) to the
-        // first negative derivative. The scan start scales with the natural size of a
-        // bridge at high suction, delta1 ~ u^-1/2.
-        let mut a = (0.3 / (1.0 + p.suction.max(0.0)).sqrt()).min(0.3);
-        let mut sa = loop {
-            match shoot(p, a, self.tol) {
-                Some(s) => break s,
-                None => {
-                    a *= 1.5;
-                    if a >= lim {
-                        return None;
+        let mut prev: Option<Shot> = None;
+        let mut a = 1e-4;
+        while a < lim {
+            let cur = shoot(p, a, self.tol);
+            match (prev, cur) {
+                (None, Some(sb)) if sb.volume > 1e-6 => return,
+                (Some(sa), Some(sb)) => {
+                    if !continuous(&sa, &sb) || stop(&sa, &sb) {
+                        return;
                     }
                 }
+                (Some(_), None) => return,
+                _ => {}
             }
-        };
-        if sa.ddistance_ddelta1 <= 0.0 {
-            // Started past the maximum: walk down until the derivative is positive.
-            let mut b = a;
-            let mut sb = sa;
-            loop {
-                let na = a * 0.5;
-                if na < 1e-7 {
-                    return None;
-                }
-                match shoot(p, na, self.tol) {
-                    Some(s) if s.ddistance_ddelta1 > 0.0 => {
-                        sa = s;
-                        break;
-                    }
-                    Some(s) => {
-                        b = na;
-                        sb = s;
-                        a = na;
-                    }
-                    None => return None,
-                }
-            }
-            return self.refine_rupture(p, sa, sb).or(Some(Rupture {
-                distance: sb.distance,
-                delta1: b,
-                shot: sb,
-                curvature: 1.0,
-            }));
-        }
-        let mut step = 0.25 * a.max(0.02);
-        loop {
-            let b = (a + step).min(lim);
-            match shoot(p, b, self.tol) {
-                Some(sb) if sb.ddistance_ddelta1 <= 0.0 => return self.refine_rupture(p, sa, sb),
-                Some(sb) => {
-                    a = b;
-                    sa = sb;
-                    step *= 1.5;
-                }
-                None => {
-                    // The branch ends before turning over, or the step jumped past where
-                    // shots fail: refine the step before giving up.
-                    step *= 0.25;
-                    if step < 1e-9 {
-                        return None;
-                    }
-                }
-            }
-            if b >= lim {
-                return None;
-            }
+            prev = cur;
+            a *= 1.2;
         }
     }
 
@@ -731,6 +724,10 @@ impl LaplaceYoung {
         if target > rupt.distance {
             return None;
         }
+        // A shot beyond the rupture distance belongs to another solution family (possible
+        // at negative suction): not part of this branch.
+        let d_max = rupt.distance + 1e-9 * rupt.distance.abs().max(1e-3);
+        let shoot = |p: &Dimensionless, d1: f64, tol: f64| shoot(p, d1, tol).filter(|s| s.distance <= d_max);
         if rupt.distance - target <= self.distance_tol {
             return Some(rupt.shot);
         }
@@ -886,15 +883,59 @@ impl LaplaceYoung {
     ) -> Result<Bridge, InvalidInput> {
         let (p, rs, swapped) = nondimensionalise(r1, r2, theta, uc, gamma)?;
         finite("distance", distance)?;
-        let Some(rupt) = self.rupture_dimensionless(&p) else {
-            return Ok(Bridge::default());
-        };
-        let shot = self.solve_on_branch(&p, &rupt, distance / rs, branch, None);
+        let shot = self.solve_dimensionless(&p, distance / rs, branch);
         Ok(shot.map_or_else(Bridge::default, |s| to_si(&p, &s, rs, gamma, swapped)))
     }
 
+    /// Dimensionless solve: rupture search, then the root on the branch. Where `d*(delta1)`
+    /// has no maximum (some convex bridges, `u < 0`), the family is monotone up to where
+    /// its meniscus would overhang: its single solution is returned as the stable one.
+    pub fn solve_dimensionless(&self, p: &Dimensionless, target: f64, branch: Branch) -> Option<Shot> {
+        match self.rupture_dimensionless(p) {
+            Some(rupt) => self.solve_on_branch(p, &rupt, target, branch, None),
+            None if branch == Branch::Stable => self.solve_monotone(p, target),
+            None => None,
+        }
+    }
+
+    /// Root of `d*(delta1) = target` on a family without a maximum: bracket on the
+    /// geometric scan grid, then bisection with Newton steps.
+    fn solve_monotone(&self, p: &Dimensionless, target: f64) -> Option<Shot> {
+        let mut bracket = None;
+        self.scan_family(p, |sa, sb| {
+            if (sa.distance - target) * (sb.distance - target) <= 0.0 {
+                bracket = Some((*sa, *sb));
+                true
+            } else {
+                false
+            }
+        });
+        let (mut lo, mut hi) = bracket?;
+        for _ in 0..100 {
+            let x = if (lo.distance - target).abs() < (hi.distance - target).abs() { lo } else { hi };
+            if (x.distance - target).abs() <= self.distance_tol {
+                return Some(x);
+            }
+            let newton = x.delta1 - (x.distance - target) / x.ddistance_ddelta1;
+            let (l, h) = (lo.delta1.min(hi.delta1), lo.delta1.max(hi.delta1));
+            let m = if newton > l && newton < h { newton } else { 0.5 * (l + h) };
+            let sm = shoot(p, m, self.tol)?;
+            if (sm.distance - target) * (lo.distance - target) <= 0.0 {
+                hi = sm;
+            } else {
+                lo = sm;
+            }
+            if (hi.delta1 - lo.delta1).abs() < 1e-15 {
+                return Some(sm);
+            }
+        }
+        None
+    }
+
     /// Rupture distance `d_rupt` [m] at imposed suction, or `None` where no rupture
-    /// maximum exists in the admissible filling angles.
+    /// maximum exists in the admissible filling angles (only at negative suction, where
+    /// the family can grow monotonically until its meniscus would overhang; bridges then
+    /// exist up to that end, see [`LaplaceYoung::solve_dimensionless`]).
     pub fn rupture_distance(
         &self,
         r1: f64,
@@ -921,8 +962,7 @@ impl LaplaceYoung {
     ) -> Result<Vec<[f64; 2]>, InvalidInput> {
         let (p, rs, swapped) = nondimensionalise(r1, r2, theta, uc, gamma)?;
         finite("distance", distance)?;
-        let Some(rupt) = self.rupture_dimensionless(&p) else { return Ok(vec![]) };
-        let Some(shot) = self.solve_on_branch(&p, &rupt, distance / rs, Branch::Stable, None) else {
+        let Some(shot) = self.solve_dimensionless(&p, distance / rs, Branch::Stable) else {
             return Ok(vec![]);
         };
         let mut pts = Vec::new();
