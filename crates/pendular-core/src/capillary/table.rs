@@ -26,7 +26,11 @@
 //! [`BridgeTable::lookup`] returns [`Lookup::Bridge`], [`Lookup::Ruptured`] beyond the
 //! (interpolated) rupture distance, or [`Lookup::OutOfDomain`] outside the table's box
 //! (including overlaps `d < 0`): never a silent zero. [`BridgeTable::solve`] falls back to
-//! the exact solver there.
+//! the exact solver there. [`BridgeTable::force`] is the hot-loop path (force alone, about
+//! 90 ns); [`BridgeTable::rupture_distance`] gives the interaction range. The table is
+//! immutable after the build (`Send + Sync`): share one `&BridgeTable` across threads.
+//! DEM overlaps (`d < 0`) are outside the domain: the paper's convention is to evaluate
+//! them at `d = 0` (physics.md), which the caller does by clamping.
 
 use super::laplace_young::{
     nondimensionalise, to_si, Branch, Bridge, Dimensionless, LaplaceYoung, Rupture, Shot,
