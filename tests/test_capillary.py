@@ -195,3 +195,19 @@ def test_wide_random_sweep_exists_below_rupture_and_balances():
     assert b.exists.all()
     assert np.abs(b.force / b.force2 - 1).max() < 1e-6
     assert (b.volume > 0).all() and (b.neck_radius > 0).all()
+
+
+@pytest.mark.parametrize("r2, ustar, theta", [(1.1e-4, 20.0, np.radians(10)), (3e-4, 200.0, 0.6), (1e-4, 1.0, 0.0)])
+def test_near_rupture_precision(r2, ustar, theta):
+    """Within eps = 1 - d/d_rupt of rupture the square-root singularity amplifies the
+    distance residual; at eps = 1e-6 the default solve must still be within the 1e-6
+    requirement of a 1e-13 solve (measured 4e-7 at worst)."""
+    uc = ustar * GAMMA / 1e-4
+    dr = capillary.rupture_distance(1e-4, r2, uc, GAMMA, theta)
+    for eps in (1e-2, 1e-4, 1e-6):
+        d = dr * (1 - eps)
+        a = capillary.solve(1e-4, r2, d, uc, GAMMA, theta)
+        b = capillary.solve(1e-4, r2, d, uc, GAMMA, theta, tol=1e-13)
+        assert a.exists and b.exists
+        for name in ("force", "volume", "delta1", "delta2", "area", "nn33"):
+            assert abs(getattr(a, name) / getattr(b, name) - 1) < 1e-6, (eps, name)

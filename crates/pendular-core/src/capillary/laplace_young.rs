@@ -46,10 +46,10 @@
 //!
 //! Near rupture `delta1 - delta1*` grows like `sqrt(eps)`, `eps = 1 - d/d_rupt`, so a
 //! distance error `e_d` (of order `1e-8 d_rupt` from the integration) becomes a `delta1`
-//! error of order `sqrt(e_d / d_rupt)` once `eps` falls below `e_d / d_rupt`: within
-//! `eps ~ 1e-8` of rupture outputs carry an error up to about `1e-4` relative (the
-//! square-root sensitivity of every quantity there, physics.md); for `eps` in `[1e-6, 1]`
-//! the `1e-6` bound holds. At `d = d_rupt` exactly the outputs are those of `delta1*`,
+//! error of order `sqrt(e_d / d_rupt)` once `eps` falls below `e_d / d_rupt`. Measured
+//! against a `1e-13` solve (test `test_near_rupture_precision`): at most `4e-7` relative
+//! at `eps = 1e-6`, `9e-7` at `1e-7`, `3e-6` at `1e-8`; so the `1e-6` bound holds for
+//! `eps >= 1e-7` and degrades like `sqrt` closer to rupture. At `d = d_rupt` exactly the outputs are those of `delta1*`,
 //! and `d > d_rupt` (by the solver's own rupture distance) gives no bridge.
 //!
 //! Overlapping spheres (`d < 0`) are supported while both contact lines lie outside the
