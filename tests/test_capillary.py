@@ -171,3 +171,43 @@ def test_cli_json_and_plot(tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     bad = _cli("--r1=-1e-4", "--r2", "1e-4", "--distance", "0", "--suction", "1000")
     assert bad.returncode == 2 and "r1" in bad.stderr
+
+
+def test_module_docstring_example_runs():
+    import doctest
+
+    failures, tried = doctest.testmod(capillary, verbose=False)
+    assert tried > 0 and failures == 0
+
+
+def test_wide_random_sweep_exists_below_rupture_and_balances():
+    """2000 seeded bridges over ratios 1-20, contact angles 0-85 deg, uc R1/gamma 0.01-1e4,
+    d in [0, d_rupt): every rupture is found, every bridge below it exists, and Eq. 30
+    from both spheres agrees to 1e-6 (the precision requirement)."""
+    rng = np.random.default_rng(1)
+    n = 2000
+    ratio = np.exp(rng.uniform(0, np.log(20), n))
+    theta = np.radians(rng.uniform(0, 85, n))
+    u = np.exp(rng.uniform(np.log(0.01), np.log(1e4), n))
+    dr = capillary.rupture_distance(1.0, ratio, u, 1.0, theta)
+    assert not np.isnan(dr).any()
+    b = capillary.solve(1.0, ratio, dr * rng.uniform(0, 1, n), u, 1.0, theta)
+    assert b.exists.all()
+    assert np.abs(b.force / b.force2 - 1).max() < 1e-6
+    assert (b.volume > 0).all() and (b.neck_radius > 0).all()
+
+
+@pytest.mark.parametrize("r2, ustar, theta", [(1.1e-4, 20.0, np.radians(10)), (3e-4, 200.0, 0.6), (1e-4, 1.0, 0.0)])
+def test_near_rupture_precision(r2, ustar, theta):
+    """Within eps = 1 - d/d_rupt of rupture the square-root singularity amplifies the
+    distance residual; at eps = 1e-6 the default solve must still be within the 1e-6
+    requirement of a 1e-13 solve (measured 4e-7 at worst)."""
+    uc = ustar * GAMMA / 1e-4
+    dr = capillary.rupture_distance(1e-4, r2, uc, GAMMA, theta)
+    for eps in (1e-2, 1e-4, 1e-6):
+        d = dr * (1 - eps)
+        a = capillary.solve(1e-4, r2, d, uc, GAMMA, theta)
+        b = capillary.solve(1e-4, r2, d, uc, GAMMA, theta, tol=1e-13)
+        assert a.exists and b.exists
+        for name in ("force", "volume", "delta1", "delta2", "area", "nn33"):
+            assert abs(getattr(a, name) / getattr(b, name) - 1) < 1e-6, (eps, name)
