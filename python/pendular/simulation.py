@@ -71,7 +71,7 @@ class Simulation:
     def compress_isotropic(self, stress: float, void_ratio: float | None = None, *,
                            compaction_friction_deg: float | None = None,
                            unbalanced_tol: float = 0.01, stress_tol: float = 0.005,
-                           friction_factor: float = 0.8, inertial_number: float = 0.01,
+                           friction_factor: float = 0.9, inertial_number: float = 0.01,
                            check_every: int = 200, max_steps: int = 3_000_000,
                            callback: ProgressCallback | None = None,
                            progress: bool = False) -> dict:

@@ -41,10 +41,11 @@ fn restitution(damping: f64, dt_safety: f64) -> f64 {
 #[test]
 fn impact_without_damping_conserves_energy() {
     // Leapfrog is symplectic: the only error is where the contact starts and ends
-    // inside a step, O(dt / contact time). At dt_safety = 0.02 (~110 steps a contact)
-    // that is below 1e-3; at the default 0.3 (~7 steps) below 3 %.
+    // inside a step, O(dt / contact time). At dt_safety = 0.02 (~110 steps a contact;
+    // measured 1 - e = 9e-6) it is below 1e-4; at the default 0.3 (~7 steps, measured
+    // 2.0e-2) below 3 %.
     let e_fine = restitution(0.0, 0.02);
-    assert!((e_fine - 1.0).abs() < 1e-3, "e = {e_fine}");
+    assert!((e_fine - 1.0).abs() < 1e-4, "e = {e_fine}");
     let e_default = restitution(0.0, 0.3);
     assert!((e_default - 1.0).abs() < 3e-2, "e = {e_default}");
 }
@@ -53,11 +54,12 @@ fn impact_without_damping_conserves_energy() {
 fn impact_with_local_damping_gives_documented_restitution() {
     // Cundall damping stiffens loading by (1 + l) and softens unloading by (1 - l):
     // e = sqrt((1 - l) / (1 + l)) = 0.8165 for l = 0.2. The sign switch of the damping
-    // at maximum overlap falls inside a step: O(dt / contact time) error, < 1e-2 here.
+    // at maximum overlap falls inside a step: O(dt / contact time) error (measured
+    // 3e-5 at dt_safety = 0.02), bounded here by 1e-3.
     let l = 0.2;
     let e = restitution(l, 0.02);
     let expect = ((1.0 - l) / (1.0 + l)).sqrt();
-    assert!((e - expect).abs() < 1e-2, "e = {e}, expected {expect}");
+    assert!((e - expect).abs() < 1e-3, "e = {e}, expected {expect}");
 }
 
 fn pair_force(x1: Vec3, x2: Vec3, l: f64) -> (Vec3, Mat3) {

@@ -209,7 +209,7 @@ impl PySimulation {
         py.detach(move || sim.run(steps));
     }
 
-    #[pyo3(signature = (stress, void_ratio=None, compaction_friction_deg=None, unbalanced_tol=0.01, stress_tol=0.005, friction_factor=0.8, inertial_number=0.01, check_every=200, max_steps=3_000_000, callback=None))]
+    #[pyo3(signature = (stress, void_ratio=None, compaction_friction_deg=None, unbalanced_tol=0.01, stress_tol=0.005, friction_factor=0.9, inertial_number=0.01, check_every=200, max_steps=3_000_000, callback=None))]
     #[allow(clippy::too_many_arguments)]
     fn compress_isotropic<'py>(
         &mut self,

@@ -18,15 +18,21 @@ pub enum AxisControl {
     Stress(f64),
 }
 
-/// Proportional servo of the cell's strain rates on the supplied stress.
+/// Proportional-integral servo of the cell's strain rates on the supplied stress.
 ///
-/// For a stress-controlled axis k the rate is
-/// `eps_dot_k = (sigma_kk - target) / (K_k tau)`, clamped to `±max_strain_rate`, where
-/// `K_k = (1/V) sum_pairs kn l_k^4 / |l|^2` [Pa] is the affine stiffness of the packing
-/// along k (the stress change per unit strain if every particle followed the cell) and
-/// `tau = relaxation_steps dt`. Then the stress error decays like `exp(-t / tau)` for an
-/// affine response; the relaxed packing is softer, so the decay is slower, never unstable.
-/// With no stiffness (loose packing) the axis moves at the maximum rate.
+/// For a stress-controlled axis k, with the error `err = sigma_kk - target` [Pa]:
+/// `eps_dot_k = err / (K_k tau) + i_k`, `i_k <- i_k + err dt / (K_k tau tau_i)`, the
+/// sum clamped to `±max_strain_rate`. `K_k = (1/V) sum_pairs kn l_k^4 / |l|^2` [Pa] is the
+/// affine stiffness of the packing along k (the stress change per unit strain if every
+/// particle followed the cell), `tau = relaxation_steps dt` and `tau_i = 10 tau`.
+/// The proportional part alone would leave a steady error `K tau eps_dot` whenever the
+/// axis must keep moving (the lateral axes of a triaxial test); the integral part
+/// removes it. For the linearised cell `d sigma/dt = -K_real (eps_dot - eps_dot_eq)` the
+/// loop is second order with damping ratio `sqrt(10 K_real / K_k) / 2`: critically damped
+/// for an affine response, still stable (damping ratio >= 0.5 for `K_real >= K_k / 10`)
+/// for the softer relaxed packing. The integral is frozen while the output saturates
+/// (no wind-up during fast compaction of a loose packing) and with no stiffness
+/// (then the axis moves at the maximum rate toward the target).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CellController {
     /// Control of x, y, z.
@@ -37,11 +43,16 @@ pub struct CellController {
     pub relaxation_steps: f64,
     /// Current strain rates [1/s].
     pub rates: Vec3,
+    /// Integral part of the servo per axis [1/s].
+    pub integral: Vec3,
 }
+
+/// Integral time of the servo in units of its proportional time `tau`.
+pub const INTEGRAL_TIME_RATIO: f64 = 10.0;
 
 /// Default servo time constant in time steps: long enough that the stress, which
 /// follows the strain within a few wave crossings of the cell, is not overshot.
-pub const DEFAULT_RELAXATION_STEPS: f64 = 200.0;
+pub const DEFAULT_RELAXATION_STEPS: f64 = 50.0;
 
 impl CellController {
     /// A fixed cell (all rates zero).
@@ -51,6 +62,7 @@ impl CellController {
             max_strain_rate,
             relaxation_steps: DEFAULT_RELAXATION_STEPS,
             rates: [0.0; 3],
+            integral: [0.0; 3],
         }
     }
 
@@ -75,17 +87,30 @@ impl CellController {
     pub fn update(&mut self, stress: &Mat3, stiffness: Vec3, dt: f64) -> Vec3 {
         for k in 0..3 {
             self.rates[k] = match self.axes[k] {
-                AxisControl::StrainRate(r) => r,
+                AxisControl::StrainRate(r) => {
+                    self.integral[k] = 0.0;
+                    r
+                }
                 AxisControl::Stress(target) => {
                     let err = stress[k][k] - target;
-                    let r = if stiffness[k] > 0.0 {
-                        err / (stiffness[k] * self.relaxation_steps * dt)
-                    } else if err > 0.0 {
-                        self.max_strain_rate
+                    let max = self.max_strain_rate;
+                    if stiffness[k] > 0.0 {
+                        let tau = self.relaxation_steps * dt;
+                        let p = err / (stiffness[k] * tau);
+                        let raw = p + self.integral[k];
+                        if raw.abs() < max {
+                            let di = err * dt / (stiffness[k] * tau * INTEGRAL_TIME_RATIO * tau);
+                            self.integral[k] = (self.integral[k] + di).clamp(-max, max);
+                        }
+                        (p + self.integral[k]).clamp(-max, max)
                     } else {
-                        -self.max_strain_rate
-                    };
-                    r.clamp(-self.max_strain_rate, self.max_strain_rate)
+                        self.integral[k] = 0.0;
+                        if err > 0.0 {
+                            max
+                        } else {
+                            -max
+                        }
+                    }
                 }
             };
         }

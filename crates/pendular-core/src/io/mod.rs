@@ -22,7 +22,7 @@
 //! dt safety, imposed dt flag `u8` + `f64` s, density scaling, skin m, search gap m,
 //! search fraction); dt s, step `u64`, time s; the controller (per axis a `u8` kind,
 //! 0 = strain rate, 1 = stress, and its `f64` value; max strain rate 1/s, relaxation
-//! steps, current rates 1/s); the particles in internal order (ids `u32`, radius, mass,
+//! steps, current rates 1/s, integral parts 1/s); the particles in internal order (ids `u32`, radius, mass,
 //! inertia, then reduced positions, velocities, angular velocities, forces, torques as
 //! `f64` triples); the neighbour list (skin, max cutoff, builds `u64`, reference edges,
 //! reference reduced positions, then the pairs as `u32 i, u32 j, 3 i32 shift`); then
@@ -302,6 +302,7 @@ pub fn state_to_bytes(sim: &Simulation) -> Vec<u8> {
     }
     w.fs(&[sim.control.max_strain_rate, sim.control.relaxation_steps]);
     w.fs(&sim.control.rates);
+    w.fs(&sim.control.integral);
     for &id in &sim.p.ids {
         w.u32(id);
     }
@@ -384,6 +385,7 @@ pub fn state_from_bytes(bytes: &[u8], factory: PartFactory<'_>, threads: Option<
     let max_rate = r.f()?;
     let relax = r.f()?;
     let rates = r.v3()?;
+    let integral = r.v3()?;
     let ids: Vec<u32> = (0..n).map(|_| r.u32()).collect::<Result<_, _>>()?;
     let radius = r.fs(n)?;
     let mass = r.fs(n)?;
@@ -429,6 +431,7 @@ pub fn state_from_bytes(bytes: &[u8], factory: PartFactory<'_>, threads: Option<
     sim.control.max_strain_rate = max_rate;
     sim.control.relaxation_steps = relax;
     sim.control.rates = rates;
+    sim.control.integral = integral;
     sim.nl.skin = nl_skin;
     let cellv = sim.cell;
     sim.nl.install(pairs, n, &ref_positions, &cellv, max_cutoff);

@@ -43,7 +43,7 @@ pub struct IsotropicOptions {
     pub unbalanced_tol: f64,
     /// Equilibrium: every `|sigma_kk / target - 1|` below this (default 0.005).
     pub stress_tol: f64,
-    /// Each friction decrease multiplies `tan(phi)` by this factor in (0, 1) (default 0.8).
+    /// Each friction decrease multiplies `tan(phi)` by this factor in (0, 1) (default 0.9).
     pub friction_factor: f64,
     /// Inertial number bounding the compaction strain rate (default 0.01).
     pub inertial_number: f64,
@@ -62,7 +62,7 @@ impl IsotropicOptions {
             compaction_friction_deg: None,
             unbalanced_tol: 0.01,
             stress_tol: 0.005,
-            friction_factor: 0.8,
+            friction_factor: 0.9,
             inertial_number: 0.01,
             check_every: 200,
             max_steps: 3_000_000,
@@ -224,11 +224,14 @@ impl Simulation {
             if lower && too_loose {
                 // Lower friction only once the packing has settled at the target stress,
                 // so each decrease acts on a jammed state.
-                if self.unbalanced_force() < 5.0 * opts.unbalanced_tol && self.stress_error(opts.stress) < 4.0 * opts.stress_tol {
+                if self.unbalanced_force() < opts.unbalanced_tol && self.stress_error(opts.stress) < 2.0 * opts.stress_tol {
                     if friction < 1e-3 {
                         break; // target unreachable even frictionless: keep the densest state
                     }
-                    let t = friction.to_radians().tan() * opts.friction_factor;
+                    // Smaller decrements close to the target limit the undershoot.
+                    let close = self.void_ratio() - opts.void_ratio.unwrap_or(0.0) < 0.02;
+                    let factor = if close { opts.friction_factor.sqrt() } else { opts.friction_factor };
+                    let t = friction.to_radians().tan() * factor;
                     friction = if t.atan().to_degrees() < 1e-3 { 0.0 } else { t.atan().to_degrees() };
                     self.set_friction(friction)?;
                 }
