@@ -69,7 +69,10 @@ pub trait PairLaw: Send + Sync + Clone + 'static {
     const HISTORY_LEN: usize;
 
     /// Largest surface gap [m] at which the law can act on a pair of radii `r1`, `r2`
-    /// [m]; the neighbour search covers it. Must not decrease with the radii.
+    /// [m]; the neighbour search covers it. Must not decrease with the radii. Contract:
+    /// for a gap at or beyond it the loop does not call [`Self::evaluate`]; the pair gets
+    /// no force and its history is reset to `Default` (a bridge beyond its rupture
+    /// distance is broken).
     fn range(&self, r1: f64, r2: f64) -> f64;
 
     /// Force and torques of one pair; updates the pair's history.

@@ -261,11 +261,17 @@ impl NeighborList {
                 dot(u, u)
             })
             .reduce(|| 0.0, f64::max);
+        self.exhausted(max_u2.sqrt(), cell)
+    }
+
+    /// The rebuild test of [`Self::needs_rebuild`] given the largest displacement since
+    /// the build `max_u` [m] (computed by the caller during integration).
+    pub fn exhausted(&self, max_u: f64, cell: &PeriodicCell) -> bool {
         let mut shrink = 0.0f64;
         for k in 0..3 {
-            shrink = shrink.max(1.0 - l[k] / self.ref_lengths[k]);
+            shrink = shrink.max(1.0 - cell.lengths[k] / self.ref_lengths[k]);
         }
-        2.0 * max_u2.sqrt() + self.max_cutoff * shrink >= self.skin
+        2.0 * max_u + self.max_cutoff * shrink >= self.skin
     }
 }
 

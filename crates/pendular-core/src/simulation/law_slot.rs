@@ -146,7 +146,23 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
             .for_each(|(((pairs, forces), hist), acc)| {
                 let mut a = [0.0f64; 12];
                 for k in 0..pairs.len() {
-                    let g = pair_geometry(c, &pairs[k]);
+                    // Pairs in the skin beyond the law's range are skipped before any
+                    // square root: the law contract says nothing acts there.
+                    let pr = &pairs[k];
+                    let (i, j) = (pr.i as usize, pr.j as usize);
+                    let (r1, r2) = (c.radii[i], c.radii[j]);
+                    let reach = r1 + r2 + law.range(r1, r2);
+                    let (si, sj) = (c.positions[i], c.positions[j]);
+                    let l = c.lengths;
+                    let b0 = (sj[0] - si[0] + pr.shift[0] as f64) * l[0];
+                    let b1 = (sj[1] - si[1] + pr.shift[1] as f64) * l[1];
+                    let b2 = (sj[2] - si[2] + pr.shift[2] as f64) * l[2];
+                    if b0 * b0 + b1 * b1 + b2 * b2 >= reach * reach {
+                        hist[k] = L::History::default();
+                        forces[k] = PairForce::default();
+                        continue;
+                    }
+                    let g = pair_geometry(c, pr);
                     let out = law.evaluate(&g, &mut hist[k]);
                     forces[k] = out;
                     if out.active {

@@ -441,17 +441,30 @@ impl Simulation {
         let lambda = self.opts.damping;
         let p = &mut self.p;
         let (mass, inertia, force, torque) = (&p.mass, &p.inertia, &p.force, &p.torque);
-        p.pos
+        let refs = &self.nl.ref_positions;
+        let same_len = refs.len() == p.pos.len();
+        // Integration and the largest displacement since the last build in one pass
+        // (max is exact in any order, so this stays deterministic).
+        let max_u2 = p
+            .pos
             .par_iter_mut()
             .zip(p.vel.par_iter_mut())
             .zip(p.angvel.par_iter_mut())
             .enumerate()
             .with_min_len(1024)
-            .for_each(|(q, ((s, v), w))| {
+            .map(|(q, ((s, v), w))| {
                 integrate::leapfrog(s, v, w, force[q], torque[q], 1.0 / mass[q], 1.0 / inertia[q], lengths, dt, lambda);
-            });
+                if same_len {
+                    let r = refs[q];
+                    let u = [(s[0] - r[0]) * lengths[0], (s[1] - r[1]) * lengths[1], (s[2] - r[2]) * lengths[2]];
+                    dot(u, u)
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .reduce(|| 0.0, f64::max);
         self.cell.lengths = lengths;
-        if self.nl.needs_rebuild(&self.p.pos, &self.cell) {
+        if self.nl.exhausted(max_u2.sqrt(), &self.cell) {
             self.rebuild();
         }
         self.compute_forces();
@@ -742,6 +755,23 @@ impl Simulation {
             out.push(InteractionRecord { i: self.p.ids[i], j: self.p.ids[j], shift, branch: g.branch, gap: g.gap, force: f });
         }
         Ok(out)
+    }
+
+    /// Heap memory held by the particle, pair and per-law arrays [bytes] (capacities;
+    /// excludes the thread pool and allocator overhead).
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let p = &self.p;
+        let v3 = size_of::<Vec3>();
+        let mut b = p.ids.capacity() * 4 + (p.radius.capacity() + p.mass.capacity() + p.inertia.capacity()) * 8;
+        b += (p.pos.capacity() + p.vel.capacity() + p.angvel.capacity() + p.force.capacity() + p.torque.capacity()) * v3;
+        b += self.nl.pairs.capacity() * size_of::<Pair>() + (self.nl.i_offsets.capacity() + self.nl.j_offsets.capacity() + self.nl.j_pairs.capacity()) * 4;
+        b += self.nl.ref_positions.capacity() * v3;
+        b += self.contact.history.capacity() * size_of::<crate::contact::ContactHistory>() + self.contact.forces.capacity() * size_of::<PairForce>();
+        for e in &self.extras {
+            b += e.forces().len() * (size_of::<PairForce>() + 8 * e.history_len());
+        }
+        b
     }
 
     /// The internal pair list (internal particle indices).
