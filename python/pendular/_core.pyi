@@ -1,0 +1,114 @@
+"""Type stub of the compiled extension ``pendular._core``.
+
+Users should prefer the Python classes ``pendular.Material``, ``pendular.Packing`` and
+``pendular.Simulation``, which wrap these. SI units everywhere, compression positive.
+"""
+from __future__ import annotations
+
+from typing import Any, Callable, Optional
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+F64 = npt.NDArray[np.float64]
+
+# ---- DEM engine ----
+
+class Material:
+    def __init__(self, kn_over_d: float = 10e6, kt_over_kn: float = 0.21,
+                 friction_deg: float = 20.0, density: float = 2500.0) -> None: ...
+    @property
+    def kn_over_d(self) -> float: ...  # [Pa]
+    @property
+    def kt_over_kn(self) -> float: ...
+    @property
+    def friction_deg(self) -> float: ...  # [deg]
+    @property
+    def density(self) -> float: ...  # [kg/m3]
+
+class Packing:
+    @staticmethod
+    def random(n: int, d_min: float, d_max: float, seed: int, solid_fraction: float = 0.3) -> Packing: ...
+    @staticmethod
+    def from_arrays(centers: F64, radii: F64, cell: F64, overlap_tolerance: float = 0.02) -> Packing: ...
+    @staticmethod
+    def load(path: str, overlap_tolerance: float = 0.02) -> Packing: ...
+    def save(self, path: str) -> None: ...
+    @property
+    def centers(self) -> F64: ...  # (N, 3) [m]
+    @property
+    def radii(self) -> F64: ...  # (N,) [m]
+    @property
+    def cell(self) -> F64: ...  # (3,) [m]
+    def solid_volume(self) -> float: ...  # [m3]
+    def __len__(self) -> int: ...
+
+class Simulation:
+    def __init__(self, packing: Packing, material: Material, *, damping: float = 0.2,
+                 dt_safety: float = 0.3, dt: Optional[float] = None, density_scaling: float = 1.0,
+                 skin: Optional[float] = None, search_gap: float = 0.0,
+                 search_fraction: float = 0.0, threads: Optional[int] = None) -> None: ...
+    def run(self, steps: int) -> None: ...
+    def compress_isotropic(self, stress: float, void_ratio: Optional[float] = None,
+                           compaction_friction_deg: Optional[float] = None,
+                           unbalanced_tol: float = 0.01, stress_tol: float = 0.005,
+                           friction_factor: float = 0.9, inertial_number: float = 0.01,
+                           check_every: int = 200, max_steps: int = 3_000_000,
+                           callback: Optional[Callable[[dict], Any]] = None) -> dict[str, Any]: ...
+    def triaxial(self, axial_strain: float = 0.45, lateral_stress: float = 10e3,
+                 strain_rate: Optional[float] = None, inertial_number: float = 1e-3,
+                 record_every: Optional[int] = None,
+                 callback: Optional[Callable[[dict], Any]] = None) -> dict[str, Any]: ...
+    def set_axis_control(self, axis: int, *, stress: Optional[float] = None,
+                         strain_rate: Optional[float] = None) -> None: ...
+    def axis_controls(self) -> list[tuple[str, float]]: ...
+    def set_max_strain_rate(self, rate: float) -> None: ...
+    @property
+    def max_strain_rate(self) -> float: ...  # [1/s]
+    @property
+    def strain_rate(self) -> F64: ...  # (3,) [1/s]
+    friction_deg: float  # [deg]
+    damping: float
+    threads: Optional[int]
+    @property
+    def density_scaling(self) -> float: ...
+    @property
+    def material(self) -> Material: ...
+    def stress(self, part: str = "total") -> F64: ...  # (3, 3) [Pa]
+    def part_names(self) -> list[str]: ...
+    def void_ratio(self) -> float: ...
+    def coordination(self) -> float: ...
+    def contact_count(self) -> int: ...
+    def fabric(self) -> F64: ...  # (3, 3)
+    def unbalanced_force(self) -> float: ...
+    def kinetic_energy(self) -> float: ...  # [J]
+    def packing(self) -> Packing: ...
+    def positions(self) -> F64: ...  # (N, 3) [m]
+    def velocities(self) -> F64: ...  # (N, 3) [m/s]
+    def angular_velocities(self) -> F64: ...  # (N, 3) [rad/s]
+    def forces(self) -> F64: ...  # (N, 3) [N]
+    def radii(self) -> F64: ...  # (N,) [m]
+    def set_velocities(self, v: F64) -> None: ...
+    def interactions(self, part: str = "contact", active_only: bool = True) -> dict[str, np.ndarray]: ...
+    @property
+    def step_count(self) -> int: ...
+    @property
+    def time(self) -> float: ...  # [s]
+    @property
+    def dt(self) -> float: ...  # [s]
+    @property
+    def cell(self) -> F64: ...  # (3,) [m]
+    @property
+    def n_particles(self) -> int: ...
+    @property
+    def neighbor_builds(self) -> int: ...
+    @property
+    def pair_count(self) -> int: ...
+    def save(self, path: str) -> None: ...
+    @staticmethod
+    def load(path: str, threads: Optional[int] = None) -> Simulation: ...
+    def copy(self) -> Simulation: ...
+
+# ---- capillary bridges (capillary work) ----
