@@ -211,8 +211,9 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
         self.history = mapping
             .iter()
             .map(|m| match m {
-                Some((k, false)) => old[*k as usize],
-                Some((k, true)) => L::flip_history(&old[*k as usize]),
+                // A slot added since the last pass has no history yet: fresh pairs.
+                Some((k, false)) => old.get(*k as usize).copied().unwrap_or_default(),
+                Some((k, true)) => old.get(*k as usize).map(L::flip_history).unwrap_or_default(),
                 None => L::History::default(),
             })
             .collect();
@@ -238,7 +239,7 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
     }
 
     fn has_state(&self, k: usize) -> bool {
-        self.history[k] != L::History::default()
+        self.history.get(k).is_some_and(|h| *h != L::History::default())
     }
     fn history_len(&self) -> usize {
         L::HISTORY_LEN

@@ -286,6 +286,32 @@ impl Simulation {
         self.in_pool(|s| s.rebuild());
     }
 
+    /// The slot of the extra law of type `L` (its parameters, per-pair histories and
+    /// forces, aligned with [`Self::pairs`]), if present.
+    pub fn part<L: crate::contact::PairLaw>(&self) -> Option<&LawSlot<L>> {
+        self.extras.iter().find_map(|e| e.as_any().downcast_ref::<LawSlot<L>>())
+    }
+    /// Mutable access to the slot of the extra law of type `L` (to change its parameters,
+    /// e.g. the suction, between steps).
+    pub fn part_mut<L: crate::contact::PairLaw>(&mut self) -> Option<&mut LawSlot<L>> {
+        self.extras.iter_mut().find_map(|e| e.as_any_mut().downcast_mut::<LawSlot<L>>())
+    }
+    /// The contact law's slot (parameters, histories, forces aligned with [`Self::pairs`]).
+    pub fn contact_part(&self) -> &LawSlot<LinearCoulomb> {
+        &self.contact
+    }
+    /// Geometry of every listed pair at the current state, aligned with [`Self::pairs`]
+    /// and the per-pair arrays of every law slot (for analysis code such as
+    /// microstructure tensors).
+    pub fn pair_geometries(&self) -> Vec<crate::contact::PairGeometry> {
+        let ctx = self.context();
+        self.nl.pairs.par_iter().map(|p| law_slot::pair_geometry(&ctx, p)).collect()
+    }
+    /// Cell volume [m³].
+    pub fn volume(&self) -> f64 {
+        self.cell.volume()
+    }
+
     /// The extra pair laws (everything but the contact law), in the order added.
     pub fn extra_parts(&self) -> &[Box<dyn PairPart>] {
         &self.extras
