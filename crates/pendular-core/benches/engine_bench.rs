@@ -12,6 +12,17 @@ use pendular_core::simulation::experiments::IsotropicOptions;
 use pendular_core::simulation::{SimOptions, Simulation};
 use std::time::Instant;
 
+/// CPU time of the whole process [s] (user + system, all threads) from /proc/self/stat,
+/// in clock ticks of 10 ms; `None` off Linux. On a shared machine, particle-steps per
+/// CPU-second of a 1-thread run is the load-independent measure of single-core speed.
+fn cpu_seconds() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let rest = &s[s.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
 fn main() {
     let mut sizes: Vec<usize> = Vec::new();
     let mut steps: u64 = 2000;
@@ -37,7 +48,10 @@ fn main() {
         sizes = vec![1000, 10000];
     }
     let mat = Material::new(10e6, 0.21, 20.0, 2500.0).unwrap();
-    println!("{:>8} {:>7} {:>8} {:>12} {:>9} {:>9} {:>7} {:>8} {:>9}", "N", "threads", "steps", "p-steps/s", "wall_s", "rebuilds", "Z", "pairs/N", "B/part");
+    println!(
+        "{:>8} {:>7} {:>8} {:>12} {:>9} {:>14} {:>9} {:>7} {:>8} {:>9}",
+        "N", "threads", "steps", "p-steps/s", "wall_s", "p-steps/cpu-s", "rebuilds", "Z", "pairs/N", "B/part"
+    );
     for &n in &sizes {
         let pk = Packing::random(n, 0.25e-3, 0.30e-3, 1, 0.3).unwrap();
         let mut sim = Simulation::new(&pk, mat, SimOptions::default()).unwrap();
@@ -66,18 +80,24 @@ fn main() {
         for &t in &threads {
             let mut s = sim.clone();
             s.set_threads(Some(t)).unwrap();
-            s.run(50); // warm the pool and caches
+            s.run(50).unwrap(); // warm the pool and caches
             let b0 = s.neighbor_builds();
+            let c0 = cpu_seconds();
             let t0 = Instant::now();
-            s.run(steps);
+            s.run(steps).unwrap();
             let wall = t0.elapsed().as_secs_f64();
+            let cpu = match (c0, cpu_seconds()) {
+                (Some(a), Some(b)) if b > a => format!("{:.4e}", n as f64 * steps as f64 / (b - a)),
+                _ => "-".to_string(),
+            };
             println!(
-                "{:>8} {:>7} {:>8} {:>12.4e} {:>9.3} {:>9} {:>7.3} {:>8.2} {:>9.0}",
+                "{:>8} {:>7} {:>8} {:>12.4e} {:>9.3} {:>14} {:>9} {:>7.3} {:>8.2} {:>9.0}",
                 n,
                 t,
                 steps,
                 n as f64 * steps as f64 / wall,
                 wall,
+                cpu,
                 s.neighbor_builds() - b0,
                 s.coordination(),
                 s.pair_count() as f64 / n as f64,

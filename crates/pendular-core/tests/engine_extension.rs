@@ -102,22 +102,22 @@ fn second_law_state_survives_rebuilds_and_save_load() {
     for k in 0..3 {
         a.set_axis_control(k, AxisControl::Stress(10e3)).unwrap();
     }
-    a.run(3000);
+    a.run(3000).unwrap();
     a.set_axis_control(1, AxisControl::StrainRate(20.0)).unwrap(); // extension: bridges stretch
-    a.run(500);
+    a.run(500).unwrap();
     let n_bridges = a.interactions("toy", true).unwrap().len();
     let n_contacts = a.interactions("contact", true).unwrap().len();
     // Stretched bridges persist beyond contact (history carried over rebuilds).
     assert!(n_bridges > n_contacts && a.neighbor_builds() > 3, "{n_bridges} vs {n_contacts}");
     let mut b = a.clone();
-    a.run(400);
-    b.run(150);
+    a.run(400).unwrap();
+    b.run(150).unwrap();
     let path = std::env::temp_dir().join(format!("pendular-engine-ext-{}.state", std::process::id()));
     b.save(&path).unwrap();
     assert!(Simulation::load(&path).err().unwrap().message.contains("toy"));
     let mut c = io::load_state(&path, &factory, None).unwrap();
     std::fs::remove_file(&path).unwrap();
-    c.run(250);
+    c.run(250).unwrap();
     assert_eq!(a.positions(), c.positions());
     assert_eq!(a.stress(), c.stress());
     assert_eq!(a.stress_part("toy").unwrap(), c.stress_part("toy").unwrap());

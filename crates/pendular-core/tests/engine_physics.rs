@@ -22,7 +22,7 @@ fn restitution(damping: f64, dt_safety: f64) -> f64 {
     sim.set_velocities(&[[v, 0.0, 0.0], [-v, 0.0, 0.0]]).unwrap();
     let mut touched = false;
     for _ in 0..200_000 {
-        sim.run(1);
+        sim.run(1).unwrap();
         let c = sim.contact_count();
         if c > 0 {
             touched = true;
@@ -186,8 +186,8 @@ fn assert_same(a: &Simulation, b: &Simulation) {
 fn results_identical_with_one_and_two_threads() {
     let mut a = loaded(Some(1));
     let mut b = loaded(Some(2));
-    a.run(4000);
-    b.run(4000);
+    a.run(4000).unwrap();
+    b.run(4000).unwrap();
     assert!(a.neighbor_builds() > 3 && a.contact_count() > 100);
     assert_same(&a, &b);
 }
@@ -195,16 +195,16 @@ fn results_identical_with_one_and_two_threads() {
 #[test]
 fn save_and_resume_is_bit_identical() {
     let mut a = loaded(None);
-    a.run(3000);
+    a.run(3000).unwrap();
     a.set_axis_control(1, AxisControl::StrainRate(-20.0)).unwrap();
     let mut b = a.clone();
-    a.run(1500);
-    b.run(700);
+    a.run(1500).unwrap();
+    b.run(700).unwrap();
     let path = std::env::temp_dir().join(format!("pendular-engine-test-{}.state", std::process::id()));
     b.save(&path).unwrap();
     let mut c = Simulation::load(&path).unwrap();
     std::fs::remove_file(&path).unwrap();
-    c.run(800);
+    c.run(800).unwrap();
     assert!(a.contact_count() > 100);
     assert_same(&a, &c);
     assert_eq!(a.controller(), c.controller());
@@ -213,9 +213,9 @@ fn save_and_resume_is_bit_identical() {
 #[test]
 fn histories_survive_neighbour_rebuilds() {
     let mut a = loaded(None);
-    a.run(3000);
+    a.run(3000).unwrap();
     a.set_axis_control(1, AxisControl::StrainRate(-20.0)).unwrap();
-    a.run(300);
+    a.run(300).unwrap();
     let before = a.interactions("contact", true).unwrap();
     let sheared = before.iter().filter(|r| r.force.force[1].abs() > 0.0).count();
     assert!(sheared > 100);
@@ -241,8 +241,8 @@ fn histories_survive_neighbour_rebuilds() {
     // And the dynamics continue from them: only rounding differs (positions re-wrapped),
     // so the stress agrees to 1e-8 relative after 200 steps; a lost shear history would
     // change it by percents.
-    a.run(200);
-    b.run(200);
+    a.run(200).unwrap();
+    b.run(200).unwrap();
     let (sa, sb) = (a.stress(), b.stress());
     for p in 0..3 {
         for q in 0..3 {
@@ -275,3 +275,4 @@ fn bad_options_name_the_parameter() {
     assert_eq!(sim.set_axis_control(3, AxisControl::Stress(1.0)).unwrap_err().parameter, "axis");
     assert_eq!(sim.stress_part("capillary").unwrap_err().parameter, "part");
 }
+

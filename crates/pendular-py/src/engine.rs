@@ -204,9 +204,9 @@ impl PySimulation {
         Ok(Self { inner: sim })
     }
 
-    fn run(&mut self, py: Python<'_>, steps: u64) {
+    fn run(&mut self, py: Python<'_>, steps: u64) -> PyResult<()> {
         let sim = &mut self.inner;
-        py.detach(move || sim.run(steps));
+        py.detach(move || sim.run(steps)).map_err(invalid)
     }
 
     #[pyo3(signature = (stress, void_ratio=None, compaction_friction_deg=None, unbalanced_tol=0.01, stress_tol=0.005, friction_factor=0.9, inertial_number=0.01, check_every=200, max_steps=3_000_000, callback=None))]

@@ -213,7 +213,7 @@ impl Simulation {
         let equilibrated = |s: &Simulation| s.unbalanced_force() < opts.unbalanced_tol && s.stress_error(opts.stress) < opts.stress_tol;
         // Compaction.
         while self.step - start < opts.max_steps {
-            self.run(opts.check_every);
+            self.run(opts.check_every)?;
             if let Some(cb) = callback.as_mut() {
                 if !cb(&self.progress("compaction", -1.0)) {
                     interrupted = true;
@@ -249,7 +249,7 @@ impl Simulation {
                     converged = true;
                     break;
                 }
-                self.run(opts.check_every);
+                self.run(opts.check_every)?;
                 if let Some(cb) = callback.as_mut() {
                     if !cb(&self.progress("equilibrium", -1.0)) {
                         interrupted = true;
@@ -325,7 +325,7 @@ impl Simulation {
         while self.cell.lengths[1] > target_ly {
             // Steps left to the target at this rate (>= 1), capped at the record interval.
             let left = (((self.cell.lengths[1] / target_ly).ln() / rate) / self.dt).ceil().max(1.0) as u64;
-            self.run(left.min(every));
+            self.run(left.min(every))?;
             self.record(&mut ts, l0);
             if let Some(cb) = callback.as_mut() {
                 let frac = (*ts.axial_strain.last().unwrap() / opts.axial_strain).min(1.0);

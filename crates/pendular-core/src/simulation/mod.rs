@@ -455,7 +455,8 @@ impl Simulation {
             });
     }
 
-    fn step_once(&mut self) {
+    /// One step; `false` when the state stopped being finite (numerical instability).
+    fn step_once(&mut self) -> bool {
         let stress = self.stress();
         let stiff = self.servo_stiffness();
         let rates = self.control.update(&stress, stiff, self.dt);
@@ -488,7 +489,11 @@ impl Simulation {
                     f64::INFINITY
                 }
             })
-            .reduce(|| 0.0, f64::max);
+            // NaN-propagating max: a non-finite position must not hide.
+            .reduce(|| 0.0, |a, b| if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) });
+        if !(max_u2.is_finite() && lengths.iter().all(|l| l.is_finite() && *l > 0.0)) {
+            return false;
+        }
         self.cell.lengths = lengths;
         if self.nl.exhausted(max_u2.sqrt(), &self.cell) {
             self.rebuild();
@@ -496,15 +501,34 @@ impl Simulation {
         self.compute_forces();
         self.step += 1;
         self.time += dt;
+        let s = self.stress();
+        s.iter().flatten().all(|v| v.is_finite())
     }
 
-    /// Advance `steps` time steps under the current cell control.
-    pub fn run(&mut self, steps: u64) {
-        self.in_pool(|s| {
+    /// Advance `steps` time steps under the current cell control. Stops with an error
+    /// (naming `dt`) at the first step whose positions, cell or stress are not finite:
+    /// the run went unstable (time step too large for the stiffness, say); the state is
+    /// then that of the failing step.
+    pub fn run(&mut self, steps: u64) -> Result<(), InvalidInput> {
+        let ok = self.in_pool(|s| {
             for _ in 0..steps {
-                s.step_once();
+                if !s.step_once() {
+                    return false;
+                }
             }
+            true
         });
+        if ok {
+            Ok(())
+        } else {
+            Err(InvalidInput::new(
+                "dt",
+                format!(
+                    "is {} s; the simulation became unstable at step {} (non-finite positions, cell or stress); use a smaller dt or dt_safety",
+                    self.dt, self.step
+                ),
+            ))
+        }
     }
 
     // ---- control ----
