@@ -253,3 +253,15 @@ def test_demo_command_runs(capsys):
     assert main(["demo", "--n", "150", "--seed", "2", "--no-progress"]) == 0
     out = capsys.readouterr().out
     assert "void ratio" in out and "coordination" in out and "mean stress" in out
+
+
+def test_docstring_examples_run():
+    import doctest
+
+    import pendular.material
+    import pendular.packing
+    import pendular.simulation
+
+    for mod in (pendular, pendular.material, pendular.packing, pendular.simulation):
+        res = doctest.testmod(mod, verbose=False)
+        assert res.failed == 0, mod.__name__

@@ -14,7 +14,27 @@ use pendular_core::InvalidInput;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use pendular_core::simulation::PairPart;
 use std::path::PathBuf;
+use std::sync::Mutex;
+
+/// Builds an extra pair law from its name and parameters when a state file is loaded
+/// (see `pendular_core::io::PartFactory`); `None` for names it does not know.
+pub type PartFactory = fn(&str, &[f64]) -> Option<Box<dyn PairPart>>;
+
+static PART_FACTORIES: Mutex<Vec<PartFactory>> = Mutex::new(Vec::new());
+
+/// Register a factory for `Simulation.load` (binding files of other pair laws call this
+/// from their `register`, e.g. the capillary bridge law).
+#[allow(dead_code)]
+pub fn register_part_factory(f: PartFactory) {
+    PART_FACTORIES.lock().unwrap_or_else(|e| e.into_inner()).push(f);
+}
+
+fn registered_parts(name: &str, params: &[f64]) -> Option<Box<dyn PairPart>> {
+    let list = PART_FACTORIES.lock().unwrap_or_else(|e| e.into_inner());
+    list.iter().find_map(|f| f(name, params))
+}
 
 fn vec3s<'py>(py: Python<'py>, v: &[Vec3]) -> Bound<'py, PyArray2<f64>> {
     let flat: Vec<f64> = v.iter().flatten().copied().collect();
@@ -455,7 +475,7 @@ impl PySimulation {
     #[staticmethod]
     #[pyo3(signature = (path, threads=None))]
     fn load(py: Python<'_>, path: PathBuf, threads: Option<usize>) -> PyResult<Self> {
-        let sim = py.detach(move || io::load_state(&path, &io::no_extra_laws, threads)).map_err(invalid)?;
+        let sim = py.detach(move || io::load_state(&path, &registered_parts, threads)).map_err(invalid)?;
         Ok(Self { inner: sim })
     }
     fn copy(&self) -> Self {
