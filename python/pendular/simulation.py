@@ -86,7 +86,8 @@ class Simulation:
         ``callback(info: dict)`` is called every ``check_every`` steps (``False`` stops);
         ``progress=True`` shows a tqdm bar. Returns a dict: ``steps``, ``void_ratio``,
         ``coordination``, ``stress_Pa`` (3, 3), ``unbalanced_force``,
-        ``compaction_friction_deg``, ``converged``, ``interrupted``.
+        ``compaction_friction_deg``, ``converged``, ``interrupted``, ``density_scaling``
+        (1: off).
         """
         cb, close = _compose(callback, progress, None, "compress")
         try:
@@ -113,7 +114,7 @@ class Simulation:
         ``volumetric_strain`` (``1 - V/V0``), ``stress_Pa`` (n, 3, 3; total),
         ``contact_stress_Pa`` (n, 3, 3), ``void_ratio``, ``coordination``, ``fabric``
         (n, 3, 3), ``unbalanced_force``, ``cell_m`` (n, 3); and ``strain_rate_per_s``,
-        ``interrupted``.
+        ``interrupted``, ``density_scaling`` (1: off).
         """
         cb, close = _compose(callback, progress, 100.0, "triaxial")
         try:
@@ -314,7 +315,8 @@ def _compose(callback, progress: bool, total, desc):
         else:
             bar.update(1)
         bar.set_postfix(e=f"{info['void_ratio']:.4f}", p=f"{info['mean_stress_Pa']:.4g}",
-                        unb=f"{info['unbalanced_force']:.2g}", refresh=False)
+                        unb=f"{info['unbalanced_force']:.2g}", phi=f"{info['friction_deg']:.2f}",
+                        refresh=False)
         bar.refresh()
         return None if callback is None else callback(info)
 

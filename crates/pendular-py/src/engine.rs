@@ -261,6 +261,7 @@ impl PySimulation {
         d.set_item("compaction_friction_deg", rep.compaction_friction_deg)?;
         d.set_item("converged", rep.converged)?;
         d.set_item("interrupted", rep.interrupted)?;
+        d.set_item("density_scaling", self.inner.options().density_scaling)?;
         Ok(d)
     }
 
@@ -297,6 +298,7 @@ impl PySimulation {
         d.set_item("cell_m", vec3s(py, &ts.cell))?;
         d.set_item("strain_rate_per_s", ts.strain_rate)?;
         d.set_item("interrupted", ts.interrupted)?;
+        d.set_item("density_scaling", self.inner.options().density_scaling)?;
         Ok(d)
     }
 
