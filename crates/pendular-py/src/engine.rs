@@ -185,7 +185,8 @@ impl<'py> PyCallback<'py> {
         let Some(cb) = &self.cb else { return true };
         let res = progress_dict(self.py, p).and_then(|d| cb.call1((d,)));
         match res {
-            Ok(v) => !(v.is_instance_of::<pyo3::types::PyBool>() && !v.is_truthy().unwrap_or(true)),
+            // Only an explicit False stops; None (no return value) goes on.
+            Ok(v) => !v.is_instance_of::<pyo3::types::PyBool>() || v.is_truthy().unwrap_or(true),
             Err(e) => {
                 self.err = Some(e);
                 false

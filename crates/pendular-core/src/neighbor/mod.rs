@@ -56,7 +56,8 @@ pub fn grid_dims(lengths: Vec3, size: f64) -> Option<[usize; 3]> {
     let mut n = [0usize; 3];
     for k in 0..3 {
         let c = (lengths[k] / size).floor();
-        if !(c >= 3.0) {
+        // NaN (size 0 or non-finite) also falls back to the all-pairs search.
+        if c.is_nan() || c < 3.0 {
             return None;
         }
         n[k] = c.min(1024.0) as usize;

@@ -38,15 +38,20 @@ pub struct PassContext<'a> {
 /// Geometry of pair `p` in the context `c`.
 #[inline(always)]
 pub fn pair_geometry(c: &PassContext<'_>, p: &Pair) -> PairGeometry {
-    let (i, j) = (p.i as usize, p.j as usize);
-    let si = c.positions[i];
-    let sj = c.positions[j];
+    let (si, sj) = (c.positions[p.i as usize], c.positions[p.j as usize]);
     let l = c.lengths;
     let b = [
         (sj[0] - si[0] + p.shift[0] as f64) * l[0],
         (sj[1] - si[1] + p.shift[1] as f64) * l[1],
         (sj[2] - si[2] + p.shift[2] as f64) * l[2],
     ];
+    geometry_from_branch(c, p, b)
+}
+
+/// Geometry of pair `p` whose branch vector `b` [m] is already known.
+#[inline(always)]
+pub fn geometry_from_branch(c: &PassContext<'_>, p: &Pair, b: Vec3) -> PairGeometry {
+    let (i, j) = (p.i as usize, p.j as usize);
     let dist = dot(b, b).sqrt();
     let inv = 1.0 / dist;
     let vi = c.velocities[i];
@@ -154,15 +159,17 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
                     let reach = r1 + r2 + law.range(r1, r2);
                     let (si, sj) = (c.positions[i], c.positions[j]);
                     let l = c.lengths;
-                    let b0 = (sj[0] - si[0] + pr.shift[0] as f64) * l[0];
-                    let b1 = (sj[1] - si[1] + pr.shift[1] as f64) * l[1];
-                    let b2 = (sj[2] - si[2] + pr.shift[2] as f64) * l[2];
-                    if b0 * b0 + b1 * b1 + b2 * b2 >= reach * reach {
+                    let b = [
+                        (sj[0] - si[0] + pr.shift[0] as f64) * l[0],
+                        (sj[1] - si[1] + pr.shift[1] as f64) * l[1],
+                        (sj[2] - si[2] + pr.shift[2] as f64) * l[2],
+                    ];
+                    if dot(b, b) >= reach * reach {
                         hist[k] = L::History::default();
                         forces[k] = PairForce::default();
                         continue;
                     }
-                    let g = pair_geometry(c, pr);
+                    let g = geometry_from_branch(c, pr, b);
                     let out = law.evaluate(&g, &mut hist[k]);
                     forces[k] = out;
                     if out.active {

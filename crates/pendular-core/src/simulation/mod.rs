@@ -222,8 +222,7 @@ impl Simulation {
         let r_max = p.radius.iter().cloned().fold(0.0, f64::max);
         let dt = opts.dt.unwrap_or_else(|| integrate::time_step(m_min, law.kn(r_max, r_max), opts.dt_safety));
         let d_mean = 2.0 * p.radius.iter().sum::<f64>() / n as f64;
-        let mut nl = NeighborList::default();
-        nl.skin = opts.skin.unwrap_or(0.1 * d_mean);
+        let nl = NeighborList { skin: opts.skin.unwrap_or(0.1 * d_mean), ..Default::default() };
         let mut sim = Self {
             p,
             cell,
