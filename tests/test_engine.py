@@ -139,6 +139,10 @@ def test_love_weber_from_interactions_matches_engine(compressed):
     n = it["branch_m"] / np.linalg.norm(it["branch_m"], axis=1)[:, None]
     assert np.allclose(np.einsum("ka,kb->ab", n, n) / len(n), sim.fabric(), atol=1e-12)
     assert sim.coordination() == pytest.approx(2 * len(n) / len(sim))
+    # The shift refers to the wrapped positions sim.positions(): l = x_j + shift L - x_i.
+    x = sim.positions()
+    branch = x[it["j"]] + it["shift"] * sim.cell - x[it["i"]]
+    assert np.allclose(branch, it["branch_m"], rtol=0, atol=1e-15)
 
 
 def test_newton_third_law():
