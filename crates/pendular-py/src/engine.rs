@@ -14,7 +14,27 @@ use pendular_core::InvalidInput;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use pendular_core::simulation::PairPart;
 use std::path::PathBuf;
+use std::sync::Mutex;
+
+/// Builds an extra pair law from its name and parameters when a state file is loaded
+/// (see `pendular_core::io::PartFactory`); `None` for names it does not know.
+pub type PartFactory = fn(&str, &[f64]) -> Option<Box<dyn PairPart>>;
+
+static PART_FACTORIES: Mutex<Vec<PartFactory>> = Mutex::new(Vec::new());
+
+/// Register a factory for `Simulation.load` (binding files of other pair laws call this
+/// from their `register`, e.g. the capillary bridge law).
+#[allow(dead_code)]
+pub fn register_part_factory(f: PartFactory) {
+    PART_FACTORIES.lock().unwrap_or_else(|e| e.into_inner()).push(f);
+}
+
+fn registered_parts(name: &str, params: &[f64]) -> Option<Box<dyn PairPart>> {
+    let list = PART_FACTORIES.lock().unwrap_or_else(|e| e.into_inner());
+    list.iter().find_map(|f| f(name, params))
+}
 
 fn vec3s<'py>(py: Python<'py>, v: &[Vec3]) -> Bound<'py, PyArray2<f64>> {
     let flat: Vec<f64> = v.iter().flatten().copied().collect();
@@ -165,7 +185,8 @@ impl<'py> PyCallback<'py> {
         let Some(cb) = &self.cb else { return true };
         let res = progress_dict(self.py, p).and_then(|d| cb.call1((d,)));
         match res {
-            Ok(v) => !(v.is_instance_of::<pyo3::types::PyBool>() && !v.is_truthy().unwrap_or(true)),
+            // Only an explicit False stops; None (no return value) goes on.
+            Ok(v) => !v.is_instance_of::<pyo3::types::PyBool>() || v.is_truthy().unwrap_or(true),
             Err(e) => {
                 self.err = Some(e);
                 false
@@ -204,12 +225,12 @@ impl PySimulation {
         Ok(Self { inner: sim })
     }
 
-    fn run(&mut self, py: Python<'_>, steps: u64) {
+    fn run(&mut self, py: Python<'_>, steps: u64) -> PyResult<()> {
         let sim = &mut self.inner;
-        py.detach(move || sim.run(steps));
+        py.detach(move || sim.run(steps)).map_err(invalid)
     }
 
-    #[pyo3(signature = (stress, void_ratio=None, compaction_friction_deg=None, unbalanced_tol=0.01, stress_tol=0.005, friction_factor=0.8, inertial_number=0.01, check_every=200, max_steps=3_000_000, callback=None))]
+    #[pyo3(signature = (stress, void_ratio=None, compaction_friction_deg=None, unbalanced_tol=0.01, stress_tol=0.005, friction_factor=0.9, inertial_number=0.01, check_every=200, max_steps=3_000_000, callback=None))]
     #[allow(clippy::too_many_arguments)]
     fn compress_isotropic<'py>(
         &mut self,
@@ -241,6 +262,7 @@ impl PySimulation {
         d.set_item("compaction_friction_deg", rep.compaction_friction_deg)?;
         d.set_item("converged", rep.converged)?;
         d.set_item("interrupted", rep.interrupted)?;
+        d.set_item("density_scaling", self.inner.options().density_scaling)?;
         Ok(d)
     }
 
@@ -277,6 +299,7 @@ impl PySimulation {
         d.set_item("cell_m", vec3s(py, &ts.cell))?;
         d.set_item("strain_rate_per_s", ts.strain_rate)?;
         d.set_item("interrupted", ts.interrupted)?;
+        d.set_item("density_scaling", self.inner.options().density_scaling)?;
         Ok(d)
     }
 
@@ -455,7 +478,7 @@ impl PySimulation {
     #[staticmethod]
     #[pyo3(signature = (path, threads=None))]
     fn load(py: Python<'_>, path: PathBuf, threads: Option<usize>) -> PyResult<Self> {
-        let sim = py.detach(move || io::load_state(&path, &io::no_extra_laws, threads)).map_err(invalid)?;
+        let sim = py.detach(move || io::load_state(&path, &registered_parts, threads)).map_err(invalid)?;
         Ok(Self { inner: sim })
     }
     fn copy(&self) -> Self {

@@ -38,15 +38,20 @@ pub struct PassContext<'a> {
 /// Geometry of pair `p` in the context `c`.
 #[inline(always)]
 pub fn pair_geometry(c: &PassContext<'_>, p: &Pair) -> PairGeometry {
-    let (i, j) = (p.i as usize, p.j as usize);
-    let si = c.positions[i];
-    let sj = c.positions[j];
+    let (si, sj) = (c.positions[p.i as usize], c.positions[p.j as usize]);
     let l = c.lengths;
     let b = [
         (sj[0] - si[0] + p.shift[0] as f64) * l[0],
         (sj[1] - si[1] + p.shift[1] as f64) * l[1],
         (sj[2] - si[2] + p.shift[2] as f64) * l[2],
     ];
+    geometry_from_branch(c, p, b)
+}
+
+/// Geometry of pair `p` whose branch vector `b` [m] is already known.
+#[inline(always)]
+pub fn geometry_from_branch(c: &PassContext<'_>, p: &Pair, b: Vec3) -> PairGeometry {
+    let (i, j) = (p.i as usize, p.j as usize);
     let dist = dot(b, b).sqrt();
     let inv = 1.0 / dist;
     let vi = c.velocities[i];
@@ -146,7 +151,25 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
             .for_each(|(((pairs, forces), hist), acc)| {
                 let mut a = [0.0f64; 12];
                 for k in 0..pairs.len() {
-                    let g = pair_geometry(c, &pairs[k]);
+                    // Pairs in the skin beyond the law's range are skipped before any
+                    // square root: the law contract says nothing acts there.
+                    let pr = &pairs[k];
+                    let (i, j) = (pr.i as usize, pr.j as usize);
+                    let (r1, r2) = (c.radii[i], c.radii[j]);
+                    let reach = r1 + r2 + law.range(r1, r2);
+                    let (si, sj) = (c.positions[i], c.positions[j]);
+                    let l = c.lengths;
+                    let b = [
+                        (sj[0] - si[0] + pr.shift[0] as f64) * l[0],
+                        (sj[1] - si[1] + pr.shift[1] as f64) * l[1],
+                        (sj[2] - si[2] + pr.shift[2] as f64) * l[2],
+                    ];
+                    if dot(b, b) >= reach * reach {
+                        hist[k] = L::History::default();
+                        forces[k] = PairForce::default();
+                        continue;
+                    }
+                    let g = geometry_from_branch(c, pr, b);
                     let out = law.evaluate(&g, &mut hist[k]);
                     forces[k] = out;
                     if out.active {
@@ -195,8 +218,9 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
         self.history = mapping
             .iter()
             .map(|m| match m {
-                Some((k, false)) => old[*k as usize],
-                Some((k, true)) => L::flip_history(&old[*k as usize]),
+                // A slot added since the last pass has no history yet: fresh pairs.
+                Some((k, false)) => old.get(*k as usize).copied().unwrap_or_default(),
+                Some((k, true)) => old.get(*k as usize).map(L::flip_history).unwrap_or_default(),
                 None => L::History::default(),
             })
             .collect();
@@ -222,7 +246,7 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
     }
 
     fn has_state(&self, k: usize) -> bool {
-        self.history[k] != L::History::default()
+        self.history.get(k).is_some_and(|h| *h != L::History::default())
     }
     fn history_len(&self) -> usize {
         L::HISTORY_LEN

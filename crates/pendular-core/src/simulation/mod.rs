@@ -222,8 +222,7 @@ impl Simulation {
         let r_max = p.radius.iter().cloned().fold(0.0, f64::max);
         let dt = opts.dt.unwrap_or_else(|| integrate::time_step(m_min, law.kn(r_max, r_max), opts.dt_safety));
         let d_mean = 2.0 * p.radius.iter().sum::<f64>() / n as f64;
-        let mut nl = NeighborList::default();
-        nl.skin = opts.skin.unwrap_or(0.1 * d_mean);
+        let nl = NeighborList { skin: opts.skin.unwrap_or(0.1 * d_mean), ..Default::default() };
         let mut sim = Self {
             p,
             cell,
@@ -284,6 +283,32 @@ impl Simulation {
     /// interaction.
     pub fn rebuild_neighbors(&mut self) {
         self.in_pool(|s| s.rebuild());
+    }
+
+    /// The slot of the extra law of type `L` (its parameters, per-pair histories and
+    /// forces, aligned with [`Self::pairs`]), if present.
+    pub fn part<L: crate::contact::PairLaw>(&self) -> Option<&LawSlot<L>> {
+        self.extras.iter().find_map(|e| e.as_any().downcast_ref::<LawSlot<L>>())
+    }
+    /// Mutable access to the slot of the extra law of type `L` (to change its parameters,
+    /// e.g. the suction, between steps).
+    pub fn part_mut<L: crate::contact::PairLaw>(&mut self) -> Option<&mut LawSlot<L>> {
+        self.extras.iter_mut().find_map(|e| e.as_any_mut().downcast_mut::<LawSlot<L>>())
+    }
+    /// The contact law's slot (parameters, histories, forces aligned with [`Self::pairs`]).
+    pub fn contact_part(&self) -> &LawSlot<LinearCoulomb> {
+        &self.contact
+    }
+    /// Geometry of every listed pair at the current state, aligned with [`Self::pairs`]
+    /// and the per-pair arrays of every law slot (for analysis code such as
+    /// microstructure tensors).
+    pub fn pair_geometries(&self) -> Vec<crate::contact::PairGeometry> {
+        let ctx = self.context();
+        self.nl.pairs.par_iter().map(|p| law_slot::pair_geometry(&ctx, p)).collect()
+    }
+    /// Cell volume [m³].
+    pub fn volume(&self) -> f64 {
+        self.cell.volume()
     }
 
     /// The extra pair laws (everything but the contact law), in the order added.
@@ -429,7 +454,8 @@ impl Simulation {
             });
     }
 
-    fn step_once(&mut self) {
+    /// One step; `false` when the state stopped being finite (numerical instability).
+    fn step_once(&mut self) -> bool {
         let stress = self.stress();
         let stiff = self.servo_stiffness();
         let rates = self.control.update(&stress, stiff, self.dt);
@@ -441,31 +467,67 @@ impl Simulation {
         let lambda = self.opts.damping;
         let p = &mut self.p;
         let (mass, inertia, force, torque) = (&p.mass, &p.inertia, &p.force, &p.torque);
-        p.pos
+        let refs = &self.nl.ref_positions;
+        let same_len = refs.len() == p.pos.len();
+        // Integration and the largest displacement since the last build in one pass
+        // (max is exact in any order, so this stays deterministic).
+        let max_u2 = p
+            .pos
             .par_iter_mut()
             .zip(p.vel.par_iter_mut())
             .zip(p.angvel.par_iter_mut())
             .enumerate()
             .with_min_len(1024)
-            .for_each(|(q, ((s, v), w))| {
+            .map(|(q, ((s, v), w))| {
                 integrate::leapfrog(s, v, w, force[q], torque[q], 1.0 / mass[q], 1.0 / inertia[q], lengths, dt, lambda);
-            });
+                if same_len {
+                    let r = refs[q];
+                    let u = [(s[0] - r[0]) * lengths[0], (s[1] - r[1]) * lengths[1], (s[2] - r[2]) * lengths[2]];
+                    dot(u, u)
+                } else {
+                    f64::INFINITY
+                }
+            })
+            // NaN-propagating max: a non-finite position must not hide.
+            .reduce(|| 0.0, |a, b| if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) });
+        if !(max_u2.is_finite() && lengths.iter().all(|l| l.is_finite() && *l > 0.0)) {
+            return false;
+        }
         self.cell.lengths = lengths;
-        if self.nl.needs_rebuild(&self.p.pos, &self.cell) {
+        if self.nl.exhausted(max_u2.sqrt(), &self.cell) {
             self.rebuild();
         }
         self.compute_forces();
         self.step += 1;
         self.time += dt;
+        let s = self.stress();
+        s.iter().flatten().all(|v| v.is_finite())
     }
 
-    /// Advance `steps` time steps under the current cell control.
-    pub fn run(&mut self, steps: u64) {
-        self.in_pool(|s| {
+    /// Advance `steps` time steps under the current cell control. Stops with an error
+    /// (naming `dt`) at the first step whose positions, cell or stress are not finite:
+    /// the run went unstable (time step too large for the stiffness, say); the state is
+    /// then that of the failing step.
+    pub fn run(&mut self, steps: u64) -> Result<(), InvalidInput> {
+        let ok = self.in_pool(|s| {
             for _ in 0..steps {
-                s.step_once();
+                if !s.step_once() {
+                    return false;
+                }
             }
+            true
         });
+        if ok {
+            Ok(())
+        } else {
+            Err(InvalidInput::new(
+                "dt",
+                format!(
+                    "is {} s; the simulation became unstable at step {} (non-finite positions, cell or stress); use a smaller dt or dt_safety",
+                    self.dt, self.step
+                ),
+            ))
+        }
     }
 
     // ---- control ----
@@ -742,6 +804,23 @@ impl Simulation {
             out.push(InteractionRecord { i: self.p.ids[i], j: self.p.ids[j], shift, branch: g.branch, gap: g.gap, force: f });
         }
         Ok(out)
+    }
+
+    /// Heap memory held by the particle, pair and per-law arrays [bytes] (capacities;
+    /// excludes the thread pool and allocator overhead).
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let p = &self.p;
+        let v3 = size_of::<Vec3>();
+        let mut b = p.ids.capacity() * 4 + (p.radius.capacity() + p.mass.capacity() + p.inertia.capacity()) * 8;
+        b += (p.pos.capacity() + p.vel.capacity() + p.angvel.capacity() + p.force.capacity() + p.torque.capacity()) * v3;
+        b += self.nl.pairs.capacity() * size_of::<Pair>() + (self.nl.i_offsets.capacity() + self.nl.j_offsets.capacity() + self.nl.j_pairs.capacity()) * 4;
+        b += self.nl.ref_positions.capacity() * v3;
+        b += self.contact.history.capacity() * size_of::<crate::contact::ContactHistory>() + self.contact.forces.capacity() * size_of::<PairForce>();
+        for e in &self.extras {
+            b += e.forces().len() * (size_of::<PairForce>() + 8 * e.history_len());
+        }
+        b
     }
 
     /// The internal pair list (internal particle indices).
