@@ -1,8 +1,10 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Interim YADE capillary tables for the wet YADE benchmark, from YADE's own Laplace-Young script.
 
-    python3 benchmarks/peers/yade_ly_tables.py OUT_DIR [--theta-deg 10] [--uc-star-min 16]
+    /usr/bin/python3 benchmarks/peers/yade_ly_tables.py OUT_DIR [--theta-deg 10] [--uc-star-min 16]
         [--uc-star-max 22] [--n-uc 7] [--n-dist 80] [--delta-z 1e-4] [--suffix ""]
+
+(Debian's /usr/bin/python3: it has the numpy and scipy that YADE's solver script needs.)
 
 Debian's yade 2023.02a ships no M(r=X) table files (``dpkg -L yade``), only the solver
 scripts of ``examples/capillaryLaplaceYoung``. This script runs that solver
