@@ -84,6 +84,7 @@ with open(tmp, "w") as f:
     f.write("# cell %.17g %.17g %.17g\n" % (Lx, Ly, Lz))
     f.write("# generator benchmarks/packings/yade_compact.py (YADE %s)\n" % version)
     f.write("# seed %d\n" % SEED)
+    f.write("# yade_threads %d\n" % O.numThreads)
     f.write("# compaction_pressure_Pa %.17g\n" % PRESSURE)
     f.write("# compaction_friction_deg %.17g\n" % FRICTION_COMPACTION_DEG)
     f.write("# void_ratio %.6f\n" % e)
