@@ -95,8 +95,11 @@ def _check_inputs(radius_ratio, contact_angle, suctions_star, surface_tension, r
 def _default_solver():
     # Imported here, not at module level: the module is also loaded by file path from the
     # benchmark scripts, where the compiled pendular extension may be absent.
-    from pendular import capillary
-
+    try:
+        from pendular import capillary
+    except ImportError as exc:
+        raise ImportError("pendular.capillary (the Laplace-Young bridge solver) is not in this build; "
+                          "pass solver= an object with its solve() and rupture_distance()") from exc
     return capillary
 
 
@@ -277,3 +280,32 @@ def read_yade_table(path: str | os.PathLike) -> tuple[float, list[np.ndarray]]:
     except (StopIteration, IndexError):
         raise ValueError("%s: file ends before the %s announced distance blocks" % (path, n_d)) from None
     return r, blocks
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m pendular.export.yade_tables OUT_DIR --theta-deg 10 [--uc-star-min ..]``."""
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m pendular.export.yade_tables",
+                                 description="Write YADE's ten capillary files M(r=X) from pendular's bridge solver.")
+    ap.add_argument("out_dir")
+    ap.add_argument("--theta-deg", type=float, required=True, help="contact angle [deg]")
+    ap.add_argument("--uc-star-min", type=float, default=0.05, help="smallest uc* = uc R2/gamma [-]")
+    ap.add_argument("--uc-star-max", type=float, default=500.0, help="largest uc* [-]")
+    ap.add_argument("--n-uc", type=int, default=100, help="number of suctions (geometric grid)")
+    ap.add_argument("--n-distances", type=int, default=80, help="distance blocks per file")
+    ap.add_argument("--suffix", default="", help="file name suffix (YADE's suffCapFiles)")
+    a = ap.parse_args(argv)
+    try:
+        u = default_suctions_star(a.n_uc, a.uc_star_min, a.uc_star_max)
+        for p in write_yade_tables(a.out_dir, math.radians(a.theta_deg), u, suffix=a.suffix,
+                                   n_distances=a.n_distances):
+            print(p)
+    except (ValueError, ImportError) as exc:
+        print("yade_tables: error: %s" % exc)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
