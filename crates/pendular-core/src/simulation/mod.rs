@@ -14,6 +14,7 @@
 //! Every reduction has a fixed order, so results are bit-identical for any thread count.
 pub mod experiments;
 pub mod law_slot;
+mod wet;
 
 pub use law_slot::{LawSlot, PairPart, PassContext, PAIR_CHUNK};
 

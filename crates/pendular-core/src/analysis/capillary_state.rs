@@ -1,0 +1,392 @@
+//! Static capillary analysis of any packing (a DEM state or a packing from tomography):
+//! bridges, microstructure tensors, capillary stresses, liquid and void volumes,
+//! saturation (Duriez, Eghbalian, Wan & Darve 2017, doi:10.1016/j.jmps.2017.03.006).
+//!
+//! # What is computed
+//! - Bridges: under [`BridgeRule::Equilibrium`] every pair with surface gap below its
+//!   rupture distance at the suction (pair search to the largest rupture distance over the
+//!   packing's radii, then one solve per candidate, in parallel); under
+//!   [`BridgeRule::Contact`] the touching and overlapping pairs (gap `<= 0`). A DEM state
+//!   passes its own bridge list to [`analyse_pairs`]. Each bridge is solved at the
+//!   distance of the [`OverlapRule`](crate::capillary::law::OverlapRule) (`Zero`: overlaps at `d = 0`, as YADE).
+//! - Microstructure tensors (Eqs. 21-24), sums of [`bridge_tensors`]: `mu_vw = Vw I`,
+//!   `mu_ssw = sum R_p ∫ n⊗n dS` over wetted caps, `mu_snw = ∫ (I - n⊗n) dS` over the
+//!   menisci, `mu_gamma = sum R_p ∫ nu⊗n dl` over contact lines.
+//! - `sigma_cap = -(1/V) [uc (mu_vw + mu_ssw) + gamma (mu_snw + mu_gamma)]` (Eq. 25) and
+//!   `sigma_cap_dem = (1/V) sum f_cap ⊗ l` (Eq. 32), `f_cap = -F e` the force on particle
+//!   2 and `l` the actual branch vector (periodic image included). Both are negative
+//!   (compression positive). Bridge by bridge the microstructure form equals
+//!   `F (R1 + R2 + d) e⊗e` with `d` the distance the bridge was solved at, so the two
+//!   tensors agree in full, to solver precision, when every bridge has `|l| = R1 + R2 + d`:
+//!   separated pairs always. For overlapping pairs they differ: under the default `Zero`
+//!   a contact bridge solved at `d = 0` contributes `F |l|` to `sigma_cap_dem` but
+//!   `F (R1 + R2)` to `sigma_cap`, a relative difference `|d| / (R1 + R2)` (about `1e-3`
+//!   at 10 kPa with Table 1 stiffness; [`CapillaryState::max_overlap_ratio`] reports it);
+//!   under `Geometric` the two full caps overlap and the identity would need the lens
+//!   removed from the wetted surfaces.
+//! - Void volume `V - sum V_sphere + sum V_lens` over overlapping pairs (pairwise lens
+//!   volumes; triple overlaps neglected, which at DEM overlaps of `1e-3 (R1 + R2)` are
+//!   smaller still by orders of magnitude), liquid volume `Vw = sum Vm` (contact bridges
+//!   at the overlap convention's distance) and saturation `Sr = Vw / V_void`.
+//! - Fabric `(1/nc) sum n⊗n` over overlapping pairs (gap `< 0`, the engine's contacts).
+use crate::analysis::microstructure::{bridge_tensors, Tensor};
+use crate::capillary::laplace_young::{Bridge, LaplaceYoung};
+use crate::capillary::law::{BridgeRule, CapillarySettings};
+use crate::capillary::table::BridgeTable;
+use crate::geometry::{add_outer, dot, PeriodicCell, Shift, Vec3, ZERO_MAT};
+use crate::neighbor::build_pairs;
+use crate::packing::Packing;
+use crate::InvalidInput;
+use rayon::prelude::*;
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+/// How bridges are solved.
+#[derive(Debug, Clone)]
+pub enum Solver {
+    /// The exact Laplace-Young solver (analysis default: precision over microseconds).
+    Exact(LaplaceYoung),
+    /// An error-controlled table (exact solve where the query is outside its domain).
+    Table(Arc<BridgeTable>),
+}
+
+impl Default for Solver {
+    fn default() -> Self {
+        Self::Exact(LaplaceYoung::default())
+    }
+}
+
+impl Solver {
+    /// The bridge of radii `r1`, `r2` [m] at distance `d` [m] (stable branch).
+    pub fn solve(&self, r1: f64, r2: f64, d: f64, s: &CapillarySettings) -> Result<Bridge, InvalidInput> {
+        match self {
+            Self::Exact(ly) => ly.solve(r1, r2, d, s.contact_angle, s.suction, s.surface_tension),
+            Self::Table(t) => {
+                if t.spec.theta != s.contact_angle {
+                    return Err(InvalidInput::new("table", format!("has contact angle {} rad; the settings have {} rad", t.spec.theta, s.contact_angle)));
+                }
+                t.solve(r1, r2, d, s.suction, s.surface_tension)
+            }
+        }
+    }
+    /// Whether this is the exact solver.
+    pub fn is_exact(&self) -> bool {
+        matches!(self, Self::Exact(_))
+    }
+}
+
+/// A candidate pair: particles `i`, `j` (packing order) and the image shift of `j` (cell
+/// edges): branch `l = c_j + shift ⊙ L - c_i`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PairSpec {
+    /// Particle 1.
+    pub i: u32,
+    /// Particle 2.
+    pub j: u32,
+    /// Image shift of particle 2.
+    pub shift: Shift,
+}
+
+/// One bridge of the analysis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BridgeRecord {
+    /// Particle 1 (packing order).
+    pub i: u32,
+    /// Particle 2.
+    pub j: u32,
+    /// Image shift of particle 2 [cell edges].
+    pub shift: Shift,
+    /// Branch vector from centre 1 to centre 2 [m].
+    pub branch: Vec3,
+    /// Geometric surface gap `|l| - R1 - R2` [m] (negative: overlap).
+    pub gap: f64,
+    /// Distance the bridge was solved at [m] (the gap, or 0 for overlaps under `Zero`).
+    pub distance: f64,
+    /// The solved bridge (sphere 1 = `i`).
+    pub bridge: Bridge,
+}
+
+impl BridgeRecord {
+    /// Whether the spheres touch or overlap (gap `<= 0`): a contact bridge.
+    pub fn at_contact(&self) -> bool {
+        self.gap <= 0.0
+    }
+}
+
+/// Result of a capillary analysis (module documentation). Tensors [SI], compression
+/// positive.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CapillaryState {
+    /// Settings analysed (suction, surface tension, angle, rule, overlap convention).
+    pub settings: CapillarySettings,
+    /// Whether bridges were solved exactly (else by table).
+    pub exact: bool,
+    /// Bridges, in pair-search order.
+    pub bridges: Vec<BridgeRecord>,
+    /// Bridges between touching or overlapping spheres.
+    pub n_contact_bridges: usize,
+    /// Bridges between separated spheres.
+    pub n_distant_bridges: usize,
+    /// Overlapping pairs (gap `< 0`).
+    pub n_contacts: usize,
+    /// Cell volume `V` [m³].
+    pub volume: f64,
+    /// Sum of sphere volumes [m³].
+    pub solid_volume: f64,
+    /// Sum of pairwise overlap-lens volumes [m³].
+    pub overlap_volume: f64,
+    /// Void volume `V - V_solid + V_lens` [m³].
+    pub void_volume: f64,
+    /// Liquid volume `Vw` [m³].
+    pub liquid_volume: f64,
+    /// Saturation `Sr = Vw / V_void` [-].
+    pub saturation: f64,
+    /// Largest `|d| / (R1 + R2)` over contact bridges [-]: bounds the relative difference of
+    /// their contributions to `sigma_cap` and `sigma_cap_dem` under [`OverlapRule::Zero`](crate::capillary::law::OverlapRule::Zero).
+    pub max_overlap_ratio: f64,
+    /// `mu_Vw = Vw I` [m³].
+    pub mu_vw: Tensor,
+    /// `mu_Ssw` [m³].
+    pub mu_ssw: Tensor,
+    /// `mu_Snw` [m²].
+    pub mu_snw: Tensor,
+    /// `mu_Gamma` [m²].
+    pub mu_gamma: Tensor,
+    /// Capillary stress from the microstructure, Eq. 25 [Pa].
+    pub sigma_cap: Tensor,
+    /// Capillary stress from bridge forces, Eq. 32 [Pa].
+    pub sigma_cap_dem: Tensor,
+    /// Fabric tensor over overlapping pairs [-] (zero when none).
+    pub fabric: Tensor,
+    /// Contact stress [Pa]: set by [`crate::simulation::Simulation::capillary_state`];
+    /// `None` for a bare packing (no contact law).
+    pub sigma_cont: Option<Tensor>,
+}
+
+/// Volume [m³] of the lens common to spheres of radii `a`, `b` [m] at centre distance `dc`
+/// [m]: `pi (a + b - dc)^2 (dc^2 + 2 dc (a + b) - 3 (a - b)^2) / (12 dc)` when they
+/// overlap (`|a - b| < dc < a + b`), the smaller sphere when one contains the other, 0
+/// apart.
+///
+/// ```
+/// use pendular_core::analysis::capillary_state::lens_volume;
+/// // Two unit spheres at distance 1: 5 pi / 12.
+/// assert!((lens_volume(1.0, 1.0, 1.0) - 5.0 * std::f64::consts::PI / 12.0).abs() < 1e-12);
+/// ```
+pub fn lens_volume(a: f64, b: f64, dc: f64) -> f64 {
+    if dc >= a + b {
+        return 0.0;
+    }
+    if dc <= (a - b).abs() {
+        let r = a.min(b);
+        return 4.0 / 3.0 * PI * r * r * r;
+    }
+    let h = a + b - dc;
+    PI * h * h * (dc * dc + 2.0 * dc * (a + b) - 3.0 * (a - b) * (a - b)) / (12.0 * dc)
+}
+
+/// Upper bound [m] of the rupture distance over pairs of radii in `[r_min, r_max]` at
+/// `settings`, by the exact solver on a grid with a 1 % margin (rupture distance grows
+/// smoothly with the radii at fixed suction).
+pub fn max_rupture_distance(settings: &CapillarySettings, r_min: f64, r_max: f64) -> Result<f64, InvalidInput> {
+    let ly = LaplaceYoung::default();
+    let n = if r_max > r_min { 6 } else { 1 };
+    let mut dmax: f64 = 0.0;
+    let grid: Vec<(f64, f64)> = (0..n)
+        .flat_map(|a| (a..n).map(move |b| (a, b)))
+        .map(|(a, b)| {
+            let f = |k: usize| if n == 1 { r_min } else { r_min + (r_max - r_min) * k as f64 / (n - 1) as f64 };
+            (f(a), f(b))
+        })
+        .collect();
+    let ds: Vec<Result<Option<f64>, InvalidInput>> = grid
+        .par_iter()
+        .map(|&(r1, r2)| ly.rupture_distance(r1, r2, settings.contact_angle, settings.suction, settings.surface_tension))
+        .collect();
+    for d in ds {
+        if let Some(d) = d? {
+            dmax = dmax.max(d);
+        }
+    }
+    Ok(1.01 * dmax)
+}
+
+fn radius_range(packing: &Packing) -> (f64, f64) {
+    packing.radii.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)))
+}
+
+/// Geometry common to both entry points: reduced positions, cell, and the pairs within
+/// `range` [m] beyond contact.
+fn pair_search(packing: &Packing, range: f64) -> Result<(Vec<Vec3>, PeriodicCell, Vec<PairSpec>), InvalidInput> {
+    let cell = PeriodicCell::new(packing.cell)?;
+    let reduced: Vec<Vec3> = packing.centers.iter().map(|c| cell.to_reduced(*c)).collect();
+    let f = move |_: f64, _: f64| range;
+    let (pairs, _) = build_pairs(&reduced, &packing.radii, &cell, &f, 0.0);
+    Ok((reduced, cell, pairs.into_iter().map(|p| PairSpec { i: p.i, j: p.j, shift: p.shift }).collect()))
+}
+
+/// Static analysis of `packing` at `settings` (rule and overlap convention included):
+/// finds the bridges by the rule, solves them with `solver`, sums everything up.
+///
+/// ```
+/// use pendular_core::analysis::capillary_state::{analyse, Solver};
+/// use pendular_core::capillary::law::{BridgeRule, CapillarySettings, OverlapRule};
+/// use pendular_core::packing::Packing;
+/// let pk = Packing::random(200, 0.25e-3, 0.30e-3, 3, 0.3).unwrap();
+/// let s = CapillarySettings::new(2e3, 0.073, 0.1745, BridgeRule::Equilibrium, OverlapRule::Zero).unwrap();
+/// let st = analyse(&pk, &s, &Solver::default()).unwrap();
+/// assert!(st.bridges.len() > 0 && st.sigma_cap[0][0] < 0.0);
+/// ```
+pub fn analyse(packing: &Packing, settings: &CapillarySettings, solver: &Solver) -> Result<CapillaryState, InvalidInput> {
+    let (r_min, r_max) = radius_range(packing);
+    let range = match settings.rule {
+        BridgeRule::Equilibrium => max_rupture_distance(settings, r_min, r_max)?,
+        BridgeRule::Contact => 0.0,
+    };
+    let (reduced, cell, pairs) = pair_search(packing, range)?;
+    let candidates: Vec<PairSpec> = match settings.rule {
+        BridgeRule::Equilibrium => pairs,
+        BridgeRule::Contact => pairs
+            .into_iter()
+            .filter(|p| {
+                let b = cell.branch(reduced[p.i as usize], reduced[p.j as usize], p.shift);
+                dot(b, b).sqrt() - packing.radii[p.i as usize] - packing.radii[p.j as usize] <= 0.0
+            })
+            .collect(),
+    };
+    analyse_candidates(packing, &reduced, &cell, settings, &candidates, solver)
+}
+
+/// Analysis of `packing` with the bridge candidates `pairs` (a DEM state's bridge list):
+/// each is solved at its distance; those without a solution are dropped. Contacts, lens
+/// volumes and fabric come from a pair search of the packing itself.
+pub fn analyse_pairs(packing: &Packing, settings: &CapillarySettings, pairs: &[PairSpec], solver: &Solver) -> Result<CapillaryState, InvalidInput> {
+    let cell = PeriodicCell::new(packing.cell)?;
+    let n = packing.radii.len() as u32;
+    if let Some(p) = pairs.iter().find(|p| p.i >= n || p.j >= n || p.i == p.j) {
+        return Err(InvalidInput::new("pairs", format!("pair ({}, {}) is not two distinct particles of {n}", p.i, p.j)));
+    }
+    let reduced: Vec<Vec3> = packing.centers.iter().map(|c| cell.to_reduced(*c)).collect();
+    analyse_candidates(packing, &reduced, &cell, settings, pairs, solver)
+}
+
+fn analyse_candidates(
+    packing: &Packing,
+    reduced: &[Vec3],
+    cell: &PeriodicCell,
+    settings: &CapillarySettings,
+    candidates: &[PairSpec],
+    solver: &Solver,
+) -> Result<CapillaryState, InvalidInput> {
+    let radii = &packing.radii;
+    // The user's centres may differ from `reduced ⊙ L` by whole cell edges (wrapping);
+    // branches are taken from the reduced positions with the given shifts, which is what
+    // the pair search and the engine produce.
+    let solved: Vec<Result<Option<BridgeRecord>, InvalidInput>> = candidates
+        .par_iter()
+        .with_min_len(16)
+        .map(|p| {
+            let (i, j) = (p.i as usize, p.j as usize);
+            let branch = cell.branch(reduced[i], reduced[j], p.shift);
+            let gap = dot(branch, branch).sqrt() - radii[i] - radii[j];
+            let distance = settings.overlap.solve_distance(gap);
+            let b = solver.solve(radii[i], radii[j], distance, settings)?;
+            Ok(b.exists.then_some(BridgeRecord { i: p.i, j: p.j, shift: p.shift, branch, gap, distance, bridge: b }))
+        })
+        .collect();
+    let mut bridges = Vec::new();
+    for r in solved {
+        if let Some(b) = r? {
+            bridges.push(b);
+        }
+    }
+    let (uc, gamma, theta) = (settings.suction, settings.surface_tension, settings.contact_angle);
+    let volume = cell.volume();
+    let mut mu = [ZERO_MAT; 4];
+    let mut dem = ZERO_MAT;
+    let mut vw = 0.0;
+    let mut n_contact = 0;
+    let mut max_overlap_ratio: f64 = 0.0;
+    for b in &bridges {
+        let (r1, r2) = (radii[b.i as usize], radii[b.j as usize]);
+        let len = dot(b.branch, b.branch).sqrt();
+        let e = [b.branch[0] / len, b.branch[1] / len, b.branch[2] / len];
+        let t = bridge_tensors(r1, r2, theta, &b.bridge, e);
+        for (acc, part) in mu.iter_mut().zip([t.volume, t.wetted, t.meniscus, t.contact_line]) {
+            for p in 0..3 {
+                for q in 0..3 {
+                    acc[p][q] += part[p][q];
+                }
+            }
+        }
+        add_outer(&mut dem, [-b.bridge.force * e[0], -b.bridge.force * e[1], -b.bridge.force * e[2]], b.branch);
+        vw += b.bridge.volume;
+        if b.at_contact() {
+            n_contact += 1;
+            max_overlap_ratio = max_overlap_ratio.max(-b.gap / (r1 + r2));
+        }
+    }
+    let [mu_vw, mu_ssw, mu_snw, mu_gamma] = mu;
+    let mut sigma_cap = ZERO_MAT;
+    let mut sigma_cap_dem = ZERO_MAT;
+    for p in 0..3 {
+        for q in 0..3 {
+            sigma_cap[p][q] = -(uc * (mu_vw[p][q] + mu_ssw[p][q]) + gamma * (mu_snw[p][q] + mu_gamma[p][q])) / volume;
+            sigma_cap_dem[p][q] = dem[p][q] / volume;
+        }
+    }
+    // Contacts, lenses, fabric: every overlapping pair of the packing.
+    let (_, _, touching) = pair_search(packing, 0.0)?;
+    let mut lens = 0.0;
+    let mut fabric = ZERO_MAT;
+    let mut nc = 0usize;
+    for p in &touching {
+        let (i, j) = (p.i as usize, p.j as usize);
+        let b = cell.branch(reduced[i], reduced[j], p.shift);
+        let dc = dot(b, b).sqrt();
+        if dc < radii[i] + radii[j] {
+            lens += lens_volume(radii[i], radii[j], dc);
+            let n = [b[0] / dc, b[1] / dc, b[2] / dc];
+            add_outer(&mut fabric, n, n);
+            nc += 1;
+        }
+    }
+    if nc > 0 {
+        fabric = crate::geometry::mat_scale(&fabric, 1.0 / nc as f64);
+    }
+    let solid = packing.solid_volume();
+    let void_volume = volume - solid + lens;
+    let n_bridges = bridges.len();
+    Ok(CapillaryState {
+        settings: *settings,
+        exact: solver.is_exact(),
+        bridges,
+        n_contact_bridges: n_contact,
+        n_distant_bridges: n_bridges - n_contact,
+        n_contacts: nc,
+        volume,
+        solid_volume: solid,
+        overlap_volume: lens,
+        void_volume,
+        liquid_volume: vw,
+        saturation: vw / void_volume,
+        max_overlap_ratio,
+        mu_vw,
+        mu_ssw,
+        mu_snw,
+        mu_gamma,
+        sigma_cap,
+        sigma_cap_dem,
+        fabric,
+        sigma_cont: None,
+    })
+}
+
+/// A table solver for `packing` at `settings` (from the disk cache or built there), for
+/// `analyse(.., &Solver::Table(..))`.
+pub fn table_solver(packing: &Packing, settings: &CapillarySettings, cache_dir: Option<&std::path::Path>) -> Result<Solver, InvalidInput> {
+    let (r_min, r_max) = radius_range(packing);
+    let spec = crate::capillary::law::table_spec(settings, r_min, r_max)?;
+    let (t, _) = crate::io::table_cache::load_or_build(spec, cache_dir)?;
+    Ok(Solver::Table(Arc::new(t)))
+}

@@ -1,0 +1,309 @@
+//! The capillary bridge as a pair law of the DEM engine (drained, imposed suction).
+//!
+//! Every bridge carries the attractive force `F` of its stable Laplace-Young solution
+//! (Duriez et al. 2017, Eq. 30, doi:10.1016/j.jmps.2017.03.006) along the line of
+//! centres: the force on particle 2 is `-F e` (`e` from centre 1 to centre 2), on
+//! particle 1 `+F e`; no torque. The engine's pair loop handles periodic images, so
+//! bridges across the cell boundary act like any other.
+//!
+//! # Bridge rules ([`BridgeRule`])
+//! - `Equilibrium` (hydraulic loading, paper Sections 4.1-4.2): a bridge between every
+//!   pair, touching or separated, for which a solution exists at the current suction,
+//!   i.e. surface gap below the rupture distance `d_rupt(R1, R2, theta, uc)`. No history
+//!   matters: changing the suction recomputes the bridge set.
+//! - `Contact` (mechanical loading, Section 4.3): a bridge forms only when the particles
+//!   touch (gap `<= 0`), persists while they separate up to the rupture distance and
+//!   breaks beyond it (the history flag [`BridgeState::bridged`]). Changing the suction
+//!   keeps the existing bridges that still have a solution and forms new ones at contacts.
+//!
+//! # Overlapping spheres ([`OverlapRule`])
+//! DEM contacts overlap (`d < 0`). `Zero` (the default, as YADE and the paper) computes
+//! their bridges at `d = 0`; `Geometric` uses the overlapped geometry (the exact solver
+//! handles `d < 0`; the table does not, so each overlapped bridge falls back to an exact
+//! solve, about 40 us: an option for analysis more than for long runs). At high suction
+//! the choice changes contact-bridge volumes by several per cent.
+//!
+//! # Cost
+//! The hot loop uses the error-controlled [`BridgeTable`] (force relative error below
+//! `5e-4`, measured at build): one cubic interpolation of the force per bridged pair, no
+//! allocation. The law's range, hence the neighbour range, is one constant: the largest
+//! rupture distance over the packing's radius pairs (with a 1 % margin), so the pair loop
+//! tests it without a lookup.
+use super::laplace_young::{check_theta, LaplaceYoung};
+use super::table::{BridgeTable, TableSpec};
+use crate::contact::{PairForce, PairGeometry, PairLaw};
+use crate::InvalidInput;
+use std::path::Path;
+use std::sync::Arc;
+
+/// Which pairs carry a bridge (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BridgeRule {
+    /// Every pair with a Laplace-Young solution at the current suction.
+    Equilibrium,
+    /// Bridges form at contacts, persist until rupture.
+    Contact,
+}
+
+impl BridgeRule {
+    /// Parse `"equilibrium"` or `"contact"`; the error names the parameter `rule`.
+    pub fn parse(s: &str) -> Result<Self, InvalidInput> {
+        match s {
+            "equilibrium" => Ok(Self::Equilibrium),
+            "contact" => Ok(Self::Contact),
+            _ => Err(InvalidInput::new("rule", format!("is '{s}'; valid values: 'equilibrium', 'contact'"))),
+        }
+    }
+    /// The name `parse` reads.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Equilibrium => "equilibrium",
+            Self::Contact => "contact",
+        }
+    }
+}
+
+/// How the bridge of two overlapping spheres (`d < 0`) is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OverlapRule {
+    /// At `d = 0` (the paper's YADE model; default).
+    Zero,
+    /// At the overlapped distance `d < 0`.
+    Geometric,
+}
+
+impl OverlapRule {
+    /// Parse `"zero"` or `"geometric"`; the error names the parameter `overlap`.
+    pub fn parse(s: &str) -> Result<Self, InvalidInput> {
+        match s {
+            "zero" => Ok(Self::Zero),
+            "geometric" => Ok(Self::Geometric),
+            _ => Err(InvalidInput::new("overlap", format!("is '{s}'; valid values: 'zero' (bridges of overlapping spheres at d = 0, as YADE), 'geometric'"))),
+        }
+    }
+    /// The name `parse` reads.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Zero => "zero",
+            Self::Geometric => "geometric",
+        }
+    }
+    /// The distance [m] a bridge is solved at, for a surface gap `gap` [m].
+    #[inline(always)]
+    pub fn solve_distance(&self, gap: f64) -> f64 {
+        match self {
+            Self::Zero => gap.max(0.0),
+            Self::Geometric => gap,
+        }
+    }
+}
+
+/// Capillary settings: suction, surface tension, contact angle, rule, overlap convention.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CapillarySettings {
+    /// Suction `uc = un - uw` [Pa], > 0 (pendular regime).
+    pub suction: f64,
+    /// Surface tension `gamma` [N/m], > 0.
+    pub surface_tension: f64,
+    /// Contact angle `theta` [rad], in `[0, pi/2)`.
+    pub contact_angle: f64,
+    /// Bridge rule.
+    pub rule: BridgeRule,
+    /// Overlap convention.
+    pub overlap: OverlapRule,
+}
+
+impl CapillarySettings {
+    /// Validated settings; errors name the parameter (`suction`, `surface_tension`,
+    /// `contact_angle`), its value and the valid range.
+    ///
+    /// ```
+    /// use pendular_core::capillary::law::{BridgeRule, CapillarySettings, OverlapRule};
+    /// let s = CapillarySettings::new(4e3, 0.073, 0.1745, BridgeRule::Equilibrium, OverlapRule::Zero).unwrap();
+    /// assert!(CapillarySettings::new(-1.0, 0.073, 0.1745, BridgeRule::Equilibrium, OverlapRule::Zero).is_err());
+    /// # let _ = s;
+    /// ```
+    pub fn new(suction: f64, surface_tension: f64, contact_angle: f64, rule: BridgeRule, overlap: OverlapRule) -> Result<Self, InvalidInput> {
+        if !(suction.is_finite() && suction > 0.0) {
+            return Err(InvalidInput::new("suction", format!("is {suction} Pa; valid range > 0, finite (pendular regime)")));
+        }
+        if !(surface_tension.is_finite() && surface_tension > 0.0) {
+            return Err(InvalidInput::new("surface_tension", format!("is {surface_tension} N/m; valid range > 0, finite")));
+        }
+        check_theta(contact_angle)?;
+        Ok(Self { suction, surface_tension, contact_angle, rule, overlap })
+    }
+}
+
+/// History of one pair: whether it carries a bridge (what the `Contact` rule remembers).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BridgeState {
+    /// The pair had a bridge at the last evaluation.
+    pub bridged: bool,
+}
+
+/// The table spec the law builds for radii in `[r_min, r_max]` [m] and `settings`: radius
+/// ratio `[1, r_max/r_min]`, dimensionless suction `uc R1 / gamma` over `R1` in
+/// `[r_min, r_max]`, each padded by 1 % (the table needs a non-empty box, and a margin
+/// keeps rounding at the edges inside it).
+pub fn table_spec(settings: &CapillarySettings, r_min: f64, r_max: f64) -> Result<TableSpec, InvalidInput> {
+    if !(r_min.is_finite() && r_min > 0.0 && r_max.is_finite() && r_max >= r_min) {
+        return Err(InvalidInput::new("radii", format!("range [{r_min}, {r_max}] m; need 0 < r_min <= r_max, finite")));
+    }
+    let ratio = (1.0, (r_max / r_min) * 1.01);
+    let u = settings.suction / settings.surface_tension;
+    let spec = TableSpec::new(settings.contact_angle, ratio, (u * r_min / 1.01, u * r_max * 1.01));
+    spec.validate()?;
+    Ok(spec)
+}
+
+/// The capillary bridge law (see the module documentation).
+#[derive(Debug, Clone)]
+pub struct CapillaryLaw {
+    /// Suction, surface tension, contact angle, rule, overlap convention.
+    pub settings: CapillarySettings,
+    /// The error-controlled bridge table of the hot loop (shared, read-only).
+    pub table: Arc<BridgeTable>,
+    /// Radius range `[r_min, r_max]` [m] the table covers.
+    pub radius_range: (f64, f64),
+    /// Upper bound of the rupture distance over the radius range [m]: the law's range.
+    pub max_rupture_distance: f64,
+}
+
+impl CapillaryLaw {
+    /// The law for radii in `[r_min, r_max]` [m]: loads its table from the disk cache
+    /// (`cache_dir`, default [`crate::io::table_cache::default_cache_dir`]) or builds it
+    /// there (seconds for a Table 1 packing).
+    pub fn new(settings: CapillarySettings, r_min: f64, r_max: f64, cache_dir: Option<&Path>) -> Result<Self, InvalidInput> {
+        let spec = table_spec(&settings, r_min, r_max)?;
+        let (table, _) = crate::io::table_cache::load_or_build(spec, cache_dir)?;
+        Self::with_table(settings, Arc::new(table), r_min, r_max)
+    }
+
+    /// The law with a given table; checks it has the settings' contact angle and covers
+    /// the radii in `[r_min, r_max]` [m] at the settings' suction.
+    pub fn with_table(settings: CapillarySettings, table: Arc<BridgeTable>, r_min: f64, r_max: f64) -> Result<Self, InvalidInput> {
+        let s = table.spec;
+        if s.theta != settings.contact_angle {
+            return Err(InvalidInput::new("table", format!("has contact angle {} rad; the settings have {} rad", s.theta, settings.contact_angle)));
+        }
+        let u = settings.suction / settings.surface_tension;
+        let covers = r_max / r_min <= s.ratio.1 && u * r_min >= s.suction_star.0 && u * r_max <= s.suction_star.1;
+        if !covers {
+            return Err(InvalidInput::new(
+                "table",
+                format!(
+                    "domain ratio {:?}, suction_star {:?} does not cover radii [{r_min}, {r_max}] m at suction {} Pa",
+                    s.ratio, s.suction_star, settings.suction
+                ),
+            ));
+        }
+        // Rupture distance grows with the radii at fixed suction; a grid over the range
+        // with a 1 % margin bounds it (the margin also covers the interpolation).
+        let mut dmax: f64 = 0.0;
+        let n = 6;
+        for a in 0..n {
+            for b in a..n {
+                let r1 = r_min + (r_max - r_min) * a as f64 / (n - 1) as f64;
+                let r2 = r_min + (r_max - r_min) * b as f64 / (n - 1) as f64;
+                let d = table.rupture_distance(r1, r2, settings.suction, settings.surface_tension).ok_or_else(|| {
+                    InvalidInput::new("table", format!("no rupture distance for radii {r1}, {r2} m"))
+                })?;
+                dmax = dmax.max(d);
+            }
+        }
+        Ok(Self { settings, table, radius_range: (r_min, r_max), max_rupture_distance: 1.01 * dmax })
+    }
+
+    /// Force norm [N] of the bridge of radii `r1`, `r2` [m] solved at distance `d` [m],
+    /// `None` when there is no bridge: the table, with an exact solve outside its domain
+    /// (overlaps under [`OverlapRule::Geometric`]).
+    #[inline(always)]
+    pub fn force_norm(&self, r1: f64, r2: f64, d: f64) -> Option<f64> {
+        let s = &self.settings;
+        match self.table.force(r1, r2, d, s.suction, s.surface_tension) {
+            Ok(f) => f,
+            Err(()) => LaplaceYoung::default()
+                .solve(r1, r2, d, s.contact_angle, s.suction, s.surface_tension)
+                .ok()
+                .filter(|b| b.exists)
+                .map(|b| b.force),
+        }
+    }
+}
+
+impl PairLaw for CapillaryLaw {
+    type History = BridgeState;
+    const NAME: &'static str = "capillary";
+    const HISTORY_LEN: usize = 1;
+
+    fn range(&self, _r1: f64, _r2: f64) -> f64 {
+        self.max_rupture_distance
+    }
+
+    #[inline(always)]
+    fn evaluate(&self, g: &PairGeometry, h: &mut BridgeState) -> PairForce {
+        let s = &self.settings;
+        if s.rule == BridgeRule::Contact && !h.bridged && g.gap > 0.0 {
+            return PairForce::default();
+        }
+        match self.force_norm(g.r1, g.r2, s.overlap.solve_distance(g.gap)) {
+            Some(f) => {
+                h.bridged = true;
+                let e = g.normal;
+                PairForce { force: [-f * e[0], -f * e[1], -f * e[2]], torque1: [0.0; 3], torque2: [0.0; 3], stiffness: 0.0, active: true }
+            }
+            None => {
+                h.bridged = false;
+                PairForce::default()
+            }
+        }
+    }
+
+    fn flip_history(h: &BridgeState) -> BridgeState {
+        *h
+    }
+
+    fn history_to_f64(h: &BridgeState, out: &mut Vec<f64>) {
+        out.push(if h.bridged { 1.0 } else { 0.0 });
+    }
+
+    fn history_from_f64(v: &[f64]) -> BridgeState {
+        BridgeState { bridged: v[0] != 0.0 }
+    }
+
+    /// `[uc, gamma, theta, rule (0 equilibrium, 1 contact), overlap (0 zero, 1 geometric),
+    /// r_min, r_max]`: enough for [`part_factory`] to rebuild the law (table from the cache).
+    fn params_to_f64(&self) -> Vec<f64> {
+        let s = &self.settings;
+        vec![
+            s.suction,
+            s.surface_tension,
+            s.contact_angle,
+            (s.rule == BridgeRule::Contact) as u8 as f64,
+            (s.overlap == OverlapRule::Geometric) as u8 as f64,
+            self.radius_range.0,
+            self.radius_range.1,
+        ]
+    }
+}
+
+/// Rebuild a capillary law from its recorded parameters ([`PairLaw::params_to_f64`]).
+pub fn law_from_params(p: &[f64], cache_dir: Option<&Path>) -> Result<CapillaryLaw, InvalidInput> {
+    if p.len() != 7 {
+        return Err(InvalidInput::new("state", format!("capillary law: {} parameters, expected 7", p.len())));
+    }
+    let rule = if p[3] != 0.0 { BridgeRule::Contact } else { BridgeRule::Equilibrium };
+    let overlap = if p[4] != 0.0 { OverlapRule::Geometric } else { OverlapRule::Zero };
+    let settings = CapillarySettings::new(p[0], p[1], p[2], rule, overlap)?;
+    CapillaryLaw::new(settings, p[5], p[6], cache_dir)
+}
+
+/// A state-file factory ([`crate::io::PartFactory`]) that knows the capillary law
+/// (its table comes from the default cache, or is rebuilt).
+pub fn part_factory(name: &str, params: &[f64]) -> Option<Box<dyn crate::simulation::PairPart>> {
+    if name != CapillaryLaw::NAME {
+        return None;
+    }
+    law_from_params(params, None).ok().map(|law| Box::new(crate::simulation::LawSlot::new(law)) as Box<dyn crate::simulation::PairPart>)
+}
