@@ -14,5 +14,7 @@ from ._core import __version__
 from .material import Material
 from .packing import Packing
 from .simulation import Simulation
+from .wet import CapillaryState, capillary_state
 
-__all__ = ["__version__", "Material", "Packing", "Simulation"]
+__all__ = ["__version__", "Material", "Packing", "Simulation", "CapillaryState",
+           "capillary_state"]

@@ -20,8 +20,8 @@ def _progress_bar(total: float | None, desc: str):
 
 
 class Simulation:
-    """A dry DEM simulation (linear contact with Coulomb friction, Cundall damping,
-    leapfrog time stepping) of a packing in a periodic cell whose axes are each stress- or
+    """A DEM simulation (linear contact with Coulomb friction, Cundall damping,
+    leapfrog time stepping; capillary bridges once ``set_suction`` is called) of a packing in a periodic cell whose axes are each stress- or
     strain-rate-controlled. SI units everywhere, compression positive.
 
     Engine options (keyword-only): ``damping`` (Cundall local damping, [0, 1), default
@@ -140,9 +140,63 @@ class Simulation:
 
     # ---- state ----
     def stress(self, part: str = "total") -> np.ndarray:
-        """Stress (3, 3) [Pa], compression positive: ``"total"`` (sum of parts, what the
-        cell control targets) or one part (``"contact"``; later ``"capillary"``)."""
+        """Stress (3, 3) [Pa], compression positive: ``"total"`` (the net stress
+        ``sigma_cont + sigma_cap``, Eq. 31: what the cell control targets), ``"contact"``
+        (Eq. 19) or ``"capillary"`` (``(1/V) sum f_cap l`` over the bridges, Eq. 32, from
+        the engine's table forces; zero when no suction is set)."""
+        if part == "capillary" and "capillary" not in self._inner.part_names():
+            return np.zeros((3, 3))
         return self._inner.stress(part)
+
+    # ---- capillarity ----
+    def set_suction(self, suction: float, surface_tension: float = 0.073,
+                    contact_angle: float = 0.0, rule: str = "equilibrium", *,
+                    overlap: str = "zero",
+                    cache_dir: str | os.PathLike | None = None) -> None:
+        """Impose (or change) a uniform suction ``uc = un - uw`` [Pa] (> 0, drained):
+        every bridge carries the attractive force of its Laplace-Young solution along the
+        line of centres. surface_tension: gamma [N/m]; contact_angle: theta [rad] in
+        [0, pi/2); rule: ``"equilibrium"`` (a bridge between every pair with a solution at
+        this suction, recomputed on each change) or ``"contact"`` (bridges form at
+        contacts, persist while the spheres separate, break beyond the rupture distance;
+        on a change, existing bridges that still have a solution are kept and new ones
+        form at contacts); overlap: ``"zero"`` (bridges of overlapping spheres computed at
+        d = 0, as YADE; default) or ``"geometric"`` (the overlapped geometry, solved
+        exactly: slower).
+
+        The force pass uses an error-controlled bridge table (force within 5e-4 relative)
+        built for this packing's radii and the suction, cached on disk (``cache_dir``,
+        default ``$PENDULAR_CACHE_DIR`` or ``~/.cache/pendular``): seconds the first
+        time. The neighbour range becomes the largest rupture distance; forces are
+        re-evaluated at once. Stress control then acts on the total stress.
+        """
+        from .wet import _settings
+
+        s = _settings(suction, surface_tension, contact_angle, rule, overlap)
+        _core.sim_set_suction(self._inner, *s,
+                              None if cache_dir is None else os.fspath(cache_dir))
+
+    def remove_suction(self) -> bool:
+        """Remove the capillary law (dry again). Returns whether a suction was set."""
+        return _core.sim_remove_suction(self._inner)
+
+    @property
+    def capillary_settings(self) -> dict | None:
+        """``suction`` [Pa], ``surface_tension`` [N/m], ``contact_angle`` [rad], ``rule``,
+        ``overlap``, ``max_rupture_distance`` [m] (the neighbour range), the table's
+        measured ``table_force_error`` / ``table_volume_error``, and ``n_bridges`` of the
+        last force pass; None when dry."""
+        return _core.sim_capillary_settings(self._inner)
+
+    def capillary_state(self, exact: bool = True):
+        """Capillary analysis of the current state (a :class:`pendular.wet.CapillaryState`):
+        the bridges the engine carries, re-solved exactly (``exact=False``: with the
+        engine's table), microstructure tensors, ``sigma_cap`` (Eq. 25), ``sigma_cap_dem``
+        (Eq. 32), liquid and void volumes, saturation, plus ``sigma_cont`` and ``sigma``
+        (= sigma_cont + sigma_cap_dem) of the simulation. Raises ValueError when dry."""
+        from .wet import CapillaryState
+
+        return CapillaryState(_core.sim_capillary_state(self._inner, bool(exact)))
 
     def part_names(self) -> list[str]:
         """Names of the stress parts present."""

@@ -455,7 +455,7 @@ impl PySimulation {
     #[staticmethod]
     #[pyo3(signature = (path, threads=None))]
     fn load(py: Python<'_>, path: PathBuf, threads: Option<usize>) -> PyResult<Self> {
-        let sim = py.detach(move || io::load_state(&path, &io::no_extra_laws, threads)).map_err(invalid)?;
+        let sim = py.detach(move || io::load_state(&path, &pendular_core::capillary::law::part_factory, threads)).map_err(invalid)?;
         Ok(Self { inner: sim })
     }
     fn copy(&self) -> Self {

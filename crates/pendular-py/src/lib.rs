@@ -5,6 +5,7 @@ use pyo3::prelude::*;
 mod capillary;
 mod engine;
 mod errors;
+mod wet;
 
 /// The compiled extension module `pendular._core`.
 #[pymodule]
@@ -12,5 +13,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     capillary::register(m)?;
     engine::register(m)?;
+    wet::register(m)?;
     Ok(())
 }

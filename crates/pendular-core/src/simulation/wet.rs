@@ -42,7 +42,13 @@ impl Simulation {
             });
             Ok(())
         } else {
-            self.add_pair_part(Box::new(LawSlot::new(law)))
+            // The rebuild asks every part about the old pairs' histories, so a new part
+            // starts with one (empty) history per listed pair.
+            let mut slot = LawSlot::new(law);
+            let n = self.nl.pairs.len();
+            slot.history = vec![Default::default(); n];
+            slot.forces = vec![Default::default(); n];
+            self.add_pair_part(Box::new(slot))
         }
     }
 
