@@ -135,11 +135,19 @@ impl CapillarySettings {
     }
 }
 
-/// History of one pair: whether it carries a bridge (what the `Contact` rule remembers).
+/// History of one pair: whether it carries a bridge (what the `Contact` rule remembers),
+/// and the force of its bridge at `d = 0`, cached.
+///
+/// Most bridges of a dense packing are at contacts, where the `Zero` convention solves
+/// them at `d = 0` whatever the overlap: their force depends only on the radii and the
+/// law, so it is looked up once per contact instead of every step. The cache belongs to
+/// the law that filled it; [`crate::simulation::Simulation::set_capillary_law`] clears it.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct BridgeState {
     /// The pair had a bridge at the last evaluation.
     pub bridged: bool,
+    /// Force norm of this pair's bridge at `d = 0` [N]; 0 when not yet known.
+    pub force_at_contact: f64,
 }
 
 /// The table spec the law builds for radii in `[r_min, r_max]` [m] and `settings`: radius
@@ -235,7 +243,7 @@ impl CapillaryLaw {
 impl PairLaw for CapillaryLaw {
     type History = BridgeState;
     const NAME: &'static str = "capillary";
-    const HISTORY_LEN: usize = 1;
+    const HISTORY_LEN: usize = 2;
 
     fn range(&self, _r1: f64, _r2: f64) -> f64 {
         self.max_rupture_distance
@@ -247,7 +255,17 @@ impl PairLaw for CapillaryLaw {
         if s.rule == BridgeRule::Contact && !h.bridged && g.gap > 0.0 {
             return PairForce::default();
         }
-        match self.force_norm(g.r1, g.r2, s.overlap.solve_distance(g.gap)) {
+        let d = s.overlap.solve_distance(g.gap);
+        let f = if d == 0.0 && h.force_at_contact > 0.0 {
+            Some(h.force_at_contact)
+        } else {
+            let f = self.force_norm(g.r1, g.r2, d);
+            if d == 0.0 {
+                h.force_at_contact = f.unwrap_or(0.0);
+            }
+            f
+        };
+        match f {
             Some(f) => {
                 h.bridged = true;
                 let e = g.normal;
@@ -266,10 +284,11 @@ impl PairLaw for CapillaryLaw {
 
     fn history_to_f64(h: &BridgeState, out: &mut Vec<f64>) {
         out.push(if h.bridged { 1.0 } else { 0.0 });
+        out.push(h.force_at_contact);
     }
 
     fn history_from_f64(v: &[f64]) -> BridgeState {
-        BridgeState { bridged: v[0] != 0.0 }
+        BridgeState { bridged: v[0] != 0.0, force_at_contact: v[1] }
     }
 
     /// `[uc, gamma, theta, rule (0 equilibrium, 1 contact), overlap (0 zero, 1 geometric),

@@ -34,6 +34,10 @@ impl Simulation {
     pub fn set_capillary_law(&mut self, law: CapillaryLaw) -> Result<(), InvalidInput> {
         if let Some(slot) = self.capillary_slot_mut() {
             slot.law = law;
+            // The cached contact forces belong to the old law; the bridge flags stay.
+            for h in &mut slot.history {
+                h.force_at_contact = 0.0;
+            }
             // A new range needs a new list; the rebuild carries the bridge histories over.
             self.nl.ref_positions.clear();
             self.in_pool(|s| {
