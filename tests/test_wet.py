@@ -152,7 +152,8 @@ def test_simulation_suction_api(cache, tmp_path):
     pk = Packing.random(n=300, d_min=D_MIN, d_max=D_MAX, seed=5)
     sim = Simulation(pk, Material())
     assert sim.capillary_settings is None
-    assert np.array_equal(sim.stress(part="capillary"), np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="part"):
+        sim.stress(part="capillary")
     with pytest.raises(ValueError, match="suction"):
         sim.capillary_state()
     sim.set_suction(4e3, surface_tension=0.073, contact_angle=THETA, rule="equilibrium",

@@ -143,9 +143,7 @@ class Simulation:
         """Stress (3, 3) [Pa], compression positive: ``"total"`` (the net stress
         ``sigma_cont + sigma_cap``, Eq. 31: what the cell control targets), ``"contact"``
         (Eq. 19) or ``"capillary"`` (``(1/V) sum f_cap l`` over the bridges, Eq. 32, from
-        the engine's table forces; zero when no suction is set)."""
-        if part == "capillary" and "capillary" not in self._inner.part_names():
-            return np.zeros((3, 3))
+        the engine's table forces; ValueError naming ``part`` when no suction is set)."""
         return self._inner.stress(part)
 
     # ---- capillarity ----
