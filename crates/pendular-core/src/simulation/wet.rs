@@ -32,7 +32,7 @@ impl Simulation {
 
     /// Install a ready-made capillary law (replacing the current one, histories kept).
     pub fn set_capillary_law(&mut self, law: CapillaryLaw) -> Result<(), InvalidInput> {
-        if let Some(slot) = self.capillary_slot_mut() {
+        if let Some(slot) = self.part_mut::<CapillaryLaw>() {
             slot.law = law;
             // The cached contact forces belong to the old law; the bridge flags stay.
             for h in &mut slot.history {
@@ -73,12 +73,9 @@ impl Simulation {
 
     /// The capillary law, when a suction is imposed.
     pub fn capillary_law(&self) -> Option<&CapillaryLaw> {
-        self.extras.iter().find_map(|e| e.as_any().downcast_ref::<LawSlot<CapillaryLaw>>()).map(|s| &s.law)
+        self.part::<CapillaryLaw>().map(|s| &s.law)
     }
 
-    fn capillary_slot_mut(&mut self) -> Option<&mut LawSlot<CapillaryLaw>> {
-        self.extras.iter_mut().find_map(|e| e.as_any_mut().downcast_mut::<LawSlot<CapillaryLaw>>())
-    }
 
     /// Number of bridges of the last force pass.
     pub fn bridge_count(&self) -> usize {
