@@ -28,6 +28,7 @@ use crate::packing::Packing;
 use crate::InvalidInput;
 use rayon::prelude::*;
 use std::sync::Arc;
+use std::time::Instant;
 
 /// Per-particle state, structure of arrays. Internal order changes at neighbour-list
 /// rebuilds (spatial sorting); `ids` maps back to the user's order.
@@ -143,6 +144,24 @@ pub struct InteractionRecord {
     pub force: PairForce,
 }
 
+/// Wall-clock time spent in each stage of the step loop since the simulation was made
+/// (or since [`Simulation::reset_stage_times`]) [s]. Measured on the calling thread
+/// around each stage (parallel stages included), so the parts add up to the run's wall
+/// time; a cost split for benchmarks (two clock reads per stage, ~50 ns per step).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StageTimes {
+    /// Cell control and leapfrog integration, with the displacement check [s].
+    pub integrate: f64,
+    /// Neighbour-list rebuilds: wrap, spatial sort, cell lists, history matching [s].
+    pub neighbor: f64,
+    /// Contact-law pass over the pairs (forces, histories, stress part) [s].
+    pub contact: f64,
+    /// Passes of the extra laws (the capillary bridges) [s].
+    pub extra: f64,
+    /// Per-particle gather of the pair forces and torques [s].
+    pub gather: f64,
+}
+
 /// A DEM simulation of spheres in a deformable periodic cell.
 pub struct Simulation {
     pub(crate) p: Particles,
@@ -157,6 +176,7 @@ pub struct Simulation {
     pub(crate) step: u64,
     pub(crate) time: f64,
     pool: Option<Arc<rayon::ThreadPool>>,
+    timers: StageTimes,
 }
 
 impl Clone for Simulation {
@@ -174,6 +194,7 @@ impl Clone for Simulation {
             step: self.step,
             time: self.time,
             pool: self.pool.clone(),
+            timers: self.timers,
         }
     }
 }
@@ -237,6 +258,7 @@ impl Simulation {
             step: 0,
             time: 0.0,
             pool: make_pool(opts.threads)?,
+            timers: StageTimes::default(),
         };
         sim.in_pool(|s| {
             s.rebuild();
@@ -400,6 +422,7 @@ impl Simulation {
     }
 
     fn compute_forces(&mut self) {
+        let t0 = Instant::now();
         {
             let ctx = PassContext {
                 pairs: &self.nl.pairs,
@@ -413,10 +436,14 @@ impl Simulation {
                 dt: self.dt,
             };
             self.contact.compute(&ctx);
+            let t1 = Instant::now();
+            self.timers.contact += (t1 - t0).as_secs_f64();
             for e in &mut self.extras {
                 e.compute(&ctx);
             }
+            self.timers.extra += t1.elapsed().as_secs_f64();
         }
+        let t2 = Instant::now();
         let nl = &self.nl;
         let cf = &self.contact.forces;
         let extras = &self.extras;
@@ -453,10 +480,12 @@ impl Simulation {
                 *f = fs;
                 *t = ts;
             });
+        self.timers.gather += t2.elapsed().as_secs_f64();
     }
 
     /// One step; `false` when the state stopped being finite (numerical instability).
     fn step_once(&mut self) -> bool {
+        let t0 = Instant::now();
         let stress = self.stress();
         let stiff = self.servo_stiffness();
         let rates = self.control.update(&stress, stiff, self.dt);
@@ -495,8 +524,11 @@ impl Simulation {
             return false;
         }
         self.cell.lengths = lengths;
+        let t1 = Instant::now();
+        self.timers.integrate += (t1 - t0).as_secs_f64();
         if self.nl.exhausted(max_u2.sqrt(), &self.cell) {
             self.rebuild();
+            self.timers.neighbor += t1.elapsed().as_secs_f64();
         }
         self.compute_forces();
         self.step += 1;
@@ -822,6 +854,15 @@ impl Simulation {
             b += e.forces().len() * (size_of::<PairForce>() + 8 * e.history_len());
         }
         b
+    }
+
+    /// Wall time per stage of the step loop so far (see [`StageTimes`]).
+    pub fn stage_times(&self) -> StageTimes {
+        self.timers
+    }
+    /// Start the stage timers from zero.
+    pub fn reset_stage_times(&mut self) {
+        self.timers = StageTimes::default();
     }
 
     /// The internal pair list (internal particle indices).
