@@ -103,6 +103,14 @@ fn main() {
         let wall = t0.elapsed().as_secs_f64();
         let cpu = cpu_seconds() - c0;
         let st = s.stage_times();
+        // Bits of every position and force after the run (user order): equal checksums
+        // mean bit-identical runs (thread counts, code changes).
+        let mut h: u64 = 0xcbf29ce484222325;
+        for v in s.positions().iter().chain(s.forces().iter()) {
+            for x in v {
+                h = (h ^ x.to_bits()).wrapping_mul(0x100000001b3);
+            }
+        }
         let ps = (n as u64 * steps) as f64;
         let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
         println!(
@@ -110,7 +118,7 @@ fn main() {
 \"wall_s\": {wall:.6}, \"cpu_s\": {cpu:.3}, \"particle_steps_per_s\": {:.6e}, \"particle_steps_per_cpu_s\": {:.6e}, \
 \"rebuilds\": {}, \"pairs\": {}, \"contacts\": {}, \"bridges\": {}, \"memory_bytes_per_particle\": {:.1}, \"vm_hwm_kib\": {}, \
 \"setup_s\": {setup:.3}, \"stage_s\": {{\"integrate\": {:.6}, \"neighbor\": {:.6}, \"contact\": {:.6}, \"bridges\": {:.6}, \"gather\": {:.6}}}, \
-\"loadavg\": \"{}\"}}",
+\"checksum\": \"{h:016x}\", \"loadavg\": \"{}\"}}",
             ps / wall,
             ps / cpu,
             s.neighbor_builds() - b0,

@@ -244,6 +244,8 @@ impl PairLaw for CapillaryLaw {
     type History = BridgeState;
     const NAME: &'static str = "capillary";
     const HISTORY_LEN: usize = 2;
+    // A central force: no torques, so the slot stores none.
+    const HAS_TORQUE: bool = false;
 
     fn range(&self, _r1: f64, _r2: f64) -> f64 {
         self.max_rupture_distance

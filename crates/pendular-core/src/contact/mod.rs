@@ -67,6 +67,11 @@ pub trait PairLaw: Send + Sync + Clone + 'static {
     const NAME: &'static str;
     /// Number of f64 values [`Self::history_to_f64`] writes per pair.
     const HISTORY_LEN: usize;
+    /// Whether the law can exert torques. A law that sets `false` must return zero
+    /// torques from [`Self::evaluate`]; its slot then keeps no per-pair torque arrays (48
+    /// bytes per pair less memory and gather traffic for a central force such as the
+    /// capillary bridge).
+    const HAS_TORQUE: bool = true;
 
     /// Largest surface gap [m] at which the law can act on a pair of radii `r1`, `r2`
     /// [m]; the neighbour search covers it. Must not decrease with the radii. Contract:

@@ -80,8 +80,27 @@ pub trait PairPart: Send + Sync {
     fn range(&self, r1: f64, r2: f64) -> f64;
     /// Evaluate every pair: forces, histories, stress part and stiffness.
     fn compute(&mut self, c: &PassContext<'_>);
-    /// Per-pair results of the last pass (same order as the pair list).
-    fn forces(&self) -> &[PairForce];
+    /// Per-pair results of the last pass (same order as the pair list), assembled from
+    /// the slot's columns. `stiffness` is 0: only its sum ([`Self::stiffness`]) is kept.
+    fn forces(&self) -> Vec<PairForce> {
+        (0..self.columns().force.len()).map(|k| self.pair_force(k)).collect()
+    }
+    /// The result of pair `k` of the last pass (`stiffness` 0, as in [`Self::forces`]).
+    fn pair_force(&self, k: usize) -> PairForce {
+        let c = self.columns();
+        let t = c.torque.get(k).copied().unwrap_or([[0.0; 3]; 2]);
+        PairForce {
+            force: c.force[k],
+            torque1: t[0],
+            torque2: t[1],
+            stiffness: 0.0,
+            active: c.active[k],
+        }
+    }
+    /// The per-pair columns of the last pass (what the gather reads).
+    fn columns(&self) -> ForceColumns<'_>;
+    /// Heap memory of the per-pair arrays (histories, results) [bytes] (capacities).
+    fn heap_bytes(&self) -> usize;
     /// This part's Love-Weber stress `(1/V) sum f ⊗ l` from the last pass [Pa].
     fn stress(&self) -> Mat3;
     /// This part's affine stiffness per axis `(1/V) sum k l_a^4 / |l|^2` [Pa].
@@ -106,6 +125,18 @@ pub trait PairPart: Send + Sync {
     fn clone_box(&self) -> Box<dyn PairPart>;
 }
 
+/// Per-pair results of a law's last pass, column by column (pair-list order).
+#[derive(Clone, Copy)]
+pub struct ForceColumns<'a> {
+    /// Force on particle 2 [N] (zero for an inactive pair).
+    pub force: &'a [Vec3],
+    /// Torques on particles 1 and 2 [N m]; empty for a law without torques
+    /// ([`PairLaw::HAS_TORQUE`] false).
+    pub torque: &'a [[Vec3; 2]],
+    /// Whether the pair acted (contact, bridge).
+    pub active: &'a [bool],
+}
+
 /// One pair law with its per-pair storage. The pass runs in parallel over fixed chunks
 /// of pairs; each chunk writes its own forces and a partial stress sum, and the partial
 /// sums are added in chunk order.
@@ -115,8 +146,15 @@ pub struct LawSlot<L: PairLaw> {
     pub law: L,
     /// Per-pair histories (pair-list order).
     pub history: Vec<L::History>,
-    /// Per-pair results of the last pass.
-    pub forces: Vec<PairForce>,
+    /// Per-pair force on particle 2 of the last pass [N] (zero where inactive).
+    /// Columns rather than one `PairForce` per pair: the gather reads only these, and a
+    /// law without torques stores none.
+    pub force: Vec<Vec3>,
+    /// Per-pair torques on particles 1 and 2 of the last pass [N m]; empty when
+    /// `L::HAS_TORQUE` is false.
+    pub torque: Vec<[Vec3; 2]>,
+    /// Whether each pair was active in the last pass.
+    pub active: Vec<bool>,
     partials: Vec<[f64; 12]>,
     stress: Mat3,
     stiffness: Vec3,
@@ -125,7 +163,26 @@ pub struct LawSlot<L: PairLaw> {
 impl<L: PairLaw> LawSlot<L> {
     /// A slot for `law` with no pairs yet.
     pub fn new(law: L) -> Self {
-        Self { law, history: Vec::new(), forces: Vec::new(), partials: Vec::new(), stress: ZERO_MAT, stiffness: [0.0; 3] }
+        Self {
+            law,
+            history: Vec::new(),
+            force: Vec::new(),
+            torque: Vec::new(),
+            active: Vec::new(),
+            partials: Vec::new(),
+            stress: ZERO_MAT,
+            stiffness: [0.0; 3],
+        }
+    }
+
+    /// Size the per-pair arrays for `n` pairs (fresh pairs get defaults).
+    pub fn resize(&mut self, n: usize) {
+        self.history.resize(n, L::History::default());
+        self.force.resize(n, [0.0; 3]);
+        self.active.resize(n, false);
+        if L::HAS_TORQUE {
+            self.torque.resize(n, [[0.0; 3]; 2]);
+        }
     }
 }
 
@@ -139,55 +196,22 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
 
     fn compute(&mut self, c: &PassContext<'_>) {
         let n = c.pairs.len();
-        self.history.resize(n, L::History::default());
-        self.forces.resize(n, PairForce::default());
+        self.resize(n);
         self.partials.resize(n.div_ceil(PAIR_CHUNK), [0.0; 12]);
         let law = &self.law;
-        c.pairs
+        let base = c
+            .pairs
             .par_chunks(PAIR_CHUNK)
-            .zip(self.forces.par_chunks_mut(PAIR_CHUNK))
+            .zip(self.force.par_chunks_mut(PAIR_CHUNK))
+            .zip(self.active.par_chunks_mut(PAIR_CHUNK))
             .zip(self.history.par_chunks_mut(PAIR_CHUNK))
-            .zip(self.partials.par_iter_mut())
-            .for_each(|(((pairs, forces), hist), acc)| {
-                let mut a = [0.0f64; 12];
-                for k in 0..pairs.len() {
-                    // Pairs in the skin beyond the law's range are skipped before any
-                    // square root: the law contract says nothing acts there.
-                    let pr = &pairs[k];
-                    let (i, j) = (pr.i as usize, pr.j as usize);
-                    let (r1, r2) = (c.radii[i], c.radii[j]);
-                    let reach = r1 + r2 + law.range(r1, r2);
-                    let (si, sj) = (c.positions[i], c.positions[j]);
-                    let l = c.lengths;
-                    let b = [
-                        (sj[0] - si[0] + pr.shift[0] as f64) * l[0],
-                        (sj[1] - si[1] + pr.shift[1] as f64) * l[1],
-                        (sj[2] - si[2] + pr.shift[2] as f64) * l[2],
-                    ];
-                    if dot(b, b) >= reach * reach {
-                        hist[k] = L::History::default();
-                        forces[k] = PairForce::default();
-                        continue;
-                    }
-                    let g = geometry_from_branch(c, pr, b);
-                    let out = law.evaluate(&g, &mut hist[k]);
-                    forces[k] = out;
-                    if out.active {
-                        let f = out.force;
-                        let b = g.branch;
-                        for p in 0..3 {
-                            for q in 0..3 {
-                                a[3 * p + q] += f[p] * b[q];
-                            }
-                        }
-                        let w = out.stiffness / (g.distance * g.distance);
-                        for p in 0..3 {
-                            a[9 + p] += w * b[p] * b[p] * b[p] * b[p];
-                        }
-                    }
-                }
-                *acc = a;
-            });
+            .zip(self.partials.par_iter_mut());
+        if L::HAS_TORQUE {
+            base.zip(self.torque.par_chunks_mut(PAIR_CHUNK))
+                .for_each(|(((((pairs, forces), active), hist), acc), torques)| pass_chunk(law, c, pairs, forces, active, hist, Some(torques), acc));
+        } else {
+            base.for_each(|((((pairs, forces), active), hist), acc)| pass_chunk(law, c, pairs, forces, active, hist, None, acc));
+        }
         let mut sum = [0.0f64; 12];
         for a in &self.partials {
             for k in 0..12 {
@@ -203,8 +227,20 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
         }
     }
 
-    fn forces(&self) -> &[PairForce] {
-        &self.forces
+    fn columns(&self) -> ForceColumns<'_> {
+        ForceColumns {
+            force: &self.force,
+            torque: &self.torque,
+            active: &self.active,
+        }
+    }
+    fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        self.history.capacity() * size_of::<L::History>()
+            + self.force.capacity() * size_of::<Vec3>()
+            + self.torque.capacity() * size_of::<[Vec3; 2]>()
+            + self.active.capacity()
+            + self.partials.capacity() * size_of::<[f64; 12]>()
     }
     fn stress(&self) -> Mat3 {
         self.stress
@@ -226,23 +262,29 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
             .collect();
         // Results of the last pass are per pair too; keep them aligned for analysis
         // (a flipped pair's force on "particle 2" reverses, torques swap).
-        let oldf = std::mem::take(&mut self.forces);
-        self.forces = mapping
+        let oldf = std::mem::take(&mut self.force);
+        let oldt = std::mem::take(&mut self.torque);
+        let olda = std::mem::take(&mut self.active);
+        let src = |m: &Option<(u32, bool)>| m.and_then(|(k, fl)| (oldf.get(k as usize).is_some()).then_some((k as usize, fl)));
+        self.force = mapping
             .iter()
-            .map(|m| match m {
-                Some((k, false)) => oldf.get(*k as usize).copied().unwrap_or_default(),
-                Some((k, true)) => {
-                    let f = oldf.get(*k as usize).copied().unwrap_or_default();
-                    PairForce {
-                        force: [-f.force[0], -f.force[1], -f.force[2]],
-                        torque1: f.torque2,
-                        torque2: f.torque1,
-                        ..f
-                    }
-                }
-                None => PairForce::default(),
+            .map(|m| match src(m) {
+                Some((k, false)) => oldf[k],
+                Some((k, true)) => [-oldf[k][0], -oldf[k][1], -oldf[k][2]],
+                None => [0.0; 3],
             })
             .collect();
+        self.active = mapping.iter().map(|m| src(m).is_some_and(|(k, _)| olda[k])).collect();
+        if L::HAS_TORQUE {
+            self.torque = mapping
+                .iter()
+                .map(|m| match src(m) {
+                    Some((k, false)) => oldt.get(k).copied().unwrap_or_default(),
+                    Some((k, true)) => oldt.get(k).map(|t| [t[1], t[0]]).unwrap_or_default(),
+                    None => [[0.0; 3]; 2],
+                })
+                .collect();
+        }
     }
 
     fn has_state(&self, k: usize) -> bool {
@@ -262,14 +304,26 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
         if histories.len() != forces.len() * L::HISTORY_LEN {
             return Err(InvalidInput::new(
                 "state",
-                format!("law {}: {} history values for {} pairs; expected {} per pair", L::NAME, histories.len(), forces.len(), L::HISTORY_LEN),
+                format!(
+                    "law {}: {} history values for {} pairs; expected {} per pair",
+                    L::NAME,
+                    histories.len(),
+                    forces.len(),
+                    L::HISTORY_LEN
+                ),
             ));
         }
         self.history = histories.chunks(L::HISTORY_LEN.max(1)).take(forces.len()).map(L::history_from_f64).collect();
         if L::HISTORY_LEN == 0 {
             self.history = vec![L::History::default(); forces.len()];
         }
-        self.forces = forces;
+        self.force = forces.iter().map(|f| f.force).collect();
+        self.active = forces.iter().map(|f| f.active).collect();
+        self.torque = if L::HAS_TORQUE {
+            forces.iter().map(|f| [f.torque1, f.torque2]).collect()
+        } else {
+            Vec::new()
+        };
         self.stress = stress;
         self.stiffness = stiffness;
         Ok(())
@@ -297,4 +351,69 @@ pub fn moment_sum(forces: &[PairForce], branches: &[Vec3]) -> Mat3 {
         }
     }
     m
+}
+
+/// One chunk of a law's pass: forces, activity, torques (when the law has them) and
+/// histories of `pairs`, and the chunk's partial sums (`f ⊗ l`, then the servo
+/// stiffness per axis) into `acc`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn pass_chunk<L: PairLaw>(
+    law: &L,
+    c: &PassContext<'_>,
+    pairs: &[Pair],
+    forces: &mut [Vec3],
+    active: &mut [bool],
+    hist: &mut [L::History],
+    mut torques: Option<&mut [[Vec3; 2]]>,
+    acc: &mut [f64; 12],
+) {
+    let mut a = [0.0f64; 12];
+    for k in 0..pairs.len() {
+        // Pairs in the skin beyond the law's range are skipped before any
+        // square root: the law contract says nothing acts there.
+        let pr = &pairs[k];
+        let (i, j) = (pr.i as usize, pr.j as usize);
+        let (r1, r2) = (c.radii[i], c.radii[j]);
+        let reach = r1 + r2 + law.range(r1, r2);
+        let (si, sj) = (c.positions[i], c.positions[j]);
+        let l = c.lengths;
+        let b = [
+            (sj[0] - si[0] + pr.shift[0] as f64) * l[0],
+            (sj[1] - si[1] + pr.shift[1] as f64) * l[1],
+            (sj[2] - si[2] + pr.shift[2] as f64) * l[2],
+        ];
+        if dot(b, b) >= reach * reach {
+            hist[k] = L::History::default();
+            forces[k] = [0.0; 3];
+            active[k] = false;
+            if let Some(t) = torques.as_deref_mut() {
+                t[k] = [[0.0; 3]; 2];
+            }
+            continue;
+        }
+        let g = geometry_from_branch(c, pr, b);
+        let out = law.evaluate(&g, &mut hist[k]);
+        forces[k] = out.force;
+        active[k] = out.active;
+        if let Some(t) = torques.as_deref_mut() {
+            t[k] = [out.torque1, out.torque2];
+        } else {
+            debug_assert!(out.torque1 == [0.0; 3] && out.torque2 == [0.0; 3], "{}: HAS_TORQUE is false", L::NAME);
+        }
+        if out.active {
+            let f = out.force;
+            let b = g.branch;
+            for p in 0..3 {
+                for q in 0..3 {
+                    a[3 * p + q] += f[p] * b[q];
+                }
+            }
+            let w = out.stiffness / (g.distance * g.distance);
+            for p in 0..3 {
+                a[9 + p] += w * b[p] * b[p] * b[p] * b[p];
+            }
+        }
+    }
+    *acc = a;
 }

@@ -16,7 +16,7 @@ pub mod experiments;
 pub mod law_slot;
 mod wet;
 
-pub use law_slot::{LawSlot, PairPart, PassContext, PAIR_CHUNK};
+pub use law_slot::{ForceColumns, LawSlot, PairPart, PassContext, PAIR_CHUNK};
 
 use crate::analysis::stress as st;
 use crate::contact::{check_friction, LinearCoulomb, Material, PairForce};
@@ -445,7 +445,7 @@ impl Simulation {
         }
         let t2 = Instant::now();
         let nl = &self.nl;
-        let cf = &self.contact.forces;
+        let cf = self.contact.columns();
         let extras = &self.extras;
         self.p
             .force
@@ -458,24 +458,40 @@ impl Simulation {
                 let mut ts = [0.0f64; 3];
                 let (a, b) = (nl.i_offsets[q] as usize, nl.i_offsets[q + 1] as usize);
                 let (c, d) = (nl.j_offsets[q] as usize, nl.j_offsets[q + 1] as usize);
-                let mut gather = |forces: &[PairForce]| {
+                // A law without torques adds none: skipping `ts += 0.0` leaves the same
+                // bits (the sums start at +0.0, so they never hold -0.0).
+                let mut gather = |col: ForceColumns<'_>| {
+                    let forces = col.force;
                     for pf in &forces[a..b] {
                         for k in 0..3 {
-                            fs[k] -= pf.force[k];
-                            ts[k] += pf.torque1[k];
+                            fs[k] -= pf[k];
+                        }
+                    }
+                    if !col.torque.is_empty() {
+                        for t in &col.torque[a..b] {
+                            for k in 0..3 {
+                                ts[k] += t[0][k];
+                            }
                         }
                     }
                     for &pk in &nl.j_pairs[c..d] {
                         let pf = &forces[pk as usize];
                         for k in 0..3 {
-                            fs[k] += pf.force[k];
-                            ts[k] += pf.torque2[k];
+                            fs[k] += pf[k];
+                        }
+                    }
+                    if !col.torque.is_empty() {
+                        for &pk in &nl.j_pairs[c..d] {
+                            let t = &col.torque[pk as usize][1];
+                            for k in 0..3 {
+                                ts[k] += t[k];
+                            }
                         }
                     }
                 };
                 gather(cf);
                 for e in extras {
-                    gather(e.forces());
+                    gather(e.columns());
                 }
                 *f = fs;
                 *t = ts;
@@ -752,7 +768,7 @@ impl Simulation {
     }
     /// Number of active contacts.
     pub fn contact_count(&self) -> usize {
-        self.contact.forces.par_iter().with_min_len(4096).filter(|f| f.active).count()
+        self.contact.active.par_iter().with_min_len(4096).filter(|a| **a).count()
     }
     /// Coordination number `2 nc / N` (contacts of the contact law).
     pub fn coordination(&self) -> f64 {
@@ -763,8 +779,8 @@ impl Simulation {
         let ctx = self.context();
         let mut m = ZERO_MAT;
         let mut nc = 0usize;
-        for (k, f) in self.contact.forces.iter().enumerate() {
-            if f.active {
+        for (k, &act) in self.contact.active.iter().enumerate() {
+            if act {
                 let g = law_slot::pair_geometry(&ctx, &self.nl.pairs[k]);
                 add_outer(&mut m, g.normal, g.normal);
                 nc += 1;
@@ -783,17 +799,17 @@ impl Simulation {
         let fsum: f64 = self.p.force.iter().map(|f| dot(*f, *f).sqrt()).sum();
         let mut isum = 0.0;
         let mut ni = 0usize;
-        let mut add = |forces: &[PairForce]| {
-            for f in forces {
-                if f.active {
-                    isum += dot(f.force, f.force).sqrt();
+        let mut add = |col: ForceColumns<'_>| {
+            for (f, &act) in col.force.iter().zip(col.active) {
+                if act {
+                    isum += dot(*f, *f).sqrt();
                     ni += 1;
                 }
             }
         };
-        add(&self.contact.forces);
+        add(self.contact.columns());
         for e in &self.extras {
-            add(e.forces());
+            add(e.columns());
         }
         let n = self.len() as f64;
         if ni == 0 || isum == 0.0 {
@@ -814,20 +830,20 @@ impl Simulation {
     /// The pair list with geometry and the forces of law `part` (`"contact"` or an extra
     /// law's name), user indices; `active_only` keeps only active pairs.
     pub fn interactions(&self, part: &str, active_only: bool) -> Result<Vec<InteractionRecord>, InvalidInput> {
-        let forces: &[PairForce] = if part == LinearCoulomb::NAME_STR {
-            &self.contact.forces
+        let slot: &dyn PairPart = if part == LinearCoulomb::NAME_STR {
+            &self.contact
         } else {
-            self.extras.iter().find(|e| e.name() == part).map(|e| e.forces()).ok_or_else(|| {
+            self.extras.iter().find(|e| e.name() == part).map(|e| e.as_ref()).ok_or_else(|| {
                 InvalidInput::new("part", format!("is '{part}'; valid values: {}", self.part_names().join(", ")))
             })?
         };
         let ctx = self.context();
         let mut out = Vec::new();
         for (k, pr) in self.nl.pairs.iter().enumerate() {
-            let f = forces[k];
-            if active_only && !f.active {
+            if active_only && !slot.columns().active[k] {
                 continue;
             }
+            let f = slot.pair_force(k);
             let g = law_slot::pair_geometry(&ctx, pr);
             // Shift for the user's wrapped positions: s_j - s_i + shift is invariant.
             let (i, j) = (pr.i as usize, pr.j as usize);
@@ -849,9 +865,9 @@ impl Simulation {
         b += (p.pos.capacity() + p.vel.capacity() + p.angvel.capacity() + p.force.capacity() + p.torque.capacity()) * v3;
         b += self.nl.pairs.capacity() * size_of::<Pair>() + (self.nl.i_offsets.capacity() + self.nl.j_offsets.capacity() + self.nl.j_pairs.capacity()) * 4;
         b += self.nl.ref_positions.capacity() * v3;
-        b += self.contact.history.capacity() * size_of::<crate::contact::ContactHistory>() + self.contact.forces.capacity() * size_of::<PairForce>();
+        b += self.contact.heap_bytes();
         for e in &self.extras {
-            b += e.forces().len() * (size_of::<PairForce>() + 8 * e.history_len());
+            b += e.heap_bytes();
         }
         b
     }

@@ -50,8 +50,7 @@ impl Simulation {
             // starts with one (empty) history per listed pair.
             let mut slot = LawSlot::new(law);
             let n = self.nl.pairs.len();
-            slot.history = vec![Default::default(); n];
-            slot.forces = vec![Default::default(); n];
+            slot.resize(n);
             self.add_pair_part(Box::new(slot))
         }
     }
@@ -82,7 +81,7 @@ impl Simulation {
         self.extras
             .iter()
             .find(|e| e.name() == CapillaryLaw::NAME)
-            .map_or(0, |e| e.forces().iter().filter(|f| f.active).count())
+            .map_or(0, |e| e.columns().active.iter().filter(|a| **a).count())
     }
 
     /// Capillary analysis of the current state: the bridges the DEM carries (its active
