@@ -91,8 +91,11 @@ fn main() {
         base.set_suction(s, cache.as_deref()).expect("set_suction");
     }
     let setup = t0.elapsed().as_secs_f64();
-    for &t in &threads {
-        let mut s = base.clone();
+    // The last run takes the base state instead of a copy, so a single-thread-count run's
+    // peak resident set holds one simulation (the memory measurement).
+    let mut base = Some(base);
+    for (idx, &t) in threads.iter().enumerate() {
+        let mut s = if idx + 1 == threads.len() { base.take().unwrap() } else { base.as_ref().unwrap().clone() };
         s.set_threads(Some(t)).unwrap();
         s.run(warmup).unwrap();
         s.reset_stage_times();
