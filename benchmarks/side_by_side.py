@@ -77,20 +77,26 @@ def run_pendular(exe, packing, case, workers, warmup, steps, cache):
 
 
 def make_tables(folder):
-    """YADE table files at theta = 10 deg over the benchmark's uc* band, from pendular's solver."""
+    """YADE table files at theta = 10 deg over the benchmark's uc* band, from pendular's solver.
+
+    Returns (folder used, maker). When pendular's Python package is not importable, falls
+    back to the peers' folder made by YADE's own solver script (``peers/yade_ly_tables.py``),
+    and says so in the result file."""
     if os.path.exists(os.path.join(folder, "M(r=10)")):
-        return "existing"
+        return folder, "existing"
     # uc* = uc R2 / gamma is in [17.1, 20.6] for R in [0.125, 0.15] mm at 10 kPa; the band
     # [16, 22] with 7 suctions and 80 distances per file matches the peers' interim tables.
     cmd = [sys.executable, "-m", "pendular.export.yade_tables", folder, "--theta-deg", "10",
            "--uc-star-min", "16", "--uc-star-max", "22", "--n-uc", "7", "--n-distances", "80"]
     res = subprocess.run(cmd, capture_output=True, text=True)
     if res.returncode == 0:
-        return "pendular.export.yade_tables"
+        return folder, "pendular.export.yade_tables"
     sys.stderr.write("pendular exporter failed (%s); using YADE's solver script\n" % res.stderr[-500:])
-    py = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
-    subprocess.run([py, os.path.join(HERE, "peers", "yade_ly_tables.py"), folder], check=True)
-    return "yade_ly_tables.py"
+    other = os.path.join(HERE, "peers", "tables_theta10")
+    if not os.path.exists(os.path.join(other, "M(r=10)")):
+        py = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
+        subprocess.run([py, os.path.join(HERE, "peers", "yade_ly_tables.py"), other], check=True)
+    return other, "yade_ly_tables.py (YADE's solver script)"
 
 
 def rate(results, code, n, case, w):
@@ -163,7 +169,7 @@ def main(argv=None):
     info = run_peers.machine()
     info["loadavg_start"] = os.getloadavg()
     if "yade" in a.codes and "wet" in a.cases and shutil.which("yade"):
-        info["yade_tables"] = make_tables(a.tables)
+        a.tables, info["yade_tables"] = make_tables(a.tables)
     results = []
     order = list(a.codes)
     for rep in range(a.repeats):
