@@ -198,3 +198,22 @@ def test_reference_point_yade_table1_packing():
         tol = 0.06 if uc < 40e3 else 0.12  # 0.0009 is given to one digit
         assert s.saturation == pytest.approx(sr, rel=tol), uc
         assert -1.0e3 <= s.p_cap <= -0.92e3, (uc, s.p_cap)
+
+
+def test_capillary_state_command(tmp_path, capsys):
+    from pendular import cli
+    from pendular.io.table import read_table
+
+    pk = Packing.random(n=200, d_min=D_MIN, d_max=D_MAX, seed=6)
+    f = tmp_path / "pk.csv"
+    pk.save(f)
+    out = tmp_path / "state.csv"
+    rc = cli.main(["capillary-state", str(f), "--suction", "2000", "20000", "--theta-deg", "10",
+                   "--out", str(out)])
+    assert rc == 0 and "Sr =" in capsys.readouterr().out
+    t = read_table(out)
+    ref = pendular.capillary_state(pk, 2000.0, 0.073, THETA)
+    assert t["saturation"][0] == ref.saturation and list(t["overlap_rule"]) == ["zero", "zero"]
+    assert t["saturation"][1] < t["saturation"][0]
+    assert cli.main(["capillary-state", str(f), "--suction", "-1"]) == 2
+    assert "suction" in capsys.readouterr().err

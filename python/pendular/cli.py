@@ -7,7 +7,7 @@ import importlib
 import sys
 
 # Subcommands, in the order ``pendular --help`` lists them.
-COMMANDS = ["demo", "bridge", "run"]
+COMMANDS = ["demo", "bridge", "capillary-state", "run"]
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -17,7 +17,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMANDS:
-        module = importlib.import_module(f"pendular.commands.{name}")
+        module = importlib.import_module(f"pendular.commands.{name.replace('-', '_')}")
         p = module.add_parser(sub)
         p.set_defaults(_main=module.main)
     return parser
