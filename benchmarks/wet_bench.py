@@ -8,7 +8,9 @@ Usage (results go to benchmarks/wet_RESULTS.md by hand, with the machine):
 
 PACKING.csv: a pendular-packing v1 file, e.g. benchmarks/packings/table1_N1000.csv and
 table1_N8000.csv (YADE-made Table 1 packings at 10 kPa, branch peers). ``--tile`` repeats
-the packing periodically (10 000 and 100 000 spheres from the N = 1000 one).
+the packing periodically (10 000 and 100 000 spheres from the N = 1000 one). For the
+step costs, the dry and each wet state are first brought to static equilibrium at 10 kPa
+total stress (``compress_isotropic``), then timed under that stress control.
 Step costs are CPU times (least of 3 runs); capillary_state times are wall-clock. The first ``set_suction`` of a suction may build a table (reported
 separately), later ones read it from the cache.
 """
@@ -46,6 +48,9 @@ def bench_steps(pk, steps, threads, suctions, theta):
     import pendular
 
     sim = pendular.Simulation(pk, pendular.Material(), threads=threads)
+    # Both states in static equilibrium at 10 kPa (total) under the same stress control,
+    # so neither pays for rearrangements the other does not make.
+    sim.compress_isotropic(stress=10e3, unbalanced_tol=1e-3, stress_tol=1e-3)
     sim.run(20)
     b0 = sim._inner.neighbor_builds
     dry = _cpu_per_step(sim, steps)
@@ -57,6 +62,7 @@ def bench_steps(pk, steps, threads, suctions, theta):
         t = time.perf_counter()
         w.set_suction(uc, 0.073, theta, "equilibrium")
         setup = time.perf_counter() - t
+        w.compress_isotropic(stress=10e3, unbalanced_tol=1e-3, stress_tol=1e-3)
         w.run(20)
         b0 = w._inner.neighbor_builds
         wet = _cpu_per_step(w, steps)
