@@ -6,10 +6,12 @@ total, contact and capillary mean stresses, the exact analysis of the engine's b
 
     python benchmarks/wet_hydraulic_check.py [benchmarks/packings/table1_N1000.csv]
 """
-import sys, time
+import sys
+import time
 
 import numpy as np
 import pendular
+
 pk = pendular.Packing.load(sys.argv[1] if len(sys.argv) > 1 else "benchmarks/packings/table1_N1000.csv")
 sim = pendular.Simulation(pk, pendular.Material())
 t0 = time.time()
