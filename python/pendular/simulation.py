@@ -161,7 +161,8 @@ class Simulation:
         on a change, existing bridges that still have a solution are kept and new ones
         form at contacts); overlap: ``"zero"`` (bridges of overlapping spheres computed at
         d = 0, as YADE; default) or ``"geometric"`` (the overlapped geometry, solved
-        exactly: slower).
+        exactly at every step: about 40 us per contact, i.e. ~0.1 s a step for a
+        1000-sphere packing; meant for analysis and short runs).
 
         The force pass uses an error-controlled bridge table (force within 5e-4 relative)
         built for this packing's radii and the suction, cached on disk (``cache_dir``,

@@ -184,7 +184,7 @@ fn contact_rule_on_a_static_packing_bridges_only_contacts() {
     let st = analyse(&pk, &settings(4e3, BridgeRule::Contact, OverlapRule::Zero), &Solver::default()).unwrap();
     assert_eq!(st.bridges.len(), 0, "a packing without contacts has no contact bridges");
     let eq = analyse(&pk, &settings(4e3, BridgeRule::Equilibrium, OverlapRule::Zero), &Solver::default()).unwrap();
-    assert!(eq.bridges.len() > 0 && eq.n_distant_bridges == eq.bridges.len());
+    assert!(!eq.bridges.is_empty() && eq.n_distant_bridges == eq.bridges.len());
 }
 
 #[test]

@@ -20,7 +20,8 @@
 //! DEM contacts overlap (`d < 0`). `Zero` (the default, as YADE and the paper) computes
 //! their bridges at `d = 0`; `Geometric` uses the overlapped geometry (the exact solver
 //! handles `d < 0`; the table does not, so each overlapped bridge falls back to an exact
-//! solve, about 40 us: an option for analysis more than for long runs). At high suction
+//! solve, about 40 us per contact per step: some 0.1 s a step for the ~3000 contacts of a
+//! 1000-sphere packing, an option for analysis and short runs). At high suction
 //! the choice changes contact-bridge volumes by several per cent.
 //!
 //! # Cost
