@@ -3,11 +3,13 @@
 
     python3 benchmarks/peers/run_peers.py [--sizes 1000 8000] [--cases dry wet] [--workers 1 2]
         [--warmup 100] [--particle-steps 5e6] [--min-steps 200] [--codes yade liggghts]
-        [--tables DIR] [--out benchmarks/peers/results/peers.json]
+        [--repeat 3] [--tables DIR] [--out benchmarks/peers/results/peers.json]
 
 Every code runs the same packing (benchmarks/packings/table1_N<N>.csv, made by
 make_packings.py when missing), the same contact parameters and dt, ``--warmup`` steps, then
-the same number of timed steps: max(--min-steps, --particle-steps / N). A code that is not
+the same number of timed steps: max(--min-steps, --particle-steps / N). Each point runs
+``--repeat`` times and the fastest is reported (all are kept in the JSON): on a shared
+machine other jobs only ever slow a run down. A code that is not
 installed is skipped with a message (YADE: Debian package ``yade``, binary ``yade``;
 LIGGGHTS: Debian package ``liggghts``, binary ``liggghts``, ``mpirun`` for 2 workers).
 Workers: YADE threads (``yade -jW``, OpenMP); LIGGGHTS MPI ranks (``mpirun -np W``).
@@ -126,6 +128,7 @@ def main(argv=None):
     ap.add_argument("--warmup", type=int, default=100)
     ap.add_argument("--particle-steps", type=float, default=5e6, help="timed particle-steps per run (sets the steps)")
     ap.add_argument("--min-steps", type=int, default=200)
+    ap.add_argument("--repeat", type=int, default=3, help="runs per point; the fastest is reported, all are kept")
     ap.add_argument("--tables", default=DEFAULT_TABLES, help="folder of YADE capillary files M(r=X) (wet YADE)")
     ap.add_argument("--out", default=os.path.join(HERE, "results", "peers.json"))
     a = ap.parse_args(argv)
@@ -149,10 +152,19 @@ def main(argv=None):
         for case in a.cases:
             for w in a.workers:
                 for code in a.codes:
-                    if code == "yade":
-                        r = run_yade(packing, case, w, a.warmup, steps, a.tables)
-                    else:
-                        r = run_liggghts(packing, case, w, a.warmup, steps)
+                    tries = []
+                    for _ in range(a.repeat):
+                        if code == "yade":
+                            tries.append(run_yade(packing, case, w, a.warmup, steps, a.tables))
+                        else:
+                            tries.append(run_liggghts(packing, case, w, a.warmup, steps))
+                        if "particle_steps_per_s" not in tries[-1]:
+                            break  # skipped or failed: repeating will not help
+                    # best of the repeats: other jobs on a shared machine only ever slow a run down
+                    ok = [t for t in tries if "particle_steps_per_s" in t]
+                    r = dict(max(ok, key=lambda t: t["particle_steps_per_s"])) if ok else tries[-1]
+                    if ok:
+                        r["all_particle_steps_per_s"] = [t["particle_steps_per_s"] for t in ok]
                     r.update({"n_requested": n, "case_requested": case, "workers_requested": w})
                     results.append(r)
                     print(json.dumps({k: r.get(k) for k in ("code", "n_requested", "case_requested", "workers_requested",
