@@ -3,7 +3,7 @@
 
     python3 benchmarks/side_by_side.py [--sizes 1000 8000 64000] [--cases dry wet] [--workers 1 2]
         [--codes pendular yade liggghts] [--warmup 100] [--particle-steps 5e6] [--min-steps 200]
-        [--max-steps-yade 0] [--tables DIR] [--repeats 1] [--out benchmarks/results/side_by_side.json]
+        [--yade-max-n 64000] [--tables DIR] [--repeats 1] [--out benchmarks/results/side_by_side.json]
 
 Every code runs the same packing file (``benchmarks/packings/table1_N<N>.csv``; 64000 =
 the 8000 packing tiled 2x2x2, made by ``make_packings.py``), the same contact law and
@@ -113,13 +113,14 @@ def best(results, code, n, case, workers):
 
 
 def markdown(results, sizes, cases, workers):
-    """Median over repeats per cell, then the ratios pendular / peer at the best worker count."""
+    """Best over repeats per cell (other jobs on a shared machine only ever slow a run down,
+    as in ``run_peers.py``), then the ratios pendular / peer at the best worker count."""
     med = {}
     for r in results:
         if "particle_steps_per_s" in r:
             key = (r["code"], r["n_requested"], r["case_requested"], r["workers_requested"])
             med.setdefault(key, []).append(r["particle_steps_per_s"])
-    med = {k: sorted(v)[len(v) // 2] for k, v in med.items()}
+    med = {k: max(v) for k, v in med.items()}
     flat = [{"code": k[0], "n_requested": k[1], "case_requested": k[2], "workers_requested": k[3],
              "particle_steps_per_s": v} for k, v in med.items()]
     cols = ["%s, %d w" % (c, w) for c in cases for w in workers]

@@ -52,7 +52,8 @@ fn tile(pk: &Packing, t: [usize; 3]) -> Packing {
         }
     }
     let cell = [pk.cell[0] * t[0] as f64, pk.cell[1] * t[1] as f64, pk.cell[2] * t[2] as f64];
-    Packing::from_arrays(c, r, cell, 1.0).expect("tiled packing")
+    // The tiles keep the overlaps of the source packing (loaded with a 1e-2 tolerance).
+    Packing::from_arrays(c, r, cell, 0.5).expect("tiled packing")
 }
 
 fn main() {
@@ -118,12 +119,13 @@ fn main() {
         let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
         println!(
             "{{\"code\": \"pendular\", \"case\": \"{case}\", \"n\": {n}, \"workers\": {t}, \"warmup\": {warmup}, \"steps\": {steps}, \
-\"wall_s\": {wall:.6}, \"cpu_s\": {cpu:.3}, \"particle_steps_per_s\": {:.6e}, \"particle_steps_per_cpu_s\": {:.6e}, \
+\"wall_s\": {wall:.6}, \"cpu_s\": {cpu:.3}, \"particle_steps_per_s\": {:.6e}, \"particle_steps_per_cpu_s\": {}, \
 \"rebuilds\": {}, \"pairs\": {}, \"contacts\": {}, \"bridges\": {}, \"memory_bytes_per_particle\": {:.1}, \"vm_hwm_kib\": {}, \
 \"setup_s\": {setup:.3}, \"stage_s\": {{\"integrate\": {:.6}, \"neighbor\": {:.6}, \"contact\": {:.6}, \"bridges\": {:.6}, \"gather\": {:.6}}}, \
 \"checksum\": \"{h:016x}\", \"loadavg\": \"{}\"}}",
             ps / wall,
-            ps / cpu,
+            // CPU time comes in 10 ms ticks: a very short run can show none (JSON null).
+            if cpu > 0.0 { format!("{:.6e}", ps / cpu) } else { "null".to_string() },
             s.neighbor_builds() - b0,
             s.pair_count(),
             s.contact_count(),
