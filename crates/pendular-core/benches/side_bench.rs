@@ -120,7 +120,7 @@ fn main() {
         println!(
             "{{\"code\": \"pendular\", \"case\": \"{case}\", \"n\": {n}, \"workers\": {t}, \"warmup\": {warmup}, \"steps\": {steps}, \
 \"wall_s\": {wall:.6}, \"cpu_s\": {cpu:.3}, \"particle_steps_per_s\": {:.6e}, \"particle_steps_per_cpu_s\": {}, \
-\"rebuilds\": {}, \"pairs\": {}, \"contacts\": {}, \"bridges\": {}, \"memory_bytes_per_particle\": {:.1}, \"vm_hwm_kib\": {}, \
+\"rebuilds\": {}, \"pairs\": {}, \"contacts\": {}, \"bridges\": {}, \"memory_bytes_per_particle\": {:.1}, \"vm_hwm_kib\": {}, \"vm_rss_kib\": {}, \
 \"setup_s\": {setup:.3}, \"stage_s\": {{\"integrate\": {:.6}, \"neighbor\": {:.6}, \"contact\": {:.6}, \"bridges\": {:.6}, \"gather\": {:.6}}}, \
 \"checksum\": \"{h:016x}\", \"loadavg\": \"{}\"}}",
             ps / wall,
@@ -132,6 +132,7 @@ fn main() {
             s.bridge_count(),
             s.memory_bytes() as f64 / n as f64,
             status_kib("VmHWM:"),
+            status_kib("VmRSS:"),
             st.integrate,
             st.neighbor,
             st.contact,

@@ -409,9 +409,12 @@ fn pass_chunk<L: PairLaw>(
                     a[3 * p + q] += f[p] * b[q];
                 }
             }
-            let w = out.stiffness / (g.distance * g.distance);
-            for p in 0..3 {
-                a[9 + p] += w * b[p] * b[p] * b[p] * b[p];
+            // A law without stiffness (a bridge) would add exact zeros: skip the division.
+            if out.stiffness != 0.0 {
+                let w = out.stiffness / (g.distance * g.distance);
+                for p in 0..3 {
+                    a[9 + p] += w * b[p] * b[p] * b[p] * b[p];
+                }
             }
         }
     }
