@@ -1,0 +1,125 @@
+//! The performance-related contracts of the pair loop: per-pair result columns (a law
+//! without torques stores none and its gather adds none), the assembled `forces()` view
+//! agrees with the columns, and the stage timers account for the step loop.
+use pendular_core::contact::{Material, PairForce, PairGeometry, PairLaw};
+use pendular_core::geometry::scale;
+use pendular_core::packing::Packing;
+use pendular_core::simulation::{LawSlot, PairPart, SimOptions, Simulation};
+
+/// A central attraction between pairs closer than 0.1 (R1 + R2): no torques, no history.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Central {
+    f0: f64,
+    torque_free: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct CentralNoTorque(Central);
+
+impl PairLaw for Central {
+    type History = ();
+    const NAME: &'static str = "central";
+    const HISTORY_LEN: usize = 0;
+    fn range(&self, r1: f64, r2: f64) -> f64 {
+        0.1 * (r1 + r2)
+    }
+    fn evaluate(&self, g: &PairGeometry, _h: &mut ()) -> PairForce {
+        PairForce { force: scale(g.normal, -self.f0), active: true, ..Default::default() }
+    }
+    fn flip_history(_h: &()) {}
+    fn history_to_f64(_h: &(), _out: &mut Vec<f64>) {}
+    fn history_from_f64(_v: &[f64]) {}
+    fn params_to_f64(&self) -> Vec<f64> {
+        vec![self.f0, self.torque_free as u8 as f64]
+    }
+}
+
+impl PairLaw for CentralNoTorque {
+    type History = ();
+    const NAME: &'static str = "central";
+    const HISTORY_LEN: usize = 0;
+    const HAS_TORQUE: bool = false;
+    fn range(&self, r1: f64, r2: f64) -> f64 {
+        self.0.range(r1, r2)
+    }
+    fn evaluate(&self, g: &PairGeometry, h: &mut ()) -> PairForce {
+        self.0.evaluate(g, h)
+    }
+    fn flip_history(_h: &()) {}
+    fn history_to_f64(_h: &(), _out: &mut Vec<f64>) {}
+    fn history_from_f64(_v: &[f64]) {}
+    fn params_to_f64(&self) -> Vec<f64> {
+        self.0.params_to_f64()
+    }
+}
+
+fn sim() -> Simulation {
+    // A dense packing with contacts: the committed 1000-sphere benchmark packing.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../benchmarks/packings/table1_N1000.csv");
+    let pk: Packing = pendular_core::io::load_packing(&path, 1e-2).unwrap();
+    let mat = Material::new(10e6, 0.21, 20.0, 2500.0).unwrap();
+    Simulation::new(&pk, mat, SimOptions { threads: Some(2), ..SimOptions::default() }).unwrap()
+}
+
+#[test]
+fn a_law_without_torques_stores_none_and_moves_the_particles_the_same() {
+    let law = Central { f0: 1e-4, torque_free: true };
+    let mut a = sim();
+    let mut b = sim();
+    a.add_pair_part(Box::new(LawSlot::new(law))).unwrap();
+    b.add_pair_part(Box::new(LawSlot::new(CentralNoTorque(law)))).unwrap();
+    a.run(200).unwrap();
+    b.run(200).unwrap();
+    let sa = a.part::<Central>().unwrap();
+    let sb = b.part::<CentralNoTorque>().unwrap();
+    assert_eq!(sa.torque.len(), a.pairs().len());
+    assert!(sb.torque.is_empty(), "HAS_TORQUE = false keeps no torque column");
+    assert!(sb.heap_bytes() < sa.heap_bytes());
+    // Skipping the zero torques changes no bit of the motion.
+    assert_eq!(a.positions(), b.positions());
+    assert_eq!(a.forces(), b.forces());
+    assert_eq!(a.angular_velocities(), b.angular_velocities());
+    // Some bridges act (the test would be empty otherwise).
+    assert!(sb.active.iter().filter(|x| **x).count() > 100);
+}
+
+#[test]
+fn assembled_forces_match_the_columns() {
+    let mut s = sim();
+    s.add_pair_part(Box::new(LawSlot::new(CentralNoTorque(Central { f0: 1e-4, torque_free: true })))).unwrap();
+    s.run(50).unwrap();
+    let slot = s.contact_part();
+    let fs = slot.forces();
+    assert_eq!(fs.len(), s.pairs().len());
+    let mut n_active = 0;
+    for (k, f) in fs.iter().enumerate() {
+        assert_eq!(f.force, slot.force[k]);
+        assert_eq!(f.active, slot.active[k]);
+        assert_eq!([f.torque1, f.torque2], slot.torque[k]);
+        assert_eq!(*f, slot.pair_force(k));
+        n_active += f.active as usize;
+    }
+    assert_eq!(n_active, s.contact_count());
+    assert!(n_active > 0);
+    // An inactive pair has no force (the gather adds every listed pair).
+    assert!(fs.iter().filter(|f| !f.active).all(|f| f.force == [0.0; 3]));
+}
+
+#[test]
+fn stage_timers_account_for_the_run() {
+    let mut s = sim();
+    s.add_pair_part(Box::new(LawSlot::new(CentralNoTorque(Central { f0: 1e-4, torque_free: true })))).unwrap();
+    s.reset_stage_times();
+    let t0 = std::time::Instant::now();
+    s.run(300).unwrap();
+    let wall = t0.elapsed().as_secs_f64();
+    let st = s.stage_times();
+    let sum = st.integrate + st.neighbor + st.contact + st.extra + st.gather;
+    assert!(st.integrate > 0.0 && st.contact > 0.0 && st.extra > 0.0 && st.gather > 0.0, "{st:?}");
+    // The stages are timed inside the run, so their sum cannot exceed it; the untimed
+    // rest (loop, stress sum for the check) is small, but on a shared machine only the
+    // upper bound is a safe assertion.
+    assert!(sum <= wall, "{sum} > {wall}");
+    s.reset_stage_times();
+    assert_eq!(s.stage_times().contact, 0.0);
+}
