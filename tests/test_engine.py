@@ -257,6 +257,20 @@ def test_demo_command_runs(capsys):
     assert main(["demo", "--n", "150", "--seed", "2", "--no-progress"]) == 0
     out = capsys.readouterr().out
     assert "void ratio" in out and "coordination" in out and "mean stress" in out
+    # The wet stage reports the two capillary stresses; they must agree to the overlap
+    # convention's bound (bridges of overlapping contacts at d = 0: below 1 % here).
+    line = next(l for l in out.splitlines() if l.startswith("p_cap"))
+    eq25, eq32 = [float(w) for w in line.split() if _is_float(w)][:2]
+    assert eq25 < 0 and abs(eq25 - eq32) < 1e-2 * abs(eq25)
+    assert "saturation Sr" in out
+
+
+def _is_float(w):
+    try:
+        float(w)
+        return True
+    except ValueError:
+        return False
 
 
 def test_docstring_examples_run():

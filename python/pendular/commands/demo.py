@@ -1,4 +1,10 @@
-"""`pendular demo`: generate a random packing and compress it isotropically.
+"""`pendular demo`: generate a random packing, compress it isotropically, then wet it.
+
+The dry stage compresses to 10 kPa toward e = 0.61; the wet stage imposes a suction
+(default 10 kPa, theta = 10 deg, gamma = 0.073 N/m, bridges between every pair that has a
+Laplace-Young solution) and re-equilibrates at the same total stress, then prints the
+saturation and the capillary stress from the microstructure (Eq. 25) and from the
+bridge forces (Eq. 32), against Bishop's -uc Sr. `--dry` stops after the dry stage.
 
 Table 1 of Duriez et al. (2017): diameters uniform in [0.25, 0.30] mm, kn/D = 10 MPa,
 kt/kn = 0.21, friction 20 deg. The density (2500 kg/m3) is not in Table 1: it sets the
@@ -15,7 +21,7 @@ import numpy as np
 def add_parser(sub):
     p = sub.add_parser(
         "demo",
-        help="generate spheres and compress them to 10 kPa toward e = 0.61 (dry)",
+        help="generate spheres, compress them to 10 kPa toward e = 0.61, then impose a suction",
         description=__doc__,
     )
     p.add_argument("--n", type=int, default=1000, help="number of spheres (default 1000)")
@@ -25,6 +31,11 @@ def add_parser(sub):
     p.add_argument("--threads", type=int, default=None, help="worker threads (default: RAYON_NUM_THREADS)")
     p.add_argument("--save", default=None, help="write the final packing to this file (pendular-packing v1)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--suction", type=float, default=10e3,
+                   help="suction uc of the wet stage in Pa (default 10e3)")
+    p.add_argument("--theta-deg", type=float, default=10.0,
+                   help="contact angle of the wet stage in degrees (default 10)")
+    p.add_argument("--dry", action="store_true", help="stop after the dry compression")
     return p
 
 
@@ -50,7 +61,33 @@ def main(args) -> int:
     print(f"compaction friction {rep['compaction_friction_deg']:.2f} deg (working 20 deg)")
     print(f"steps             {rep['steps']}  ({'converged' if rep['converged'] else 'NOT converged'})")
     print(f"wall time         {wall:.1f} s  ({rep['steps'] * args.n / wall:.3g} particle-steps/s)")
+    ok = bool(rep["converged"])
+    if not args.dry:
+        ok = _wet_stage(sim, args) and ok
     if args.save:
         sim.packing().save(args.save)
         print(f"packing written to {args.save}")
-    return 0 if rep["converged"] else 1
+    return 0 if ok else 1
+
+
+def _wet_stage(sim, args) -> bool:
+    """Impose the suction, re-equilibrate at the same total stress, print the decomposition."""
+    t0 = time.perf_counter()
+    print(f"wetting: suction {args.suction:g} Pa, contact angle {args.theta_deg:g} deg, "
+          "rule 'equilibrium', overlapping contacts solved at d = 0", file=sys.stderr)
+    sim.set_suction(args.suction, 0.073, np.radians(args.theta_deg), "equilibrium")
+    rep = sim.compress_isotropic(stress=args.stress, progress=not args.no_progress)
+    st = sim.capillary_state()
+    wall = time.perf_counter() - t0
+    total = np.trace(sim.stress()) / 3.0
+    contact = np.trace(sim.stress("contact")) / 3.0
+    print(f"bridges           {st.n_bridges}  ({st.n_contact_bridges} at contacts, "
+          f"{st.n_distant_bridges} distant)")
+    print(f"saturation Sr     {st.saturation:.4f}  (overlaps: bridges at d = 0)")
+    print(f"total mean stress {total:.1f} Pa   contact {contact:.1f} Pa")
+    print(f"p_cap             {st.p_cap:.1f} Pa (Eq. 25)   {np.trace(st.sigma_cap_dem) / 3:.1f} Pa "
+          f"(Eq. 32)   Bishop -uc Sr {st.p_bishop:.1f} Pa")
+    print(f"void ratio        {sim.void_ratio():.4f}")
+    print(f"wet steps         {rep['steps']}  ({'converged' if rep['converged'] else 'NOT converged'}, "
+          f"{wall:.1f} s)")
+    return bool(rep["converged"])
