@@ -618,7 +618,7 @@ _add(Schema(
     "Experiment 1 (Section 4.1, Figs. 4-5): isotropic packing under 10 kPa total stress, "
     "hydraulic loading at equilibrium over a range of suctions.",
     {
-        "packing": _packing(10_000),
+        "packing": _packing(1000),
         "material": _material(),
         "capillary": _capillary("equilibrium", _SUCTIONS_HYDRAULIC),
         "loading": {k.name: k for k in [
@@ -636,7 +636,7 @@ _add(Schema(
     "Experiment 2 (Section 4.2, Figs. 6, 7, 9, 10): dry triaxial compression to 45 % "
     "axial strain under 10 kPa lateral stress, then hydraulic loading at equilibrium.",
     {
-        "packing": _packing(10_000),
+        "packing": _packing(1000),
         "material": _material(),
         "capillary": _capillary("equilibrium", _SUCTIONS_HYDRAULIC),
         "loading": _triaxial_loading(0.45),
@@ -651,7 +651,7 @@ _add(Schema(
     "Experiment 4 (Section 4.3, Figs. 11-12): drained triaxial compressions at constant "
     "suction (4 and 40 kPa), 10 kPa confinement, bridges formed at contacts only.",
     {
-        "packing": _packing(10_000),
+        "packing": _packing(1000),
         "material": _material(),
         "capillary": _capillary("contact", [4e3, 40e3]),
         "loading": _triaxial_loading(0.45),

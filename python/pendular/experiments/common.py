@@ -1,0 +1,372 @@
+"""What the DEM experiment drivers share: building the sample from a config, resumable
+equilibration and triaxial loops, the table row of a state, VTK frames, and the adapter
+to the wet-DEM API.
+
+Every loop here advances the simulation in chunks whose boundaries follow from the
+simulation's step counter and from ``ctx.state`` (never from how many chunks this process
+ran), so that a run resumed from a checkpoint takes exactly the same steps as an
+uninterrupted one (``pendular.experiments.runner``).
+
+Wet-DEM API used (issue 4; ``pendular.Simulation`` once the ``wet`` branch lands):
+``sim.set_suction(uc, surface_tension=..., contact_angle=..., rule=...)``,
+``sim.capillary_state()`` (``n_bridges``, ``liquid_volume``, ``saturation``,
+``void_volume``, ``mu_vw``, ``mu_ssw``, ``mu_snw``, ``mu_gamma``, ``sigma_cap``,
+``sigma_cap_dem``, ``bridges``) and ``sim.stress(part=...)``. ``has_wet_api`` tells
+whether the installed engine has it; drivers that need it raise ``WetApiMissing``
+(a clear message, before any long computation) when it does not.
+"""
+from __future__ import annotations
+
+import inspect
+import math
+from typing import Any, Mapping
+
+import numpy as np
+
+from .. import quantities as Q
+
+__all__ = ["WetApiMissing", "has_wet_api", "build_simulation", "prepare_isotropic",
+           "equilibrate", "triaxial", "state_row", "capillary_columns", "set_suction",
+           "vtk_frame", "quasi_static_rate", "equilibrium_error", "bridge_rows"]
+
+Q.register(Q.Quantity("equilibrium", "", "1 for a row recorded at equilibrium at the end "
+                      "of a loading step (a suction, the isotropic preparation), else 0",
+                      "equilibrium", "int"))
+Q.register(Q.Quantity("void_volume_m3", "m^3", "pore volume V - V_solid", r"$V_v$"))
+Q.register(Q.Quantity("stress_error", "", "largest |Sigma_kk / target - 1| over the "
+                      "stress-controlled axes", "stress error"))
+Q.register(Q.Quantity("strain_rate_per_s", "1/s", "imposed axial strain rate (compression "
+                      "positive)", r"$\dot\varepsilon_{yy}$"))
+Q.register(Q.Quantity("dt_s", "s", "DEM time step", r"$\Delta t$"))
+
+
+class WetApiMissing(RuntimeError):
+    """The installed engine has no capillary bridges (``Simulation.set_suction``)."""
+
+
+def has_wet_api(sim) -> bool:
+    """Whether ``sim`` has the wet-DEM methods (``set_suction``, ``capillary_state``)."""
+    return all(hasattr(sim, n) for n in ("set_suction", "capillary_state"))
+
+
+def require_wet_api(sim, experiment: str) -> None:
+    """Raise WetApiMissing naming the experiment if ``sim`` cannot carry bridges."""
+    if not has_wet_api(sim):
+        raise WetApiMissing(
+            f"experiment {experiment!r} needs capillary bridges in the DEM engine "
+            "(pendular.Simulation.set_suction / capillary_state, the wet-DEM issue), which "
+            "this build of pendular does not have")
+
+
+# ----------------------------------------------------------------------- building
+def build_simulation(cfg):
+    """The Simulation of a config's ``[packing]``, ``[material]`` and ``[equilibrium]``:
+    a loose random packing (seeded) or the ``[packing] file``, Table 1 material."""
+    import pendular
+
+    p, m = cfg.packing, cfg.material
+    if p.file:
+        pk = pendular.Packing.load(p.file)
+    else:
+        pk = pendular.Packing.random(n=p.n, d_min=p.d_min, d_max=p.d_max, seed=p.seed)
+    mat = pendular.Material(kn_over_d=m.kn_over_d, kt_over_kn=m.kt_over_kn,
+                            friction_deg=math.degrees(m.friction_angle), density=m.density)
+    return pendular.Simulation(pk, mat, damping=m.damping,
+                               dt_safety=cfg.equilibrium.timestep_safety)
+
+
+def d_mean(sim) -> float:
+    """Mean diameter [m]."""
+    return float(2.0 * np.mean(sim.radii()))
+
+
+def quasi_static_rate(cfg, sim, stress: float) -> float:
+    """The axial strain rate [1/s]: ``[loading] strain_rate`` if given, else from the
+    inertial number, ``I / (d_mean sqrt(rho / stress))`` (GDR MiDi 2004)."""
+    ld = cfg.loading
+    if ld.strain_rate is not None:
+        return float(ld.strain_rate)
+    return float(ld.inertial_number / (d_mean(sim) * math.sqrt(cfg.material.density / stress)))
+
+
+def prepare_isotropic(sim, cfg, ctx, stress: float) -> dict:
+    """Compress isotropically to ``stress`` [Pa] at the config's void ratio (friction
+    lowered during compaction, then restored to Table 1's) and equilibrate. Records one
+    equilibrium row. Raises RuntimeError if it does not converge within max_steps."""
+    eq = cfg.equilibrium
+    with ctx.progress(None, "isotropic compression", unit="check") as bar:
+        def cb(info):
+            bar.update(1)
+            bar.set_postfix(e=f"{info['void_ratio']:.4f}",
+                            p=f"{info['mean_stress_Pa']:.4g}",
+                            unb=f"{info['unbalanced_force']:.2g}")
+            return None
+        rep = sim.compress_isotropic(stress, cfg.packing.void_ratio,
+                                     unbalanced_tol=eq.unbalanced_force,
+                                     stress_tol=eq.stress_tolerance,
+                                     max_steps=eq.max_steps, callback=cb)
+    if not rep["converged"]:
+        raise RuntimeError(f"isotropic compression to {stress:g} Pa did not reach "
+                           f"equilibrium within [equilibrium] max_steps = {eq.max_steps} "
+                           f"(unbalanced force {rep['unbalanced_force']:.3g}, e = "
+                           f"{rep['void_ratio']:.4f})")
+    ctx.log(f"isotropic state: e = {rep['void_ratio']:.4f}, Z = {rep['coordination']:.3f}, "
+            f"compaction friction {rep['compaction_friction_deg']:.3g} deg, "
+            f"{rep['steps']} steps")
+    return rep
+
+
+# ------------------------------------------------------------------ control loops
+def equilibrium_error(sim, targets: Mapping[int, float]) -> float:
+    """Largest ``|Sigma_kk / target - 1|`` over the stress-controlled axes ``targets``
+    ({axis: target stress [Pa]})."""
+    s = sim.stress()
+    return max((abs(s[k, k] / t - 1.0) for k, t in targets.items()), default=0.0)
+
+
+#: Steps between two equilibrium checks: as the engine's own compress_isotropic does.
+CHECK_EVERY = 200
+
+
+def equilibrate(sim, cfg, ctx, targets: Mapping[int, float], record=None, desc="equilibrium",
+                min_steps: int = 0) -> int:
+    """Run with axes ``targets`` ({axis: stress [Pa]}) stress-controlled (the others keep
+    their control) until the unbalanced force ratio and the stress errors are below the
+    ``[equilibrium]`` tolerances, after at least ``min_steps`` steps. Resumable: the start
+    step lives in ``ctx.state['eq_start']`` (removed at the end). ``record(sim)`` is
+    called at each multiple of ``record_every``. Returns the steps taken; raises
+    RuntimeError past ``max_steps``."""
+    eq = cfg.equilibrium
+    for k, t in targets.items():
+        sim.set_axis_control(k, stress=t)
+    start = ctx.state.setdefault("eq_start", sim.step_count)
+    every = cfg.output.record_every
+    with ctx.progress(None, desc, unit="check") as bar:
+        while True:
+            done = sim.step_count - start
+            if (done >= min_steps and sim.unbalanced_force() < eq.unbalanced_force
+                    and equilibrium_error(sim, targets) < eq.stress_tolerance):
+                break
+            if done >= eq.max_steps:
+                raise RuntimeError(
+                    f"{desc}: no equilibrium within [equilibrium] max_steps = {eq.max_steps} "
+                    f"(unbalanced force {sim.unbalanced_force():.3g} vs "
+                    f"{eq.unbalanced_force:g}, stress error "
+                    f"{equilibrium_error(sim, targets):.3g} vs {eq.stress_tolerance:g})")
+            n = CHECK_EVERY - sim.step_count % CHECK_EVERY
+            before = sim.step_count
+            sim.run(n)
+            bar.update(1)
+            bar.set_postfix(unb=f"{sim.unbalanced_force():.2g}",
+                            err=f"{equilibrium_error(sim, targets):.2g}")
+            if record is not None and sim.step_count // every > before // every:
+                record(sim)
+            ctx.tick(sim, sim.step_count)
+    del ctx.state["eq_start"]
+    return sim.step_count - start
+
+
+def triaxial(sim, cfg, ctx, record, lateral_stress: float, axial_strain: float,
+             rate: float) -> None:
+    """Strain-controlled compression along y at ``rate`` [1/s] (``d ln Ly/dt = -rate``)
+    with x and z servoed to ``lateral_stress`` [Pa], to the axial strain ``1 - Ly/Ly0``
+    = ``axial_strain``. ``record(sim, l0)`` is called at the start, every
+    ``record_every`` steps and at the end, ``l0`` being the cell at the start. Resumable
+    (``ctx.state['l0']``). Leaves the axial strain rate at 0."""
+    if "l0" not in ctx.state:
+        ctx.state["l0"] = [float(x) for x in sim.cell]
+        record(sim, np.array(ctx.state["l0"]))
+    l0 = np.array(ctx.state["l0"])
+    sim.set_axis_control(0, stress=lateral_stress)
+    sim.set_axis_control(2, stress=lateral_stress)
+    sim.set_axis_control(1, strain_rate=-rate)
+    # Lateral axes may move faster than the axial one (dilatancy): as the engine's own
+    # triaxial does.
+    sim.set_max_strain_rate(2.0 * rate)
+    target_ly = l0[1] * (1.0 - axial_strain)
+    every = cfg.output.record_every
+    with ctx.progress(100.0 * axial_strain, "triaxial", unit="% strain",
+                      initial=100.0 * (1.0 - sim.cell[1] / l0[1])) as bar:
+        while sim.cell[1] > target_ly * (1.0 + 1e-12):
+            left = math.ceil(math.log(sim.cell[1] / target_ly) / rate / sim.dt)
+            n = max(1, min(left, every - sim.step_count % every))
+            sim.run(n)
+            bar.set(100.0 * (1.0 - sim.cell[1] / l0[1]))
+            bar.set_postfix(q=f"{_q(sim):.4g}")
+            if sim.step_count % every == 0 or sim.cell[1] <= target_ly * (1.0 + 1e-12):
+                record(sim, l0)
+            ctx.tick(sim, sim.step_count)
+    sim.set_axis_control(1, strain_rate=0.0)
+
+
+def _q(sim) -> float:
+    s = sim.stress()
+    return float(s[1, 1] - 0.5 * (s[0, 0] + s[2, 2]))
+
+
+# ------------------------------------------------------------------ wet API adapter
+def _get(obj, name, default=None):
+    if isinstance(obj, Mapping):
+        return obj.get(name, default)
+    return getattr(obj, name, default)
+
+
+def set_suction(sim, cfg, suction: float, rule: str | None = None) -> None:
+    """``sim.set_suction`` with the config's gamma, theta, rule and overlap convention
+    (the latter passed only if the engine's signature takes it)."""
+    c = cfg.capillary
+    kwargs: dict[str, Any] = {"surface_tension": c.surface_tension,
+                              "contact_angle": c.contact_angle, "rule": rule or c.rule}
+    try:
+        params = inspect.signature(sim.set_suction).parameters
+    except (TypeError, ValueError):
+        params = {}
+    if "overlap_as_touching" in params:
+        kwargs["overlap_as_touching"] = c.overlap_as_touching
+    sim.set_suction(float(suction), **kwargs)
+
+
+_STATE_SCALARS = {"n_bridges": "n_bridges", "liquid_volume": "liquid_volume_m3",
+                  "saturation": "saturation", "void_volume": "void_volume_m3"}
+_STATE_TENSORS = {"mu_vw": "mu_vw", "mu_ssw": "mu_ssw", "mu_snw": "mu_snw",
+                  "mu_gamma": "mu_gamma", "sigma_cap": "sigma_cap",
+                  "sigma_cap_dem": "sigma_cap_dem"}
+
+
+def capillary_columns(state) -> tuple[dict, dict]:
+    """(scalar columns, tensors by prefix) of a ``capillary_state()`` result (a dict or
+    an object with those attributes). A missing entry raises ValueError naming it."""
+    scalars, tensors = {}, {}
+    for k, col in _STATE_SCALARS.items():
+        v = _get(state, k)
+        if v is None:
+            raise ValueError(f"capillary_state() has no {k!r}")
+        scalars[col] = int(v) if col == "n_bridges" else float(v)
+    for k, prefix in _STATE_TENSORS.items():
+        v = _get(state, k)
+        if v is None:
+            raise ValueError(f"capillary_state() has no {k!r}")
+        tensors[prefix] = np.asarray(v, dtype=float).reshape(3, 3)
+    return scalars, tensors
+
+
+def state_row(sim, cfg=None, suction: float | None = None, extra: Mapping | None = None,
+              l0=None, v0: float | None = None) -> dict:
+    """One table row of the current state: cell, void ratio, coordination, stresses
+    (net total, contact), fabric, unbalanced force; strains from ``l0`` (cell edges at
+    the loading's start [m]) and ``v0`` (its volume [m^3]); with ``suction`` [Pa] and the
+    wet API, the capillary state: bridges, liquid volume, Sr, the four microstructure
+    tensors, sigma_cap (Eq. 25), sigma_cap_dem (Eq. 32) and the Eq. 25 contributions."""
+    cell = np.asarray(sim.cell, dtype=float)
+    vol = float(np.prod(cell))
+    n = len(sim)
+    z = float(sim.coordination())
+    vals: dict[str, Any] = {
+        "step": int(sim.step_count), "time_s": float(sim.time), "dt_s": float(sim.dt),
+        "n_particles": n, "n_contacts": int(round(z * n / 2)), "coordination": z,
+        "void_ratio": float(sim.void_ratio()), "volume_m3": vol,
+        "cell_x_m": cell[0], "cell_y_m": cell[1], "cell_z_m": cell[2],
+        "unbalanced_force": float(sim.unbalanced_force()),
+        "kinetic_energy_J": float(sim.kinetic_energy()),
+    }
+    vals["porosity"] = vals["void_ratio"] / (1.0 + vals["void_ratio"])
+    if l0 is not None:
+        l0 = np.asarray(l0, dtype=float)
+        vals["axial_strain"] = 1.0 - cell[1] / l0[1]
+        vals["lateral_strain"] = 1.0 - 0.5 * (cell[0] / l0[0] + cell[2] / l0[2])
+        vals["volumetric_strain"] = 1.0 - vol / (v0 if v0 is not None else float(np.prod(l0)))
+    tensors = {"sigma": sim.stress("total"), "sigma_cont": sim.stress("contact"),
+               "fabric": sim.fabric()}
+    gamma = None
+    if suction is not None:
+        require_wet_api(sim, "a wet experiment")
+        sc, tc = capillary_columns(sim.capillary_state())
+        vals.update(sc)
+        tensors.update(tc)
+        vals["suction_Pa"] = float(suction)
+        gamma = cfg.capillary.surface_tension
+        vals["surface_tension_N_per_m"] = gamma
+    vals.update(extra or {})
+    return Q.make_row(vals, tensors, surface_tension=gamma)
+
+
+def bridge_rows(sim, cfg, suction: float) -> dict[str, np.ndarray]:
+    """Per-bridge columns at the current state (for Fig. 9(a)): suction, distance,
+    volume, force, filling angles, and mu_Snw of each bridge in the sample frame with its
+    m and t. Bridge geometry from ``capillary_state()['bridges']`` (i, j and the branch
+    vector or the gap); its mu_Snw from the exact solver at that geometry."""
+    from .. import capillary
+
+    b = _get(sim.capillary_state(), "bridges")
+    if b is None:
+        raise ValueError("capillary_state() has no 'bridges'")
+    i = np.asarray(_get(b, "i"), dtype=np.int64)
+    j = np.asarray(_get(b, "j"), dtype=np.int64)
+    r = np.asarray(sim.radii())
+    branch = _get(b, "branch_m")
+    if branch is None:
+        branch = _get(b, "branch")
+    if branch is None:
+        # Rebuild the branch vector from the wrapped positions and the image shift.
+        x = np.asarray(sim.positions())
+        shift = np.asarray(_get(b, "shift"), dtype=float)
+        branch = x[j] + shift * np.asarray(sim.cell) - x[i]
+    branch = np.asarray(branch, dtype=float)
+    gap = np.linalg.norm(branch, axis=1) - r[i] - r[j]
+    d = np.maximum(gap, 0.0) if cfg.capillary.overlap_as_touching else gap
+    c = cfg.capillary
+    sol = capillary.solve(r[i], r[j], d, suction, c.surface_tension, c.contact_angle)
+    ok = np.asarray(sol.exists, dtype=bool)
+    mu = Q.bridge_mu_snw(np.asarray(sol.area)[ok], np.asarray(sol.nn11)[ok],
+                         np.asarray(sol.nn33)[ok], branch[ok])
+    k = int(ok.sum())
+    return {"suction_Pa": np.full(k, float(suction)), "distance_m": gap[ok],
+            "bridge_volume_m3": np.asarray(sol.volume)[ok],
+            "bridge_force_N": np.asarray(sol.force)[ok],
+            "delta1_rad": np.asarray(sol.delta1)[ok], "delta2_rad": np.asarray(sol.delta2)[ok],
+            "m_snw_m2": Q.mean_scalar(mu), "t_snw_m2": Q.deviatoric_scalar(mu)}
+
+
+# ------------------------------------------------------------------------- VTK
+def vtk_frame(sim) -> dict:
+    """Keyword arguments of ``VtkSeries.frame`` for the current state: spheres with
+    radius, velocity, the sum of contact-force norms and the per-particle stress
+    ``(1/V_p) sum_c f_c (x) l_c / 2`` [Pa] (each contact's share split evenly between its
+    two spheres, so the volume average over spheres is the contact stress times V / V_s);
+    contacts and, with the wet API, bridges as line cells."""
+    x = np.asarray(sim.positions())
+    r = np.asarray(sim.radii())
+    n = len(r)
+    c = sim.interactions("contact")
+    i, j = np.asarray(c["i"], dtype=np.int64), np.asarray(c["j"], dtype=np.int64)
+    f = np.asarray(c["force_N"], dtype=float)
+    l = np.asarray(c["branch_m"], dtype=float)
+    fn = np.linalg.norm(f, axis=1)
+    fnorm = np.bincount(i, fn, n) + np.bincount(j, fn, n)
+    fl = 0.5 * f[:, :, None] * l[:, None, :]
+    stress = np.zeros((n, 3, 3))
+    np.add.at(stress, i, fl)
+    np.add.at(stress, j, fl)
+    stress /= (4.0 / 3.0 * np.pi * r ** 3)[:, None, None]
+    out = {"time": float(sim.time), "centers": x, "radii": r, "cell": np.asarray(sim.cell),
+           "velocity": np.asarray(sim.velocities()), "contact_force_norm": fnorm,
+           "stress": stress,
+           "contacts": {"i": i, "j": j, "shift": np.asarray(c["shift"], dtype=float),
+                        "cell_data": {"force": f, "normal_force": np.asarray(c["normal_force_N"]),
+                                      "gap": np.asarray(c["gap_m"])}}}
+    if has_wet_api(sim):
+        b = _get(sim.capillary_state(), "bridges")
+        if b is not None and len(np.atleast_1d(_get(b, "i", []))):
+            cd = {}
+            for name in ("volume", "force", "delta1", "delta2"):
+                for key in (name, f"{name}_m3", f"{name}_N", f"{name}_rad"):
+                    v = _get(b, key)
+                    if v is not None:
+                        arr = np.asarray(v, dtype=float)
+                        cd[name] = np.linalg.norm(arr, axis=1) if arr.ndim == 2 and name == "force" else arr
+                        break
+            out["bridges"] = {"i": np.asarray(_get(b, "i"), dtype=np.int64),
+                              "j": np.asarray(_get(b, "j"), dtype=np.int64),
+                              "shift": np.asarray(_get(b, "shift"), dtype=float),
+                              "cell_data": cd}
+    return out

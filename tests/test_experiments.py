@@ -1,0 +1,277 @@
+"""The experiment drivers, run with --quick (small samples, seconds each): outputs exist
+and parse, and the physics is consistent (stresses held at their targets, Sr increasing
+as suction decreases, trace identity of the two capillary stresses, resume ==
+uninterrupted). The wet experiments need the engine's capillary bridges (wet-DEM issue);
+where the installed build lacks them, the tests check the dry stages and the clear error
+instead, and the wet checks are skipped (the skip says why)."""
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pendular = pytest.importorskip("pendular._core")  # the compiled engine is required here
+
+import pendular  # noqa: E402
+from pendular import config as C  # noqa: E402
+from pendular import capillary  # noqa: E402
+from pendular.experiments import common as W  # noqa: E402
+from pendular.experiments.runner import Runner, get_experiment  # noqa: E402
+from pendular.io.table import read_table  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+EXPERIMENTS = ROOT / "experiments"
+WET = hasattr(pendular.Simulation, "set_suction") and hasattr(pendular.Simulation,
+                                                              "capillary_state")
+needs_wet = pytest.mark.skipif(not WET, reason="the installed engine has no capillary "
+                               "bridges yet (Simulation.set_suction: wet-DEM issue)")
+
+
+def _run(name: str, out: Path, quick: bool = True, resume: bool = False,
+         overrides: dict | None = None):
+    """Run experiment ``name`` in ``out``; ``overrides`` {(section, key): SI value}."""
+    cfg = C.load_config(EXPERIMENTS / f"{name}.toml", quick=quick)
+    for (sec, key), v in (overrides or {}).items():
+        cfg.values[sec][key] = v
+    return Runner(get_experiment(cfg.experiment)(cfg), out, resume=resume, quiet=True).run()
+
+
+# ------------------------------------------------------------------ single bridge
+def test_single_bridge_quick(tmp_path):
+    _run("single_bridge", tmp_path)
+    for f in ("timeseries.csv", "fig08.png", "summary.json", "run.json", "config.resolved.toml"):
+        assert (tmp_path / f).stat().st_size > 0, f
+    t = read_table(tmp_path / "timeseries.csv")
+    cfg = C.load_config(EXPERIMENTS / "single_bridge.toml", quick=True)
+    assert sorted(set(t["uc_star"])) == sorted(cfg.bridge.uc_star)
+    # tr(mu_Snw) = 2 Sm for every bridge: m = 2 Sm / 3 must be positive, and
+    # mu_xx = mu_zz (axisymmetry about y) to rounding (1e-12 relative: a sum of 3 terms).
+    assert np.all(t["m_snw_m2"] > 0)
+    np.testing.assert_allclose(t["mu_snw_xx_m2"], t["mu_snw_zz_m2"], rtol=1e-12)
+    # t is the difference of two moments of n over Sm, each in [0, Sm]: |t/m| <= 3/2.
+    r = t["t_snw_m2"] / t["m_snw_m2"]
+    assert np.all(np.abs(r) <= 1.5)
+    # Distances go from contact to just below rupture, at R2/R1 = 1.1.
+    r1 = cfg.bridge.r1
+    r2 = r1 * cfg.bridge.radius_ratio
+    for ucs in cfg.bridge.uc_star:
+        m = t["uc_star"] == ucs
+        uc = ucs * cfg.bridge.surface_tension / r2
+        d_r = capillary.rupture_distance(r1, r2, uc, cfg.bridge.surface_tension,
+                                         cfg.bridge.contact_angle)
+        assert t["d_star"][m].min() == 0.0
+        assert t["d_star"][m].max() == pytest.approx(d_r / r2 * (1 - 1e-4), rel=1e-9)
+    # Higher suction, shorter rupture distance (the bridge is smaller).
+    s = json.loads((tmp_path / "summary.json").read_text())["curves"]
+    d_rupt = [c["d_star_rupture"] for c in sorted(s, key=lambda c: c["uc_star"])]
+    assert all(a > b for a, b in zip(d_rupt, d_rupt[1:]))
+
+
+def test_bridge_curve_matches_direct_solve():
+    from pendular.experiments.single_bridge import bridge_curve
+    c = bridge_curve(1e-4, 1.1e-4, 20.0, 0.073, math.radians(10), 5)
+    uc = 20.0 * 0.073 / 1.1e-4
+    b = capillary.solve(1e-4, 1.1e-4, c["distance_m"], uc, 0.073, math.radians(10))
+    # With e = y, t = nn11 - nn33 and m = 2 Sm / 3 exactly (physics.md), so the two
+    # routes agree to rounding.
+    np.testing.assert_allclose(c["t_snw_m2"], b.nn11 - b.nn33, rtol=1e-12, atol=1e-24)
+    np.testing.assert_allclose(c["m_snw_m2"], 2 * b.area / 3, rtol=1e-12)
+
+
+# ------------------------------------------------------------------ dry stages
+@pytest.fixture(scope="module")
+def critical_quick(tmp_path_factory):
+    """The quick critical-state run (its dry stages at least), shared by the tests."""
+    out = tmp_path_factory.mktemp("critical")
+    err = None
+    try:
+        _run("critical_state", out)
+    except W.WetApiMissing as exc:
+        err = exc
+    return out, err
+
+
+def test_critical_state_dry_triaxial(critical_quick):
+    out, err = critical_quick
+    assert (err is None) == WET
+    if err is not None:
+        assert "critical_state" in str(err) and "set_suction" in str(err)
+    t = read_table(out / "timeseries.csv")
+    cfg = C.load_config(EXPERIMENTS / "critical_state.toml", quick=True)
+    prep = t["stage"] == "prepare"
+    tri = t["stage"] == "triaxial"
+    # Isotropic state at the target stress and close to the target void ratio: the
+    # compaction stops once e <= target, the friction decrements near the end being
+    # small, so 0.02 below is generous for 400 spheres.
+    assert t["p_Pa"][prep][-1] == pytest.approx(cfg.loading.lateral_stress,
+                                                rel=2 * cfg.equilibrium.stress_tolerance)
+    assert cfg.packing.void_ratio - 0.02 < t["void_ratio"][prep][-1] <= cfg.packing.void_ratio
+    # The triaxial reaches its strain; lateral stresses held at 10 kPa past the start-up
+    # transient of the servo (5 %: the servo lags a fast quick-run strain rate).
+    ea = t["axial_strain"][tri]
+    # It stops at the first step past the target: within one step's strain of it.
+    step_strain = t["strain_rate_per_s"][tri][0] * t["dt_s"][tri][0]
+    assert ea[0] == 0.0
+    assert cfg.loading.axial_strain <= ea[-1] < cfg.loading.axial_strain + step_strain
+    lat = 0.5 * (t["sigma_xx_Pa"][tri] + t["sigma_zz_Pa"][tri])
+    late = ea > 0.03
+    assert np.all(np.abs(lat[late] / cfg.loading.lateral_stress - 1) < 0.05)
+    # Dense packing: q rises to a peak (q/p above the critical 0.6 of 20 deg friction
+    # spheres) and the sample dilates (volumetric strain < 0 past the peak).
+    qp = t["q_Pa"][tri] / t["p_Pa"][tri]
+    assert qp.max() > 0.6 and t["volumetric_strain"][tri][-1] < 0
+    # Shear builds an anisotropic contact network along the compression axis.
+    assert t["t_F"][tri][-1] > 0.05 > abs(t["t_F"][prep][-1])
+    # Output files: checkpoints and VTK series exist and parse.
+    assert (out / "state" / "checkpoint.json").exists()
+    pvd = (out / "vtk" / "spheres.pvd").read_text()
+    assert pvd.count("<DataSet") >= 2 and (out / "vtk" / "contacts.pvd").exists()
+
+
+def test_critical_state_dry_resume_equals_uninterrupted(tmp_path, monkeypatch):
+    """Kill the run in the middle of the triaxial (after a mid-stage checkpoint), resume:
+    the table and the final state are the same as an uninterrupted run's."""
+    if WET:
+        pytest.skip("covered by test_wet_resume_equals_uninterrupted when wet")
+    # A shorter shear keeps this test at a few seconds; checkpoints every 1000 steps.
+    ov = {("loading", "axial_strain"): 0.04, ("output", "checkpoint_every"): 1000,
+          ("output", "vtk_every"): 0}
+    ref = tmp_path / "ref"
+    with pytest.raises(W.WetApiMissing):
+        _run("critical_state", ref, overrides=ov)
+    cut = tmp_path / "cut"
+    orig = pendular.Simulation.run
+    state = {"armed": True}
+    stop = json.loads((ref / "state" / "checkpoint.json").read_text())["step"] - 700
+
+    def run(self, steps):
+        if state["armed"] and self.step_count + steps > stop:
+            state["armed"] = False
+            raise KeyboardInterrupt("injected")
+        return orig(self, steps)
+    monkeypatch.setattr(pendular.Simulation, "run", run)
+    with pytest.raises(KeyboardInterrupt):
+        _run("critical_state", cut, overrides=ov)
+    monkeypatch.setattr(pendular.Simulation, "run", orig)
+    m = json.loads((cut / "state" / "checkpoint.json").read_text())
+    assert m["stage"] == "triaxial" and not m["stage_complete"]
+    with pytest.raises(W.WetApiMissing):
+        _run("critical_state", cut, resume=True, overrides=ov)
+    assert (ref / "timeseries.csv").read_text() == (cut / "timeseries.csv").read_text()
+    a, b = (pendular.Simulation.load(d / "state" / json.loads(
+        (d / "state" / "checkpoint.json").read_text())["file"]) for d in (ref, cut))
+    assert a.step_count == b.step_count
+    np.testing.assert_array_equal(a.positions(), b.positions())
+
+
+def test_bad_config_fails_before_computing(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text((EXPERIMENTS / "wet_triaxial.toml").read_text().replace(
+        'lateral_stress = "10 kPa"', 'lateral_stres = "10 kPa"'))
+    r = subprocess.run([sys.executable, "-m", "pendular.cli", "run", str(bad), "--out",
+                        str(tmp_path / "o")], capture_output=True, text=True, timeout=60,
+                       env={**os.environ, "PYTHONPATH": str(Path(pendular.__file__).parents[1])})
+    assert r.returncode != 0
+    assert "lateral_stres" in r.stderr and "bad.toml" in r.stderr
+    assert "did you mean 'lateral_stress'" in r.stderr
+    assert not (tmp_path / "o" / "timeseries.csv").exists()
+    unit = tmp_path / "unit.toml"
+    unit.write_text((EXPERIMENTS / "isotropic_hydraulic.toml").read_text().replace(
+        'stress = "10 kPa"', 'stress = "10 mm"'))
+    with pytest.raises(C.ConfigError, match=r"unit.toml: \[loading\] stress: wrong unit"):
+        C.load_config(unit)
+
+
+# ------------------------------------------------------------------ wet experiments
+@needs_wet
+def test_isotropic_hydraulic_quick(tmp_path):
+    _run("isotropic_hydraulic", tmp_path)
+    for f in ("fig04.png", "fig05.png", "summary.json", "final.sim"):
+        assert (tmp_path / f).stat().st_size > 0, f
+    t = read_table(tmp_path / "timeseries.csv")
+    cfg = C.load_config(EXPERIMENTS / "isotropic_hydraulic.toml", quick=True)
+    eq = (t["stage"] == "hydraulic") & (t["equilibrium"] == 1)
+    uc, sr = t["suction_Pa"][eq], t["saturation"][eq]
+    assert list(uc) == cfg.capillary.suctions
+    # Total stress held at its target on every axis at each equilibrium.
+    for a in ("xx", "yy", "zz"):
+        np.testing.assert_allclose(t[f"sigma_{a}_Pa"][eq], cfg.loading.stress,
+                                   rtol=cfg.equilibrium.stress_tolerance)
+    # Sr increases as suction decreases.
+    o = np.argsort(uc)
+    assert np.all(np.diff(sr[o]) < 0) and np.all(sr > 0)
+    # Trace identity tr sigma_cap = tr sigma_cap_DEM (Eq. 33-36); 1e-6: the bridges are
+    # solved to 1e-8 and the sums are over thousands of bridges.
+    assert np.all(np.abs(t["p_cap_Pa"][eq] - t["p_cap_dem_Pa"][eq])
+                  <= 1e-6 * np.abs(t["p_cap_dem_Pa"][eq]))
+    # Attractive bridges: negative capillary stress, more negative than Bishop's -uc Sr
+    # (the paper, Fig. 5(b)); an isotropic packing gives a spherical sigma_cap.
+    assert np.all(t["p_cap_Pa"][eq] < 0) and np.all(t["p_cap_Pa"][eq] < -uc * sr)
+    assert np.all(np.abs(t["q_cap_Pa"][eq]) < 0.2 * np.abs(t["p_cap_Pa"][eq]))
+    # The four contributions sum to p_cap.
+    s = sum(t[f"p_cap_{k}_Pa"][eq] for k in ("vw", "ssw", "snw", "gamma"))
+    np.testing.assert_allclose(s, t["p_cap_Pa"][eq], rtol=1e-9)
+
+
+@needs_wet
+def test_critical_state_hydraulic_quick(critical_quick):
+    out, err = critical_quick
+    assert err is None
+    for f in ("fig06.png", "fig07.png", "fig09.png", "fig10.png", "bridges.csv"):
+        assert (out / f).stat().st_size > 0, f
+    t = read_table(out / "timeseries.csv")
+    eq = (t["stage"] == "hydraulic") & (t["equilibrium"] == 1)
+    lat = 0.5 * (t["sigma_xx_Pa"][eq] + t["sigma_zz_Pa"][eq])
+    np.testing.assert_allclose(lat, 10e3, rtol=0.02)
+    o = np.argsort(t["suction_Pa"][eq])
+    assert np.all(np.diff(t["saturation"][eq][o]) < 0)
+    assert np.all(np.abs(t["p_cap_Pa"][eq] - t["p_cap_dem_Pa"][eq])
+                  <= 1e-6 * np.abs(t["p_cap_dem_Pa"][eq]))
+    # Anisotropic packing: q_cap non-zero (the paper, Fig. 10) and of the sign of the
+    # fabric's anisotropy (more bridges along y pull harder along y: q_cap < 0).
+    assert np.all(t["q_cap_Pa"][eq] < 0)
+    assert np.all(t["t_ssw_m3"][eq] > 0)
+    b = read_table(out / "bridges.csv")
+    assert set(b["suction_Pa"]) == set(t["suction_Pa"][eq])
+
+
+@needs_wet
+def test_wet_triaxial_quick_and_resume(tmp_path, monkeypatch):
+    ref = tmp_path / "ref"
+    _run("wet_triaxial", ref)
+    for f in ("fig11.png", "fig12.png", "summary.json"):
+        assert (ref / f).stat().st_size > 0, f
+    t = read_table(ref / "timeseries.csv")
+    tri = np.char.startswith(t["stage"].astype(str), "triaxial_")
+    # Trace identity along the path.
+    assert np.all(np.abs(t["p_cap_Pa"][tri] - t["p_cap_dem_Pa"][tri])
+                  <= 1e-6 * np.abs(t["p_cap_dem_Pa"][tri]))
+    # Higher suction, lower Sr all along (the paper: ~3 % at 4 kPa, < 0.1 % at 40 kPa).
+    s = json.loads((ref / "summary.json").read_text())
+    assert s["4000"]["saturation_max"] > s["40000"]["saturation_max"]
+    assert s["40000"]["saturation_max"] < 0.01 < s["4000"]["saturation_min"]
+    # Interrupt in the middle of the second triaxial, resume: same table.
+    cut = tmp_path / "cut"
+    stop = int(t["step"][tri][-3])
+    orig = pendular.Simulation.run
+    armed = {"on": True, "seen": 0}
+
+    def run(self, steps):
+        if armed["on"] and self.step_count + steps > stop and self.step_count > 0:
+            armed["seen"] += 1
+            if armed["seen"] == 2:  # the second compression (the first passes too)
+                armed["on"] = False
+                raise KeyboardInterrupt("injected")
+        return orig(self, steps)
+    monkeypatch.setattr(pendular.Simulation, "run", run)
+    with pytest.raises(KeyboardInterrupt):
+        _run("wet_triaxial", cut)
+    monkeypatch.setattr(pendular.Simulation, "run", orig)
+    _run("wet_triaxial", cut, resume=True)
+    assert (ref / "timeseries.csv").read_text() == (cut / "timeseries.csv").read_text()
