@@ -238,6 +238,8 @@ def fig08(table, path) -> Path:
     ax.legend(fontsize=8)
     rr = table.get("radius_ratio") if hasattr(table, "get") else None
     ratio = f"{float(np.asarray(rr)[0]):g}" if rr is not None and len(np.atleast_1d(rr)) else "1.1"
+    ax.text(0.98, 0.02, r"$u_c^* = u_c R_2/\gamma$, $d^* = d/R_2$, $R_2 > R_1$; bridge axis $y$", ha="right",
+            transform=ax.transAxes, fontsize=8, color="0.3")
     return _finish(fig, path, rf"Fig. 8: deviatoric nature of $\mu_{{Snw}}$ for one bridge, "
                    rf"$R_2/R_1$ = {ratio}")
 
