@@ -32,6 +32,10 @@ __all__ = ["WetApiMissing", "has_wet_api", "build_simulation", "prepare_isotropi
 Q.register(Q.Quantity("equilibrium", "", "1 for a row recorded at equilibrium at the end "
                       "of a loading step (a suction, the isotropic preparation), else 0",
                       "equilibrium", "int"))
+Q.register(Q.Quantity("n_contact_bridges", "", "capillary bridges between contacting "
+                      "spheres", r"$n_b^{cont}$", "int"))
+Q.register(Q.Quantity("n_distant_bridges", "", "capillary bridges between separated "
+                      "spheres", r"$n_b^{dist}$", "int"))
 Q.register(Q.Quantity("void_volume_m3", "m^3", "pore volume V - V_solid", r"$V_v$"))
 Q.register(Q.Quantity("stress_error", "", "largest |Sigma_kk / target - 1| over the "
                       "stress-controlled axes", "stress error"))
@@ -223,6 +227,10 @@ def set_suction(sim, cfg, suction: float, rule: str | None = None) -> None:
         params = {}
     if "overlap_as_touching" in params:
         kwargs["overlap_as_touching"] = c.overlap_as_touching
+    elif "overlap" in params:
+        # The engine names the conventions: "zero" computes an overlapping pair's bridge
+        # at d = 0 (the paper's YADE model), "geometric" at its negative distance.
+        kwargs["overlap"] = "zero" if c.overlap_as_touching else "geometric"
     sim.set_suction(float(suction), **kwargs)
 
 
@@ -242,6 +250,10 @@ def capillary_columns(state) -> tuple[dict, dict]:
         if v is None:
             raise ValueError(f"capillary_state() has no {k!r}")
         scalars[col] = int(v) if col == "n_bridges" else float(v)
+    for k in ("n_contact_bridges", "n_distant_bridges"):
+        v = _get(state, k)
+        if v is not None:
+            scalars[k] = int(v)
     for k, prefix in _STATE_TENSORS.items():
         v = _get(state, k)
         if v is None:
@@ -294,7 +306,9 @@ def bridge_rows(sim, cfg, suction: float) -> dict[str, np.ndarray]:
     """Per-bridge columns at the current state (for Fig. 9(a)): suction, distance,
     volume, force, filling angles, and mu_Snw of each bridge in the sample frame with its
     m and t. Bridge geometry from ``capillary_state()['bridges']`` (i, j and the branch
-    vector or the gap); its mu_Snw from the exact solver at that geometry."""
+    vector or the image shift); mu_Snw of each bridge from its meniscus area and normal
+    moments (``area``, ``nn11``, ``nn33``), solved again exactly where the state lacks
+    them."""
     from .. import capillary
 
     b = _get(sim.capillary_state(), "bridges")
@@ -313,17 +327,23 @@ def bridge_rows(sim, cfg, suction: float) -> dict[str, np.ndarray]:
         branch = x[j] + shift * np.asarray(sim.cell) - x[i]
     branch = np.asarray(branch, dtype=float)
     gap = np.linalg.norm(branch, axis=1) - r[i] - r[j]
-    d = np.maximum(gap, 0.0) if cfg.capillary.overlap_as_touching else gap
     c = cfg.capillary
-    sol = capillary.solve(r[i], r[j], d, suction, c.surface_tension, c.contact_angle)
-    ok = np.asarray(sol.exists, dtype=bool)
-    mu = Q.bridge_mu_snw(np.asarray(sol.area)[ok], np.asarray(sol.nn11)[ok],
-                         np.asarray(sol.nn33)[ok], branch[ok])
+    if all(_get(b, k) is not None for k in ("area", "nn11", "nn33", "volume", "force")):
+        # The engine's own bridge solutions: no second solve.
+        cols = {k: np.asarray(_get(b, k), dtype=float)
+                for k in ("area", "nn11", "nn33", "volume", "force", "delta1", "delta2")}
+        ok = np.ones(len(i), dtype=bool)
+    else:
+        d = np.maximum(gap, 0.0) if c.overlap_as_touching else gap
+        sol = capillary.solve(r[i], r[j], d, suction, c.surface_tension, c.contact_angle)
+        ok = np.asarray(sol.exists, dtype=bool)
+        cols = {k: np.asarray(getattr(sol, k), dtype=float)
+                for k in ("area", "nn11", "nn33", "volume", "force", "delta1", "delta2")}
+    mu = Q.bridge_mu_snw(cols["area"][ok], cols["nn11"][ok], cols["nn33"][ok], branch[ok])
     k = int(ok.sum())
     return {"suction_Pa": np.full(k, float(suction)), "distance_m": gap[ok],
-            "bridge_volume_m3": np.asarray(sol.volume)[ok],
-            "bridge_force_N": np.asarray(sol.force)[ok],
-            "delta1_rad": np.asarray(sol.delta1)[ok], "delta2_rad": np.asarray(sol.delta2)[ok],
+            "bridge_volume_m3": cols["volume"][ok], "bridge_force_N": cols["force"][ok],
+            "delta1_rad": cols["delta1"][ok], "delta2_rad": cols["delta2"][ok],
             "m_snw_m2": Q.mean_scalar(mu), "t_snw_m2": Q.deviatoric_scalar(mu)}
 
 
