@@ -42,6 +42,17 @@ def _run(name: str, out: Path, quick: bool = True, resume: bool = False,
     return Runner(get_experiment(cfg.experiment)(cfg), out, resume=resume, quiet=True).run()
 
 
+def _trace_identity(t, rows):
+    """tr sigma_cap = tr sigma_cap_DEM (Eq. 33-36) on ``rows``. Exact per bridge for
+    separated spheres; a contact bridge solved at d = 0 (the paper's convention) adds
+    F (R1 + R2) to sigma_cap but F |l| to sigma_cap_DEM, so the two may differ by the
+    largest overlap ratio (recorded per row). Both are from capillary_state's exact
+    re-solve (1e-8 per bridge): 1e-6 more covers that and the rounding of the sums."""
+    a, b = t["p_cap_Pa"][rows], t["p_cap_dem_Pa"][rows]
+    tol = (t["max_overlap_ratio"][rows] + 1e-6) * np.abs(b)
+    assert np.all(np.abs(a - b) <= tol), np.max(np.abs(a - b) / np.abs(b))
+
+
 # ------------------------------------------------------------------ single bridge
 def test_single_bridge_quick(tmp_path):
     _run("single_bridge", tmp_path)
@@ -138,7 +149,7 @@ def test_critical_state_dry_resume_equals_uninterrupted(tmp_path, monkeypatch):
     """Kill the run in the middle of the triaxial (after a mid-stage checkpoint), resume:
     the table and the final state are the same as an uninterrupted run's."""
     if WET:
-        pytest.skip("covered by test_wet_resume_equals_uninterrupted when wet")
+        pytest.skip("with the wet API, test_wet_triaxial_quick_and_resume covers resume")
     # A shorter shear keeps this test at a few seconds; checkpoints every 1000 steps.
     ov = {("loading", "axial_strain"): 0.04, ("output", "checkpoint_every"): 1000,
           ("output", "vtk_every"): 0}
@@ -206,10 +217,8 @@ def test_isotropic_hydraulic_quick(tmp_path):
     # Sr increases as suction decreases.
     o = np.argsort(uc)
     assert np.all(np.diff(sr[o]) < 0) and np.all(sr > 0)
-    # Trace identity tr sigma_cap = tr sigma_cap_DEM (Eq. 33-36); 1e-6: the bridges are
-    # solved to 1e-8 and the sums are over thousands of bridges.
-    assert np.all(np.abs(t["p_cap_Pa"][eq] - t["p_cap_dem_Pa"][eq])
-                  <= 1e-6 * np.abs(t["p_cap_dem_Pa"][eq]))
+    # Trace identity tr sigma_cap = tr sigma_cap_DEM (Eq. 33-36).
+    _trace_identity(t, eq)
     # Attractive bridges: negative capillary stress, more negative than Bishop's -uc Sr
     # (the paper, Fig. 5(b)); an isotropic packing gives a spherical sigma_cap.
     assert np.all(t["p_cap_Pa"][eq] < 0) and np.all(t["p_cap_Pa"][eq] < -uc * sr)
@@ -231,8 +240,7 @@ def test_critical_state_hydraulic_quick(critical_quick):
     np.testing.assert_allclose(lat, 10e3, rtol=0.02)
     o = np.argsort(t["suction_Pa"][eq])
     assert np.all(np.diff(t["saturation"][eq][o]) < 0)
-    assert np.all(np.abs(t["p_cap_Pa"][eq] - t["p_cap_dem_Pa"][eq])
-                  <= 1e-6 * np.abs(t["p_cap_dem_Pa"][eq]))
+    _trace_identity(t, eq)
     # Anisotropic packing: q_cap non-zero (the paper, Fig. 10) and of the sign of the
     # fabric's anisotropy (more bridges along y pull harder along y: q_cap < 0).
     assert np.all(t["q_cap_Pa"][eq] < 0)
@@ -250,8 +258,7 @@ def test_wet_triaxial_quick_and_resume(tmp_path, monkeypatch):
     t = read_table(ref / "timeseries.csv")
     tri = np.char.startswith(t["stage"].astype(str), "triaxial_")
     # Trace identity along the path.
-    assert np.all(np.abs(t["p_cap_Pa"][tri] - t["p_cap_dem_Pa"][tri])
-                  <= 1e-6 * np.abs(t["p_cap_dem_Pa"][tri]))
+    _trace_identity(t, tri)
     # Higher suction, lower Sr all along (the paper: ~3 % at 4 kPa, < 0.1 % at 40 kPa).
     s = json.loads((ref / "summary.json").read_text())
     assert s["4000"]["saturation_max"] > s["40000"]["saturation_max"]

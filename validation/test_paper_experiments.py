@@ -33,6 +33,11 @@ def _eq(t, stage):
     return {k: np.asarray(v)[m] for k, v in t.items()}
 
 
+def _trace_identity(t):
+    a, b = t["p_cap_Pa"], t["p_cap_dem_Pa"]
+    assert np.all(np.abs(a - b) <= (t["max_overlap_ratio"] + 1e-6) * np.abs(b))
+
+
 def test_single_bridge(runs_dir):
     out = _run("single_bridge", runs_dir)
     s = json.loads((out / "summary.json").read_text())
@@ -60,10 +65,11 @@ def test_isotropic_hydraulic(runs_dir):
         k = np.flatnonzero(wet["suction_Pa"] == uc)
         assert k.size == 1, f"suction {uc} Pa not in the run"
         assert wet["saturation"][k[0]] == pytest.approx(sr, rel=0.3)
-    # p_cap: the trace identity with the DEM stress (1e-6: solver tolerance 1e-8 summed
-    # over bridges), more negative than Bishop's -uc Sr (Fig. 5(b)), and in the
-    # reference's band [-1.0, -0.94] kPa widened by 15 % for the packing difference.
-    np.testing.assert_allclose(wet["p_cap_Pa"], wet["p_cap_dem_Pa"], rtol=1e-6)
+    # p_cap: the trace identity with the DEM stress (to the largest overlap ratio, the
+    # d = 0 convention's effect, plus 1e-6 for the solver), more negative than Bishop's
+    # -uc Sr (Fig. 5(b)), and in the reference's band [-1.0, -0.94] kPa widened by 15 %
+    # for the packing difference.
+    _trace_identity(wet)
     assert np.all(wet["p_cap_Pa"] < -wet["suction_Pa"] * wet["saturation"])
     sel = np.isin(wet["suction_Pa"], list(ref))
     assert np.all((wet["p_cap_Pa"][sel] > -1.15e3) & (wet["p_cap_Pa"][sel] < -0.8e3))
@@ -88,7 +94,7 @@ def test_critical_state(runs_dir):
     # nearly spherical at the sample scale (|t/m| < 0.05, against ~0.1-0.3 per bridge).
     assert np.all(wet["q_cap_Pa"] < 0)
     assert np.all(np.abs(wet["t_snw_m2"] / wet["m_snw_m2"]) < 0.05)
-    np.testing.assert_allclose(wet["p_cap_Pa"], wet["p_cap_dem_Pa"], rtol=1e-6)
+    _trace_identity(wet)
 
 
 def test_wet_triaxial(runs_dir):

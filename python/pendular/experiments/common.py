@@ -25,6 +25,11 @@ import numpy as np
 
 from .. import quantities as Q
 
+try:  # the wet-DEM module registers n_contact_bridges, void_volume_m3, ... (when built)
+    from .. import wet as _wet  # noqa: F401
+except ImportError:
+    _wet = None
+
 __all__ = ["WetApiMissing", "has_wet_api", "build_simulation", "prepare_isotropic",
            "equilibrate", "triaxial", "state_row", "capillary_columns", "set_suction",
            "vtk_frame", "quasi_static_rate", "equilibrium_error", "bridge_rows"]
@@ -32,11 +37,9 @@ __all__ = ["WetApiMissing", "has_wet_api", "build_simulation", "prepare_isotropi
 Q.register(Q.Quantity("equilibrium", "", "1 for a row recorded at equilibrium at the end "
                       "of a loading step (a suction, the isotropic preparation), else 0",
                       "equilibrium", "int"))
-Q.register(Q.Quantity("n_contact_bridges", "", "capillary bridges between contacting "
-                      "spheres", r"$n_b^{cont}$", "int"))
-Q.register(Q.Quantity("n_distant_bridges", "", "capillary bridges between separated "
-                      "spheres", r"$n_b^{dist}$", "int"))
-Q.register(Q.Quantity("void_volume_m3", "m^3", "pore volume V - V_solid", r"$V_v$"))
+Q.register(Q.Quantity("max_overlap_ratio", "", "largest overlap / (R1 + R2) among the "
+                      "bridges: the bound on |sigma_cap - sigma_cap_dem| / |sigma_cap| under "
+                      "the 'zero' overlap convention", "max overlap ratio"))
 Q.register(Q.Quantity("stress_error", "", "largest |Sigma_kk / target - 1| over the "
                       "stress-controlled axes", "stress error"))
 Q.register(Q.Quantity("strain_rate_per_s", "1/s", "imposed axial strain rate (compression "
@@ -254,6 +257,9 @@ def capillary_columns(state) -> tuple[dict, dict]:
         v = _get(state, k)
         if v is not None:
             scalars[k] = int(v)
+    v = _get(state, "max_overlap_ratio")
+    if v is not None:
+        scalars["max_overlap_ratio"] = float(v)
     for k, prefix in _STATE_TENSORS.items():
         v = _get(state, k)
         if v is None:
@@ -374,8 +380,9 @@ def vtk_frame(sim) -> dict:
            "contacts": {"i": i, "j": j, "shift": np.asarray(c["shift"], dtype=float),
                         "cell_data": {"force": f, "normal_force": np.asarray(c["normal_force_N"]),
                                       "gap": np.asarray(c["gap_m"])}}}
-    if has_wet_api(sim):
-        b = _get(sim.capillary_state(), "bridges")
+    if has_wet_api(sim) and getattr(sim, "capillary_settings", None) is not None:
+        # The engine's own (table) bridges: what it integrates, and cheaper than a re-solve.
+        b = _get(sim.capillary_state(exact=False), "bridges")
         if b is not None and len(np.atleast_1d(_get(b, "i", []))):
             cd = {}
             for name in ("volume", "force", "delta1", "delta2"):
