@@ -106,14 +106,18 @@ def _load(run: Path, name: str) -> dict:
         info.update(status="started, no checkpoint yet", wall={})
     if (run / "timeseries.csv").exists():
         info["table"] = read_table(run / "timeseries.csv")
-    if (run / "summary.json").exists():
-        info["summary"] = json.loads((run / "summary.json").read_text())
-    elif "table" in info and name in SUMMARIES:
-        # A partial run has no summary.json (written at the end): the driver's summary
-        # of the rows recorded so far.
+    if "table" in info and name in SUMMARIES:
+        # The driver's summary of the rows recorded (the same function that wrote
+        # summary.json at the run's end; a partial run has no summary.json yet).
         import importlib
         mod = importlib.import_module(f"pendular.experiments.{name}")
-        info["summary"] = mod.summary(info["table"])
+        if name == "wet_triaxial":
+            info["summary"] = mod.summary(info["table"],
+                                          info["config"].get("loading", {}).get("lateral_stress"))
+        else:
+            info["summary"] = mod.summary(info["table"])
+    elif (run / "summary.json").exists():
+        info["summary"] = json.loads((run / "summary.json").read_text())
     return info
 
 

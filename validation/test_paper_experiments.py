@@ -105,8 +105,9 @@ def test_wet_triaxial(runs_dir):
     for key, (lo, hi) in {"4000": (0.028, 0.036), "40000": (0.0006, 0.0009)}.items():
         r = s[key]
         assert r["saturation_max"] > lo / 1.5 and r["saturation_min"] < hi * 1.5, r
-        # Lateral total stress held at 10 kPa along the path (5 %: servo start-up).
-        assert r["lateral_stress_max_rel_error"] < 0.05
+        # Lateral total stress held at 10 kPa along the path, past the servo's start-up
+        # transient (first 1 % of strain): 3 %.
+        assert r["lateral_stress_max_rel_error_after_1pct"] < 0.03
         # Deviatoric capillary stress arises along the path (Fig. 11(b)).
         assert max(abs(r["q_cap_min_Pa"]), abs(r["q_cap_max_Pa"])) > 0.01 * abs(r["p_cap_min_Pa"])
     # Similar stress paths (Fig. 11(a)): peak q within 20 % of each other.

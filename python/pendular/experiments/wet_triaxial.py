@@ -143,12 +143,20 @@ def summary(table, lateral_stress: float | None = None) -> dict:
             "t_over_m_final": {"fabric": r("t_F", "m_F"), "ssw": r("t_ssw_m3", "m_ssw_m3"),
                                "snw": r("t_snw_m2", "m_snw_m2"),
                                "gamma": r("t_gamma_m2", "m_gamma_m2")},
-            "lateral_stress_max_rel_error": (float(np.max(np.abs(
-                0.5 * (t["sigma_xx_Pa"] + t["sigma_zz_Pa"]) / lateral_stress - 1.0)))
-                if lateral_stress else None),
+            "lateral_stress_max_rel_error": _lateral_error(t, lateral_stress, 0.0),
+            # Past the servo's start-up transient (the axial rate jumps from 0 at the start).
+            "lateral_stress_max_rel_error_after_1pct": _lateral_error(t, lateral_stress, 0.01),
             "rows": int(len(t["step"])),
         }
     return out
+
+
+def _lateral_error(t, target, from_strain: float):
+    if not target:
+        return None
+    m = t["axial_strain"] >= from_strain
+    lat = 0.5 * (t["sigma_xx_Pa"][m] + t["sigma_zz_Pa"][m])
+    return float(np.max(np.abs(lat / target - 1.0))) if lat.size else None
 
 
 EXPERIMENT = WetTriaxial
