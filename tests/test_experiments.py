@@ -282,3 +282,25 @@ def test_wet_triaxial_quick_and_resume(tmp_path, monkeypatch):
     monkeypatch.setattr(pendular.Simulation, "run", orig)
     _run("wet_triaxial", cut, resume=True)
     assert (ref / "timeseries.csv").read_text() == (cut / "timeseries.csv").read_text()
+
+
+@needs_wet
+def test_vtk_particle_stresses_sum_to_the_sample_stress():
+    """sum_p V_p sigma_p = V sigma for the contact, capillary and total parts: each
+    pair's f (x) l is split evenly between its two spheres, nothing lost or doubled.
+    1e-9 relative: the same sums in another order."""
+    pk = pendular.Packing.random(n=200, d_min=0.25e-3, d_max=0.30e-3, seed=3)
+    sim = pendular.Simulation(pk, pendular.Material())
+    sim.compress_isotropic(10e3, unbalanced_tol=0.05, stress_tol=0.05)
+    sim.set_suction(10e3, 0.073, math.radians(10), "equilibrium")
+    sim.run(10)
+    d = W.vtk_frame(sim)
+    V = float(np.prod(sim.cell))
+    vp = 4 / 3 * np.pi * sim.radii() ** 3
+    avg = lambda a: np.einsum("i,ij->j", vp, a.reshape(len(vp), 9)).reshape(3, 3) / V  # noqa: E731
+    for got, part in ((d["stress"], "total"), (d["point_data"]["contact_stress"], "contact"),
+                      (d["point_data"]["capillary_stress"], "capillary")):
+        want = sim.stress(part)
+        np.testing.assert_allclose(avg(got), want, rtol=0, atol=1e-9 * np.abs(want).max())
+    assert len(d["bridges"]["i"]) > 0 and set(d["bridges"]["cell_data"]) >= {
+        "volume", "force", "delta1", "delta2"}

@@ -357,9 +357,11 @@ def bridge_rows(sim, cfg, suction: float) -> dict[str, np.ndarray]:
 def vtk_frame(sim) -> dict:
     """Keyword arguments of ``VtkSeries.frame`` for the current state: spheres with
     radius, velocity, the sum of contact-force norms and the per-particle stress
-    ``(1/V_p) sum_c f_c (x) l_c / 2`` [Pa] (each contact's share split evenly between its
-    two spheres, so the volume average over spheres is the contact stress times V / V_s);
-    contacts and, with the wet API, bridges as line cells."""
+    ``(1/V_p) sum f (x) l / 2`` [Pa] over the sphere's contacts and bridges (each pair's
+    share split evenly between its two spheres, so the sum over spheres of V_p times it
+    is V times the stress); when wet, also its ``contact_stress`` and
+    ``capillary_stress`` parts. Contacts and bridges as line cells (bridges: volume,
+    force, filling angles)."""
     x = np.asarray(sim.positions())
     r = np.asarray(sim.radii())
     n = len(r)
@@ -373,7 +375,8 @@ def vtk_frame(sim) -> dict:
     stress = np.zeros((n, 3, 3))
     np.add.at(stress, i, fl)
     np.add.at(stress, j, fl)
-    stress /= (4.0 / 3.0 * np.pi * r ** 3)[:, None, None]
+    vp = (4.0 / 3.0 * np.pi * r ** 3)[:, None, None]
+    stress /= vp
     out = {"time": float(sim.time), "centers": x, "radii": r, "cell": np.asarray(sim.cell),
            "velocity": np.asarray(sim.velocities()), "contact_force_norm": fnorm,
            "stress": stress,
@@ -392,8 +395,24 @@ def vtk_frame(sim) -> dict:
                         arr = np.asarray(v, dtype=float)
                         cd[name] = np.linalg.norm(arr, axis=1) if arr.ndim == 2 and name == "force" else arr
                         break
-            out["bridges"] = {"i": np.asarray(_get(b, "i"), dtype=np.int64),
-                              "j": np.asarray(_get(b, "j"), dtype=np.int64),
+            bi = np.asarray(_get(b, "i"), dtype=np.int64)
+            bj = np.asarray(_get(b, "j"), dtype=np.int64)
+            br = _get(b, "branch")
+            if br is not None and _get(b, "force") is not None:
+                # Attractive force on j, -F e, gives f (x) l = -F |l| e (x) e, shared
+                # evenly like the contacts': the per-particle capillary stress (Eq. 32).
+                br = np.asarray(br, dtype=float)
+                fl = -0.5 * (np.asarray(_get(b, "force"), dtype=float)
+                             / np.linalg.norm(br, axis=1))[:, None, None] \
+                    * br[:, :, None] * br[:, None, :]
+                cap = np.zeros((n, 3, 3))
+                np.add.at(cap, bi, fl)
+                np.add.at(cap, bj, fl)
+                cap /= vp
+                out["point_data"] = {"contact_stress": stress.reshape(n, 9),
+                                     "capillary_stress": cap.reshape(n, 9)}
+                out["stress"] = stress + cap
+            out["bridges"] = {"i": bi, "j": bj,
                               "shift": np.asarray(_get(b, "shift"), dtype=float),
                               "cell_data": cd}
     return out
