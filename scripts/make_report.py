@@ -221,7 +221,9 @@ def _numbers(runs: dict) -> list[str]:
     lo, hi = YADE_1000["p_cap_range_Pa"]
     for uc, r in sorted(hyd.items()):
         if uc in {round(u) for u in YADE_1000["saturation"]}:
-            inside = "inside" if r and lo <= r["p_cap_Pa"] <= hi else "outside"
+            pc = r["p_cap_Pa"]
+            inside = ("inside" if lo <= pc <= hi else
+                      f"{min(abs(pc - lo), abs(pc - hi)):.3g} Pa outside")
             rows.append(f"| p_cap at uc = {uc / 1e3:g} kPa (isotropic) | little affected by Sr "
                         f"(Fig. 5(b)) | {lo / 1e3:g} to {hi / 1e3:g} kPa | "
                         f"{r['p_cap_Pa'] / 1e3:.4g} kPa (DEM Eq. 32: {r['p_cap_dem_Pa'] / 1e3:.4g}) | "
@@ -252,7 +254,8 @@ def _numbers(runs: dict) -> list[str]:
                     "critical_state |")
         rows.append(f"| &#124;t/m(mu_Ssw) − t_F/m_F&#124; / (t_F/m_F) at 40 kPa | 11 % | — | "
                     f"{_pct(r40['ssw_vs_fabric_rel_diff'])} | "
-                    f"{_diff(r40['ssw_vs_fabric_rel_diff'], 0.11, rel=False)} | critical_state |")
+                    f"{100 * (r40['ssw_vs_fabric_rel_diff'] - 0.11):+.2g} percentage points "
+                    "| critical_state |")
     for uc, r in sorted(hc.items()):
         rows.append(f"| q_cap at {uc / 1e3:g} kPa (critical state) | non-zero, negative (Eq. 47) "
                     f"| — | {r['q_cap_Pa']:.4g} Pa (q_cap/p_cap = {r['q_cap_Pa'] / r['p_cap_Pa']:.3g}) "
@@ -262,6 +265,18 @@ def _numbers(runs: dict) -> list[str]:
             rows.append(f"| t/m of mu_Snw, sample scale, {uc / 1e3:g} kPa | ~0 (spherical) | — | "
                         f"{r['t_over_m_snw']:.3g} (mu_Ssw: {r['t_over_m_ssw']:.3g}) | — | "
                         "critical_state |")
+    for name in ("isotropic_hydraulic", "critical_state", "wet_triaxial"):
+        t = runs[name].get("table")
+        if t is None or "p_cap_dem_Pa" not in t:
+            continue
+        ok = np.isfinite(t["p_cap_dem_Pa"]) & (t["p_cap_dem_Pa"] != 0)
+        res = np.abs(t["p_cap_Pa"][ok] - t["p_cap_dem_Pa"][ok]) / np.abs(t["p_cap_dem_Pa"][ok])
+        ov = t["max_overlap_ratio"][ok] if "max_overlap_ratio" in t else np.full(res.shape, np.nan)
+        rows.append(f"| tr sigma_cap = tr sigma_cap_DEM (Eq. 33-36), {name} | equal (proved) "
+                    f"| — | largest relative difference {res.max():.2g} over {res.size} rows "
+                    f"(bound from the d = 0 overlap convention: {np.nanmax(ov):.2g}) | "
+                    f"{'within the bound' if np.all(res <= ov + 1e-6) else 'exceeds the bound'} "
+                    f"| {name} |")
     paper_sr = {4000: (0.028, 0.036), 40000: (0.0006, 0.0009)}
     for key, r in sorted(wt.items(), key=lambda kv: float(kv[0])):
         uc = round(r["suction_Pa"])
@@ -281,6 +296,21 @@ def _numbers(runs: dict) -> list[str]:
     return rows
 
 
+def _small_png(src: Path, dst: Path) -> None:
+    """Copy a figure as a 256-colour PNG (line plots lose nothing visible; about a third
+    of the size), atomically; a plain copy if Pillow is missing."""
+    try:
+        from PIL import Image
+    except ImportError:
+        shutil.copyfile(src, dst)
+        return
+    import io
+    from pendular.io.atomic import write_bytes
+    buf = io.BytesIO()
+    Image.open(src).convert("RGB").quantize(256).save(buf, format="PNG", optimize=True)
+    write_bytes(dst, buf.getvalue())
+
+
 def _figures(runs: dict, fig_dir: Path, doc_dir: Path) -> list[str]:
     out = []
     fig_dir.mkdir(parents=True, exist_ok=True)
@@ -290,7 +320,7 @@ def _figures(runs: dict, fig_dir: Path, doc_dir: Path) -> list[str]:
         out.append("")
         if src.exists():
             dst = fig_dir / f"{fig}.png"
-            shutil.copyfile(src, dst)
+            _small_png(src, dst)
             out.append(f"![{fig}]({dst.relative_to(doc_dir).as_posix()})")
         else:
             out.append(f"*Not produced: the `{name}` run is {runs[name].get('status', 'not run')}.*")
