@@ -175,6 +175,8 @@ fn sim_capillary_state<'py>(py: Python<'py>, sim: PyRef<'_, PySimulation>, exact
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // Simulation.load rebuilds a wet state's capillary law through the engine's registry.
+    crate::engine::register_part_factory(pendular_core::capillary::law::part_factory);
     m.add_function(wrap_pyfunction!(capillary_state, m)?)?;
     m.add_function(wrap_pyfunction!(sim_set_suction, m)?)?;
     m.add_function(wrap_pyfunction!(sim_remove_suction, m)?)?;

@@ -287,6 +287,32 @@ impl Simulation {
         self.in_pool(|s| s.rebuild());
     }
 
+    /// The slot of the extra law of type `L` (its parameters, per-pair histories and
+    /// forces, aligned with [`Self::pairs`]), if present.
+    pub fn part<L: crate::contact::PairLaw>(&self) -> Option<&LawSlot<L>> {
+        self.extras.iter().find_map(|e| e.as_any().downcast_ref::<LawSlot<L>>())
+    }
+    /// Mutable access to the slot of the extra law of type `L` (to change its parameters,
+    /// e.g. the suction, between steps).
+    pub fn part_mut<L: crate::contact::PairLaw>(&mut self) -> Option<&mut LawSlot<L>> {
+        self.extras.iter_mut().find_map(|e| e.as_any_mut().downcast_mut::<LawSlot<L>>())
+    }
+    /// The contact law's slot (parameters, histories, forces aligned with [`Self::pairs`]).
+    pub fn contact_part(&self) -> &LawSlot<LinearCoulomb> {
+        &self.contact
+    }
+    /// Geometry of every listed pair at the current state, aligned with [`Self::pairs`]
+    /// and the per-pair arrays of every law slot (for analysis code such as
+    /// microstructure tensors).
+    pub fn pair_geometries(&self) -> Vec<crate::contact::PairGeometry> {
+        let ctx = self.context();
+        self.nl.pairs.par_iter().map(|p| law_slot::pair_geometry(&ctx, p)).collect()
+    }
+    /// Cell volume [m³].
+    pub fn volume(&self) -> f64 {
+        self.cell.volume()
+    }
+
     /// The extra pair laws (everything but the contact law), in the order added.
     pub fn extra_parts(&self) -> &[Box<dyn PairPart>] {
         &self.extras
@@ -430,7 +456,8 @@ impl Simulation {
             });
     }
 
-    fn step_once(&mut self) {
+    /// One step; `false` when the state stopped being finite (numerical instability).
+    fn step_once(&mut self) -> bool {
         let stress = self.stress();
         let stiff = self.servo_stiffness();
         let rates = self.control.update(&stress, stiff, self.dt);
@@ -463,7 +490,11 @@ impl Simulation {
                     f64::INFINITY
                 }
             })
-            .reduce(|| 0.0, f64::max);
+            // NaN-propagating max: a non-finite position must not hide.
+            .reduce(|| 0.0, |a, b| if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) });
+        if !(max_u2.is_finite() && lengths.iter().all(|l| l.is_finite() && *l > 0.0)) {
+            return false;
+        }
         self.cell.lengths = lengths;
         if self.nl.exhausted(max_u2.sqrt(), &self.cell) {
             self.rebuild();
@@ -471,15 +502,34 @@ impl Simulation {
         self.compute_forces();
         self.step += 1;
         self.time += dt;
+        let s = self.stress();
+        s.iter().flatten().all(|v| v.is_finite())
     }
 
-    /// Advance `steps` time steps under the current cell control.
-    pub fn run(&mut self, steps: u64) {
-        self.in_pool(|s| {
+    /// Advance `steps` time steps under the current cell control. Stops with an error
+    /// (naming `dt`) at the first step whose positions, cell or stress are not finite:
+    /// the run went unstable (time step too large for the stiffness, say); the state is
+    /// then that of the failing step.
+    pub fn run(&mut self, steps: u64) -> Result<(), InvalidInput> {
+        let ok = self.in_pool(|s| {
             for _ in 0..steps {
-                s.step_once();
+                if !s.step_once() {
+                    return false;
+                }
             }
+            true
         });
+        if ok {
+            Ok(())
+        } else {
+            Err(InvalidInput::new(
+                "dt",
+                format!(
+                    "is {} s; the simulation became unstable at step {} (non-finite positions, cell or stress); use a smaller dt or dt_safety",
+                    self.dt, self.step
+                ),
+            ))
+        }
     }
 
     // ---- control ----
