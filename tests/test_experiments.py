@@ -304,3 +304,37 @@ def test_vtk_particle_stresses_sum_to_the_sample_stress():
         np.testing.assert_allclose(avg(got), want, rtol=0, atol=1e-9 * np.abs(want).max())
     assert len(d["bridges"]["i"]) > 0 and set(d["bridges"]["cell_data"]) >= {
         "volume", "force", "delta1", "delta2"}
+
+
+@needs_wet
+def test_isotropic_hydraulic_resume_mid_suction(tmp_path, monkeypatch):
+    """Interrupted while re-equilibrating at the first suction (checkpoints every 200
+    steps), resumed: the same table as an uninterrupted run (the suction is not imposed
+    a second time on the resumed state)."""
+    ov = {("output", "checkpoint_every"): 200, ("output", "vtk_every"): 0,
+          ("output", "figures"): False}
+    ref = tmp_path / "ref"
+    _run("isotropic_hydraulic", ref, overrides=ov)
+    t = read_table(ref / "timeseries.csv")
+    eq = np.flatnonzero((t["stage"] == "hydraulic") & (t["equilibrium"] == 1))
+    start = int(t["step"][t["stage"] == "prepare"][-1])
+    stop = int(t["step"][eq[0]]) - 1
+    if stop - start < 400:
+        pytest.skip("the first suction equilibrated in one check: nothing to interrupt")
+    orig = pendular.Simulation.run
+    armed = {"on": True}
+
+    def run(self, steps):
+        if armed["on"] and self.step_count + steps > stop:
+            armed["on"] = False
+            raise KeyboardInterrupt("injected")
+        return orig(self, steps)
+    cut = tmp_path / "cut"
+    monkeypatch.setattr(pendular.Simulation, "run", run)
+    with pytest.raises(KeyboardInterrupt):
+        _run("isotropic_hydraulic", cut, overrides=ov)
+    monkeypatch.setattr(pendular.Simulation, "run", orig)
+    m = json.loads((cut / "state" / "checkpoint.json").read_text())
+    assert m["stage"] == "hydraulic" and not m["stage_complete"] and m["step"] > start
+    _run("isotropic_hydraulic", cut, resume=True, overrides=ov)
+    assert (ref / "timeseries.csv").read_text() == (cut / "timeseries.csv").read_text()

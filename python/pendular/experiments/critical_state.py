@@ -78,7 +78,10 @@ class CriticalState(Experiment):
             while k < len(suctions):
                 uc = suctions[k]
                 bar.set_postfix(uc=f"{uc / 1e3:g} kPa")
-                W.set_suction(sim, cfg, uc, rule="equilibrium")
+                if ctx.state.get("set_k") != k:
+                    # Once per suction: a resumed run's checkpoint already carries it.
+                    W.set_suction(sim, cfg, uc, rule="equilibrium")
+                    ctx.state["set_k"] = k
                 sim.set_axis_control(1, strain_rate=0.0)
                 W.equilibrate(sim, cfg, ctx, {0: lat, 2: lat}, desc=f"uc = {uc / 1e3:g} kPa")
                 ctx.record(W.state_row(sim, cfg, uc, l0=l0, extra={"equilibrium": 1}))

@@ -71,7 +71,10 @@ class IsotropicHydraulic(Experiment):
             while k < len(suctions):
                 uc = suctions[k]
                 bar.set_postfix(uc=f"{uc / 1e3:g} kPa")
-                W.set_suction(sim, cfg, uc, rule=cfg.capillary.rule)
+                if ctx.state.get("set_k") != k:
+                    # Once per suction: a resumed run's checkpoint already carries it.
+                    W.set_suction(sim, cfg, uc, rule=cfg.capillary.rule)
+                    ctx.state["set_k"] = k
 
                 def record(s, uc=uc):
                     ctx.record(W.state_row(s, cfg, uc, l0=l0, extra={"equilibrium": 0}))
