@@ -475,6 +475,11 @@ def main(argv=None) -> int:
         "",
         "## Runs",
         "",
+        "Wall times as measured on the development machine (2 cores shared with other "
+        "jobs, so they vary by tens of per cent); `finish` is drawing the figures. The "
+        "isotropic preparation compacts at the engine's default inertial number 1e-2; the "
+        "triaxial rate follows from the config's inertial number.",
+        "",
         *_run_rows(runs),
         "",
         "## Parameters (Table 1)",
