@@ -313,125 +313,84 @@ def _small_png(src: Path, dst: Path) -> None:
 
 #: Extra runs of a committed experiment with another sample size (config in
 #: validation/configs/): folder name -> experiment.
-SIZE_CHECKS = {"critical_state_n10000": "critical_state"}
+SIZE_CHECKS = {"critical_state_n10000": "critical_state",
+               "wet_triaxial_n10000": "wet_triaxial"}
 
 
-def _size_checks(runs_dir: Path, runs: dict) -> list[str]:
-    """A table of the critical-state numbers at 1000 and 10000 spheres, if both ran."""
-    extra = {k: _load(runs_dir / k, e) for k, e in SIZE_CHECKS.items()}
-    extra = [v for v in extra.values() if v["exists"] and v.get("summary")]
-    if not extra or not runs["critical_state"].get("summary"):
-        return []
-    cols = [runs["critical_state"]] + extra
-    out = ["## Sample size", "",
-           "The critical-state experiment again with 10000 spheres "
-           "(`pendular run validation/configs/critical_state_n10000.toml`), every other value "
-           "the same:", "",
-           "| quantity | paper | " + " | ".join(
-               f"{int(c['table']['n_particles'][0])} spheres ({c['status']})" for c in cols)
-           + " |", "|---|---|" + "---|" * len(cols)]
-
-    def at40(c):
-        return next(r for r in c["summary"]["hydraulic"] if round(r["suction_Pa"]) == 40000)
-
-    def e0(c):
-        t = c["table"]
-        return _num(float(t["void_ratio"][t["stage"] == "prepare"][-1]))
-
-    rows = [
-        ("void ratio at 10 kPa (isotropic)", "0.61", e0),
-        ("q/p at critical state (last 10 % of the path)", "—",
-         lambda c: f"{c['summary']['critical_state']['q_over_p_last10pct_mean']:.3g}"),
-        ("t_F/m_F at critical state", "—",
-         lambda c: f"{c['summary']['critical_state']['t_F_over_m_F']:.3g}"),
-        ("Sr at 40 kPa", "0.063 %", lambda c: _pct(at40(c)["saturation"])),
-        ("&#124;t/m(mu_Ssw) − t_F/m_F&#124; / (t_F/m_F) at 40 kPa", "11 %",
-         lambda c: _pct(at40(c)["ssw_vs_fabric_rel_diff"])),
-        ("q_cap at 40 kPa", "< 0", lambda c: f"{at40(c)['q_cap_Pa']:.4g} Pa"),
-        ("t/m of mu_Snw (sample) at 40 kPa", "~0", lambda c: f"{at40(c)['t_over_m_snw']:.3g}"),
-        ("wall time", "—", _wall),
-    ]
+def _size_table(cols: list[dict], rows) -> list[str]:
+    out = ["| quantity | paper | " + " | ".join(
+        f"{int(c['table']['n_particles'][0])} spheres ({c['status']})" for c in cols)
+        + " |", "|---|---|" + "---|" * len(cols)]
     for label, paper, f in rows:
         vals = []
         for c in cols:
             try:
                 vals.append(f(c))
-            except (KeyError, IndexError, TypeError, StopIteration):
+            except (KeyError, IndexError, TypeError, StopIteration, ValueError):
                 vals.append("—")
         out.append(f"| {label} | {paper} | " + " | ".join(vals) + " |")
-    out.append("")
-    return out
+    return out + [""]
 
 
-def _small_png(src: Path, dst: Path) -> None:
-    """Copy a figure as a 256-colour PNG (line plots lose nothing visible; about a third
-    of the size), atomically; a plain copy if Pillow is missing."""
-    try:
-        from PIL import Image
-    except ImportError:
-        shutil.copyfile(src, dst)
-        return
-    import io
-    from pendular.io.atomic import write_bytes
-    buf = io.BytesIO()
-    Image.open(src).convert("RGB").quantize(256).save(buf, format="PNG", optimize=True)
-    write_bytes(dst, buf.getvalue())
-
-
-#: Extra runs of a committed experiment with another sample size (config in
-#: validation/configs/): folder name -> experiment.
-SIZE_CHECKS = {"critical_state_n10000": "critical_state"}
+def _e0(c) -> str:
+    t = c["table"]
+    return _num(float(t["void_ratio"][t["stage"] == "prepare"][-1]))
 
 
 def _size_checks(runs_dir: Path, runs: dict) -> list[str]:
-    """A table of the critical-state numbers at 1000 and 10000 spheres, if both ran."""
-    extra = {k: _load(runs_dir / k, e) for k, e in SIZE_CHECKS.items()}
-    extra = {k: v for k, v in extra.items() if v["exists"] and v.get("summary")}
-    if not extra:
-        return []
-    out = ["## Sample size", "",
-           "The critical-state experiment again with 10000 spheres "
-           "(`pendular run validation/configs/critical_state_n10000.toml`), every other value "
-           "the same:", "",
-           "| quantity | paper | 1000 spheres | " + " | ".join(
-               f"{int(v['table']['n_particles'][0])} spheres ({v['status']})"
-               for v in extra.values()) + " |",
-           "|---|---|---|" + "---|" * len(extra)]
-    cols = [runs["critical_state"]] + list(extra.values())
-
-    def row(label, paper, f):
-        vals = []
-        for c in cols:
-            try:
-                vals.append(f(c["summary"]))
-            except (KeyError, IndexError, TypeError, StopIteration):
-                vals.append("—")
-        out.append(f"| {label} | {paper} | " + " | ".join(vals) + " |")
-
-    def at40(sm):
-        return next(r for r in sm["hydraulic"] if round(r["suction_Pa"]) == 40000)
-    row("void ratio at 10 kPa (isotropic)", "0.61",
-        lambda sm: "—")  # filled below from the tables
-    out.pop()
-    for c in cols:
-        t = c.get("table")
-        c["_e0"] = (float(t["void_ratio"][t["stage"] == "prepare"][-1])
-                    if t is not None and np.any(t["stage"] == "prepare") else None)
-    out.append("| void ratio at 10 kPa (isotropic) | 0.61 | " + " | ".join(
-        _num(c["_e0"]) for c in cols) + " |")
-    row("q/p at critical state (last 10 % of the path)", "—",
-        lambda sm: f"{sm['critical_state']['q_over_p_last10pct_mean']:.3g}")
-    row("t_F/m_F at critical state", "—",
-        lambda sm: f"{sm['critical_state']['t_F_over_m_F']:.3g}")
-    row("Sr at 40 kPa", "0.063 %", lambda sm: _pct(at40(sm)["saturation"]))
-    row("&#124;t/m(mu_Ssw) − t_F/m_F&#124; / (t_F/m_F) at 40 kPa", "11 %",
-        lambda sm: _pct(at40(sm)["ssw_vs_fabric_rel_diff"]))
-    row("q_cap at 40 kPa", "< 0", lambda sm: f"{at40(sm)['q_cap_Pa']:.4g} Pa")
-    row("t/m of mu_Snw (sample) at 40 kPa", "~0", lambda sm: f"{at40(sm)['t_over_m_snw']:.3g}")
-    row("wall time", "—", lambda sm: "—")
-    out.pop()
-    out.append("| wall time | — | " + " | ".join(_wall(c) for c in cols) + " |")
-    out.append("")
+    """Tables of the numbers at 1000 and 10000 spheres for the experiments re-run with
+    10000 (configs in validation/configs/), complete or partial."""
+    out = []
+    for exp in ("critical_state", "wet_triaxial"):
+        extra = [_load(runs_dir / k, e) for k, e in SIZE_CHECKS.items() if e == exp]
+        extra = [v for v in extra if v["exists"] and v.get("summary") and "table" in v]
+        if not extra or not runs[exp].get("summary"):
+            continue
+        cols = [runs[exp]] + extra
+        if not out:
+            out = ["## Sample size", "",
+                   "Experiments run again with 10000 spheres, every other value the same "
+                   "(`pendular run validation/configs/<experiment>_n10000.toml`).", ""]
+        if exp == "critical_state":
+            def at40(c):
+                return next(r for r in c["summary"]["hydraulic"]
+                            if round(r["suction_Pa"]) == 40000)
+            rows = [
+                ("void ratio at 10 kPa (isotropic)", "0.61", _e0),
+                ("q/p at critical state (last 10 % of the path)", "—",
+                 lambda c: f"{c['summary']['critical_state']['q_over_p_last10pct_mean']:.3g}"),
+                ("t_F/m_F at critical state", "—",
+                 lambda c: f"{c['summary']['critical_state']['t_F_over_m_F']:.3g}"),
+                ("Sr at 40 kPa", "0.063 %", lambda c: _pct(at40(c)["saturation"])),
+                ("&#124;t/m(mu_Ssw) − t_F/m_F&#124; / (t_F/m_F) at 40 kPa", "11 %",
+                 lambda c: _pct(at40(c)["ssw_vs_fabric_rel_diff"])),
+                ("q_cap at 40 kPa", "< 0", lambda c: f"{at40(c)['q_cap_Pa']:.4g} Pa"),
+                ("t/m of mu_Snw (sample) at 40 kPa", "~0",
+                 lambda c: f"{at40(c)['t_over_m_snw']:.3g}"),
+                ("wall time", "—", _wall),
+            ]
+            out += ["Critical state (Section 4.2):", ""]
+        else:
+            def by(uc):
+                return lambda c: c["summary"][uc]
+            rows = [("void ratio at 10 kPa (isotropic)", "0.61", _e0)]
+            for uc, band in (("4000", "[2.8 %, 3.6 %]"), ("40000", "[0.06 %, 0.09 %]")):
+                k = f"{float(uc) / 1e3:g} kPa"
+                rows += [
+                    (f"axial strain reached at {k}", "45 %",
+                     lambda c, u=uc: _pct(by(u)(c)["axial_strain_final"])),
+                    (f"Sr range at {k}", band,
+                     lambda c, u=uc: f"[{_pct(by(u)(c)['saturation_min'])}, "
+                                     f"{_pct(by(u)(c)['saturation_max'])}]"),
+                    (f"peak q at {k}", "similar at both",
+                     lambda c, u=uc: f"{by(u)(c)['q_peak_Pa'] / 1e3:.4g} kPa"),
+                    (f"largest &#124;q_cap&#124; at {k}", "before the critical state",
+                     lambda c, u=uc: f"{max(abs(by(u)(c)['q_cap_min_Pa']), abs(by(u)(c)['q_cap_max_Pa'])):.4g} Pa "
+                                     f"at {_pct(by(u)(c)['axial_strain_at_max_abs_q_cap'])}"),
+                ]
+            rows.append(("wall time", "—", _wall))
+            out += ["Wet triaxials (Section 4.3):", ""]
+        out += _size_table(cols, rows)
     return out
 
 
