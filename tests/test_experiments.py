@@ -338,3 +338,28 @@ def test_isotropic_hydraulic_resume_mid_suction(tmp_path, monkeypatch):
     assert m["stage"] == "hydraulic" and not m["stage_complete"] and m["step"] > start
     _run("isotropic_hydraulic", cut, resume=True, overrides=ov)
     assert (ref / "timeseries.csv").read_text() == (cut / "timeseries.csv").read_text()
+
+
+def test_make_report_from_quick_runs(tmp_path, critical_quick):
+    """scripts/make_report.py on a runs folder with two quick runs: the report names
+    every experiment (missing ones as not run), holds the paper's numbers beside ours,
+    and links the figures it copied."""
+    import importlib.util
+    import shutil
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    shutil.copytree(critical_quick[0], runs / "critical_state")
+    _run("single_bridge", runs / "single_bridge")
+    spec = importlib.util.spec_from_file_location("make_report", ROOT / "scripts" / "make_report.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    out = tmp_path / "docs" / "reproduction.md"
+    assert mod.main(["--runs", str(runs), "--out", str(out), "--notes", str(tmp_path / "none")]) == 0
+    md = out.read_text()
+    assert "| `isotropic_hydraulic` | not run |" in md and "| `single_bridge` | complete |" in md
+    assert "| void ratio e at 10 kPa | 0.61 |" in md
+    assert "![fig08](figures/fig08.png)" in md and (tmp_path / "docs/figures/fig08.png").exists()
+    if WET:
+        assert "| 11 % |" in md and "![fig07](figures/fig07.png)" in md
+    else:
+        assert "*Not produced: the `critical_state` run is partial" in md
