@@ -207,6 +207,14 @@ def test_isotropic_hydraulic_quick(tmp_path):
         assert (tmp_path / f).stat().st_size > 0, f
     t = read_table(tmp_path / "timeseries.csv")
     cfg = C.load_config(EXPERIMENTS / "isotropic_hydraulic.toml", quick=True)
+    # A ParaView frame at the isotropic state and at each suction's equilibrium, with
+    # the bridges from the first suction on; times strictly increasing (no duplicates).
+    import xml.etree.ElementTree as ET
+    times = [float(d.get("timestep")) for d in
+             ET.parse(tmp_path / "vtk" / "spheres.pvd").getroot().iter("DataSet")]
+    assert len(times) >= 1 + len(cfg.capillary.suctions) and np.all(np.diff(times) > 0)
+    bridges = list(ET.parse(tmp_path / "vtk" / "bridges.pvd").getroot().iter("DataSet"))
+    assert len(bridges) >= len(cfg.capillary.suctions)
     eq = (t["stage"] == "hydraulic") & (t["equilibrium"] == 1)
     uc, sr = t["suction_Pa"][eq], t["saturation"][eq]
     assert list(uc) == cfg.capillary.suctions

@@ -85,6 +85,7 @@ class CriticalState(Experiment):
                 sim.set_axis_control(1, strain_rate=0.0)
                 W.equilibrate(sim, cfg, ctx, {0: lat, 2: lat}, desc=f"uc = {uc / 1e3:g} kPa")
                 ctx.record(W.state_row(sim, cfg, uc, l0=l0, extra={"equilibrium": 1}))
+                ctx.vtk(sim)  # one ParaView frame per suction
                 rows = W.bridge_rows(sim, cfg, uc)
                 for n in range(len(rows["suction_Pa"])):
                     bridges.append({c: v[n] for c, v in rows.items()})

@@ -81,6 +81,7 @@ class IsotropicHydraulic(Experiment):
                 W.equilibrate(sim, cfg, ctx, targets, record=record,
                               desc=f"uc = {uc / 1e3:g} kPa")
                 ctx.record(W.state_row(sim, cfg, uc, l0=l0, extra={"equilibrium": 1}))
+                ctx.vtk(sim)  # one ParaView frame per suction
                 k += 1
                 ctx.state["k"] = k
                 bar.update(1)

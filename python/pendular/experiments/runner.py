@@ -171,6 +171,13 @@ class StageContext:
         multiple of ``checkpoint_every`` / ``vtk_every`` has been passed since the last."""
         self._r._tick(sim, int(step))
 
+    def vtk(self, sim) -> None:
+        """Write a VTK frame of the current state now (e.g. at each equilibrium of a
+        hydraulic loading), whatever ``vtk_every`` says; none if the driver has no
+        ``vtk_data``. Like every frame, it is dropped on resume if it came after the last
+        checkpoint (the resumed run writes it again)."""
+        self._r._vtk_frame(sim, _sim_step(sim, self._r.last_vtk_step))
+
     def progress(self, total, desc: str = "", unit: str = "step", initial: float = 0) -> Progress:
         """A progress bar (quiet if the runner is); ``initial`` for a resumed stage."""
         return Progress(total, desc or self.stage, unit, quiet=self._r.quiet, initial=initial)
@@ -378,7 +385,8 @@ class Runner:
             self.wall[name] = self.wall.get(name, 0.0) + time.monotonic() - self._stage_t0
             self._stage_t0 = None
             step = _sim_step(sim, self.last_ckpt_step)
-            self._vtk_frame(sim, step)
+            if not (self.vtk is not None and self.vtk.n_frames() and step == self.last_vtk_step):
+                self._vtk_frame(sim, step)  # unless the stage just wrote this very state
             self.checkpoint(sim, step, stage_complete=True)
             self.ctx.resumed = False
         t_fin = time.monotonic()
