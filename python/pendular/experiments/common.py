@@ -30,7 +30,7 @@ try:  # the wet-DEM module registers n_contact_bridges, void_volume_m3, ... (whe
 except ImportError:
     _wet = None
 
-__all__ = ["WetApiMissing", "has_wet_api", "build_simulation", "prepare_isotropic",
+__all__ = ["WetApiMissing", "has_wet_api", "require_wet_api", "d_mean", "build_simulation", "prepare_isotropic",
            "equilibrate", "triaxial", "state_row", "capillary_columns", "set_suction",
            "vtk_frame", "quasi_static_rate", "equilibrium_error", "bridge_rows"]
 
