@@ -285,9 +285,14 @@ def fig10(table, path) -> Path:
                        "hydraulic loading", deviatoric=True)
 
 
+#: Sr ranges the paper reports along its wet triaxials (Section 4.3), by suction [Pa].
+PAPER_SR_BANDS = {4000: (0.028, 0.036), 40000: (0.0006, 0.0009)}
+
+
 def fig11(tables, path) -> Path:
     """Fig. 11: wet triaxial compressions, one curve per run: (a) q, (b) volumetric
-    strain, (c) p_cap (solid) and q_cap (dashed), (d) Sr, all vs axial strain."""
+    strain, (c) p_cap (solid) and q_cap (dashed), (d) Sr (with the paper's ranges at 4
+    and 40 kPa shaded), all vs axial strain."""
     plt = _plt()
     fig, axes = plt.subplots(2, 2, figsize=(10, 7.5))
     a, b, c, d = axes.ravel()
@@ -300,10 +305,20 @@ def fig11(tables, path) -> Path:
         c.plot(ea, _col(t, "q_cap_Pa", "fig11") / 1e3, "--", color=color,
                label=rf"$q_{{cap}}$ {lbl}")
         d.plot(ea, _col(t, "saturation", "fig11") * 100, color=color, label=lbl)
+        if "suction_Pa" in t and len(t["suction_Pa"]):
+            band = PAPER_SR_BANDS.get(round(float(np.asarray(t["suction_Pa"])[0])))
+            if band is not None:
+                d.axhspan(100 * band[0], 100 * band[1], color=color, alpha=0.15, lw=0,
+                          label=f"paper's range, {lbl}")
     a.set_ylabel(r"$q = \Sigma_{yy} - \Sigma_{xx}$ [kPa]")
     b.set_ylabel(r"$\varepsilon_v$ (contraction > 0) [%]")
     c.set_ylabel("capillary stresses [kPa]")
     d.set_ylabel(r"$S_r$ [%]")
+    lines = [ln.get_ydata() for ln in d.get_lines()]
+    lo = min((np.nanmin(y) for y in lines if np.any(np.asarray(y) > 0)), default=0)
+    hi = max((np.nanmax(y) for y in lines), default=0)
+    if lo > 0 and hi / lo > 10:  # 4 and 40 kPa differ by 40x: both visible on a log axis
+        d.set_yscale("log")
     for ax in axes.ravel():
         ax.set_xlabel(r"$\varepsilon_{yy}$ [%]")
         ax.grid(alpha=0.3)
