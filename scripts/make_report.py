@@ -106,6 +106,10 @@ def _load(run: Path, name: str) -> dict:
         info.update(status="started, no checkpoint yet", wall={})
     if (run / "timeseries.csv").exists():
         info["table"] = read_table(run / "timeseries.csv")
+    if (run / "version.txt").exists():
+        kv = dict(line.split(": ", 1) for line in (run / "version.txt").read_text().splitlines()
+                  if ": " in line)
+        info["git_commit"] = kv.get("git_commit", "not recorded")
     if "table" in info and name in SUMMARIES:
         # The driver's summary of the rows recorded (the same function that wrote
         # summary.json at the run's end; a partial run has no summary.json yet).
@@ -148,11 +152,11 @@ def _wall(info) -> str:
 
 def _run_rows(runs: dict) -> list[str]:
     rows = ["| experiment | status | spheres | axial strain rate | time step | inertial number "
-            "| wall time |", "|---|---|---|---|---|---|---|"]
+            "| wall time | code (git commit) |", "|---|---|---|---|---|---|---|---|"]
     for name in EXPERIMENTS:
         info = runs[name]
         if not info["exists"]:
-            rows.append(f"| `{name}` | not run | | | | | |")
+            rows.append(f"| `{name}` | not run | | | | | | |")
             continue
         t = info.get("table", {})
         cfg = info.get("config", {})
@@ -163,7 +167,8 @@ def _run_rows(runs: dict) -> list[str]:
         inum = cfg.get("loading", {}).get("inertial_number")
         rows.append(f"| `{name}` | {info['status']} | {n if n else '—'} | "
                     f"{_num(rate, '{:.3g} 1/s')} | {_num(dt, '{:.3g} s')} | "
-                    f"{_num(inum, '{:g}') if 'strain_rate_per_s' in t else '—'} | {_wall(info)} |")
+                    f"{_num(inum, '{:g}') if 'strain_rate_per_s' in t else '—'} | {_wall(info)} "
+                    f"| {info.get('git_commit', '—')[:12]}{'+dirty' if info.get('git_commit', '').endswith('+dirty') else ''} |")
     return rows
 
 

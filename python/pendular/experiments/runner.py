@@ -304,7 +304,8 @@ class Runner:
         write_text(self.out / "config.resolved.toml", cfg.to_toml())
         import numpy
         write_text(self.out / "version.txt", "".join(f"{k}: {v}\n" for k, v in [
-            ("pendular", software_version()), ("python", sys.version.split()[0]),
+            ("pendular", software_version()), ("git_commit", _git_commit()),
+            ("python", sys.version.split()[0]),
             ("numpy", numpy.__version__), ("platform", platform.platform()),
             ("command", " ".join(self.argv)), ("config", str(cfg.path)),
             ("config_sha256", cfg.sha256), ("quick", cfg.quick),
@@ -410,6 +411,23 @@ class Runner:
         })
         self.ctx.log(f"done: {self.out}")
         return sim
+
+
+def _git_commit() -> str:
+    """The commit of the source tree pendular was imported from (``+dirty`` if it has
+    uncommitted changes), or ``unknown`` outside a git checkout."""
+    import subprocess
+    here = Path(__file__).resolve().parent
+    try:
+        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
+                              text=True, timeout=10)
+        if head.returncode != 0:
+            return "unknown"
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=here, capture_output=True, text=True, timeout=10)
+        return head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
 
 
 def _sim_step(sim, default: int) -> int:
