@@ -171,6 +171,13 @@ class StageContext:
         multiple of ``checkpoint_every`` / ``vtk_every`` has been passed since the last."""
         self._r._tick(sim, int(step))
 
+    def vtk(self, sim) -> None:
+        """Write a VTK frame of the current state now (e.g. at each equilibrium of a
+        hydraulic loading), whatever ``vtk_every`` says; none if the driver has no
+        ``vtk_data``. Like every frame, it is dropped on resume if it came after the last
+        checkpoint (the resumed run writes it again)."""
+        self._r._vtk_frame(sim, _sim_step(sim, self._r.last_vtk_step))
+
     def progress(self, total, desc: str = "", unit: str = "step", initial: float = 0) -> Progress:
         """A progress bar (quiet if the runner is); ``initial`` for a resumed stage."""
         return Progress(total, desc or self.stage, unit, quiet=self._r.quiet, initial=initial)
@@ -297,7 +304,8 @@ class Runner:
         write_text(self.out / "config.resolved.toml", cfg.to_toml())
         import numpy
         write_text(self.out / "version.txt", "".join(f"{k}: {v}\n" for k, v in [
-            ("pendular", software_version()), ("python", sys.version.split()[0]),
+            ("pendular", software_version()), ("git_commit", _git_commit()),
+            ("python", sys.version.split()[0]),
             ("numpy", numpy.__version__), ("platform", platform.platform()),
             ("command", " ".join(self.argv)), ("config", str(cfg.path)),
             ("config_sha256", cfg.sha256), ("quick", cfg.quick),
@@ -378,7 +386,8 @@ class Runner:
             self.wall[name] = self.wall.get(name, 0.0) + time.monotonic() - self._stage_t0
             self._stage_t0 = None
             step = _sim_step(sim, self.last_ckpt_step)
-            self._vtk_frame(sim, step)
+            if not (self.vtk is not None and self.vtk.n_frames() and step == self.last_vtk_step):
+                self._vtk_frame(sim, step)  # unless the stage just wrote this very state
             self.checkpoint(sim, step, stage_complete=True)
             self.ctx.resumed = False
         t_fin = time.monotonic()
@@ -402,6 +411,23 @@ class Runner:
         })
         self.ctx.log(f"done: {self.out}")
         return sim
+
+
+def _git_commit() -> str:
+    """The commit of the source tree pendular was imported from (``+dirty`` if it has
+    uncommitted changes), or ``unknown`` outside a git checkout."""
+    import subprocess
+    here = Path(__file__).resolve().parent
+    try:
+        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
+                              text=True, timeout=10)
+        if head.returncode != 0:
+            return "unknown"
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=here, capture_output=True, text=True, timeout=10)
+        return head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
 
 
 def _sim_step(sim, default: int) -> int:
