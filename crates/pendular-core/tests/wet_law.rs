@@ -105,7 +105,7 @@ fn two_sphere_pull_off_follows_the_solver_and_breaks_at_rupture() {
     sim.set_axis_control(0, AxisControl::StrainRate(rate)).unwrap();
     let (mut n_active, mut broke_at) = (0, None);
     for _ in 0..4000 {
-        sim.run(1);
+        sim.run(1).unwrap();
         let rec = sim.interactions("capillary", false).unwrap();
         assert_eq!(rec.len(), 1);
         let r = rec[0];
@@ -187,7 +187,7 @@ fn newton_third_law_in_a_wet_packing() {
     let pk = loose(400, 13);
     let mut sim = Simulation::new(&pk, table1(2500.0), SimOptions::default()).unwrap();
     sim.set_suction(settings(4e3, BridgeRule::Equilibrium), Some(&cache())).unwrap();
-    sim.run(300);
+    sim.run(300).unwrap();
     assert!(sim.bridge_count() > 50);
     let f = sim.forces();
     let total: [f64; 3] = std::array::from_fn(|a| f.iter().map(|v| v[a]).sum::<f64>());
@@ -224,14 +224,14 @@ fn state_file_round_trip_with_a_capillary_law() {
     let mut sim = Simulation::new(&pk, table1(2500.0), SimOptions::default()).unwrap();
     // The factory rebuilds the law from the default cache; use it here too.
     sim.set_suction(settings(4e3, BridgeRule::Contact), None).unwrap();
-    sim.run(50);
+    sim.run(50).unwrap();
     let path = std::env::temp_dir().join(format!("pendular-wet-state-{}.bin", std::process::id()));
     sim.save(&path).unwrap();
     let mut back = pendular_core::io::load_state(&path, &pendular_core::capillary::law::part_factory, None).unwrap();
     let _ = std::fs::remove_file(&path);
     assert_eq!(back.capillary_law().unwrap().settings, sim.capillary_law().unwrap().settings);
-    sim.run(100);
-    back.run(100);
+    sim.run(100).unwrap();
+    back.run(100).unwrap();
     assert_eq!(sim.positions(), back.positions(), "resumed run is bit-identical");
     assert_eq!(sim.stress_part("capillary").unwrap(), back.stress_part("capillary").unwrap());
 }

@@ -175,7 +175,7 @@ fn sim_capillary_state<'py>(py: Python<'py>, sim: PyRef<'_, PySimulation>, exact
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    // Simulation.load rebuilds a wet state's capillary law through the engine's registry.
+    // Wet state files reload with their capillary law.
     crate::engine::register_part_factory(pendular_core::capillary::law::part_factory);
     m.add_function(wrap_pyfunction!(capillary_state, m)?)?;
     m.add_function(wrap_pyfunction!(sim_set_suction, m)?)?;
