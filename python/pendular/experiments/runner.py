@@ -395,7 +395,9 @@ class Runner:
         self.table.flush()
         if self.experiment.config.values["output"].get("figures", True):
             self.experiment.finish(sim, self.ctx)
-        self.wall["finish"] = self.wall.get("finish", 0.0) + time.monotonic() - t_fin
+        # Replaced, not added: re-running finish on a finished run (--resume) redraws the
+        # figures; it is not more work of the run.
+        self.wall["finish"] = time.monotonic() - t_fin
         # The sum over stages, not this process's time: a resumed run counts the time
         # spent before its checkpoint too (the time after it, recomputed, is not counted).
         self.wall["total"] = sum(v for k, v in self.wall.items() if k != "total")
