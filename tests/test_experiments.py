@@ -27,10 +27,6 @@ from pendular.io.table import read_table  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 EXPERIMENTS = ROOT / "experiments"
-WET = hasattr(pendular.Simulation, "set_suction") and hasattr(pendular.Simulation,
-                                                              "capillary_state")
-needs_wet = pytest.mark.skipif(not WET, reason="the installed engine has no capillary "
-                               "bridges yet (Simulation.set_suction: wet-DEM issue)")
 
 
 def _run(name: str, out: Path, quick: bool = True, resume: bool = False,
@@ -100,19 +96,12 @@ def test_bridge_curve_matches_direct_solve():
 def critical_quick(tmp_path_factory):
     """The quick critical-state run (its dry stages at least), shared by the tests."""
     out = tmp_path_factory.mktemp("critical")
-    err = None
-    try:
-        _run("critical_state", out)
-    except W.WetApiMissing as exc:
-        err = exc
-    return out, err
+    _run("critical_state", out)
+    return out
 
 
 def test_critical_state_dry_triaxial(critical_quick):
-    out, err = critical_quick
-    assert (err is None) == WET
-    if err is not None:
-        assert "critical_state" in str(err) and "set_suction" in str(err)
+    out = critical_quick
     t = read_table(out / "timeseries.csv")
     cfg = C.load_config(EXPERIMENTS / "critical_state.toml", quick=True)
     prep = t["stage"] == "prepare"
@@ -145,42 +134,6 @@ def test_critical_state_dry_triaxial(critical_quick):
     assert pvd.count("<DataSet") >= 2 and (out / "vtk" / "contacts.pvd").exists()
 
 
-def test_critical_state_dry_resume_equals_uninterrupted(tmp_path, monkeypatch):
-    """Kill the run in the middle of the triaxial (after a mid-stage checkpoint), resume:
-    the table and the final state are the same as an uninterrupted run's."""
-    if WET:
-        pytest.skip("with the wet API, test_wet_triaxial_quick_and_resume covers resume")
-    # A shorter shear keeps this test at a few seconds; checkpoints every 1000 steps.
-    ov = {("loading", "axial_strain"): 0.04, ("output", "checkpoint_every"): 1000,
-          ("output", "vtk_every"): 0}
-    ref = tmp_path / "ref"
-    with pytest.raises(W.WetApiMissing):
-        _run("critical_state", ref, overrides=ov)
-    cut = tmp_path / "cut"
-    orig = pendular.Simulation.run
-    state = {"armed": True}
-    stop = json.loads((ref / "state" / "checkpoint.json").read_text())["step"] - 700
-
-    def run(self, steps):
-        if state["armed"] and self.step_count + steps > stop:
-            state["armed"] = False
-            raise KeyboardInterrupt("injected")
-        return orig(self, steps)
-    monkeypatch.setattr(pendular.Simulation, "run", run)
-    with pytest.raises(KeyboardInterrupt):
-        _run("critical_state", cut, overrides=ov)
-    monkeypatch.setattr(pendular.Simulation, "run", orig)
-    m = json.loads((cut / "state" / "checkpoint.json").read_text())
-    assert m["stage"] == "triaxial" and not m["stage_complete"]
-    with pytest.raises(W.WetApiMissing):
-        _run("critical_state", cut, resume=True, overrides=ov)
-    assert (ref / "timeseries.csv").read_text() == (cut / "timeseries.csv").read_text()
-    a, b = (pendular.Simulation.load(d / "state" / json.loads(
-        (d / "state" / "checkpoint.json").read_text())["file"]) for d in (ref, cut))
-    assert a.step_count == b.step_count
-    np.testing.assert_array_equal(a.positions(), b.positions())
-
-
 def test_bad_config_fails_before_computing(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text((EXPERIMENTS / "wet_triaxial.toml").read_text().replace(
@@ -200,7 +153,6 @@ def test_bad_config_fails_before_computing(tmp_path):
 
 
 # ------------------------------------------------------------------ wet experiments
-@needs_wet
 def test_isotropic_hydraulic_quick(tmp_path):
     _run("isotropic_hydraulic", tmp_path)
     for f in ("fig04.png", "fig05.png", "summary.json", "final.sim"):
@@ -236,10 +188,8 @@ def test_isotropic_hydraulic_quick(tmp_path):
     np.testing.assert_allclose(s, t["p_cap_Pa"][eq], rtol=1e-9)
 
 
-@needs_wet
 def test_critical_state_hydraulic_quick(critical_quick):
-    out, err = critical_quick
-    assert err is None
+    out = critical_quick
     for f in ("fig06.png", "fig07.png", "fig09.png", "fig10.png", "bridges.csv"):
         assert (out / f).stat().st_size > 0, f
     t = read_table(out / "timeseries.csv")
@@ -257,7 +207,6 @@ def test_critical_state_hydraulic_quick(critical_quick):
     assert set(b["suction_Pa"]) == set(t["suction_Pa"][eq])
 
 
-@needs_wet
 def test_wet_triaxial_quick_and_resume(tmp_path, monkeypatch):
     ref = tmp_path / "ref"
     _run("wet_triaxial", ref)
@@ -292,7 +241,6 @@ def test_wet_triaxial_quick_and_resume(tmp_path, monkeypatch):
     assert (ref / "timeseries.csv").read_text() == (cut / "timeseries.csv").read_text()
 
 
-@needs_wet
 def test_vtk_particle_stresses_sum_to_the_sample_stress():
     """sum_p V_p sigma_p = V sigma for the contact, capillary and total parts: each
     pair's f (x) l is split evenly between its two spheres, nothing lost or doubled.
@@ -314,7 +262,6 @@ def test_vtk_particle_stresses_sum_to_the_sample_stress():
         "volume", "force", "delta1", "delta2"}
 
 
-@needs_wet
 def test_isotropic_hydraulic_resume_mid_suction(tmp_path, monkeypatch):
     """Interrupted while re-equilibrating at the first suction (checkpoints every 200
     steps), resumed: the same table as an uninterrupted run (the suction is not imposed
@@ -356,7 +303,7 @@ def test_make_report_from_quick_runs(tmp_path, critical_quick):
     import shutil
     runs = tmp_path / "runs"
     runs.mkdir()
-    shutil.copytree(critical_quick[0], runs / "critical_state")
+    shutil.copytree(critical_quick, runs / "critical_state")
     _run("single_bridge", runs / "single_bridge")
     spec = importlib.util.spec_from_file_location("make_report", ROOT / "scripts" / "make_report.py")
     mod = importlib.util.module_from_spec(spec)
@@ -367,7 +314,4 @@ def test_make_report_from_quick_runs(tmp_path, critical_quick):
     assert "| `isotropic_hydraulic` | not run |" in md and "| `single_bridge` | complete |" in md
     assert "| void ratio e at 10 kPa | 0.61 |" in md
     assert "![fig08](figures/fig08.png)" in md and (tmp_path / "docs/figures/fig08.png").exists()
-    if WET:
-        assert "| 11 % |" in md and "![fig07](figures/fig07.png)" in md
-    else:
-        assert "*Not produced: the `critical_state` run is partial" in md
+    assert "| 11 % |" in md and "![fig07](figures/fig07.png)" in md

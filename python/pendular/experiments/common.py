@@ -7,13 +7,11 @@ simulation's step counter and from ``ctx.state`` (never from how many chunks thi
 ran), so that a run resumed from a checkpoint takes exactly the same steps as an
 uninterrupted one (``pendular.experiments.runner``).
 
-Wet-DEM API used (issue 4; ``pendular.Simulation`` once the ``wet`` branch lands):
+Wet-DEM API used (``pendular.Simulation``):
 ``sim.set_suction(uc, surface_tension=..., contact_angle=..., rule=...)``,
 ``sim.capillary_state()`` (``n_bridges``, ``liquid_volume``, ``saturation``,
 ``void_volume``, ``mu_vw``, ``mu_ssw``, ``mu_snw``, ``mu_gamma``, ``sigma_cap``,
-``sigma_cap_dem``, ``bridges``) and ``sim.stress(part=...)``. ``has_wet_api`` tells
-whether the installed engine has it; drivers that need it raise ``WetApiMissing``
-(a clear message, before any long computation) when it does not.
+``sigma_cap_dem``, ``bridges``) and ``sim.stress(part=...)``.
 """
 from __future__ import annotations
 
@@ -30,7 +28,7 @@ try:  # the wet-DEM module registers n_contact_bridges, void_volume_m3, ... (whe
 except ImportError:
     _wet = None
 
-__all__ = ["WetApiMissing", "has_wet_api", "require_wet_api", "d_mean", "build_simulation", "prepare_isotropic",
+__all__ = ["d_mean", "build_simulation", "prepare_isotropic",
            "equilibrate", "triaxial", "state_row", "capillary_columns", "set_suction",
            "vtk_frame", "quasi_static_rate", "equilibrium_error", "bridge_rows"]
 
@@ -45,24 +43,6 @@ Q.register(Q.Quantity("stress_error", "", "largest |Sigma_kk / target - 1| over 
 Q.register(Q.Quantity("strain_rate_per_s", "1/s", "imposed axial strain rate (compression "
                       "positive)", r"$\dot\varepsilon_{yy}$"))
 Q.register(Q.Quantity("dt_s", "s", "DEM time step", r"$\Delta t$"))
-
-
-class WetApiMissing(RuntimeError):
-    """The installed engine has no capillary bridges (``Simulation.set_suction``)."""
-
-
-def has_wet_api(sim) -> bool:
-    """Whether ``sim`` has the wet-DEM methods (``set_suction``, ``capillary_state``)."""
-    return all(hasattr(sim, n) for n in ("set_suction", "capillary_state"))
-
-
-def require_wet_api(sim, experiment: str) -> None:
-    """Raise WetApiMissing naming the experiment if ``sim`` cannot carry bridges."""
-    if not has_wet_api(sim):
-        raise WetApiMissing(
-            f"experiment {experiment!r} needs capillary bridges in the DEM engine "
-            "(pendular.Simulation.set_suction / capillary_state, the wet-DEM issue), which "
-            "this build of pendular does not have")
 
 
 # ----------------------------------------------------------------------- building
@@ -297,7 +277,6 @@ def state_row(sim, cfg=None, suction: float | None = None, extra: Mapping | None
                "fabric": sim.fabric()}
     gamma = None
     if suction is not None:
-        require_wet_api(sim, "a wet experiment")
         sc, tc = capillary_columns(sim.capillary_state())
         vals.update(sc)
         tensors.update(tc)
@@ -383,7 +362,7 @@ def vtk_frame(sim) -> dict:
            "contacts": {"i": i, "j": j, "shift": np.asarray(c["shift"], dtype=float),
                         "cell_data": {"force": f, "normal_force": np.asarray(c["normal_force_N"]),
                                       "gap": np.asarray(c["gap_m"])}}}
-    if has_wet_api(sim) and getattr(sim, "capillary_settings", None) is not None:
+    if sim.capillary_settings is not None:
         # The engine's own (table) bridges: what it integrates, and cheaper than a re-solve.
         b = _get(sim.capillary_state(exact=False), "bridges")
         if b is not None and len(np.atleast_1d(_get(b, "i", []))):

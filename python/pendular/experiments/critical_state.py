@@ -67,7 +67,6 @@ class CriticalState(Experiment):
             W.triaxial(sim, cfg, ctx, record, lat, cfg.loading.axial_strain, rate)
             return None
         # hydraulic
-        W.require_wet_api(sim, self.name)
         suctions = cfg.capillary.suctions
         if "l0" not in ctx.state:
             ctx.state["l0"] = [float(x) for x in sim.cell]

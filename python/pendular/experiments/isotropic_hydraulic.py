@@ -60,7 +60,6 @@ class IsotropicHydraulic(Experiment):
             W.prepare_isotropic(sim, cfg, ctx, stress)
             ctx.record(W.state_row(sim, extra={"equilibrium": 1}))
             return None
-        W.require_wet_api(sim, self.name)
         suctions = cfg.capillary.suctions
         targets = {0: stress, 1: stress, 2: stress}
         if "l0" not in ctx.state:

@@ -81,7 +81,6 @@ class WetTriaxial(Experiment):
         if name.startswith("wet_"):
             if not ctx.state.get("loaded"):
                 sim = replaced = ctx.load_snapshot("isotropic")
-                W.require_wet_api(sim, self.name)
                 W.set_suction(sim, cfg, uc, rule=cfg.capillary.rule)
                 ctx.state["loaded"] = True
             W.equilibrate(sim, cfg, ctx, {0: lat, 1: lat, 2: lat},
