@@ -15,6 +15,8 @@
 pub mod experiments;
 pub mod law_slot;
 mod wet;
+#[cfg(test)]
+mod gather_tests;
 
 pub use law_slot::{ForceColumns, LawSlot, PairPart, PassContext, PAIR_CHUNK};
 
@@ -446,56 +448,16 @@ impl Simulation {
         let t2 = Instant::now();
         let nl = &self.nl;
         let cf = self.contact.columns();
-        let extras = &self.extras;
-        self.p
-            .force
-            .par_iter_mut()
-            .zip(self.p.torque.par_iter_mut())
-            .enumerate()
-            .with_min_len(512)
-            .for_each(|(q, (f, t))| {
-                let mut fs = [0.0f64; 3];
-                let mut ts = [0.0f64; 3];
-                let (a, b) = (nl.i_offsets[q] as usize, nl.i_offsets[q + 1] as usize);
-                let (c, d) = (nl.j_offsets[q] as usize, nl.j_offsets[q + 1] as usize);
-                // A law without torques adds none: skipping `ts += 0.0` leaves the same
-                // bits (the sums start at +0.0, so they never hold -0.0).
-                let mut gather = |col: ForceColumns<'_>| {
-                    let forces = col.force;
-                    for pf in &forces[a..b] {
-                        for k in 0..3 {
-                            fs[k] -= pf[k];
-                        }
-                    }
-                    if !col.torque.is_empty() {
-                        for t in &col.torque[a..b] {
-                            for k in 0..3 {
-                                ts[k] += t[0][k];
-                            }
-                        }
-                    }
-                    for &pk in &nl.j_pairs[c..d] {
-                        let pf = &forces[pk as usize];
-                        for k in 0..3 {
-                            fs[k] += pf[k];
-                        }
-                    }
-                    if !col.torque.is_empty() {
-                        for &pk in &nl.j_pairs[c..d] {
-                            let t = &col.torque[pk as usize][1];
-                            for k in 0..3 {
-                                ts[k] += t[k];
-                            }
-                        }
-                    }
-                };
-                gather(cf);
-                for e in extras {
-                    gather(e.columns());
-                }
-                *f = fs;
-                *t = ts;
-            });
+        let (force, torque) = (&mut self.p.force, &mut self.p.torque);
+        // One pass over each particle's pairs for all laws (up to 4; the common cases are
+        // 1 = dry and 2 = wet): the pair list's CSR indices are read once, not once per law.
+        match self.extras.as_slice() {
+            [] => gather_fused(nl, [cf], force, torque),
+            [e1] => gather_fused(nl, [cf, e1.columns()], force, torque),
+            [e1, e2] => gather_fused(nl, [cf, e1.columns(), e2.columns()], force, torque),
+            [e1, e2, e3] => gather_fused(nl, [cf, e1.columns(), e2.columns(), e3.columns()], force, torque),
+            extras => gather_laws(nl, cf, extras, force, torque),
+        }
         self.timers.gather += t2.elapsed().as_secs_f64();
     }
 
@@ -890,4 +852,98 @@ impl Simulation {
 impl LinearCoulomb {
     /// [`crate::contact::PairLaw::NAME`] as an inherent constant.
     pub const NAME_STR: &'static str = "contact";
+}
+
+/// Per-particle gather of `N` laws' pair results in one pass over the particle's pairs:
+/// i-side pairs (`-F`, torque 1) in pair order, then j-side pairs (`+F`, torque 2) in CSR
+/// order, and within each pair the laws in slot order (contact first). The order is fixed
+/// by the pair list alone, so the sums are the same bits for any thread count.
+fn gather_fused<const N: usize>(nl: &NeighborList, cols: [ForceColumns<'_>; N], force: &mut [Vec3], torque: &mut [Vec3]) {
+    // A law without torques adds none: skipping `ts += 0.0` leaves the same bits (the
+    // sums start at +0.0 and so never hold -0.0).
+    let has_t = cols.map(|c| !c.torque.is_empty());
+    force
+        .par_iter_mut()
+        .zip(torque.par_iter_mut())
+        .enumerate()
+        .with_min_len(512)
+        .for_each(|(q, (f, t))| {
+            let mut fs = [0.0f64; 3];
+            let mut ts = [0.0f64; 3];
+            let (a, b) = (nl.i_offsets[q] as usize, nl.i_offsets[q + 1] as usize);
+            let (c, d) = (nl.j_offsets[q] as usize, nl.j_offsets[q + 1] as usize);
+            for k in a..b {
+                for l in 0..N {
+                    let pf = &cols[l].force[k];
+                    for x in 0..3 {
+                        fs[x] -= pf[x];
+                    }
+                    if has_t[l] {
+                        let tk = &cols[l].torque[k][0];
+                        for x in 0..3 {
+                            ts[x] += tk[x];
+                        }
+                    }
+                }
+            }
+            for &pk in &nl.j_pairs[c..d] {
+                let pk = pk as usize;
+                for l in 0..N {
+                    let pf = &cols[l].force[pk];
+                    for x in 0..3 {
+                        fs[x] += pf[x];
+                    }
+                    if has_t[l] {
+                        let tk = &cols[l].torque[pk][1];
+                        for x in 0..3 {
+                            ts[x] += tk[x];
+                        }
+                    }
+                }
+            }
+            *f = fs;
+            *t = ts;
+        });
+}
+
+/// The gather for more laws than [`gather_fused`] is instantiated for: one pass per law,
+/// law after law (a different, equally fixed order); no allocation.
+fn gather_laws(nl: &NeighborList, contact: ForceColumns<'_>, extras: &[Box<dyn PairPart>], force: &mut [Vec3], torque: &mut [Vec3]) {
+    force
+        .par_iter_mut()
+        .zip(torque.par_iter_mut())
+        .enumerate()
+        .with_min_len(512)
+        .for_each(|(q, (f, t))| {
+            let mut fs = [0.0f64; 3];
+            let mut ts = [0.0f64; 3];
+            let (a, b) = (nl.i_offsets[q] as usize, nl.i_offsets[q + 1] as usize);
+            let (c, d) = (nl.j_offsets[q] as usize, nl.j_offsets[q + 1] as usize);
+            for col in std::iter::once(contact).chain(extras.iter().map(|e| e.columns())) {
+                let has_t = !col.torque.is_empty();
+                for k in a..b {
+                    for x in 0..3 {
+                        fs[x] -= col.force[k][x];
+                    }
+                    if has_t {
+                        for x in 0..3 {
+                            ts[x] += col.torque[k][0][x];
+                        }
+                    }
+                }
+                for &pk in &nl.j_pairs[c..d] {
+                    let pk = pk as usize;
+                    for x in 0..3 {
+                        fs[x] += col.force[pk][x];
+                    }
+                    if has_t {
+                        for x in 0..3 {
+                            ts[x] += col.torque[pk][1][x];
+                        }
+                    }
+                }
+            }
+            *f = fs;
+            *t = ts;
+        });
 }
