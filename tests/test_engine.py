@@ -283,3 +283,15 @@ def test_docstring_examples_run():
     for mod in (pendular, pendular.material, pendular.packing, pendular.simulation):
         res = doctest.testmod(mod, verbose=False)
         assert res.failed == 0, mod.__name__
+
+
+def test_void_ratio_target_is_not_overshot_by_a_friction_step():
+    """Seed 1 (1000 Table 1 spheres) is a case where one friction decrease used to settle
+    at e = 0.606 for a 0.61 target; the undo-and-retry keeps it within void_ratio_tol
+    (0.002) below the target and still ends in equilibrium at 10 kPa."""
+    pk = pendular.Packing.random(n=1000, d_min=0.25e-3, d_max=0.30e-3, seed=1)
+    sim = pendular.Simulation(pk, pendular.Material())
+    rep = sim.compress_isotropic(stress=10e3, void_ratio=0.61)
+    assert rep["converged"]
+    assert 0.61 - 0.002 <= rep["void_ratio"] <= 0.61
+    assert np.trace(rep["stress_Pa"]) / 3 == pytest.approx(10e3, rel=5e-3)

@@ -54,7 +54,8 @@ class Simulation:
     def compress_isotropic(self, stress: float, void_ratio: Optional[float] = None,
                            compaction_friction_deg: Optional[float] = None,
                            unbalanced_tol: float = 0.01, stress_tol: float = 0.005,
-                           friction_factor: float = 0.9, inertial_number: float = 0.01,
+                           friction_factor: float = 0.9, void_ratio_tol: float = 0.002,
+                           inertial_number: float = 0.01,
                            check_every: int = 200, max_steps: int = 3_000_000,
                            callback: Optional[Callable[[dict], Any]] = None) -> dict[str, Any]: ...
     def triaxial(self, axial_strain: float = 0.45, lateral_stress: float = 10e3,

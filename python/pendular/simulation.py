@@ -71,7 +71,8 @@ class Simulation:
     def compress_isotropic(self, stress: float, void_ratio: float | None = None, *,
                            compaction_friction_deg: float | None = None,
                            unbalanced_tol: float = 0.01, stress_tol: float = 0.005,
-                           friction_factor: float = 0.9, inertial_number: float = 0.01,
+                           friction_factor: float = 0.9, void_ratio_tol: float = 0.002,
+                           inertial_number: float = 0.01,
                            check_every: int = 200, max_steps: int = 3_000_000,
                            callback: ProgressCallback | None = None,
                            progress: bool = False) -> dict:
@@ -80,8 +81,12 @@ class Simulation:
         ``stress_tol`` of the target). With ``void_ratio`` (and no
         ``compaction_friction_deg``), friction is multiplied (in tan) by
         ``friction_factor`` each time the packing settles while still looser than the
-        target, then the working friction is restored. Compaction strain rate bounded by
-        the inertial number ``inertial_number``.
+        target, then the working friction is restored. A decrease that settles denser
+        than ``void_ratio - void_ratio_tol`` is undone (the state before it restored) and
+        retried with a smaller one (up to 4 times); the void ratio then usually ends within
+        ``void_ratio_tol`` below the target (a packing that keeps collapsing at unchanged
+        friction can still end denser: the report gives the void ratio reached). Compaction strain rate
+        bounded by the inertial number ``inertial_number``.
 
         ``callback(info: dict)`` is called every ``check_every`` steps (``False`` stops);
         ``progress=True`` shows a tqdm bar. Returns a dict: ``steps``, ``void_ratio``,
@@ -95,7 +100,7 @@ class Simulation:
                 float(stress), None if void_ratio is None else float(void_ratio),
                 None if compaction_friction_deg is None else float(compaction_friction_deg),
                 float(unbalanced_tol), float(stress_tol), float(friction_factor),
-                float(inertial_number), _count("check_every", check_every),
+                float(void_ratio_tol), float(inertial_number), _count("check_every", check_every),
                 _count("max_steps", max_steps), cb)
         finally:
             close()

@@ -230,7 +230,7 @@ impl PySimulation {
         py.detach(move || sim.run(steps)).map_err(invalid)
     }
 
-    #[pyo3(signature = (stress, void_ratio=None, compaction_friction_deg=None, unbalanced_tol=0.01, stress_tol=0.005, friction_factor=0.9, inertial_number=0.01, check_every=200, max_steps=3_000_000, callback=None))]
+    #[pyo3(signature = (stress, void_ratio=None, compaction_friction_deg=None, unbalanced_tol=0.01, stress_tol=0.005, friction_factor=0.9, void_ratio_tol=0.002, inertial_number=0.01, check_every=200, max_steps=3_000_000, callback=None))]
     #[allow(clippy::too_many_arguments)]
     fn compress_isotropic<'py>(
         &mut self,
@@ -241,12 +241,13 @@ impl PySimulation {
         unbalanced_tol: f64,
         stress_tol: f64,
         friction_factor: f64,
+        void_ratio_tol: f64,
         inertial_number: f64,
         check_every: u64,
         max_steps: u64,
         callback: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let opts = IsotropicOptions { stress, void_ratio, compaction_friction_deg, unbalanced_tol, stress_tol, friction_factor, inertial_number, check_every, max_steps };
+        let opts = IsotropicOptions { stress, void_ratio, compaction_friction_deg, unbalanced_tol, stress_tol, friction_factor, void_ratio_tol, inertial_number, check_every, max_steps };
         let mut pc = PyCallback { py, cb: callback, err: None };
         let mut f = |p: &Progress<'_>| pc.call(p);
         let rep = self.inner.compress_isotropic(&opts, Some(&mut f)).map_err(invalid)?;

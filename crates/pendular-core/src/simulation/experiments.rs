@@ -28,6 +28,10 @@ pub struct Progress<'a> {
 /// A progress callback; returning `false` stops the experiment (reported as interrupted).
 pub type Callback<'a> = &'a mut dyn FnMut(&Progress<'_>) -> bool;
 
+/// How many times a friction decrease that overshoots the target void ratio is undone
+/// and retried with a smaller one (each retry takes the square root of the factor).
+pub const MAX_FRICTION_REFINEMENTS: u32 = 4;
+
 /// Options of [`Simulation::compress_isotropic`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IsotropicOptions {
@@ -45,6 +49,12 @@ pub struct IsotropicOptions {
     pub stress_tol: f64,
     /// Each friction decrease multiplies `tan(phi)` by this factor in (0, 1) (default 0.9).
     pub friction_factor: f64,
+    /// Accepted undershoot of the target void ratio (default 0.002): a friction decrease
+    /// that settles denser than `void_ratio - void_ratio_tol` is undone (the state before
+    /// it is restored) and retried with a smaller decrease, at most
+    /// [`MAX_FRICTION_REFINEMENTS`] times. A packing that keeps collapsing at unchanged
+    /// friction after the undo can still end denser; the report gives the void ratio.
+    pub void_ratio_tol: f64,
     /// Inertial number bounding the compaction strain rate (default 0.01).
     pub inertial_number: f64,
     /// Steps between checks (default 200).
@@ -63,6 +73,7 @@ impl IsotropicOptions {
             unbalanced_tol: 0.01,
             stress_tol: 0.005,
             friction_factor: 0.9,
+            void_ratio_tol: 0.002,
             inertial_number: 0.01,
             check_every: 200,
             max_steps: 3_000_000,
@@ -189,6 +200,7 @@ impl Simulation {
             ("unbalanced_tol", opts.unbalanced_tol, 0.0, 1.0),
             ("stress_tol", opts.stress_tol, 0.0, 1.0),
             ("friction_factor", opts.friction_factor, 0.0, 1.0),
+            ("void_ratio_tol", opts.void_ratio_tol, 0.0, 1.0),
             ("inertial_number", opts.inertial_number, 0.0, 1.0),
         ] {
             if !(v.is_finite() && v > lo && v < hi) {
@@ -211,6 +223,13 @@ impl Simulation {
         let mut interrupted = false;
         let mut converged = false;
         let equilibrated = |s: &Simulation| s.unbalanced_force() < opts.unbalanced_tol && s.stress_error(opts.stress) < opts.stress_tol;
+        let settled = |s: &Simulation| s.unbalanced_force() < opts.unbalanced_tol && s.stress_error(opts.stress) < 2.0 * opts.stress_tol;
+        // The state before the last friction decrease, with its friction: restored when that
+        // decrease overshoots the target void ratio, so the final packing lands within
+        // `void_ratio_tol` of the target instead of a whole friction step below it.
+        let mut before_decrease: Option<(Box<Simulation>, f64)> = None;
+        let mut factor = opts.friction_factor;
+        let mut refinements = 0;
         // Compaction.
         while self.step - start < opts.max_steps {
             self.run(opts.check_every)?;
@@ -221,17 +240,30 @@ impl Simulation {
                 }
             }
             let too_loose = opts.void_ratio.is_some_and(|e| self.void_ratio() > e);
+            let too_dense = opts.void_ratio.is_some_and(|e| self.void_ratio() < e - opts.void_ratio_tol);
+            if lower && too_dense && refinements < MAX_FRICTION_REFINEMENTS && settled(self) {
+                if let Some((state, f)) = before_decrease.take() {
+                    // Undo the decrease that overshot; retry from there with a smaller one.
+                    *self = *state;
+                    friction = f;
+                    factor = factor.sqrt();
+                    refinements += 1;
+                    self.set_friction(friction)?;
+                    continue;
+                }
+            }
             if lower && too_loose {
                 // Lower friction only once the packing has settled at the target stress,
                 // so each decrease acts on a jammed state.
-                if self.unbalanced_force() < opts.unbalanced_tol && self.stress_error(opts.stress) < 2.0 * opts.stress_tol {
+                if settled(self) {
                     if friction < 1e-3 {
                         break; // target unreachable even frictionless: keep the densest state
                     }
                     // Smaller decrements close to the target limit the undershoot.
                     let close = self.void_ratio() - opts.void_ratio.unwrap_or(0.0) < 0.02;
-                    let factor = if close { opts.friction_factor.sqrt() } else { opts.friction_factor };
-                    let t = friction.to_radians().tan() * factor;
+                    let f = if close { factor.sqrt() } else { factor };
+                    before_decrease = Some((Box::new(self.clone()), friction));
+                    let t = friction.to_radians().tan() * f;
                     friction = if t.atan().to_degrees() < 1e-3 { 0.0 } else { t.atan().to_degrees() };
                     self.set_friction(friction)?;
                 }
