@@ -83,6 +83,46 @@ fn force_fast_path_matches_full_lookup() {
     }
 }
 
+/// The keyed force path ([`BridgeTable::force_keyed`], the hot loop's) gives the same bits
+/// as [`BridgeTable::force`] on the first call (which fills the key) and on later calls
+/// (which use it), for bridges, ruptured pairs (`Ok(None)`), negative distances and
+/// pairs outside the ratio domain (`Err`, key left empty). No tolerance: the same
+/// arithmetic in the same order must give the same bits.
+#[test]
+fn keyed_force_has_the_same_bits_as_force() {
+    let t = small_table();
+    let uc = 20.0 * GAMMA / 1e-4;
+    let mut state = 7u64;
+    let mut next = || {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut bridges, mut ruptured) = (0, 0);
+    for _ in 0..200 {
+        let (r1, r2) = (1e-4 * (1.0 + 0.4 * next()), 1e-4 * (1.0 + 0.4 * next()));
+        let dr = t.rupture_distance(r1, r2, uc, GAMMA).unwrap();
+        let mut key = ForceKey::default();
+        // A sequence of distances as one pair sees them, across rupture and back.
+        for f in [0.3, 0.0, 0.999, 1.2, 0.7, -0.1, 0.5] {
+            let d = f * dr;
+            let want = t.force(r1, r2, d, uc, GAMMA);
+            let got = t.force_keyed(r1, r2, d, uc, GAMMA, &mut key);
+            assert_eq!(got.map(|o| o.map(f64::to_bits)), want.map(|o| o.map(f64::to_bits)), "r1 {r1} r2 {r2} d {d}");
+            match want {
+                Ok(Some(_)) => bridges += 1,
+                Ok(None) => ruptured += 1,
+                Err(()) => assert!(d < 0.0),
+            }
+        }
+        assert!(key.rupture_star > 0.0, "key filled");
+    }
+    assert!(bridges > 500 && ruptured >= 200, "{bridges} {ruptured}");
+    // Outside the ratio range (R2/R1 = 2 > 1.5): Err, and nothing cached.
+    let mut key = ForceKey::default();
+    assert_eq!(t.force_keyed(1e-4, 2e-4, 0.0, uc, GAMMA, &mut key), Err(()));
+    assert_eq!(key, ForceKey::default());
+}
+
 /// The interpolated rupture distance is within its reported error of the exact one.
 #[test]
 fn rupture_distance_matches_exact() {

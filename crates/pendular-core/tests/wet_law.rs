@@ -80,7 +80,7 @@ fn law_follows_the_exact_solver_and_the_contact_rule() {
     assert!(eq.evaluate(&geom(r1, r2, 0.5 * dr), &mut BridgeState::default()).active);
     // The exact fallback for overlaps under the geometric convention.
     let geo = CapillaryLaw { settings: CapillarySettings { overlap: OverlapRule::Geometric, ..law.settings }, ..law.clone() };
-    let f = geo.evaluate(&geom(r1, r2, -1e-6), &mut BridgeState { bridged: true, force_at_contact: 0.0 });
+    let f = geo.evaluate(&geom(r1, r2, -1e-6), &mut BridgeState { bridged: true, force_at_contact: 0.0, ..Default::default() });
     let exact = ly.solve(r1, r2, -1e-6, THETA, uc, GAMMA).unwrap();
     assert!(f.active && (-f.force[2] - exact.force).abs() < 1e-12 * exact.force);
 }

@@ -31,7 +31,7 @@
 //! rupture distance over the packing's radius pairs (with a 1 % margin), so the pair loop
 //! tests it without a lookup.
 use super::laplace_young::{check_theta, LaplaceYoung};
-use super::table::{BridgeTable, TableSpec};
+use super::table::{BridgeTable, ForceKey, TableSpec};
 use crate::contact::{PairForce, PairGeometry, PairLaw};
 use crate::InvalidInput;
 use std::path::Path;
@@ -137,18 +137,27 @@ impl CapillarySettings {
 }
 
 /// History of one pair: whether it carries a bridge (what the `Contact` rule remembers),
-/// and the force of its bridge at `d = 0`, cached.
+/// the force of its bridge at `d = 0`, cached, and the distance-independent part of its
+/// table lookup, cached.
 ///
 /// Most bridges of a dense packing are at contacts, where the `Zero` convention solves
 /// them at `d = 0` whatever the overlap: their force depends only on the radii and the
 /// law, so it is looked up once per contact instead of every step. The cache belongs to
 /// the law that filled it; [`crate::simulation::Simulation::set_capillary_law`] clears it.
+///
+/// Separated bridges change distance every step, but their `ln u` and rupture distance
+/// depend only on the radii and the law: `key` keeps them ([`BridgeTable::force_keyed`]),
+/// which saves a `ln` and a rupture interpolation per separated bridge per step. It is a
+/// pure cache, not written to state files (a loaded pair recomputes it, same bits), and
+/// cleared with `force_at_contact`.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct BridgeState {
     /// The pair had a bridge at the last evaluation.
     pub bridged: bool,
     /// Force norm of this pair's bridge at `d = 0` [N]; 0 when not yet known.
     pub force_at_contact: f64,
+    /// Cached distance-independent part of the table lookup (default: not yet known).
+    pub key: ForceKey,
 }
 
 /// The table spec the law builds for radii in `[r_min, r_max]` [m] and `settings`: radius
@@ -232,12 +241,30 @@ impl CapillaryLaw {
         let s = &self.settings;
         match self.table.force(r1, r2, d, s.suction, s.surface_tension) {
             Ok(f) => f,
-            Err(()) => LaplaceYoung::default()
-                .solve(r1, r2, d, s.contact_angle, s.suction, s.surface_tension)
-                .ok()
-                .filter(|b| b.exists)
-                .map(|b| b.force),
+            Err(()) => self.exact_force(r1, r2, d),
         }
+    }
+
+    /// [`CapillaryLaw::force_norm`] with the pair's cached lookup `key`
+    /// ([`BridgeTable::force_keyed`]): the same value, cheaper from the second call.
+    #[inline(always)]
+    pub fn force_norm_keyed(&self, r1: f64, r2: f64, d: f64, key: &mut ForceKey) -> Option<f64> {
+        let s = &self.settings;
+        match self.table.force_keyed(r1, r2, d, s.suction, s.surface_tension, key) {
+            Ok(f) => f,
+            Err(()) => self.exact_force(r1, r2, d),
+        }
+    }
+
+    // Out of line: the exact solve (tens of us) is rare and would bloat the hot loop.
+    #[inline(never)]
+    fn exact_force(&self, r1: f64, r2: f64, d: f64) -> Option<f64> {
+        let s = &self.settings;
+        LaplaceYoung::default()
+            .solve(r1, r2, d, s.contact_angle, s.suction, s.surface_tension)
+            .ok()
+            .filter(|b| b.exists)
+            .map(|b| b.force)
     }
 }
 
@@ -262,7 +289,7 @@ impl PairLaw for CapillaryLaw {
         let f = if d == 0.0 && h.force_at_contact > 0.0 {
             Some(h.force_at_contact)
         } else {
-            let f = self.force_norm(g.r1, g.r2, d);
+            let f = self.force_norm_keyed(g.r1, g.r2, d, &mut h.key);
             if d == 0.0 {
                 h.force_at_contact = f.unwrap_or(0.0);
             }
@@ -291,7 +318,7 @@ impl PairLaw for CapillaryLaw {
     }
 
     fn history_from_f64(v: &[f64]) -> BridgeState {
-        BridgeState { bridged: v[0] != 0.0, force_at_contact: v[1] }
+        BridgeState { bridged: v[0] != 0.0, force_at_contact: v[1], key: ForceKey::default() }
     }
 
     /// `[uc, gamma, theta, rule (0 equilibrium, 1 contact), overlap (0 zero, 1 geometric),

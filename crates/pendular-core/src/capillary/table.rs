@@ -162,6 +162,16 @@ pub enum Lookup {
     OutOfDomain,
 }
 
+/// The distance-independent part of one pair's force lookup, cached by
+/// [`BridgeTable::force_keyed`]; `rupture_star == 0` means not yet known.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ForceKey {
+    /// Clamped `ln(uc R1 / gamma)` [-], `R1` the smaller radius.
+    pub ln_u: f64,
+    /// Interpolated rupture distance over `R1` [-].
+    pub rupture_star: f64,
+}
+
 /// A capillary bridge table (see the module documentation).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BridgeTable {
@@ -490,6 +500,43 @@ impl BridgeTable {
             Err(false) => Err(()),
             Ok((r, lu, t, _)) => Ok(Some(self.interp_force(r, lu, t) * gamma * rs)),
         }
+    }
+
+    /// [`BridgeTable::force`] with the pair's distance-independent work cached in `key`:
+    /// the clamped `ln u` and the interpolated `d_rupt/R1` depend only on the radii and
+    /// the suction, so a pair computes them (one `ln` and one 16-node interpolation) once
+    /// and later steps do only the distance part. Same arithmetic in the same order, so
+    /// the same bits as [`BridgeTable::force`]. `key` belongs to one pair and to this
+    /// table at `uc`, `gamma`: reset it ([`ForceKey::default`]) when either changes.
+    #[inline]
+    #[allow(clippy::result_unit_err)]
+    pub fn force_keyed(&self, r1: f64, r2: f64, distance: f64, uc: f64, gamma: f64, key: &mut ForceKey) -> Result<Option<f64>, ()> {
+        if !(key.rupture_star > 0.0) {
+            return match self.force(r1, r2, distance, uc, gamma) {
+                // Out-of-domain pairs are left unkeyed: they take the caller's fallback
+                // every time, as without a key.
+                Err(()) => Err(()),
+                found => {
+                    let rs = r1.min(r2);
+                    let r = (r1.max(r2) * (1.0 / rs)).clamp(self.spec.ratio.0, self.spec.ratio.1);
+                    let lu = (uc * rs / gamma).ln().clamp(self.ln_u.0, self.ln_u.1);
+                    *key = ForceKey { ln_u: lu, rupture_star: self.rupture_star(r, lu) };
+                    found
+                }
+            };
+        }
+        // A keyed pair passed the radius and suction checks of `locate`; only the
+        // distance ones remain, in the same order.
+        let rs = r1.min(r2);
+        let inv = 1.0 / rs;
+        let (r, d, dr) = ((r1.max(r2) * inv).clamp(self.spec.ratio.0, self.spec.ratio.1), distance * inv, key.rupture_star);
+        if !(d >= 0.0) {
+            return Err(());
+        }
+        if d > dr {
+            return Ok(None);
+        }
+        Ok(Some(self.interp_force(r, key.ln_u, (1.0 - d / dr).sqrt()) * gamma * rs))
     }
 
     /// Interpolated rupture distance [m] at the table's contact angle, `None` outside the

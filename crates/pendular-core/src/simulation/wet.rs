@@ -34,9 +34,11 @@ impl Simulation {
     pub fn set_capillary_law(&mut self, law: CapillaryLaw) -> Result<(), InvalidInput> {
         if let Some(slot) = self.part_mut::<CapillaryLaw>() {
             slot.law = law;
-            // The cached contact forces belong to the old law; the bridge flags stay.
+            // The cached contact forces and lookup keys belong to the old law; the
+            // bridge flags stay.
             for h in &mut slot.history {
                 h.force_at_contact = 0.0;
+                h.key = Default::default();
             }
             // A new range needs a new list; the rebuild carries the bridge histories over.
             self.nl.ref_positions.clear();
