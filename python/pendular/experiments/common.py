@@ -22,13 +22,14 @@ from typing import Any, Mapping
 import numpy as np
 
 from .. import quantities as Q
+from .runner import Experiment
 
 try:  # the wet-DEM module registers n_contact_bridges, void_volume_m3, ... (when built)
     from .. import wet as _wet  # noqa: F401
 except ImportError:
     _wet = None
 
-__all__ = ["d_mean", "build_simulation", "prepare_isotropic",
+__all__ = ["DemExperiment", "d_mean", "build_simulation", "prepare_isotropic",
            "equilibrate", "triaxial", "state_row", "capillary_columns", "set_suction",
            "vtk_frame", "quasi_static_rate", "equilibrium_error", "bridge_rows"]
 
@@ -43,6 +44,22 @@ Q.register(Q.Quantity("stress_error", "", "largest |Sigma_kk / target - 1| over 
 Q.register(Q.Quantity("strain_rate_per_s", "1/s", "imposed axial strain rate (compression "
                       "positive)", r"$\dot\varepsilon_{yy}$"))
 Q.register(Q.Quantity("dt_s", "s", "DEM time step", r"$\Delta t$"))
+
+
+class DemExperiment(Experiment):
+    """An experiment on one DEM simulation built from the config's ``[packing]``,
+    ``[material]`` and ``[equilibrium]``, checkpointed as a state file, drawn in VTK by
+    :func:`vtk_frame`. Subclasses give ``stages()`` and ``run_stage()``."""
+
+    def create(self, ctx):
+        return build_simulation(self.config)
+
+    def load(self, path):
+        import pendular
+        return pendular.Simulation.load(path)
+
+    def vtk_data(self, sim):
+        return vtk_frame(sim)
 
 
 # ----------------------------------------------------------------------- building

@@ -28,28 +28,17 @@ from .. import plots
 from ..io.atomic import write_text
 from ..io.table import TimeSeries, read_table
 from . import common as W
-from .runner import Experiment
 
 __all__ = ["CriticalState", "EXPERIMENT", "summary"]
 
 
-class CriticalState(Experiment):
+class CriticalState(W.DemExperiment):
     """Dry triaxial to the critical state, then hydraulic loading (equilibrium rule)."""
 
     name = "critical_state"
 
     def stages(self):
         return ["prepare", "triaxial", "hydraulic"]
-
-    def create(self, ctx):
-        return W.build_simulation(self.config)
-
-    def load(self, path):
-        import pendular
-        return pendular.Simulation.load(path)
-
-    def vtk_data(self, sim):
-        return W.vtk_frame(sim)
 
     def run_stage(self, name, sim, ctx):
         cfg = self.config

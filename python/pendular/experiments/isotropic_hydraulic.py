@@ -30,28 +30,17 @@ import numpy as np
 from .. import plots
 from ..io.atomic import write_text
 from . import common as W
-from .runner import Experiment
 
 __all__ = ["IsotropicHydraulic", "EXPERIMENT", "summary", "run"]
 
 
-class IsotropicHydraulic(Experiment):
+class IsotropicHydraulic(W.DemExperiment):
     """Isotropic packing at 10 kPa, suctions imposed in turn (equilibrium rule)."""
 
     name = "isotropic_hydraulic"
 
     def stages(self):
         return ["prepare", "hydraulic"]
-
-    def create(self, ctx):
-        return W.build_simulation(self.config)
-
-    def load(self, path):
-        import pendular
-        return pendular.Simulation.load(path)
-
-    def vtk_data(self, sim):
-        return W.vtk_frame(sim)
 
     def run_stage(self, name, sim, ctx):
         cfg = self.config

@@ -30,7 +30,6 @@ import numpy as np
 from .. import plots
 from ..io.atomic import write_text
 from . import common as W
-from .runner import Experiment
 
 __all__ = ["WetTriaxial", "EXPERIMENT", "stage_tag", "summary"]
 
@@ -40,7 +39,7 @@ def stage_tag(suction: float) -> str:
     return f"uc{suction:.6g}Pa".replace(".", "p").replace("+", "")
 
 
-class WetTriaxial(Experiment):
+class WetTriaxial(W.DemExperiment):
     """Triaxial compressions at each suction from one isotropic packing (contact rule)."""
 
     name = "wet_triaxial"
@@ -50,16 +49,6 @@ class WetTriaxial(Experiment):
         for uc in self.config.capillary.suctions:
             out += [f"wet_{stage_tag(uc)}", f"triaxial_{stage_tag(uc)}"]
         return out
-
-    def create(self, ctx):
-        return W.build_simulation(self.config)
-
-    def load(self, path):
-        import pendular
-        return pendular.Simulation.load(path)
-
-    def vtk_data(self, sim):
-        return W.vtk_frame(sim)
 
     def _suction(self, stage: str) -> float:
         tag = stage.split("_", 1)[1]
