@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 import pendular
-from pendular import Material, Packing, Simulation, quantities as Q
+from pendular import Material, Packing, Simulation, capillary, quantities as Q
 
 D_MIN, D_MAX = 0.25e-3, 0.30e-3
 THETA = np.radians(10)
@@ -217,3 +217,42 @@ def test_capillary_state_command(tmp_path, capsys):
     assert t["saturation"][1] < t["saturation"][0]
     assert cli.main(["capillary-state", str(f), "--suction", "-1"]) == 2
     assert "suction" in capsys.readouterr().err
+
+
+def _three_spheres(alpha):
+    """Sphere 0 touched by spheres 1 and 2 whose axes make the angle alpha [rad]."""
+    r, big = 1e-4, 2e-3
+    c = np.full(3, big / 2)
+    centers = np.array([c, c + 2 * r * np.array([1.0, 0, 0]),
+                        c + 2 * r * np.array([np.cos(alpha), np.sin(alpha), 0])])
+    return pendular.Packing.from_arrays(centers, np.full(3, r), np.full(3, big))
+
+
+def test_merged_menisci_when_caps_meet_on_a_shared_sphere():
+    """Two contact bridges on one sphere: their caps (half-angle delta each, from the
+    solver at d = 0) meet when the angle between the axes is below 2 delta. At 1 kPa,
+    delta = 0.676 rad for equal 0.1 mm spheres (theta = 10 deg): 70 deg < 2 delta, 100 deg > it."""
+    delta = capillary.solve(1e-4, 1e-4, 0.0, 1e3, 0.073, np.radians(10)).delta1
+    for deg, merged in ((70, 1), (100, 0), (180, 0)):
+        assert (np.radians(deg) < 2 * delta) == bool(merged)
+        st = pendular.capillary_state(_three_spheres(np.radians(deg)), suction=1e3,
+                                      contact_angle=np.radians(10))
+        assert st.n_bridges == 2 and st.n_merged_menisci == merged, deg
+
+
+def test_merged_menisci_count_matches_a_pair_loop():
+    pk = pendular.Packing.random(n=150, d_min=0.25e-3, d_max=0.30e-3, seed=4)
+    sim = pendular.Simulation(pk, pendular.Material())
+    sim.compress_isotropic(stress=10e3)
+    st = pendular.capillary_state(sim.packing(), suction=1e3, contact_angle=np.radians(10))
+    b = st.bridges
+    ends = []  # (sphere, unit axis, cap half-angle) for both ends of every bridge
+    for k in range(len(b["i"])):
+        e = np.asarray(b["branch"][k]) / np.linalg.norm(b["branch"][k])
+        ends.append((int(b["i"][k]), e, b["delta1"][k]))
+        ends.append((int(b["j"][k]), -e, b["delta2"][k]))
+    count = sum(1 for x in range(len(ends)) for y in range(x + 1, len(ends))
+                if ends[x][0] == ends[y][0]
+                and np.arccos(np.clip(ends[x][1] @ ends[y][1], -1, 1)) < ends[x][2] + ends[y][2])
+    assert count > 0  # 1 kPa is near the funicular limit: some caps meet
+    assert st.n_merged_menisci == count

@@ -123,6 +123,17 @@ class CapillaryState:
         return float(Q.deviatoric_scalar(self.sigma_cap))
 
     @property
+    def n_merged_menisci(self) -> int:
+        """Pairs of bridges whose wetted caps overlap on a sphere they share: there the
+        two menisci meet, and the liquid is no longer in separate pendular bridges (the
+        onset of the funicular regime, outside this model). Caps of half-angles delta_a,
+        delta_b about axes a, b overlap when the angle between a and b is below
+        delta_a + delta_b. 0 in the pendular regime."""
+        if not hasattr(self, "_n_merged"):
+            self._n_merged = _merged_menisci(self.bridges)
+        return self._n_merged
+
+    @property
     def p_bishop(self) -> float:
         """Bishop's estimate of the mean capillary stress, -uc Sr [Pa]."""
         return -self.suction * self.saturation
@@ -199,3 +210,30 @@ def capillary_state(packing: Packing, suction: float,
     d = _core.capillary_state(packing._inner, *s, bool(exact),
                               None if cache_dir is None else os.fspath(cache_dir))
     return CapillaryState(d)
+
+
+def _merged_menisci(bridges: dict) -> int:
+    """Count the pairs of bridges whose caps overlap on a common sphere (vectorised: the
+    caps of each sphere padded to the largest count, compared all against all)."""
+    i = np.asarray(bridges["i"], dtype=np.int64)
+    if i.size < 2:
+        return 0
+    j = np.asarray(bridges["j"], dtype=np.int64)
+    b = np.asarray(bridges["branch"], dtype=float).reshape(-1, 3)
+    e = b / np.linalg.norm(b, axis=1, keepdims=True)
+    sphere = np.concatenate([i, j])
+    axis = np.concatenate([e, -e])
+    delta = np.concatenate([np.asarray(bridges["delta1"], float), np.asarray(bridges["delta2"], float)])
+    order = np.argsort(sphere, kind="stable")
+    sphere, axis, delta = sphere[order], axis[order], delta[order]
+    _, start, count = np.unique(sphere, return_index=True, return_counts=True)
+    k = int(count.max())
+    slot = np.arange(sphere.size) - np.repeat(start, count)
+    group = np.repeat(np.arange(start.size), count)
+    ax = np.zeros((start.size, k, 3))
+    de = np.full((start.size, k), -np.inf)  # empty slots never overlap
+    ax[group, slot] = axis
+    de[group, slot] = delta
+    cos = np.clip(np.einsum("gad,gbd->gab", ax, ax), -1.0, 1.0)
+    overlap = np.arccos(cos) < de[:, :, None] + de[:, None, :]
+    return int(np.triu(overlap, k=1).sum())
