@@ -22,7 +22,10 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "python"))
+try:  # the installed package (pip install .); else the source tree of a develop build
+    import pendular  # noqa: F401
+except ImportError:
+    sys.path.insert(0, str(ROOT / "python"))
 
 try:
     import tomllib
