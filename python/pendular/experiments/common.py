@@ -29,7 +29,7 @@ try:  # the wet-DEM module registers n_contact_bridges, void_volume_m3, ... (whe
 except ImportError:
     _wet = None
 
-__all__ = ["DemExperiment", "d_mean", "build_simulation", "prepare_isotropic",
+__all__ = ["DemExperiment", "equilibrium_rows", "d_mean", "build_simulation", "prepare_isotropic",
            "equilibrate", "triaxial", "state_row", "capillary_columns", "set_suction",
            "vtk_frame", "quasi_static_rate", "equilibrium_error", "bridge_rows"]
 
@@ -60,6 +60,15 @@ class DemExperiment(Experiment):
 
     def vtk_data(self, sim):
         return vtk_frame(sim)
+
+
+def equilibrium_rows(table, stage: str) -> dict:
+    """The rows of a run's table recorded in equilibrium (``equilibrium == 1``) during
+    ``stage``, every column filtered alike."""
+    st = np.asarray(table["stage"]) if "stage" in table else np.array([])
+    eq = np.asarray(table.get("equilibrium", np.zeros(len(st))))
+    mask = (st == stage) & (eq == 1)
+    return {k: np.asarray(v)[mask] for k, v in table.items()}
 
 
 # ----------------------------------------------------------------------- building

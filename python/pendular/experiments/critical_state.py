@@ -86,7 +86,7 @@ class CriticalState(W.DemExperiment):
 
     def finish(self, sim, ctx):
         t = ctx.table()
-        wet = _equilibrium_rows(t, "hydraulic")
+        wet = W.equilibrium_rows(t, "hydraulic")
         if len(wet.get("step", [])) == 0:
             return
         plots.fig06(wet, ctx.out / "fig06.png")
@@ -111,13 +111,6 @@ def _bridge_table(ctx, reset: bool) -> TimeSeries:
     return TimeSeries(path, {"experiment": "critical_state", "content": "one_row_per_bridge"})
 
 
-def _equilibrium_rows(table, stage: str) -> dict:
-    st = np.asarray(table["stage"]) if "stage" in table else np.array([])
-    eq = np.asarray(table.get("equilibrium", np.zeros(len(st))))
-    mask = (st == stage) & (eq == 1)
-    return {k: np.asarray(v)[mask] for k, v in table.items()}
-
-
 def summary(table) -> dict:
     """The numbers of Section 4.2 from a run's table: the critical state reached (q/p,
     e, fabric), and per suction Sr, t/m of mu_Ssw and of the fabric with their relative
@@ -137,7 +130,7 @@ def summary(table) -> dict:
             "lateral_stress_Pa": float(0.5 * (last["sigma_xx_Pa"] + last["sigma_zz_Pa"])),
             "strain_rate_per_s": float(last["strain_rate_per_s"]),
         }
-    wet = _equilibrium_rows(table, "hydraulic")
+    wet = W.equilibrium_rows(table, "hydraulic")
     rows = []
     for n in range(len(wet.get("step", []))):
         r = {k: v[n] for k, v in wet.items()}

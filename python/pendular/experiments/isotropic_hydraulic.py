@@ -78,7 +78,7 @@ class IsotropicHydraulic(W.DemExperiment):
 
     def finish(self, sim, ctx):
         t = ctx.table()
-        wet = _equilibrium_rows(t, "hydraulic")
+        wet = W.equilibrium_rows(t, "hydraulic")
         if len(wet.get("step", [])) == 0:
             return
         plots.fig04(wet, ctx.out / "fig04.png")
@@ -86,18 +86,11 @@ class IsotropicHydraulic(W.DemExperiment):
         write_text(ctx.out / "summary.json", json.dumps(summary(t), indent=2) + "\n")
 
 
-def _equilibrium_rows(table, stage: str) -> dict:
-    st = np.asarray(table["stage"])
-    eq = np.asarray(table["equilibrium"]) if "equilibrium" in table else np.ones(len(st))
-    mask = (st == stage) & (eq == 1)
-    return {k: np.asarray(v)[mask] for k, v in table.items()}
-
-
 def summary(table) -> dict:
     """The isotropic state (e, Z, stress) and per suction Sr, number of bridges, p_cap
     (Eq. 25), p_cap_DEM (Eq. 32), -uc Sr, t/m of each microstructure tensor, the total
     stress held and the trace-identity residual."""
-    dry = _equilibrium_rows(table, "prepare")
+    dry = W.equilibrium_rows(table, "prepare")
     out: dict = {}
     if len(dry.get("step", [])):
         out["isotropic"] = {"void_ratio": float(dry["void_ratio"][-1]),
@@ -105,7 +98,7 @@ def summary(table) -> dict:
                             "p_Pa": float(dry["p_Pa"][-1]),
                             "n_particles": int(dry["n_particles"][-1]),
                             "dt_s": float(dry["dt_s"][-1])}
-    wet = _equilibrium_rows(table, "hydraulic")
+    wet = W.equilibrium_rows(table, "hydraulic")
     rows = []
     for n in range(len(wet.get("step", []))):
         r = {k: v[n] for k, v in wet.items()}
