@@ -101,13 +101,12 @@ def main(argv=None):
                       "exponent_wall_2t": fit_exponent([r["n"] for r in rs], [r["wall_s_per_step_2t"] for r in rs])}
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
     run_peers.atomic_write(a.out, json.dumps({"machine": info, "args": vars(a), "rows": rows, "fits": fits}, indent=1) + "\n")
-    lines = ["| case | N | p-steps/cpu-s (1 t) | p-steps/s 1 t | p-steps/s 2 t | speed-up | pairs/N | bridges/N | heap B/N | VmHWM B/N | integrate / neighbor / contact / bridges / gather (1 t, % of wall) | load |",
+    lines = ["| case | N | p-steps/cpu-s (1 t) | p-steps/s 1 t | p-steps/s 2 t | speed-up | pairs/N | bridges/N | heap B/N | VmHWM B/N | integrate / neighbor / pair pass (1 t, % of wall) | load |",
              "|---" * 12 + "|"]
     for r in rows:
         st = r["stage_s_1t"]
         tot = sum(st.values()) or 1.0
-        split = " / ".join("%.0f" % (100 * st[k]) + "" for k in ("integrate", "neighbor", "contact", "bridges", "gather"))
-        split = " / ".join("%.0f" % (100 * st[k] / tot) for k in ("integrate", "neighbor", "contact", "bridges", "gather"))
+        split = " / ".join("%.0f" % (100 * st[k] / tot) for k in ("integrate", "neighbor", "pairs"))
         lines.append("| %s | %d | %.3g | %.3g | %.3g | %.2f | %.2f | %.2f | %.0f | %.0f | %s | %s |" % (
             r["case"], r["n"], r["rate_cpu_1t"], r["rate_1t"], r["rate_2t"], r["speedup_wall"], r["pairs_per_sphere"],
             r["bridges_per_sphere"], r["heap_bytes_per_sphere"], r["vm_hwm_bytes_per_sphere"], split, r["loadavg"]))

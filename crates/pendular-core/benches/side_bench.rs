@@ -121,7 +121,7 @@ fn main() {
             "{{\"code\": \"pendular\", \"case\": \"{case}\", \"n\": {n}, \"workers\": {t}, \"warmup\": {warmup}, \"steps\": {steps}, \
 \"wall_s\": {wall:.6}, \"cpu_s\": {cpu:.3}, \"particle_steps_per_s\": {:.6e}, \"particle_steps_per_cpu_s\": {}, \
 \"rebuilds\": {}, \"pairs\": {}, \"contacts\": {}, \"bridges\": {}, \"memory_bytes_per_particle\": {:.1}, \"vm_hwm_kib\": {}, \"vm_rss_kib\": {}, \
-\"setup_s\": {setup:.3}, \"stage_s\": {{\"integrate\": {:.6}, \"neighbor\": {:.6}, \"contact\": {:.6}, \"bridges\": {:.6}, \"gather\": {:.6}}}, \
+\"setup_s\": {setup:.3}, \"stage_s\": {{\"integrate\": {:.6}, \"neighbor\": {:.6}, \"pairs\": {:.6}, \"extra\": {:.6}}}, \
 \"checksum\": \"{h:016x}\", \"loadavg\": \"{}\"}}",
             ps / wall,
             // CPU time comes in 10 ms ticks: a very short run can show none (JSON null).
@@ -135,9 +135,8 @@ fn main() {
             status_kib("VmRSS:"),
             st.integrate,
             st.neighbor,
-            st.contact,
+            st.pairs,
             st.extra,
-            st.gather,
             load.split_whitespace().take(3).collect::<Vec<_>>().join(" ")
         );
     }

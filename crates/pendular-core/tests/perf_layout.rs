@@ -1,5 +1,5 @@
-//! The performance-related contracts of the pair loop: per-pair result columns (a law
-//! without torques stores none and its gather adds none), the assembled `forces()` view
+//! The performance-related contracts of the pair loop: per-pair result columns (no law
+//! stores per-pair torques; a law without torques adds none), the assembled `forces()` view
 //! agrees with the columns, and the stage timers account for the step loop.
 use pendular_core::contact::{Material, PairForce, PairGeometry, PairLaw};
 use pendular_core::geometry::scale;
@@ -72,9 +72,8 @@ fn a_law_without_torques_stores_none_and_moves_the_particles_the_same() {
     b.run(200).unwrap();
     let sa = a.part::<Central>().unwrap();
     let sb = b.part::<CentralNoTorque>().unwrap();
-    assert_eq!(sa.torque.len(), a.pairs().len());
-    assert!(sb.torque.is_empty(), "HAS_TORQUE = false keeps no torque column");
-    assert!(sb.heap_bytes() < sa.heap_bytes());
+    // No slot stores per-pair torques (the pass adds them straight into the particles).
+    assert_eq!(sb.heap_bytes(), sa.heap_bytes());
     // Skipping the zero torques changes no bit of the motion.
     assert_eq!(a.positions(), b.positions());
     assert_eq!(a.forces(), b.forces());
@@ -89,14 +88,22 @@ fn assembled_forces_match_the_columns() {
     s.add_pair_part(Box::new(LawSlot::new(CentralNoTorque(Central { f0: 1e-4, torque_free: true })))).unwrap();
     s.run(50).unwrap();
     let slot = s.contact_part();
-    let fs = slot.forces();
+    let fs = slot.forces(&s.context());
+    let geo = s.pair_geometries();
     assert_eq!(fs.len(), s.pairs().len());
     let mut n_active = 0;
     for (k, f) in fs.iter().enumerate() {
         assert_eq!(f.force, slot.force[k]);
         assert_eq!(f.active, slot.active[k]);
-        assert_eq!([f.torque1, f.torque2], slot.torque[k]);
-        assert_eq!(*f, slot.pair_force(k));
+        assert_eq!(*f, slot.pair_force(k, &geo[k]));
+        // The torques are recomputed from the force at the contact point:
+        // T_k = -(R_k - overlap/2) n x F.
+        let g = &geo[k];
+        let nxf = pendular_core::geometry::cross(g.normal, f.force);
+        let a1 = g.r1 + 0.5 * g.gap;
+        for x in 0..3 {
+            assert!((f.torque1[x] + a1 * nxf[x]).abs() <= 1e-15 * a1 * pendular_core::geometry::norm(f.force));
+        }
         n_active += f.active as usize;
     }
     assert_eq!(n_active, s.contact_count());
@@ -114,12 +121,13 @@ fn stage_timers_account_for_the_run() {
     s.run(300).unwrap();
     let wall = t0.elapsed().as_secs_f64();
     let st = s.stage_times();
-    let sum = st.integrate + st.neighbor + st.contact + st.extra + st.gather;
-    assert!(st.integrate > 0.0 && st.contact > 0.0 && st.extra > 0.0 && st.gather > 0.0, "{st:?}");
+    let sum = st.integrate + st.neighbor + st.pairs + st.extra;
+    // One extra law runs fused with the contact law: no separate pass.
+    assert!(st.integrate > 0.0 && st.pairs > 0.0 && st.extra == 0.0, "{st:?}");
     // The stages are timed inside the run, so their sum cannot exceed it; the untimed
     // rest (loop, stress sum for the check) is small, but on a shared machine only the
     // upper bound is a safe assertion.
     assert!(sum <= wall, "{sum} > {wall}");
     s.reset_stage_times();
-    assert_eq!(s.stage_times().contact, 0.0);
+    assert_eq!(s.stage_times().pairs, 0.0);
 }

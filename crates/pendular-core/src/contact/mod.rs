@@ -83,6 +83,14 @@ pub trait PairLaw: Send + Sync + Clone + 'static {
     /// Force and torques of one pair; updates the pair's history.
     fn evaluate(&self, g: &PairGeometry, h: &mut Self::History) -> PairForce;
 
+    /// Torques on particles 1 and 2 [N m] of a pair acting with `force` on particle 2
+    /// [N] in geometry `g`, recomputed for analysis and state files (the step itself
+    /// adds those of [`Self::evaluate`] and stores no per-pair torques). Default: none,
+    /// a central force.
+    fn torques(&self, _g: &PairGeometry, _force: Vec3) -> (Vec3, Vec3) {
+        ([0.0; 3], [0.0; 3])
+    }
+
     /// The history seen from the other particle, for when a rebuild swaps the pair's
     /// roles (1 <-> 2). Vectors attached to particle 2 change sign, for example.
     fn flip_history(h: &Self::History) -> Self::History;
@@ -233,6 +241,17 @@ impl PairLaw for LinearCoulomb {
             stiffness: kn,
             active: true,
         }
+    }
+
+    /// The contact force acts at the contact point, `a_k = R_k - overlap/2` from each
+    /// centre along the normal: `T_k = -a_k n x F` (the normal part adds nothing).
+    fn torques(&self, g: &PairGeometry, force: Vec3) -> (Vec3, Vec3) {
+        if force == [0.0; 3] {
+            return ([0.0; 3], [0.0; 3]);
+        }
+        let overlap = -g.gap;
+        let nxf = cross(g.normal, force);
+        (scale(nxf, -(g.r1 - 0.5 * overlap)), scale(nxf, -(g.r2 - 0.5 * overlap)))
     }
 
     fn flip_history(h: &ContactHistory) -> ContactHistory {

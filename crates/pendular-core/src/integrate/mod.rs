@@ -26,15 +26,12 @@ pub fn time_step(m_min: f64, kn_max: f64, safety: f64) -> f64 {
     safety * (m_min / kn_max).sqrt()
 }
 
+/// `sign(x)` in {-1, 0, 1} (0 for 0 and NaN), without branches: the sign of a mid-step
+/// velocity is as good as random, and mispredicted branches cost more than the
+/// integration itself.
 #[inline(always)]
 fn sign(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
+    (x > 0.0) as u8 as f64 - (x < 0.0) as u8 as f64
 }
 
 /// Cundall's local non-viscous damping of an acceleration [m/s² or rad/s²], component by

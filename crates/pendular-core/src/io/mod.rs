@@ -28,7 +28,8 @@
 //! reference reduced positions, then the pairs as `u32 i, u32 j, 3 i32 shift`); then
 //! per pair law (contact first): name (`u32` length + UTF-8), parameters (`u64` count +
 //! `f64`s), values per history (`u64`) and the histories, the last pass's per-pair
-//! results (force on 2 N, torque on 1 and 2 N m, stiffness N/m, `u8` active), the
+//! results (force on 2 N, torque on 1 and 2 N m recomputed from the force and the
+//! geometry, informational: a load does not read them back; stiffness N/m, `u8` active), the
 //! law's stress part (9 `f64`, Pa) and stiffness (3 `f64`, Pa); finally `END\n`.
 //! Saving everything the next step reads makes a resumed run bit-identical.
 
@@ -248,7 +249,7 @@ impl<'a> R<'a> {
     }
 }
 
-fn write_part(w: &mut W, part: &dyn PairPart) {
+fn write_part(w: &mut W, part: &dyn PairPart, ctx: &crate::simulation::PassContext<'_>) {
     let name = part.name().as_bytes();
     w.u32(name.len() as u32);
     w.0.extend_from_slice(name);
@@ -257,7 +258,7 @@ fn write_part(w: &mut W, part: &dyn PairPart) {
     w.fs(&params);
     w.u64(part.history_len() as u64);
     w.fs(&part.histories_to_f64());
-    for f in part.forces() {
+    for f in part.forces(ctx) {
         w.fs(&f.force);
         w.fs(&f.torque1);
         w.fs(&f.torque2);
@@ -328,9 +329,10 @@ pub fn state_to_bytes(sim: &Simulation) -> Vec<u8> {
             w.i32(s);
         }
     }
-    write_part(&mut w, &sim.contact);
+    let ctx = sim.context();
+    write_part(&mut w, &sim.contact, &ctx);
     for e in &sim.extras {
-        write_part(&mut w, e.as_ref());
+        write_part(&mut w, e.as_ref(), &ctx);
     }
     w.0.extend_from_slice(b"END\n");
     w.0
@@ -435,10 +437,11 @@ pub fn state_from_bytes(bytes: &[u8], factory: PartFactory<'_>, threads: Option<
     sim.control.rates = rates;
     sim.control.integral = integral;
     sim.nl.skin = nl_skin;
-    let cellv = sim.cell;
-    sim.nl.install(pairs, n, &ref_positions, &cellv, max_cutoff);
+    // Installed as at its build (reference positions and edges), so the slab schedule,
+    // hence the order of every force sum, is the one the saved run had.
+    let ref_cell = crate::geometry::PeriodicCell::new(ref_lengths)?;
+    sim.nl.install(pairs, n, &ref_positions, &ref_cell, max_cutoff);
     sim.nl.builds = builds;
-    sim.nl.ref_lengths = ref_lengths;
     sim.extras.clear();
     for k in 0..nparts {
         let len = r.u32()? as usize;

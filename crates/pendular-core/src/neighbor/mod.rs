@@ -8,9 +8,8 @@
 //! [`NeighborList::needs_rebuild`] bounds that shrinkage by twice the largest particle
 //! displacement plus what the cell's compression does to the longest listed distance.
 //!
-//! Pairs are sorted by `i`, then `j`, then shift. Each particle finds the pairs where it
-//! is `j` through a CSR index, so forces can be gathered per particle in a fixed order
-//! (deterministic, no atomics).
+//! Pairs are sorted by `i`, then `j`, then shift, and split into slabs of particles
+//! ([`SlabSchedule`]) for the coloured force pass: deterministic, no atomics.
 use crate::geometry::{dot, wrap_unit, PeriodicCell, Shift, Vec3};
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -34,10 +33,6 @@ pub struct NeighborList {
     pub pairs: Vec<Pair>,
     /// CSR offsets: the pairs with `i == p` are `pairs[i_offsets[p]..i_offsets[p+1]]`.
     pub i_offsets: Vec<u32>,
-    /// CSR offsets into [`Self::j_pairs`] for the pairs where `j == p`.
-    pub j_offsets: Vec<u32>,
-    /// Indices of the pairs where each particle is `j`, grouped per particle, ascending.
-    pub j_pairs: Vec<u32>,
     /// Verlet skin [m].
     pub skin: f64,
     /// Largest pair cutoff `R_i + R_j + range + skin` [m] over the packing.
@@ -48,6 +43,87 @@ pub struct NeighborList {
     pub ref_lengths: Vec3,
     /// Number of builds so far.
     pub builds: u64,
+    /// The slabs of the coloured force pass, made with every build.
+    pub schedule: SlabSchedule,
+}
+
+/// A split of the particles (in their sorted order) into contiguous slabs for the
+/// coloured, deterministic force pass. Slab `s` owns particles
+/// `particle_offsets[s]..particle_offsets[s+1]` and the pairs whose `i` it owns,
+/// `pair_offsets[s]..pair_offsets[s+1]` (pairs are sorted by `i`).
+///
+/// Invariant (checked when the schedule is made): with `S > 1` slabs, `S` is a multiple
+/// of 3 and every pair joins particles of the same slab or of neighbouring slabs on the
+/// ring `0..S` (`s_j - s_i ≡ -1, 0, 1 mod S`). Slabs of one colour (`s mod 3`) are then at
+/// least 3 apart on the ring, so the particles their pairs touch are disjoint: they can
+/// add forces into particles concurrently without atomics, and the sum into each
+/// particle has an order fixed by the pair list alone (colour, slab, pair).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SlabSchedule {
+    /// Particle offsets of the slabs (`S + 1` entries).
+    pub particle_offsets: Vec<u32>,
+    /// Pair offsets of the slabs (`S + 1` entries).
+    pub pair_offsets: Vec<u32>,
+}
+
+impl SlabSchedule {
+    /// One slab holding every particle and pair (a serial pass).
+    pub fn single(n: usize, npairs: usize) -> Self {
+        Self { particle_offsets: vec![0, n as u32], pair_offsets: vec![0, npairs as u32] }
+    }
+    /// Number of slabs `S`.
+    pub fn slabs(&self) -> usize {
+        self.particle_offsets.len().saturating_sub(1)
+    }
+    /// Number of colours: 3, or 1 for a single slab.
+    pub fn colours(&self) -> usize {
+        if self.slabs() > 1 {
+            3
+        } else {
+            1
+        }
+    }
+
+    /// The schedule for `pairs` (sorted by `i`, CSR offsets `i_offsets`) of particles at
+    /// reduced positions `reduced` (wrapped, in the sorted order of the build) in a cell
+    /// of edges `lengths` [m], searched with cells of at least `max_cutoff` [m]: the
+    /// z-layers of that grid grouped into `3 floor(nz / 3)` slabs. Falls back to a single
+    /// slab when the particles are not in z-layer order or some pair breaks the
+    /// invariant (never wrong, only serial). A pure function of its inputs, so a state
+    /// file reloaded gets the same schedule, hence the same bits.
+    pub fn new(pairs: &[Pair], i_offsets: &[u32], reduced: &[Vec3], lengths: Vec3, max_cutoff: f64) -> Self {
+        let n = reduced.len();
+        let single = Self::single(n, pairs.len());
+        let Some(dims) = grid_dims(lengths, max_cutoff) else { return single };
+        let nz = dims[2];
+        let ns = 3 * (nz / 3);
+        if ns < 6 {
+            return single;
+        }
+        let slab_of = |s: &Vec3| cell_coords(*s, dims)[2] * ns / nz;
+        let slab: Vec<u32> = reduced.par_iter().with_min_len(4096).map(|s| slab_of(s) as u32).collect();
+        if slab.windows(2).any(|w| w[1] < w[0]) {
+            return single;
+        }
+        let ok = pairs.par_iter().with_min_len(4096).all(|p| {
+            let d = (slab[p.j as usize] as usize + ns - slab[p.i as usize] as usize) % ns;
+            d == 0 || d == 1 || d == ns - 1
+        });
+        if !ok {
+            return single;
+        }
+        let mut particle_offsets = vec![0u32; ns + 1];
+        let mut q = 0usize;
+        for s in 0..ns {
+            while q < n && (slab[q] as usize) < s {
+                q += 1;
+            }
+            particle_offsets[s] = q as u32;
+        }
+        particle_offsets[ns] = n as u32;
+        let pair_offsets = particle_offsets.iter().map(|&q| i_offsets[q as usize]).collect();
+        Self { particle_offsets, pair_offsets }
+    }
 }
 
 /// Cells per axis for a grid of cells at least `size` [m] wide, or `None` when some axis
@@ -218,26 +294,15 @@ impl NeighborList {
     /// `cell`, and build the CSR indices.
     pub fn install(&mut self, pairs: Vec<Pair>, n: usize, reduced: &[Vec3], cell: &PeriodicCell, max_cutoff: f64) {
         let mut i_off = vec![0u32; n + 1];
-        let mut j_off = vec![0u32; n + 1];
         for p in &pairs {
             i_off[p.i as usize + 1] += 1;
-            j_off[p.j as usize + 1] += 1;
         }
         for k in 0..n {
             i_off[k + 1] += i_off[k];
-            j_off[k + 1] += j_off[k];
         }
-        let mut fill = j_off.clone();
-        let mut j_pairs = vec![0u32; pairs.len()];
-        for (k, p) in pairs.iter().enumerate() {
-            let f = &mut fill[p.j as usize];
-            j_pairs[*f as usize] = k as u32;
-            *f += 1;
-        }
+        self.schedule = SlabSchedule::new(&pairs, &i_off, reduced, cell.lengths, max_cutoff);
         self.pairs = pairs;
         self.i_offsets = i_off;
-        self.j_offsets = j_off;
-        self.j_pairs = j_pairs;
         self.max_cutoff = max_cutoff;
         self.ref_positions.clear();
         self.ref_positions.extend_from_slice(reduced);

@@ -1,16 +1,20 @@
 //! The generic pair loop: [`LawSlot`] holds one pair law, its per-pair histories and
-//! forces and its stress part; [`PairPart`] is the object-safe face the simulation
+//! results and its stress part; [`PairPart`] is the object-safe face the simulation
 //! drives, so laws of different types (contact, capillary) sit side by side.
-use crate::contact::{PairForce, PairGeometry, PairLaw};
+//!
+//! The pass is *coloured*: the pairs are split into slabs of particles
+//! ([`SlabSchedule`]), slabs of one colour run in parallel, and each pair adds its force
+//! and torques straight into both particles (no per-pair torque storage, no separate
+//! gather). The contact law and the first extra law (the capillary bridges) run in one
+//! loop, [`PairPart::pass_with_contact`], monomorphised for the extra law's type. The
+//! accumulation order is fixed by the pair list and the schedule, never by the threads.
+use crate::contact::{LinearCoulomb, PairForce, PairGeometry, PairLaw};
+use crate::neighbor::SlabSchedule;
 use crate::geometry::{add_outer, dot, Mat3, Vec3, ZERO_MAT};
 use crate::neighbor::Pair;
 use crate::InvalidInput;
 use rayon::prelude::*;
 use std::any::Any;
-
-/// Pairs per work item of the parallel pair loop. Fixed (not derived from the thread
-/// count) so partial sums, hence stresses, are the same bits for any number of threads.
-pub const PAIR_CHUNK: usize = 2048;
 
 /// What one pass over the pairs reads: particle state and the cell.
 #[derive(Clone, Copy)]
@@ -78,26 +82,24 @@ pub trait PairPart: Send + Sync {
     fn name(&self) -> &'static str;
     /// Interaction range beyond contact [m] for radii `r1`, `r2` [m].
     fn range(&self, r1: f64, r2: f64) -> f64;
-    /// Evaluate every pair: forces, histories, stress part and stiffness.
-    fn compute(&mut self, c: &PassContext<'_>);
-    /// Per-pair results of the last pass (same order as the pair list), assembled from
-    /// the slot's columns. `stiffness` is 0: only its sum ([`Self::stiffness`]) is kept.
-    fn forces(&self) -> Vec<PairForce> {
-        (0..self.columns().force.len()).map(|k| self.pair_force(k)).collect()
+    /// One coloured pass of the contact law and this law together, pair by pair (the
+    /// pair geometry is computed once for both): forces, histories, stress parts and
+    /// stiffness of both, and each pair's forces and torques added into `force`,
+    /// `torque` (per particle [N], [N m]) in the schedule's fixed order.
+    fn pass_with_contact(&mut self, contact: &mut LawSlot<LinearCoulomb>, c: &PassContext<'_>, sched: &SlabSchedule, force: &mut [Vec3], torque: &mut [Vec3]);
+    /// A coloured pass of this law alone, adding into `force`, `torque` (a third or
+    /// further law: the contact law and the first extra law run fused).
+    fn pass_alone(&mut self, c: &PassContext<'_>, sched: &SlabSchedule, force: &mut [Vec3], torque: &mut [Vec3]);
+    /// The result of pair `k` of the last pass, whose current geometry is `g`; torques are
+    /// recomputed from the force ([`PairLaw::torques`]); `stiffness` is 0: only its sum
+    /// ([`Self::stiffness`]) is kept.
+    fn pair_force(&self, k: usize, g: &PairGeometry) -> PairForce;
+    /// Per-pair results of the last pass (same order as the pair list), with the pair
+    /// geometries of `c` for the torques.
+    fn forces(&self, c: &PassContext<'_>) -> Vec<PairForce> {
+        c.pairs.iter().enumerate().map(|(k, p)| self.pair_force(k, &pair_geometry(c, p))).collect()
     }
-    /// The result of pair `k` of the last pass (`stiffness` 0, as in [`Self::forces`]).
-    fn pair_force(&self, k: usize) -> PairForce {
-        let c = self.columns();
-        let t = c.torque.get(k).copied().unwrap_or([[0.0; 3]; 2]);
-        PairForce {
-            force: c.force[k],
-            torque1: t[0],
-            torque2: t[1],
-            stiffness: 0.0,
-            active: c.active[k],
-        }
-    }
-    /// The per-pair columns of the last pass (what the gather reads).
+    /// The per-pair columns of the last pass.
     fn columns(&self) -> ForceColumns<'_>;
     /// Heap memory of the per-pair arrays (histories, results) [bytes] (capacities).
     fn heap_bytes(&self) -> usize;
@@ -113,7 +115,8 @@ pub trait PairPart: Send + Sync {
     fn history_len(&self) -> usize;
     /// All histories, pair after pair.
     fn histories_to_f64(&self) -> Vec<f64>;
-    /// Restore histories (and the results of the last pass) from a state file.
+    /// Restore histories (and the results of the last pass) from a state file; the
+    /// per-pair torques of `forces` are not kept (they are recomputed when asked for).
     fn restore(&mut self, histories: &[f64], forces: Vec<PairForce>, stress: Mat3, stiffness: Vec3) -> Result<(), InvalidInput>;
     /// The law's parameters (for state files).
     fn params_to_f64(&self) -> Vec<f64>;
@@ -130,29 +133,23 @@ pub trait PairPart: Send + Sync {
 pub struct ForceColumns<'a> {
     /// Force on particle 2 [N] (zero for an inactive pair).
     pub force: &'a [Vec3],
-    /// Torques on particles 1 and 2 [N m]; empty for a law without torques
-    /// ([`PairLaw::HAS_TORQUE`] false).
-    pub torque: &'a [[Vec3; 2]],
     /// Whether the pair acted (contact, bridge).
     pub active: &'a [bool],
 }
 
-/// One pair law with its per-pair storage. The pass runs in parallel over fixed chunks
-/// of pairs; each chunk writes its own forces and a partial stress sum, and the partial
-/// sums are added in chunk order.
+/// One pair law with its per-pair storage. The pass runs over the slabs of a
+/// [`SlabSchedule`]; each slab writes its own pairs' results and a partial stress sum,
+/// and the partial sums are added in slab order.
 #[derive(Debug, Clone)]
 pub struct LawSlot<L: PairLaw> {
     /// The law and its parameters.
     pub law: L,
     /// Per-pair histories (pair-list order).
     pub history: Vec<L::History>,
-    /// Per-pair force on particle 2 of the last pass [N] (zero where inactive).
-    /// Columns rather than one `PairForce` per pair: the gather reads only these, and a
-    /// law without torques stores none.
+    /// Per-pair force on particle 2 of the last pass [N] (zero where inactive). The step
+    /// does not read it (forces go straight to the particles); it is kept for analysis,
+    /// the unbalanced force and state files.
     pub force: Vec<Vec3>,
-    /// Per-pair torques on particles 1 and 2 of the last pass [N m]; empty when
-    /// `L::HAS_TORQUE` is false.
-    pub torque: Vec<[Vec3; 2]>,
     /// Whether each pair was active in the last pass.
     pub active: Vec<bool>,
     partials: Vec<[f64; 12]>,
@@ -163,16 +160,7 @@ pub struct LawSlot<L: PairLaw> {
 impl<L: PairLaw> LawSlot<L> {
     /// A slot for `law` with no pairs yet.
     pub fn new(law: L) -> Self {
-        Self {
-            law,
-            history: Vec::new(),
-            force: Vec::new(),
-            torque: Vec::new(),
-            active: Vec::new(),
-            partials: Vec::new(),
-            stress: ZERO_MAT,
-            stiffness: [0.0; 3],
-        }
+        Self { law, history: Vec::new(), force: Vec::new(), active: Vec::new(), partials: Vec::new(), stress: ZERO_MAT, stiffness: [0.0; 3] }
     }
 
     /// Size the per-pair arrays for `n` pairs (fresh pairs get defaults).
@@ -180,8 +168,22 @@ impl<L: PairLaw> LawSlot<L> {
         self.history.resize(n, L::History::default());
         self.force.resize(n, [0.0; 3]);
         self.active.resize(n, false);
-        if L::HAS_TORQUE {
-            self.torque.resize(n, [[0.0; 3]; 2]);
+    }
+
+    /// Stress and stiffness from the per-slab partial sums, added in slab order.
+    fn finish(&mut self, volume: f64) {
+        let mut sum = [0.0f64; 12];
+        for a in &self.partials {
+            for k in 0..12 {
+                sum[k] += a[k];
+            }
+        }
+        let inv_v = 1.0 / volume;
+        for p in 0..3 {
+            for q in 0..3 {
+                self.stress[p][q] = sum[3 * p + q] * inv_v;
+            }
+            self.stiffness[p] = sum[9 + p] * inv_v;
         }
     }
 }
@@ -194,51 +196,27 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
         self.law.range(r1, r2)
     }
 
-    fn compute(&mut self, c: &PassContext<'_>) {
-        let n = c.pairs.len();
-        self.resize(n);
-        self.partials.resize(n.div_ceil(PAIR_CHUNK), [0.0; 12]);
-        let law = &self.law;
-        let base = c
-            .pairs
-            .par_chunks(PAIR_CHUNK)
-            .zip(self.force.par_chunks_mut(PAIR_CHUNK))
-            .zip(self.active.par_chunks_mut(PAIR_CHUNK))
-            .zip(self.history.par_chunks_mut(PAIR_CHUNK))
-            .zip(self.partials.par_iter_mut());
-        if L::HAS_TORQUE {
-            base.zip(self.torque.par_chunks_mut(PAIR_CHUNK))
-                .for_each(|(((((pairs, forces), active), hist), acc), torques)| pass_chunk(law, c, pairs, forces, active, hist, Some(torques), acc));
-        } else {
-            base.for_each(|((((pairs, forces), active), hist), acc)| pass_chunk(law, c, pairs, forces, active, hist, None, acc));
-        }
-        let mut sum = [0.0f64; 12];
-        for a in &self.partials {
-            for k in 0..12 {
-                sum[k] += a[k];
-            }
-        }
-        let inv_v = 1.0 / c.volume;
-        for p in 0..3 {
-            for q in 0..3 {
-                self.stress[p][q] = sum[3 * p + q] * inv_v;
-            }
-            self.stiffness[p] = sum[9 + p] * inv_v;
-        }
+    fn pass_with_contact(&mut self, contact: &mut LawSlot<LinearCoulomb>, c: &PassContext<'_>, sched: &SlabSchedule, force: &mut [Vec3], torque: &mut [Vec3]) {
+        coloured_pass::<LinearCoulomb, L, true>(contact, self, c, sched, force, torque);
+    }
+    fn pass_alone(&mut self, c: &PassContext<'_>, sched: &SlabSchedule, force: &mut [Vec3], torque: &mut [Vec3]) {
+        // The second slot is never touched when `HB` is false (no allocation either).
+        let mut none = LawSlot::new(self.law.clone());
+        coloured_pass::<L, L, false>(self, &mut none, c, sched, force, torque);
+    }
+    fn pair_force(&self, k: usize, g: &PairGeometry) -> PairForce {
+        let force = self.force[k];
+        let (torque1, torque2) = self.law.torques(g, force);
+        PairForce { force, torque1, torque2, stiffness: 0.0, active: self.active[k] }
     }
 
     fn columns(&self) -> ForceColumns<'_> {
-        ForceColumns {
-            force: &self.force,
-            torque: &self.torque,
-            active: &self.active,
-        }
+        ForceColumns { force: &self.force, active: &self.active }
     }
     fn heap_bytes(&self) -> usize {
         use std::mem::size_of;
         self.history.capacity() * size_of::<L::History>()
             + self.force.capacity() * size_of::<Vec3>()
-            + self.torque.capacity() * size_of::<[Vec3; 2]>()
             + self.active.capacity()
             + self.partials.capacity() * size_of::<[f64; 12]>()
     }
@@ -260,10 +238,10 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
                 None => L::History::default(),
             })
             .collect();
+        drop(old);
         // Results of the last pass are per pair too; keep them aligned for analysis
-        // (a flipped pair's force on "particle 2" reverses, torques swap).
+        // (a flipped pair's force on "particle 2" reverses).
         let oldf = std::mem::take(&mut self.force);
-        let oldt = std::mem::take(&mut self.torque);
         let olda = std::mem::take(&mut self.active);
         let src = |m: &Option<(u32, bool)>| m.and_then(|(k, fl)| (oldf.get(k as usize).is_some()).then_some((k as usize, fl)));
         self.force = mapping
@@ -275,16 +253,6 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
             })
             .collect();
         self.active = mapping.iter().map(|m| src(m).is_some_and(|(k, _)| olda[k])).collect();
-        if L::HAS_TORQUE {
-            self.torque = mapping
-                .iter()
-                .map(|m| match src(m) {
-                    Some((k, false)) => oldt.get(k).copied().unwrap_or_default(),
-                    Some((k, true)) => oldt.get(k).map(|t| [t[1], t[0]]).unwrap_or_default(),
-                    None => [[0.0; 3]; 2],
-                })
-                .collect();
-        }
     }
 
     fn has_state(&self, k: usize) -> bool {
@@ -319,11 +287,6 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
         }
         self.force = forces.iter().map(|f| f.force).collect();
         self.active = forces.iter().map(|f| f.active).collect();
-        self.torque = if L::HAS_TORQUE {
-            forces.iter().map(|f| [f.torque1, f.torque2]).collect()
-        } else {
-            Vec::new()
-        };
         self.stress = stress;
         self.stiffness = stiffness;
         Ok(())
@@ -353,70 +316,185 @@ pub fn moment_sum(forces: &[PairForce], branches: &[Vec3]) -> Mat3 {
     m
 }
 
-/// One chunk of a law's pass: forces, activity, torques (when the law has them) and
-/// histories of `pairs`, and the chunk's partial sums (`f ⊗ l`, then the servo
-/// stiffness per axis) into `acc`.
+/// A raw pointer to the start of an array that the workers of one colour of a
+/// [`SlabSchedule`] share. Safety rests on the schedule: within one colour no two slabs
+/// touch the same particle or the same pair (see [`SlabSchedule`]).
+#[derive(Clone, Copy)]
+struct Shared<T>(*mut T);
+// SAFETY: the pointer is only dereferenced at indices the schedule gives to one worker.
+unsafe impl<T> Send for Shared<T> {}
+unsafe impl<T> Sync for Shared<T> {}
+
+impl<T> Shared<T> {
+    fn of(v: &mut [T]) -> Self {
+        Self(v.as_mut_ptr())
+    }
+    /// Element `k`. Safety: `k` is in bounds and no other worker uses it meanwhile.
+    #[inline(always)]
+    #[allow(clippy::mut_from_ref)]
+    unsafe fn at(&self, k: usize) -> &mut T {
+        &mut *self.0.add(k)
+    }
+}
+
+/// Run `slab(s)` for every slab of `sched`: colour after colour, the slabs of one colour
+/// in parallel (they touch disjoint particles). Which thread runs a slab does not change
+/// what it computes, so results are the same bits for any thread count.
+fn for_each_slab(sched: &SlabSchedule, slab: impl Fn(usize) + Sync) {
+    let s = sched.slabs();
+    let colours = sched.colours();
+    for colour in 0..colours {
+        let count = (s - colour).div_ceil(colours);
+        (0..count).into_par_iter().for_each(|m| slab(colour + colours * m));
+    }
+}
+
+/// The coloured pass of law `A`, and of law `B` too when `HB` (one loop, the geometry of
+/// each pair computed once): each pair's forces and torques go straight into `force`,
+/// `torque` (per particle, accumulated), its results into the slots' columns, and each
+/// slab's stress and stiffness sums into the slots' partials, added in slab order.
+pub(crate) fn coloured_pass<A: PairLaw, B: PairLaw, const HB: bool>(
+    a: &mut LawSlot<A>,
+    b: &mut LawSlot<B>,
+    c: &PassContext<'_>,
+    sched: &SlabSchedule,
+    force: &mut [Vec3],
+    torque: &mut [Vec3],
+) {
+    let n = c.pairs.len();
+    assert!(sched.pair_offsets.last().is_some_and(|&e| e as usize == n), "slab schedule out of date with the pair list");
+    assert!(force.len() == c.radii.len() && torque.len() == c.radii.len());
+    let ns = sched.slabs();
+    a.resize(n);
+    a.partials.clear();
+    a.partials.resize(ns, [0.0; 12]);
+    if HB {
+        b.resize(n);
+        b.partials.clear();
+        b.partials.resize(ns, [0.0; 12]);
+    }
+    let (ha, fa, aa, pa) = (Shared::of(&mut a.history), Shared::of(&mut a.force), Shared::of(&mut a.active), Shared::of(&mut a.partials));
+    let (hb, fb, ab, pb) = (Shared::of(&mut b.history), Shared::of(&mut b.force), Shared::of(&mut b.active), Shared::of(&mut b.partials));
+    let (pf, pt) = (Shared::of(force), Shared::of(torque));
+    let (la, lb) = (&a.law, &b.law);
+    for_each_slab(sched, |s| {
+        let (k0, k1) = (sched.pair_offsets[s] as usize, sched.pair_offsets[s + 1] as usize);
+        let mut acc_a = [0.0f64; 12];
+        let mut acc_b = [0.0f64; 12];
+        for k in k0..k1 {
+            let pr = &c.pairs[k];
+            let (i, j) = (pr.i as usize, pr.j as usize);
+            let (r1, r2) = (c.radii[i], c.radii[j]);
+            let (si, sj) = (c.positions[i], c.positions[j]);
+            let l = c.lengths;
+            let br = [
+                (sj[0] - si[0] + pr.shift[0] as f64) * l[0],
+                (sj[1] - si[1] + pr.shift[1] as f64) * l[1],
+                (sj[2] - si[2] + pr.shift[2] as f64) * l[2],
+            ];
+            let d2 = dot(br, br);
+            let reach_a = r1 + r2 + la.range(r1, r2);
+            let in_a = d2 < reach_a * reach_a;
+            let in_b = HB && {
+                let reach_b = r1 + r2 + lb.range(r1, r2);
+                d2 < reach_b * reach_b
+            };
+            // SAFETY (every `at` below): pair `k` belongs to slab `s` only, and particles
+            // `i`, `j` to slabs no other slab of this colour touches (SlabSchedule).
+            unsafe {
+                if !in_a {
+                    // Beyond the law's range nothing acts: reset, before any square root.
+                    reset(ha.at(k), fa.at(k), aa.at(k));
+                }
+                if HB && !in_b {
+                    reset(hb.at(k), fb.at(k), ab.at(k));
+                }
+                if !(in_a || in_b) {
+                    continue;
+                }
+                let g = geometry_from_branch(c, pr, br);
+                let mut f = [0.0f64; 3];
+                let (mut t1, mut t2) = ([0.0f64; 3], [0.0f64; 3]);
+                if in_a {
+                    let out = la.evaluate(&g, ha.at(k));
+                    record::<A>(&out, &g, fa.at(k), aa.at(k), &mut acc_a, &mut f, &mut t1, &mut t2);
+                }
+                if in_b {
+                    let out = lb.evaluate(&g, hb.at(k));
+                    record::<B>(&out, &g, fb.at(k), ab.at(k), &mut acc_b, &mut f, &mut t1, &mut t2);
+                }
+                let (fi, fj) = (pf.at(i), pf.at(j));
+                for x in 0..3 {
+                    fi[x] -= f[x];
+                    fj[x] += f[x];
+                }
+                if A::HAS_TORQUE || (HB && B::HAS_TORQUE) {
+                    let (ti, tj) = (pt.at(i), pt.at(j));
+                    for x in 0..3 {
+                        ti[x] += t1[x];
+                        tj[x] += t2[x];
+                    }
+                }
+            }
+        }
+        // SAFETY: partial `s` belongs to slab `s` only.
+        unsafe {
+            *pa.at(s) = acc_a;
+            if HB {
+                *pb.at(s) = acc_b;
+            }
+        }
+    });
+    a.finish(c.volume);
+    if HB {
+        b.finish(c.volume);
+    }
+}
+
+/// A pair beyond a law's range: default history, no force, inactive (written only where
+/// something changes, so idle pairs cost a read, not a write-back).
+#[inline(always)]
+fn reset<H: Default + PartialEq>(h: &mut H, f: &mut Vec3, active: &mut bool) {
+    if *active {
+        *active = false;
+        *f = [0.0; 3];
+    }
+    if *h != H::default() {
+        *h = H::default();
+    }
+}
+
+/// Store one law's result for a pair and add it to the pair's sums: the force on
+/// particle 2 `f`, the torques `t1`, `t2`, and the slab's stress and stiffness `acc`.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn pass_chunk<L: PairLaw>(
-    law: &L,
-    c: &PassContext<'_>,
-    pairs: &[Pair],
-    forces: &mut [Vec3],
-    active: &mut [bool],
-    hist: &mut [L::History],
-    mut torques: Option<&mut [[Vec3; 2]]>,
-    acc: &mut [f64; 12],
-) {
-    let mut a = [0.0f64; 12];
-    for k in 0..pairs.len() {
-        // Pairs in the skin beyond the law's range are skipped before any
-        // square root: the law contract says nothing acts there.
-        let pr = &pairs[k];
-        let (i, j) = (pr.i as usize, pr.j as usize);
-        let (r1, r2) = (c.radii[i], c.radii[j]);
-        let reach = r1 + r2 + law.range(r1, r2);
-        let (si, sj) = (c.positions[i], c.positions[j]);
-        let l = c.lengths;
-        let b = [
-            (sj[0] - si[0] + pr.shift[0] as f64) * l[0],
-            (sj[1] - si[1] + pr.shift[1] as f64) * l[1],
-            (sj[2] - si[2] + pr.shift[2] as f64) * l[2],
-        ];
-        if dot(b, b) >= reach * reach {
-            hist[k] = L::History::default();
-            forces[k] = [0.0; 3];
-            active[k] = false;
-            if let Some(t) = torques.as_deref_mut() {
-                t[k] = [[0.0; 3]; 2];
-            }
-            continue;
-        }
-        let g = geometry_from_branch(c, pr, b);
-        let out = law.evaluate(&g, &mut hist[k]);
-        forces[k] = out.force;
-        active[k] = out.active;
-        if let Some(t) = torques.as_deref_mut() {
-            t[k] = [out.torque1, out.torque2];
-        } else {
-            debug_assert!(out.torque1 == [0.0; 3] && out.torque2 == [0.0; 3], "{}: HAS_TORQUE is false", L::NAME);
-        }
-        if out.active {
-            let f = out.force;
-            let b = g.branch;
-            for p in 0..3 {
-                for q in 0..3 {
-                    a[3 * p + q] += f[p] * b[q];
-                }
-            }
-            // A law without stiffness (a bridge) would add exact zeros: skip the division.
-            if out.stiffness != 0.0 {
-                let w = out.stiffness / (g.distance * g.distance);
-                for p in 0..3 {
-                    a[9 + p] += w * b[p] * b[p] * b[p] * b[p];
-                }
-            }
+fn record<L: PairLaw>(out: &PairForce, g: &PairGeometry, force: &mut Vec3, active: &mut bool, acc: &mut [f64; 12], f: &mut Vec3, t1: &mut Vec3, t2: &mut Vec3) {
+    *active = out.active;
+    if !out.active {
+        *force = [0.0; 3];
+        return;
+    }
+    *force = out.force;
+    let b = g.branch;
+    for p in 0..3 {
+        f[p] += out.force[p];
+        for q in 0..3 {
+            acc[3 * p + q] += out.force[p] * b[q];
         }
     }
-    *acc = a;
+    if L::HAS_TORQUE {
+        for x in 0..3 {
+            t1[x] += out.torque1[x];
+            t2[x] += out.torque2[x];
+        }
+    } else {
+        debug_assert!(out.torque1 == [0.0; 3] && out.torque2 == [0.0; 3], "{}: HAS_TORQUE is false", L::NAME);
+    }
+    // A law without stiffness (a bridge) would add exact zeros: skip the division.
+    if out.stiffness != 0.0 {
+        let w = out.stiffness / (g.distance * g.distance);
+        for p in 0..3 {
+            acc[9 + p] += w * b[p] * b[p] * b[p] * b[p];
+        }
+    }
 }

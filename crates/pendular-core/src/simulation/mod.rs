@@ -8,17 +8,18 @@
 //!    affinely since positions are reduced coordinates;
 //! 3. rebuild the neighbour list if the skin may be exhausted (wrap, sort by cell,
 //!    carry histories over);
-//! 4. evaluate every pair law over the pair list (parallel, per pair), gather per-particle
-//!    forces and torques in a fixed order, sum the stress parts.
+//! 4. evaluate the pair laws over the pair list in one coloured pass (slabs of one
+//!    colour in parallel), adding each pair's forces and torques straight into both
+//!    particles in an order fixed by the pair list, and sum the stress parts.
 //!
 //! Every reduction has a fixed order, so results are bit-identical for any thread count.
 pub mod experiments;
 pub mod law_slot;
 mod wet;
 #[cfg(test)]
-mod gather_tests;
+mod pass_tests;
 
-pub use law_slot::{ForceColumns, LawSlot, PairPart, PassContext, PAIR_CHUNK};
+pub use law_slot::{ForceColumns, LawSlot, PairPart, PassContext};
 
 use crate::analysis::stress as st;
 use crate::contact::{check_friction, LinearCoulomb, Material, PairForce};
@@ -156,12 +157,11 @@ pub struct StageTimes {
     pub integrate: f64,
     /// Neighbour-list rebuilds: wrap, spatial sort, cell lists, history matching [s].
     pub neighbor: f64,
-    /// Contact-law pass over the pairs (forces, histories, stress part) [s].
-    pub contact: f64,
-    /// Passes of the extra laws (the capillary bridges) [s].
+    /// The coloured pair pass: the contact law and the first extra law (the capillary
+    /// bridges) fused, forces added straight into the particles [s].
+    pub pairs: f64,
+    /// Passes of further extra laws (a third law and beyond) [s].
     pub extra: f64,
-    /// Per-particle gather of the pair forces and torques [s].
-    pub gather: f64,
 }
 
 /// A DEM simulation of spheres in a deformable periodic cell.
@@ -409,7 +409,9 @@ impl Simulation {
         self.nl.install(pairs, n, &self.p.pos, &cell, max_cutoff);
     }
 
-    fn context(&self) -> PassContext<'_> {
+    /// What a pass over the pairs reads, at the current state (for analysis code and
+    /// [`PairPart::forces`]).
+    pub fn context(&self) -> PassContext<'_> {
         PassContext {
             pairs: &self.nl.pairs,
             positions: &self.p.pos,
@@ -425,40 +427,43 @@ impl Simulation {
 
     fn compute_forces(&mut self) {
         let t0 = Instant::now();
-        {
-            let ctx = PassContext {
-                pairs: &self.nl.pairs,
-                positions: &self.p.pos,
-                velocities: &self.p.vel,
-                angvels: &self.p.angvel,
-                radii: &self.p.radius,
-                lengths: self.cell.lengths,
-                strain_rate: self.control.rates,
-                volume: self.cell.volume(),
-                dt: self.dt,
-            };
-            self.contact.compute(&ctx);
-            let t1 = Instant::now();
-            self.timers.contact += (t1 - t0).as_secs_f64();
-            for e in &mut self.extras {
-                e.compute(&ctx);
-            }
-            self.timers.extra += t1.elapsed().as_secs_f64();
-        }
-        let t2 = Instant::now();
-        let nl = &self.nl;
-        let cf = self.contact.columns();
+        let ctx = PassContext {
+            pairs: &self.nl.pairs,
+            positions: &self.p.pos,
+            velocities: &self.p.vel,
+            angvels: &self.p.angvel,
+            radii: &self.p.radius,
+            lengths: self.cell.lengths,
+            strain_rate: self.control.rates,
+            volume: self.cell.volume(),
+            dt: self.dt,
+        };
         let (force, torque) = (&mut self.p.force, &mut self.p.torque);
-        // One pass over each particle's pairs for all laws (up to 4; the common cases are
-        // 1 = dry and 2 = wet): the pair list's CSR indices are read once, not once per law.
-        match self.extras.as_slice() {
-            [] => gather_fused(nl, [cf], force, torque),
-            [e1] => gather_fused(nl, [cf, e1.columns()], force, torque),
-            [e1, e2] => gather_fused(nl, [cf, e1.columns(), e2.columns()], force, torque),
-            [e1, e2, e3] => gather_fused(nl, [cf, e1.columns(), e2.columns(), e3.columns()], force, torque),
-            extras => gather_laws(nl, cf, extras, force, torque),
+        force.par_iter_mut().zip(torque.par_iter_mut()).with_min_len(4096).for_each(|(f, t)| {
+            *f = [0.0; 3];
+            *t = [0.0; 3];
+        });
+        let sched = &self.nl.schedule;
+        // The contact law and the first extra law in one coloured pass (monomorphised for
+        // the extra law's type); further laws add their own passes, in slot order.
+        match self.extras.split_first_mut() {
+            None => {
+                let mut none = LawSlot::new(self.contact.law);
+                law_slot::coloured_pass::<LinearCoulomb, LinearCoulomb, false>(&mut self.contact, &mut none, &ctx, sched, force, torque);
+                self.timers.pairs += t0.elapsed().as_secs_f64();
+            }
+            Some((first, rest)) => {
+                first.pass_with_contact(&mut self.contact, &ctx, sched, force, torque);
+                let t1 = Instant::now();
+                self.timers.pairs += (t1 - t0).as_secs_f64();
+                if !rest.is_empty() {
+                    for e in rest {
+                        e.pass_alone(&ctx, sched, force, torque);
+                    }
+                    self.timers.extra += t1.elapsed().as_secs_f64();
+                }
+            }
         }
-        self.timers.gather += t2.elapsed().as_secs_f64();
     }
 
     /// One step; `false` when the state stopped being finite (numerical instability).
@@ -805,8 +810,8 @@ impl Simulation {
             if active_only && !slot.columns().active[k] {
                 continue;
             }
-            let f = slot.pair_force(k);
             let g = law_slot::pair_geometry(&ctx, pr);
+            let f = slot.pair_force(k, &g);
             // Shift for the user's wrapped positions: s_j - s_i + shift is invariant.
             let (i, j) = (pr.i as usize, pr.j as usize);
             let wi: [f64; 3] = std::array::from_fn(|a| self.p.pos[i][a].floor());
@@ -825,7 +830,8 @@ impl Simulation {
         let v3 = size_of::<Vec3>();
         let mut b = p.ids.capacity() * 4 + (p.radius.capacity() + p.mass.capacity() + p.inertia.capacity()) * 8;
         b += (p.pos.capacity() + p.vel.capacity() + p.angvel.capacity() + p.force.capacity() + p.torque.capacity()) * v3;
-        b += self.nl.pairs.capacity() * size_of::<Pair>() + (self.nl.i_offsets.capacity() + self.nl.j_offsets.capacity() + self.nl.j_pairs.capacity()) * 4;
+        b += self.nl.pairs.capacity() * size_of::<Pair>() + self.nl.i_offsets.capacity() * 4;
+        b += (self.nl.schedule.particle_offsets.capacity() + self.nl.schedule.pair_offsets.capacity()) * 4;
         b += self.nl.ref_positions.capacity() * v3;
         b += self.contact.heap_bytes();
         for e in &self.extras {
@@ -852,98 +858,4 @@ impl Simulation {
 impl LinearCoulomb {
     /// [`crate::contact::PairLaw::NAME`] as an inherent constant.
     pub const NAME_STR: &'static str = "contact";
-}
-
-/// Per-particle gather of `N` laws' pair results in one pass over the particle's pairs:
-/// i-side pairs (`-F`, torque 1) in pair order, then j-side pairs (`+F`, torque 2) in CSR
-/// order, and within each pair the laws in slot order (contact first). The order is fixed
-/// by the pair list alone, so the sums are the same bits for any thread count.
-fn gather_fused<const N: usize>(nl: &NeighborList, cols: [ForceColumns<'_>; N], force: &mut [Vec3], torque: &mut [Vec3]) {
-    // A law without torques adds none: skipping `ts += 0.0` leaves the same bits (the
-    // sums start at +0.0 and so never hold -0.0).
-    let has_t = cols.map(|c| !c.torque.is_empty());
-    force
-        .par_iter_mut()
-        .zip(torque.par_iter_mut())
-        .enumerate()
-        .with_min_len(512)
-        .for_each(|(q, (f, t))| {
-            let mut fs = [0.0f64; 3];
-            let mut ts = [0.0f64; 3];
-            let (a, b) = (nl.i_offsets[q] as usize, nl.i_offsets[q + 1] as usize);
-            let (c, d) = (nl.j_offsets[q] as usize, nl.j_offsets[q + 1] as usize);
-            for k in a..b {
-                for l in 0..N {
-                    let pf = &cols[l].force[k];
-                    for x in 0..3 {
-                        fs[x] -= pf[x];
-                    }
-                    if has_t[l] {
-                        let tk = &cols[l].torque[k][0];
-                        for x in 0..3 {
-                            ts[x] += tk[x];
-                        }
-                    }
-                }
-            }
-            for &pk in &nl.j_pairs[c..d] {
-                let pk = pk as usize;
-                for l in 0..N {
-                    let pf = &cols[l].force[pk];
-                    for x in 0..3 {
-                        fs[x] += pf[x];
-                    }
-                    if has_t[l] {
-                        let tk = &cols[l].torque[pk][1];
-                        for x in 0..3 {
-                            ts[x] += tk[x];
-                        }
-                    }
-                }
-            }
-            *f = fs;
-            *t = ts;
-        });
-}
-
-/// The gather for more laws than [`gather_fused`] is instantiated for: one pass per law,
-/// law after law (a different, equally fixed order); no allocation.
-fn gather_laws(nl: &NeighborList, contact: ForceColumns<'_>, extras: &[Box<dyn PairPart>], force: &mut [Vec3], torque: &mut [Vec3]) {
-    force
-        .par_iter_mut()
-        .zip(torque.par_iter_mut())
-        .enumerate()
-        .with_min_len(512)
-        .for_each(|(q, (f, t))| {
-            let mut fs = [0.0f64; 3];
-            let mut ts = [0.0f64; 3];
-            let (a, b) = (nl.i_offsets[q] as usize, nl.i_offsets[q + 1] as usize);
-            let (c, d) = (nl.j_offsets[q] as usize, nl.j_offsets[q + 1] as usize);
-            for col in std::iter::once(contact).chain(extras.iter().map(|e| e.columns())) {
-                let has_t = !col.torque.is_empty();
-                for k in a..b {
-                    for x in 0..3 {
-                        fs[x] -= col.force[k][x];
-                    }
-                    if has_t {
-                        for x in 0..3 {
-                            ts[x] += col.torque[k][0][x];
-                        }
-                    }
-                }
-                for &pk in &nl.j_pairs[c..d] {
-                    let pk = pk as usize;
-                    for x in 0..3 {
-                        fs[x] += col.force[pk][x];
-                    }
-                    if has_t {
-                        for x in 0..3 {
-                            ts[x] += col.torque[pk][1][x];
-                        }
-                    }
-                }
-            }
-            *f = fs;
-            *t = ts;
-        });
 }
