@@ -86,21 +86,20 @@ impl SlabSchedule {
 
     /// The schedule for `pairs` (sorted by `i`, CSR offsets `i_offsets`) of particles at
     /// reduced positions `reduced` (wrapped, in the sorted order of the build) in a cell
-    /// of edges `lengths` [m], searched with cells of at least `max_cutoff` [m]: the
-    /// z-layers of that grid grouped into `3 floor(nz / 3)` slabs. Falls back to a single
-    /// slab when the particles are not in z-layer order or some pair breaks the
-    /// invariant (never wrong, only serial). A pure function of its inputs, so a state
-    /// file reloaded gets the same schedule, hence the same bits.
+    /// of edges `lengths` [m], searched with cells of at least `max_cutoff` [m]: one slab
+    /// per z-layer of the sort grid ([`sort_dims`]), when that is a multiple of 6. Falls
+    /// back to a single slab when it is not, when the particles are not in z-layer order
+    /// or when some pair breaks the invariant (never wrong, only serial). A pure function
+    /// of its inputs, so a state file reloaded gets the same schedule, hence the same bits.
     pub fn new(pairs: &[Pair], i_offsets: &[u32], reduced: &[Vec3], lengths: Vec3, max_cutoff: f64) -> Self {
         let n = reduced.len();
         let single = Self::single(n, pairs.len());
-        let Some(dims) = grid_dims(lengths, max_cutoff) else { return single };
-        let nz = dims[2];
-        let ns = 3 * (nz / 3);
-        if ns < 6 {
+        let Some(dims) = sort_dims(lengths, max_cutoff) else { return single };
+        let ns = dims[2];
+        if ns < 6 || ns % 6 != 0 {
             return single;
         }
-        let slab_of = |s: &Vec3| cell_coords(*s, dims)[2] * ns / nz;
+        let slab_of = |s: &Vec3| cell_coords(*s, dims)[2];
         let slab: Vec<u32> = reduced.par_iter().with_min_len(4096).map(|s| slab_of(s) as u32).collect();
         if slab.windows(2).any(|w| w[1] < w[0]) {
             return single;
@@ -139,6 +138,18 @@ pub fn grid_dims(lengths: Vec3, size: f64) -> Option<[usize; 3]> {
         n[k] = c.min(1024.0) as usize;
     }
     Some(n)
+}
+
+/// The grid of the spatial sort at rebuilds: [`grid_dims`] with the z-layers merged to a
+/// multiple of 6 (when there are at least 6), so the layers are also the slabs of the
+/// coloured force pass ([`SlabSchedule`]): a multiple of 3 for the colouring, and an
+/// even count per colour, which two workers share evenly.
+pub fn sort_dims(lengths: Vec3, size: f64) -> Option<[usize; 3]> {
+    let mut d = grid_dims(lengths, size)?;
+    if d[2] >= 6 {
+        d[2] = 6 * (d[2] / 6);
+    }
+    Some(d)
 }
 
 #[inline]

@@ -13,7 +13,7 @@ use crate::neighbor::SlabSchedule;
 use crate::geometry::{add_outer, dot, Mat3, Vec3, ZERO_MAT};
 use crate::neighbor::Pair;
 use crate::InvalidInput;
-use rayon::prelude::*;
+use super::team::{share, Team};
 use std::any::Any;
 
 /// What one pass over the pairs reads: particle state and the cell.
@@ -86,10 +86,10 @@ pub trait PairPart: Send + Sync {
     /// pair geometry is computed once for both): forces, histories, stress parts and
     /// stiffness of both, and each pair's forces and torques added into `force`,
     /// `torque` (per particle [N], [N m]) in the schedule's fixed order.
-    fn pass_with_contact(&mut self, contact: &mut LawSlot<LinearCoulomb>, c: &PassContext<'_>, sched: &SlabSchedule, force: &mut [Vec3], torque: &mut [Vec3]);
+    fn pass_with_contact(&mut self, contact: &mut LawSlot<LinearCoulomb>, c: &PassContext<'_>, sched: &SlabSchedule, team: &Team, force: &mut [Vec3], torque: &mut [Vec3]);
     /// A coloured pass of this law alone, adding into `force`, `torque` (a third or
     /// further law: the contact law and the first extra law run fused).
-    fn pass_alone(&mut self, c: &PassContext<'_>, sched: &SlabSchedule, force: &mut [Vec3], torque: &mut [Vec3]);
+    fn pass_alone(&mut self, c: &PassContext<'_>, sched: &SlabSchedule, team: &Team, force: &mut [Vec3], torque: &mut [Vec3]);
     /// The result of pair `k` of the last pass, whose current geometry is `g`; torques are
     /// recomputed from the force ([`PairLaw::torques`]); `stiffness` is 0: only its sum
     /// ([`Self::stiffness`]) is kept.
@@ -196,13 +196,13 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
         self.law.range(r1, r2)
     }
 
-    fn pass_with_contact(&mut self, contact: &mut LawSlot<LinearCoulomb>, c: &PassContext<'_>, sched: &SlabSchedule, force: &mut [Vec3], torque: &mut [Vec3]) {
-        coloured_pass::<LinearCoulomb, L, true>(contact, self, c, sched, force, torque);
+    fn pass_with_contact(&mut self, contact: &mut LawSlot<LinearCoulomb>, c: &PassContext<'_>, sched: &SlabSchedule, team: &Team, force: &mut [Vec3], torque: &mut [Vec3]) {
+        coloured_pass::<LinearCoulomb, L, true>(contact, self, c, sched, team, force, torque);
     }
-    fn pass_alone(&mut self, c: &PassContext<'_>, sched: &SlabSchedule, force: &mut [Vec3], torque: &mut [Vec3]) {
+    fn pass_alone(&mut self, c: &PassContext<'_>, sched: &SlabSchedule, team: &Team, force: &mut [Vec3], torque: &mut [Vec3]) {
         // The second slot is never touched when `HB` is false (no allocation either).
         let mut none = LawSlot::new(self.law.clone());
-        coloured_pass::<L, L, false>(self, &mut none, c, sched, force, torque);
+        coloured_pass::<L, L, false>(self, &mut none, c, sched, team, force, torque);
     }
     fn pair_force(&self, k: usize, g: &PairGeometry) -> PairForce {
         let force = self.force[k];
@@ -338,14 +338,20 @@ impl<T> Shared<T> {
 }
 
 /// Run `slab(s)` for every slab of `sched`: colour after colour, the slabs of one colour
-/// in parallel (they touch disjoint particles). Which thread runs a slab does not change
-/// what it computes, so results are the same bits for any thread count.
-fn for_each_slab(sched: &SlabSchedule, slab: impl Fn(usize) + Sync) {
+/// shared among the team's members in contiguous blocks (they touch disjoint
+/// particles). Which member runs a slab does not change what it computes, so results are
+/// the same bits for any team size.
+fn for_each_slab(sched: &SlabSchedule, team: &Team, slab: impl Fn(usize) + Sync) {
     let s = sched.slabs();
     let colours = sched.colours();
     for colour in 0..colours {
         let count = (s - colour).div_ceil(colours);
-        (0..count).into_par_iter().for_each(|m| slab(colour + colours * m));
+        team.run(&|m, size| {
+            let (a, b) = share(count, m, size);
+            for k in a..b {
+                slab(colour + colours * k);
+            }
+        });
     }
 }
 
@@ -358,6 +364,7 @@ pub(crate) fn coloured_pass<A: PairLaw, B: PairLaw, const HB: bool>(
     b: &mut LawSlot<B>,
     c: &PassContext<'_>,
     sched: &SlabSchedule,
+    team: &Team,
     force: &mut [Vec3],
     torque: &mut [Vec3],
 ) {
@@ -377,7 +384,7 @@ pub(crate) fn coloured_pass<A: PairLaw, B: PairLaw, const HB: bool>(
     let (hb, fb, ab, pb) = (Shared::of(&mut b.history), Shared::of(&mut b.force), Shared::of(&mut b.active), Shared::of(&mut b.partials));
     let (pf, pt) = (Shared::of(force), Shared::of(torque));
     let (la, lb) = (&a.law, &b.law);
-    for_each_slab(sched, |s| {
+    for_each_slab(sched, team, |s| {
         let (k0, k1) = (sched.pair_offsets[s] as usize, sched.pair_offsets[s + 1] as usize);
         let mut acc_a = [0.0f64; 12];
         let mut acc_b = [0.0f64; 12];

@@ -15,6 +15,7 @@
 //! Every reduction has a fixed order, so results are bit-identical for any thread count.
 pub mod experiments;
 pub mod law_slot;
+pub mod team;
 mod wet;
 #[cfg(test)]
 mod pass_tests;
@@ -164,6 +165,30 @@ pub struct StageTimes {
     pub extra: f64,
 }
 
+/// Particle-steps below which [`Simulation::run`] stays on the calling thread (starting
+/// the team's threads costs tens of microseconds).
+const MIN_TEAM_WORK: u64 = 200_000;
+/// Particles below which [`Simulation::run`] stays on the calling thread: with a few
+/// slabs per colour the workers share most of their particles' cache lines, and two
+/// threads were measured slower than one at 1000 spheres (benchmarks/RESULTS.md).
+const MIN_TEAM_PARTICLES: usize = 4000;
+
+/// A raw pointer to a per-particle array shared by the members of a team, each touching
+/// only its own share of the particles.
+#[derive(Clone, Copy)]
+struct SharedArr<T>(*mut T);
+// SAFETY: dereferenced only at indices of the member's own share.
+unsafe impl<T> Send for SharedArr<T> {}
+unsafe impl<T> Sync for SharedArr<T> {}
+impl<T> SharedArr<T> {
+    /// Element `k`. Safety: in bounds, and no other member uses it meanwhile.
+    #[inline(always)]
+    #[allow(clippy::mut_from_ref)]
+    unsafe fn at(&self, k: usize) -> &mut T {
+        &mut *self.0.add(k)
+    }
+}
+
 /// A DEM simulation of spheres in a deformable periodic cell.
 pub struct Simulation {
     pub(crate) p: Particles,
@@ -264,7 +289,7 @@ impl Simulation {
         };
         sim.in_pool(|s| {
             s.rebuild();
-            s.compute_forces();
+            s.compute_forces(&team::Team::serial());
         });
         Ok(sim)
     }
@@ -298,7 +323,7 @@ impl Simulation {
         self.nl.ref_positions.clear();
         self.in_pool(|s| {
             s.rebuild();
-            s.compute_forces();
+            s.compute_forces(&team::Team::serial());
         });
         Ok(())
     }
@@ -362,7 +387,7 @@ impl Simulation {
         let r_max = self.p.radius.iter().cloned().fold(0.0, f64::max);
         let max_cut = 2.0 * r_max + self.search_range(r_max, r_max) + self.nl.skin;
         // Spatial sort: particles of one grid cell become contiguous in memory.
-        let perm: Vec<u32> = match neighbor::grid_dims(self.cell.lengths, max_cut) {
+        let perm: Vec<u32> = match neighbor::sort_dims(self.cell.lengths, max_cut) {
             Some(dims) => neighbor::cell_order(&self.p.pos, dims),
             None => (0..n as u32).collect(),
         };
@@ -425,7 +450,17 @@ impl Simulation {
         }
     }
 
-    fn compute_forces(&mut self) {
+    /// Evaluate every pair law at the current state: zero the particle sums, then the
+    /// coloured pass (see [`law_slot`]).
+    fn compute_forces(&mut self, team: &team::Team) {
+        self.p.force.fill([0.0; 3]);
+        self.p.torque.fill([0.0; 3]);
+        self.pair_pass(team);
+    }
+
+    /// The coloured pass adding every law's pair forces into `p.force`, `p.torque`
+    /// (which the caller has zeroed).
+    fn pair_pass(&mut self, team: &team::Team) {
         let t0 = Instant::now();
         let ctx = PassContext {
             pairs: &self.nl.pairs,
@@ -439,26 +474,22 @@ impl Simulation {
             dt: self.dt,
         };
         let (force, torque) = (&mut self.p.force, &mut self.p.torque);
-        force.par_iter_mut().zip(torque.par_iter_mut()).with_min_len(4096).for_each(|(f, t)| {
-            *f = [0.0; 3];
-            *t = [0.0; 3];
-        });
         let sched = &self.nl.schedule;
         // The contact law and the first extra law in one coloured pass (monomorphised for
         // the extra law's type); further laws add their own passes, in slot order.
         match self.extras.split_first_mut() {
             None => {
                 let mut none = LawSlot::new(self.contact.law);
-                law_slot::coloured_pass::<LinearCoulomb, LinearCoulomb, false>(&mut self.contact, &mut none, &ctx, sched, force, torque);
+                law_slot::coloured_pass::<LinearCoulomb, LinearCoulomb, false>(&mut self.contact, &mut none, &ctx, sched, team, force, torque);
                 self.timers.pairs += t0.elapsed().as_secs_f64();
             }
             Some((first, rest)) => {
-                first.pass_with_contact(&mut self.contact, &ctx, sched, force, torque);
+                first.pass_with_contact(&mut self.contact, &ctx, sched, team, force, torque);
                 let t1 = Instant::now();
                 self.timers.pairs += (t1 - t0).as_secs_f64();
                 if !rest.is_empty() {
                     for e in rest {
-                        e.pass_alone(&ctx, sched, force, torque);
+                        e.pass_alone(&ctx, sched, team, force, torque);
                     }
                     self.timers.extra += t1.elapsed().as_secs_f64();
                 }
@@ -467,7 +498,7 @@ impl Simulation {
     }
 
     /// One step; `false` when the state stopped being finite (numerical instability).
-    fn step_once(&mut self) -> bool {
+    fn step_once(&mut self, team: &team::Team) -> bool {
         let t0 = Instant::now();
         let stress = self.stress();
         let stiff = self.servo_stiffness();
@@ -478,31 +509,40 @@ impl Simulation {
             lengths[k] *= 1.0 + rates[k] * dt;
         }
         let lambda = self.opts.damping;
-        let p = &mut self.p;
-        let (mass, inertia, force, torque) = (&p.mass, &p.inertia, &p.force, &p.torque);
+        let n = self.p.pos.len();
         let refs = &self.nl.ref_positions;
-        let same_len = refs.len() == p.pos.len();
-        // Integration and the largest displacement since the last build in one pass
-        // (max is exact in any order, so this stays deterministic).
-        let max_u2 = p
-            .pos
-            .par_iter_mut()
-            .zip(p.vel.par_iter_mut())
-            .zip(p.angvel.par_iter_mut())
-            .enumerate()
-            .with_min_len(1024)
-            .map(|(q, ((s, v), w))| {
-                integrate::leapfrog(s, v, w, force[q], torque[q], 1.0 / mass[q], 1.0 / inertia[q], lengths, dt, lambda);
-                if same_len {
+        let same_len = refs.len() == n;
+        let p = &mut self.p;
+        let (mass, inertia) = (&p.mass, &p.inertia);
+        let (sp, vp, wp) = (SharedArr(p.pos.as_mut_ptr()), SharedArr(p.vel.as_mut_ptr()), SharedArr(p.angvel.as_mut_ptr()));
+        let (fp, tp) = (SharedArr(p.force.as_mut_ptr()), SharedArr(p.torque.as_mut_ptr()));
+        // Largest squared displacement since the last build, per member (max is exact in
+        // any order, so this stays deterministic); NaN when a position is not finite.
+        let maxes: Vec<std::sync::atomic::AtomicU64> = (0..team.size()).map(|_| std::sync::atomic::AtomicU64::new(0)).collect();
+        // Integration with the forces of the last pass, which are then zeroed for the
+        // pass of this step (one sweep over the particles instead of two).
+        team.run(&|m, size| {
+            let (a, b) = team::share(n, m, size);
+            let mut mx = 0.0f64;
+            for q in a..b {
+                // SAFETY: member `m` alone touches particles `a..b`.
+                let (s, v, w, f, t) = unsafe { (sp.at(q), vp.at(q), wp.at(q), fp.at(q), tp.at(q)) };
+                integrate::leapfrog(s, v, w, *f, *t, 1.0 / mass[q], 1.0 / inertia[q], lengths, dt, lambda);
+                *f = [0.0; 3];
+                *t = [0.0; 3];
+                let u2 = if same_len {
                     let r = refs[q];
                     let u = [(s[0] - r[0]) * lengths[0], (s[1] - r[1]) * lengths[1], (s[2] - r[2]) * lengths[2]];
                     dot(u, u)
                 } else {
                     f64::INFINITY
-                }
-            })
-            // NaN-propagating max: a non-finite position must not hide.
-            .reduce(|| 0.0, |a, b| if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) });
+                };
+                // NaN-propagating max: a non-finite position must not hide.
+                mx = if mx.is_nan() || u2.is_nan() { f64::NAN } else { mx.max(u2) };
+            }
+            maxes[m].store(mx.to_bits(), std::sync::atomic::Ordering::Relaxed);
+        });
+        let max_u2 = maxes.iter().map(|x| f64::from_bits(x.load(std::sync::atomic::Ordering::Relaxed))).fold(0.0, |a: f64, b| if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) });
         if !(max_u2.is_finite() && lengths.iter().all(|l| l.is_finite() && *l > 0.0)) {
             return false;
         }
@@ -513,7 +553,7 @@ impl Simulation {
             self.rebuild();
             self.timers.neighbor += t1.elapsed().as_secs_f64();
         }
-        self.compute_forces();
+        self.pair_pass(team);
         self.step += 1;
         self.time += dt;
         let s = self.stress();
@@ -525,13 +565,19 @@ impl Simulation {
     /// the run went unstable (time step too large for the stiffness, say); the state is
     /// then that of the failing step.
     pub fn run(&mut self, steps: u64) -> Result<(), InvalidInput> {
+        // A team of spinning threads for the step's parallel regions, as many as the
+        // pool has (results do not depend on it); a short run is not worth starting one.
         let ok = self.in_pool(|s| {
-            for _ in 0..steps {
-                if !s.step_once() {
-                    return false;
+            let work = steps.saturating_mul(s.len() as u64);
+            let size = if work < MIN_TEAM_WORK || s.len() < MIN_TEAM_PARTICLES { 1 } else { rayon::current_num_threads() };
+            team::with_team(size, |team| {
+                for _ in 0..steps {
+                    if !s.step_once(team) {
+                        return false;
+                    }
                 }
-            }
-            true
+                true
+            })
         });
         if ok {
             Ok(())

@@ -78,8 +78,7 @@ fn reference(sim: &Simulation) -> (Vec<Vec3>, Vec<Vec3>, Vec<f64>) {
 /// updates histories, so each call starts from the same copy).
 fn pass(sim: &Simulation, threads: usize) -> Simulation {
     let mut s = sim.clone();
-    s.set_threads(Some(threads)).unwrap();
-    s.in_pool(|s| s.compute_forces());
+    team::with_team(threads, |t| s.compute_forces(t));
     s
 }
 
@@ -175,5 +174,38 @@ fn one_slab_and_many_slabs_agree_to_rounding() {
         for x in 0..3 {
             assert!((fs[q][x] - fm[q][x]).abs() <= 1e-13 * sc[q]);
         }
+    }
+}
+
+/// The whole step loop with a team (integration and pass in parallel regions) against
+/// one thread, on 8000 spheres (above the particle count where `run` starts a team),
+/// with a neighbour rebuild inside the run: the same bits.
+#[test]
+fn a_team_of_two_or_three_runs_the_step_loop_with_the_bits_of_one_thread() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../benchmarks/packings/table1_N8000.csv");
+    let pk = crate::io::load_packing(&path, 1e-2).unwrap();
+    let mk = |threads| {
+        let mut s = Simulation::new(&pk, Material::new(10e6, 0.21, 20.0, 2500.0).unwrap(), SimOptions { threads: Some(threads), ..SimOptions::default() }).unwrap();
+        s.add_pair_part(Box::new(LawSlot::new(Pull::<0> { f0: 1e-4 }))).unwrap();
+        // Compress fast so the list is rebuilt during the run.
+        for k in 0..3 {
+            s.set_axis_control(k, AxisControl::StrainRate(-200.0)).unwrap();
+        }
+        s
+    };
+    let mut one = mk(1);
+    assert!(one.nl.schedule.slabs() >= 6 && one.len() >= MIN_TEAM_PARTICLES);
+    let b0 = one.neighbor_builds();
+    one.run(120).unwrap();
+    assert!(one.neighbor_builds() > b0, "no rebuild in the run");
+    for threads in [2, 3] {
+        let mut other = mk(threads);
+        other.run(120).unwrap();
+        assert_eq!(one.p.pos, other.p.pos);
+        assert_eq!(one.p.vel, other.p.vel);
+        assert_eq!(one.p.angvel, other.p.angvel);
+        assert_eq!(one.p.force, other.p.force);
+        assert_eq!(one.stress(), other.stress());
+        assert_eq!(one.contact.history, other.contact.history);
     }
 }

@@ -44,7 +44,7 @@ impl Simulation {
             self.nl.ref_positions.clear();
             self.in_pool(|s| {
                 s.rebuild();
-                s.compute_forces();
+                s.compute_forces(&super::team::Team::serial());
             });
             Ok(())
         } else {
@@ -66,7 +66,7 @@ impl Simulation {
             self.nl.ref_positions.clear();
             self.in_pool(|s| {
                 s.rebuild();
-                s.compute_forces();
+                s.compute_forces(&super::team::Team::serial());
             });
         }
         removed

@@ -1,0 +1,178 @@
+//! A team of spinning worker threads for the parallel regions of the step loop.
+//!
+//! A step has four short parallel regions (integration, three colours of the pair
+//! pass), each a fraction of a millisecond. Rayon's workers go to sleep between them,
+//! and waking a sleeping thread (and, on a virtual machine, its halted virtual CPU) costs
+//! tens of microseconds per region: measured here, 2 threads ran a 1000-sphere step
+//! slower than 1. The team instead keeps `n - 1` threads spinning (then yielding) on a
+//! job counter for the duration of one [`crate::simulation::Simulation::run`] call; the
+//! calling thread is member 0. A region costs about a microsecond.
+//!
+//! Work is split statically by member index ([`Team::run`] gives each member its index
+//! and the team size); what a region computes never depends on the split, so results are
+//! the same bits with or without a team and for any team size.
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+
+/// Spins before a waiting member starts yielding its CPU to other threads (rebuilds and
+/// analysis run on rayon's pool meanwhile).
+const SPINS_BEFORE_YIELD: u32 = 1 << 14;
+
+type Job<'a> = &'a (dyn Fn(usize, usize) + Sync);
+
+/// The shared state of a team (see the module documentation).
+pub struct Team {
+    size: usize,
+    generation: AtomicU64,
+    done: AtomicUsize,
+    stop: AtomicBool,
+    /// The current job, as a type-erased pointer; valid while `run` waits for the members.
+    job_ptr: std::cell::UnsafeCell<Option<*const (dyn Fn(usize, usize) + Sync + 'static)>>,
+}
+
+// SAFETY: `job_ptr` is written by member 0 only between regions (no member reads it then:
+// they read it after seeing a new generation, and member 0 does not return from `run`
+// until every member is done with it).
+unsafe impl Sync for Team {}
+unsafe impl Send for Team {}
+
+impl Team {
+    /// A team of one: regions run on the calling thread (no threads spawned).
+    pub fn serial() -> Self {
+        Self::new(1)
+    }
+
+    fn new(size: usize) -> Self {
+        Self {
+            size,
+            generation: AtomicU64::new(0),
+            done: AtomicUsize::new(0),
+            stop: AtomicBool::new(false),
+            job_ptr: std::cell::UnsafeCell::new(None),
+        }
+    }
+
+    /// Number of members (the calling thread included).
+    pub fn size(&self) -> usize {
+        self.size
+    }
+
+    /// Run `job(member, size)` on every member, the calling thread as member 0, and
+    /// return when all are done.
+    pub fn run(&self, job: Job<'_>) {
+        if self.size == 1 {
+            job(0, 1);
+            return;
+        }
+        // SAFETY: the lifetime is erased only for the duration of this call: the members
+        // finish with the job before `done` reaches `size - 1`, which is awaited below.
+        let erased: *const (dyn Fn(usize, usize) + Sync + 'static) = unsafe { std::mem::transmute(job as *const (dyn Fn(usize, usize) + Sync + '_)) };
+        unsafe { *self.job_ptr.get() = Some(erased) };
+        self.done.store(0, Ordering::Relaxed);
+        self.generation.fetch_add(1, Ordering::Release);
+        job(0, self.size);
+        let mut spins = 0u32;
+        while self.done.load(Ordering::Acquire) != self.size - 1 {
+            wait(&mut spins);
+        }
+    }
+
+    /// The loop of member `m > 0`: run each new job until the team stops.
+    fn member(&self, m: usize) {
+        let mut seen = 0u64;
+        loop {
+            let mut spins = 0u32;
+            let g = loop {
+                let g = self.generation.load(Ordering::Acquire);
+                if g != seen {
+                    break g;
+                }
+                if self.stop.load(Ordering::Acquire) {
+                    return;
+                }
+                wait(&mut spins);
+            };
+            seen = g;
+            // SAFETY: published before the generation was bumped (Release/Acquire), and
+            // kept alive by `run` until this member reports done.
+            let job = unsafe { (*self.job_ptr.get()).expect("team job published") };
+            unsafe { (*job)(m, self.size) };
+            self.done.fetch_add(1, Ordering::Release);
+        }
+    }
+}
+
+#[inline(always)]
+fn wait(spins: &mut u32) {
+    if *spins < SPINS_BEFORE_YIELD {
+        *spins += 1;
+        std::hint::spin_loop();
+    } else {
+        std::thread::yield_now();
+    }
+}
+
+/// Run `body` with a team of `size` members (the calling thread and `size - 1` spawned,
+/// scoped threads), which stop when `body` returns.
+pub fn with_team<R>(size: usize, body: impl FnOnce(&Team) -> R) -> R {
+    let team = Team::new(size.max(1));
+    if team.size == 1 {
+        return body(&team);
+    }
+    std::thread::scope(|sc| {
+        for m in 1..team.size {
+            let t = &team;
+            sc.spawn(move || t.member(m));
+        }
+        // Stop the members even if `body` panics, so the scope can join them.
+        struct Stop<'a>(&'a Team);
+        impl Drop for Stop<'_> {
+            fn drop(&mut self) {
+                self.0.stop.store(true, Ordering::Release);
+            }
+        }
+        let _stop = Stop(&team);
+        body(&team)
+    })
+}
+
+/// The contiguous share `[a, b)` of `0..n` of member `m` of a team of `size`.
+#[inline]
+pub fn share(n: usize, m: usize, size: usize) -> (usize, usize) {
+    (n * m / size, n * (m + 1) / size)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_member_runs_every_job_once() {
+        let hits: Vec<AtomicUsize> = (0..64).map(|_| AtomicUsize::new(0)).collect();
+        with_team(3, |team| {
+            for _ in 0..1000 {
+                team.run(&|m, n| {
+                    let (a, b) = share(hits.len(), m, n);
+                    for h in &hits[a..b] {
+                        h.fetch_add(1, Ordering::Relaxed);
+                    }
+                });
+            }
+        });
+        assert!(hits.iter().all(|h| h.load(Ordering::Relaxed) == 1000));
+    }
+
+    #[test]
+    fn shares_cover_the_range_once() {
+        for n in [0, 1, 7, 1000] {
+            for size in 1..5 {
+                let mut next = 0;
+                for m in 0..size {
+                    let (a, b) = share(n, m, size);
+                    assert_eq!(a, next);
+                    next = b;
+                }
+                assert_eq!(next, n);
+            }
+        }
+    }
+}
