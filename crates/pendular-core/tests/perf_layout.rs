@@ -1,6 +1,7 @@
-//! The performance-related contracts of the pair loop: per-pair result columns (no law
-//! stores per-pair torques; a law without torques adds none), the assembled `forces()` view
-//! agrees with the columns, and the stage timers account for the step loop.
+//! The performance-related contracts of the pair loop: a slot stores only histories (a
+//! law without torques adds none and moves nothing differently), the per-pair results
+//! rebuilt from them add up to the particle forces, and the stage timers account for the
+//! step loop.
 use pendular_core::contact::{Material, PairForce, PairGeometry, PairLaw};
 use pendular_core::geometry::scale;
 use pendular_core::packing::Packing;
@@ -79,37 +80,56 @@ fn a_law_without_torques_stores_none_and_moves_the_particles_the_same() {
     assert_eq!(a.forces(), b.forces());
     assert_eq!(a.angular_velocities(), b.angular_velocities());
     // Some bridges act (the test would be empty otherwise).
-    assert!(sb.active.iter().filter(|x| **x).count() > 100);
+    assert!(sb.active_count(&b.context()) > 100);
 }
 
 #[test]
-fn assembled_forces_match_the_columns() {
+fn per_pair_results_rebuilt_from_histories_add_up_to_the_particle_forces() {
     let mut s = sim();
     s.add_pair_part(Box::new(LawSlot::new(CentralNoTorque(Central { f0: 1e-4, torque_free: true })))).unwrap();
     s.run(50).unwrap();
-    let slot = s.contact_part();
-    let fs = slot.forces(&s.context());
+    let ctx = s.context();
     let geo = s.pair_geometries();
-    assert_eq!(fs.len(), s.pairs().len());
-    let mut n_active = 0;
-    for (k, f) in fs.iter().enumerate() {
-        assert_eq!(f.force, slot.force[k]);
-        assert_eq!(f.active, slot.active[k]);
-        assert_eq!(*f, slot.pair_force(k, &geo[k]));
-        // The torques are recomputed from the force at the contact point:
-        // T_k = -(R_k - overlap/2) n x F.
-        let g = &geo[k];
+    let contact = s.contact_part().forces(&ctx);
+    let central = s.extra_parts()[0].forces(&ctx);
+    assert_eq!(contact.len(), s.pairs().len());
+    let n_active = contact.iter().filter(|f| f.active).count();
+    assert_eq!(n_active, s.contact_count());
+    assert!(n_active > 1000);
+    assert_eq!(central.iter().filter(|f| f.active).count(), s.extra_parts()[0].active_count(&ctx));
+    // An inactive pair has no force.
+    assert!(contact.iter().chain(&central).filter(|f| !f.active).all(|f| f.force == [0.0; 3] && f.torque1 == [0.0; 3]));
+    // The contact torques act at the contact point: T_1 = -(R_1 - overlap/2) n x F.
+    for (g, f) in geo.iter().zip(&contact).filter(|(_, f)| f.active) {
         let nxf = pendular_core::geometry::cross(g.normal, f.force);
         let a1 = g.r1 + 0.5 * g.gap;
         for x in 0..3 {
-            assert!((f.torque1[x] + a1 * nxf[x]).abs() <= 1e-15 * a1 * pendular_core::geometry::norm(f.force));
+            assert!((f.torque1[x] + a1 * nxf[x]).abs() <= 1e-12 * a1 * pendular_core::geometry::norm(f.force));
         }
-        n_active += f.active as usize;
     }
-    assert_eq!(n_active, s.contact_count());
-    assert!(n_active > 0);
-    // An inactive pair has no force (the gather adds every listed pair).
-    assert!(fs.iter().filter(|f| !f.active).all(|f| f.force == [0.0; 3]));
+    // Summed per particle, the rebuilt results give the pass's particle forces (user
+    // order here); a reordered sum of n terms differs by at most ~n eps sum|terms|.
+    let ids = s.ids().to_vec();
+    let n = s.len();
+    let (mut sum, mut scale_) = (vec![[0.0f64; 3]; n], vec![0.0f64; n]);
+    for (k, p) in s.pairs().iter().enumerate() {
+        for f in [&contact[k], &central[k]] {
+            let (i, j) = (ids[p.i as usize] as usize, ids[p.j as usize] as usize);
+            for x in 0..3 {
+                sum[i][x] -= f.force[x];
+                sum[j][x] += f.force[x];
+            }
+            let m = pendular_core::geometry::norm(f.force);
+            scale_[i] += m;
+            scale_[j] += m;
+        }
+    }
+    let fs = s.forces();
+    for q in 0..n {
+        for x in 0..3 {
+            assert!((fs[q][x] - sum[q][x]).abs() <= 1e-13 * scale_[q], "particle {q}: {:?} vs {:?}", fs[q], sum[q]);
+        }
+    }
 }
 
 #[test]

@@ -308,6 +308,11 @@ impl PairLaw for CapillaryLaw {
         }
     }
 
+    /// A bridge exists when the last evaluation found one.
+    fn acted(&self, h: &BridgeState) -> Option<bool> {
+        Some(h.bridged)
+    }
+
     fn flip_history(h: &BridgeState) -> BridgeState {
         *h
     }

@@ -83,12 +83,22 @@ pub trait PairLaw: Send + Sync + Clone + 'static {
     /// Force and torques of one pair; updates the pair's history.
     fn evaluate(&self, g: &PairGeometry, h: &mut Self::History) -> PairForce;
 
-    /// Torques on particles 1 and 2 [N m] of a pair acting with `force` on particle 2
-    /// [N] in geometry `g`, recomputed for analysis and state files (the step itself
-    /// adds those of [`Self::evaluate`] and stores no per-pair torques). Default: none,
-    /// a central force.
-    fn torques(&self, _g: &PairGeometry, _force: Vec3) -> (Vec3, Vec3) {
-        ([0.0; 3], [0.0; 3])
+    /// The result of the pair's last evaluation, from its geometry `g` at the same state
+    /// and its history `h` as that evaluation left it: the same force, torques and
+    /// activity [`Self::evaluate`] returned. The engine stores no per-pair results (each
+    /// pass adds them straight into the particles); analysis and state files call this.
+    /// Default: evaluate again on a copy of `h`, which is right when an evaluation is a
+    /// pure function of the geometry and the updated history (a bridge, a law without
+    /// history). A law with an incremental history (the tangential spring) overrides it.
+    fn result(&self, g: &PairGeometry, h: &Self::History) -> PairForce {
+        let mut copy = *h;
+        self.evaluate(g, &mut copy)
+    }
+
+    /// Whether the pair acted at its last evaluation, when its history tells (`None`:
+    /// ask [`Self::result`]); counting contacts or bridges then needs no geometry.
+    fn acted(&self, _h: &Self::History) -> Option<bool> {
+        None
     }
 
     /// The history seen from the other particle, for when a rebuild swaps the pair's
@@ -243,15 +253,33 @@ impl PairLaw for LinearCoulomb {
         }
     }
 
-    /// The contact force acts at the contact point, `a_k = R_k - overlap/2` from each
-    /// centre along the normal: `T_k = -a_k n x F` (the normal part adds nothing).
-    fn torques(&self, g: &PairGeometry, force: Vec3) -> (Vec3, Vec3) {
-        if force == [0.0; 3] {
-            return ([0.0; 3], [0.0; 3]);
+    /// Rebuilt from the history: the normal force from the overlap of `g`, the shear
+    /// force as the evaluation stored it, the torques at the contact point
+    /// (`a_k = R_k - overlap/2` from each centre), with the arithmetic of
+    /// [`Self::evaluate`], so the same bits.
+    fn result(&self, g: &PairGeometry, h: &ContactHistory) -> PairForce {
+        if h.normal == [0.0; 3] || g.gap >= 0.0 {
+            return PairForce::default();
         }
+        let n = g.normal;
         let overlap = -g.gap;
-        let nxf = cross(g.normal, force);
-        (scale(nxf, -(g.r1 - 0.5 * overlap)), scale(nxf, -(g.r2 - 0.5 * overlap)))
+        let kn = self.kn(g.r1, g.r2);
+        let fn_ = kn * overlap;
+        let ft = h.shear;
+        let nxft = cross(n, ft);
+        PairForce {
+            force: crate::geometry::add(scale(n, fn_), ft),
+            torque1: scale(nxft, -(g.r1 - 0.5 * overlap)),
+            torque2: scale(nxft, -(g.r2 - 0.5 * overlap)),
+            stiffness: kn,
+            active: true,
+        }
+    }
+
+    /// In contact at the last evaluation: the history holds that contact's unit normal
+    /// (reset to zero on separation).
+    fn acted(&self, h: &ContactHistory) -> Option<bool> {
+        Some(h.normal != [0.0; 3])
     }
 
     fn flip_history(h: &ContactHistory) -> ContactHistory {

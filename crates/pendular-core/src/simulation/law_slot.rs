@@ -4,8 +4,9 @@
 //!
 //! The pass is *coloured*: the pairs are split into slabs of particles
 //! ([`SlabSchedule`]), slabs of one colour run in parallel, and each pair adds its force
-//! and torques straight into both particles (no per-pair torque storage, no separate
-//! gather). The contact law and the first extra law (the capillary bridges) run in one
+//! and torques straight into both particles (no per-pair results stored, no separate
+//! gather: a slot keeps only its histories, from which [`PairLaw::result`] rebuilds a
+//! pair's result for analysis). The contact law and the first extra law (the capillary bridges) run in one
 //! loop, [`PairPart::pass_with_contact`], monomorphised for the extra law's type. The
 //! accumulation order is fixed by the pair list and the schedule, never by the threads.
 use crate::contact::{LinearCoulomb, PairForce, PairGeometry, PairLaw};
@@ -14,6 +15,7 @@ use crate::geometry::{add_outer, dot, Mat3, Vec3, ZERO_MAT};
 use crate::neighbor::Pair;
 use crate::InvalidInput;
 use super::team::{share, Team};
+use rayon::prelude::*;
 use std::any::Any;
 
 /// What one pass over the pairs reads: particle state and the cell.
@@ -90,17 +92,17 @@ pub trait PairPart: Send + Sync {
     /// A coloured pass of this law alone, adding into `force`, `torque` (a third or
     /// further law: the contact law and the first extra law run fused).
     fn pass_alone(&mut self, c: &PassContext<'_>, sched: &SlabSchedule, team: &Team, force: &mut [Vec3], torque: &mut [Vec3]);
-    /// The result of pair `k` of the last pass, whose current geometry is `g`; torques are
-    /// recomputed from the force ([`PairLaw::torques`]); `stiffness` is 0: only its sum
-    /// ([`Self::stiffness`]) is kept.
+    /// The result of pair `k` of the last pass, whose geometry (at the same state) is
+    /// `g`: rebuilt from its history ([`PairLaw::result`]), the same bits the pass
+    /// added; `stiffness` is 0: only its sum ([`Self::stiffness`]) is kept.
     fn pair_force(&self, k: usize, g: &PairGeometry) -> PairForce;
+    /// Number of pairs that acted in the last pass (contacts, bridges).
+    fn active_count(&self, c: &PassContext<'_>) -> usize;
     /// Per-pair results of the last pass (same order as the pair list), with the pair
     /// geometries of `c` for the torques.
     fn forces(&self, c: &PassContext<'_>) -> Vec<PairForce> {
         c.pairs.iter().enumerate().map(|(k, p)| self.pair_force(k, &pair_geometry(c, p))).collect()
     }
-    /// The per-pair columns of the last pass.
-    fn columns(&self) -> ForceColumns<'_>;
     /// Heap memory of the per-pair arrays (histories, results) [bytes] (capacities).
     fn heap_bytes(&self) -> usize;
     /// This part's Love-Weber stress `(1/V) sum f ⊗ l` from the last pass [Pa].
@@ -115,8 +117,9 @@ pub trait PairPart: Send + Sync {
     fn history_len(&self) -> usize;
     /// All histories, pair after pair.
     fn histories_to_f64(&self) -> Vec<f64>;
-    /// Restore histories (and the results of the last pass) from a state file; the
-    /// per-pair torques of `forces` are not kept (they are recomputed when asked for).
+    /// Restore histories and the stress part from a state file; `forces` (the per-pair
+    /// results the file records) only give the pair count: results are rebuilt from the
+    /// histories.
     fn restore(&mut self, histories: &[f64], forces: Vec<PairForce>, stress: Mat3, stiffness: Vec3) -> Result<(), InvalidInput>;
     /// The law's parameters (for state files).
     fn params_to_f64(&self) -> Vec<f64>;
@@ -128,15 +131,6 @@ pub trait PairPart: Send + Sync {
     fn clone_box(&self) -> Box<dyn PairPart>;
 }
 
-/// Per-pair results of a law's last pass, column by column (pair-list order).
-#[derive(Clone, Copy)]
-pub struct ForceColumns<'a> {
-    /// Force on particle 2 [N] (zero for an inactive pair).
-    pub force: &'a [Vec3],
-    /// Whether the pair acted (contact, bridge).
-    pub active: &'a [bool],
-}
-
 /// One pair law with its per-pair storage. The pass runs over the slabs of a
 /// [`SlabSchedule`]; each slab writes its own pairs' results and a partial stress sum,
 /// and the partial sums are added in slab order.
@@ -144,14 +138,9 @@ pub struct ForceColumns<'a> {
 pub struct LawSlot<L: PairLaw> {
     /// The law and its parameters.
     pub law: L,
-    /// Per-pair histories (pair-list order).
+    /// Per-pair histories (pair-list order): the only per-pair storage; results are
+    /// rebuilt from them when asked for ([`PairPart::pair_force`]).
     pub history: Vec<L::History>,
-    /// Per-pair force on particle 2 of the last pass [N] (zero where inactive). The step
-    /// does not read it (forces go straight to the particles); it is kept for analysis,
-    /// the unbalanced force and state files.
-    pub force: Vec<Vec3>,
-    /// Whether each pair was active in the last pass.
-    pub active: Vec<bool>,
     partials: Vec<[f64; 12]>,
     stress: Mat3,
     stiffness: Vec3,
@@ -160,14 +149,12 @@ pub struct LawSlot<L: PairLaw> {
 impl<L: PairLaw> LawSlot<L> {
     /// A slot for `law` with no pairs yet.
     pub fn new(law: L) -> Self {
-        Self { law, history: Vec::new(), force: Vec::new(), active: Vec::new(), partials: Vec::new(), stress: ZERO_MAT, stiffness: [0.0; 3] }
+        Self { law, history: Vec::new(), partials: Vec::new(), stress: ZERO_MAT, stiffness: [0.0; 3] }
     }
 
     /// Size the per-pair arrays for `n` pairs (fresh pairs get defaults).
     pub fn resize(&mut self, n: usize) {
         self.history.resize(n, L::History::default());
-        self.force.resize(n, [0.0; 3]);
-        self.active.resize(n, false);
     }
 
     /// Stress and stiffness from the per-slab partial sums, added in slab order.
@@ -205,20 +192,34 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
         coloured_pass::<L, L, false>(self, &mut none, c, sched, team, force, torque);
     }
     fn pair_force(&self, k: usize, g: &PairGeometry) -> PairForce {
-        let force = self.force[k];
-        let (torque1, torque2) = self.law.torques(g, force);
-        PairForce { force, torque1, torque2, stiffness: 0.0, active: self.active[k] }
+        let reach = g.r1 + g.r2 + self.law.range(g.r1, g.r2);
+        // Beyond the range the pass did not evaluate the pair (nothing acts there).
+        if dot(g.branch, g.branch) >= reach * reach || k >= self.history.len() {
+            return PairForce::default();
+        }
+        let f = self.law.result(g, &self.history[k]);
+        if !f.active {
+            return PairForce::default();
+        }
+        PairForce { stiffness: 0.0, ..f }
+    }
+    fn active_count(&self, c: &PassContext<'_>) -> usize {
+        let hist = &self.history;
+        let law = &self.law;
+        c.pairs
+            .par_iter()
+            .enumerate()
+            .with_min_len(4096)
+            .filter(|(k, p)| match hist.get(*k).and_then(|h| law.acted(h)) {
+                Some(a) => a,
+                None => self.pair_force(*k, &pair_geometry(c, p)).active,
+            })
+            .count()
     }
 
-    fn columns(&self) -> ForceColumns<'_> {
-        ForceColumns { force: &self.force, active: &self.active }
-    }
     fn heap_bytes(&self) -> usize {
         use std::mem::size_of;
-        self.history.capacity() * size_of::<L::History>()
-            + self.force.capacity() * size_of::<Vec3>()
-            + self.active.capacity()
-            + self.partials.capacity() * size_of::<[f64; 12]>()
+        self.history.capacity() * size_of::<L::History>() + self.partials.capacity() * size_of::<[f64; 12]>()
     }
     fn stress(&self) -> Mat3 {
         self.stress
@@ -238,21 +239,6 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
                 None => L::History::default(),
             })
             .collect();
-        drop(old);
-        // Results of the last pass are per pair too; keep them aligned for analysis
-        // (a flipped pair's force on "particle 2" reverses).
-        let oldf = std::mem::take(&mut self.force);
-        let olda = std::mem::take(&mut self.active);
-        let src = |m: &Option<(u32, bool)>| m.and_then(|(k, fl)| (oldf.get(k as usize).is_some()).then_some((k as usize, fl)));
-        self.force = mapping
-            .iter()
-            .map(|m| match src(m) {
-                Some((k, false)) => oldf[k],
-                Some((k, true)) => [-oldf[k][0], -oldf[k][1], -oldf[k][2]],
-                None => [0.0; 3],
-            })
-            .collect();
-        self.active = mapping.iter().map(|m| src(m).is_some_and(|(k, _)| olda[k])).collect();
     }
 
     fn has_state(&self, k: usize) -> bool {
@@ -285,8 +271,6 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
         if L::HISTORY_LEN == 0 {
             self.history = vec![L::History::default(); forces.len()];
         }
-        self.force = forces.iter().map(|f| f.force).collect();
-        self.active = forces.iter().map(|f| f.active).collect();
         self.stress = stress;
         self.stiffness = stiffness;
         Ok(())
@@ -380,8 +364,8 @@ pub(crate) fn coloured_pass<A: PairLaw, B: PairLaw, const HB: bool>(
         b.partials.clear();
         b.partials.resize(ns, [0.0; 12]);
     }
-    let (ha, fa, aa, pa) = (Shared::of(&mut a.history), Shared::of(&mut a.force), Shared::of(&mut a.active), Shared::of(&mut a.partials));
-    let (hb, fb, ab, pb) = (Shared::of(&mut b.history), Shared::of(&mut b.force), Shared::of(&mut b.active), Shared::of(&mut b.partials));
+    let (ha, pa) = (Shared::of(&mut a.history), Shared::of(&mut a.partials));
+    let (hb, pb) = (Shared::of(&mut b.history), Shared::of(&mut b.partials));
     let (pf, pt) = (Shared::of(force), Shared::of(torque));
     let (la, lb) = (&a.law, &b.law);
     for_each_slab(sched, team, |s| {
@@ -411,10 +395,10 @@ pub(crate) fn coloured_pass<A: PairLaw, B: PairLaw, const HB: bool>(
             unsafe {
                 if !in_a {
                     // Beyond the law's range nothing acts: reset, before any square root.
-                    reset(ha.at(k), fa.at(k), aa.at(k));
+                    reset(ha.at(k));
                 }
                 if HB && !in_b {
-                    reset(hb.at(k), fb.at(k), ab.at(k));
+                    reset(hb.at(k));
                 }
                 if !(in_a || in_b) {
                     continue;
@@ -424,11 +408,11 @@ pub(crate) fn coloured_pass<A: PairLaw, B: PairLaw, const HB: bool>(
                 let (mut t1, mut t2) = ([0.0f64; 3], [0.0f64; 3]);
                 if in_a {
                     let out = la.evaluate(&g, ha.at(k));
-                    record::<A>(&out, &g, fa.at(k), aa.at(k), &mut acc_a, &mut f, &mut t1, &mut t2);
+                    record::<A>(&out, &g, &mut acc_a, &mut f, &mut t1, &mut t2);
                 }
                 if in_b {
                     let out = lb.evaluate(&g, hb.at(k));
-                    record::<B>(&out, &g, fb.at(k), ab.at(k), &mut acc_b, &mut f, &mut t1, &mut t2);
+                    record::<B>(&out, &g, &mut acc_b, &mut f, &mut t1, &mut t2);
                 }
                 let (fi, fj) = (pf.at(i), pf.at(j));
                 for x in 0..3 {
@@ -458,30 +442,22 @@ pub(crate) fn coloured_pass<A: PairLaw, B: PairLaw, const HB: bool>(
     }
 }
 
-/// A pair beyond a law's range: default history, no force, inactive (written only where
-/// something changes, so idle pairs cost a read, not a write-back).
+/// A pair beyond a law's range: default history (written only when it changes, so idle
+/// pairs cost a read, not a write-back).
 #[inline(always)]
-fn reset<H: Default + PartialEq>(h: &mut H, f: &mut Vec3, active: &mut bool) {
-    if *active {
-        *active = false;
-        *f = [0.0; 3];
-    }
+fn reset<H: Default + PartialEq>(h: &mut H) {
     if *h != H::default() {
         *h = H::default();
     }
 }
 
-/// Store one law's result for a pair and add it to the pair's sums: the force on
-/// particle 2 `f`, the torques `t1`, `t2`, and the slab's stress and stiffness `acc`.
-#[allow(clippy::too_many_arguments)]
+/// Add one law's result for a pair to the pair's sums: the force on particle 2 `f`, the
+/// torques `t1`, `t2`, and the slab's stress and stiffness `acc`.
 #[inline(always)]
-fn record<L: PairLaw>(out: &PairForce, g: &PairGeometry, force: &mut Vec3, active: &mut bool, acc: &mut [f64; 12], f: &mut Vec3, t1: &mut Vec3, t2: &mut Vec3) {
-    *active = out.active;
+fn record<L: PairLaw>(out: &PairForce, g: &PairGeometry, acc: &mut [f64; 12], f: &mut Vec3, t1: &mut Vec3, t2: &mut Vec3) {
     if !out.active {
-        *force = [0.0; 3];
         return;
     }
-    *force = out.force;
     let b = g.branch;
     for p in 0..3 {
         f[p] += out.force[p];

@@ -20,10 +20,10 @@ mod wet;
 #[cfg(test)]
 mod pass_tests;
 
-pub use law_slot::{ForceColumns, LawSlot, PairPart, PassContext};
+pub use law_slot::{LawSlot, PairPart, PassContext};
 
 use crate::analysis::stress as st;
-use crate::contact::{check_friction, LinearCoulomb, Material, PairForce};
+use crate::contact::{check_friction, LinearCoulomb, Material, PairForce, PairLaw};
 use crate::control::{AxisControl, CellController};
 use crate::geometry::{add_outer, dot, mat_add, Mat3, PeriodicCell, Shift, Vec3, ZERO_MAT};
 use crate::integrate;
@@ -781,7 +781,8 @@ impl Simulation {
     }
     /// Number of active contacts.
     pub fn contact_count(&self) -> usize {
-        self.contact.active.par_iter().with_min_len(4096).filter(|a| **a).count()
+        let law = &self.contact.law;
+        self.contact.history.par_iter().with_min_len(4096).filter(|h| law.acted(h) == Some(true)).count()
     }
     /// Coordination number `2 nc / N` (contacts of the contact law).
     pub fn coordination(&self) -> f64 {
@@ -792,8 +793,8 @@ impl Simulation {
         let ctx = self.context();
         let mut m = ZERO_MAT;
         let mut nc = 0usize;
-        for (k, &act) in self.contact.active.iter().enumerate() {
-            if act {
+        for (k, h) in self.contact.history.iter().enumerate() {
+            if self.contact.law.acted(h) == Some(true) {
                 let g = law_slot::pair_geometry(&ctx, &self.nl.pairs[k]);
                 add_outer(&mut m, g.normal, g.normal);
                 nc += 1;
@@ -810,20 +811,30 @@ impl Simulation {
     /// interaction but some force; 0 when nothing acts.
     pub fn unbalanced_force(&self) -> f64 {
         let fsum: f64 = self.p.force.iter().map(|f| dot(*f, *f).sqrt()).sum();
-        let mut isum = 0.0;
-        let mut ni = 0usize;
-        let mut add = |col: ForceColumns<'_>| {
-            for (f, &act) in col.force.iter().zip(col.active) {
-                if act {
-                    isum += dot(*f, *f).sqrt();
-                    ni += 1;
+        let ctx = self.context();
+        let parts: Vec<&dyn PairPart> = std::iter::once(&self.contact as &dyn PairPart).chain(self.extras.iter().map(|e| e.as_ref())).collect();
+        let (isum, ni) = self
+            .nl
+            .pairs
+            .par_iter()
+            .enumerate()
+            .with_min_len(4096)
+            .map(|(k, p)| {
+                let g = law_slot::pair_geometry(&ctx, p);
+                let (mut s, mut c) = (0.0f64, 0usize);
+                for part in &parts {
+                    let f = part.pair_force(k, &g);
+                    if f.active {
+                        s += dot(f.force, f.force).sqrt();
+                        c += 1;
+                    }
                 }
-            }
-        };
-        add(self.contact.columns());
-        for e in &self.extras {
-            add(e.columns());
-        }
+                (s, c)
+            })
+            // Fixed-size leaves under rayon's splitting are not fixed: sum in pair order.
+            .collect::<Vec<_>>()
+            .into_iter()
+            .fold((0.0, 0usize), |(a, b), (s, c)| (a + s, b + c));
         let n = self.len() as f64;
         if ni == 0 || isum == 0.0 {
             return if fsum == 0.0 { 0.0 } else { f64::INFINITY };
@@ -853,11 +864,11 @@ impl Simulation {
         let ctx = self.context();
         let mut out = Vec::new();
         for (k, pr) in self.nl.pairs.iter().enumerate() {
-            if active_only && !slot.columns().active[k] {
-                continue;
-            }
             let g = law_slot::pair_geometry(&ctx, pr);
             let f = slot.pair_force(k, &g);
+            if active_only && !f.active {
+                continue;
+            }
             // Shift for the user's wrapped positions: s_j - s_i + shift is invariant.
             let (i, j) = (pr.i as usize, pr.j as usize);
             let wi: [f64; 3] = std::array::from_fn(|a| self.p.pos[i][a].floor());

@@ -133,7 +133,7 @@ fn an_unsorted_particle_order_falls_back_to_one_slab() {
 fn coloured_pass_adds_every_pair_once_for_one_to_four_laws() {
     for extra in 0..=3 {
         let sim = state(extra);
-        let active: usize = sim.extras.iter().map(|e| e.columns().active.iter().filter(|a| **a).count()).sum();
+        let active: usize = sim.extras.iter().map(|e| e.active_count(&sim.context())).sum();
         assert!(sim.contact_count() > 1000 && (extra == 0 || active > 2000), "{} contacts, {active} bridges", sim.contact_count());
         let after = pass(&sim, 1);
         let (fr, tr, sc) = reference(&after);

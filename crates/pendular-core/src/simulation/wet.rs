@@ -83,7 +83,7 @@ impl Simulation {
         self.extras
             .iter()
             .find(|e| e.name() == CapillaryLaw::NAME)
-            .map_or(0, |e| e.columns().active.iter().filter(|a| **a).count())
+            .map_or(0, |e| e.active_count(&self.context()))
     }
 
     /// Capillary analysis of the current state: the bridges the DEM carries (its active
