@@ -72,6 +72,9 @@ pub trait PairLaw: Send + Sync + Clone + 'static {
     /// bytes per pair less memory and gather traffic for a central force such as the
     /// capillary bridge).
     const HAS_TORQUE: bool = true;
+    /// Whether [`Self::acted`] answering `Some(false)` means the history is the default
+    /// one; the pass then skips comparing a resting pair's history before resetting it.
+    const IDLE_IS_DEFAULT: bool = false;
 
     /// Largest surface gap [m] at which the law can act on a pair of radii `r1`, `r2`
     /// [m]; the neighbour search covers it. Must not decrease with the radii. Contract:
@@ -206,6 +209,8 @@ impl PairLaw for LinearCoulomb {
     type History = ContactHistory;
     const NAME: &'static str = "contact";
     const HISTORY_LEN: usize = 6;
+    // Out of contact the history is reset to the default, normal included.
+    const IDLE_IS_DEFAULT: bool = true;
 
     fn range(&self, _r1: f64, _r2: f64) -> f64 {
         0.0
@@ -237,9 +242,15 @@ impl PairLaw for LinearCoulomb {
         // Remove what rounding and the first-order rotation leave out of the plane.
         ft = sub(ft, scale(n, dot(ft, n)));
         let ft_max = self.tan_phi * fn_;
-        let ft_norm = norm(ft);
-        if ft_norm > ft_max {
-            ft = if ft_norm > 0.0 { scale(ft, ft_max / ft_norm) } else { [0.0; 3] };
+        // The square root only for a contact near or beyond the cone: the squared test
+        // with a 1e-12 margin passes every case the exact test below can catch, so the
+        // slip decisions are those of `norm(ft) > ft_max` alone.
+        let ft2 = dot(ft, ft);
+        if ft2 > ft_max * ft_max * (1.0 - 1e-12) {
+            let ft_norm = ft2.sqrt();
+            if ft_norm > ft_max {
+                ft = if ft_norm > 0.0 { scale(ft, ft_max / ft_norm) } else { [0.0; 3] };
+            }
         }
         h.shear = ft;
         h.normal = n;

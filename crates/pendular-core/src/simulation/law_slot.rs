@@ -395,10 +395,10 @@ pub(crate) fn coloured_pass<A: PairLaw, B: PairLaw, const HB: bool>(
             unsafe {
                 if !in_a {
                     // Beyond the law's range nothing acts: reset, before any square root.
-                    reset(ha.at(k));
+                    reset(la, ha.at(k));
                 }
                 if HB && !in_b {
-                    reset(hb.at(k));
+                    reset(lb, hb.at(k));
                 }
                 if !(in_a || in_b) {
                     continue;
@@ -443,11 +443,15 @@ pub(crate) fn coloured_pass<A: PairLaw, B: PairLaw, const HB: bool>(
 }
 
 /// A pair beyond a law's range: default history (written only when it changes, so idle
-/// pairs cost a read, not a write-back).
+/// pairs cost a read, not a write-back; for a law whose idle history is the default one,
+/// [`PairLaw::IDLE_IS_DEFAULT`], one look at [`PairLaw::acted`] instead of a comparison).
 #[inline(always)]
-fn reset<H: Default + PartialEq>(h: &mut H) {
-    if *h != H::default() {
-        *h = H::default();
+fn reset<L: PairLaw>(law: &L, h: &mut L::History) {
+    if L::IDLE_IS_DEFAULT && law.acted(h) == Some(false) {
+        return;
+    }
+    if *h != L::History::default() {
+        *h = L::History::default();
     }
 }
 
