@@ -83,15 +83,18 @@ fn main() {
     let pk = pendular_core::io::load_packing(&path, 1e-2).expect("packing");
     let pk = if tiles != [1, 1, 1] { tile(&pk, tiles) } else { pk };
     let n = pk.len();
+    eprintln!("memory after the packing: VmHWM {} KiB, VmRSS {} KiB", status_kib("VmHWM:"), status_kib("VmRSS:"));
     let mat = Material::new(10e6, 0.21, 20.0, 2500.0).unwrap();
     let opts = SimOptions { dt: Some(7e-7), damping: 0.2, ..SimOptions::default() };
     let t0 = Instant::now();
     let mut base = Simulation::new(&pk, mat, opts).expect("simulation");
+    eprintln!("memory after Simulation::new: VmHWM {} KiB, VmRSS {} KiB", status_kib("VmHWM:"), status_kib("VmRSS:"));
     if case == "wet" {
         let s = CapillarySettings::new(suction, 0.073, 10f64.to_radians(), BridgeRule::Equilibrium, OverlapRule::Zero).unwrap();
         base.set_suction(s, cache.as_deref()).expect("set_suction");
     }
     let setup = t0.elapsed().as_secs_f64();
+    eprintln!("memory after set-up: VmHWM {} KiB, VmRSS {} KiB", status_kib("VmHWM:"), status_kib("VmRSS:"));
     // The last run takes the base state instead of a copy, so a single-thread-count run's
     // peak resident set holds one simulation (the memory measurement).
     let mut base = Some(base);
