@@ -222,7 +222,7 @@ fn pair_search(packing: &Packing, range: f64) -> Result<(Vec<Vec3>, PeriodicCell
     let reduced: Vec<Vec3> = packing.centers.iter().map(|c| cell.to_reduced(*c)).collect();
     let f = move |_: f64, _: f64| range;
     let (pairs, _) = build_pairs(&reduced, &packing.radii, &cell, &f, 0.0);
-    Ok((reduced, cell, pairs.into_iter().map(|p| PairSpec { i: p.i, j: p.j, shift: p.shift }).collect()))
+    Ok((reduced, cell, pairs.into_iter().map(|p| PairSpec { i: p.i, j: p.j, shift: p.shift() }).collect()))
 }
 
 /// Static analysis of `packing` at `settings` (rule and overlap convention included):

@@ -325,7 +325,7 @@ pub fn state_to_bytes(sim: &Simulation) -> Vec<u8> {
     for p in &sim.nl.pairs {
         w.u32(p.i);
         w.u32(p.j);
-        for s in p.shift {
+        for s in p.shift() {
             w.i32(s);
         }
     }
@@ -412,7 +412,10 @@ pub fn state_from_bytes(bytes: &[u8], factory: PartFactory<'_>, threads: Option<
         if i as usize >= n || j as usize >= n {
             return Err(InvalidInput::new("path", "state file is corrupt (pair index out of range)"));
         }
-        pairs.push(Pair { i, j, shift });
+        if shift.iter().any(|s| i8::try_from(*s).is_err()) {
+            return Err(InvalidInput::new("path", "state file is corrupt (pair image shift beyond +-127 cell edges)"));
+        }
+        pairs.push(Pair::new(i, j, shift));
     }
     // Build a simulation shell from the stored packing, then overwrite its state.
     let centers: Vec<Vec3> = (0..n).map(|k| std::array::from_fn(|a| pos[k][a].rem_euclid(1.0) * cell[a])).collect();

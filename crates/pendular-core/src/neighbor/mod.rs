@@ -15,15 +15,32 @@ use rayon::prelude::*;
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
-/// One listed pair: particles `i < j` and the image shift of `j` (in cell edges).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// One listed pair: particles `i < j` and the image shift of `j` (in cell edges). 12
+/// bytes: the shift is stored as `i8` per axis (a listed pair is within a cutoff of a
+/// few radii, so its image is at most a few cells away; [`Pair::new`] checks).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Pair {
     /// First particle (particle 1 of the pair law).
     pub i: u32,
     /// Second particle (particle 2), seen through its image `shift`.
     pub j: u32,
     /// Image shift of `j`, in cell edges.
-    pub shift: Shift,
+    pub shift: [i8; 3],
+}
+
+impl Pair {
+    /// The pair `(i, j)` with image shift `shift`. Panics if a shift component is beyond
+    /// ±127 cell edges (no listed pair can be: its cutoff is below the cell edges).
+    #[inline]
+    pub fn new(i: u32, j: u32, shift: Shift) -> Self {
+        let s = shift.map(|x| i8::try_from(x).expect("pair image shift beyond +-127 cell edges"));
+        Self { i, j, shift: s }
+    }
+    /// The image shift as [`Shift`].
+    #[inline]
+    pub fn shift(&self) -> Shift {
+        self.shift.map(|x| x as i32)
+    }
 }
 
 /// The pair list and what is needed to decide when to rebuild it.
@@ -253,7 +270,7 @@ pub fn build_pairs(
                                         }
                                         let b = cell.branch(reduced[i], reduced[j], shift);
                                         if dot(b, b) < cutoff2(i, j) {
-                                            local.push(Pair { i: i as u32, j: j as u32, shift });
+                                            local.push(Pair::new(i as u32, j as u32, shift));
                                         }
                                     }
                                 }
@@ -281,7 +298,7 @@ pub fn build_pairs(
                                         let shift = [sx, sy, sz];
                                         let b = cell.branch(reduced[i], reduced[j], shift);
                                         if dot(b, b) < cutoff2(i, j) {
-                                            out.push(Pair { i: i as u32, j: j as u32, shift });
+                                            out.push(Pair::new(i as u32, j as u32, shift));
                                         }
                                     }
                                 }
@@ -414,11 +431,11 @@ pub fn match_pairs(
         let b = new_of_old[j];
         // Old branch: s_j - s_i + shift; with s = wrapped + w the new shift is
         // shift + w_j - w_i.
-        let sh: Shift = std::array::from_fn(|k| p.shift[k] + wraps[j][k] - wraps[i][k]);
+        let sh: Shift = std::array::from_fn(|k| p.shift[k] as i32 + wraps[j][k] - wraps[i][k]);
         let (key, flipped) = if a < b {
-            (Pair { i: a, j: b, shift: sh }, false)
+            (Pair::new(a, b, sh), false)
         } else {
-            (Pair { i: b, j: a, shift: [-sh[0], -sh[1], -sh[2]] }, true)
+            (Pair::new(b, a, [-sh[0], -sh[1], -sh[2]]), true)
         };
         map.insert(key, (k as u32, flipped));
     }
@@ -441,7 +458,7 @@ mod tests {
                 let b = cell.branch(reduced[i], reduced[j], sh);
                 let c = radii[i] + radii[j] + extra;
                 if dot(b, b) < c * c {
-                    out.push(Pair { i: i as u32, j: j as u32, shift: sh });
+                    out.push(Pair::new(i as u32, j as u32, sh));
                 }
             }
         }
@@ -464,7 +481,7 @@ mod tests {
                 let b = cell.branch(reduced[i], reduced[j], sh);
                 let c = 1.25 * (pk.radii[i] + pk.radii[j]) + skin;
                 if dot(b, b) < c * c {
-                    expect.push(Pair { i: i as u32, j: j as u32, shift: sh });
+                    expect.push(Pair::new(i as u32, j as u32, sh));
                 }
             }
         }

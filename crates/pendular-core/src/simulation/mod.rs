@@ -873,7 +873,7 @@ impl Simulation {
             let (i, j) = (pr.i as usize, pr.j as usize);
             let wi: [f64; 3] = std::array::from_fn(|a| self.p.pos[i][a].floor());
             let wj: [f64; 3] = std::array::from_fn(|a| self.p.pos[j][a].floor());
-            let shift: Shift = std::array::from_fn(|a| pr.shift[a] + (wj[a] - wi[a]) as i32);
+            let shift: Shift = std::array::from_fn(|a| pr.shift[a] as i32 + (wj[a] - wi[a]) as i32);
             out.push(InteractionRecord { i: self.p.ids[i], j: self.p.ids[j], shift, branch: g.branch, gap: g.gap, force: f });
         }
         Ok(out)

@@ -116,7 +116,7 @@ fn an_unsorted_particle_order_falls_back_to_one_slab() {
     // Reverse the particle order: z-layers now descend, so no slab split is valid.
     let n = nl.ref_positions.len() as u32;
     let rev: Vec<Vec3> = nl.ref_positions.iter().rev().copied().collect();
-    let mut pairs: Vec<Pair> = nl.pairs.iter().map(|p| Pair { i: n - 1 - p.j, j: n - 1 - p.i, shift: p.shift.map(|x| -x) }).collect();
+    let mut pairs: Vec<Pair> = nl.pairs.iter().map(|p| Pair::new(n - 1 - p.j, n - 1 - p.i, p.shift().map(|x| -x))).collect();
     pairs.sort_by_key(|p| (p.i, p.j, p.shift));
     let mut off = vec![0u32; n as usize + 1];
     for p in &pairs {
