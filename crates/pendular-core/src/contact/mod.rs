@@ -8,7 +8,7 @@
 //! ([`PairLaw::History`]). The generic pair loop in [`crate::simulation::LawSlot`] owns
 //! iteration, history storage across neighbour-list rebuilds, force accumulation and the
 //! law's stress part; see ARCHITECTURE.md for the recipe to add a law.
-use crate::geometry::{cross, dot, norm, scale, sub, Vec3};
+use crate::geometry::{cross, dot, scale, sub, Vec3};
 use crate::InvalidInput;
 
 /// Geometry and kinematics of one pair, as the generic pair loop hands it to a law.

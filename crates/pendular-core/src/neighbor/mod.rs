@@ -12,8 +12,6 @@
 //! ([`SlabSchedule`]) for the coloured force pass: deterministic, no atomics.
 use crate::geometry::{dot, wrap_unit, PeriodicCell, Shift, Vec3};
 use rayon::prelude::*;
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
 
 /// One listed pair: particles `i < j` and the image shift of `j` (in cell edges). 12
 /// bytes: the shift is stored as `i8` per axis (a listed pair is within a cutoff of a
@@ -35,6 +33,15 @@ impl Pair {
     pub fn new(i: u32, j: u32, shift: Shift) -> Self {
         let s = shift.map(|x| i8::try_from(x).expect("pair image shift beyond +-127 cell edges"));
         Self { i, j, shift: s }
+    }
+    /// [`Pair::new`], or `None` when a shift component is beyond ±127 cell edges.
+    #[inline]
+    pub fn try_new(i: u32, j: u32, shift: Shift) -> Option<Self> {
+        let mut s = [0i8; 3];
+        for k in 0..3 {
+            s[k] = i8::try_from(shift[k]).ok()?;
+        }
+        Some(Self { i, j, shift: s })
     }
     /// The image shift as [`Shift`].
     #[inline]
@@ -385,31 +392,6 @@ pub fn wrap_positions(reduced: &mut [Vec3]) -> Vec<Shift> {
         .collect()
 }
 
-/// A small multiplicative hasher (the Fx hash of rustc): pair keys are a few integers,
-/// so SipHash's protection against adversarial keys only costs time here.
-#[derive(Default)]
-pub struct FxHasher(u64);
-
-impl Hasher for FxHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(b as u64);
-        }
-    }
-    fn write_u32(&mut self, i: u32) {
-        self.write_u64(i as u64);
-    }
-    fn write_i32(&mut self, i: i32) {
-        self.write_u64(i as u32 as u64);
-    }
-    fn write_u64(&mut self, i: u64) {
-        self.0 = (self.0.rotate_left(5) ^ i).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-}
-
 /// For each new pair, the old pair that is the same interaction (and whether the roles of
 /// 1 and 2 swapped), so per-pair histories survive a rebuild. `new_of_old[p]` is the new
 /// index of old particle `p`; `wraps[p]` the cell offsets removed from old particle `p`'s
@@ -419,9 +401,16 @@ pub fn match_pairs(
     new: &[Pair],
     new_of_old: &[u32],
     wraps: &[Shift],
-    keep: &dyn Fn(usize) -> bool,
+    keep: &(dyn Fn(usize) -> bool + Sync),
 ) -> Vec<Option<(u32, bool)>> {
-    let mut map: HashMap<Pair, (u32, bool), BuildHasherDefault<FxHasher>> = HashMap::default();
+    // The old pairs with state, keyed by what they are called in the new numbering, sorted:
+    // 20 bytes per entry and a binary search per new pair (a hash map took ~40 bytes per
+    // entry, the largest transient of a rebuild). Keys are distinct: the renaming is a
+    // bijection.
+    // Counted first, then filled in one allocation of the exact size (a collect through
+    // rayon or a growing vector would hold up to twice the entries).
+    let count = (0..old.len()).filter(|&k| keep(k)).count();
+    let mut keys: Vec<(Pair, u32, bool)> = Vec::with_capacity(count);
     for (k, p) in old.iter().enumerate() {
         if !keep(k) {
             continue;
@@ -431,18 +420,23 @@ pub fn match_pairs(
         let b = new_of_old[j];
         // Old branch: s_j - s_i + shift; with s = wrapped + w the new shift is
         // shift + w_j - w_i.
-        let sh: Shift = std::array::from_fn(|k| p.shift[k] as i32 + wraps[j][k] - wraps[i][k]);
-        let (key, flipped) = if a < b {
-            (Pair::new(a, b, sh), false)
+        let sh: Shift = std::array::from_fn(|x| p.shift[x] as i32 + wraps[j][x] - wraps[i][x]);
+        // A shift beyond the i8 range names no listable pair: nothing to carry.
+        let entry = if a < b {
+            Pair::try_new(a, b, sh).map(|key| (key, k as u32, false))
         } else {
-            (Pair::new(b, a, [-sh[0], -sh[1], -sh[2]]), true)
+            Pair::try_new(b, a, [-sh[0], -sh[1], -sh[2]]).map(|key| (key, k as u32, true))
         };
-        map.insert(key, (k as u32, flipped));
+        keys.extend(entry);
     }
-    if map.is_empty() {
+    if keys.is_empty() {
         return vec![None; new.len()];
     }
-    new.par_iter().map(|p| map.get(p).copied()).collect()
+    keys.par_sort_unstable_by_key(|e| e.0);
+    new.par_iter()
+        .with_min_len(4096)
+        .map(|p| keys.binary_search_by_key(p, |e| e.0).ok().map(|ix| (keys[ix].1, keys[ix].2)))
+        .collect()
 }
 
 #[cfg(test)]

@@ -427,6 +427,12 @@ impl Simulation {
             let keep = |k: usize| contact.has_state(k) || extras.iter().any(|e| e.has_state(k));
             neighbor::match_pairs(&old_pairs, &pairs, &new_of_old, &wraps, &keep)
         };
+        // Free what the matching needed before the histories are remapped (each law then
+        // holds its old and new arrays at once): the peak memory of a rebuild.
+        drop(old_pairs);
+        drop(wraps);
+        drop(new_of_old);
+        drop(perm);
         self.contact.remap(&mapping);
         for e in &mut self.extras {
             e.remap(&mapping);
