@@ -14,7 +14,7 @@ use crate::neighbor::SlabSchedule;
 use crate::geometry::{add_outer, dot, Mat3, Vec3, ZERO_MAT};
 use crate::neighbor::Pair;
 use crate::InvalidInput;
-use super::team::{share, Team};
+use super::team::Team;
 use rayon::prelude::*;
 use std::any::Any;
 
@@ -322,7 +322,7 @@ impl<T> Shared<T> {
 }
 
 /// Run `slab(s)` for every slab of `sched`: colour after colour, the slabs of one colour
-/// shared among the team's members in contiguous blocks (they touch disjoint
+/// shared among the team's members, each taking the next free one (they touch disjoint
 /// particles). Which member runs a slab does not change what it computes, so results are
 /// the same bits for any team size.
 fn for_each_slab(sched: &SlabSchedule, team: &Team, slab: impl Fn(usize) + Sync) {
@@ -330,9 +330,15 @@ fn for_each_slab(sched: &SlabSchedule, team: &Team, slab: impl Fn(usize) + Sync)
     let colours = sched.colours();
     for colour in 0..colours {
         let count = (s - colour).div_ceil(colours);
-        team.run(&|m, size| {
-            let (a, b) = share(count, m, size);
-            for k in a..b {
+        // Members take the next free slab (an atomic counter): a worker slowed by the host
+        // (a descheduled virtual CPU) no longer holds the others at the barrier.
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        team.run(&|_, _| {
+            loop {
+                let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                if k >= count {
+                    break;
+                }
                 slab(colour + colours * k);
             }
         });
