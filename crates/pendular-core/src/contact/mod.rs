@@ -68,9 +68,8 @@ pub trait PairLaw: Send + Sync + Clone + 'static {
     /// Number of f64 values [`Self::history_to_f64`] writes per pair.
     const HISTORY_LEN: usize;
     /// Whether the law can exert torques. A law that sets `false` must return zero
-    /// torques from [`Self::evaluate`]; its slot then keeps no per-pair torque arrays (48
-    /// bytes per pair less memory and gather traffic for a central force such as the
-    /// capillary bridge).
+    /// torques from [`Self::evaluate`]; the pass then adds no torques for it (a central
+    /// force such as the capillary bridge).
     const HAS_TORQUE: bool = true;
     /// Whether [`Self::acted`] answering `Some(false)` means the history is the default
     /// one; the pass then skips comparing a resting pair's history before resetting it.

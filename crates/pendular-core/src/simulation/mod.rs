@@ -312,7 +312,8 @@ impl Simulation {
         Ok(())
     }
 
-    /// Add a second (or further) pair law: its forces are gathered with the others and
+    /// Add a second (or further) pair law: its forces are added in the same pass as the
+    /// others (fused with the contact law when it is the first extra law), and
     /// its stress part enters the total the controller servoes on. The neighbour list is
     /// rebuilt to cover its range, and its forces evaluated at the current state.
     pub fn add_pair_part(&mut self, part: Box<dyn PairPart>) -> Result<(), InvalidInput> {
