@@ -29,7 +29,9 @@ class Simulation:
     ``dt`` [s] (overrides), ``density_scaling`` (>= 1, 1 = off; reported in ``repr``),
     ``skin`` [m] (Verlet skin, default 0.1 mean diameter), ``search_gap`` [m] and
     ``search_fraction`` (extra neighbour range beyond contact, as a gap or a fraction of
-    R1+R2), ``threads`` (default: ``RAYON_NUM_THREADS``; results do not depend on it).
+    R1+R2), ``threads`` (default: ``RAYON_NUM_THREADS``; results do not depend on it;
+    runs of fewer than 4000 spheres use one thread, where a second one was measured to
+    cost more than it gives).
 
     >>> pk = Packing.random(n=100, d_min=0.25e-3, d_max=0.30e-3, seed=1)
     >>> sim = Simulation(pk, Material())
