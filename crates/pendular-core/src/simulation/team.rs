@@ -25,6 +25,8 @@ pub struct Team {
     generation: AtomicU64,
     done: AtomicUsize,
     stop: AtomicBool,
+    /// Some member's share of the current job panicked.
+    panicked: AtomicBool,
     /// The current job, as a type-erased pointer; valid while `run` waits for the members.
     job_ptr: std::cell::UnsafeCell<Option<*const (dyn Fn(usize, usize) + Sync + 'static)>>,
 }
@@ -47,6 +49,7 @@ impl Team {
             generation: AtomicU64::new(0),
             done: AtomicUsize::new(0),
             stop: AtomicBool::new(false),
+            panicked: AtomicBool::new(false),
             job_ptr: std::cell::UnsafeCell::new(None),
         }
     }
@@ -69,10 +72,18 @@ impl Team {
         unsafe { *self.job_ptr.get() = Some(erased) };
         self.done.store(0, Ordering::Relaxed);
         self.generation.fetch_add(1, Ordering::Release);
-        job(0, self.size);
+        // A panic in member 0's share must not unwind this frame while the other members
+        // still use the job (it borrows this caller's stack): catch it, wait, then resume.
+        let mine = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| job(0, self.size)));
         let mut spins = 0u32;
         while self.done.load(Ordering::Acquire) != self.size - 1 {
             wait(&mut spins);
+        }
+        if let Err(p) = mine {
+            std::panic::resume_unwind(p);
+        }
+        if self.panicked.swap(false, Ordering::AcqRel) {
+            panic!("a worker thread of the simulation's team panicked (see its message above)");
         }
     }
 
@@ -95,7 +106,11 @@ impl Team {
             // SAFETY: published before the generation was bumped (Release/Acquire), and
             // kept alive by `run` until this member reports done.
             let job = unsafe { (*self.job_ptr.get()).expect("team job published") };
-            unsafe { (*job)(m, self.size) };
+            // A panicking job still reports done (else member 0 would wait forever); the
+            // panic is re-raised on member 0, the caller of `run`.
+            if std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| unsafe { (*job)(m, self.size) })).is_err() {
+                self.panicked.store(true, Ordering::Release);
+            }
             self.done.fetch_add(1, Ordering::Release);
         }
     }
@@ -159,6 +174,24 @@ mod tests {
             }
         });
         assert!(hits.iter().all(|h| h.load(Ordering::Relaxed) == 1000));
+    }
+
+    #[test]
+    fn a_panicking_member_is_reported_to_the_caller_not_deadlocked() {
+        for bad in [0usize, 1] {
+            let r = std::panic::catch_unwind(|| {
+                with_team(2, |team| {
+                    team.run(&|m, _| {
+                        if m == bad {
+                            panic!("member {m} fails");
+                        }
+                    });
+                })
+            });
+            assert!(r.is_err(), "member {bad}: the panic must reach the caller");
+        }
+        // The team still works after a caught panic in an earlier team.
+        with_team(2, |team| team.run(&|_, _| {}));
     }
 
     #[test]
