@@ -210,45 +210,75 @@ fn save_and_resume_is_bit_identical() {
     assert_eq!(a.controller(), c.controller());
 }
 
-#[test]
-fn histories_survive_neighbour_rebuilds() {
-    let mut a = loaded(None);
-    a.run(3000).unwrap();
-    a.set_axis_control(1, AxisControl::StrainRate(-20.0)).unwrap();
-    a.run(300).unwrap();
+/// Rebuild a copy of `a` now and check every contact survives with its force (and its
+/// shift), flipped or not; returns how many pairs changed orientation.
+fn check_rebuild_keeps_contacts(a: &Simulation) -> (Simulation, usize) {
     let before = a.interactions("contact", true).unwrap();
     let sheared = before.iter().filter(|r| r.force.force[1].abs() > 0.0).count();
     assert!(sheared > 100);
     let mut b = a.clone();
     b.rebuild_neighbors();
     let mut after = b.interactions("contact", true).unwrap();
-    // Same interactions (user indices, shift for the user's positions), same forces.
+    // Same interactions (user indices, shift for the user's positions), same forces. The
+    // forces are rebuilt from the carried histories and the current geometry, whose branch
+    // vector a rebuild recomputes from re-wrapped (and, for a flipped pair, swapped)
+    // positions: equal to rounding, ~1e-15 relative; 1e-12 is far below what a lost or
+    // wrongly flipped shear history would change (the shear force itself, ~10 % of |F|).
     let key = |r: &pendular_core::simulation::InteractionRecord| (r.i.min(r.j), r.i.max(r.j));
     let mut bsorted = before.clone();
     bsorted.sort_by_key(key);
     after.sort_by_key(key);
     assert_eq!(bsorted.len(), after.len());
+    let close = |f: [f64; 3], g: [f64; 3]| {
+        let m = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+        (0..3).all(|k| (f[k] - g[k]).abs() <= 1e-12 * m)
+    };
+    let mut flipped = 0;
     for (x, y) in bsorted.iter().zip(&after) {
         assert_eq!(key(x), key(y));
         if x.i == y.i {
-            assert_eq!(x.force.force, y.force.force);
+            assert!(close(x.force.force, y.force.force), "{:?} vs {:?}", x.force.force, y.force.force);
             assert_eq!(x.shift, y.shift);
         } else {
-            assert_eq!(x.force.force.map(|v| -v), y.force.force);
+            assert!(close(x.force.force.map(|v| -v), y.force.force), "{:?} vs {:?}", x.force.force, y.force.force);
             assert_eq!(x.shift.map(|v| -v), y.shift);
+            flipped += 1;
         }
     }
+    (b, flipped)
+}
+
+#[test]
+fn histories_survive_neighbour_rebuilds() {
+    let mut a = loaded(None);
+    a.run(3000).unwrap();
+    a.set_axis_control(1, AxisControl::StrainRate(-20.0)).unwrap();
+    a.run(300).unwrap();
+    let (mut b, _) = check_rebuild_keeps_contacts(&a);
     // And the dynamics continue from them: only rounding differs (positions re-wrapped),
     // so the stress agrees to 1e-8 relative after 200 steps; a lost shear history would
     // change it by percents.
-    a.run(200).unwrap();
+    let mut a2 = a.clone();
+    a2.run(200).unwrap();
     b.run(200).unwrap();
-    let (sa, sb) = (a.stress(), b.stress());
+    let (sa, sb) = (a2.stress(), b.stress());
     for p in 0..3 {
         for q in 0..3 {
             assert!((sa[p][q] - sb[p][q]).abs() < 1e-8 * sa[1][1].abs(), "{sa:?} vs {sb:?}");
         }
     }
+    // Keep deforming until a rebuild reorders some contact's particles (particles that
+    // crossed a sort cell since the last automatic rebuild), so the flipped branch, where
+    // the shear history is carried reversed, is checked too.
+    let mut flipped = 0;
+    for _ in 0..40 {
+        a.run(25).unwrap();
+        flipped += check_rebuild_keeps_contacts(&a).1;
+        if flipped > 0 {
+            break;
+        }
+    }
+    assert!(flipped > 0, "no contact changed orientation in 1000 steps: the flip is untested");
 }
 
 #[test]
