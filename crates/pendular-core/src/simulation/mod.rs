@@ -189,6 +189,21 @@ impl<T> SharedArr<T> {
     }
 }
 
+/// What a pass over the pairs reads (see [`Simulation::context`]).
+fn pass_context<'a>(p: &'a Particles, nl: &'a NeighborList, cell: &PeriodicCell, control: &CellController, dt: f64) -> PassContext<'a> {
+    PassContext {
+        pairs: &nl.pairs,
+        positions: &p.pos,
+        velocities: &p.vel,
+        angvels: &p.angvel,
+        radii: &p.radius,
+        lengths: cell.lengths,
+        strain_rate: control.rates,
+        volume: cell.volume(),
+        dt,
+    }
+}
+
 /// A DEM simulation of spheres in a deformable periodic cell.
 pub struct Simulation {
     pub(crate) p: Particles,
@@ -444,17 +459,7 @@ impl Simulation {
     /// What a pass over the pairs reads, at the current state (for analysis code and
     /// [`PairPart::forces`]).
     pub fn context(&self) -> PassContext<'_> {
-        PassContext {
-            pairs: &self.nl.pairs,
-            positions: &self.p.pos,
-            velocities: &self.p.vel,
-            angvels: &self.p.angvel,
-            radii: &self.p.radius,
-            lengths: self.cell.lengths,
-            strain_rate: self.control.rates,
-            volume: self.cell.volume(),
-            dt: self.dt,
-        }
+        pass_context(&self.p, &self.nl, &self.cell, &self.control, self.dt)
     }
 
     /// Evaluate every pair law at the current state: zero the particle sums, then the
@@ -469,18 +474,12 @@ impl Simulation {
     /// (which the caller has zeroed).
     fn pair_pass(&mut self, team: &team::Team) {
         let t0 = Instant::now();
-        let ctx = PassContext {
-            pairs: &self.nl.pairs,
-            positions: &self.p.pos,
-            velocities: &self.p.vel,
-            angvels: &self.p.angvel,
-            radii: &self.p.radius,
-            lengths: self.cell.lengths,
-            strain_rate: self.control.rates,
-            volume: self.cell.volume(),
-            dt: self.dt,
-        };
-        let (force, torque) = (&mut self.p.force, &mut self.p.torque);
+        // The particle sums are written while the rest of the state is read: take them out
+        // for the pass (no copy: a move of two vectors).
+        let mut force_sums = std::mem::take(&mut self.p.force);
+        let mut torque_sums = std::mem::take(&mut self.p.torque);
+        let ctx = pass_context(&self.p, &self.nl, &self.cell, &self.control, self.dt);
+        let (force, torque) = (&mut force_sums[..], &mut torque_sums[..]);
         let sched = &self.nl.schedule;
         // The contact law and the first extra law in one coloured pass (monomorphised for
         // the extra law's type); further laws add their own passes, in slot order.
@@ -502,6 +501,8 @@ impl Simulation {
                 }
             }
         }
+        self.p.force = force_sums;
+        self.p.torque = torque_sums;
     }
 
     /// One step; `false` when the state stopped being finite (numerical instability).
@@ -523,12 +524,11 @@ impl Simulation {
         let (mass, inertia) = (&p.mass, &p.inertia);
         let (sp, vp, wp) = (SharedArr(p.pos.as_mut_ptr()), SharedArr(p.vel.as_mut_ptr()), SharedArr(p.angvel.as_mut_ptr()));
         let (fp, tp) = (SharedArr(p.force.as_mut_ptr()), SharedArr(p.torque.as_mut_ptr()));
-        // Largest squared displacement since the last build, per member (max is exact in
-        // any order, so this stays deterministic); NaN when a position is not finite.
-        let maxes: Vec<std::sync::atomic::AtomicU64> = (0..team.size()).map(|_| std::sync::atomic::AtomicU64::new(0)).collect();
         // Integration with the forces of the last pass, which are then zeroed for the
-        // pass of this step (one sweep over the particles instead of two).
-        team.run(&|m, size| {
+        // pass of this step (one sweep over the particles instead of two); the result is
+        // the largest squared displacement since the last build (NaN when a position is
+        // not finite).
+        let max_u2 = team.run_max(&|m, size| {
             let (a, b) = team::share(n, m, size);
             let mut mx = 0.0f64;
             for q in a..b {
@@ -544,12 +544,10 @@ impl Simulation {
                 } else {
                     f64::INFINITY
                 };
-                // NaN-propagating max: a non-finite position must not hide.
-                mx = if mx.is_nan() || u2.is_nan() { f64::NAN } else { mx.max(u2) };
+                mx = team::nan_max(mx, u2);
             }
-            maxes[m].store(mx.to_bits(), std::sync::atomic::Ordering::Relaxed);
+            mx
         });
-        let max_u2 = maxes.iter().map(|x| f64::from_bits(x.load(std::sync::atomic::Ordering::Relaxed))).fold(0.0, |a: f64, b| if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) });
         if !(max_u2.is_finite() && lengths.iter().all(|l| l.is_finite() && *l > 0.0)) {
             return false;
         }

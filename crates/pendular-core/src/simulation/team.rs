@@ -27,6 +27,8 @@ pub struct Team {
     stop: AtomicBool,
     /// Some member's share of the current job panicked.
     panicked: AtomicBool,
+    /// One reduction slot per member ([`Team::run_max`]), allocated once.
+    maxes: Vec<AtomicU64>,
     /// The current job, as a type-erased pointer; valid while `run` waits for the members.
     job_ptr: std::cell::UnsafeCell<Option<*const (dyn Fn(usize, usize) + Sync + 'static)>>,
 }
@@ -50,6 +52,7 @@ impl Team {
             done: AtomicUsize::new(0),
             stop: AtomicBool::new(false),
             panicked: AtomicBool::new(false),
+            maxes: (0..size).map(|_| AtomicU64::new(0)).collect(),
             job_ptr: std::cell::UnsafeCell::new(None),
         }
     }
@@ -87,6 +90,15 @@ impl Team {
         }
     }
 
+    /// Run `job(member, size)` on every member like [`Team::run`] and return the largest
+    /// of their results, NaN if any is NaN. The maximum is exact in any order, so the
+    /// result does not depend on the team size.
+    pub fn run_max(&self, job: &(dyn Fn(usize, usize) -> f64 + Sync)) -> f64 {
+        self.run(&|m, size| self.maxes[m].store(job(m, size).to_bits(), Ordering::Relaxed));
+        // `run` returned: every member's store happened before its Release on `done`.
+        self.maxes.iter().map(|x| f64::from_bits(x.load(Ordering::Relaxed))).fold(0.0, nan_max)
+    }
+
     /// The loop of member `m > 0`: run each new job until the team stops.
     fn member(&self, m: usize) {
         let mut seen = 0u64;
@@ -113,6 +125,16 @@ impl Team {
             }
             self.done.fetch_add(1, Ordering::Release);
         }
+    }
+}
+
+/// `max(a, b)` that propagates NaN (`f64::max` drops it): a non-finite value must not hide.
+#[inline(always)]
+pub fn nan_max(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
     }
 }
 
@@ -192,6 +214,16 @@ mod tests {
         }
         // The team still works after a caught panic in an earlier team.
         with_team(2, |team| team.run(&|_, _| {}));
+    }
+
+    #[test]
+    fn run_max_is_the_largest_share_result_and_keeps_nan() {
+        for size in 1..4 {
+            with_team(size, |team| {
+                assert_eq!(team.run_max(&|m, _| m as f64 + 0.5), size as f64 - 0.5);
+                assert!(team.run_max(&|m, _| if m == size - 1 { f64::NAN } else { 1.0 }).is_nan());
+            });
+        }
     }
 
     #[test]
