@@ -224,6 +224,45 @@ def _get(obj, name, default=None):
     return getattr(obj, name, default)
 
 
+def hydraulic_loading(sim, cfg, ctx, targets: Mapping[int, float], rule: str, *,
+                      record_transient: bool = False, before=None, after=None) -> None:
+    """The resumable hydraulic-loading stage of the wet experiments: for each suction of
+    ``cfg.capillary.suctions`` [Pa] (resuming at ``ctx.state['k']``), set it once (rule
+    ``rule``), call ``before(sim)``, equilibrate with ``targets`` ({axis: stress [Pa]})
+    stress-controlled (every ``record_every`` steps a non-equilibrium row when
+    ``record_transient``), then record the equilibrium row and a VTK frame and call
+    ``after(sim, suction)``. Strains in the rows are measured from the cell at the stage's
+    start, kept in ``ctx.state['l0']`` [m]."""
+    suctions = cfg.capillary.suctions
+    if "l0" not in ctx.state:
+        ctx.state["l0"] = [float(x) for x in sim.cell]
+    l0 = np.array(ctx.state["l0"])
+    k = ctx.state.get("k", 0)
+    with ctx.progress(len(suctions), "hydraulic loading", unit="suction", initial=k) as bar:
+        while k < len(suctions):
+            uc = suctions[k]
+            bar.set_postfix(uc=f"{uc / 1e3:g} kPa")
+            if ctx.state.get("set_k") != k:
+                # Once per suction: a resumed run's checkpoint already carries it.
+                set_suction(sim, cfg, uc, rule=rule)
+                ctx.state["set_k"] = k
+            if before is not None:
+                before(sim)
+
+            def record(s, uc=uc):
+                ctx.record(state_row(s, cfg, uc, l0=l0, extra={"equilibrium": 0}))
+            equilibrate(sim, cfg, ctx, targets, record=record if record_transient else None,
+                        desc=f"uc = {uc / 1e3:g} kPa")
+            ctx.record(state_row(sim, cfg, uc, l0=l0, extra={"equilibrium": 1}))
+            ctx.vtk(sim)  # one ParaView frame per suction
+            if after is not None:
+                after(sim, uc)
+            k += 1
+            ctx.state["k"] = k
+            bar.update(1)
+            ctx.tick(sim, sim.step_count)
+
+
 def set_suction(sim, cfg, suction: float, rule: str | None = None) -> None:
     """``sim.set_suction`` with the config's gamma, theta, rule and overlap convention
     (the latter passed only if the engine's signature takes it)."""

@@ -55,33 +55,17 @@ class CriticalState(W.DemExperiment):
                                                         "strain_rate_per_s": rate}))
             W.triaxial(sim, cfg, ctx, record, lat, cfg.loading.axial_strain, rate)
             return None
-        # hydraulic
-        suctions = cfg.capillary.suctions
-        if "l0" not in ctx.state:
-            ctx.state["l0"] = [float(x) for x in sim.cell]
-        l0 = np.array(ctx.state["l0"])
+        # hydraulic: the axial strain held, the lateral stresses servoed
         bridges = _bridge_table(ctx, reset=not ctx.resumed)
-        k = ctx.state.get("k", 0)
-        with ctx.progress(len(suctions), "hydraulic loading", unit="suction", initial=k) as bar:
-            while k < len(suctions):
-                uc = suctions[k]
-                bar.set_postfix(uc=f"{uc / 1e3:g} kPa")
-                if ctx.state.get("set_k") != k:
-                    # Once per suction: a resumed run's checkpoint already carries it.
-                    W.set_suction(sim, cfg, uc, rule="equilibrium")
-                    ctx.state["set_k"] = k
-                sim.set_axis_control(1, strain_rate=0.0)
-                W.equilibrate(sim, cfg, ctx, {0: lat, 2: lat}, desc=f"uc = {uc / 1e3:g} kPa")
-                ctx.record(W.state_row(sim, cfg, uc, l0=l0, extra={"equilibrium": 1}))
-                ctx.vtk(sim)  # one ParaView frame per suction
-                rows = W.bridge_rows(sim, cfg, uc)
-                for n in range(len(rows["suction_Pa"])):
-                    bridges.append({c: v[n] for c, v in rows.items()})
-                bridges.flush()
-                k += 1
-                ctx.state["k"] = k
-                bar.update(1)
-                ctx.tick(sim, sim.step_count)
+
+        def add_bridges(s, uc):
+            rows = W.bridge_rows(s, cfg, uc)
+            for n in range(len(rows["suction_Pa"])):
+                bridges.append({c: v[n] for c, v in rows.items()})
+            bridges.flush()
+        W.hydraulic_loading(sim, cfg, ctx, {0: lat, 2: lat}, "equilibrium",
+                            before=lambda s: s.set_axis_control(1, strain_rate=0.0),
+                            after=add_bridges)
         return None
 
     def finish(self, sim, ctx):

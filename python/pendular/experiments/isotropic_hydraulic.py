@@ -49,31 +49,8 @@ class IsotropicHydraulic(W.DemExperiment):
             W.prepare_isotropic(sim, cfg, ctx, stress)
             ctx.record(W.state_row(sim, extra={"equilibrium": 1}))
             return None
-        suctions = cfg.capillary.suctions
-        targets = {0: stress, 1: stress, 2: stress}
-        if "l0" not in ctx.state:
-            ctx.state["l0"] = [float(x) for x in sim.cell]
-        l0 = np.array(ctx.state["l0"])
-        k = ctx.state.get("k", 0)
-        with ctx.progress(len(suctions), "hydraulic loading", unit="suction", initial=k) as bar:
-            while k < len(suctions):
-                uc = suctions[k]
-                bar.set_postfix(uc=f"{uc / 1e3:g} kPa")
-                if ctx.state.get("set_k") != k:
-                    # Once per suction: a resumed run's checkpoint already carries it.
-                    W.set_suction(sim, cfg, uc, rule=cfg.capillary.rule)
-                    ctx.state["set_k"] = k
-
-                def record(s, uc=uc):
-                    ctx.record(W.state_row(s, cfg, uc, l0=l0, extra={"equilibrium": 0}))
-                W.equilibrate(sim, cfg, ctx, targets, record=record,
-                              desc=f"uc = {uc / 1e3:g} kPa")
-                ctx.record(W.state_row(sim, cfg, uc, l0=l0, extra={"equilibrium": 1}))
-                ctx.vtk(sim)  # one ParaView frame per suction
-                k += 1
-                ctx.state["k"] = k
-                bar.update(1)
-                ctx.tick(sim, sim.step_count)
+        W.hydraulic_loading(sim, cfg, ctx, {0: stress, 1: stress, 2: stress}, cfg.capillary.rule,
+                            record_transient=True)
         return None
 
     def finish(self, sim, ctx):
