@@ -23,14 +23,21 @@ fn settings(suction: f64, surface_tension: f64, contact_angle: f64, rule: &str, 
     CapillarySettings::new(suction, surface_tension, contact_angle, rule, overlap).map_err(invalid)
 }
 
-fn state_dict<'py>(py: Python<'py>, st: &CapillaryState) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    let s = &st.settings;
+/// The capillary settings into `d`: `suction` [Pa], `surface_tension` [N/m],
+/// `contact_angle` [rad], `rule`, `overlap`.
+fn settings_items(d: &Bound<'_, PyDict>, s: &CapillarySettings) -> PyResult<()> {
     d.set_item("suction", s.suction)?;
     d.set_item("surface_tension", s.surface_tension)?;
     d.set_item("contact_angle", s.contact_angle)?;
     d.set_item("rule", s.rule.name())?;
     d.set_item("overlap", s.overlap.name())?;
+    Ok(())
+}
+
+fn state_dict<'py>(py: Python<'py>, st: &CapillaryState) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let s = &st.settings;
+    settings_items(&d, s)?;
     d.set_item("exact", st.exact)?;
     d.set_item("n_bridges", st.bridges.len())?;
     d.set_item("n_contact_bridges", st.n_contact_bridges)?;
@@ -141,11 +148,7 @@ fn sim_capillary_settings<'py>(py: Python<'py>, sim: PyRef<'_, PySimulation>) ->
     let Some(law) = sim.inner.capillary_law() else { return Ok(None) };
     let s = &law.settings;
     let d = PyDict::new(py);
-    d.set_item("suction", s.suction)?;
-    d.set_item("surface_tension", s.surface_tension)?;
-    d.set_item("contact_angle", s.contact_angle)?;
-    d.set_item("rule", s.rule.name())?;
-    d.set_item("overlap", s.overlap.name())?;
+    settings_items(&d, s)?;
     d.set_item("max_rupture_distance", law.max_rupture_distance)?;
     d.set_item("table_force_error", law.table.max_relative_error.force())?;
     d.set_item("table_volume_error", law.table.max_relative_error.volume())?;
