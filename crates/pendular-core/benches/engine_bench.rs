@@ -36,7 +36,10 @@ fn main() {
                 k += 1;
             }
             "--threads" => {
-                threads = args[k + 1].split(',').map(|t| t.parse().expect("--threads 1,2")).collect();
+                threads = args[k + 1]
+                    .split(',')
+                    .map(|t| t.parse().expect("--threads 1,2"))
+                    .collect();
                 k += 1;
             }
             "--bench" => {}
@@ -50,7 +53,16 @@ fn main() {
     let mat = Material::new(10e6, 0.21, 20.0, 2500.0).unwrap();
     println!(
         "{:>8} {:>7} {:>8} {:>12} {:>9} {:>14} {:>9} {:>7} {:>8} {:>9}",
-        "N", "threads", "steps", "p-steps/s", "wall_s", "p-steps/cpu-s", "rebuilds", "Z", "pairs/N", "B/part"
+        "N",
+        "threads",
+        "steps",
+        "p-steps/s",
+        "wall_s",
+        "p-steps/cpu-s",
+        "rebuilds",
+        "Z",
+        "pairs/N",
+        "B/part"
     );
     for &n in &sizes {
         let pk = Packing::random(n, 0.25e-3, 0.30e-3, 1, 0.3).unwrap();
@@ -64,7 +76,13 @@ fn main() {
         o.compaction_friction_deg = Some(5.0);
         let t0 = Instant::now();
         let rep = sim.compress_isotropic(&o, None).unwrap();
-        eprintln!("N = {n}: compacted in {} steps, {:.1} s, e = {:.4}, Z = {:.3}", rep.steps, t0.elapsed().as_secs_f64(), rep.void_ratio, rep.coordination);
+        eprintln!(
+            "N = {n}: compacted in {} steps, {:.1} s, e = {:.4}, Z = {:.3}",
+            rep.steps,
+            t0.elapsed().as_secs_f64(),
+            rep.void_ratio,
+            rep.coordination
+        );
         for k in 0..3 {
             sim.set_axis_control(k, AxisControl::Stress(10e3)).unwrap();
         }
@@ -75,7 +93,10 @@ fn main() {
             for _ in 0..200 {
                 s.rebuild_neighbors();
             }
-            eprintln!("rebuild: {:.3} ms each", t0.elapsed().as_secs_f64() * 1e3 / 200.0);
+            eprintln!(
+                "rebuild: {:.3} ms each",
+                t0.elapsed().as_secs_f64() * 1e3 / 200.0
+            );
         }
         for &t in &threads {
             let mut s = sim.clone();

@@ -22,9 +22,15 @@ use std::time::Instant;
 /// CPU time of the whole process [s] (user + system, all threads), clock ticks of 10 ms.
 fn cpu_seconds() -> f64 {
     let s = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    let Some(p) = s.rfind(')') else { return f64::NAN };
+    let Some(p) = s.rfind(')') else {
+        return f64::NAN;
+    };
     let f: Vec<&str> = s[p + 2..].split_whitespace().collect();
-    let tick = |k: usize| f.get(k).and_then(|v| v.parse::<f64>().ok()).unwrap_or(f64::NAN);
+    let tick = |k: usize| {
+        f.get(k)
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(f64::NAN)
+    };
     (tick(11) + tick(12)) / 100.0
 }
 
@@ -45,35 +51,69 @@ fn tile(pk: &Packing, t: [usize; 3]) -> Packing {
         for b in 0..t[1] {
             for d in 0..t[2] {
                 for (x, &rad) in pk.centers.iter().zip(&pk.radii) {
-                    c.push([x[0] + a as f64 * pk.cell[0], x[1] + b as f64 * pk.cell[1], x[2] + d as f64 * pk.cell[2]]);
+                    c.push([
+                        x[0] + a as f64 * pk.cell[0],
+                        x[1] + b as f64 * pk.cell[1],
+                        x[2] + d as f64 * pk.cell[2],
+                    ]);
                     r.push(rad);
                 }
             }
         }
     }
-    let cell = [pk.cell[0] * t[0] as f64, pk.cell[1] * t[1] as f64, pk.cell[2] * t[2] as f64];
+    let cell = [
+        pk.cell[0] * t[0] as f64,
+        pk.cell[1] * t[1] as f64,
+        pk.cell[2] * t[2] as f64,
+    ];
     // The tiles keep the overlaps of the source packing (loaded with a 1e-2 tolerance).
     Packing::from_arrays(c, r, cell, 0.5).expect("tiled packing")
 }
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).filter(|a| a != "--bench").collect();
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| a != "--bench")
+        .collect();
     let usage = "side_bench PACKING.csv dry|wet [--threads 1,2] [--warmup W] [--steps S] [--tile NX NY NZ] [--suction UC] [--cache DIR]";
     let path = PathBuf::from(args.first().expect(usage));
     let case = args.get(1).expect(usage).clone();
-    assert!(case == "dry" || case == "wet", "case is '{case}'; valid: dry, wet");
-    let (mut threads, mut warmup, mut steps, mut tiles, mut suction, mut cache) = (vec![1usize, 2], 100u64, 500u64, [1usize; 3], 10e3, None::<PathBuf>);
+    assert!(
+        case == "dry" || case == "wet",
+        "case is '{case}'; valid: dry, wet"
+    );
+    let (mut threads, mut warmup, mut steps, mut tiles, mut suction, mut cache) = (
+        vec![1usize, 2],
+        100u64,
+        500u64,
+        [1usize; 3],
+        10e3,
+        None::<PathBuf>,
+    );
     let mut k = 2;
     while k < args.len() {
-        let v = |o: usize| args.get(k + o).unwrap_or_else(|| panic!("{} needs a value; {usage}", args[k])).clone();
+        let v = |o: usize| {
+            args.get(k + o)
+                .unwrap_or_else(|| panic!("{} needs a value; {usage}", args[k]))
+                .clone()
+        };
         match args[k].as_str() {
-            "--threads" => threads = v(1).split(',').map(|t| t.parse().expect("--threads 1,2")).collect(),
+            "--threads" => {
+                threads = v(1)
+                    .split(',')
+                    .map(|t| t.parse().expect("--threads 1,2"))
+                    .collect()
+            }
             "--warmup" => warmup = v(1).parse().expect("--warmup W"),
             "--steps" => steps = v(1).parse().expect("--steps S"),
             "--suction" => suction = v(1).parse().expect("--suction Pa"),
             "--cache" => cache = Some(PathBuf::from(v(1))),
             "--tile" => {
-                tiles = [v(1).parse().expect("NX"), v(2).parse().expect("NY"), v(3).parse().expect("NZ")];
+                tiles = [
+                    v(1).parse().expect("NX"),
+                    v(2).parse().expect("NY"),
+                    v(3).parse().expect("NZ"),
+                ];
                 k += 2;
             }
             a => panic!("unknown argument '{a}'; {usage}"),
@@ -81,25 +121,56 @@ fn main() {
         k += 2;
     }
     let pk = pendular_core::io::load_packing(&path, 1e-2).expect("packing");
-    let pk = if tiles != [1, 1, 1] { tile(&pk, tiles) } else { pk };
+    let pk = if tiles != [1, 1, 1] {
+        tile(&pk, tiles)
+    } else {
+        pk
+    };
     let n = pk.len();
-    eprintln!("memory after the packing: VmHWM {} KiB, VmRSS {} KiB", status_kib("VmHWM:"), status_kib("VmRSS:"));
+    eprintln!(
+        "memory after the packing: VmHWM {} KiB, VmRSS {} KiB",
+        status_kib("VmHWM:"),
+        status_kib("VmRSS:")
+    );
     let mat = Material::new(10e6, 0.21, 20.0, 2500.0).unwrap();
-    let opts = SimOptions { dt: Some(7e-7), damping: 0.2, ..SimOptions::default() };
+    let opts = SimOptions {
+        dt: Some(7e-7),
+        damping: 0.2,
+        ..SimOptions::default()
+    };
     let t0 = Instant::now();
     let mut base = Simulation::new(&pk, mat, opts).expect("simulation");
-    eprintln!("memory after Simulation::new: VmHWM {} KiB, VmRSS {} KiB", status_kib("VmHWM:"), status_kib("VmRSS:"));
+    eprintln!(
+        "memory after Simulation::new: VmHWM {} KiB, VmRSS {} KiB",
+        status_kib("VmHWM:"),
+        status_kib("VmRSS:")
+    );
     if case == "wet" {
-        let s = CapillarySettings::new(suction, 0.073, 10f64.to_radians(), BridgeRule::Equilibrium, OverlapRule::Zero).unwrap();
+        let s = CapillarySettings::new(
+            suction,
+            0.073,
+            10f64.to_radians(),
+            BridgeRule::Equilibrium,
+            OverlapRule::Zero,
+        )
+        .unwrap();
         base.set_suction(s, cache.as_deref()).expect("set_suction");
     }
     let setup = t0.elapsed().as_secs_f64();
-    eprintln!("memory after set-up: VmHWM {} KiB, VmRSS {} KiB", status_kib("VmHWM:"), status_kib("VmRSS:"));
+    eprintln!(
+        "memory after set-up: VmHWM {} KiB, VmRSS {} KiB",
+        status_kib("VmHWM:"),
+        status_kib("VmRSS:")
+    );
     // The last run takes the base state instead of a copy, so a single-thread-count run's
     // peak resident set holds one simulation (the memory measurement).
     let mut base = Some(base);
     for (idx, &t) in threads.iter().enumerate() {
-        let mut s = if idx + 1 == threads.len() { base.take().unwrap() } else { base.as_ref().unwrap().clone() };
+        let mut s = if idx + 1 == threads.len() {
+            base.take().unwrap()
+        } else {
+            base.as_ref().unwrap().clone()
+        };
         s.set_threads(Some(t)).unwrap();
         s.run(warmup).unwrap();
         s.reset_stage_times();

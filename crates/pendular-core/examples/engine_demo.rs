@@ -19,12 +19,19 @@ fn main() {
     let mut cb = |p: &pendular_core::simulation::experiments::Progress<'_>| {
         if p.step - last >= 2000 {
             last = p.step;
-            eprintln!("{} step {} p {:.1} e {:.4} unb {:.3e} phi {:.2}", p.stage, p.step, p.mean_stress, p.void_ratio, p.unbalanced, p.friction_deg);
+            eprintln!(
+                "{} step {} p {:.1} e {:.4} unb {:.3e} phi {:.2}",
+                p.stage, p.step, p.mean_stress, p.void_ratio, p.unbalanced, p.friction_deg
+            );
         }
         true
     };
     let rep = sim.compress_isotropic(&opts, Some(&mut cb)).unwrap();
     let el = t0.elapsed().as_secs_f64();
     println!("{rep:?}");
-    println!("wall {el:.2} s, {:.3e} particle-steps/s, builds {}", rep.steps as f64 * n as f64 / el, sim.neighbor_builds());
+    println!(
+        "wall {el:.2} s, {:.3e} particle-steps/s, builds {}",
+        rep.steps as f64 * n as f64 / el,
+        sim.neighbor_builds()
+    );
 }

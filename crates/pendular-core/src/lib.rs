@@ -34,7 +34,10 @@ pub struct InvalidInput {
 impl InvalidInput {
     /// Build an error for `parameter` with a message that gives its value and valid range.
     pub fn new(parameter: impl Into<String>, message: impl Into<String>) -> Self {
-        Self { parameter: parameter.into(), message: message.into() }
+        Self {
+            parameter: parameter.into(),
+            message: message.into(),
+        }
     }
 }
 

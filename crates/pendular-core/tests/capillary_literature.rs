@@ -37,15 +37,28 @@ fn force_agrees_with_willett_closed_form() {
     let mut worst: f64 = 0.0;
     for theta in [0.0f64, 10f64.to_radians(), 30f64.to_radians()] {
         for u in [5.0, 10.0, 30.0, 100.0] {
-            let p = Dimensionless { ratio: 1.0, suction: u, theta };
+            let p = Dimensionless {
+                ratio: 1.0,
+                suction: u,
+                theta,
+            };
             let r = ly.rupture_dimensionless(&p).unwrap();
             for f in [0.05, 0.2, 0.5, 0.8, 0.95] {
-                let s = ly.solve_on_branch(&p, &r, f * r.distance, Branch::Stable, None).unwrap();
-                assert!(s.volume > 1e-5 && s.volume < 0.1, "outside Willett's range: {s:?}");
+                let s = ly
+                    .solve_on_branch(&p, &r, f * r.distance, Branch::Stable, None)
+                    .unwrap();
+                assert!(
+                    s.volume > 1e-5 && s.volume < 0.1,
+                    "outside Willett's range: {s:?}"
+                );
                 let w = willett_force(s.volume, s.distance, theta) * 2.0 * PI;
                 let rel = (w / s.force1 - 1.0).abs();
                 worst = worst.max(rel);
-                assert!(rel < 0.03, "theta {theta} u {u} d/d_rupt {f}: exact {} Willett {w}", s.force1);
+                assert!(
+                    rel < 0.03,
+                    "theta {theta} u {u} d/d_rupt {f}: exact {} Willett {w}",
+                    s.force1
+                );
             }
         }
     }
@@ -60,7 +73,11 @@ fn force_agrees_with_willett_closed_form() {
 fn constant_volume_rupture(v0: f64, theta: f64) -> f64 {
     let tol = 1e-10;
     let d_of_u = |u: f64| -> f64 {
-        let p = Dimensionless { ratio: 1.0, suction: u, theta };
+        let p = Dimensionless {
+            ratio: 1.0,
+            suction: u,
+            theta,
+        };
         let mut a = 1e-3;
         let mut b = a;
         let mut found = false;
@@ -137,8 +154,16 @@ fn constant_volume_rupture_matches_lian() {
 #[test]
 fn constant_volume_rupture_exceeds_imposed_suction_rupture_at_same_volume() {
     let ly = LaplaceYoung::default();
-    let p = Dimensionless { ratio: 1.0, suction: 30.0, theta: 0.0 };
+    let p = Dimensionless {
+        ratio: 1.0,
+        suction: 30.0,
+        theta: 0.0,
+    };
     let r = ly.rupture_dimensionless(&p).unwrap();
     let dv = constant_volume_rupture(r.shot.volume, 0.0);
-    assert!(dv > r.distance * 1.01, "constant volume {dv} vs imposed suction {}", r.distance);
+    assert!(
+        dv > r.distance * 1.01,
+        "constant volume {dv} vs imposed suction {}",
+        r.distance
+    );
 }

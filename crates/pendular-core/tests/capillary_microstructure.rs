@@ -34,7 +34,11 @@ fn microstructure_sum_equals_force_dyad() {
                     for i in 0..3 {
                         for j in 0..3 {
                             let want = fl * e[i] * e[j];
-                            assert!((t[i][j] - want).abs() < 1e-7 * fl, "{i}{j}: {} vs {want} ({b:?})", t[i][j]);
+                            assert!(
+                                (t[i][j] - want).abs() < 1e-7 * fl,
+                                "{i}{j}: {} vs {want} ({b:?})",
+                                t[i][j]
+                            );
                         }
                     }
                     n += 1;
@@ -69,12 +73,24 @@ fn microstructure_sum_is_order_independent() {
 fn closed_forms_match_quadrature() {
     let e = axis(5);
     // Orthonormal frame (e, p, q).
-    let tmp = if e[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+    let tmp = if e[0].abs() < 0.9 {
+        [1.0, 0.0, 0.0]
+    } else {
+        [0.0, 1.0, 0.0]
+    };
     let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let mut p = [tmp[0] - dot(tmp, e) * e[0], tmp[1] - dot(tmp, e) * e[1], tmp[2] - dot(tmp, e) * e[2]];
+    let mut p = [
+        tmp[0] - dot(tmp, e) * e[0],
+        tmp[1] - dot(tmp, e) * e[1],
+        tmp[2] - dot(tmp, e) * e[2],
+    ];
     let np = dot(p, p).sqrt();
     p = p.map(|v| v / np);
-    let q = [e[1] * p[2] - e[2] * p[1], e[2] * p[0] - e[0] * p[2], e[0] * p[1] - e[1] * p[0]];
+    let q = [
+        e[1] * p[2] - e[2] * p[1],
+        e[2] * p[0] - e[0] * p[2],
+        e[0] * p[1] - e[1] * p[0],
+    ];
     let (r, delta, theta) = (1.3, 0.7, 0.4);
     let (na, nphi) = (4000, 400);
     let mut cap = [[0.0; 3]; 3];
@@ -93,7 +109,8 @@ fn closed_forms_match_quadrature() {
             }
         }
         let n = [0, 1, 2].map(|k| delta.cos() * e[k] + delta.sin() * radial[k]);
-        let nu = [0, 1, 2].map(|k| (theta + delta).sin() * e[k] - (theta + delta).cos() * radial[k]);
+        let nu =
+            [0, 1, 2].map(|k| (theta + delta).sin() * e[k] - (theta + delta).cos() * radial[k]);
         let dl = r * delta.sin() * 2.0 * PI / nphi as f64;
         for x in 0..3 {
             for y in 0..3 {
@@ -106,8 +123,18 @@ fn closed_forms_match_quadrature() {
     let g = contact_line_nu_n(r, delta, theta, e);
     for x in 0..3 {
         for y in 0..3 {
-            assert!((c[x][y] - cap[x][y]).abs() < 1e-6, "cap {x}{y}: {} vs {}", c[x][y], cap[x][y]);
-            assert!((g[x][y] - line[x][y]).abs() < 1e-9, "line {x}{y}: {} vs {}", g[x][y], line[x][y]);
+            assert!(
+                (c[x][y] - cap[x][y]).abs() < 1e-6,
+                "cap {x}{y}: {} vs {}",
+                c[x][y],
+                cap[x][y]
+            );
+            assert!(
+                (g[x][y] - line[x][y]).abs() < 1e-9,
+                "line {x}{y}: {} vs {}",
+                g[x][y],
+                line[x][y]
+            );
         }
     }
     // Traces: the wetted area and Gamma sin(theta).
@@ -120,7 +147,9 @@ fn closed_forms_match_quadrature() {
 /// a missing bridge are zero.
 #[test]
 fn meniscus_trace_and_missing_bridge() {
-    let b = LaplaceYoung::default().solve(1e-4, 2e-4, 1e-6, 0.2, 2000.0, GAMMA).unwrap();
+    let b = LaplaceYoung::default()
+        .solve(1e-4, 2e-4, 1e-6, 0.2, 2000.0, GAMMA)
+        .unwrap();
     let t = bridge_tensors(1e-4, 2e-4, 0.2, &b, [0.0, 0.0, 1.0]);
     let tr = t.meniscus[0][0] + t.meniscus[1][1] + t.meniscus[2][2];
     assert!((tr - 2.0 * b.area).abs() < 1e-12 * b.area);

@@ -32,7 +32,9 @@ fn cases() -> Vec<(f64, f64, f64, f64, f64)> {
 #[test]
 fn force_from_sphere_1_equals_force_from_sphere_2() {
     for (r1, r2, d, th, uc) in cases() {
-        let b = LaplaceYoung::default().solve(r1, r2, d, th, uc, GAMMA).unwrap();
+        let b = LaplaceYoung::default()
+            .solve(r1, r2, d, th, uc, GAMMA)
+            .unwrap();
         assert!(b.exists, "{r1} {r2} {d} {th} {uc}");
         assert!((b.force - b.force2).abs() < 1e-7 * b.force, "{b:?}");
     }
@@ -43,12 +45,18 @@ fn force_from_sphere_1_equals_force_from_sphere_2() {
 #[test]
 fn eq36_identity_holds() {
     for (r1, r2, d, th, uc) in cases() {
-        let b = LaplaceYoung::default().solve(r1, r2, d, th, uc, GAMMA).unwrap();
+        let b = LaplaceYoung::default()
+            .solve(r1, r2, d, th, uc, GAMMA)
+            .unwrap();
         let lhs = uc * (3.0 * b.volume + r1 * b.wetted_area1 + r2 * b.wetted_area2)
             + GAMMA * (2.0 * b.area + (r1 * b.contact_line1 + r2 * b.contact_line2) * th.sin());
-        let rhs = (uc * PI * r1 * r1 * b.delta1.sin().powi(2) + GAMMA * b.contact_line1 * (th + b.delta1).sin())
+        let rhs = (uc * PI * r1 * r1 * b.delta1.sin().powi(2)
+            + GAMMA * b.contact_line1 * (th + b.delta1).sin())
             * (r1 + r2 + d);
-        assert!((lhs - rhs).abs() < 1e-7 * rhs.abs(), "lhs {lhs} rhs {rhs} for {b:?}");
+        assert!(
+            (lhs - rhs).abs() < 1e-7 * rhs.abs(),
+            "lhs {lhs} rhs {rhs} for {b:?}"
+        );
     }
 }
 
@@ -60,12 +68,25 @@ fn volume_from_two_quadratures_agrees() {
     for ratio in [1.0, 2.0, 10.0] {
         for theta in [0.0, 0.5, 1.0] {
             for u in [-0.5, 0.0, 2.0, 100.0] {
-                let p = Dimensionless { ratio, suction: u, theta };
-                let Some(r) = ly.rupture_dimensionless(&p) else { continue };
+                let p = Dimensionless {
+                    ratio,
+                    suction: u,
+                    theta,
+                };
+                let Some(r) = ly.rupture_dimensionless(&p) else {
+                    continue;
+                };
                 for f in [-0.02, 0.0, 0.5, 0.999] {
-                    let target = if f < 0.0 { f * r.distance.abs() } else { f * r.distance };
+                    let target = if f < 0.0 {
+                        f * r.distance.abs()
+                    } else {
+                        f * r.distance
+                    };
                     if let Some(s) = ly.solve_on_branch(&p, &r, target, Branch::Stable, None) {
-                        assert!((s.volume - s.volume_div).abs() < 1e-7 * s.volume, "{p:?} {s:?}");
+                        assert!(
+                            (s.volume - s.volume_div).abs() < 1e-7 * s.volume,
+                            "{p:?} {s:?}"
+                        );
                     }
                 }
             }
@@ -83,9 +104,14 @@ fn vanishing_bridge_force_limit() {
         let limit = 2.0 * PI * rs * theta.cos();
         let mut prev = f64::INFINITY;
         for u in [1e3, 1e4, 1e5, 1e6] {
-            let b = LaplaceYoung::default().solve(1.0, ratio, 0.0, theta, u, 1.0).unwrap();
+            let b = LaplaceYoung::default()
+                .solve(1.0, ratio, 0.0, theta, u, 1.0)
+                .unwrap();
             let rel = (b.force / limit - 1.0).abs();
-            assert!(rel < prev, "ratio {ratio} theta {theta} u {u}: {rel} !< {prev}");
+            assert!(
+                rel < prev,
+                "ratio {ratio} theta {theta} u {u}: {rel} !< {prev}"
+            );
             prev = rel;
         }
         assert!(prev < 1e-2, "ratio {ratio} theta {theta}: {prev}");
@@ -97,7 +123,9 @@ fn vanishing_bridge_force_limit() {
 fn equal_radii_give_equal_filling_angles() {
     for th in [0.0, 0.4] {
         for uc in [100.0, 5000.0] {
-            let b = LaplaceYoung::default().solve(1e-4, 1e-4, 2e-6, th, uc, GAMMA).unwrap();
+            let b = LaplaceYoung::default()
+                .solve(1e-4, 1e-4, 2e-6, th, uc, GAMMA)
+                .unwrap();
             assert!((b.delta1 - b.delta2).abs() < 1e-8 * b.delta1, "{b:?}");
         }
     }
@@ -125,14 +153,37 @@ fn convergence_with_tolerance() {
     let default_tol = LaplaceYoung::default().tol;
     for (tol, bound) in [(default_tol, 1e-6), (1e-10, 1e-8), (1e-12, 1e-10)] {
         let ly = LaplaceYoung::with_tolerance(tol).unwrap();
-        for (r1, r2, d, th, uc) in [(1e-4, 1.2e-4, 1e-6, 0.17, 14600.0), (1e-4, 5e-4, 5e-6, 0.5, 300.0), (1e-4, 1e-4, 0.0, 0.0, 1e5), (1e-4, 1.5e-4, -0.9, 0.698, 146000.0)] {
+        for (r1, r2, d, th, uc) in [
+            (1e-4, 1.2e-4, 1e-6, 0.17, 14600.0),
+            (1e-4, 5e-4, 5e-6, 0.5, 300.0),
+            (1e-4, 1e-4, 0.0, 0.0, 1e5),
+            (1e-4, 1.5e-4, -0.9, 0.698, 146000.0),
+        ] {
             // A negative d here stands for that fraction of the rupture distance: the
             // small, strongly curved near-rupture bridge that stresses the step control.
-            let d = if d < 0.0 { -d * fine.rupture_distance(r1, r2, th, uc, GAMMA).unwrap().unwrap() } else { d };
+            let d = if d < 0.0 {
+                -d * fine
+                    .rupture_distance(r1, r2, th, uc, GAMMA)
+                    .unwrap()
+                    .unwrap()
+            } else {
+                d
+            };
             let a = ly.solve(r1, r2, d, th, uc, GAMMA).unwrap();
             let b = fine.solve(r1, r2, d, th, uc, GAMMA).unwrap();
-            for (x, y) in [(a.force, b.force), (a.volume, b.volume), (a.delta1, b.delta1), (a.delta2, b.delta2), (a.area, b.area), (a.nn33, b.nn33), (a.neck_radius, b.neck_radius)] {
-                assert!(b.exists && ((x - y) / y).abs() < bound, "tol {tol}: {x} vs {y}");
+            for (x, y) in [
+                (a.force, b.force),
+                (a.volume, b.volume),
+                (a.delta1, b.delta1),
+                (a.delta2, b.delta2),
+                (a.area, b.area),
+                (a.nn33, b.nn33),
+                (a.neck_radius, b.neck_radius),
+            ] {
+                assert!(
+                    b.exists && ((x - y) / y).abs() < bound,
+                    "tol {tol}: {x} vs {y}"
+                );
             }
         }
     }
@@ -144,25 +195,42 @@ fn convergence_with_tolerance() {
 #[test]
 fn rupture_is_where_the_branches_meet() {
     let ly = LaplaceYoung::default();
-    for (ratio, u, theta) in [(1.0, 10.0, 0.0), (1.1, 20.0, 10f64.to_radians()), (4.0, 2.0, 0.6), (1.5, 0.0, 0.3), (1.5, -0.5, 0.3)] {
-        let p = Dimensionless { ratio, suction: u, theta };
+    for (ratio, u, theta) in [
+        (1.0, 10.0, 0.0),
+        (1.1, 20.0, 10f64.to_radians()),
+        (4.0, 2.0, 0.6),
+        (1.5, 0.0, 0.3),
+        (1.5, -0.5, 0.3),
+    ] {
+        let p = Dimensionless {
+            ratio,
+            suction: u,
+            theta,
+        };
         let r = ly.rupture_dimensionless(&p).unwrap();
         assert!(r.shot.ddistance_ddelta1.abs() < 1e-6, "{r:?}");
         let h = 1e-4;
         let a = shoot(&p, r.delta1 - h, ly.tol).unwrap();
         let b = shoot(&p, r.delta1 + h, ly.tol).unwrap();
-        assert!(((b.distance - a.distance) / (2.0 * h)).abs() < 1e-5, "{a:?} {b:?}");
+        assert!(
+            ((b.distance - a.distance) / (2.0 * h)).abs() < 1e-5,
+            "{a:?} {b:?}"
+        );
         assert!(a.distance < r.distance && b.distance < r.distance);
         // Both branches at 1 - 1e-8 of rupture have delta1 within ~sqrt(2e-8 d_r / c).
         let t = r.distance * (1.0 - 1e-8);
         let s = ly.solve_on_branch(&p, &r, t, Branch::Stable, None).unwrap();
-        let v = ly.solve_on_branch(&p, &r, t, Branch::Unstable, None).unwrap();
+        let v = ly
+            .solve_on_branch(&p, &r, t, Branch::Unstable, None)
+            .unwrap();
         assert!(s.delta1 > r.delta1 && v.delta1 < r.delta1);
         assert!(s.delta1 - v.delta1 < 1e-2, "{} {}", s.delta1, v.delta1);
         // The stable branch is the larger-volume one.
         assert!(s.volume > v.volume);
         // Beyond rupture there is no bridge.
-        assert!(ly.solve_on_branch(&p, &r, r.distance * (1.0 + 1e-6), Branch::Stable, None).is_none());
+        assert!(ly
+            .solve_on_branch(&p, &r, r.distance * (1.0 + 1e-6), Branch::Stable, None)
+            .is_none());
     }
 }
 
@@ -172,8 +240,12 @@ fn stable_branch_has_the_larger_volume() {
     for (r1, r2, th, uc) in [(1e-4, 1e-4, 0.0, 2000.0), (1e-4, 3e-4, 0.5, 500.0)] {
         let dr = ly.rupture_distance(r1, r2, th, uc, GAMMA).unwrap().unwrap();
         for f in [0.2, 0.6, 0.95] {
-            let s = ly.solve_branch(r1, r2, f * dr, th, uc, GAMMA, Branch::Stable).unwrap();
-            let u = ly.solve_branch(r1, r2, f * dr, th, uc, GAMMA, Branch::Unstable).unwrap();
+            let s = ly
+                .solve_branch(r1, r2, f * dr, th, uc, GAMMA, Branch::Stable)
+                .unwrap();
+            let u = ly
+                .solve_branch(r1, r2, f * dr, th, uc, GAMMA, Branch::Unstable)
+                .unwrap();
             assert!(s.exists && u.exists);
             assert!(s.volume > u.volume && s.neck_radius > u.neck_radius && s.delta1 > u.delta1);
         }
@@ -183,8 +255,13 @@ fn stable_branch_has_the_larger_volume() {
 #[test]
 fn beyond_rupture_does_not_exist_and_is_zero() {
     let ly = LaplaceYoung::default();
-    let dr = ly.rupture_distance(1e-4, 1.2e-4, 0.1, 3000.0, GAMMA).unwrap().unwrap();
-    let b = ly.solve(1e-4, 1.2e-4, dr * 1.001, 0.1, 3000.0, GAMMA).unwrap();
+    let dr = ly
+        .rupture_distance(1e-4, 1.2e-4, 0.1, 3000.0, GAMMA)
+        .unwrap()
+        .unwrap();
+    let b = ly
+        .solve(1e-4, 1.2e-4, dr * 1.001, 0.1, 3000.0, GAMMA)
+        .unwrap();
     assert!(!b.exists);
     assert_eq!(b, Bridge::default());
 }
@@ -196,10 +273,16 @@ fn overlap_zero_and_negative_suction() {
     let b = ly.solve(1e-4, 1.2e-4, -1e-6, 0.17, 2000.0, GAMMA).unwrap();
     assert!(b.exists && b.volume > 0.0 && (b.force - b.force2).abs() < 1e-7 * b.force);
     let c = ly.solve(1e-4, 1.2e-4, 0.0, 0.17, 2000.0, GAMMA).unwrap();
-    assert!(b.delta1 > c.delta1, "more overlap, larger filling angle on the stable branch");
+    assert!(
+        b.delta1 > c.delta1,
+        "more overlap, larger filling angle on the stable branch"
+    );
     for uc in [0.0, -200.0] {
         let b = ly.solve(1e-4, 1.5e-4, 1e-5, 0.3, uc, GAMMA).unwrap();
-        assert!(b.exists && (b.force - b.force2).abs() < 1e-7 * b.force.abs(), "{uc}: {b:?}");
+        assert!(
+            b.exists && (b.force - b.force2).abs() < 1e-7 * b.force.abs(),
+            "{uc}: {b:?}"
+        );
     }
 }
 
@@ -237,7 +320,10 @@ fn profile_ends_on_both_contact_lines() {
     let p1 = [r1 * b.delta1.cos(), r1 * b.delta1.sin()];
     let p2 = [c2 - r2 * b.delta2.cos(), r2 * b.delta2.sin()];
     let close = |a: [f64; 2], b: [f64; 2]| ((a[0] - b[0]).hypot(a[1] - b[1])) < 1e-9 * r1;
-    assert!((close(first, p1) && close(last, p2)) || (close(first, p2) && close(last, p1)), "{first:?} {last:?} {p1:?} {p2:?}");
+    assert!(
+        (close(first, p1) && close(last, p2)) || (close(first, p2) && close(last, p1)),
+        "{first:?} {last:?} {p1:?} {p2:?}"
+    );
 }
 
 /// Hard corners: contact angles near 90 deg at low suction (tiny bridges, found by the
@@ -247,20 +333,42 @@ fn profile_ends_on_both_contact_lines() {
 fn near_90_degrees_and_convex_bridges() {
     let ly = LaplaceYoung::default();
     // theta = 82 deg, u = 0.05: the maximum sits at delta1 ~ 0.05.
-    let p = Dimensionless { ratio: 1.0, suction: 0.05, theta: 82f64.to_radians() };
-    let r = ly.rupture_dimensionless(&p).expect("rupture exists for positive suction");
+    let p = Dimensionless {
+        ratio: 1.0,
+        suction: 0.05,
+        theta: 82f64.to_radians(),
+    };
+    let r = ly
+        .rupture_dimensionless(&p)
+        .expect("rupture exists for positive suction");
     assert!(r.delta1 < 0.1 && r.distance > 0.0);
     // u = -0.43, theta = 4 deg, ratio 4.18: d(delta1) rises without a maximum until the
     // meniscus would overhang; bridges still exist along it.
-    let q = Dimensionless { ratio: 4.18, suction: -0.427, theta: 4f64.to_radians() };
+    let q = Dimensionless {
+        ratio: 4.18,
+        suction: -0.427,
+        theta: 4f64.to_radians(),
+    };
     assert!(ly.rupture_dimensionless(&q).is_none());
-    let s = ly.solve_dimensionless(&q, 0.5, Branch::Stable).expect("monotone family reaches d* = 0.5");
+    let s = ly
+        .solve_dimensionless(&q, 0.5, Branch::Stable)
+        .expect("monotone family reaches d* = 0.5");
     assert!((s.distance - 0.5).abs() < 1e-9 && (s.force1 - s.force2).abs() < 1e-6 * s.force1.abs());
     // u = -0.4, theta = 76.5 deg, ratio 2.46: a maximum exists in the pendular family; a
     // second family of huge barrels (d* ~ 12) must not be mistaken for it.
-    let w = Dimensionless { ratio: 2.46, suction: -0.398, theta: 76.5f64.to_radians() };
+    let w = Dimensionless {
+        ratio: 2.46,
+        suction: -0.398,
+        theta: 76.5f64.to_radians(),
+    };
     let rw = ly.rupture_dimensionless(&w).unwrap();
-    assert!(rw.distance < 0.1, "pendular rupture, not the far family: {}", rw.distance);
-    let sw = ly.solve_on_branch(&w, &rw, 0.5 * rw.distance, Branch::Stable, None).unwrap();
+    assert!(
+        rw.distance < 0.1,
+        "pendular rupture, not the far family: {}",
+        rw.distance
+    );
+    let sw = ly
+        .solve_on_branch(&w, &rw, 0.5 * rw.distance, Branch::Stable, None)
+        .unwrap();
     assert!(sw.volume < 0.01 && (sw.force1 - sw.force2).abs() < 1e-6 * sw.force1.abs());
 }

@@ -21,7 +21,9 @@ fn lookups_are_within_the_reported_error() {
     let ly = LaplaceYoung::default();
     let mut state = 99u64;
     let mut next = || {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (state >> 11) as f64 / (1u64 << 53) as f64
     };
     let (mut wf, mut wv) = (0.0f64, 0.0f64);
@@ -30,7 +32,10 @@ fn lookups_are_within_the_reported_error() {
         let r2 = r1 * (1.0 + 0.5 * next());
         let u = (2f64.ln() + (50f64).ln() * next()).exp();
         let uc = u * GAMMA / r1;
-        let dr = ly.rupture_distance(r1, r2, t.spec.theta, uc, GAMMA).unwrap().unwrap();
+        let dr = ly
+            .rupture_distance(r1, r2, t.spec.theta, uc, GAMMA)
+            .unwrap()
+            .unwrap();
         let tt = next();
         let d = dr * (1.0 - tt * tt);
         let exact = ly.solve(r1, r2, d, t.spec.theta, uc, GAMMA).unwrap();
@@ -39,7 +44,11 @@ fn lookups_are_within_the_reported_error() {
             Lookup::Bridge(q) => {
                 wf = wf.max((q.force / exact.force - 1.0).abs());
                 wv = wv.max((q.volume / exact.volume - 1.0).abs());
-                let (d1, d2) = if i % 2 == 0 { (q.delta1, q.delta2) } else { (q.delta2, q.delta1) };
+                let (d1, d2) = if i % 2 == 0 {
+                    (q.delta1, q.delta2)
+                } else {
+                    (q.delta2, q.delta1)
+                };
                 assert!((d1 / exact.delta1 - 1.0).abs() < 2.0 * e.max[0].max(1e-6));
                 assert!((d2 / exact.delta2 - 1.0).abs() < 2.0 * e.max[1].max(1e-6));
             }
@@ -48,8 +57,16 @@ fn lookups_are_within_the_reported_error() {
             Lookup::OutOfDomain => panic!("inside the domain"),
         }
     }
-    assert!(wf < 1e-3 && wf < 2.0 * e.force().max(1e-6), "force {wf} vs reported {}", e.force());
-    assert!(wv < 1e-3 && wv < 2.0 * e.volume().max(1e-6), "volume {wv} vs reported {}", e.volume());
+    assert!(
+        wf < 1e-3 && wf < 2.0 * e.force().max(1e-6),
+        "force {wf} vs reported {}",
+        e.force()
+    );
+    assert!(
+        wv < 1e-3 && wv < 2.0 * e.volume().max(1e-6),
+        "volume {wv} vs reported {}",
+        e.volume()
+    );
 }
 
 #[test]
@@ -57,18 +74,37 @@ fn outside_the_domain_is_never_a_silent_zero() {
     let t = small_table();
     let r1 = 1e-4;
     let uc = 10.0 * GAMMA / r1;
-    assert_eq!(t.lookup(r1, 3e-4, 1e-6, uc, GAMMA), Lookup::OutOfDomain, "ratio 3 > 1.5");
-    assert_eq!(t.lookup(r1, 1.2e-4, 1e-6, 1000.0 * GAMMA / r1, GAMMA), Lookup::OutOfDomain);
-    assert_eq!(t.lookup(r1, 1.2e-4, -1e-7, uc, GAMMA), Lookup::OutOfDomain, "overlap");
-    assert_eq!(t.lookup(r1, 1.2e-4, f64::NAN, uc, GAMMA), Lookup::OutOfDomain);
+    assert_eq!(
+        t.lookup(r1, 3e-4, 1e-6, uc, GAMMA),
+        Lookup::OutOfDomain,
+        "ratio 3 > 1.5"
+    );
+    assert_eq!(
+        t.lookup(r1, 1.2e-4, 1e-6, 1000.0 * GAMMA / r1, GAMMA),
+        Lookup::OutOfDomain
+    );
+    assert_eq!(
+        t.lookup(r1, 1.2e-4, -1e-7, uc, GAMMA),
+        Lookup::OutOfDomain,
+        "overlap"
+    );
+    assert_eq!(
+        t.lookup(r1, 1.2e-4, f64::NAN, uc, GAMMA),
+        Lookup::OutOfDomain
+    );
     assert_eq!(t.lookup(r1, 1.2e-4, 1e-3, uc, GAMMA), Lookup::Ruptured);
     assert_eq!(t.force(r1, 1.2e-4, 1e-3, uc, GAMMA), Ok(None));
     assert_eq!(t.force(r1, 3e-4, 1e-6, uc, GAMMA), Err(()));
     // The solve method falls back to the exact solver outside the domain.
     let b = t.solve(r1, 3e-4, 1e-6, uc, GAMMA).unwrap();
-    let e = LaplaceYoung::default().solve(r1, 3e-4, 1e-6, t.spec.theta, uc, GAMMA).unwrap();
+    let e = LaplaceYoung::default()
+        .solve(r1, 3e-4, 1e-6, t.spec.theta, uc, GAMMA)
+        .unwrap();
     assert_eq!(b, e);
-    assert_eq!(t.solve(0.0, 1e-4, 0.0, uc, GAMMA).unwrap_err().parameter, "r1");
+    assert_eq!(
+        t.solve(0.0, 1e-4, 0.0, uc, GAMMA).unwrap_err().parameter,
+        "r1"
+    );
 }
 
 #[test]
@@ -77,7 +113,9 @@ fn force_fast_path_matches_full_lookup() {
     let uc = 20.0 * GAMMA / 1e-4;
     let dr = t.rupture_distance(1e-4, 1.3e-4, uc, GAMMA).unwrap();
     for f in [0.0, 0.5, 0.999] {
-        let Lookup::Bridge(b) = t.lookup(1e-4, 1.3e-4, f * dr, uc, GAMMA) else { panic!() };
+        let Lookup::Bridge(b) = t.lookup(1e-4, 1.3e-4, f * dr, uc, GAMMA) else {
+            panic!()
+        };
         let fast = t.force(1e-4, 1.3e-4, f * dr, uc, GAMMA).unwrap().unwrap();
         assert!((fast - b.force).abs() <= 1e-14 * b.force);
     }
@@ -94,7 +132,9 @@ fn keyed_force_has_the_same_bits_as_force() {
     let uc = 20.0 * GAMMA / 1e-4;
     let mut state = 7u64;
     let mut next = || {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (state >> 11) as f64 / (1u64 << 53) as f64
     };
     let (mut bridges, mut ruptured) = (0, 0);
@@ -107,7 +147,11 @@ fn keyed_force_has_the_same_bits_as_force() {
             let d = f * dr;
             let want = t.force(r1, r2, d, uc, GAMMA);
             let got = t.force_keyed(r1, r2, d, uc, GAMMA, &mut key);
-            assert_eq!(got.map(|o| o.map(f64::to_bits)), want.map(|o| o.map(f64::to_bits)), "r1 {r1} r2 {r2} d {d}");
+            assert_eq!(
+                got.map(|o| o.map(f64::to_bits)),
+                want.map(|o| o.map(f64::to_bits)),
+                "r1 {r1} r2 {r2} d {d}"
+            );
             match want {
                 Ok(Some(_)) => bridges += 1,
                 Ok(None) => ruptured += 1,
@@ -131,7 +175,10 @@ fn rupture_distance_matches_exact() {
     for (r2, u) in [(1.0e-4, 2.0), (1.23e-4, 7.7), (1.5e-4, 100.0)] {
         let uc = u * GAMMA / 1e-4;
         let a = t.rupture_distance(1e-4, r2, uc, GAMMA).unwrap();
-        let b = ly.rupture_distance(1e-4, r2, t.spec.theta, uc, GAMMA).unwrap().unwrap();
+        let b = ly
+            .rupture_distance(1e-4, r2, t.spec.theta, uc, GAMMA)
+            .unwrap()
+            .unwrap();
         assert!((a / b - 1.0).abs() < 2.0 * t.max_relative_error.rupture_distance.max(1e-9));
     }
 }
@@ -147,8 +194,14 @@ fn cache_round_trip_and_key() {
     assert_eq!(a.rupture, b.rupture);
     assert_eq!(a.max_relative_error, b.max_relative_error);
     assert_eq!(a.spec, b.spec);
-    let other = TableSpec { theta: 0.21, ..spec };
-    assert_ne!(table_cache::cache_key(&spec), table_cache::cache_key(&other));
+    let other = TableSpec {
+        theta: 0.21,
+        ..spec
+    };
+    assert_ne!(
+        table_cache::cache_key(&spec),
+        table_cache::cache_key(&other)
+    );
     // A corrupted file is rebuilt, not trusted.
     let path = table_cache::cache_path(&dir, &spec);
     std::fs::write(&path, b"garbage").unwrap();

@@ -15,11 +15,22 @@ fn table1() -> Material {
 fn restitution(damping: f64, dt_safety: f64) -> f64 {
     let r = 1e-4;
     let l = 2e-3;
-    let pk = Packing::from_arrays(vec![[0.8e-3, 1e-3, 1e-3], [0.8e-3 + 2.0 * r + 1e-7, 1e-3, 1e-3]], vec![r, r], [l; 3], 0.02).unwrap();
-    let opts = SimOptions { damping, dt_safety, ..Default::default() };
+    let pk = Packing::from_arrays(
+        vec![[0.8e-3, 1e-3, 1e-3], [0.8e-3 + 2.0 * r + 1e-7, 1e-3, 1e-3]],
+        vec![r, r],
+        [l; 3],
+        0.02,
+    )
+    .unwrap();
+    let opts = SimOptions {
+        damping,
+        dt_safety,
+        ..Default::default()
+    };
     let mut sim = Simulation::new(&pk, table1(), opts).unwrap();
     let v = 0.02;
-    sim.set_velocities(&[[v, 0.0, 0.0], [-v, 0.0, 0.0]]).unwrap();
+    sim.set_velocities(&[[v, 0.0, 0.0], [-v, 0.0, 0.0]])
+        .unwrap();
     let mut touched = false;
     for _ in 0..200_000 {
         sim.run(1).unwrap();
@@ -75,7 +86,11 @@ fn pair_across_periodic_boundary_equals_bulk_pair() {
     let l = 2e-3;
     let d = [2.15e-4, 0.3e-4, -0.2e-4];
     let bulk1 = [1.0e-3, 1.0e-3, 1.0e-3];
-    let (fb, sb) = pair_force(bulk1, [bulk1[0] + d[0], bulk1[1] + d[1], bulk1[2] + d[2]], l);
+    let (fb, sb) = pair_force(
+        bulk1,
+        [bulk1[0] + d[0], bulk1[1] + d[1], bulk1[2] + d[2]],
+        l,
+    );
     // Particle 1 near the upper corner, particle 2 through the boundary on all axes.
     let p1 = [l - 0.5e-4, l - 0.1e-4, 0.1e-4];
     let p2 = [p1[0] + d[0] - l, p1[1] + d[1] - l, p1[2] + d[2] + l];
@@ -84,7 +99,10 @@ fn pair_across_periodic_boundary_equals_bulk_pair() {
     // Positions pass through reduced coordinates: rounding of order 1e-16 L = 2e-19 m
     // on an overlap of ~1e-5 m, so agreement to 1e-10 relative is expected.
     for k in 0..3 {
-        assert!((fb[k] - fp[k]).abs() <= 1e-10 * fb[0].abs(), "{fb:?} vs {fp:?}");
+        assert!(
+            (fb[k] - fp[k]).abs() <= 1e-10 * fb[0].abs(),
+            "{fb:?} vs {fp:?}"
+        );
         for q in 0..3 {
             assert!((sb[k][q] - sp[k][q]).abs() <= 1e-10 * sb[0][0].abs());
         }
@@ -122,7 +140,9 @@ fn newton_third_law_total_force_vanishes() {
 #[test]
 fn stress_invariant_under_reordering_and_periodic_shift() {
     let pk = dense(600, 3);
-    let s0 = Simulation::new(&pk, table1(), SimOptions::default()).unwrap().stress();
+    let s0 = Simulation::new(&pk, table1(), SimOptions::default())
+        .unwrap()
+        .stress();
     let n = pk.len();
     let mut order: Vec<usize> = (0..n).collect();
     let mut rng = SplitMix64::new(11);
@@ -130,16 +150,24 @@ fn stress_invariant_under_reordering_and_periodic_shift() {
         order.swap(k, (rng.next_u64() % (k as u64 + 1)) as usize);
     }
     let shift = [0.31 * pk.cell[0], 0.77 * pk.cell[1], -0.12 * pk.cell[2]];
-    let centers = order.iter().map(|&k| std::array::from_fn(|a| pk.centers[k][a] + shift[a])).collect();
+    let centers = order
+        .iter()
+        .map(|&k| std::array::from_fn(|a| pk.centers[k][a] + shift[a]))
+        .collect();
     let radii = order.iter().map(|&k| pk.radii[k]).collect();
     let pk2 = Packing::from_arrays(centers, radii, pk.cell, 0.99).unwrap();
-    let s1 = Simulation::new(&pk2, table1(), SimOptions::default()).unwrap().stress();
+    let s1 = Simulation::new(&pk2, table1(), SimOptions::default())
+        .unwrap()
+        .stress();
     let scale = s0[0][0].abs();
     assert!(scale > 0.0);
     // Different summation order and shifted coordinates: rounding only, < 1e-11 relative.
     for p in 0..3 {
         for q in 0..3 {
-            assert!((s0[p][q] - s1[p][q]).abs() < 1e-11 * scale, "{s0:?} vs {s1:?}");
+            assert!(
+                (s0[p][q] - s1[p][q]).abs() < 1e-11 * scale,
+                "{s0:?} vs {s1:?}"
+            );
         }
     }
 }
@@ -148,7 +176,9 @@ fn stress_invariant_under_reordering_and_periodic_shift() {
 fn isotropic_compression_reaches_target_within_one_percent() {
     let pk = Packing::random(300, 0.25e-3, 0.30e-3, 4, 0.3).unwrap();
     let mut sim = Simulation::new(&pk, table1(), SimOptions::default()).unwrap();
-    let rep = sim.compress_isotropic(&IsotropicOptions::new(10e3), None).unwrap();
+    let rep = sim
+        .compress_isotropic(&IsotropicOptions::new(10e3), None)
+        .unwrap();
     assert!(rep.converged, "{rep:?}");
     for k in 0..3 {
         assert!((rep.stress[k][k] / 10e3 - 1.0).abs() < 0.01, "{rep:?}");
@@ -161,7 +191,10 @@ fn isotropic_compression_reaches_target_within_one_percent() {
 
 fn loaded(threads: Option<usize>) -> Simulation {
     let pk = Packing::random(500, 0.25e-3, 0.30e-3, 5, 0.3).unwrap();
-    let opts = SimOptions { threads, ..Default::default() };
+    let opts = SimOptions {
+        threads,
+        ..Default::default()
+    };
     let mut sim = Simulation::new(&pk, table1(), opts).unwrap();
     // Fast compaction (not quasi-static): contacts form within ~1000 steps.
     sim.set_max_strain_rate(300.0).unwrap();
@@ -179,7 +212,10 @@ fn assert_same(a: &Simulation, b: &Simulation) {
     assert_eq!(a.angular_velocities(), b.angular_velocities());
     assert_eq!(a.forces(), b.forces());
     assert_eq!(a.stress(), b.stress());
-    assert_eq!(a.interactions("contact", false).unwrap(), b.interactions("contact", false).unwrap());
+    assert_eq!(
+        a.interactions("contact", false).unwrap(),
+        b.interactions("contact", false).unwrap()
+    );
 }
 
 #[test]
@@ -196,11 +232,13 @@ fn results_identical_with_one_and_two_threads() {
 fn save_and_resume_is_bit_identical() {
     let mut a = loaded(None);
     a.run(3000).unwrap();
-    a.set_axis_control(1, AxisControl::StrainRate(-20.0)).unwrap();
+    a.set_axis_control(1, AxisControl::StrainRate(-20.0))
+        .unwrap();
     let mut b = a.clone();
     a.run(1500).unwrap();
     b.run(700).unwrap();
-    let path = std::env::temp_dir().join(format!("pendular-engine-test-{}.state", std::process::id()));
+    let path =
+        std::env::temp_dir().join(format!("pendular-engine-test-{}.state", std::process::id()));
     b.save(&path).unwrap();
     let mut c = Simulation::load(&path).unwrap();
     std::fs::remove_file(&path).unwrap();
@@ -214,7 +252,10 @@ fn save_and_resume_is_bit_identical() {
 /// shift), flipped or not; returns how many pairs changed orientation.
 fn check_rebuild_keeps_contacts(a: &Simulation) -> (Simulation, usize) {
     let before = a.interactions("contact", true).unwrap();
-    let sheared = before.iter().filter(|r| r.force.force[1].abs() > 0.0).count();
+    let sheared = before
+        .iter()
+        .filter(|r| r.force.force[1].abs() > 0.0)
+        .count();
     assert!(sheared > 100);
     let mut b = a.clone();
     b.rebuild_neighbors();
@@ -237,10 +278,20 @@ fn check_rebuild_keeps_contacts(a: &Simulation) -> (Simulation, usize) {
     for (x, y) in bsorted.iter().zip(&after) {
         assert_eq!(key(x), key(y));
         if x.i == y.i {
-            assert!(close(x.force.force, y.force.force), "{:?} vs {:?}", x.force.force, y.force.force);
+            assert!(
+                close(x.force.force, y.force.force),
+                "{:?} vs {:?}",
+                x.force.force,
+                y.force.force
+            );
             assert_eq!(x.shift, y.shift);
         } else {
-            assert!(close(x.force.force.map(|v| -v), y.force.force), "{:?} vs {:?}", x.force.force, y.force.force);
+            assert!(
+                close(x.force.force.map(|v| -v), y.force.force),
+                "{:?} vs {:?}",
+                x.force.force,
+                y.force.force
+            );
             assert_eq!(x.shift.map(|v| -v), y.shift);
             flipped += 1;
         }
@@ -252,7 +303,8 @@ fn check_rebuild_keeps_contacts(a: &Simulation) -> (Simulation, usize) {
 fn histories_survive_neighbour_rebuilds() {
     let mut a = loaded(None);
     a.run(3000).unwrap();
-    a.set_axis_control(1, AxisControl::StrainRate(-20.0)).unwrap();
+    a.set_axis_control(1, AxisControl::StrainRate(-20.0))
+        .unwrap();
     a.run(300).unwrap();
     let (mut b, _) = check_rebuild_keeps_contacts(&a);
     // And the dynamics continue from them: only rounding differs (positions re-wrapped),
@@ -264,7 +316,10 @@ fn histories_survive_neighbour_rebuilds() {
     let (sa, sb) = (a2.stress(), b.stress());
     for p in 0..3 {
         for q in 0..3 {
-            assert!((sa[p][q] - sb[p][q]).abs() < 1e-8 * sa[1][1].abs(), "{sa:?} vs {sb:?}");
+            assert!(
+                (sa[p][q] - sb[p][q]).abs() < 1e-8 * sa[1][1].abs(),
+                "{sa:?} vs {sb:?}"
+            );
         }
     }
     // Keep deforming until a rebuild reorders some contact's particles (particles that
@@ -278,31 +333,79 @@ fn histories_survive_neighbour_rebuilds() {
             break;
         }
     }
-    assert!(flipped > 0, "no contact changed orientation in 1000 steps: the flip is untested");
+    assert!(
+        flipped > 0,
+        "no contact changed orientation in 1000 steps: the flip is untested"
+    );
 }
 
 #[test]
 fn search_range_beyond_contact_lists_distant_pairs() {
     let pk = Packing::random(400, 0.25e-3, 0.30e-3, 6, 0.3).unwrap();
-    let near = Simulation::new(&pk, table1(), SimOptions { skin: Some(1e-6), ..Default::default() }).unwrap();
-    let far = Simulation::new(&pk, table1(), SimOptions { skin: Some(1e-6), search_fraction: 0.25, ..Default::default() }).unwrap();
+    let near = Simulation::new(
+        &pk,
+        table1(),
+        SimOptions {
+            skin: Some(1e-6),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let far = Simulation::new(
+        &pk,
+        table1(),
+        SimOptions {
+            skin: Some(1e-6),
+            search_fraction: 0.25,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     assert!(far.pair_count() > near.pair_count() + 50);
     let radii = far.radii();
     let recs = far.interactions("contact", false).unwrap();
-    let widest = recs.iter().map(|r| r.gap / (radii[r.i as usize] + radii[r.j as usize])).fold(0.0, f64::max);
+    let widest = recs
+        .iter()
+        .map(|r| r.gap / (radii[r.i as usize] + radii[r.j as usize]))
+        .fold(0.0, f64::max);
     assert!(widest > 0.2 && widest < 0.25 + 1e-6 / 0.25e-3, "{widest}");
 }
 
 #[test]
 fn bad_options_name_the_parameter() {
     let pk = Packing::random(20, 0.25e-3, 0.30e-3, 1, 0.3).unwrap();
-    let e = Simulation::new(&pk, table1(), SimOptions { damping: 1.5, ..Default::default() }).err().unwrap();
+    let e = Simulation::new(
+        &pk,
+        table1(),
+        SimOptions {
+            damping: 1.5,
+            ..Default::default()
+        },
+    )
+    .err()
+    .unwrap();
     assert_eq!(e.parameter, "damping");
-    let e = Simulation::new(&pk, table1(), SimOptions { threads: Some(0), ..Default::default() }).err().unwrap();
+    let e = Simulation::new(
+        &pk,
+        table1(),
+        SimOptions {
+            threads: Some(0),
+            ..Default::default()
+        },
+    )
+    .err()
+    .unwrap();
     assert_eq!(e.parameter, "threads");
     let mut sim = Simulation::new(&pk, table1(), SimOptions::default()).unwrap();
-    assert_eq!(sim.set_friction(90.0).unwrap_err().parameter, "friction_deg");
-    assert_eq!(sim.set_axis_control(3, AxisControl::Stress(1.0)).unwrap_err().parameter, "axis");
+    assert_eq!(
+        sim.set_friction(90.0).unwrap_err().parameter,
+        "friction_deg"
+    );
+    assert_eq!(
+        sim.set_axis_control(3, AxisControl::Stress(1.0))
+            .unwrap_err()
+            .parameter,
+        "axis"
+    );
     assert_eq!(sim.stress_part("capillary").unwrap_err().parameter, "part");
 }
-

@@ -25,7 +25,11 @@ impl PairLaw for Central {
         0.1 * (r1 + r2)
     }
     fn evaluate(&self, g: &PairGeometry, _h: &mut ()) -> PairForce {
-        PairForce { force: scale(g.normal, -self.f0), active: true, ..Default::default() }
+        PairForce {
+            force: scale(g.normal, -self.f0),
+            active: true,
+            ..Default::default()
+        }
     }
     fn flip_history(_h: &()) {}
     fn history_to_f64(_h: &(), _out: &mut Vec<f64>) {}
@@ -56,19 +60,32 @@ impl PairLaw for CentralNoTorque {
 
 fn sim() -> Simulation {
     // A dense packing with contacts: the committed 1000-sphere benchmark packing.
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../benchmarks/packings/table1_N1000.csv");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../benchmarks/packings/table1_N1000.csv");
     let pk: Packing = pendular_core::io::load_packing(&path, 1e-2).unwrap();
     let mat = Material::new(10e6, 0.21, 20.0, 2500.0).unwrap();
-    Simulation::new(&pk, mat, SimOptions { threads: Some(2), ..SimOptions::default() }).unwrap()
+    Simulation::new(
+        &pk,
+        mat,
+        SimOptions {
+            threads: Some(2),
+            ..SimOptions::default()
+        },
+    )
+    .unwrap()
 }
 
 #[test]
 fn a_law_without_torques_stores_none_and_moves_the_particles_the_same() {
-    let law = Central { f0: 1e-4, torque_free: true };
+    let law = Central {
+        f0: 1e-4,
+        torque_free: true,
+    };
     let mut a = sim();
     let mut b = sim();
     a.add_pair_part(Box::new(LawSlot::new(law))).unwrap();
-    b.add_pair_part(Box::new(LawSlot::new(CentralNoTorque(law)))).unwrap();
+    b.add_pair_part(Box::new(LawSlot::new(CentralNoTorque(law))))
+        .unwrap();
     a.run(200).unwrap();
     b.run(200).unwrap();
     let sa = a.part::<Central>().unwrap();
@@ -86,7 +103,11 @@ fn a_law_without_torques_stores_none_and_moves_the_particles_the_same() {
 #[test]
 fn per_pair_results_rebuilt_from_histories_add_up_to_the_particle_forces() {
     let mut s = sim();
-    s.add_pair_part(Box::new(LawSlot::new(CentralNoTorque(Central { f0: 1e-4, torque_free: true })))).unwrap();
+    s.add_pair_part(Box::new(LawSlot::new(CentralNoTorque(Central {
+        f0: 1e-4,
+        torque_free: true,
+    }))))
+    .unwrap();
     s.run(50).unwrap();
     let ctx = s.context();
     let geo = s.pair_geometries();
@@ -96,15 +117,25 @@ fn per_pair_results_rebuilt_from_histories_add_up_to_the_particle_forces() {
     let n_active = contact.iter().filter(|f| f.active).count();
     assert_eq!(n_active, s.contact_count());
     assert!(n_active > 1000);
-    assert_eq!(central.iter().filter(|f| f.active).count(), s.extra_parts()[0].active_count(&ctx));
+    assert_eq!(
+        central.iter().filter(|f| f.active).count(),
+        s.extra_parts()[0].active_count(&ctx)
+    );
     // An inactive pair has no force.
-    assert!(contact.iter().chain(&central).filter(|f| !f.active).all(|f| f.force == [0.0; 3] && f.torque1 == [0.0; 3]));
+    assert!(contact
+        .iter()
+        .chain(&central)
+        .filter(|f| !f.active)
+        .all(|f| f.force == [0.0; 3] && f.torque1 == [0.0; 3]));
     // The contact torques act at the contact point: T_1 = -(R_1 - overlap/2) n x F.
     for (g, f) in geo.iter().zip(&contact).filter(|(_, f)| f.active) {
         let nxf = pendular_core::geometry::cross(g.normal, f.force);
         let a1 = g.r1 + 0.5 * g.gap;
         for x in 0..3 {
-            assert!((f.torque1[x] + a1 * nxf[x]).abs() <= 1e-12 * a1 * pendular_core::geometry::norm(f.force));
+            assert!(
+                (f.torque1[x] + a1 * nxf[x]).abs()
+                    <= 1e-12 * a1 * pendular_core::geometry::norm(f.force)
+            );
         }
     }
     // Summed per particle, the rebuilt results give the pass's particle forces (user
@@ -127,7 +158,12 @@ fn per_pair_results_rebuilt_from_histories_add_up_to_the_particle_forces() {
     let fs = s.forces();
     for q in 0..n {
         for x in 0..3 {
-            assert!((fs[q][x] - sum[q][x]).abs() <= 1e-13 * scale_[q], "particle {q}: {:?} vs {:?}", fs[q], sum[q]);
+            assert!(
+                (fs[q][x] - sum[q][x]).abs() <= 1e-13 * scale_[q],
+                "particle {q}: {:?} vs {:?}",
+                fs[q],
+                sum[q]
+            );
         }
     }
 }
@@ -135,7 +171,11 @@ fn per_pair_results_rebuilt_from_histories_add_up_to_the_particle_forces() {
 #[test]
 fn stage_timers_account_for_the_run() {
     let mut s = sim();
-    s.add_pair_part(Box::new(LawSlot::new(CentralNoTorque(Central { f0: 1e-4, torque_free: true })))).unwrap();
+    s.add_pair_part(Box::new(LawSlot::new(CentralNoTorque(Central {
+        f0: 1e-4,
+        torque_free: true,
+    }))))
+    .unwrap();
     s.reset_stage_times();
     let t0 = std::time::Instant::now();
     s.run(300).unwrap();
@@ -143,7 +183,10 @@ fn stage_timers_account_for_the_run() {
     let st = s.stage_times();
     let sum = st.integrate + st.neighbor + st.pairs + st.extra;
     // One extra law runs fused with the contact law: no separate pass.
-    assert!(st.integrate > 0.0 && st.pairs > 0.0 && st.extra == 0.0, "{st:?}");
+    assert!(
+        st.integrate > 0.0 && st.pairs > 0.0 && st.extra == 0.0,
+        "{st:?}"
+    );
     // The stages are timed inside the run, so their sum cannot exceed it; the untimed
     // rest (loop, stress sum for the check) is small, but on a shared machine only the
     // upper bound is a safe assertion.

@@ -65,9 +65,14 @@ fn bridges_to_dict<'py>(py: Python<'py>, bridges: &[Bridge]) -> PyResult<Bound<'
 }
 
 fn slices<'a>(arrays: &'a [&'a PyReadonlyArray1<'a, f64>]) -> PyResult<Vec<&'a [f64]>> {
-    let s: Vec<&[f64]> = arrays.iter().map(|a| a.as_slice()).collect::<Result<_, _>>()?;
+    let s: Vec<&[f64]> = arrays
+        .iter()
+        .map(|a| a.as_slice())
+        .collect::<Result<_, _>>()?;
     if s.windows(2).any(|w| w[0].len() != w[1].len()) {
-        return Err(PyValueError::new_err("internal: inputs must be broadcast to one length"));
+        return Err(PyValueError::new_err(
+            "internal: inputs must be broadcast to one length",
+        ));
     }
     Ok(s)
 }
@@ -78,7 +83,13 @@ fn par_map<T: Send>(
     n: usize,
     f: impl Fn(usize) -> Result<T, InvalidInput> + Sync,
 ) -> PyResult<Vec<T>> {
-    py.detach(|| (0..n).into_par_iter().map(&f).collect::<Result<Vec<T>, InvalidInput>>()).map_err(invalid)
+    py.detach(|| {
+        (0..n)
+            .into_par_iter()
+            .map(&f)
+            .collect::<Result<Vec<T>, InvalidInput>>()
+    })
+    .map_err(invalid)
 }
 
 /// Exact solve of broadcast 1-D arrays (SI units, angles in rad). Returns a dict of arrays.
@@ -100,10 +111,23 @@ fn solve_exact<'py>(
         Some(t) => LaplaceYoung::with_tolerance(t).map_err(invalid)?,
         None => LaplaceYoung::default(),
     };
-    let arrs = [&r1, &r2, &distance, &contact_angle, &suction, &surface_tension];
+    let arrs = [
+        &r1,
+        &r2,
+        &distance,
+        &contact_angle,
+        &suction,
+        &surface_tension,
+    ];
     let s = slices(&arrs)?;
-    let branch = if stable { Branch::Stable } else { Branch::Unstable };
-    let out = par_map(py, s[0].len(), |i| ly.solve_branch(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i], branch))?;
+    let branch = if stable {
+        Branch::Stable
+    } else {
+        Branch::Unstable
+    };
+    let out = par_map(py, s[0].len(), |i| {
+        ly.solve_branch(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i], branch)
+    })?;
     bridges_to_dict(py, &out)
 }
 
@@ -122,7 +146,8 @@ fn rupture_distance_exact<'py>(
     let arrs = [&r1, &r2, &contact_angle, &suction, &surface_tension];
     let s = slices(&arrs)?;
     let out = par_map(py, s[0].len(), |i| {
-        ly.rupture_distance(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i]).map(|d| d.unwrap_or(f64::NAN))
+        ly.rupture_distance(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i])
+            .map(|d| d.unwrap_or(f64::NAN))
     })?;
     Ok(out.into_pyarray(py))
 }
@@ -137,7 +162,10 @@ fn profile_exact<'py>(
     contact_angle: f64,
     suction: f64,
     surface_tension: f64,
-) -> PyResult<(Bound<'py, numpy::PyArray1<f64>>, Bound<'py, numpy::PyArray1<f64>>)> {
+) -> PyResult<(
+    Bound<'py, numpy::PyArray1<f64>>,
+    Bound<'py, numpy::PyArray1<f64>>,
+)> {
     let pts = LaplaceYoung::default()
         .profile(r1, r2, distance, contact_angle, suction, surface_tension)
         .map_err(invalid)?;
@@ -240,7 +268,9 @@ impl PyBridgeTable {
         let arrs = [&r1, &r2, &distance, &suction, &surface_tension];
         let s = slices(&arrs)?;
         let t = &self.table;
-        let out = par_map(py, s[0].len(), |i| t.solve(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i]))?;
+        let out = par_map(py, s[0].len(), |i| {
+            t.solve(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i])
+        })?;
         bridges_to_dict(py, &out)
     }
 
@@ -256,7 +286,11 @@ impl PyBridgeTable {
         let arrs = [&r1, &r2, &suction, &surface_tension];
         let s = slices(&arrs)?;
         let out: Vec<f64> = (0..s[0].len())
-            .map(|i| self.table.rupture_distance(s[0][i], s[1][i], s[2][i], s[3][i]).unwrap_or(f64::NAN))
+            .map(|i| {
+                self.table
+                    .rupture_distance(s[0][i], s[1][i], s[2][i], s[3][i])
+                    .unwrap_or(f64::NAN)
+            })
             .collect();
         Ok(out.into_pyarray(py))
     }

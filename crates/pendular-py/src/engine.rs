@@ -9,12 +9,12 @@ use pendular_core::geometry::{Mat3, Vec3};
 use pendular_core::io;
 use pendular_core::packing::Packing;
 use pendular_core::simulation::experiments::{IsotropicOptions, Progress, TriaxialOptions};
+use pendular_core::simulation::PairPart;
 use pendular_core::simulation::{SimOptions, Simulation};
 use pendular_core::InvalidInput;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use pendular_core::simulation::PairPart;
 use std::path::PathBuf;
 use std::sync::Mutex;
 
@@ -28,7 +28,10 @@ static PART_FACTORIES: Mutex<Vec<PartFactory>> = Mutex::new(Vec::new());
 /// from their `register`, e.g. the capillary bridge law).
 #[allow(dead_code)]
 pub fn register_part_factory(f: PartFactory) {
-    PART_FACTORIES.lock().unwrap_or_else(|e| e.into_inner()).push(f);
+    PART_FACTORIES
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .push(f);
 }
 
 fn registered_parts(name: &str, params: &[f64]) -> Option<Box<dyn PairPart>> {
@@ -38,23 +41,32 @@ fn registered_parts(name: &str, params: &[f64]) -> Option<Box<dyn PairPart>> {
 
 fn vec3s<'py>(py: Python<'py>, v: &[Vec3]) -> Bound<'py, PyArray2<f64>> {
     let flat: Vec<f64> = v.iter().flatten().copied().collect();
-    Array2::from_shape_vec((v.len(), 3), flat).expect("n x 3").into_pyarray(py)
+    Array2::from_shape_vec((v.len(), 3), flat)
+        .expect("n x 3")
+        .into_pyarray(py)
 }
 
 fn mat3<'py>(py: Python<'py>, m: &Mat3) -> Bound<'py, PyArray2<f64>> {
     let flat: Vec<f64> = m.iter().flatten().copied().collect();
-    Array2::from_shape_vec((3, 3), flat).expect("3 x 3").into_pyarray(py)
+    Array2::from_shape_vec((3, 3), flat)
+        .expect("3 x 3")
+        .into_pyarray(py)
 }
 
 fn mat3s<'py>(py: Python<'py>, v: &[Mat3]) -> Bound<'py, PyArray3<f64>> {
     let flat: Vec<f64> = v.iter().flatten().flatten().copied().collect();
-    Array3::from_shape_vec((v.len(), 3, 3), flat).expect("n x 3 x 3").into_pyarray(py)
+    Array3::from_shape_vec((v.len(), 3, 3), flat)
+        .expect("n x 3 x 3")
+        .into_pyarray(py)
 }
 
 fn read_vec3s(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Vec3>> {
     let v = a.as_array();
     if v.ncols() != 3 {
-        return Err(invalid(InvalidInput::new(name, format!("has shape {:?}; expected (N, 3)", v.shape()))));
+        return Err(invalid(InvalidInput::new(
+            name,
+            format!("has shape {:?}; expected (N, 3)", v.shape()),
+        )));
     }
     Ok(v.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
 }
@@ -71,7 +83,9 @@ impl PyMaterial {
     #[new]
     #[pyo3(signature = (kn_over_d=10e6, kt_over_kn=0.21, friction_deg=20.0, density=2500.0))]
     fn new(kn_over_d: f64, kt_over_kn: f64, friction_deg: f64, density: f64) -> PyResult<Self> {
-        Ok(Self { inner: Material::new(kn_over_d, kt_over_kn, friction_deg, density).map_err(invalid)? })
+        Ok(Self {
+            inner: Material::new(kn_over_d, kt_over_kn, friction_deg, density).map_err(invalid)?,
+        })
     }
     /// kn / D [Pa].
     #[getter]
@@ -95,7 +109,10 @@ impl PyMaterial {
     }
     fn __repr__(&self) -> String {
         let m = self.inner;
-        format!("Material(kn_over_d={}, kt_over_kn={}, friction_deg={}, density={})", m.kn_over_d, m.kt_over_kn, m.friction_deg, m.density)
+        format!(
+            "Material(kn_over_d={}, kt_over_kn={}, friction_deg={}, density={})",
+            m.kn_over_d, m.kt_over_kn, m.friction_deg, m.density
+        )
     }
 }
 
@@ -110,26 +127,46 @@ pub struct PyPacking {
 impl PyPacking {
     #[staticmethod]
     #[pyo3(signature = (n, d_min, d_max, seed, solid_fraction=0.3))]
-    fn random(py: Python<'_>, n: usize, d_min: f64, d_max: f64, seed: u64, solid_fraction: f64) -> PyResult<Self> {
-        let p = py.detach(|| Packing::random(n, d_min, d_max, seed, solid_fraction)).map_err(invalid)?;
+    fn random(
+        py: Python<'_>,
+        n: usize,
+        d_min: f64,
+        d_max: f64,
+        seed: u64,
+        solid_fraction: f64,
+    ) -> PyResult<Self> {
+        let p = py
+            .detach(|| Packing::random(n, d_min, d_max, seed, solid_fraction))
+            .map_err(invalid)?;
         Ok(Self { inner: p })
     }
     #[staticmethod]
     #[pyo3(signature = (centers, radii, cell, overlap_tolerance=0.02))]
-    fn from_arrays(centers: PyReadonlyArray2<'_, f64>, radii: PyReadonlyArray1<'_, f64>, cell: PyReadonlyArray1<'_, f64>, overlap_tolerance: f64) -> PyResult<Self> {
+    fn from_arrays(
+        centers: PyReadonlyArray2<'_, f64>,
+        radii: PyReadonlyArray1<'_, f64>,
+        cell: PyReadonlyArray1<'_, f64>,
+        overlap_tolerance: f64,
+    ) -> PyResult<Self> {
         let c = read_vec3s("centers", &centers)?;
         let r: Vec<f64> = radii.as_array().to_vec();
         let l = cell.as_array();
         if l.len() != 3 {
-            return Err(invalid(InvalidInput::new("cell", format!("has {} entries; expected 3 edge lengths (m)", l.len()))));
+            return Err(invalid(InvalidInput::new(
+                "cell",
+                format!("has {} entries; expected 3 edge lengths (m)", l.len()),
+            )));
         }
-        let p = Packing::from_arrays(c, r, [l[0], l[1], l[2]], overlap_tolerance).map_err(invalid)?;
+        let p =
+            Packing::from_arrays(c, r, [l[0], l[1], l[2]], overlap_tolerance).map_err(invalid)?;
         Ok(Self { inner: p })
     }
     #[staticmethod]
     #[pyo3(signature = (path, overlap_tolerance=0.02))]
     fn load(path: PathBuf, overlap_tolerance: f64) -> PyResult<Self> {
-        Ok(Self { inner: io::load_packing(&path, overlap_tolerance).map_err(invalid)? })
+        Ok(Self {
+            inner: io::load_packing(&path, overlap_tolerance).map_err(invalid)?,
+        })
     }
     fn save(&self, path: PathBuf) -> PyResult<()> {
         io::save_packing(&self.inner, &path).map_err(invalid)
@@ -219,9 +256,20 @@ impl PySimulation {
         search_fraction: f64,
         threads: Option<usize>,
     ) -> PyResult<Self> {
-        let opts = SimOptions { damping, dt_safety, dt, density_scaling, skin, search_gap, search_fraction, threads };
+        let opts = SimOptions {
+            damping,
+            dt_safety,
+            dt,
+            density_scaling,
+            skin,
+            search_gap,
+            search_fraction,
+            threads,
+        };
         let (pk, m) = (packing.inner.clone(), material.inner);
-        let sim = py.detach(move || Simulation::new(&pk, m, opts)).map_err(invalid)?;
+        let sim = py
+            .detach(move || Simulation::new(&pk, m, opts))
+            .map_err(invalid)?;
         Ok(Self { inner: sim })
     }
 
@@ -247,10 +295,28 @@ impl PySimulation {
         max_steps: u64,
         callback: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let opts = IsotropicOptions { stress, void_ratio, compaction_friction_deg, unbalanced_tol, stress_tol, friction_factor, void_ratio_tol, inertial_number, check_every, max_steps };
-        let mut pc = PyCallback { py, cb: callback, err: None };
+        let opts = IsotropicOptions {
+            stress,
+            void_ratio,
+            compaction_friction_deg,
+            unbalanced_tol,
+            stress_tol,
+            friction_factor,
+            void_ratio_tol,
+            inertial_number,
+            check_every,
+            max_steps,
+        };
+        let mut pc = PyCallback {
+            py,
+            cb: callback,
+            err: None,
+        };
         let mut f = |p: &Progress<'_>| pc.call(p);
-        let rep = self.inner.compress_isotropic(&opts, Some(&mut f)).map_err(invalid)?;
+        let rep = self
+            .inner
+            .compress_isotropic(&opts, Some(&mut f))
+            .map_err(invalid)?;
         if let Some(e) = pc.err {
             return Err(e);
         }
@@ -279,8 +345,18 @@ impl PySimulation {
         record_every: Option<u64>,
         callback: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let opts = TriaxialOptions { axial_strain, lateral_stress, strain_rate, inertial_number, record_every };
-        let mut pc = PyCallback { py, cb: callback, err: None };
+        let opts = TriaxialOptions {
+            axial_strain,
+            lateral_stress,
+            strain_rate,
+            inertial_number,
+            record_every,
+        };
+        let mut pc = PyCallback {
+            py,
+            cb: callback,
+            err: None,
+        };
         let mut f = |p: &Progress<'_>| pc.call(p);
         let ts = self.inner.triaxial(&opts, Some(&mut f)).map_err(invalid)?;
         if let Some(e) = pc.err {
@@ -290,7 +366,10 @@ impl PySimulation {
         d.set_item("step", Array1::from(ts.step.clone()).into_pyarray(py))?;
         d.set_item("time_s", PyArray1::from_slice(py, &ts.time))?;
         d.set_item("axial_strain", PyArray1::from_slice(py, &ts.axial_strain))?;
-        d.set_item("volumetric_strain", PyArray1::from_slice(py, &ts.volumetric_strain))?;
+        d.set_item(
+            "volumetric_strain",
+            PyArray1::from_slice(py, &ts.volumetric_strain),
+        )?;
         d.set_item("stress_Pa", mat3s(py, &ts.stress))?;
         d.set_item("contact_stress_Pa", mat3s(py, &ts.contact_stress))?;
         d.set_item("void_ratio", PyArray1::from_slice(py, &ts.void_ratio))?;
@@ -306,11 +385,20 @@ impl PySimulation {
 
     /// Set the control of one axis: exactly one of `stress` [Pa] or `strain_rate` [1/s].
     #[pyo3(signature = (axis, *, stress=None, strain_rate=None))]
-    fn set_axis_control(&mut self, axis: usize, stress: Option<f64>, strain_rate: Option<f64>) -> PyResult<()> {
+    fn set_axis_control(
+        &mut self,
+        axis: usize,
+        stress: Option<f64>,
+        strain_rate: Option<f64>,
+    ) -> PyResult<()> {
         let c = match (stress, strain_rate) {
             (Some(s), None) => AxisControl::Stress(s),
             (None, Some(r)) => AxisControl::StrainRate(r),
-            _ => return Err(PyValueError::new_err("set_axis_control: give exactly one of stress (Pa) or strain_rate (1/s)")),
+            _ => {
+                return Err(PyValueError::new_err(
+                    "set_axis_control: give exactly one of stress (Pa) or strain_rate (1/s)",
+                ))
+            }
         };
         self.inner.set_axis_control(axis, c).map_err(invalid)
     }
@@ -366,12 +454,18 @@ impl PySimulation {
     }
     #[getter]
     fn material(&self) -> PyMaterial {
-        PyMaterial { inner: self.inner.material() }
+        PyMaterial {
+            inner: self.inner.material(),
+        }
     }
 
     #[pyo3(signature = (part="total"))]
     fn stress<'py>(&self, py: Python<'py>, part: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let s = if part == "total" { self.inner.stress() } else { self.inner.stress_part(part).map_err(invalid)? };
+        let s = if part == "total" {
+            self.inner.stress()
+        } else {
+            self.inner.stress_part(part).map_err(invalid)?
+        };
         Ok(mat3(py, &s))
     }
     fn part_names(&self) -> Vec<&'static str> {
@@ -396,7 +490,9 @@ impl PySimulation {
         self.inner.kinetic_energy()
     }
     fn packing(&self) -> PyPacking {
-        PyPacking { inner: self.inner.packing() }
+        PyPacking {
+            inner: self.inner.packing(),
+        }
     }
     fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         vec3s(py, &self.inner.positions())
@@ -418,30 +514,73 @@ impl PySimulation {
         self.inner.set_velocities(&v).map_err(invalid)
     }
     #[pyo3(signature = (part="contact", active_only=true))]
-    fn interactions<'py>(&self, py: Python<'py>, part: &str, active_only: bool) -> PyResult<Bound<'py, PyDict>> {
-        let recs = self.inner.interactions(part, active_only).map_err(invalid)?;
+    fn interactions<'py>(
+        &self,
+        py: Python<'py>,
+        part: &str,
+        active_only: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let recs = self
+            .inner
+            .interactions(part, active_only)
+            .map_err(invalid)?;
         let n = recs.len();
         let d = PyDict::new(py);
-        d.set_item("i", Array1::from_iter(recs.iter().map(|r| r.i as i64)).into_pyarray(py))?;
-        d.set_item("j", Array1::from_iter(recs.iter().map(|r| r.j as i64)).into_pyarray(py))?;
-        let sh: Vec<i64> = recs.iter().flat_map(|r| r.shift.map(|s| s as i64)).collect();
-        d.set_item("shift", Array2::from_shape_vec((n, 3), sh).expect("n x 3").into_pyarray(py))?;
-        d.set_item("branch_m", vec3s(py, &recs.iter().map(|r| r.branch).collect::<Vec<_>>()))?;
-        d.set_item("gap_m", Array1::from_iter(recs.iter().map(|r| r.gap)).into_pyarray(py))?;
+        d.set_item(
+            "i",
+            Array1::from_iter(recs.iter().map(|r| r.i as i64)).into_pyarray(py),
+        )?;
+        d.set_item(
+            "j",
+            Array1::from_iter(recs.iter().map(|r| r.j as i64)).into_pyarray(py),
+        )?;
+        let sh: Vec<i64> = recs
+            .iter()
+            .flat_map(|r| r.shift.map(|s| s as i64))
+            .collect();
+        d.set_item(
+            "shift",
+            Array2::from_shape_vec((n, 3), sh)
+                .expect("n x 3")
+                .into_pyarray(py),
+        )?;
+        d.set_item(
+            "branch_m",
+            vec3s(py, &recs.iter().map(|r| r.branch).collect::<Vec<_>>()),
+        )?;
+        d.set_item(
+            "gap_m",
+            Array1::from_iter(recs.iter().map(|r| r.gap)).into_pyarray(py),
+        )?;
         let forces: Vec<Vec3> = recs.iter().map(|r| r.force.force).collect();
         let normals: Vec<Vec3> = recs
             .iter()
             .map(|r| {
-                let l = (r.branch[0] * r.branch[0] + r.branch[1] * r.branch[1] + r.branch[2] * r.branch[2]).sqrt();
+                let l = (r.branch[0] * r.branch[0]
+                    + r.branch[1] * r.branch[1]
+                    + r.branch[2] * r.branch[2])
+                    .sqrt();
                 [r.branch[0] / l, r.branch[1] / l, r.branch[2] / l]
             })
             .collect();
-        let fn_: Vec<f64> = forces.iter().zip(&normals).map(|(f, n)| f[0] * n[0] + f[1] * n[1] + f[2] * n[2]).collect();
-        let ft: Vec<Vec3> = forces.iter().zip(&normals).zip(&fn_).map(|((f, n), s)| [f[0] - s * n[0], f[1] - s * n[1], f[2] - s * n[2]]).collect();
+        let fn_: Vec<f64> = forces
+            .iter()
+            .zip(&normals)
+            .map(|(f, n)| f[0] * n[0] + f[1] * n[1] + f[2] * n[2])
+            .collect();
+        let ft: Vec<Vec3> = forces
+            .iter()
+            .zip(&normals)
+            .zip(&fn_)
+            .map(|((f, n), s)| [f[0] - s * n[0], f[1] - s * n[1], f[2] - s * n[2]])
+            .collect();
         d.set_item("force_N", vec3s(py, &forces))?;
         d.set_item("normal_force_N", PyArray1::from_vec(py, fn_))?;
         d.set_item("tangential_force_N", vec3s(py, &ft))?;
-        d.set_item("active", Array1::from_iter(recs.iter().map(|r| r.force.active)).into_pyarray(py))?;
+        d.set_item(
+            "active",
+            Array1::from_iter(recs.iter().map(|r| r.force.active)).into_pyarray(py),
+        )?;
         Ok(d)
     }
     #[getter]
@@ -479,11 +618,15 @@ impl PySimulation {
     #[staticmethod]
     #[pyo3(signature = (path, threads=None))]
     fn load(py: Python<'_>, path: PathBuf, threads: Option<usize>) -> PyResult<Self> {
-        let sim = py.detach(move || io::load_state(&path, &registered_parts, threads)).map_err(invalid)?;
+        let sim = py
+            .detach(move || io::load_state(&path, &registered_parts, threads))
+            .map_err(invalid)?;
         Ok(Self { inner: sim })
     }
     fn copy(&self) -> Self {
-        Self { inner: self.inner.clone() }
+        Self {
+            inner: self.inner.clone(),
+        }
     }
 }
 

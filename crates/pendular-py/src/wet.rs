@@ -14,10 +14,18 @@ use std::path::PathBuf;
 
 fn mat3<'py>(py: Python<'py>, m: &Mat3) -> Bound<'py, PyArray2<f64>> {
     let flat: Vec<f64> = m.iter().flatten().copied().collect();
-    Array2::from_shape_vec((3, 3), flat).expect("3 x 3").into_pyarray(py)
+    Array2::from_shape_vec((3, 3), flat)
+        .expect("3 x 3")
+        .into_pyarray(py)
 }
 
-fn settings(suction: f64, surface_tension: f64, contact_angle: f64, rule: &str, overlap: &str) -> PyResult<CapillarySettings> {
+fn settings(
+    suction: f64,
+    surface_tension: f64,
+    contact_angle: f64,
+    rule: &str,
+    overlap: &str,
+) -> PyResult<CapillarySettings> {
     let rule = BridgeRule::parse(rule).map_err(invalid)?;
     let overlap = OverlapRule::parse(overlap).map_err(invalid)?;
     CapillarySettings::new(suction, surface_tension, contact_angle, rule, overlap).map_err(invalid)
@@ -64,13 +72,30 @@ fn state_dict<'py>(py: Python<'py>, st: &CapillaryState) -> PyResult<Bound<'py, 
     let b = &st.bridges;
     let n = b.len();
     let cols = PyDict::new(py);
-    cols.set_item("i", Array1::from_iter(b.iter().map(|r| r.i as i64)).into_pyarray(py))?;
-    cols.set_item("j", Array1::from_iter(b.iter().map(|r| r.j as i64)).into_pyarray(py))?;
+    cols.set_item(
+        "i",
+        Array1::from_iter(b.iter().map(|r| r.i as i64)).into_pyarray(py),
+    )?;
+    cols.set_item(
+        "j",
+        Array1::from_iter(b.iter().map(|r| r.j as i64)).into_pyarray(py),
+    )?;
     let sh: Vec<i64> = b.iter().flat_map(|r| r.shift.map(|s| s as i64)).collect();
-    cols.set_item("shift", Array2::from_shape_vec((n, 3), sh).expect("n x 3").into_pyarray(py))?;
+    cols.set_item(
+        "shift",
+        Array2::from_shape_vec((n, 3), sh)
+            .expect("n x 3")
+            .into_pyarray(py),
+    )?;
     let br: Vec<f64> = b.iter().flat_map(|r| r.branch).collect();
-    cols.set_item("branch", Array2::from_shape_vec((n, 3), br).expect("n x 3").into_pyarray(py))?;
-    let f = |g: &dyn Fn(&cs::BridgeRecord) -> f64| Array1::from_iter(b.iter().map(g)).into_pyarray(py);
+    cols.set_item(
+        "branch",
+        Array2::from_shape_vec((n, 3), br)
+            .expect("n x 3")
+            .into_pyarray(py),
+    )?;
+    let f =
+        |g: &dyn Fn(&cs::BridgeRecord) -> f64| Array1::from_iter(b.iter().map(g)).into_pyarray(py);
     cols.set_item("gap", f(&|r| r.gap))?;
     cols.set_item("distance", f(&|r| r.distance))?;
     cols.set_item("delta1", f(&|r| r.bridge.delta1))?;
@@ -85,7 +110,10 @@ fn state_dict<'py>(py: Python<'py>, st: &CapillaryState) -> PyResult<Bound<'py, 
     cols.set_item("nn11", f(&|r| r.bridge.nn11))?;
     cols.set_item("nn33", f(&|r| r.bridge.nn33))?;
     cols.set_item("neck_radius", f(&|r| r.bridge.neck_radius))?;
-    cols.set_item("at_contact", Array1::from_iter(b.iter().map(|r| r.at_contact())).into_pyarray(py))?;
+    cols.set_item(
+        "at_contact",
+        Array1::from_iter(b.iter().map(|r| r.at_contact())).into_pyarray(py),
+    )?;
     d.set_item("bridges", cols)?;
     Ok(d)
 }
@@ -109,7 +137,11 @@ fn capillary_state<'py>(
     let pk = &packing.inner;
     let st = py
         .detach(|| {
-            let solver = if exact { Solver::default() } else { cs::table_solver(pk, &s, cache_dir.as_deref())? };
+            let solver = if exact {
+                Solver::default()
+            } else {
+                cs::table_solver(pk, &s, cache_dir.as_deref())?
+            };
             cs::analyse(pk, &s, &solver)
         })
         .map_err(invalid)?;
@@ -132,7 +164,8 @@ fn sim_set_suction(
 ) -> PyResult<()> {
     let s = settings(suction, surface_tension, contact_angle, rule, overlap)?;
     let inner = &mut sim.inner;
-    py.detach(move || inner.set_suction(s, cache_dir.as_deref())).map_err(invalid)
+    py.detach(move || inner.set_suction(s, cache_dir.as_deref()))
+        .map_err(invalid)
 }
 
 /// Remove the suction (dry again); returns whether one was set.
@@ -144,8 +177,13 @@ fn sim_remove_suction(py: Python<'_>, mut sim: PyRefMut<'_, PySimulation>) -> bo
 
 /// The capillary settings of a simulation as a dict, or None when dry.
 #[pyfunction]
-fn sim_capillary_settings<'py>(py: Python<'py>, sim: PyRef<'_, PySimulation>) -> PyResult<Option<Bound<'py, PyDict>>> {
-    let Some(law) = sim.inner.capillary_law() else { return Ok(None) };
+fn sim_capillary_settings<'py>(
+    py: Python<'py>,
+    sim: PyRef<'_, PySimulation>,
+) -> PyResult<Option<Bound<'py, PyDict>>> {
+    let Some(law) = sim.inner.capillary_law() else {
+        return Ok(None);
+    };
     let s = &law.settings;
     let d = PyDict::new(py);
     settings_items(&d, s)?;
@@ -159,7 +197,11 @@ fn sim_capillary_settings<'py>(py: Python<'py>, sim: PyRef<'_, PySimulation>) ->
 /// Capillary analysis of a simulation's current bridges (see `Simulation.capillary_state`).
 #[pyfunction]
 #[pyo3(signature = (sim, exact=true))]
-fn sim_capillary_state<'py>(py: Python<'py>, sim: PyRef<'_, PySimulation>, exact: bool) -> PyResult<Bound<'py, PyDict>> {
+fn sim_capillary_state<'py>(
+    py: Python<'py>,
+    sim: PyRef<'_, PySimulation>,
+    exact: bool,
+) -> PyResult<Bound<'py, PyDict>> {
     let inner = &sim.inner;
     let st = py
         .detach(|| {

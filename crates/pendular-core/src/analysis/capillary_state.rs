@@ -58,12 +58,24 @@ impl Default for Solver {
 
 impl Solver {
     /// The bridge of radii `r1`, `r2` [m] at distance `d` [m] (stable branch).
-    pub fn solve(&self, r1: f64, r2: f64, d: f64, s: &CapillarySettings) -> Result<Bridge, InvalidInput> {
+    pub fn solve(
+        &self,
+        r1: f64,
+        r2: f64,
+        d: f64,
+        s: &CapillarySettings,
+    ) -> Result<Bridge, InvalidInput> {
         match self {
             Self::Exact(ly) => ly.solve(r1, r2, d, s.contact_angle, s.suction, s.surface_tension),
             Self::Table(t) => {
                 if t.spec.theta != s.contact_angle {
-                    return Err(InvalidInput::new("table", format!("has contact angle {} rad; the settings have {} rad", t.spec.theta, s.contact_angle)));
+                    return Err(InvalidInput::new(
+                        "table",
+                        format!(
+                            "has contact angle {} rad; the settings have {} rad",
+                            t.spec.theta, s.contact_angle
+                        ),
+                    ));
                 }
                 t.solve(r1, r2, d, s.suction, s.surface_tension)
             }
@@ -188,20 +200,38 @@ pub fn lens_volume(a: f64, b: f64, dc: f64) -> f64 {
 /// Upper bound [m] of the rupture distance over pairs of radii in `[r_min, r_max]` at
 /// `settings`, by the exact solver on a grid with a 1 % margin (rupture distance grows
 /// smoothly with the radii at fixed suction).
-pub fn max_rupture_distance(settings: &CapillarySettings, r_min: f64, r_max: f64) -> Result<f64, InvalidInput> {
+pub fn max_rupture_distance(
+    settings: &CapillarySettings,
+    r_min: f64,
+    r_max: f64,
+) -> Result<f64, InvalidInput> {
     let ly = LaplaceYoung::default();
     let n = if r_max > r_min { 6 } else { 1 };
     let mut dmax: f64 = 0.0;
     let grid: Vec<(f64, f64)> = (0..n)
         .flat_map(|a| (a..n).map(move |b| (a, b)))
         .map(|(a, b)| {
-            let f = |k: usize| if n == 1 { r_min } else { r_min + (r_max - r_min) * k as f64 / (n - 1) as f64 };
+            let f = |k: usize| {
+                if n == 1 {
+                    r_min
+                } else {
+                    r_min + (r_max - r_min) * k as f64 / (n - 1) as f64
+                }
+            };
             (f(a), f(b))
         })
         .collect();
     let ds: Vec<Result<Option<f64>, InvalidInput>> = grid
         .par_iter()
-        .map(|&(r1, r2)| ly.rupture_distance(r1, r2, settings.contact_angle, settings.suction, settings.surface_tension))
+        .map(|&(r1, r2)| {
+            ly.rupture_distance(
+                r1,
+                r2,
+                settings.contact_angle,
+                settings.suction,
+                settings.surface_tension,
+            )
+        })
         .collect();
     for d in ds {
         if let Some(d) = d? {
@@ -212,17 +242,38 @@ pub fn max_rupture_distance(settings: &CapillarySettings, r_min: f64, r_max: f64
 }
 
 fn radius_range(packing: &Packing) -> (f64, f64) {
-    packing.radii.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)))
+    packing
+        .radii
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)))
 }
 
 /// Geometry common to both entry points: reduced positions, cell, and the pairs within
 /// `range` [m] beyond contact.
-fn pair_search(packing: &Packing, range: f64) -> Result<(Vec<Vec3>, PeriodicCell, Vec<PairSpec>), InvalidInput> {
+fn pair_search(
+    packing: &Packing,
+    range: f64,
+) -> Result<(Vec<Vec3>, PeriodicCell, Vec<PairSpec>), InvalidInput> {
     let cell = PeriodicCell::new(packing.cell)?;
-    let reduced: Vec<Vec3> = packing.centers.iter().map(|c| cell.to_reduced(*c)).collect();
+    let reduced: Vec<Vec3> = packing
+        .centers
+        .iter()
+        .map(|c| cell.to_reduced(*c))
+        .collect();
     let f = move |_: f64, _: f64| range;
     let (pairs, _) = build_pairs(&reduced, &packing.radii, &cell, &f, 0.0);
-    Ok((reduced, cell, pairs.into_iter().map(|p| PairSpec { i: p.i, j: p.j, shift: p.shift() }).collect()))
+    Ok((
+        reduced,
+        cell,
+        pairs
+            .into_iter()
+            .map(|p| PairSpec {
+                i: p.i,
+                j: p.j,
+                shift: p.shift(),
+            })
+            .collect(),
+    ))
 }
 
 /// Static analysis of `packing` at `settings` (rule and overlap convention included):
@@ -237,7 +288,11 @@ fn pair_search(packing: &Packing, range: f64) -> Result<(Vec<Vec3>, PeriodicCell
 /// let st = analyse(&pk, &s, &Solver::default()).unwrap();
 /// assert!(st.bridges.len() > 0 && st.sigma_cap[0][0] < 0.0);
 /// ```
-pub fn analyse(packing: &Packing, settings: &CapillarySettings, solver: &Solver) -> Result<CapillaryState, InvalidInput> {
+pub fn analyse(
+    packing: &Packing,
+    settings: &CapillarySettings,
+    solver: &Solver,
+) -> Result<CapillaryState, InvalidInput> {
     let (r_min, r_max) = radius_range(packing);
     let range = match settings.rule {
         BridgeRule::Equilibrium => max_rupture_distance(settings, r_min, r_max)?,
@@ -260,13 +315,28 @@ pub fn analyse(packing: &Packing, settings: &CapillarySettings, solver: &Solver)
 /// Analysis of `packing` with the bridge candidates `pairs` (a DEM state's bridge list):
 /// each is solved at its distance; those without a solution are dropped. Contacts, lens
 /// volumes and fabric come from a pair search of the packing itself.
-pub fn analyse_pairs(packing: &Packing, settings: &CapillarySettings, pairs: &[PairSpec], solver: &Solver) -> Result<CapillaryState, InvalidInput> {
+pub fn analyse_pairs(
+    packing: &Packing,
+    settings: &CapillarySettings,
+    pairs: &[PairSpec],
+    solver: &Solver,
+) -> Result<CapillaryState, InvalidInput> {
     let cell = PeriodicCell::new(packing.cell)?;
     let n = packing.radii.len() as u32;
     if let Some(p) = pairs.iter().find(|p| p.i >= n || p.j >= n || p.i == p.j) {
-        return Err(InvalidInput::new("pairs", format!("pair ({}, {}) is not two distinct particles of {n}", p.i, p.j)));
+        return Err(InvalidInput::new(
+            "pairs",
+            format!(
+                "pair ({}, {}) is not two distinct particles of {n}",
+                p.i, p.j
+            ),
+        ));
     }
-    let reduced: Vec<Vec3> = packing.centers.iter().map(|c| cell.to_reduced(*c)).collect();
+    let reduced: Vec<Vec3> = packing
+        .centers
+        .iter()
+        .map(|c| cell.to_reduced(*c))
+        .collect();
     analyse_candidates(packing, &reduced, &cell, settings, pairs, solver)
 }
 
@@ -291,7 +361,15 @@ fn analyse_candidates(
             let gap = dot(branch, branch).sqrt() - radii[i] - radii[j];
             let distance = settings.overlap.solve_distance(gap);
             let b = solver.solve(radii[i], radii[j], distance, settings)?;
-            Ok(b.exists.then_some(BridgeRecord { i: p.i, j: p.j, shift: p.shift, branch, gap, distance, bridge: b }))
+            Ok(b.exists.then_some(BridgeRecord {
+                i: p.i,
+                j: p.j,
+                shift: p.shift,
+                branch,
+                gap,
+                distance,
+                bridge: b,
+            }))
         })
         .collect();
     let mut bridges = Vec::new();
@@ -300,7 +378,11 @@ fn analyse_candidates(
             bridges.push(b);
         }
     }
-    let (uc, gamma, theta) = (settings.suction, settings.surface_tension, settings.contact_angle);
+    let (uc, gamma, theta) = (
+        settings.suction,
+        settings.surface_tension,
+        settings.contact_angle,
+    );
     let volume = cell.volume();
     let mut mu = [ZERO_MAT; 4];
     let mut dem = ZERO_MAT;
@@ -312,14 +394,25 @@ fn analyse_candidates(
         let len = dot(b.branch, b.branch).sqrt();
         let e = [b.branch[0] / len, b.branch[1] / len, b.branch[2] / len];
         let t = bridge_tensors(r1, r2, theta, &b.bridge, e);
-        for (acc, part) in mu.iter_mut().zip([t.volume, t.wetted, t.meniscus, t.contact_line]) {
+        for (acc, part) in mu
+            .iter_mut()
+            .zip([t.volume, t.wetted, t.meniscus, t.contact_line])
+        {
             for p in 0..3 {
                 for q in 0..3 {
                     acc[p][q] += part[p][q];
                 }
             }
         }
-        add_outer(&mut dem, [-b.bridge.force * e[0], -b.bridge.force * e[1], -b.bridge.force * e[2]], b.branch);
+        add_outer(
+            &mut dem,
+            [
+                -b.bridge.force * e[0],
+                -b.bridge.force * e[1],
+                -b.bridge.force * e[2],
+            ],
+            b.branch,
+        );
         vw += b.bridge.volume;
         if b.at_contact() {
             n_contact += 1;
@@ -331,7 +424,9 @@ fn analyse_candidates(
     let mut sigma_cap_dem = ZERO_MAT;
     for p in 0..3 {
         for q in 0..3 {
-            sigma_cap[p][q] = -(uc * (mu_vw[p][q] + mu_ssw[p][q]) + gamma * (mu_snw[p][q] + mu_gamma[p][q])) / volume;
+            sigma_cap[p][q] = -(uc * (mu_vw[p][q] + mu_ssw[p][q])
+                + gamma * (mu_snw[p][q] + mu_gamma[p][q]))
+                / volume;
             sigma_cap_dem[p][q] = dem[p][q] / volume;
         }
     }
@@ -384,7 +479,11 @@ fn analyse_candidates(
 
 /// A table solver for `packing` at `settings` (from the disk cache or built there), for
 /// `analyse(.., &Solver::Table(..))`.
-pub fn table_solver(packing: &Packing, settings: &CapillarySettings, cache_dir: Option<&std::path::Path>) -> Result<Solver, InvalidInput> {
+pub fn table_solver(
+    packing: &Packing,
+    settings: &CapillarySettings,
+    cache_dir: Option<&std::path::Path>,
+) -> Result<Solver, InvalidInput> {
     let (r_min, r_max) = radius_range(packing);
     let spec = crate::capillary::law::table_spec(settings, r_min, r_max)?;
     let (t, _) = crate::io::table_cache::load_or_build(spec, cache_dir)?;

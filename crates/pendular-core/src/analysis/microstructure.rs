@@ -62,7 +62,11 @@ pub fn cap_nn(radius: f64, delta: f64, e: [f64; 3]) -> Tensor {
     let c = delta.cos();
     let c3 = c * c * c;
     let k = 2.0 * std::f64::consts::PI * radius * radius;
-    axial_split(k * (1.0 - c3) / 3.0, k * (2.0 / 3.0 - c + c3 / 3.0) / 2.0, unit(e))
+    axial_split(
+        k * (1.0 - c3) / 3.0,
+        k * (2.0 / 3.0 - c + c3 / 3.0) / 2.0,
+        unit(e),
+    )
 }
 
 /// `∫Gamma nu⊗n dl` [m] on the contact circle of a cap of radius `radius` [m], half-angle
@@ -72,7 +76,11 @@ pub fn cap_nn(radius: f64, delta: f64, e: [f64; 3]) -> Tensor {
 pub fn contact_line_nu_n(radius: f64, delta: f64, theta: f64, e: [f64; 3]) -> Tensor {
     let (sd, cd) = delta.sin_cos();
     let k = radius * sd * std::f64::consts::PI;
-    axial_split(k * 2.0 * (theta + delta).sin() * cd, -k * (theta + delta).cos() * sd, unit(e))
+    axial_split(
+        k * 2.0 * (theta + delta).sin() * cd,
+        -k * (theta + delta).cos() * sd,
+        unit(e),
+    )
 }
 
 /// The four microstructure contributions of one bridge.
@@ -110,10 +118,19 @@ impl BridgeTensors {
 pub fn bridge_tensors(r1: f64, r2: f64, theta: f64, bridge: &Bridge, e: [f64; 3]) -> BridgeTensors {
     if !bridge.exists {
         let z = [[0.0; 3]; 3];
-        return BridgeTensors { volume: z, wetted: z, meniscus: z, contact_line: z };
+        return BridgeTensors {
+            volume: z,
+            wetted: z,
+            meniscus: z,
+            contact_line: z,
+        };
     }
     let e = unit(e);
-    let wetted = add(&cap_nn(r1, bridge.delta1, e), &cap_nn(r2, bridge.delta2, e), r2 / r1);
+    let wetted = add(
+        &cap_nn(r1, bridge.delta1, e),
+        &cap_nn(r2, bridge.delta2, e),
+        r2 / r1,
+    );
     let wetted = wetted.map(|row| row.map(|v| v * r1));
     let cl = add(
         &contact_line_nu_n(r1, bridge.delta1, theta, e),

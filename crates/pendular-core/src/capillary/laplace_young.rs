@@ -94,7 +94,10 @@ pub struct LaplaceYoung {
 
 impl Default for LaplaceYoung {
     fn default() -> Self {
-        Self { tol: 1e-8, distance_tol: 1e-11 }
+        Self {
+            tol: 1e-8,
+            distance_tol: 1e-11,
+        }
     }
 }
 
@@ -231,8 +234,20 @@ pub fn nondimensionalise(
     positive("surface_tension", gamma)?;
     finite("suction", uc)?;
     check_theta(theta)?;
-    let (small, large, swapped) = if r1 <= r2 { (r1, r2, false) } else { (r2, r1, true) };
-    Ok((Dimensionless { ratio: large / small, suction: uc * small / gamma, theta }, small, swapped))
+    let (small, large, swapped) = if r1 <= r2 {
+        (r1, r2, false)
+    } else {
+        (r2, r1, true)
+    };
+    Ok((
+        Dimensionless {
+            ratio: large / small,
+            suction: uc * small / gamma,
+            theta,
+        },
+        small,
+        swapped,
+    ))
 }
 
 #[inline(always)]
@@ -302,9 +317,23 @@ fn dp_step(x: &State, k1: &State, h: f64, u: f64, tol: &State) -> (State, State,
     let k2 = rhs(&comb(x, h, &[(A21, k1)]), u);
     let k3 = rhs(&comb(x, h, &[(A31, k1), (A32, &k2)]), u);
     let k4 = rhs(&comb(x, h, &[(A41, k1), (A42, &k2), (A43, &k3)]), u);
-    let k5 = rhs(&comb(x, h, &[(A51, k1), (A52, &k2), (A53, &k3), (A54, &k4)]), u);
-    let k6 = rhs(&comb(x, h, &[(A61, k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)]), u);
-    let xn = comb(x, h, &[(B1, k1), (B3, &k3), (B4, &k4), (B5, &k5), (B6, &k6)]);
+    let k5 = rhs(
+        &comb(x, h, &[(A51, k1), (A52, &k2), (A53, &k3), (A54, &k4)]),
+        u,
+    );
+    let k6 = rhs(
+        &comb(
+            x,
+            h,
+            &[(A61, k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)],
+        ),
+        u,
+    );
+    let xn = comb(
+        x,
+        h,
+        &[(B1, k1), (B3, &k3), (B4, &k4), (B5, &k5), (B6, &k6)],
+    );
     let k7 = rhs(&xn, u);
     let mut err2: f64 = 0.0;
     for &i in NERR.iter() {
@@ -323,7 +352,18 @@ const TOL_REL: f64 = 1.0;
 /// integrated to the same relative accuracy as large ones.
 fn error_scales(tol: f64, l: f64) -> State {
     let (l2, l3) = (l * l, l * l * l);
-    [tol * l, tol * l, tol, 0.0, 0.0, 0.0, tol * l3, tol * l2, tol * l2, tol * l3]
+    [
+        tol * l,
+        tol * l,
+        tol,
+        0.0,
+        0.0,
+        0.0,
+        tol * l3,
+        tol * l2,
+        tol * l2,
+        tol * l3,
+    ]
 }
 
 /// Event function: zero where a sphere of radius `r` centred on the axis meets the profile
@@ -364,7 +404,18 @@ fn shoot_impl(
         return None;
     }
     let (s1, c1) = delta1.sin_cos();
-    let mut x: State = [c1, s1, delta1 + theta - PI / 2.0, -s1, c1, 1.0, 0.0, 0.0, 0.0, 0.0];
+    let mut x: State = [
+        c1,
+        s1,
+        delta1 + theta - PI / 2.0,
+        -s1,
+        c1,
+        1.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+    ];
     let mut k = rhs(&x, u);
     // Bridge size: the contact-line radius, floored for the vanishing bridge.
     let tols = error_scales(tol, s1.max(1e-3));
@@ -389,7 +440,11 @@ fn shoot_impl(
         let (xn, kn, err) = dp_step(&x, &k, h, u, tol);
         if !(err <= 1.0) {
             // err is NaN when a trial stage crossed the axis: shrink hard.
-            let fac = if err.is_finite() { (0.9 * err.powf(-0.2)).clamp(0.1, 0.9) } else { 0.25 };
+            let fac = if err.is_finite() {
+                (0.9 * err.powf(-0.2)).clamp(0.1, 0.9)
+            } else {
+                0.25
+            };
             h *= fac;
             if h < 1e-14 {
                 return None;
@@ -452,7 +507,11 @@ fn shoot_impl(
         if x[1] <= 0.0 || x[2].abs() >= PI / 2.0 {
             return None;
         }
-        let fac = if err > 0.0 { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) } else { 5.0 };
+        let fac = if err > 0.0 {
+            (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+        } else {
+            5.0
+        };
         h = (h * fac).min(h_max);
     }
 }
@@ -490,7 +549,8 @@ fn finish(p: &Dimensionless, delta1: f64, x: &State, steps: usize, y_min: f64) -
     let dc = 1.0 + r + distance;
     let (lens_v, lens_cap1, lens_cap2) = if distance < 0.0 {
         let h = -distance;
-        let v = PI * h * h * (dc * dc + 2.0 * dc * (1.0 + r) - 3.0 * (r - 1.0).powi(2)) / (12.0 * dc);
+        let v =
+            PI * h * h * (dc * dc + 2.0 * dc * (1.0 + r) - 3.0 * (r - 1.0).powi(2)) / (12.0 * dc);
         // Half-angles of the lens caps on each sphere (law of cosines).
         let ca1 = ((dc * dc + 1.0 - r * r) / (2.0 * dc)).clamp(-1.0, 1.0);
         let ca2 = ((dc * dc + r * r - 1.0) / (2.0 * dc * r)).clamp(-1.0, 1.0);
@@ -542,7 +602,8 @@ fn finish(p: &Dimensionless, delta1: f64, x: &State, steps: usize, y_min: f64) -
 fn continuous(a: &Shot, b: &Shot) -> bool {
     let dd = b.distance - a.distance;
     let predicted = 0.5 * (a.ddistance_ddelta1 + b.ddistance_ddelta1) * (b.delta1 - a.delta1);
-    (dd - predicted).abs() <= 0.5 * dd.abs().max(predicted.abs()) + 1e-3 * (b.delta1 - a.delta1).abs()
+    (dd - predicted).abs()
+        <= 0.5 * dd.abs().max(predicted.abs()) + 1e-3 * (b.delta1 - a.delta1).abs()
 }
 
 /// Upper limit of `delta1` that can still give a bridge: the contact line must stay on the
@@ -555,9 +616,15 @@ impl LaplaceYoung {
     /// Solver with integration tolerance `tol` (dimensionless, in `(1e-14, 1e-3)`).
     pub fn with_tolerance(tol: f64) -> Result<Self, InvalidInput> {
         if !(tol > 1e-14 && tol < 1e-3) {
-            return Err(InvalidInput::new("tol", format!("must be in (1e-14, 1e-3), got {tol}")));
+            return Err(InvalidInput::new(
+                "tol",
+                format!("must be in (1e-14, 1e-3), got {tol}"),
+            ));
         }
-        Ok(Self { tol, distance_tol: (tol * 0.01).max(1e-14) })
+        Ok(Self {
+            tol,
+            distance_tol: (tol * 0.01).max(1e-14),
+        })
     }
 
     /// The rupture point at imposed suction: the maximum of `d*(delta1)`, found as the root
@@ -604,19 +671,28 @@ impl LaplaceYoung {
             // Limit each move to keep the secant on the hump it started on.
             let next = next.clamp(0.5 * s1.delta1, (2.0 * s1.delta1).min(lim));
             let mut sn = shoot(p, next, tol)?;
-            if tol > self.tol && (sn.ddistance_ddelta1.abs() < 1e-4 || (next - s1.delta1).abs() < 1e-6) {
+            if tol > self.tol
+                && (sn.ddistance_ddelta1.abs() < 1e-4 || (next - s1.delta1).abs() < 1e-6)
+            {
                 // Close enough: continue at full accuracy from here.
                 tol = self.tol;
                 sn = shoot(p, next, tol)?;
             }
             s0 = s1;
             s1 = sn;
-            if tol == self.tol && (sn.ddistance_ddelta1.abs() < 1e-7 || (s1.delta1 - s0.delta1).abs() < 1e-10) {
+            if tol == self.tol
+                && (sn.ddistance_ddelta1.abs() < 1e-7 || (s1.delta1 - s0.delta1).abs() < 1e-10)
+            {
                 let curvature = ((s0.ddistance_ddelta1 - s1.ddistance_ddelta1)
                     / (s1.delta1 - s0.delta1))
                     .abs()
                     .max(1e-3);
-                return Some(Rupture { distance: sn.distance, delta1: sn.delta1, shot: sn, curvature });
+                return Some(Rupture {
+                    distance: sn.distance,
+                    delta1: sn.delta1,
+                    shot: sn,
+                    curvature,
+                });
             }
         }
         None
@@ -673,7 +749,11 @@ impl LaplaceYoung {
         let mut best = if sa.distance > sb.distance { sa } else { sb };
         for _ in 0..80 {
             let m = (sa.delta1 * db - sb.delta1 * da) / (db - da);
-            let m = if m > sa.delta1 && m < sb.delta1 { m } else { 0.5 * (sa.delta1 + sb.delta1) };
+            let m = if m > sa.delta1 && m < sb.delta1 {
+                m
+            } else {
+                0.5 * (sa.delta1 + sb.delta1)
+            };
             let sm = shoot(p, m, self.tol)?;
             if sm.distance > best.distance {
                 best = sm;
@@ -707,8 +787,15 @@ impl LaplaceYoung {
                 break;
             }
         }
-        let curvature = ((sa.ddistance_ddelta1 - sb.ddistance_ddelta1) / (sb.delta1 - sa.delta1)).abs().max(1e-3);
-        Some(Rupture { distance: best.distance, delta1: best.delta1, shot: best, curvature })
+        let curvature = ((sa.ddistance_ddelta1 - sb.ddistance_ddelta1) / (sb.delta1 - sa.delta1))
+            .abs()
+            .max(1e-3);
+        Some(Rupture {
+            distance: best.distance,
+            delta1: best.delta1,
+            shot: best,
+            curvature,
+        })
     }
 
     /// Solve `d*(delta1) = target` on a branch, given the rupture point (dimensionless).
@@ -727,7 +814,9 @@ impl LaplaceYoung {
         // A shot beyond the rupture distance belongs to another solution family (possible
         // at negative suction): not part of this branch.
         let d_max = rupt.distance + 1e-9 * rupt.distance.abs().max(1e-3);
-        let shoot = |p: &Dimensionless, d1: f64, tol: f64| shoot(p, d1, tol).filter(|s| s.distance <= d_max);
+        let shoot = |p: &Dimensionless, d1: f64, tol: f64| {
+            shoot(p, d1, tol).filter(|s| s.distance <= d_max)
+        };
         if rupt.distance - target <= self.distance_tol {
             return Some(rupt.shot);
         }
@@ -792,7 +881,11 @@ impl LaplaceYoung {
         let mut fails = 0;
         while outer.is_none() {
             let cand = last_in.delta1 + sign * step;
-            let cand = if sign > 0.0 { cand.min(lim) } else { cand.max(lim) };
+            let cand = if sign > 0.0 {
+                cand.min(lim)
+            } else {
+                cand.max(lim)
+            };
             match shoot(p, cand, self.tol) {
                 Some(s) if s.distance < target => outer = Some(s),
                 Some(s) => {
@@ -822,7 +915,11 @@ impl LaplaceYoung {
                 return Some(x);
             }
             let mut next = x.delta1 - fx / x.ddistance_ddelta1;
-            let (l, h) = if a.delta1 < b.delta1 { (a.delta1, b.delta1) } else { (b.delta1, a.delta1) };
+            let (l, h) = if a.delta1 < b.delta1 {
+                (a.delta1, b.delta1)
+            } else {
+                (b.delta1, a.delta1)
+            };
             if !(next > l && next < h) || !next.is_finite() {
                 // Regula falsi fallback keeps the bracket shrinking.
                 next = (a.delta1 * fb - b.delta1 * fa) / (fb - fa);
@@ -890,7 +987,12 @@ impl LaplaceYoung {
     /// Dimensionless solve: rupture search, then the root on the branch. Where `d*(delta1)`
     /// has no maximum (some convex bridges, `u < 0`), the family is monotone up to where
     /// its meniscus would overhang: its single solution is returned as the stable one.
-    pub fn solve_dimensionless(&self, p: &Dimensionless, target: f64, branch: Branch) -> Option<Shot> {
+    pub fn solve_dimensionless(
+        &self,
+        p: &Dimensionless,
+        target: f64,
+        branch: Branch,
+    ) -> Option<Shot> {
         match self.rupture_dimensionless(p) {
             Some(rupt) => self.solve_on_branch(p, &rupt, target, branch, None),
             None if branch == Branch::Stable => self.solve_monotone(p, target),
@@ -912,13 +1014,21 @@ impl LaplaceYoung {
         });
         let (mut lo, mut hi) = bracket?;
         for _ in 0..100 {
-            let x = if (lo.distance - target).abs() < (hi.distance - target).abs() { lo } else { hi };
+            let x = if (lo.distance - target).abs() < (hi.distance - target).abs() {
+                lo
+            } else {
+                hi
+            };
             if (x.distance - target).abs() <= self.distance_tol {
                 return Some(x);
             }
             let newton = x.delta1 - (x.distance - target) / x.ddistance_ddelta1;
             let (l, h) = (lo.delta1.min(hi.delta1), lo.delta1.max(hi.delta1));
-            let m = if newton > l && newton < h { newton } else { 0.5 * (l + h) };
+            let m = if newton > l && newton < h {
+                newton
+            } else {
+                0.5 * (l + h)
+            };
             let sm = shoot(p, m, self.tol)?;
             if (sm.distance - target) * (lo.distance - target) <= 0.0 {
                 hi = sm;
@@ -967,11 +1077,23 @@ impl LaplaceYoung {
         };
         let mut pts = Vec::new();
         // A step cap gives a smooth curve for plotting; accuracy is unaffected.
-        shoot_impl(&p, shot.delta1, self.tol, Some(&mut pts), 0.01 * shot.delta1.sin().max(0.01));
+        shoot_impl(
+            &p,
+            shot.delta1,
+            self.tol,
+            Some(&mut pts),
+            0.01 * shot.delta1.sin().max(0.01),
+        );
         let dc = 1.0 + p.ratio + shot.distance;
         Ok(pts
             .into_iter()
-            .map(|[z, y]| if swapped { [(dc - z) * rs, y * rs] } else { [z * rs, y * rs] })
+            .map(|[z, y]| {
+                if swapped {
+                    [(dc - z) * rs, y * rs]
+                } else {
+                    [z * rs, y * rs]
+                }
+            })
             .collect())
     }
 }
@@ -1015,10 +1137,16 @@ mod tests {
 
     #[test]
     fn first_integral_and_volumes_agree() {
-        let p = Dimensionless { ratio: 1.3, suction: 10.0, theta: 0.2 };
+        let p = Dimensionless {
+            ratio: 1.3,
+            suction: 10.0,
+            theta: 0.2,
+        };
         let ly = LaplaceYoung::default();
         let r = ly.rupture_dimensionless(&p).expect("rupture exists");
-        let s = ly.solve_on_branch(&p, &r, 0.5 * r.distance, Branch::Stable, None).unwrap();
+        let s = ly
+            .solve_on_branch(&p, &r, 0.5 * r.distance, Branch::Stable, None)
+            .unwrap();
         assert!((s.force1 - s.force2).abs() < 1e-8 * s.force1, "{s:?}");
         assert!((s.volume - s.volume_div).abs() < 1e-8 * s.volume, "{s:?}");
     }

@@ -52,7 +52,10 @@ impl BridgeRule {
         match s {
             "equilibrium" => Ok(Self::Equilibrium),
             "contact" => Ok(Self::Contact),
-            _ => Err(InvalidInput::new("rule", format!("is '{s}'; valid values: 'equilibrium', 'contact'"))),
+            _ => Err(InvalidInput::new(
+                "rule",
+                format!("is '{s}'; valid values: 'equilibrium', 'contact'"),
+            )),
         }
     }
     /// The name `parse` reads.
@@ -124,15 +127,33 @@ impl CapillarySettings {
     /// assert!(CapillarySettings::new(-1.0, 0.073, 0.1745, BridgeRule::Equilibrium, OverlapRule::Zero).is_err());
     /// # let _ = s;
     /// ```
-    pub fn new(suction: f64, surface_tension: f64, contact_angle: f64, rule: BridgeRule, overlap: OverlapRule) -> Result<Self, InvalidInput> {
+    pub fn new(
+        suction: f64,
+        surface_tension: f64,
+        contact_angle: f64,
+        rule: BridgeRule,
+        overlap: OverlapRule,
+    ) -> Result<Self, InvalidInput> {
         if !(suction.is_finite() && suction > 0.0) {
-            return Err(InvalidInput::new("suction", format!("is {suction} Pa; valid range > 0, finite (pendular regime)")));
+            return Err(InvalidInput::new(
+                "suction",
+                format!("is {suction} Pa; valid range > 0, finite (pendular regime)"),
+            ));
         }
         if !(surface_tension.is_finite() && surface_tension > 0.0) {
-            return Err(InvalidInput::new("surface_tension", format!("is {surface_tension} N/m; valid range > 0, finite")));
+            return Err(InvalidInput::new(
+                "surface_tension",
+                format!("is {surface_tension} N/m; valid range > 0, finite"),
+            ));
         }
         check_theta(contact_angle)?;
-        Ok(Self { suction, surface_tension, contact_angle, rule, overlap })
+        Ok(Self {
+            suction,
+            surface_tension,
+            contact_angle,
+            rule,
+            overlap,
+        })
     }
 }
 
@@ -164,13 +185,24 @@ pub struct BridgeState {
 /// ratio `[1, r_max/r_min]`, dimensionless suction `uc R1 / gamma` over `R1` in
 /// `[r_min, r_max]`, each padded by 1 % (the table needs a non-empty box, and a margin
 /// keeps rounding at the edges inside it).
-pub fn table_spec(settings: &CapillarySettings, r_min: f64, r_max: f64) -> Result<TableSpec, InvalidInput> {
+pub fn table_spec(
+    settings: &CapillarySettings,
+    r_min: f64,
+    r_max: f64,
+) -> Result<TableSpec, InvalidInput> {
     if !(r_min.is_finite() && r_min > 0.0 && r_max.is_finite() && r_max >= r_min) {
-        return Err(InvalidInput::new("radii", format!("range [{r_min}, {r_max}] m; need 0 < r_min <= r_max, finite")));
+        return Err(InvalidInput::new(
+            "radii",
+            format!("range [{r_min}, {r_max}] m; need 0 < r_min <= r_max, finite"),
+        ));
     }
     let ratio = (1.0, (r_max / r_min) * 1.01);
     let u = settings.suction / settings.surface_tension;
-    let spec = TableSpec::new(settings.contact_angle, ratio, (u * r_min / 1.01, u * r_max * 1.01));
+    let spec = TableSpec::new(
+        settings.contact_angle,
+        ratio,
+        (u * r_min / 1.01, u * r_max * 1.01),
+    );
     spec.validate()?;
     Ok(spec)
 }
@@ -192,7 +224,12 @@ impl CapillaryLaw {
     /// The law for radii in `[r_min, r_max]` [m]: loads its table from the disk cache
     /// (`cache_dir`, default [`crate::io::table_cache::default_cache_dir`]) or builds it
     /// there (seconds for a Table 1 packing).
-    pub fn new(settings: CapillarySettings, r_min: f64, r_max: f64, cache_dir: Option<&Path>) -> Result<Self, InvalidInput> {
+    pub fn new(
+        settings: CapillarySettings,
+        r_min: f64,
+        r_max: f64,
+        cache_dir: Option<&Path>,
+    ) -> Result<Self, InvalidInput> {
         let spec = table_spec(&settings, r_min, r_max)?;
         let (table, _) = crate::io::table_cache::load_or_build(spec, cache_dir)?;
         Self::with_table(settings, Arc::new(table), r_min, r_max)
@@ -200,13 +237,26 @@ impl CapillaryLaw {
 
     /// The law with a given table; checks it has the settings' contact angle and covers
     /// the radii in `[r_min, r_max]` [m] at the settings' suction.
-    pub fn with_table(settings: CapillarySettings, table: Arc<BridgeTable>, r_min: f64, r_max: f64) -> Result<Self, InvalidInput> {
+    pub fn with_table(
+        settings: CapillarySettings,
+        table: Arc<BridgeTable>,
+        r_min: f64,
+        r_max: f64,
+    ) -> Result<Self, InvalidInput> {
         let s = table.spec;
         if s.theta != settings.contact_angle {
-            return Err(InvalidInput::new("table", format!("has contact angle {} rad; the settings have {} rad", s.theta, settings.contact_angle)));
+            return Err(InvalidInput::new(
+                "table",
+                format!(
+                    "has contact angle {} rad; the settings have {} rad",
+                    s.theta, settings.contact_angle
+                ),
+            ));
         }
         let u = settings.suction / settings.surface_tension;
-        let covers = r_max / r_min <= s.ratio.1 && u * r_min >= s.suction_star.0 && u * r_max <= s.suction_star.1;
+        let covers = r_max / r_min <= s.ratio.1
+            && u * r_min >= s.suction_star.0
+            && u * r_max <= s.suction_star.1;
         if !covers {
             return Err(InvalidInput::new(
                 "table",
@@ -224,13 +274,23 @@ impl CapillaryLaw {
             for b in a..n {
                 let r1 = r_min + (r_max - r_min) * a as f64 / (n - 1) as f64;
                 let r2 = r_min + (r_max - r_min) * b as f64 / (n - 1) as f64;
-                let d = table.rupture_distance(r1, r2, settings.suction, settings.surface_tension).ok_or_else(|| {
-                    InvalidInput::new("table", format!("no rupture distance for radii {r1}, {r2} m"))
-                })?;
+                let d = table
+                    .rupture_distance(r1, r2, settings.suction, settings.surface_tension)
+                    .ok_or_else(|| {
+                        InvalidInput::new(
+                            "table",
+                            format!("no rupture distance for radii {r1}, {r2} m"),
+                        )
+                    })?;
                 dmax = dmax.max(d);
             }
         }
-        Ok(Self { settings, table, radius_range: (r_min, r_max), max_rupture_distance: 1.01 * dmax })
+        Ok(Self {
+            settings,
+            table,
+            radius_range: (r_min, r_max),
+            max_rupture_distance: 1.01 * dmax,
+        })
     }
 
     /// Force norm [N] of the bridge of radii `r1`, `r2` [m] solved at distance `d` [m],
@@ -250,7 +310,10 @@ impl CapillaryLaw {
     #[inline(always)]
     pub fn force_norm_keyed(&self, r1: f64, r2: f64, d: f64, key: &mut ForceKey) -> Option<f64> {
         let s = &self.settings;
-        match self.table.force_keyed(r1, r2, d, s.suction, s.surface_tension, key) {
+        match self
+            .table
+            .force_keyed(r1, r2, d, s.suction, s.surface_tension, key)
+        {
             Ok(f) => f,
             Err(()) => self.exact_force(r1, r2, d),
         }
@@ -299,7 +362,13 @@ impl PairLaw for CapillaryLaw {
             Some(f) => {
                 h.bridged = true;
                 let e = g.normal;
-                PairForce { force: [-f * e[0], -f * e[1], -f * e[2]], torque1: [0.0; 3], torque2: [0.0; 3], stiffness: 0.0, active: true }
+                PairForce {
+                    force: [-f * e[0], -f * e[1], -f * e[2]],
+                    torque1: [0.0; 3],
+                    torque2: [0.0; 3],
+                    stiffness: 0.0,
+                    active: true,
+                }
             }
             None => {
                 h.bridged = false;
@@ -323,7 +392,11 @@ impl PairLaw for CapillaryLaw {
     }
 
     fn history_from_f64(v: &[f64]) -> BridgeState {
-        BridgeState { bridged: v[0] != 0.0, force_at_contact: v[1], key: ForceKey::default() }
+        BridgeState {
+            bridged: v[0] != 0.0,
+            force_at_contact: v[1],
+            key: ForceKey::default(),
+        }
     }
 
     /// `[uc, gamma, theta, rule (0 equilibrium, 1 contact), overlap (0 zero, 1 geometric),
@@ -345,10 +418,21 @@ impl PairLaw for CapillaryLaw {
 /// Rebuild a capillary law from its recorded parameters ([`PairLaw::params_to_f64`]).
 pub fn law_from_params(p: &[f64], cache_dir: Option<&Path>) -> Result<CapillaryLaw, InvalidInput> {
     if p.len() != 7 {
-        return Err(InvalidInput::new("state", format!("capillary law: {} parameters, expected 7", p.len())));
+        return Err(InvalidInput::new(
+            "state",
+            format!("capillary law: {} parameters, expected 7", p.len()),
+        ));
     }
-    let rule = if p[3] != 0.0 { BridgeRule::Contact } else { BridgeRule::Equilibrium };
-    let overlap = if p[4] != 0.0 { OverlapRule::Geometric } else { OverlapRule::Zero };
+    let rule = if p[3] != 0.0 {
+        BridgeRule::Contact
+    } else {
+        BridgeRule::Equilibrium
+    };
+    let overlap = if p[4] != 0.0 {
+        OverlapRule::Geometric
+    } else {
+        OverlapRule::Zero
+    };
     let settings = CapillarySettings::new(p[0], p[1], p[2], rule, overlap)?;
     CapillaryLaw::new(settings, p[5], p[6], cache_dir)
 }
@@ -359,5 +443,7 @@ pub fn part_factory(name: &str, params: &[f64]) -> Option<Box<dyn crate::simulat
     if name != CapillaryLaw::NAME {
         return None;
     }
-    law_from_params(params, None).ok().map(|law| Box::new(crate::simulation::LawSlot::new(law)) as Box<dyn crate::simulation::PairPart>)
+    law_from_params(params, None).ok().map(|law| {
+        Box::new(crate::simulation::LawSlot::new(law)) as Box<dyn crate::simulation::PairPart>
+    })
 }

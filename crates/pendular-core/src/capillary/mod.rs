@@ -3,6 +3,6 @@
 //! - [`laplace_young`]: the exact axisymmetric Laplace-Young solver.
 //! - [`table`]: an error-controlled bridge table built from the exact solver.
 //! - [`law`]: the bridge as a pair law of the DEM engine (rules, overlap convention).
-pub mod law;
 pub mod laplace_young;
+pub mod law;
 pub mod table;

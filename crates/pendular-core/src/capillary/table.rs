@@ -48,8 +48,15 @@ const Q_FORCE: usize = 4;
 const Q_NN33: usize = 5;
 const Q_NECK: usize = 6;
 /// Names of the quantities, in storage order (for error reports).
-pub const QUANTITY_NAMES: [&str; NQ] =
-    ["delta1", "delta2", "volume", "area", "force", "nn33", "neck_radius"];
+pub const QUANTITY_NAMES: [&str; NQ] = [
+    "delta1",
+    "delta2",
+    "volume",
+    "area",
+    "force",
+    "nn33",
+    "neck_radius",
+];
 /// Refinement of the rupture-distance grid relative to the quantity grid, per direction.
 const RUPT_REFINE: usize = 4;
 
@@ -147,7 +154,10 @@ impl ErrorReport {
     }
     /// The largest error over all quantities [-].
     pub fn overall(&self) -> f64 {
-        self.max.iter().cloned().fold(self.rupture_distance, f64::max)
+        self.max
+            .iter()
+            .cloned()
+            .fold(self.rupture_distance, f64::max)
     }
 }
 
@@ -204,7 +214,11 @@ struct Axis {
 
 impl Axis {
     fn new(a: f64, b: f64, n: usize) -> Self {
-        Self { a, inv_h: (n - 1) as f64 / (b - a), n }
+        Self {
+            a,
+            inv_h: (n - 1) as f64 / (b - a),
+            n,
+        }
     }
 
     /// Cubic Lagrange stencil: first index and 4 weights. Clamped at the edges (one-sided,
@@ -216,7 +230,15 @@ impl Axis {
         let f = s - i as f64;
         let (fm, f1, f2) = (f + 1.0, f - 1.0, f - 2.0);
         let ff1 = f * f1;
-        (i - 1, [-ff1 * f2 * (1.0 / 6.0), fm * f1 * f2 * 0.5, -fm * f * f2 * 0.5, fm * ff1 * (1.0 / 6.0)])
+        (
+            i - 1,
+            [
+                -ff1 * f2 * (1.0 / 6.0),
+                fm * f1 * f2 * 0.5,
+                -fm * f * f2 * 0.5,
+                fm * ff1 * (1.0 / 6.0),
+            ],
+        )
     }
 }
 
@@ -266,7 +288,12 @@ impl BridgeTable {
         if rupture.len() != nf || data.len() != nr * nu * nt * NQ {
             return Err(InvalidInput::new(
                 "table",
-                format!("array sizes {} and {} do not match nodes {:?}", rupture.len(), data.len(), spec.nodes),
+                format!(
+                    "array sizes {} and {} do not match nodes {:?}",
+                    rupture.len(),
+                    data.len(),
+                    spec.nodes
+                ),
             ));
         }
         let ln_u = (spec.suction_star.0.ln(), spec.suction_star.1.ln());
@@ -280,7 +307,16 @@ impl BridgeTable {
             Axis::new(ln_u.0, ln_u.1, nuf),
         ];
         let force_data = data.iter().skip(Q_FORCE).step_by(NQ).copied().collect();
-        Ok(Self { spec, max_relative_error, rupture, data, build_seconds: 0.0, ln_u, axes, force_data })
+        Ok(Self {
+            spec,
+            max_relative_error,
+            rupture,
+            data,
+            build_seconds: 0.0,
+            ln_u,
+            axes,
+            force_data,
+        })
     }
 
     /// Build a table with the exact solver in parallel, measure its error and refine until
@@ -309,7 +345,11 @@ impl BridgeTable {
         let (ra, rb) = spec.ratio;
         let (la, lb) = (spec.suction_star.0.ln(), spec.suction_star.1.ln());
         let coord = |i: usize, n: usize, a: f64, b: f64| a + (b - a) * i as f64 / (n - 1) as f64;
-        let problem = |r: f64, lu: f64| Dimensionless { ratio: r, suction: lu.exp(), theta: spec.theta };
+        let problem = |r: f64, lu: f64| Dimensionless {
+            ratio: r,
+            suction: lu.exp(),
+            theta: spec.theta,
+        };
         let fail = |p: &Dimensionless, what: &str| {
             InvalidInput::new(
                 "suction_star",
@@ -325,7 +365,10 @@ impl BridgeTable {
             .into_par_iter()
             .map(|idx| {
                 let p = problem(coord(idx / nuf, nrf, ra, rb), coord(idx % nuf, nuf, la, lb));
-                solver.rupture_dimensionless(&p).map(|r| r.distance).ok_or_else(|| fail(&p, "rupture"))
+                solver
+                    .rupture_dimensionless(&p)
+                    .map(|r| r.distance)
+                    .ok_or_else(|| fail(&p, "rupture"))
             })
             .collect::<Result<_, _>>()?;
         // Quantities along t at every coarse (r, u) node, warm-starting each root find from
@@ -334,7 +377,9 @@ impl BridgeTable {
             .into_par_iter()
             .map(|idx| {
                 let p = problem(coord(idx / nu, nr, ra, rb), coord(idx % nu, nu, la, lb));
-                let rupt: Rupture = solver.rupture_dimensionless(&p).ok_or_else(|| fail(&p, "rupture"))?;
+                let rupt: Rupture = solver
+                    .rupture_dimensionless(&p)
+                    .ok_or_else(|| fail(&p, "rupture"))?;
                 let mut row = Vec::with_capacity(nt * NQ);
                 let mut guess = None;
                 for k in 0..nt {
@@ -353,7 +398,8 @@ impl BridgeTable {
         if data.iter().any(|v| !v.is_finite()) || rupture.iter().any(|v| !v.is_finite()) {
             return Err(InvalidInput::new(
                 "suction_star",
-                "a node gave a non-positive quantity (log undefined); narrow the domain".to_string(),
+                "a node gave a non-positive quantity (log undefined); narrow the domain"
+                    .to_string(),
             ));
         }
         Self::from_parts(spec, ErrorReport::default(), rupture, data)
@@ -424,7 +470,10 @@ impl BridgeTable {
         let (ra, rb) = self.spec.ratio;
         let (ua, ub) = self.spec.suction_star;
         // Multiplicative slack absorbs the rounding of R2/R1 and uc R1/gamma at the edges.
-        if !(r >= ra * (1.0 - 1e-12) && r <= rb * (1.0 + 1e-12) && u >= ua * (1.0 - 1e-12) && u <= ub * (1.0 + 1e-12))
+        if !(r >= ra * (1.0 - 1e-12)
+            && r <= rb * (1.0 + 1e-12)
+            && u >= ua * (1.0 - 1e-12)
+            && u <= ub * (1.0 + 1e-12))
             || !(d >= 0.0)
         {
             return Err(false);
@@ -454,7 +503,11 @@ impl BridgeTable {
     /// ```
     #[inline]
     pub fn lookup(&self, r1: f64, r2: f64, distance: f64, uc: f64, gamma: f64) -> Lookup {
-        let (rs, rl, swapped) = if r1 <= r2 { (r1, r2, false) } else { (r2, r1, true) };
+        let (rs, rl, swapped) = if r1 <= r2 {
+            (r1, r2, false)
+        } else {
+            (r2, r1, true)
+        };
         if !(rs > 0.0 && gamma > 0.0) {
             return Lookup::OutOfDomain;
         }
@@ -479,7 +532,11 @@ impl BridgeTable {
                     steps: 0,
                 };
                 // to_si reads only the ratio of the problem.
-                let p = Dimensionless { ratio: r, suction: u, theta: self.spec.theta };
+                let p = Dimensionless {
+                    ratio: r,
+                    suction: u,
+                    theta: self.spec.theta,
+                };
                 Lookup::Bridge(to_si(&p, &s, rs, gamma, swapped))
             }
         }
@@ -489,7 +546,14 @@ impl BridgeTable {
     /// `Err(())` outside the domain. Same arguments as [`BridgeTable::lookup`].
     #[inline]
     #[allow(clippy::result_unit_err)]
-    pub fn force(&self, r1: f64, r2: f64, distance: f64, uc: f64, gamma: f64) -> Result<Option<f64>, ()> {
+    pub fn force(
+        &self,
+        r1: f64,
+        r2: f64,
+        distance: f64,
+        uc: f64,
+        gamma: f64,
+    ) -> Result<Option<f64>, ()> {
         let rs = r1.min(r2);
         if !(rs > 0.0 && gamma > 0.0) {
             return Err(());
@@ -510,7 +574,15 @@ impl BridgeTable {
     /// table at `uc`, `gamma`: reset it ([`ForceKey::default`]) when either changes.
     #[inline]
     #[allow(clippy::result_unit_err)]
-    pub fn force_keyed(&self, r1: f64, r2: f64, distance: f64, uc: f64, gamma: f64, key: &mut ForceKey) -> Result<Option<f64>, ()> {
+    pub fn force_keyed(
+        &self,
+        r1: f64,
+        r2: f64,
+        distance: f64,
+        uc: f64,
+        gamma: f64,
+        key: &mut ForceKey,
+    ) -> Result<Option<f64>, ()> {
         if !(key.rupture_star > 0.0) {
             return match self.force(r1, r2, distance, uc, gamma) {
                 // Out-of-domain pairs are left unkeyed: they take the caller's fallback
@@ -520,7 +592,10 @@ impl BridgeTable {
                     let rs = r1.min(r2);
                     let r = (r1.max(r2) * (1.0 / rs)).clamp(self.spec.ratio.0, self.spec.ratio.1);
                     let lu = (uc * rs / gamma).ln().clamp(self.ln_u.0, self.ln_u.1);
-                    *key = ForceKey { ln_u: lu, rupture_star: self.rupture_star(r, lu) };
+                    *key = ForceKey {
+                        ln_u: lu,
+                        rupture_star: self.rupture_star(r, lu),
+                    };
                     found
                 }
             };
@@ -529,14 +604,20 @@ impl BridgeTable {
         // distance ones remain, in the same order.
         let rs = r1.min(r2);
         let inv = 1.0 / rs;
-        let (r, d, dr) = ((r1.max(r2) * inv).clamp(self.spec.ratio.0, self.spec.ratio.1), distance * inv, key.rupture_star);
+        let (r, d, dr) = (
+            (r1.max(r2) * inv).clamp(self.spec.ratio.0, self.spec.ratio.1),
+            distance * inv,
+            key.rupture_star,
+        );
         if !(d >= 0.0) {
             return Err(());
         }
         if d > dr {
             return Ok(None);
         }
-        Ok(Some(self.interp_force(r, key.ln_u, (1.0 - d / dr).sqrt()) * gamma * rs))
+        Ok(Some(
+            self.interp_force(r, key.ln_u, (1.0 - d / dr).sqrt()) * gamma * rs,
+        ))
     }
 
     /// Interpolated rupture distance [m] at the table's contact angle, `None` outside the
@@ -555,15 +636,27 @@ impl BridgeTable {
 
     /// Table lookup with an exact-solver fallback outside the domain; validates inputs
     /// like [`LaplaceYoung::solve`]. Same result type as the exact solver.
-    pub fn solve(&self, r1: f64, r2: f64, distance: f64, uc: f64, gamma: f64) -> Result<Bridge, InvalidInput> {
+    pub fn solve(
+        &self,
+        r1: f64,
+        r2: f64,
+        distance: f64,
+        uc: f64,
+        gamma: f64,
+    ) -> Result<Bridge, InvalidInput> {
         nondimensionalise(r1, r2, self.spec.theta, uc, gamma)?;
         if !distance.is_finite() {
-            return Err(InvalidInput::new("distance", format!("must be finite, got {distance}")));
+            return Err(InvalidInput::new(
+                "distance",
+                format!("must be finite, got {distance}"),
+            ));
         }
         Ok(match self.lookup(r1, r2, distance, uc, gamma) {
             Lookup::Bridge(b) => b,
             Lookup::Ruptured => Bridge::default(),
-            Lookup::OutOfDomain => LaplaceYoung::default().solve(r1, r2, distance, self.spec.theta, uc, gamma)?,
+            Lookup::OutOfDomain => {
+                LaplaceYoung::default().solve(r1, r2, distance, self.spec.theta, uc, gamma)?
+            }
         })
     }
 
@@ -576,13 +669,19 @@ impl BridgeTable {
         let solver = LaplaceYoung::default();
         let ((ra, rb), (la, lb)) = self.axes();
         let mut rng = SplitMix(seed);
-        let pts: Vec<[f64; 3]> = (0..n).map(|_| [rng.next_f64(), rng.next_f64(), rng.next_f64()]).collect();
+        let pts: Vec<[f64; 3]> = (0..n)
+            .map(|_| [rng.next_f64(), rng.next_f64(), rng.next_f64()])
+            .collect();
         let per_point: Vec<Option<([f64; NQ], f64)>> = pts
             .par_iter()
             .map(|x| {
                 let r = ra + (rb - ra) * x[0];
                 let lu = la + (lb - la) * x[1];
-                let p = Dimensionless { ratio: r, suction: lu.exp(), theta: self.spec.theta };
+                let p = Dimensionless {
+                    ratio: r,
+                    suction: lu.exp(),
+                    theta: self.spec.theta,
+                };
                 let rupt = solver.rupture_dimensionless(&p)?;
                 let t = x[2];
                 let d = rupt.distance * (1.0 - t * t);
@@ -594,7 +693,11 @@ impl BridgeTable {
                     let q = self.interp(r, lu, tt);
                     let e = shot_logs(&exact);
                     for i in 0..NQ {
-                        errs[i] = if i == Q_FORCE { (q[i] / e[i] - 1.0).abs() } else { (q[i] - e[i]).exp_m1().abs() };
+                        errs[i] = if i == Q_FORCE {
+                            (q[i] / e[i] - 1.0).abs()
+                        } else {
+                            (q[i] - e[i]).exp_m1().abs()
+                        };
                     }
                 }
                 Some((errs, dr_err))

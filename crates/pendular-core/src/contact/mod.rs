@@ -137,25 +137,47 @@ impl Material {
     /// assert!(pendular_core::contact::Material::new(10e6, 0.21, 95.0, 2500.0).is_err());
     /// # let _ = m;
     /// ```
-    pub fn new(kn_over_d: f64, kt_over_kn: f64, friction_deg: f64, density: f64) -> Result<Self, InvalidInput> {
+    pub fn new(
+        kn_over_d: f64,
+        kt_over_kn: f64,
+        friction_deg: f64,
+        density: f64,
+    ) -> Result<Self, InvalidInput> {
         if !(kn_over_d.is_finite() && kn_over_d > 0.0) {
-            return Err(InvalidInput::new("kn_over_d", format!("is {kn_over_d} Pa; valid range > 0, finite")));
+            return Err(InvalidInput::new(
+                "kn_over_d",
+                format!("is {kn_over_d} Pa; valid range > 0, finite"),
+            ));
         }
         if !(kt_over_kn.is_finite() && kt_over_kn >= 0.0) {
-            return Err(InvalidInput::new("kt_over_kn", format!("is {kt_over_kn}; valid range >= 0, finite")));
+            return Err(InvalidInput::new(
+                "kt_over_kn",
+                format!("is {kt_over_kn}; valid range >= 0, finite"),
+            ));
         }
         check_friction("friction_deg", friction_deg)?;
         if !(density.is_finite() && density > 0.0) {
-            return Err(InvalidInput::new("density", format!("is {density} kg/m3; valid range > 0, finite")));
+            return Err(InvalidInput::new(
+                "density",
+                format!("is {density} kg/m3; valid range > 0, finite"),
+            ));
         }
-        Ok(Self { kn_over_d, kt_over_kn, friction_deg, density })
+        Ok(Self {
+            kn_over_d,
+            kt_over_kn,
+            friction_deg,
+            density,
+        })
     }
 }
 
 /// Check a friction angle [deg] is in [0, 90).
 pub fn check_friction(name: &str, friction_deg: f64) -> Result<(), InvalidInput> {
     if !(friction_deg.is_finite() && (0.0..90.0).contains(&friction_deg)) {
-        return Err(InvalidInput::new(name, format!("is {friction_deg} deg; valid range [0, 90)")));
+        return Err(InvalidInput::new(
+            name,
+            format!("is {friction_deg} deg; valid range [0, 90)"),
+        ));
     }
     Ok(())
 }
@@ -195,7 +217,11 @@ pub struct ContactHistory {
 impl LinearCoulomb {
     /// The law from a material.
     pub fn from_material(m: &Material) -> Self {
-        Self { kn_over_d: m.kn_over_d, kt_over_kn: m.kt_over_kn, tan_phi: m.friction_deg.to_radians().tan() }
+        Self {
+            kn_over_d: m.kn_over_d,
+            kt_over_kn: m.kt_over_kn,
+            tan_phi: m.friction_deg.to_radians().tan(),
+        }
     }
     /// Normal stiffness `kn = (kn/D) 4 R1 R2 / (R1 + R2)` [N/m] of a pair of radii [m].
     #[inline(always)]
@@ -230,7 +256,10 @@ impl PairLaw for LinearCoulomb {
         // spin with the mean angular velocity about it (YADE ScGeom::rotate).
         let tilt = cross(h.normal, n);
         ft = sub(ft, cross(ft, tilt));
-        let twist = scale(n, 0.5 * g.dt * dot(crate::geometry::add(g.angvel1, g.angvel2), n));
+        let twist = scale(
+            n,
+            0.5 * g.dt * dot(crate::geometry::add(g.angvel1, g.angvel2), n),
+        );
         ft = sub(ft, cross(ft, twist));
         let a1 = g.r1 - 0.5 * overlap;
         let a2 = g.r2 - 0.5 * overlap;
@@ -248,7 +277,11 @@ impl PairLaw for LinearCoulomb {
         if ft2 > ft_max * ft_max * (1.0 - 1e-12) {
             let ft_norm = ft2.sqrt();
             if ft_norm > ft_max {
-                ft = if ft_norm > 0.0 { scale(ft, ft_max / ft_norm) } else { [0.0; 3] };
+                ft = if ft_norm > 0.0 {
+                    scale(ft, ft_max / ft_norm)
+                } else {
+                    [0.0; 3]
+                };
             }
         }
         h.shear = ft;
@@ -295,7 +328,10 @@ impl PairLaw for LinearCoulomb {
     fn flip_history(h: &ContactHistory) -> ContactHistory {
         // Seen from the other particle the shear force on "particle 2" and the normal
         // both reverse.
-        ContactHistory { shear: scale(h.shear, -1.0), normal: scale(h.normal, -1.0) }
+        ContactHistory {
+            shear: scale(h.shear, -1.0),
+            normal: scale(h.normal, -1.0),
+        }
     }
 
     fn history_to_f64(h: &ContactHistory, out: &mut Vec<f64>) {
@@ -304,7 +340,10 @@ impl PairLaw for LinearCoulomb {
     }
 
     fn history_from_f64(v: &[f64]) -> ContactHistory {
-        ContactHistory { shear: [v[0], v[1], v[2]], normal: [v[3], v[4], v[5]] }
+        ContactHistory {
+            shear: [v[0], v[1], v[2]],
+            normal: [v[3], v[4], v[5]],
+        }
     }
 
     fn params_to_f64(&self) -> Vec<f64> {
@@ -369,9 +408,15 @@ mod tests {
             // Elastic phase: the spring is exact to rounding (1e-12 relative);
             // slip phase: the force sits on the cone to rounding.
             if elastic < limit {
-                assert!((ft - elastic).abs() <= 1e-12 * elastic, "step {step}: {ft} vs {elastic}");
+                assert!(
+                    (ft - elastic).abs() <= 1e-12 * elastic,
+                    "step {step}: {ft} vs {elastic}"
+                );
             } else {
-                assert!((ft - limit).abs() <= 1e-12 * limit, "step {step}: {ft} vs {limit}");
+                assert!(
+                    (ft - limit).abs() <= 1e-12 * limit,
+                    "step {step}: {ft} vs {limit}"
+                );
             }
             assert!(ft >= prev * (1.0 - 1e-15));
             prev = ft;
@@ -383,8 +428,14 @@ mod tests {
 
     #[test]
     fn flip_is_an_involution() {
-        let h = ContactHistory { shear: [1.0, 2.0, 3.0], normal: [0.0, 0.6, 0.8] };
-        assert_eq!(LinearCoulomb::flip_history(&LinearCoulomb::flip_history(&h)), h);
+        let h = ContactHistory {
+            shear: [1.0, 2.0, 3.0],
+            normal: [0.0, 0.6, 0.8],
+        };
+        assert_eq!(
+            LinearCoulomb::flip_history(&LinearCoulomb::flip_history(&h)),
+            h
+        );
         let mut v = Vec::new();
         LinearCoulomb::history_to_f64(&h, &mut v);
         assert_eq!(LinearCoulomb::history_from_f64(&v), h);

@@ -44,7 +44,11 @@ pub fn dot(a: Vec3, b: Vec3) -> f64 {
 /// `a × b`.
 #[inline(always)]
 pub fn cross(a: Vec3, b: Vec3) -> Vec3 {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 /// `|a|`.
 #[inline(always)]
@@ -178,7 +182,9 @@ mod tests {
         assert_eq!(sh, [-1, 0, 1]);
         let l = c.branch(s1, s2, sh);
         // 0.1 m along x, -0.2 m along y, 0.45 m along z: exact to rounding (1e-15 m).
-        assert!((l[0] + 0.1).abs() < 1e-15 && (l[1] + 0.2).abs() < 1e-15 && (l[2] - 0.45).abs() < 1e-15);
+        assert!(
+            (l[0] + 0.1).abs() < 1e-15 && (l[1] + 0.2).abs() < 1e-15 && (l[2] - 0.45).abs() < 1e-15
+        );
     }
 
     #[test]

@@ -64,8 +64,26 @@ pub fn leapfrog(
     dt: f64,
     lambda: f64,
 ) {
-    let a = cundall_damp([force[0] * inv_mass, force[1] * inv_mass, force[2] * inv_mass], *v, dt, lambda);
-    let al = cundall_damp([torque[0] * inv_inertia, torque[1] * inv_inertia, torque[2] * inv_inertia], *w, dt, lambda);
+    let a = cundall_damp(
+        [
+            force[0] * inv_mass,
+            force[1] * inv_mass,
+            force[2] * inv_mass,
+        ],
+        *v,
+        dt,
+        lambda,
+    );
+    let al = cundall_damp(
+        [
+            torque[0] * inv_inertia,
+            torque[1] * inv_inertia,
+            torque[2] * inv_inertia,
+        ],
+        *w,
+        dt,
+        lambda,
+    );
     for k in 0..3 {
         v[k] += a[k] * dt;
         w[k] += al[k] * dt;

@@ -58,9 +58,18 @@ fn io_err(path: &Path, e: impl std::fmt::Display) -> InvalidInput {
 
 /// Write `bytes` to `path` atomically: a temporary file beside it, then a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), InvalidInput> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().ok_or_else(|| io_err(path, "not a file name"))?;
-    let tmp = dir.join(format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id()));
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .ok_or_else(|| io_err(path, "not a file name"))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
     let res = (|| -> std::io::Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
@@ -77,7 +86,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), InvalidInput> {
 /// `v` formatted as C's `%.17g` (17 significant digits, shortest of fixed/exponent).
 pub fn fmt_g17(v: f64) -> String {
     if v == 0.0 {
-        return if v.is_sign_negative() { "-0".into() } else { "0".into() };
+        return if v.is_sign_negative() {
+            "-0".into()
+        } else {
+            "0".into()
+        };
     }
     if !v.is_finite() {
         return format!("{v}");
@@ -93,7 +106,12 @@ pub fn fmt_g17(v: f64) -> String {
         }
     };
     if !(-4..17).contains(&x) {
-        format!("{}e{}{:02}", strip(mant), if x < 0 { '-' } else { '+' }, x.abs())
+        format!(
+            "{}e{}{:02}",
+            strip(mant),
+            if x < 0 { '-' } else { '+' },
+            x.abs()
+        )
     } else {
         strip(&format!("{:.*}", (16 - x) as usize, v))
     }
@@ -104,12 +122,23 @@ pub fn packing_to_string(p: &Packing) -> String {
     let mut s = String::with_capacity(80 * (p.len() + 4));
     s.push_str(PACKING_MAGIC);
     s.push('\n');
-    s.push_str(&format!("# cell {} {} {}\n", fmt_g17(p.cell[0]), fmt_g17(p.cell[1]), fmt_g17(p.cell[2])));
+    s.push_str(&format!(
+        "# cell {} {} {}\n",
+        fmt_g17(p.cell[0]),
+        fmt_g17(p.cell[1]),
+        fmt_g17(p.cell[2])
+    ));
     s.push_str(&format!("# n {}\n", p.len()));
     s.push_str(PACKING_COLUMNS);
     s.push('\n');
     for (c, r) in p.centers.iter().zip(&p.radii) {
-        s.push_str(&format!("{},{},{},{}\n", fmt_g17(c[0]), fmt_g17(c[1]), fmt_g17(c[2]), fmt_g17(*r)));
+        s.push_str(&format!(
+            "{},{},{},{}\n",
+            fmt_g17(c[0]),
+            fmt_g17(c[1]),
+            fmt_g17(c[2]),
+            fmt_g17(*r)
+        ));
     }
     s
 }
@@ -121,12 +150,22 @@ pub fn save_packing(p: &Packing, path: &Path) -> Result<(), InvalidInput> {
 
 /// Parse the text of a packing file and validate the packing (overlap tolerance as in
 /// [`Packing::from_arrays`]). `what` names the source in error messages.
-pub fn packing_from_str(text: &str, what: &str, overlap_tolerance: f64) -> Result<Packing, InvalidInput> {
-    let bad = |line: usize, msg: String| InvalidInput::new("path", format!("{what}, line {line}: {msg}"));
+pub fn packing_from_str(
+    text: &str,
+    what: &str,
+    overlap_tolerance: f64,
+) -> Result<Packing, InvalidInput> {
+    let bad =
+        |line: usize, msg: String| InvalidInput::new("path", format!("{what}, line {line}: {msg}"));
     let mut lines = text.lines().enumerate();
     match lines.next() {
         Some((_, l)) if l.trim() == PACKING_MAGIC => {}
-        Some((_, l)) => return Err(bad(1, format!("first line is '{l}'; expected '{PACKING_MAGIC}'"))),
+        Some((_, l)) => {
+            return Err(bad(
+                1,
+                format!("first line is '{l}'; expected '{PACKING_MAGIC}'"),
+            ))
+        }
         None => return Err(bad(1, "empty file".into())),
     }
     let mut cell: Option<Vec3> = None;
@@ -142,9 +181,15 @@ pub fn packing_from_str(text: &str, what: &str, overlap_tolerance: f64) -> Resul
         if let Some(c) = line.strip_prefix('#') {
             let mut it = c.split_whitespace();
             if it.next() == Some("cell") {
-                let v: Vec<f64> = it.map(|t| t.parse::<f64>()).collect::<Result<_, _>>().map_err(|e| bad(no, format!("cell: {e}")))?;
+                let v: Vec<f64> = it
+                    .map(|t| t.parse::<f64>())
+                    .collect::<Result<_, _>>()
+                    .map_err(|e| bad(no, format!("cell: {e}")))?;
                 if v.len() != 3 {
-                    return Err(bad(no, format!("'# cell' needs 3 lengths in m, found {}", v.len())));
+                    return Err(bad(
+                        no,
+                        format!("'# cell' needs 3 lengths in m, found {}", v.len()),
+                    ));
                 }
                 cell = Some([v[0], v[1], v[2]]);
             }
@@ -152,19 +197,30 @@ pub fn packing_from_str(text: &str, what: &str, overlap_tolerance: f64) -> Resul
         }
         if !columns {
             if line.replace(' ', "") != PACKING_COLUMNS {
-                return Err(bad(no, format!("expected the column line '{PACKING_COLUMNS}', found '{line}'")));
+                return Err(bad(
+                    no,
+                    format!("expected the column line '{PACKING_COLUMNS}', found '{line}'"),
+                ));
             }
             columns = true;
             continue;
         }
-        let v: Vec<f64> = line.split(',').map(|t| t.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|e| bad(no, format!("{e}")))?;
+        let v: Vec<f64> = line
+            .split(',')
+            .map(|t| t.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|e| bad(no, format!("{e}")))?;
         if v.len() != 4 {
-            return Err(bad(no, format!("expected 4 values x,y,z,radius, found {}", v.len())));
+            return Err(bad(
+                no,
+                format!("expected 4 values x,y,z,radius, found {}", v.len()),
+            ));
         }
         centers.push([v[0], v[1], v[2]]);
         radii.push(v[3]);
     }
-    let cell = cell.ok_or_else(|| InvalidInput::new("path", format!("{what}: no '# cell Lx Ly Lz' line")))?;
+    let cell = cell
+        .ok_or_else(|| InvalidInput::new("path", format!("{what}: no '# cell Lx Ly Lz' line")))?;
     Packing::from_arrays(centers, radii, cell, overlap_tolerance)
 }
 
@@ -234,7 +290,10 @@ impl<'a> R<'a> {
     fn count(&mut self, per_item: usize) -> Result<usize, InvalidInput> {
         let n = self.u64()? as usize;
         if n.saturating_mul(per_item) > self.b.len() {
-            return Err(InvalidInput::new("path", "state file is corrupt (count larger than the file)"));
+            return Err(InvalidInput::new(
+                "path",
+                "state file is corrupt (count larger than the file)",
+            ));
         }
         Ok(n)
     }
@@ -287,7 +346,12 @@ pub fn state_to_bytes(sim: &Simulation) -> Vec<u8> {
     w.fs(&[o.damping, o.dt_safety]);
     w.u8(o.dt.is_some() as u8);
     w.f(o.dt.unwrap_or(0.0));
-    w.fs(&[o.density_scaling, sim.nl.skin, o.search_gap, o.search_fraction]);
+    w.fs(&[
+        o.density_scaling,
+        sim.nl.skin,
+        o.search_gap,
+        o.search_fraction,
+    ]);
     w.f(sim.dt);
     w.u64(sim.step);
     w.f(sim.time);
@@ -349,14 +413,24 @@ pub type PartFactory<'a> = &'a dyn Fn(&str, &[f64]) -> Option<Box<dyn PairPart>>
 
 /// Rebuild a simulation from state bytes. Extra pair laws (beyond the contact law) are
 /// made by `factory`; an unknown law is an error naming it.
-pub fn state_from_bytes(bytes: &[u8], factory: PartFactory<'_>, threads: Option<usize>) -> Result<Simulation, InvalidInput> {
+pub fn state_from_bytes(
+    bytes: &[u8],
+    factory: PartFactory<'_>,
+    threads: Option<usize>,
+) -> Result<Simulation, InvalidInput> {
     let mut r = R { b: bytes, at: 0 };
     if r.take(16)? != STATE_MAGIC {
-        return Err(InvalidInput::new("path", "not a pendular state file (bad magic)"));
+        return Err(InvalidInput::new(
+            "path",
+            "not a pendular state file (bad magic)",
+        ));
     }
     let version = r.u32()?;
     if version != STATE_VERSION {
-        return Err(InvalidInput::new("path", format!("state file version {version}; this build reads version {STATE_VERSION}")));
+        return Err(InvalidInput::new(
+            "path",
+            format!("state file version {version}; this build reads version {STATE_VERSION}"),
+        ));
     }
     let n = r.count(8)?;
     let np = r.count(8)?;
@@ -372,7 +446,16 @@ pub fn state_from_bytes(bytes: &[u8], factory: PartFactory<'_>, threads: Option<
     let skin = r.f()?;
     let search_gap = r.f()?;
     let search_fraction = r.f()?;
-    let opts = SimOptions { damping, dt_safety, dt: has_dt.then_some(dt_v), density_scaling, skin: Some(skin), search_gap, search_fraction, threads };
+    let opts = SimOptions {
+        damping,
+        dt_safety,
+        dt: has_dt.then_some(dt_v),
+        density_scaling,
+        skin: Some(skin),
+        search_gap,
+        search_fraction,
+        threads,
+    };
     let dt = r.f()?;
     let step = r.u64()?;
     let time = r.f()?;
@@ -383,7 +466,12 @@ pub fn state_from_bytes(bytes: &[u8], factory: PartFactory<'_>, threads: Option<
         *a = match kind {
             0 => AxisControl::StrainRate(v),
             1 => AxisControl::Stress(v),
-            k => return Err(InvalidInput::new("path", format!("state file: unknown axis control kind {k}"))),
+            k => {
+                return Err(InvalidInput::new(
+                    "path",
+                    format!("state file: unknown axis control kind {k}"),
+                ))
+            }
         };
     }
     let max_rate = r.f()?;
@@ -410,16 +498,28 @@ pub fn state_from_bytes(bytes: &[u8], factory: PartFactory<'_>, threads: Option<
         let j = r.u32()?;
         let shift = [r.i32()?, r.i32()?, r.i32()?];
         if i as usize >= n || j as usize >= n {
-            return Err(InvalidInput::new("path", "state file is corrupt (pair index out of range)"));
+            return Err(InvalidInput::new(
+                "path",
+                "state file is corrupt (pair index out of range)",
+            ));
         }
         if shift.iter().any(|s| i8::try_from(*s).is_err()) {
-            return Err(InvalidInput::new("path", "state file is corrupt (pair image shift beyond +-127 cell edges)"));
+            return Err(InvalidInput::new(
+                "path",
+                "state file is corrupt (pair image shift beyond +-127 cell edges)",
+            ));
         }
         pairs.push(Pair::new(i, j, shift));
     }
     // Build a simulation shell from the stored packing, then overwrite its state.
-    let centers: Vec<Vec3> = (0..n).map(|k| std::array::from_fn(|a| pos[k][a].rem_euclid(1.0) * cell[a])).collect();
-    let pk = Packing { centers, radii: radius.clone(), cell };
+    let centers: Vec<Vec3> = (0..n)
+        .map(|k| std::array::from_fn(|a| pos[k][a].rem_euclid(1.0) * cell[a]))
+        .collect();
+    let pk = Packing {
+        centers,
+        radii: radius.clone(),
+        cell,
+    };
     let mut sim = Simulation::new(&pk, material, opts)?;
     sim.p.ids = ids;
     sim.p.radius = radius;
@@ -443,12 +543,14 @@ pub fn state_from_bytes(bytes: &[u8], factory: PartFactory<'_>, threads: Option<
     // Installed as at its build (reference positions and edges), so the slab schedule,
     // hence the order of every force sum, is the one the saved run had.
     let ref_cell = crate::geometry::PeriodicCell::new(ref_lengths)?;
-    sim.nl.install(pairs, n, &ref_positions, &ref_cell, max_cutoff);
+    sim.nl
+        .install(pairs, n, &ref_positions, &ref_cell, max_cutoff);
     sim.nl.builds = builds;
     sim.extras.clear();
     for k in 0..nparts {
         let len = r.u32()? as usize;
-        let name = String::from_utf8(r.take(len)?.to_vec()).map_err(|_| InvalidInput::new("path", "state file: bad law name"))?;
+        let name = String::from_utf8(r.take(len)?.to_vec())
+            .map_err(|_| InvalidInput::new("path", "state file: bad law name"))?;
         let npar = r.count(8)?;
         let params = r.fs(npar)?;
         let hlen = r.count(1)?;
@@ -460,7 +562,13 @@ pub fn state_from_bytes(bytes: &[u8], factory: PartFactory<'_>, threads: Option<
             let torque2 = r.v3()?;
             let stiffness = r.f()?;
             let active = r.u8()? != 0;
-            forces.push(PairForce { force, torque1, torque2, stiffness, active });
+            forces.push(PairForce {
+                force,
+                torque1,
+                torque2,
+                stiffness,
+                active,
+            });
         }
         let mut stress = [[0.0; 3]; 3];
         for row in stress.iter_mut() {
@@ -469,7 +577,10 @@ pub fn state_from_bytes(bytes: &[u8], factory: PartFactory<'_>, threads: Option<
         let stiff = r.v3()?;
         if k == 0 {
             if name != "contact" || params.len() != 3 {
-                return Err(InvalidInput::new("path", format!("state file: first law is '{name}', expected 'contact'")));
+                return Err(InvalidInput::new(
+                    "path",
+                    format!("state file: first law is '{name}', expected 'contact'"),
+                ));
             }
             sim.contact.law.kn_over_d = params[0];
             sim.contact.law.kt_over_kn = params[1];
@@ -480,20 +591,33 @@ pub fn state_from_bytes(bytes: &[u8], factory: PartFactory<'_>, threads: Option<
                 InvalidInput::new("path", format!("state file has pair law '{name}', which this loader cannot build; pass a factory that knows it"))
             })?;
             if part.history_len() != hlen {
-                return Err(InvalidInput::new("path", format!("state file: law '{name}' has {hlen} values per history, this build {}", part.history_len())));
+                return Err(InvalidInput::new(
+                    "path",
+                    format!(
+                        "state file: law '{name}' has {hlen} values per history, this build {}",
+                        part.history_len()
+                    ),
+                ));
             }
             part.restore(&hist, forces, stress, stiff)?;
             sim.extras.push(part);
         }
     }
     if r.take(4)? != b"END\n" {
-        return Err(InvalidInput::new("path", "state file is corrupt (no end marker)"));
+        return Err(InvalidInput::new(
+            "path",
+            "state file is corrupt (no end marker)",
+        ));
     }
     Ok(sim)
 }
 
 /// Load a simulation state saved by [`save_state`].
-pub fn load_state(path: &Path, factory: PartFactory<'_>, threads: Option<usize>) -> Result<Simulation, InvalidInput> {
+pub fn load_state(
+    path: &Path,
+    factory: PartFactory<'_>,
+    threads: Option<usize>,
+) -> Result<Simulation, InvalidInput> {
     let bytes = std::fs::read(path).map_err(|e| io_err(path, e))?;
     state_from_bytes(&bytes, factory, threads)
 }
@@ -527,7 +651,14 @@ mod tests {
         assert_eq!(fmt_g17(1.25e-5), "1.2500000000000001e-05");
         assert_eq!(fmt_g17(-2.5e20), "-2.5e+20");
         assert_eq!(fmt_g17(123456.0), "123456");
-        for v in [0.1, 1.0 / 3.0, 2.7e-4, 9.999999999999999e-5, 1e17, 12345678901234567.0] {
+        for v in [
+            0.1,
+            1.0 / 3.0,
+            2.7e-4,
+            9.999999999999999e-5,
+            1e17,
+            12345678901234567.0,
+        ] {
             assert_eq!(fmt_g17(v).parse::<f64>().unwrap(), v);
         }
     }
@@ -540,6 +671,9 @@ mod tests {
         assert_eq!(pk, back);
         assert!(packing_from_str("x\n", "mem", 0.02).is_err());
         let no_cell = text.replace("# cell", "# size");
-        assert!(packing_from_str(&no_cell, "mem", 0.02).unwrap_err().message.contains("cell"));
+        assert!(packing_from_str(&no_cell, "mem", 0.02)
+            .unwrap_err()
+            .message
+            .contains("cell"));
     }
 }

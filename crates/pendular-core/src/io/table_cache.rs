@@ -21,12 +21,21 @@ const MAGIC: &[u8; 8] = b"PNDLTBL\0";
 pub const FORMAT_VERSION: u32 = 2;
 
 fn io_err(path: &Path, e: std::io::Error) -> InvalidInput {
-    InvalidInput::new("cache_dir", format!("cannot use table cache file {}: {e}", path.display()))
+    InvalidInput::new(
+        "cache_dir",
+        format!("cannot use table cache file {}: {e}", path.display()),
+    )
 }
 
 fn spec_bytes(spec: &TableSpec) -> Vec<u8> {
     let mut b = Vec::new();
-    for v in [spec.theta, spec.ratio.0, spec.ratio.1, spec.suction_star.0, spec.suction_star.1] {
+    for v in [
+        spec.theta,
+        spec.ratio.0,
+        spec.ratio.1,
+        spec.suction_star.0,
+        spec.suction_star.1,
+    ] {
         b.extend_from_slice(&v.to_le_bytes());
     }
     for v in [spec.nodes.0, spec.nodes.1, spec.nodes.2] {
@@ -56,7 +65,10 @@ pub fn cache_key(spec: &TableSpec) -> String {
 
 /// The file a spec is cached in, under `dir`.
 pub fn cache_path(dir: &Path, spec: &TableSpec) -> PathBuf {
-    dir.join(format!("bridge-table-v{FORMAT_VERSION}-{}.bin", cache_key(spec)))
+    dir.join(format!(
+        "bridge-table-v{FORMAT_VERSION}-{}.bin",
+        cache_key(spec)
+    ))
 }
 
 /// Default cache folder: `$PENDULAR_CACHE_DIR`, else `$XDG_CACHE_HOME/pendular`, else
@@ -99,7 +111,9 @@ pub fn save(path: &Path, requested: &TableSpec, table: &BridgeTable) -> Result<(
     }
     let tmp = path.with_extension(format!("tmp{}", std::process::id()));
     let mut f = std::fs::File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
-    f.write_all(&b).and_then(|_| f.sync_all()).map_err(|e| io_err(&tmp, e))?;
+    f.write_all(&b)
+        .and_then(|_| f.sync_all())
+        .map_err(|e| io_err(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
 }
 
@@ -135,7 +149,11 @@ impl Reader<'_> {
     fn f64s(&mut self) -> Option<Vec<f64>> {
         let n = self.u64()? as usize;
         let raw = self.take(n.checked_mul(8)?)?;
-        Some(raw.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect())
+        Some(
+            raw.chunks_exact(8)
+                .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+                .collect(),
+        )
     }
 }
 
@@ -150,7 +168,8 @@ pub fn load(path: &Path, requested: &TableSpec) -> Result<Option<BridgeTable>, I
     };
     let mut r = Reader(&buf);
     let parsed = (|| {
-        if r.take(8)? != MAGIC || u32::from_le_bytes(r.take(4)?.try_into().ok()?) != FORMAT_VERSION {
+        if r.take(8)? != MAGIC || u32::from_le_bytes(r.take(4)?.try_into().ok()?) != FORMAT_VERSION
+        {
             return None;
         }
         let req = r.spec()?;
@@ -163,9 +182,21 @@ pub fn load(path: &Path, requested: &TableSpec) -> Result<Option<BridgeTable>, I
         let points = r.u64()? as usize;
         let rupture = r.f64s()?;
         let data = r.f64s()?;
-        Some((req, spec, ErrorReport { max, rupture_distance, points }, rupture, data))
+        Some((
+            req,
+            spec,
+            ErrorReport {
+                max,
+                rupture_distance,
+                points,
+            },
+            rupture,
+            data,
+        ))
     })();
-    let Some((req, spec, err, rupture, data)) = parsed else { return Ok(None) };
+    let Some((req, spec, err, rupture, data)) = parsed else {
+        return Ok(None);
+    };
     if spec_bytes(&req) != spec_bytes(requested) {
         return Ok(None);
     }
@@ -174,7 +205,10 @@ pub fn load(path: &Path, requested: &TableSpec) -> Result<Option<BridgeTable>, I
 
 /// Load the table for `spec` from `dir` (default: [`default_cache_dir`]) or build it and
 /// store it there. Returns the table and whether it came from the cache.
-pub fn load_or_build(spec: TableSpec, dir: Option<&Path>) -> Result<(BridgeTable, bool), InvalidInput> {
+pub fn load_or_build(
+    spec: TableSpec,
+    dir: Option<&Path>,
+) -> Result<(BridgeTable, bool), InvalidInput> {
     spec.validate()?;
     let dir = dir.map(Path::to_path_buf).unwrap_or_else(default_cache_dir);
     let path = cache_path(&dir, &spec);

@@ -93,7 +93,10 @@ pub struct SlabSchedule {
 impl SlabSchedule {
     /// One slab holding every particle and pair (a serial pass).
     pub fn single(n: usize, npairs: usize) -> Self {
-        Self { particle_offsets: vec![0, n as u32], pair_offsets: vec![0, npairs as u32] }
+        Self {
+            particle_offsets: vec![0, n as u32],
+            pair_offsets: vec![0, npairs as u32],
+        }
     }
     /// Number of slabs `S`.
     pub fn slabs(&self) -> usize {
@@ -115,16 +118,28 @@ impl SlabSchedule {
     /// back to a single slab when it is not, when the particles are not in z-layer order
     /// or when some pair breaks the invariant (never wrong, only serial). A pure function
     /// of its inputs, so a state file reloaded gets the same schedule, hence the same bits.
-    pub fn new(pairs: &[Pair], i_offsets: &[u32], reduced: &[Vec3], lengths: Vec3, max_cutoff: f64) -> Self {
+    pub fn new(
+        pairs: &[Pair],
+        i_offsets: &[u32],
+        reduced: &[Vec3],
+        lengths: Vec3,
+        max_cutoff: f64,
+    ) -> Self {
         let n = reduced.len();
         let single = Self::single(n, pairs.len());
-        let Some(dims) = sort_dims(lengths, max_cutoff) else { return single };
+        let Some(dims) = sort_dims(lengths, max_cutoff) else {
+            return single;
+        };
         let ns = dims[2];
         if ns < 6 || ns % 6 != 0 {
             return single;
         }
         let slab_of = |s: &Vec3| cell_coords(*s, dims)[2];
-        let slab: Vec<u32> = reduced.par_iter().with_min_len(4096).map(|s| slab_of(s) as u32).collect();
+        let slab: Vec<u32> = reduced
+            .par_iter()
+            .with_min_len(4096)
+            .map(|s| slab_of(s) as u32)
+            .collect();
         if slab.windows(2).any(|w| w[1] < w[0]) {
             return single;
         }
@@ -144,8 +159,14 @@ impl SlabSchedule {
             particle_offsets[s] = q as u32;
         }
         particle_offsets[ns] = n as u32;
-        let pair_offsets = particle_offsets.iter().map(|&q| i_offsets[q as usize]).collect();
-        Self { particle_offsets, pair_offsets }
+        let pair_offsets = particle_offsets
+            .iter()
+            .map(|&q| i_offsets[q as usize])
+            .collect();
+        Self {
+            particle_offsets,
+            pair_offsets,
+        }
     }
 }
 
@@ -196,7 +217,10 @@ fn cell_index(c: [usize; 3], n: [usize; 3]) -> usize {
 pub fn cell_order(reduced: &[Vec3], n: [usize; 3]) -> Vec<u32> {
     let total = n[0] * n[1] * n[2];
     let mut count = vec![0u32; total + 1];
-    let idx: Vec<usize> = reduced.iter().map(|s| cell_index(cell_coords(*s, n), n)).collect();
+    let idx: Vec<usize> = reduced
+        .iter()
+        .map(|s| cell_index(cell_coords(*s, n), n))
+        .collect();
     for &c in &idx {
         count[c + 1] += 1;
     }
@@ -327,7 +351,14 @@ pub fn build_pairs(
 impl NeighborList {
     /// Install a freshly built pair list for `n` particles at positions `reduced` in
     /// `cell`, and build the CSR indices.
-    pub fn install(&mut self, pairs: Vec<Pair>, n: usize, reduced: &[Vec3], cell: &PeriodicCell, max_cutoff: f64) {
+    pub fn install(
+        &mut self,
+        pairs: Vec<Pair>,
+        n: usize,
+        reduced: &[Vec3],
+        cell: &PeriodicCell,
+        max_cutoff: f64,
+    ) {
         let mut i_off = vec![0u32; n + 1];
         for p in &pairs {
             i_off[p.i as usize + 1] += 1;
@@ -358,7 +389,11 @@ impl NeighborList {
             .zip(self.ref_positions.par_iter())
             .with_min_len(4096)
             .map(|(s, r)| {
-                let u = [(s[0] - r[0]) * l[0], (s[1] - r[1]) * l[1], (s[2] - r[2]) * l[2]];
+                let u = [
+                    (s[0] - r[0]) * l[0],
+                    (s[1] - r[1]) * l[1],
+                    (s[2] - r[2]) * l[2],
+                ];
                 dot(u, u)
             })
             .reduce(|| 0.0, f64::max);
@@ -435,7 +470,11 @@ pub fn match_pairs(
     keys.par_sort_unstable_by_key(|e| e.0);
     new.par_iter()
         .with_min_len(4096)
-        .map(|p| keys.binary_search_by_key(p, |e| e.0).ok().map(|ix| (keys[ix].1, keys[ix].2)))
+        .map(|p| {
+            keys.binary_search_by_key(p, |e| e.0)
+                .ok()
+                .map(|ix| (keys[ix].1, keys[ix].2))
+        })
         .collect()
 }
 

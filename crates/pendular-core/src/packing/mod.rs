@@ -47,7 +47,10 @@ impl SplitMix64 {
 
 fn check_finite_positive(name: &str, v: f64) -> Result<(), InvalidInput> {
     if !(v.is_finite() && v > 0.0) {
-        return Err(InvalidInput::new(name, format!("is {v}; must be finite and > 0")));
+        return Err(InvalidInput::new(
+            name,
+            format!("is {v}; must be finite and > 0"),
+        ));
     }
     Ok(())
 }
@@ -68,11 +71,18 @@ impl Packing {
         if centers.len() != radii.len() {
             return Err(InvalidInput::new(
                 "radii",
-                format!("has {} entries but centers has {}; they must match", radii.len(), centers.len()),
+                format!(
+                    "has {} entries but centers has {}; they must match",
+                    radii.len(),
+                    centers.len()
+                ),
             ));
         }
         if centers.is_empty() {
-            return Err(InvalidInput::new("centers", "is empty; a packing needs at least 1 sphere"));
+            return Err(InvalidInput::new(
+                "centers",
+                "is empty; a packing needs at least 1 sphere",
+            ));
         }
         if !(overlap_tolerance.is_finite() && (0.0..1.0).contains(&overlap_tolerance)) {
             return Err(InvalidInput::new(
@@ -112,7 +122,11 @@ impl Packing {
             }
             wrapped.push(c.to_real(c.to_reduced(*x)));
         }
-        let pk = Self { centers: wrapped, radii, cell };
+        let pk = Self {
+            centers: wrapped,
+            radii,
+            cell,
+        };
         if let Some((i, j, ov)) = pk.worst_overlap() {
             let rel = ov / (pk.radii[i] + pk.radii[j]);
             if rel > overlap_tolerance {
@@ -169,7 +183,10 @@ impl Packing {
 
     /// Total solid volume `sum 4/3 pi R^3` [m³].
     pub fn solid_volume(&self) -> f64 {
-        self.radii.iter().map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r).sum()
+        self.radii
+            .iter()
+            .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
+            .sum()
     }
 
     /// A seeded random loose packing: `n` spheres with diameters uniform in number in
@@ -182,7 +199,13 @@ impl Packing {
     /// assert_eq!(pk.len(), 100);
     /// assert!(pk.worst_overlap().is_none());
     /// ```
-    pub fn random(n: usize, d_min: f64, d_max: f64, seed: u64, solid_fraction: f64) -> Result<Self, InvalidInput> {
+    pub fn random(
+        n: usize,
+        d_min: f64,
+        d_max: f64,
+        seed: u64,
+        solid_fraction: f64,
+    ) -> Result<Self, InvalidInput> {
         if n == 0 {
             return Err(InvalidInput::new("n", "is 0; valid range >= 1"));
         }
@@ -191,7 +214,9 @@ impl Packing {
         if d_min > d_max {
             return Err(InvalidInput::new(
                 "d_min",
-                format!("is {d_min} m, larger than d_max = {d_max} m; valid range 0 < d_min <= d_max"),
+                format!(
+                    "is {d_min} m, larger than d_max = {d_max} m; valid range 0 < d_min <= d_max"
+                ),
             ));
         }
         if !(solid_fraction.is_finite() && solid_fraction > 0.0 && solid_fraction <= 0.35) {
@@ -201,8 +226,13 @@ impl Packing {
             ));
         }
         let mut rng = SplitMix64::new(seed);
-        let radii: Vec<f64> = (0..n).map(|_| 0.5 * (d_min + (d_max - d_min) * rng.next_f64())).collect();
-        let vs: f64 = radii.iter().map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r).sum();
+        let radii: Vec<f64> = (0..n)
+            .map(|_| 0.5 * (d_min + (d_max - d_min) * rng.next_f64()))
+            .collect();
+        let vs: f64 = radii
+            .iter()
+            .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
+            .sum();
         let l = (vs / solid_fraction).cbrt().max(2.0 * d_max * 1.0001);
         let cell = [l; 3];
         let pc = PeriodicCell { lengths: cell };
@@ -235,7 +265,11 @@ impl Packing {
             }
         }
         let centers = reduced.iter().map(|s| pc.to_real(*s)).collect();
-        Ok(Self { centers, radii, cell })
+        Ok(Self {
+            centers,
+            radii,
+            cell,
+        })
     }
 }
 
@@ -270,13 +304,21 @@ impl Grid {
     }
     /// Distinct neighbour cells (the cell itself included) of cell `idx`.
     pub fn neighbours(&self, idx: usize) -> Vec<usize> {
-        let c = [idx % self.n[0], (idx / self.n[0]) % self.n[1], idx / (self.n[0] * self.n[1])];
+        let c = [
+            idx % self.n[0],
+            (idx / self.n[0]) % self.n[1],
+            idx / (self.n[0] * self.n[1]),
+        ];
         let mut out = Vec::with_capacity(27);
         let range = |k: usize| -> Vec<usize> {
             if self.n[k] < 3 {
                 (0..self.n[k]).collect()
             } else {
-                vec![(c[k] + self.n[k] - 1) % self.n[k], c[k], (c[k] + 1) % self.n[k]]
+                vec![
+                    (c[k] + self.n[k] - 1) % self.n[k],
+                    c[k],
+                    (c[k] + 1) % self.n[k],
+                ]
             }
         };
         for z in range(2) {
@@ -309,12 +351,34 @@ mod tests {
 
     #[test]
     fn bad_inputs_name_the_parameter() {
-        assert_eq!(Packing::random(10, 0.3e-3, 0.25e-3, 1, 0.3).unwrap_err().parameter, "d_min");
-        assert_eq!(Packing::random(10, -1.0, 0.25e-3, 1, 0.3).unwrap_err().parameter, "d_min");
-        assert_eq!(Packing::random(10, 0.2e-3, f64::NAN, 1, 0.3).unwrap_err().parameter, "d_max");
-        let e = Packing::from_arrays(vec![[0.0; 3], [1e-4, 0.0, 0.0]], vec![1e-4, 1e-4], [1e-3; 3], 0.02).unwrap_err();
+        assert_eq!(
+            Packing::random(10, 0.3e-3, 0.25e-3, 1, 0.3)
+                .unwrap_err()
+                .parameter,
+            "d_min"
+        );
+        assert_eq!(
+            Packing::random(10, -1.0, 0.25e-3, 1, 0.3)
+                .unwrap_err()
+                .parameter,
+            "d_min"
+        );
+        assert_eq!(
+            Packing::random(10, 0.2e-3, f64::NAN, 1, 0.3)
+                .unwrap_err()
+                .parameter,
+            "d_max"
+        );
+        let e = Packing::from_arrays(
+            vec![[0.0; 3], [1e-4, 0.0, 0.0]],
+            vec![1e-4, 1e-4],
+            [1e-3; 3],
+            0.02,
+        )
+        .unwrap_err();
         assert_eq!(e.parameter, "centers");
-        let e = Packing::from_arrays(vec![[0.0; 3]], vec![1e-4], [3e-4, 1e-3, 1e-3], 0.02).unwrap_err();
+        let e =
+            Packing::from_arrays(vec![[0.0; 3]], vec![1e-4], [3e-4, 1e-3, 1e-3], 0.02).unwrap_err();
         assert_eq!(e.parameter, "cell");
         let e = Packing::from_arrays(vec![[0.0; 3]], vec![0.0], [1e-3; 3], 0.02).unwrap_err();
         assert_eq!(e.parameter, "radii");

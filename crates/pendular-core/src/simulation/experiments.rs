@@ -121,7 +121,13 @@ pub struct TriaxialOptions {
 impl TriaxialOptions {
     /// Defaults for a final axial strain and a lateral stress [Pa].
     pub fn new(axial_strain: f64, lateral_stress: f64) -> Self {
-        Self { axial_strain, lateral_stress, strain_rate: None, inertial_number: 1e-3, record_every: None }
+        Self {
+            axial_strain,
+            lateral_stress,
+            strain_rate: None,
+            inertial_number: 1e-3,
+            record_every: None,
+        }
     }
 }
 
@@ -175,7 +181,9 @@ impl Simulation {
 
     fn stress_error(&self, target: f64) -> f64 {
         let s = self.stress();
-        (0..3).map(|k| (s[k][k] / target - 1.0).abs()).fold(0.0, f64::max)
+        (0..3)
+            .map(|k| (s[k][k] / target - 1.0).abs())
+            .fold(0.0, f64::max)
     }
 
     /// Isotropic compression to `opts.stress` on every axis, by servo-control of the cell,
@@ -184,13 +192,23 @@ impl Simulation {
     /// void ratio and no compaction friction, friction is lowered step by step (each time
     /// the packing is near equilibrium and still too loose) until the void ratio reaches
     /// the target; then the working friction is restored and equilibrium found again.
-    pub fn compress_isotropic(&mut self, opts: &IsotropicOptions, mut callback: Option<Callback<'_>>) -> Result<IsotropicReport, InvalidInput> {
+    pub fn compress_isotropic(
+        &mut self,
+        opts: &IsotropicOptions,
+        mut callback: Option<Callback<'_>>,
+    ) -> Result<IsotropicReport, InvalidInput> {
         if !(opts.stress.is_finite() && opts.stress > 0.0) {
-            return Err(InvalidInput::new("stress", format!("is {} Pa; valid range > 0, finite", opts.stress)));
+            return Err(InvalidInput::new(
+                "stress",
+                format!("is {} Pa; valid range > 0, finite", opts.stress),
+            ));
         }
         if let Some(e) = opts.void_ratio {
             if !(e.is_finite() && e > 0.0) {
-                return Err(InvalidInput::new("void_ratio", format!("is {e}; valid range > 0, finite")));
+                return Err(InvalidInput::new(
+                    "void_ratio",
+                    format!("is {e}; valid range > 0, finite"),
+                ));
             }
         }
         if let Some(f) = opts.compaction_friction_deg {
@@ -204,7 +222,10 @@ impl Simulation {
             ("inertial_number", opts.inertial_number, 0.0, 1.0),
         ] {
             if !(v.is_finite() && v > lo && v < hi) {
-                return Err(InvalidInput::new(name, format!("is {v}; valid range ({lo}, {hi})")));
+                return Err(InvalidInput::new(
+                    name,
+                    format!("is {v}; valid range ({lo}, {hi})"),
+                ));
             }
         }
         if opts.check_every == 0 {
@@ -212,7 +233,12 @@ impl Simulation {
         }
         let working = self.friction_deg();
         let start = self.step;
-        let rate = quasi_static_strain_rate(opts.inertial_number, self.d_mean(), self.material.density * self.opts.density_scaling, opts.stress);
+        let rate = quasi_static_strain_rate(
+            opts.inertial_number,
+            self.d_mean(),
+            self.material.density * self.opts.density_scaling,
+            opts.stress,
+        );
         self.set_max_strain_rate(rate)?;
         for k in 0..3 {
             self.set_axis_control(k, AxisControl::Stress(opts.stress))?;
@@ -222,8 +248,14 @@ impl Simulation {
         let lower = opts.void_ratio.is_some() && opts.compaction_friction_deg.is_none();
         let mut interrupted = false;
         let mut converged = false;
-        let equilibrated = |s: &Simulation| s.unbalanced_force() < opts.unbalanced_tol && s.stress_error(opts.stress) < opts.stress_tol;
-        let settled = |s: &Simulation| s.unbalanced_force() < opts.unbalanced_tol && s.stress_error(opts.stress) < 2.0 * opts.stress_tol;
+        let equilibrated = |s: &Simulation| {
+            s.unbalanced_force() < opts.unbalanced_tol
+                && s.stress_error(opts.stress) < opts.stress_tol
+        };
+        let settled = |s: &Simulation| {
+            s.unbalanced_force() < opts.unbalanced_tol
+                && s.stress_error(opts.stress) < 2.0 * opts.stress_tol
+        };
         // The state before the last friction decrease, with its friction: restored when that
         // decrease overshoots the target void ratio, so the final packing lands within
         // `void_ratio_tol` of the target instead of a whole friction step below it.
@@ -240,7 +272,9 @@ impl Simulation {
                 }
             }
             let too_loose = opts.void_ratio.is_some_and(|e| self.void_ratio() > e);
-            let too_dense = opts.void_ratio.is_some_and(|e| self.void_ratio() < e - opts.void_ratio_tol);
+            let too_dense = opts
+                .void_ratio
+                .is_some_and(|e| self.void_ratio() < e - opts.void_ratio_tol);
             if lower && too_dense && refinements < MAX_FRICTION_REFINEMENTS && settled(self) {
                 if let Some((state, f)) = before_decrease.take() {
                     // Undo the decrease that overshot; retry from there with a smaller one.
@@ -264,7 +298,11 @@ impl Simulation {
                     let f = if close { factor.sqrt() } else { factor };
                     before_decrease = Some((Box::new(self.clone()), friction));
                     let t = friction.to_radians().tan() * f;
-                    friction = if t.atan().to_degrees() < 1e-3 { 0.0 } else { t.atan().to_degrees() };
+                    friction = if t.atan().to_degrees() < 1e-3 {
+                        0.0
+                    } else {
+                        t.atan().to_degrees()
+                    };
                     self.set_friction(friction)?;
                 }
                 continue;
@@ -307,7 +345,8 @@ impl Simulation {
         ts.step.push(self.step);
         ts.time.push(self.time);
         ts.axial_strain.push(1.0 - l[1] / l0[1]);
-        ts.volumetric_strain.push(1.0 - (l[0] * l[1] * l[2]) / (l0[0] * l0[1] * l0[2]));
+        ts.volumetric_strain
+            .push(1.0 - (l[0] * l[1] * l[2]) / (l0[0] * l0[1] * l0[2]));
         ts.stress.push(self.stress());
         ts.contact_stress.push(self.contact_stress());
         ts.void_ratio.push(self.void_ratio());
@@ -324,22 +363,46 @@ impl Simulation {
     ///
     /// Default rate: `eps_dot = I / (d_mean sqrt(rho / sigma_lateral))` with `I = 1e-3`
     /// (density scaling, if on, enters `rho`). Lateral axes may move up to twice that.
-    pub fn triaxial(&mut self, opts: &TriaxialOptions, mut callback: Option<Callback<'_>>) -> Result<TimeSeries, InvalidInput> {
+    pub fn triaxial(
+        &mut self,
+        opts: &TriaxialOptions,
+        mut callback: Option<Callback<'_>>,
+    ) -> Result<TimeSeries, InvalidInput> {
         if !(opts.axial_strain.is_finite() && opts.axial_strain > 0.0 && opts.axial_strain <= 0.9) {
-            return Err(InvalidInput::new("axial_strain", format!("is {}; valid range (0, 0.9]", opts.axial_strain)));
+            return Err(InvalidInput::new(
+                "axial_strain",
+                format!("is {}; valid range (0, 0.9]", opts.axial_strain),
+            ));
         }
         if !(opts.lateral_stress.is_finite() && opts.lateral_stress > 0.0) {
-            return Err(InvalidInput::new("lateral_stress", format!("is {} Pa; valid range > 0, finite", opts.lateral_stress)));
+            return Err(InvalidInput::new(
+                "lateral_stress",
+                format!("is {} Pa; valid range > 0, finite", opts.lateral_stress),
+            ));
         }
-        if !(opts.inertial_number.is_finite() && opts.inertial_number > 0.0 && opts.inertial_number < 1.0) {
-            return Err(InvalidInput::new("inertial_number", format!("is {}; valid range (0, 1)", opts.inertial_number)));
+        if !(opts.inertial_number.is_finite()
+            && opts.inertial_number > 0.0
+            && opts.inertial_number < 1.0)
+        {
+            return Err(InvalidInput::new(
+                "inertial_number",
+                format!("is {}; valid range (0, 1)", opts.inertial_number),
+            ));
         }
         let rate = match opts.strain_rate {
             Some(r) if !(r.is_finite() && r > 0.0) => {
-                return Err(InvalidInput::new("strain_rate", format!("is {r} 1/s; valid range > 0, finite")))
+                return Err(InvalidInput::new(
+                    "strain_rate",
+                    format!("is {r} 1/s; valid range > 0, finite"),
+                ))
             }
             Some(r) => r,
-            None => quasi_static_strain_rate(opts.inertial_number, self.d_mean(), self.material.density * self.opts.density_scaling, opts.lateral_stress),
+            None => quasi_static_strain_rate(
+                opts.inertial_number,
+                self.d_mean(),
+                self.material.density * self.opts.density_scaling,
+                opts.lateral_stress,
+            ),
         };
         if opts.record_every == Some(0) {
             return Err(InvalidInput::new("record_every", "is 0; valid range >= 1"));
@@ -351,12 +414,17 @@ impl Simulation {
         self.set_axis_control(1, AxisControl::StrainRate(-rate))?;
         self.set_max_strain_rate(2.0 * rate)?;
         let l0 = self.cell.lengths;
-        let mut ts = TimeSeries { strain_rate: rate, ..Default::default() };
+        let mut ts = TimeSeries {
+            strain_rate: rate,
+            ..Default::default()
+        };
         self.record(&mut ts, l0);
         let target_ly = l0[1] * (1.0 - opts.axial_strain);
         while self.cell.lengths[1] > target_ly {
             // Steps left to the target at this rate (>= 1), capped at the record interval.
-            let left = (((self.cell.lengths[1] / target_ly).ln() / rate) / self.dt).ceil().max(1.0) as u64;
+            let left = (((self.cell.lengths[1] / target_ly).ln() / rate) / self.dt)
+                .ceil()
+                .max(1.0) as u64;
             self.run(left.min(every))?;
             self.record(&mut ts, l0);
             if let Some(cb) = callback.as_mut() {

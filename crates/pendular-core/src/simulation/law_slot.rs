@@ -9,12 +9,12 @@
 //! pair's result for analysis). The contact law and the first extra law (the capillary bridges) run in one
 //! loop, [`PairPart::pass_with_contact`], monomorphised for the extra law's type. The
 //! accumulation order is fixed by the pair list and the schedule, never by the threads.
+use super::team::Team;
 use crate::contact::{LinearCoulomb, PairForce, PairGeometry, PairLaw};
-use crate::neighbor::SlabSchedule;
 use crate::geometry::{add_outer, dot, Mat3, Vec3, ZERO_MAT};
 use crate::neighbor::Pair;
+use crate::neighbor::SlabSchedule;
 use crate::InvalidInput;
-use super::team::Team;
 use rayon::prelude::*;
 use std::any::Any;
 
@@ -70,7 +70,11 @@ pub fn geometry_from_branch(c: &PassContext<'_>, p: &Pair, b: Vec3) -> PairGeome
         distance: dist,
         normal: [b[0] * inv, b[1] * inv, b[2] * inv],
         gap: dist - c.radii[i] - c.radii[j],
-        rel_velocity: [vj[0] - vi[0] + e[0] * b[0], vj[1] - vi[1] + e[1] * b[1], vj[2] - vi[2] + e[2] * b[2]],
+        rel_velocity: [
+            vj[0] - vi[0] + e[0] * b[0],
+            vj[1] - vi[1] + e[1] * b[1],
+            vj[2] - vi[2] + e[2] * b[2],
+        ],
         angvel1: c.angvels[i],
         angvel2: c.angvels[j],
         dt: c.dt,
@@ -88,10 +92,25 @@ pub trait PairPart: Send + Sync {
     /// pair geometry is computed once for both): forces, histories, stress parts and
     /// stiffness of both, and each pair's forces and torques added into `force`,
     /// `torque` (per particle [N], [N m]) in the schedule's fixed order.
-    fn pass_with_contact(&mut self, contact: &mut LawSlot<LinearCoulomb>, c: &PassContext<'_>, sched: &SlabSchedule, team: &Team, force: &mut [Vec3], torque: &mut [Vec3]);
+    fn pass_with_contact(
+        &mut self,
+        contact: &mut LawSlot<LinearCoulomb>,
+        c: &PassContext<'_>,
+        sched: &SlabSchedule,
+        team: &Team,
+        force: &mut [Vec3],
+        torque: &mut [Vec3],
+    );
     /// A coloured pass of this law alone, adding into `force`, `torque` (a third or
     /// further law: the contact law and the first extra law run fused).
-    fn pass_alone(&mut self, c: &PassContext<'_>, sched: &SlabSchedule, team: &Team, force: &mut [Vec3], torque: &mut [Vec3]);
+    fn pass_alone(
+        &mut self,
+        c: &PassContext<'_>,
+        sched: &SlabSchedule,
+        team: &Team,
+        force: &mut [Vec3],
+        torque: &mut [Vec3],
+    );
     /// The result of pair `k` of the last pass, whose geometry (at the same state) is
     /// `g`: rebuilt from its history ([`PairLaw::result`]), the same bits the pass
     /// added; `stiffness` is 0: only its sum ([`Self::stiffness`]) is kept.
@@ -101,7 +120,11 @@ pub trait PairPart: Send + Sync {
     /// Per-pair results of the last pass (same order as the pair list), with the pair
     /// geometries of `c` for the torques.
     fn forces(&self, c: &PassContext<'_>) -> Vec<PairForce> {
-        c.pairs.iter().enumerate().map(|(k, p)| self.pair_force(k, &pair_geometry(c, p))).collect()
+        c.pairs
+            .iter()
+            .enumerate()
+            .map(|(k, p)| self.pair_force(k, &pair_geometry(c, p)))
+            .collect()
     }
     /// Heap memory of the per-pair arrays (histories, results) [bytes] (capacities).
     fn heap_bytes(&self) -> usize;
@@ -120,7 +143,13 @@ pub trait PairPart: Send + Sync {
     /// Restore histories and the stress part from a state file; `forces` (the per-pair
     /// results the file records) only give the pair count: results are rebuilt from the
     /// histories.
-    fn restore(&mut self, histories: &[f64], forces: Vec<PairForce>, stress: Mat3, stiffness: Vec3) -> Result<(), InvalidInput>;
+    fn restore(
+        &mut self,
+        histories: &[f64],
+        forces: Vec<PairForce>,
+        stress: Mat3,
+        stiffness: Vec3,
+    ) -> Result<(), InvalidInput>;
     /// The law's parameters (for state files).
     fn params_to_f64(&self) -> Vec<f64>;
     /// For downcasting to the concrete `LawSlot<L>`.
@@ -149,7 +178,13 @@ pub struct LawSlot<L: PairLaw> {
 impl<L: PairLaw> LawSlot<L> {
     /// A slot for `law` with no pairs yet.
     pub fn new(law: L) -> Self {
-        Self { law, history: Vec::new(), partials: Vec::new(), stress: ZERO_MAT, stiffness: [0.0; 3] }
+        Self {
+            law,
+            history: Vec::new(),
+            partials: Vec::new(),
+            stress: ZERO_MAT,
+            stiffness: [0.0; 3],
+        }
     }
 
     /// Size the per-pair arrays for `n` pairs (fresh pairs get defaults).
@@ -183,10 +218,25 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
         self.law.range(r1, r2)
     }
 
-    fn pass_with_contact(&mut self, contact: &mut LawSlot<LinearCoulomb>, c: &PassContext<'_>, sched: &SlabSchedule, team: &Team, force: &mut [Vec3], torque: &mut [Vec3]) {
+    fn pass_with_contact(
+        &mut self,
+        contact: &mut LawSlot<LinearCoulomb>,
+        c: &PassContext<'_>,
+        sched: &SlabSchedule,
+        team: &Team,
+        force: &mut [Vec3],
+        torque: &mut [Vec3],
+    ) {
         coloured_pass::<LinearCoulomb, L, true>(contact, self, c, sched, team, force, torque);
     }
-    fn pass_alone(&mut self, c: &PassContext<'_>, sched: &SlabSchedule, team: &Team, force: &mut [Vec3], torque: &mut [Vec3]) {
+    fn pass_alone(
+        &mut self,
+        c: &PassContext<'_>,
+        sched: &SlabSchedule,
+        team: &Team,
+        force: &mut [Vec3],
+        torque: &mut [Vec3],
+    ) {
         // The second slot is never touched when `HB` is false (no allocation either).
         let mut none = LawSlot::new(self.law.clone());
         coloured_pass::<L, L, false>(self, &mut none, c, sched, team, force, torque);
@@ -201,7 +251,10 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
         if !f.active {
             return PairForce::default();
         }
-        PairForce { stiffness: 0.0, ..f }
+        PairForce {
+            stiffness: 0.0,
+            ..f
+        }
     }
     fn active_count(&self, c: &PassContext<'_>) -> usize {
         let hist = &self.history;
@@ -219,7 +272,8 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
 
     fn heap_bytes(&self) -> usize {
         use std::mem::size_of;
-        self.history.capacity() * size_of::<L::History>() + self.partials.capacity() * size_of::<[f64; 12]>()
+        self.history.capacity() * size_of::<L::History>()
+            + self.partials.capacity() * size_of::<[f64; 12]>()
     }
     fn stress(&self) -> Mat3 {
         self.stress
@@ -235,14 +289,19 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
             .map(|m| match m {
                 // A slot added since the last pass has no history yet: fresh pairs.
                 Some((k, false)) => old.get(*k as usize).copied().unwrap_or_default(),
-                Some((k, true)) => old.get(*k as usize).map(L::flip_history).unwrap_or_default(),
+                Some((k, true)) => old
+                    .get(*k as usize)
+                    .map(L::flip_history)
+                    .unwrap_or_default(),
                 None => L::History::default(),
             })
             .collect();
     }
 
     fn has_state(&self, k: usize) -> bool {
-        self.history.get(k).is_some_and(|h| *h != L::History::default())
+        self.history
+            .get(k)
+            .is_some_and(|h| *h != L::History::default())
     }
     fn history_len(&self) -> usize {
         L::HISTORY_LEN
@@ -254,7 +313,13 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
         }
         out
     }
-    fn restore(&mut self, histories: &[f64], forces: Vec<PairForce>, stress: Mat3, stiffness: Vec3) -> Result<(), InvalidInput> {
+    fn restore(
+        &mut self,
+        histories: &[f64],
+        forces: Vec<PairForce>,
+        stress: Mat3,
+        stiffness: Vec3,
+    ) -> Result<(), InvalidInput> {
         if histories.len() != forces.len() * L::HISTORY_LEN {
             return Err(InvalidInput::new(
                 "state",
@@ -267,7 +332,11 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
                 ),
             ));
         }
-        self.history = histories.chunks(L::HISTORY_LEN.max(1)).take(forces.len()).map(L::history_from_f64).collect();
+        self.history = histories
+            .chunks(L::HISTORY_LEN.max(1))
+            .take(forces.len())
+            .map(L::history_from_f64)
+            .collect();
         if L::HISTORY_LEN == 0 {
             self.history = vec![L::History::default(); forces.len()];
         }
@@ -333,14 +402,12 @@ fn for_each_slab(sched: &SlabSchedule, team: &Team, slab: impl Fn(usize) + Sync)
         // Members take the next free slab (an atomic counter): a worker slowed by the host
         // (a descheduled virtual CPU) no longer holds the others at the barrier.
         let next = std::sync::atomic::AtomicUsize::new(0);
-        team.run(&|_, _| {
-            loop {
-                let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                if k >= count {
-                    break;
-                }
-                slab(colour + colours * k);
+        team.run(&|_, _| loop {
+            let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            if k >= count {
+                break;
             }
+            slab(colour + colours * k);
         });
     }
 }
@@ -359,7 +426,10 @@ pub(crate) fn coloured_pass<A: PairLaw, B: PairLaw, const HB: bool>(
     torque: &mut [Vec3],
 ) {
     let n = c.pairs.len();
-    assert!(sched.pair_offsets.last().is_some_and(|&e| e as usize == n), "slab schedule out of date with the pair list");
+    assert!(
+        sched.pair_offsets.last().is_some_and(|&e| e as usize == n),
+        "slab schedule out of date with the pair list"
+    );
     assert!(force.len() == c.radii.len() && torque.len() == c.radii.len());
     let ns = sched.slabs();
     a.resize(n);
@@ -375,7 +445,10 @@ pub(crate) fn coloured_pass<A: PairLaw, B: PairLaw, const HB: bool>(
     let (pf, pt) = (Shared::of(force), Shared::of(torque));
     let (la, lb) = (&a.law, &b.law);
     for_each_slab(sched, team, |s| {
-        let (k0, k1) = (sched.pair_offsets[s] as usize, sched.pair_offsets[s + 1] as usize);
+        let (k0, k1) = (
+            sched.pair_offsets[s] as usize,
+            sched.pair_offsets[s + 1] as usize,
+        );
         let mut acc_a = [0.0f64; 12];
         let mut acc_b = [0.0f64; 12];
         for k in k0..k1 {
@@ -464,7 +537,14 @@ fn reset<L: PairLaw>(law: &L, h: &mut L::History) {
 /// Add one law's result for a pair to the pair's sums: the force on particle 2 `f`, the
 /// torques `t1`, `t2`, and the slab's stress and stiffness `acc`.
 #[inline(always)]
-fn record<L: PairLaw>(out: &PairForce, g: &PairGeometry, acc: &mut [f64; 12], f: &mut Vec3, t1: &mut Vec3, t2: &mut Vec3) {
+fn record<L: PairLaw>(
+    out: &PairForce,
+    g: &PairGeometry,
+    acc: &mut [f64; 12],
+    f: &mut Vec3,
+    t1: &mut Vec3,
+    t2: &mut Vec3,
+) {
     if !out.active {
         return;
     }
@@ -481,7 +561,11 @@ fn record<L: PairLaw>(out: &PairForce, g: &PairGeometry, acc: &mut [f64; 12], f:
             t2[x] += out.torque2[x];
         }
     } else {
-        debug_assert!(out.torque1 == [0.0; 3] && out.torque2 == [0.0; 3], "{}: HAS_TORQUE is false", L::NAME);
+        debug_assert!(
+            out.torque1 == [0.0; 3] && out.torque2 == [0.0; 3],
+            "{}: HAS_TORQUE is false",
+            L::NAME
+        );
     }
     // A law without stiffness (a bridge) would add exact zeros: skip the division.
     if out.stiffness != 0.0 {

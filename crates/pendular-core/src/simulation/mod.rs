@@ -15,10 +15,10 @@
 //! Every reduction has a fixed order, so results are bit-identical for any thread count.
 pub mod experiments;
 pub mod law_slot;
-pub mod team;
-mod wet;
 #[cfg(test)]
 mod pass_tests;
+pub mod team;
+mod wet;
 
 pub use law_slot::{LawSlot, PairPart, PassContext};
 
@@ -98,33 +98,57 @@ impl SimOptions {
     /// Check every field; errors name the field.
     pub fn check(&self) -> Result<(), InvalidInput> {
         if !(self.damping.is_finite() && (0.0..1.0).contains(&self.damping)) {
-            return Err(InvalidInput::new("damping", format!("is {}; valid range [0, 1)", self.damping)));
+            return Err(InvalidInput::new(
+                "damping",
+                format!("is {}; valid range [0, 1)", self.damping),
+            ));
         }
         if !(self.dt_safety.is_finite() && self.dt_safety > 0.0 && self.dt_safety <= 1.0) {
-            return Err(InvalidInput::new("dt_safety", format!("is {}; valid range (0, 1]", self.dt_safety)));
+            return Err(InvalidInput::new(
+                "dt_safety",
+                format!("is {}; valid range (0, 1]", self.dt_safety),
+            ));
         }
         if let Some(dt) = self.dt {
             if !(dt.is_finite() && dt > 0.0) {
-                return Err(InvalidInput::new("dt", format!("is {dt} s; valid range > 0, finite")));
+                return Err(InvalidInput::new(
+                    "dt",
+                    format!("is {dt} s; valid range > 0, finite"),
+                ));
             }
         }
         if !(self.density_scaling.is_finite() && self.density_scaling >= 1.0) {
-            return Err(InvalidInput::new("density_scaling", format!("is {}; valid range >= 1 (1: off)", self.density_scaling)));
+            return Err(InvalidInput::new(
+                "density_scaling",
+                format!("is {}; valid range >= 1 (1: off)", self.density_scaling),
+            ));
         }
         if let Some(s) = self.skin {
             if !(s.is_finite() && s > 0.0) {
-                return Err(InvalidInput::new("skin", format!("is {s} m; valid range > 0, finite")));
+                return Err(InvalidInput::new(
+                    "skin",
+                    format!("is {s} m; valid range > 0, finite"),
+                ));
             }
         }
         if !(self.search_gap.is_finite() && self.search_gap >= 0.0) {
-            return Err(InvalidInput::new("search_gap", format!("is {} m; valid range >= 0", self.search_gap)));
+            return Err(InvalidInput::new(
+                "search_gap",
+                format!("is {} m; valid range >= 0", self.search_gap),
+            ));
         }
         if !(self.search_fraction.is_finite() && (0.0..=1.0).contains(&self.search_fraction)) {
-            return Err(InvalidInput::new("search_fraction", format!("is {}; valid range [0, 1]", self.search_fraction)));
+            return Err(InvalidInput::new(
+                "search_fraction",
+                format!("is {}; valid range [0, 1]", self.search_fraction),
+            ));
         }
         if let Some(t) = self.threads {
             if t == 0 {
-                return Err(InvalidInput::new("threads", "is 0; valid range >= 1 (or None for RAYON_NUM_THREADS)"));
+                return Err(InvalidInput::new(
+                    "threads",
+                    "is 0; valid range >= 1 (or None for RAYON_NUM_THREADS)",
+                ));
             }
         }
         Ok(())
@@ -190,7 +214,13 @@ impl<T> SharedArr<T> {
 }
 
 /// What a pass over the pairs reads (see [`Simulation::context`]).
-fn pass_context<'a>(p: &'a Particles, nl: &'a NeighborList, cell: &PeriodicCell, control: &CellController, dt: f64) -> PassContext<'a> {
+fn pass_context<'a>(
+    p: &'a Particles,
+    nl: &'a NeighborList,
+    cell: &PeriodicCell,
+    control: &CellController,
+    dt: f64,
+) -> PassContext<'a> {
     PassContext {
         pairs: &nl.pairs,
         positions: &p.pos,
@@ -248,22 +278,41 @@ fn make_pool(threads: Option<usize>) -> Result<Option<Arc<rayon::ThreadPool>>, I
             .num_threads(t)
             .build()
             .map(|p| Some(Arc::new(p)))
-            .map_err(|e| InvalidInput::new("threads", format!("{t}: could not start the thread pool ({e})"))),
+            .map_err(|e| {
+                InvalidInput::new(
+                    "threads",
+                    format!("{t}: could not start the thread pool ({e})"),
+                )
+            }),
     }
 }
 
 /// Default maximum strain rate of stress-controlled axes [1/s]: the inertial-number bound
 /// `I = eps_dot d sqrt(rho / p) <= 1e-3` (quasi-static, GDR MiDi 2004) at a reference
 /// stress of 10 kPa and the mean diameter. Experiments set their own.
-pub fn quasi_static_strain_rate(inertial_number: f64, d_mean: f64, density: f64, stress: f64) -> f64 {
+pub fn quasi_static_strain_rate(
+    inertial_number: f64,
+    d_mean: f64,
+    density: f64,
+    stress: f64,
+) -> f64 {
     inertial_number / (d_mean * (density / stress).sqrt())
 }
 
 impl Simulation {
     /// A simulation of `packing` with `material`; the cell is fixed until a control is set.
-    pub fn new(packing: &Packing, material: Material, opts: SimOptions) -> Result<Self, InvalidInput> {
+    pub fn new(
+        packing: &Packing,
+        material: Material,
+        opts: SimOptions,
+    ) -> Result<Self, InvalidInput> {
         opts.check()?;
-        let pk = Packing::from_arrays(packing.centers.clone(), packing.radii.clone(), packing.cell, 1.0 - 1e-12)?;
+        let pk = Packing::from_arrays(
+            packing.centers.clone(),
+            packing.radii.clone(),
+            packing.cell,
+            1.0 - 1e-12,
+        )?;
         let cell = PeriodicCell::new(pk.cell)?;
         let n = pk.len();
         let rho = material.density * opts.density_scaling;
@@ -284,9 +333,14 @@ impl Simulation {
         let law = LinearCoulomb::from_material(&material);
         let m_min = p.mass.iter().cloned().fold(f64::INFINITY, f64::min);
         let r_max = p.radius.iter().cloned().fold(0.0, f64::max);
-        let dt = opts.dt.unwrap_or_else(|| integrate::time_step(m_min, law.kn(r_max, r_max), opts.dt_safety));
+        let dt = opts
+            .dt
+            .unwrap_or_else(|| integrate::time_step(m_min, law.kn(r_max, r_max), opts.dt_safety));
         let d_mean = 2.0 * p.radius.iter().sum::<f64>() / n as f64;
-        let nl = NeighborList { skin: opts.skin.unwrap_or(0.1 * d_mean), ..Default::default() };
+        let nl = NeighborList {
+            skin: opts.skin.unwrap_or(0.1 * d_mean),
+            ..Default::default()
+        };
         let mut sim = Self {
             p,
             cell,
@@ -294,7 +348,12 @@ impl Simulation {
             contact: LawSlot::new(law),
             extras: Vec::new(),
             nl,
-            control: CellController::fixed(quasi_static_strain_rate(1e-3, d_mean, material.density, 1e4)),
+            control: CellController::fixed(quasi_static_strain_rate(
+                1e-3,
+                d_mean,
+                material.density,
+                1e4,
+            )),
             opts,
             dt,
             step: 0,
@@ -320,7 +379,10 @@ impl Simulation {
     /// `RAYON_NUM_THREADS`). Results do not depend on it.
     pub fn set_threads(&mut self, threads: Option<usize>) -> Result<(), InvalidInput> {
         if threads == Some(0) {
-            return Err(InvalidInput::new("threads", "is 0; valid range >= 1 (or None)"));
+            return Err(InvalidInput::new(
+                "threads",
+                "is 0; valid range >= 1 (or None)",
+            ));
         }
         self.pool = make_pool(threads)?;
         self.opts.threads = threads;
@@ -332,8 +394,13 @@ impl Simulation {
     /// its stress part enters the total the controller servoes on. The neighbour list is
     /// rebuilt to cover its range, and its forces evaluated at the current state.
     pub fn add_pair_part(&mut self, part: Box<dyn PairPart>) -> Result<(), InvalidInput> {
-        if part.name() == LinearCoulomb::NAME_STR || self.extras.iter().any(|e| e.name() == part.name()) {
-            return Err(InvalidInput::new("part", format!("a pair law named '{}' is already present", part.name())));
+        if part.name() == LinearCoulomb::NAME_STR
+            || self.extras.iter().any(|e| e.name() == part.name())
+        {
+            return Err(InvalidInput::new(
+                "part",
+                format!("a pair law named '{}' is already present", part.name()),
+            ));
         }
         self.extras.push(part);
         self.nl.ref_positions.clear();
@@ -354,12 +421,16 @@ impl Simulation {
     /// The slot of the extra law of type `L` (its parameters, per-pair histories and
     /// forces, aligned with [`Self::pairs`]), if present.
     pub fn part<L: crate::contact::PairLaw>(&self) -> Option<&LawSlot<L>> {
-        self.extras.iter().find_map(|e| e.as_any().downcast_ref::<LawSlot<L>>())
+        self.extras
+            .iter()
+            .find_map(|e| e.as_any().downcast_ref::<LawSlot<L>>())
     }
     /// Mutable access to the slot of the extra law of type `L` (to change its parameters,
     /// e.g. the suction, between steps).
     pub fn part_mut<L: crate::contact::PairLaw>(&mut self) -> Option<&mut LawSlot<L>> {
-        self.extras.iter_mut().find_map(|e| e.as_any_mut().downcast_mut::<LawSlot<L>>())
+        self.extras
+            .iter_mut()
+            .find_map(|e| e.as_any_mut().downcast_mut::<LawSlot<L>>())
     }
     /// The contact law's slot (parameters, histories, forces aligned with [`Self::pairs`]).
     pub fn contact_part(&self) -> &LawSlot<LinearCoulomb> {
@@ -370,7 +441,11 @@ impl Simulation {
     /// microstructure tensors).
     pub fn pair_geometries(&self) -> Vec<crate::contact::PairGeometry> {
         let ctx = self.context();
-        self.nl.pairs.par_iter().map(|p| law_slot::pair_geometry(&ctx, p)).collect()
+        self.nl
+            .pairs
+            .par_iter()
+            .map(|p| law_slot::pair_geometry(&ctx, p))
+            .collect()
     }
     /// Cell volume [m³].
     pub fn volume(&self) -> f64 {
@@ -389,7 +464,10 @@ impl Simulation {
     /// Interaction range beyond contact [m] for a pair of radii: the largest over the
     /// laws and the configured search range.
     pub fn search_range(&self, r1: f64, r2: f64) -> f64 {
-        let mut r = self.opts.search_gap.max(self.opts.search_fraction * (r1 + r2));
+        let mut r = self
+            .opts
+            .search_gap
+            .max(self.opts.search_fraction * (r1 + r2));
         r = r.max(self.contact.range(r1, r2));
         for e in &self.extras {
             r = r.max(e.range(r1, r2));
@@ -426,7 +504,9 @@ impl Simulation {
             self.p.torque = pm(&self.p.torque);
         }
         let cell = self.cell;
-        let ranges: Vec<&dyn PairPart> = std::iter::once(&self.contact as &dyn PairPart).chain(self.extras.iter().map(|b| b.as_ref())).collect();
+        let ranges: Vec<&dyn PairPart> = std::iter::once(&self.contact as &dyn PairPart)
+            .chain(self.extras.iter().map(|b| b.as_ref()))
+            .collect();
         let (sg, sf) = (self.opts.search_gap, self.opts.search_fraction);
         let range = |r1: f64, r2: f64| {
             let mut r = sg.max(sf * (r1 + r2));
@@ -435,7 +515,8 @@ impl Simulation {
             }
             r
         };
-        let (pairs, max_cutoff) = neighbor::build_pairs(&self.p.pos, &self.p.radius, &cell, &range, self.nl.skin);
+        let (pairs, max_cutoff) =
+            neighbor::build_pairs(&self.p.pos, &self.p.radius, &cell, &range, self.nl.skin);
         let old_pairs = std::mem::take(&mut self.nl.pairs);
         let mapping = {
             let contact = &self.contact;
@@ -486,7 +567,15 @@ impl Simulation {
         match self.extras.split_first_mut() {
             None => {
                 let mut none = LawSlot::new(self.contact.law);
-                law_slot::coloured_pass::<LinearCoulomb, LinearCoulomb, false>(&mut self.contact, &mut none, &ctx, sched, team, force, torque);
+                law_slot::coloured_pass::<LinearCoulomb, LinearCoulomb, false>(
+                    &mut self.contact,
+                    &mut none,
+                    &ctx,
+                    sched,
+                    team,
+                    force,
+                    torque,
+                );
                 self.timers.pairs += t0.elapsed().as_secs_f64();
             }
             Some((first, rest)) => {
@@ -522,8 +611,15 @@ impl Simulation {
         let same_len = refs.len() == n;
         let p = &mut self.p;
         let (mass, inertia) = (&p.mass, &p.inertia);
-        let (sp, vp, wp) = (SharedArr(p.pos.as_mut_ptr()), SharedArr(p.vel.as_mut_ptr()), SharedArr(p.angvel.as_mut_ptr()));
-        let (fp, tp) = (SharedArr(p.force.as_mut_ptr()), SharedArr(p.torque.as_mut_ptr()));
+        let (sp, vp, wp) = (
+            SharedArr(p.pos.as_mut_ptr()),
+            SharedArr(p.vel.as_mut_ptr()),
+            SharedArr(p.angvel.as_mut_ptr()),
+        );
+        let (fp, tp) = (
+            SharedArr(p.force.as_mut_ptr()),
+            SharedArr(p.torque.as_mut_ptr()),
+        );
         // Integration with the forces of the last pass, which are then zeroed for the
         // pass of this step (one sweep over the particles instead of two); the result is
         // the largest squared displacement since the last build (NaN when a position is
@@ -534,12 +630,27 @@ impl Simulation {
             for q in a..b {
                 // SAFETY: member `m` alone touches particles `a..b`.
                 let (s, v, w, f, t) = unsafe { (sp.at(q), vp.at(q), wp.at(q), fp.at(q), tp.at(q)) };
-                integrate::leapfrog(s, v, w, *f, *t, 1.0 / mass[q], 1.0 / inertia[q], lengths, dt, lambda);
+                integrate::leapfrog(
+                    s,
+                    v,
+                    w,
+                    *f,
+                    *t,
+                    1.0 / mass[q],
+                    1.0 / inertia[q],
+                    lengths,
+                    dt,
+                    lambda,
+                );
                 *f = [0.0; 3];
                 *t = [0.0; 3];
                 let u2 = if same_len {
                     let r = refs[q];
-                    let u = [(s[0] - r[0]) * lengths[0], (s[1] - r[1]) * lengths[1], (s[2] - r[2]) * lengths[2]];
+                    let u = [
+                        (s[0] - r[0]) * lengths[0],
+                        (s[1] - r[1]) * lengths[1],
+                        (s[2] - r[2]) * lengths[2],
+                    ];
                     dot(u, u)
                 } else {
                     f64::INFINITY
@@ -574,7 +685,11 @@ impl Simulation {
         // pool has (results do not depend on it); a short run is not worth starting one.
         let ok = self.in_pool(|s| {
             let work = steps.saturating_mul(s.len() as u64);
-            let size = if work < MIN_TEAM_WORK || s.len() < MIN_TEAM_PARTICLES { 1 } else { rayon::current_num_threads() };
+            let size = if work < MIN_TEAM_WORK || s.len() < MIN_TEAM_PARTICLES {
+                1
+            } else {
+                rayon::current_num_threads()
+            };
             team::with_team(size, |team| {
                 for _ in 0..steps {
                     if !s.step_once(team) {
@@ -602,7 +717,10 @@ impl Simulation {
     /// Set the control of axis `axis` (0 = x, 1 = y, 2 = z).
     pub fn set_axis_control(&mut self, axis: usize, c: AxisControl) -> Result<(), InvalidInput> {
         if axis > 2 {
-            return Err(InvalidInput::new("axis", format!("is {axis}; valid range 0..=2")));
+            return Err(InvalidInput::new(
+                "axis",
+                format!("is {axis}; valid range 0..=2"),
+            ));
         }
         CellController::check(axis, c)?;
         self.control.axes[axis] = c;
@@ -615,7 +733,10 @@ impl Simulation {
     /// Set the largest strain rate of stress-controlled axes [1/s] (> 0).
     pub fn set_max_strain_rate(&mut self, rate: f64) -> Result<(), InvalidInput> {
         if !(rate.is_finite() && rate > 0.0) {
-            return Err(InvalidInput::new("max_strain_rate", format!("is {rate} 1/s; valid range > 0, finite")));
+            return Err(InvalidInput::new(
+                "max_strain_rate",
+                format!("is {rate} 1/s; valid range > 0, finite"),
+            ));
         }
         self.control.max_strain_rate = rate;
         Ok(())
@@ -623,7 +744,10 @@ impl Simulation {
     /// Set the servo time constant in steps (>= 1).
     pub fn set_relaxation_steps(&mut self, steps: f64) -> Result<(), InvalidInput> {
         if !(steps.is_finite() && steps >= 1.0) {
-            return Err(InvalidInput::new("relaxation_steps", format!("is {steps}; valid range >= 1")));
+            return Err(InvalidInput::new(
+                "relaxation_steps",
+                format!("is {steps}; valid range >= 1"),
+            ));
         }
         self.control.relaxation_steps = steps;
         Ok(())
@@ -642,7 +766,10 @@ impl Simulation {
     }
     /// Set the Cundall damping coefficient in [0, 1).
     pub fn set_damping(&mut self, damping: f64) -> Result<(), InvalidInput> {
-        let o = SimOptions { damping, ..self.opts };
+        let o = SimOptions {
+            damping,
+            ..self.opts
+        };
         o.check()?;
         self.opts = o;
         Ok(())
@@ -706,7 +833,14 @@ impl Simulation {
     /// Positions [m], wrapped into the cell, user order.
     pub fn positions(&self) -> Vec<Vec3> {
         let c = self.cell;
-        self.user_order(&self.p.pos.iter().map(|s| c.to_real(c.to_reduced(c.to_real(*s)))).collect::<Vec<_>>())
+        self.user_order(
+            &self
+                .p
+                .pos
+                .iter()
+                .map(|s| c.to_real(c.to_reduced(c.to_real(*s))))
+                .collect::<Vec<_>>(),
+        )
     }
     /// Radii [m], user order.
     pub fn radii(&self) -> Vec<f64> {
@@ -727,7 +861,10 @@ impl Simulation {
     /// Set fluctuating velocities [m/s] (user order), e.g. for impact tests.
     pub fn set_velocities(&mut self, v: &[Vec3]) -> Result<(), InvalidInput> {
         if v.len() != self.len() || !v.iter().flatten().all(|x| x.is_finite()) {
-            return Err(InvalidInput::new("velocities", format!("need {} finite 3-vectors [m/s]", self.len())));
+            return Err(InvalidInput::new(
+                "velocities",
+                format!("need {} finite 3-vectors [m/s]", self.len()),
+            ));
         }
         for (k, &id) in self.p.ids.iter().enumerate() {
             self.p.vel[k] = v[id as usize];
@@ -736,7 +873,11 @@ impl Simulation {
     }
     /// The current packing (user order).
     pub fn packing(&self) -> Packing {
-        Packing { centers: self.positions(), radii: self.radii(), cell: self.cell.lengths }
+        Packing {
+            centers: self.positions(),
+            radii: self.radii(),
+            cell: self.cell.lengths,
+        }
     }
 
     /// Contact stress (Love-Weber over contacts) [Pa].
@@ -748,15 +889,24 @@ impl Simulation {
         if name == LinearCoulomb::NAME_STR {
             return Ok(self.contact.stress());
         }
-        self.extras.iter().find(|e| e.name() == name).map(|e| e.stress()).ok_or_else(|| {
-            let mut names = vec!["total".to_string(), "contact".to_string()];
-            names.extend(self.extras.iter().map(|e| e.name().to_string()));
-            InvalidInput::new("part", format!("is '{name}'; valid values: {}", names.join(", ")))
-        })
+        self.extras
+            .iter()
+            .find(|e| e.name() == name)
+            .map(|e| e.stress())
+            .ok_or_else(|| {
+                let mut names = vec!["total".to_string(), "contact".to_string()];
+                names.extend(self.extras.iter().map(|e| e.name().to_string()));
+                InvalidInput::new(
+                    "part",
+                    format!("is '{name}'; valid values: {}", names.join(", ")),
+                )
+            })
     }
     /// Names of the stress parts present (`"contact"` first).
     pub fn part_names(&self) -> Vec<&'static str> {
-        std::iter::once(LinearCoulomb::NAME_STR).chain(self.extras.iter().map(|e| e.name())).collect()
+        std::iter::once(LinearCoulomb::NAME_STR)
+            .chain(self.extras.iter().map(|e| e.name()))
+            .collect()
     }
     /// Total stress: the sum of all parts [Pa]. This is what the cell controller servoes on.
     pub fn stress(&self) -> Mat3 {
@@ -778,7 +928,11 @@ impl Simulation {
     }
     /// Solid volume [m³].
     pub fn solid_volume(&self) -> f64 {
-        self.p.radius.iter().map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r).sum()
+        self.p
+            .radius
+            .iter()
+            .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
+            .sum()
     }
     /// Void ratio `e = V / V_s - 1`.
     pub fn void_ratio(&self) -> f64 {
@@ -787,7 +941,12 @@ impl Simulation {
     /// Number of active contacts.
     pub fn contact_count(&self) -> usize {
         let law = &self.contact.law;
-        self.contact.history.par_iter().with_min_len(4096).filter(|h| law.acted(h) == Some(true)).count()
+        self.contact
+            .history
+            .par_iter()
+            .with_min_len(4096)
+            .filter(|h| law.acted(h) == Some(true))
+            .count()
     }
     /// Coordination number `2 nc / N` (contacts of the contact law).
     pub fn coordination(&self) -> f64 {
@@ -817,7 +976,9 @@ impl Simulation {
     pub fn unbalanced_force(&self) -> f64 {
         let fsum: f64 = self.p.force.iter().map(|f| dot(*f, *f).sqrt()).sum();
         let ctx = self.context();
-        let parts: Vec<&dyn PairPart> = std::iter::once(&self.contact as &dyn PairPart).chain(self.extras.iter().map(|e| e.as_ref())).collect();
+        let parts: Vec<&dyn PairPart> = std::iter::once(&self.contact as &dyn PairPart)
+            .chain(self.extras.iter().map(|e| e.as_ref()))
+            .collect();
         let (isum, ni) = self
             .nl
             .pairs
@@ -851,20 +1012,35 @@ impl Simulation {
     pub fn kinetic_energy(&self) -> f64 {
         let mut e = 0.0;
         for k in 0..self.len() {
-            e += 0.5 * self.p.mass[k] * dot(self.p.vel[k], self.p.vel[k]) + 0.5 * self.p.inertia[k] * dot(self.p.angvel[k], self.p.angvel[k]);
+            e += 0.5 * self.p.mass[k] * dot(self.p.vel[k], self.p.vel[k])
+                + 0.5 * self.p.inertia[k] * dot(self.p.angvel[k], self.p.angvel[k]);
         }
         e / self.opts.density_scaling
     }
 
     /// The pair list with geometry and the forces of law `part` (`"contact"` or an extra
     /// law's name), user indices; `active_only` keeps only active pairs.
-    pub fn interactions(&self, part: &str, active_only: bool) -> Result<Vec<InteractionRecord>, InvalidInput> {
+    pub fn interactions(
+        &self,
+        part: &str,
+        active_only: bool,
+    ) -> Result<Vec<InteractionRecord>, InvalidInput> {
         let slot: &dyn PairPart = if part == LinearCoulomb::NAME_STR {
             &self.contact
         } else {
-            self.extras.iter().find(|e| e.name() == part).map(|e| e.as_ref()).ok_or_else(|| {
-                InvalidInput::new("part", format!("is '{part}'; valid values: {}", self.part_names().join(", ")))
-            })?
+            self.extras
+                .iter()
+                .find(|e| e.name() == part)
+                .map(|e| e.as_ref())
+                .ok_or_else(|| {
+                    InvalidInput::new(
+                        "part",
+                        format!(
+                            "is '{part}'; valid values: {}",
+                            self.part_names().join(", ")
+                        ),
+                    )
+                })?
         };
         let ctx = self.context();
         let mut out = Vec::new();
@@ -879,7 +1055,14 @@ impl Simulation {
             let wi: [f64; 3] = std::array::from_fn(|a| self.p.pos[i][a].floor());
             let wj: [f64; 3] = std::array::from_fn(|a| self.p.pos[j][a].floor());
             let shift: Shift = std::array::from_fn(|a| pr.shift[a] as i32 + (wj[a] - wi[a]) as i32);
-            out.push(InteractionRecord { i: self.p.ids[i], j: self.p.ids[j], shift, branch: g.branch, gap: g.gap, force: f });
+            out.push(InteractionRecord {
+                i: self.p.ids[i],
+                j: self.p.ids[j],
+                shift,
+                branch: g.branch,
+                gap: g.gap,
+                force: f,
+            });
         }
         Ok(out)
     }
@@ -890,10 +1073,18 @@ impl Simulation {
         use std::mem::size_of;
         let p = &self.p;
         let v3 = size_of::<Vec3>();
-        let mut b = p.ids.capacity() * 4 + (p.radius.capacity() + p.mass.capacity() + p.inertia.capacity()) * 8;
-        b += (p.pos.capacity() + p.vel.capacity() + p.angvel.capacity() + p.force.capacity() + p.torque.capacity()) * v3;
+        let mut b = p.ids.capacity() * 4
+            + (p.radius.capacity() + p.mass.capacity() + p.inertia.capacity()) * 8;
+        b += (p.pos.capacity()
+            + p.vel.capacity()
+            + p.angvel.capacity()
+            + p.force.capacity()
+            + p.torque.capacity())
+            * v3;
         b += self.nl.pairs.capacity() * size_of::<Pair>() + self.nl.i_offsets.capacity() * 4;
-        b += (self.nl.schedule.particle_offsets.capacity() + self.nl.schedule.pair_offsets.capacity()) * 4;
+        b += (self.nl.schedule.particle_offsets.capacity()
+            + self.nl.schedule.pair_offsets.capacity())
+            * 4;
         b += self.nl.ref_positions.capacity() * v3;
         b += self.contact.heap_bytes();
         for e in &self.extras {

@@ -21,7 +21,11 @@ impl<const K: usize> PairLaw for Pull<K> {
         0.1 * (r1 + r2)
     }
     fn evaluate(&self, g: &PairGeometry, _h: &mut ()) -> PairForce {
-        PairForce { force: scale(g.normal, -self.f0 * (1.0 + g.gap / g.r1)), active: true, ..Default::default() }
+        PairForce {
+            force: scale(g.normal, -self.f0 * (1.0 + g.gap / g.r1)),
+            active: true,
+            ..Default::default()
+        }
     }
     fn flip_history(_h: &()) {}
     fn history_to_f64(_h: &(), _out: &mut Vec<f64>) {}
@@ -34,11 +38,20 @@ impl<const K: usize> PairLaw for Pull<K> {
 /// The committed 1000-sphere packing (7 grid layers: a 6-slab schedule), compacted to
 /// 10 kPa with `extra` pull laws (contacts and bridges present).
 fn state(extra: usize) -> Simulation {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../benchmarks/packings/table1_N1000.csv");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../benchmarks/packings/table1_N1000.csv");
     let pk = crate::io::load_packing(&path, 1e-2).unwrap();
-    let mut sim = Simulation::new(&pk, Material::new(10e6, 0.21, 20.0, 2500.0).unwrap(), SimOptions::default()).unwrap();
-    let parts: [Box<dyn PairPart>; 3] =
-        [Box::new(LawSlot::new(Pull::<0> { f0: 1e-4 })), Box::new(LawSlot::new(Pull::<1> { f0: 2e-4 })), Box::new(LawSlot::new(Pull::<2> { f0: 3e-4 }))];
+    let mut sim = Simulation::new(
+        &pk,
+        Material::new(10e6, 0.21, 20.0, 2500.0).unwrap(),
+        SimOptions::default(),
+    )
+    .unwrap();
+    let parts: [Box<dyn PairPart>; 3] = [
+        Box::new(LawSlot::new(Pull::<0> { f0: 1e-4 })),
+        Box::new(LawSlot::new(Pull::<1> { f0: 2e-4 })),
+        Box::new(LawSlot::new(Pull::<2> { f0: 3e-4 })),
+    ];
     for part in parts.into_iter().take(extra) {
         sim.add_pair_part(part).unwrap();
     }
@@ -57,7 +70,9 @@ fn reference(sim: &Simulation) -> (Vec<Vec3>, Vec<Vec3>, Vec<f64>) {
     let n = sim.p.force.len();
     let (mut f, mut t, mut sc) = (vec![[0.0; 3]; n], vec![[0.0; 3]; n], vec![0.0; n]);
     let ctx = sim.context();
-    for part in std::iter::once(&sim.contact as &dyn PairPart).chain(sim.extras.iter().map(|e| e.as_ref())) {
+    for part in
+        std::iter::once(&sim.contact as &dyn PairPart).chain(sim.extras.iter().map(|e| e.as_ref()))
+    {
         for (k, p) in sim.nl.pairs.iter().enumerate() {
             let pf = part.pair_force(k, &law_slot::pair_geometry(&ctx, p));
             let (i, j) = (p.i as usize, p.j as usize);
@@ -96,14 +111,23 @@ fn the_schedule_has_parallel_slabs_and_keeps_its_invariant() {
     let ns = sc.slabs();
     let slab = |q: u32| sc.particle_offsets.partition_point(|&o| o <= q) - 1;
     for s in 0..ns {
-        assert!(sc.particle_offsets[s] < sc.particle_offsets[s + 1], "slab {s} is empty");
-        assert_eq!(sc.pair_offsets[s], sim.nl.i_offsets[sc.particle_offsets[s] as usize]);
+        assert!(
+            sc.particle_offsets[s] < sc.particle_offsets[s + 1],
+            "slab {s} is empty"
+        );
+        assert_eq!(
+            sc.pair_offsets[s],
+            sim.nl.i_offsets[sc.particle_offsets[s] as usize]
+        );
     }
     for (k, p) in sim.nl.pairs.iter().enumerate() {
         let (si, sj) = (slab(p.i), slab(p.j));
         assert!(sc.pair_offsets[si] as usize <= k && k < sc.pair_offsets[si + 1] as usize);
         let d = (sj + ns - si) % ns;
-        assert!(d == 0 || d == 1 || d == ns - 1, "pair {k} joins slabs {si} and {sj} of {ns}");
+        assert!(
+            d == 0 || d == 1 || d == ns - 1,
+            "pair {k} joins slabs {si} and {sj} of {ns}"
+        );
     }
 }
 
@@ -111,12 +135,22 @@ fn the_schedule_has_parallel_slabs_and_keeps_its_invariant() {
 fn an_unsorted_particle_order_falls_back_to_one_slab() {
     let sim = state(0);
     let nl = &sim.nl;
-    let good = SlabSchedule::new(&nl.pairs, &nl.i_offsets, &nl.ref_positions, nl.ref_lengths, nl.max_cutoff);
+    let good = SlabSchedule::new(
+        &nl.pairs,
+        &nl.i_offsets,
+        &nl.ref_positions,
+        nl.ref_lengths,
+        nl.max_cutoff,
+    );
     assert_eq!(good, nl.schedule);
     // Reverse the particle order: z-layers now descend, so no slab split is valid.
     let n = nl.ref_positions.len() as u32;
     let rev: Vec<Vec3> = nl.ref_positions.iter().rev().copied().collect();
-    let mut pairs: Vec<Pair> = nl.pairs.iter().map(|p| Pair::new(n - 1 - p.j, n - 1 - p.i, p.shift().map(|x| -x))).collect();
+    let mut pairs: Vec<Pair> = nl
+        .pairs
+        .iter()
+        .map(|p| Pair::new(n - 1 - p.j, n - 1 - p.i, p.shift().map(|x| -x)))
+        .collect();
     pairs.sort_by_key(|p| (p.i, p.j, p.shift));
     let mut off = vec![0u32; n as usize + 1];
     for p in &pairs {
@@ -133,8 +167,16 @@ fn an_unsorted_particle_order_falls_back_to_one_slab() {
 fn coloured_pass_adds_every_pair_once_for_one_to_four_laws() {
     for extra in 0..=3 {
         let sim = state(extra);
-        let active: usize = sim.extras.iter().map(|e| e.active_count(&sim.context())).sum();
-        assert!(sim.contact_count() > 1000 && (extra == 0 || active > 2000), "{} contacts, {active} bridges", sim.contact_count());
+        let active: usize = sim
+            .extras
+            .iter()
+            .map(|e| e.active_count(&sim.context()))
+            .sum();
+        assert!(
+            sim.contact_count() > 1000 && (extra == 0 || active > 2000),
+            "{} contacts, {active} bridges",
+            sim.contact_count()
+        );
         let after = pass(&sim, 1);
         let (fr, tr, sc) = reference(&after);
         let (f1, t1) = sums(&after);
@@ -152,12 +194,24 @@ fn coloured_pass_adds_every_pair_once_for_one_to_four_laws() {
         // `n x F_t`), a rounding-level difference of the same size.
         for q in 0..f1.len() {
             for x in 0..3 {
-                assert!((f1[q][x] - fr[q][x]).abs() <= 1e-13 * sc[q], "particle {q}: {:?} vs {:?}", f1[q], fr[q]);
-                assert!((t1[q][x] - tr[q][x]).abs() <= 1e-13 * sc[q] * 2.0 * sim.p.radius[q], "particle {q}: {:?} vs {:?}", t1[q], tr[q]);
+                assert!(
+                    (f1[q][x] - fr[q][x]).abs() <= 1e-13 * sc[q],
+                    "particle {q}: {:?} vs {:?}",
+                    f1[q],
+                    fr[q]
+                );
+                assert!(
+                    (t1[q][x] - tr[q][x]).abs() <= 1e-13 * sc[q] * 2.0 * sim.p.radius[q],
+                    "particle {q}: {:?} vs {:?}",
+                    t1[q],
+                    tr[q]
+                );
             }
         }
         // The net force on the whole packing is zero (Newton's third law, per pair).
-        let tot: f64 = (0..3).map(|x| f1.iter().map(|f| f[x]).sum::<f64>().abs()).sum();
+        let tot: f64 = (0..3)
+            .map(|x| f1.iter().map(|f| f[x]).sum::<f64>().abs())
+            .sum();
         assert!(tot <= 1e-12 * sc.iter().sum::<f64>(), "net force {tot}");
     }
 }
@@ -182,14 +236,25 @@ fn one_slab_and_many_slabs_agree_to_rounding() {
 /// with a neighbour rebuild inside the run: the same bits.
 #[test]
 fn a_team_of_two_or_three_runs_the_step_loop_with_the_bits_of_one_thread() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../benchmarks/packings/table1_N8000.csv");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../benchmarks/packings/table1_N8000.csv");
     let pk = crate::io::load_packing(&path, 1e-2).unwrap();
     let mk = |threads| {
-        let mut s = Simulation::new(&pk, Material::new(10e6, 0.21, 20.0, 2500.0).unwrap(), SimOptions { threads: Some(threads), ..SimOptions::default() }).unwrap();
-        s.add_pair_part(Box::new(LawSlot::new(Pull::<0> { f0: 1e-4 }))).unwrap();
+        let mut s = Simulation::new(
+            &pk,
+            Material::new(10e6, 0.21, 20.0, 2500.0).unwrap(),
+            SimOptions {
+                threads: Some(threads),
+                ..SimOptions::default()
+            },
+        )
+        .unwrap();
+        s.add_pair_part(Box::new(LawSlot::new(Pull::<0> { f0: 1e-4 })))
+            .unwrap();
         // Compress fast so the list is rebuilt during the run.
         for k in 0..3 {
-            s.set_axis_control(k, AxisControl::StrainRate(-200.0)).unwrap();
+            s.set_axis_control(k, AxisControl::StrainRate(-200.0))
+                .unwrap();
         }
         s
     };

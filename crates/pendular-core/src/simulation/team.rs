@@ -71,7 +71,8 @@ impl Team {
         }
         // SAFETY: the lifetime is erased only for the duration of this call: the members
         // finish with the job before `done` reaches `size - 1`, which is awaited below.
-        let erased: *const (dyn Fn(usize, usize) + Sync + 'static) = unsafe { std::mem::transmute(job as *const (dyn Fn(usize, usize) + Sync + '_)) };
+        let erased: *const (dyn Fn(usize, usize) + Sync + 'static) =
+            unsafe { std::mem::transmute(job as *const (dyn Fn(usize, usize) + Sync + '_)) };
         unsafe { *self.job_ptr.get() = Some(erased) };
         self.done.store(0, Ordering::Relaxed);
         self.generation.fetch_add(1, Ordering::Release);
@@ -96,7 +97,10 @@ impl Team {
     pub fn run_max(&self, job: &(dyn Fn(usize, usize) -> f64 + Sync)) -> f64 {
         self.run(&|m, size| self.maxes[m].store(job(m, size).to_bits(), Ordering::Relaxed));
         // `run` returned: every member's store happened before its Release on `done`.
-        self.maxes.iter().map(|x| f64::from_bits(x.load(Ordering::Relaxed))).fold(0.0, nan_max)
+        self.maxes
+            .iter()
+            .map(|x| f64::from_bits(x.load(Ordering::Relaxed)))
+            .fold(0.0, nan_max)
     }
 
     /// The loop of member `m > 0`: run each new job until the team stops.
@@ -120,7 +124,11 @@ impl Team {
             let job = unsafe { (*self.job_ptr.get()).expect("team job published") };
             // A panicking job still reports done (else member 0 would wait forever); the
             // panic is re-raised on member 0, the caller of `run`.
-            if std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| unsafe { (*job)(m, self.size) })).is_err() {
+            if std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| unsafe {
+                (*job)(m, self.size)
+            }))
+            .is_err()
+            {
                 self.panicked.store(true, Ordering::Release);
             }
             self.done.fetch_add(1, Ordering::Release);
@@ -221,7 +229,9 @@ mod tests {
         for size in 1..4 {
             with_team(size, |team| {
                 assert_eq!(team.run_max(&|m, _| m as f64 + 0.5), size as f64 - 0.5);
-                assert!(team.run_max(&|m, _| if m == size - 1 { f64::NAN } else { 1.0 }).is_nan());
+                assert!(team
+                    .run_max(&|m, _| if m == size - 1 { f64::NAN } else { 1.0 })
+                    .is_nan());
             });
         }
     }

@@ -17,8 +17,16 @@ impl Simulation {
     /// [`crate::io::table_cache::default_cache_dir`], or built there). Bridges are updated
     /// by the rule at once; the neighbour list is rebuilt for the new rupture range and the
     /// forces re-evaluated (the state is otherwise untouched).
-    pub fn set_suction(&mut self, settings: CapillarySettings, cache_dir: Option<&Path>) -> Result<(), InvalidInput> {
-        let (r_min, r_max) = self.p.radius.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)));
+    pub fn set_suction(
+        &mut self,
+        settings: CapillarySettings,
+        cache_dir: Option<&Path>,
+    ) -> Result<(), InvalidInput> {
+        let (r_min, r_max) = self
+            .p
+            .radius
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)));
         let law = match self.capillary_law() {
             // Same radii and angle: reuse the table when it still covers the new suction.
             Some(old) if old.settings.contact_angle == settings.contact_angle => {
@@ -77,7 +85,6 @@ impl Simulation {
         self.part::<CapillaryLaw>().map(|s| &s.law)
     }
 
-
     /// Number of bridges of the last force pass.
     pub fn bridge_count(&self) -> usize {
         self.extras
@@ -91,10 +98,23 @@ impl Simulation {
     /// microstructure tensors, both capillary stresses, liquid and void volumes,
     /// saturation, and the contact stress of the simulation. Error if no suction is set.
     pub fn capillary_state(&self, solver: &Solver) -> Result<CapillaryState, InvalidInput> {
-        let law = self.capillary_law().ok_or_else(|| InvalidInput::new("suction", "no suction is set on this simulation (call set_suction first)"))?;
+        let law = self.capillary_law().ok_or_else(|| {
+            InvalidInput::new(
+                "suction",
+                "no suction is set on this simulation (call set_suction first)",
+            )
+        })?;
         let recs = self.interactions(CapillaryLaw::NAME, true)?;
-        let pairs: Vec<PairSpec> = recs.iter().map(|r| PairSpec { i: r.i, j: r.j, shift: r.shift }).collect();
-        let mut st = capillary_state::analyse_pairs(&self.packing(), &law.settings, &pairs, solver)?;
+        let pairs: Vec<PairSpec> = recs
+            .iter()
+            .map(|r| PairSpec {
+                i: r.i,
+                j: r.j,
+                shift: r.shift,
+            })
+            .collect();
+        let mut st =
+            capillary_state::analyse_pairs(&self.packing(), &law.settings, &pairs, solver)?;
         st.sigma_cont = Some(self.contact_stress());
         Ok(st)
     }
