@@ -15,6 +15,7 @@ resident set (VmHWM) of one simulation. Fits: exponent b of (CPU s per step) = a
 the sizes (least squares in log-log; 1 thread, CPU time, which the machine's other load
 disturbs less than wall time), and the same for wall time.
 """
+
 import argparse
 import json
 import math
@@ -42,16 +43,32 @@ def fit_exponent(ns, ys):
 
 def run(exe, case, tile, threads, steps, cache, warmup):
     packing = os.path.join(ROOT, "benchmarks", "packings", "table1_N1000.csv")
-    cmd = [exe, packing, case, "--threads", threads, "--warmup", str(warmup), "--steps", str(steps), "--cache", cache,
-           "--tile"] + tile.split(",")
+    cmd = [
+        exe,
+        packing,
+        case,
+        "--threads",
+        threads,
+        "--warmup",
+        str(warmup),
+        "--steps",
+        str(steps),
+        "--cache",
+        cache,
+        "--tile",
+    ] + tile.split(",")
     res = subprocess.run(cmd, capture_output=True, text=True)
     if res.returncode != 0:
         raise SystemExit("side_bench failed: %s\n%s" % (" ".join(cmd), res.stderr[-2000:]))
-    return [json.loads(l) for l in res.stdout.splitlines() if l.startswith('{"code": "pendular"')], " ".join(cmd)
+    return [
+        json.loads(l) for l in res.stdout.splitlines() if l.startswith('{"code": "pendular"')
+    ], " ".join(cmd)
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--tiles", nargs="+", default=DEFAULT_TILES)
     ap.add_argument("--cases", nargs="+", default=["dry", "wet"], choices=["dry", "wet"])
     ap.add_argument("--particle-steps", type=float, default=4e6)
@@ -74,46 +91,105 @@ def main(argv=None):
             timed, cmd = run(exe, case, tile, "1,2", steps, a.cache, a.warmup)
             mem, mem_cmd = run(exe, case, tile, "2", a.min_steps // 4 or 1, a.cache, 1)
             one, two = timed[0], timed[1]
-            row = {"case": case, "n": n, "tile": tile, "steps": steps, "command": cmd, "memory_command": mem_cmd,
-                   "cpu_s_per_step_1t": one["cpu_s"] / steps, "wall_s_per_step_1t": one["wall_s"] / steps,
-                   "wall_s_per_step_2t": two["wall_s"] / steps, "cpu_s_per_step_2t": two["cpu_s"] / steps,
-                   "speedup_wall": one["wall_s"] / two["wall_s"],
-                   "rate_1t": one["particle_steps_per_s"], "rate_2t": two["particle_steps_per_s"],
-                   "rate_cpu_1t": one["particle_steps_per_cpu_s"],
-                   "stage_s_1t": one["stage_s"], "stage_s_2t": two["stage_s"],
-                   "pairs_per_sphere": one["pairs"] / n, "bridges_per_sphere": one["bridges"] / n,
-                   "heap_bytes_per_sphere": one["memory_bytes_per_particle"],
-                   "vm_hwm_bytes_per_sphere": mem[0]["vm_hwm_kib"] * 1024.0 / n, "vm_hwm_kib": mem[0]["vm_hwm_kib"],
-                   "checksum_1t": one["checksum"], "checksum_2t": two["checksum"],
-                   "loadavg": one["loadavg"]}
+            row = {
+                "case": case,
+                "n": n,
+                "tile": tile,
+                "steps": steps,
+                "command": cmd,
+                "memory_command": mem_cmd,
+                "cpu_s_per_step_1t": one["cpu_s"] / steps,
+                "wall_s_per_step_1t": one["wall_s"] / steps,
+                "wall_s_per_step_2t": two["wall_s"] / steps,
+                "cpu_s_per_step_2t": two["cpu_s"] / steps,
+                "speedup_wall": one["wall_s"] / two["wall_s"],
+                "rate_1t": one["particle_steps_per_s"],
+                "rate_2t": two["particle_steps_per_s"],
+                "rate_cpu_1t": one["particle_steps_per_cpu_s"],
+                "stage_s_1t": one["stage_s"],
+                "stage_s_2t": two["stage_s"],
+                "pairs_per_sphere": one["pairs"] / n,
+                "bridges_per_sphere": one["bridges"] / n,
+                "heap_bytes_per_sphere": one["memory_bytes_per_particle"],
+                "vm_hwm_bytes_per_sphere": mem[0]["vm_hwm_kib"] * 1024.0 / n,
+                "vm_hwm_kib": mem[0]["vm_hwm_kib"],
+                "checksum_1t": one["checksum"],
+                "checksum_2t": two["checksum"],
+                "loadavg": one["loadavg"],
+            }
             rows.append(row)
-            print(json.dumps({k2: row[k2] for k2 in ("case", "n", "rate_cpu_1t", "rate_1t", "rate_2t", "speedup_wall",
-                                                     "vm_hwm_bytes_per_sphere", "heap_bytes_per_sphere", "loadavg")}),
-                  flush=True)
+            print(
+                json.dumps(
+                    {
+                        k2: row[k2]
+                        for k2 in (
+                            "case",
+                            "n",
+                            "rate_cpu_1t",
+                            "rate_1t",
+                            "rate_2t",
+                            "speedup_wall",
+                            "vm_hwm_bytes_per_sphere",
+                            "heap_bytes_per_sphere",
+                            "loadavg",
+                        )
+                    }
+                ),
+                flush=True,
+            )
             if row["checksum_1t"] != row["checksum_2t"]:
                 print("WARNING: 1 and 2 threads differ at N=%d %s" % (n, case), flush=True)
     info["loadavg_end"] = os.getloadavg()
     fits = {}
     for case in a.cases:
         rs = [r for r in rows if r["case"] == case]
-        fits[case] = {"exponent_cpu_1t": fit_exponent([r["n"] for r in rs], [r["cpu_s_per_step_1t"] for r in rs]),
-                      "exponent_wall_1t": fit_exponent([r["n"] for r in rs], [r["wall_s_per_step_1t"] for r in rs]),
-                      "exponent_wall_2t": fit_exponent([r["n"] for r in rs], [r["wall_s_per_step_2t"] for r in rs])}
+        fits[case] = {
+            "exponent_cpu_1t": fit_exponent(
+                [r["n"] for r in rs], [r["cpu_s_per_step_1t"] for r in rs]
+            ),
+            "exponent_wall_1t": fit_exponent(
+                [r["n"] for r in rs], [r["wall_s_per_step_1t"] for r in rs]
+            ),
+            "exponent_wall_2t": fit_exponent(
+                [r["n"] for r in rs], [r["wall_s_per_step_2t"] for r in rs]
+            ),
+        }
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
-    run_peers.atomic_write(a.out, json.dumps({"machine": info, "args": vars(a), "rows": rows, "fits": fits}, indent=1) + "\n")
-    lines = ["| case | N | p-steps/cpu-s (1 t) | p-steps/s 1 t | p-steps/s 2 t | speed-up | pairs/N | bridges/N | heap B/N | VmHWM B/N | integrate / neighbor / pair pass (1 t, % of wall) | load |",
-             "|---" * 12 + "|"]
+    run_peers.atomic_write(
+        a.out,
+        json.dumps({"machine": info, "args": vars(a), "rows": rows, "fits": fits}, indent=1) + "\n",
+    )
+    lines = [
+        "| case | N | p-steps/cpu-s (1 t) | p-steps/s 1 t | p-steps/s 2 t | speed-up | pairs/N | bridges/N | heap B/N | VmHWM B/N | integrate / neighbor / pair pass (1 t, % of wall) | load |",
+        "|---" * 12 + "|",
+    ]
     for r in rows:
         st = r["stage_s_1t"]
         tot = sum(st.values()) or 1.0
         split = " / ".join("%.0f" % (100 * st[k] / tot) for k in ("integrate", "neighbor", "pairs"))
-        lines.append("| %s | %d | %.3g | %.3g | %.3g | %.2f | %.2f | %.2f | %.0f | %.0f | %s | %s |" % (
-            r["case"], r["n"], r["rate_cpu_1t"], r["rate_1t"], r["rate_2t"], r["speedup_wall"], r["pairs_per_sphere"],
-            r["bridges_per_sphere"], r["heap_bytes_per_sphere"], r["vm_hwm_bytes_per_sphere"], split, r["loadavg"]))
+        lines.append(
+            "| %s | %d | %.3g | %.3g | %.3g | %.2f | %.2f | %.2f | %.0f | %.0f | %s | %s |"
+            % (
+                r["case"],
+                r["n"],
+                r["rate_cpu_1t"],
+                r["rate_1t"],
+                r["rate_2t"],
+                r["speedup_wall"],
+                r["pairs_per_sphere"],
+                r["bridges_per_sphere"],
+                r["heap_bytes_per_sphere"],
+                r["vm_hwm_bytes_per_sphere"],
+                split,
+                r["loadavg"],
+            )
+        )
     lines.append("")
     for case, f in fits.items():
-        lines.append("%s: exponent of cost per step vs N: %.3f (CPU, 1 thread), %.3f (wall, 1 thread), %.3f (wall, 2 threads)"
-                     % (case, f["exponent_cpu_1t"], f["exponent_wall_1t"], f["exponent_wall_2t"]))
+        lines.append(
+            "%s: exponent of cost per step vs N: %.3f (CPU, 1 thread), %.3f (wall, 1 thread), %.3f (wall, 2 threads)"
+            % (case, f["exponent_cpu_1t"], f["exponent_wall_1t"], f["exponent_wall_2t"])
+        )
     md = "\n".join(lines) + "\n"
     run_peers.atomic_write(os.path.splitext(a.out)[0] + ".md", md)
     print(md)

@@ -23,6 +23,7 @@ run. pendular's side is the ``side_bench`` binary of pendular-core (built here w
 that is not installed is skipped with a message. Output: ``--out`` (JSON, written
 atomically) and the same name with ``.md`` (rates and ratios).
 """
+
 import argparse
 import json
 import os
@@ -44,16 +45,32 @@ def side_bench_binary():
     """Build pendular-core's side_bench (release) and return its path."""
     if shutil.which("cargo") is None:
         return None
-    res = subprocess.run(["cargo", "bench", "-p", "pendular-core", "--bench", "side_bench", "--no-run",
-                          "--message-format=json"], cwd=ROOT, capture_output=True, text=True)
+    res = subprocess.run(
+        [
+            "cargo",
+            "bench",
+            "-p",
+            "pendular-core",
+            "--bench",
+            "side_bench",
+            "--no-run",
+            "--message-format=json",
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
     exe = None
     for line in res.stdout.splitlines():
         try:
             msg = json.loads(line)
         except ValueError:
             continue
-        if msg.get("reason") == "compiler-artifact" and msg.get("target", {}).get("name") == "side_bench" \
-                and msg.get("executable"):
+        if (
+            msg.get("reason") == "compiler-artifact"
+            and msg.get("target", {}).get("name") == "side_bench"
+            and msg.get("executable")
+        ):
             exe = msg["executable"]
     if exe is None:
         sys.stderr.write(res.stderr[-3000:])
@@ -63,14 +80,30 @@ def side_bench_binary():
 def run_pendular(exe, packing, case, workers, warmup, steps, cache):
     if exe is None:
         return {"code": "pendular", "skipped": "cargo or the side_bench binary is not available"}
-    cmd = [exe, packing, case, "--threads", str(workers), "--warmup", str(warmup), "--steps", str(steps),
-           "--cache", cache]
+    cmd = [
+        exe,
+        packing,
+        case,
+        "--threads",
+        str(workers),
+        "--warmup",
+        str(warmup),
+        "--steps",
+        str(steps),
+        "--cache",
+        cache,
+    ]
     t0 = time.time()
     res = subprocess.run(cmd, capture_output=True, text=True)
     out = run_peers.json_line(res.stdout, "pendular")
     if res.returncode != 0 or out is None:
-        return {"code": "pendular", "case": case, "error": "rc=%d" % res.returncode, "command": " ".join(cmd),
-                "tail": res.stdout[-1500:] + res.stderr[-1500:]}
+        return {
+            "code": "pendular",
+            "case": case,
+            "error": "rc=%d" % res.returncode,
+            "command": " ".join(cmd),
+            "tail": res.stdout[-1500:] + res.stderr[-1500:],
+        }
     out["command"] = " ".join(cmd)
     out["process_wall_s"] = time.time() - t0
     return out
@@ -86,12 +119,28 @@ def make_tables(folder):
         return folder, "existing"
     # uc* = uc R2 / gamma is in [17.1, 20.6] for R in [0.125, 0.15] mm at 10 kPa; the band
     # [16, 22] with 7 suctions and 80 distances per file matches the peers' interim tables.
-    cmd = [sys.executable, "-m", "pendular.export.yade_tables", folder, "--theta-deg", "10",
-           "--uc-star-min", "16", "--uc-star-max", "22", "--n-uc", "7", "--n-distances", "80"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "pendular.export.yade_tables",
+        folder,
+        "--theta-deg",
+        "10",
+        "--uc-star-min",
+        "16",
+        "--uc-star-max",
+        "22",
+        "--n-uc",
+        "7",
+        "--n-distances",
+        "80",
+    ]
     res = subprocess.run(cmd, capture_output=True, text=True)
     if res.returncode == 0:
         return folder, "pendular.export.yade_tables"
-    sys.stderr.write("pendular exporter failed (%s); using YADE's solver script\n" % res.stderr[-500:])
+    sys.stderr.write(
+        "pendular exporter failed (%s); using YADE's solver script\n" % res.stderr[-500:]
+    )
     other = os.path.join(HERE, "peers", "tables_theta10")
     if not os.path.exists(os.path.join(other, "M(r=10)")):
         py = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
@@ -101,8 +150,12 @@ def make_tables(folder):
 
 def rate(results, code, n, case, w):
     for r in results:
-        if (r.get("code"), r.get("n_requested"), r.get("case_requested"), r.get("workers_requested")) == (code, n, case, w) \
-                and "particle_steps_per_s" in r:
+        if (
+            r.get("code"),
+            r.get("n_requested"),
+            r.get("case_requested"),
+            r.get("workers_requested"),
+        ) == (code, n, case, w) and "particle_steps_per_s" in r:
             return r["particle_steps_per_s"]
     return None
 
@@ -121,8 +174,16 @@ def markdown(results, sizes, cases, workers):
             key = (r["code"], r["n_requested"], r["case_requested"], r["workers_requested"])
             med.setdefault(key, []).append(r["particle_steps_per_s"])
     med = {k: max(v) for k, v in med.items()}
-    flat = [{"code": k[0], "n_requested": k[1], "case_requested": k[2], "workers_requested": k[3],
-             "particle_steps_per_s": v} for k, v in med.items()]
+    flat = [
+        {
+            "code": k[0],
+            "n_requested": k[1],
+            "case_requested": k[2],
+            "workers_requested": k[3],
+            "particle_steps_per_s": v,
+        }
+        for k, v in med.items()
+    ]
     cols = ["%s, %d w" % (c, w) for c in cases for w in workers]
     lines = ["| code | N | " + " | ".join(cols) + " |", "|---" * (2 + len(cols)) + "|"]
     for code in ("pendular", "yade", "liggghts"):
@@ -134,8 +195,13 @@ def markdown(results, sizes, cases, workers):
                     cells.append("%.3g" % v if v is not None else "-")
             if any(x != "-" for x in cells):
                 lines.append("| %s | %d | %s |" % (code, n, " | ".join(cells)))
-    lines += ["", "Ratios pendular / peer, each code at its best worker count:", "",
-              "| N | case | pendular / LIGGGHTS | pendular / YADE |", "|---|---|---|---|"]
+    lines += [
+        "",
+        "Ratios pendular / peer, each code at its best worker count:",
+        "",
+        "| N | case | pendular / LIGGGHTS | pendular / YADE |",
+        "|---|---|---|---|",
+    ]
     for n in sizes:
         for c in cases:
             p = best(flat, "pendular", n, c, workers)
@@ -147,20 +213,33 @@ def markdown(results, sizes, cases, workers):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--sizes", type=int, nargs="+", default=[1000, 8000, 64000])
     ap.add_argument("--cases", nargs="+", default=["dry", "wet"], choices=["dry", "wet"])
     ap.add_argument("--workers", type=int, nargs="+", default=[1, 2])
-    ap.add_argument("--codes", nargs="+", default=["pendular", "yade", "liggghts"],
-                    choices=["pendular", "yade", "liggghts"])
+    ap.add_argument(
+        "--codes",
+        nargs="+",
+        default=["pendular", "yade", "liggghts"],
+        choices=["pendular", "yade", "liggghts"],
+    )
     ap.add_argument("--warmup", type=int, default=100)
-    ap.add_argument("--particle-steps", type=float, default=5e6, help="timed particle-steps per run")
+    ap.add_argument(
+        "--particle-steps", type=float, default=5e6, help="timed particle-steps per run"
+    )
     ap.add_argument("--min-steps", type=int, default=200)
     ap.add_argument("--yade-max-n", type=int, default=64000, help="skip YADE above this N")
     ap.add_argument("--repeats", type=int, default=1)
-    ap.add_argument("--tables", default=DEFAULT_TABLES, help="folder of YADE capillary files M(r=X)")
-    ap.add_argument("--cache", default=os.path.join(ROOT, "target", "bridge_tables"),
-                    help="pendular's bridge-table cache folder")
+    ap.add_argument(
+        "--tables", default=DEFAULT_TABLES, help="folder of YADE capillary files M(r=X)"
+    )
+    ap.add_argument(
+        "--cache",
+        default=os.path.join(ROOT, "target", "bridge_tables"),
+        help="pendular's bridge-table cache folder",
+    )
     ap.add_argument("--out", default=os.path.join(HERE, "results", "side_by_side.json"))
     a = ap.parse_args(argv)
 
@@ -190,16 +269,40 @@ def main(argv=None):
                                 r = run_peers.run_yade(packing, case, w, a.warmup, steps, a.tables)
                         else:
                             r = run_peers.run_liggghts(packing, case, w, a.warmup, steps)
-                        r.update({"n_requested": n, "case_requested": case, "workers_requested": w,
-                                  "repeat": rep, "loadavg_before": load})
+                        r.update(
+                            {
+                                "n_requested": n,
+                                "case_requested": case,
+                                "workers_requested": w,
+                                "repeat": rep,
+                                "loadavg_before": load,
+                            }
+                        )
                         results.append(r)
-                        print(json.dumps({k: r.get(k) for k in ("code", "n_requested", "case_requested",
-                                                                 "workers_requested", "particle_steps_per_s",
-                                                                 "skipped", "error", "loadavg_before")}), flush=True)
+                        print(
+                            json.dumps(
+                                {
+                                    k: r.get(k)
+                                    for k in (
+                                        "code",
+                                        "n_requested",
+                                        "case_requested",
+                                        "workers_requested",
+                                        "particle_steps_per_s",
+                                        "skipped",
+                                        "error",
+                                        "loadavg_before",
+                                    )
+                                }
+                            ),
+                            flush=True,
+                        )
         order = order[1:] + order[:1]
     info["loadavg_end"] = os.getloadavg()
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
-    run_peers.atomic_write(a.out, json.dumps({"machine": info, "args": vars(a), "results": results}, indent=1) + "\n")
+    run_peers.atomic_write(
+        a.out, json.dumps({"machine": info, "args": vars(a), "results": results}, indent=1) + "\n"
+    )
     md = markdown(results, a.sizes, a.cases, a.workers)
     run_peers.atomic_write(os.path.splitext(a.out)[0] + ".md", md)
     print(md)

@@ -14,6 +14,7 @@ total stress (``compress_isotropic``), then timed under that stress control.
 Step costs are CPU times (least of 3 runs); capillary_state times are wall-clock. The first ``set_suction`` of a suction may build a table (reported
 separately), later ones read it from the cache.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -54,8 +55,10 @@ def bench_steps(pk, steps, threads, suctions, theta):
     sim.run(20)
     b0 = sim._inner.neighbor_builds
     dry = _cpu_per_step(sim, steps)
-    print(f"N={len(pk)} threads={threads}: dry {dry * 1e3:.3f} ms CPU/step, {sim._inner.pair_count} listed pairs, "
-          f"{sim._inner.neighbor_builds - b0} rebuilds")
+    print(
+        f"N={len(pk)} threads={threads}: dry {dry * 1e3:.3f} ms CPU/step, {sim._inner.pair_count} listed pairs, "
+        f"{sim._inner.neighbor_builds - b0} rebuilds"
+    )
     rows = []
     for uc in suctions:
         w = sim.copy()
@@ -69,9 +72,11 @@ def bench_steps(pk, steps, threads, suctions, theta):
         builds = w._inner.neighbor_builds - b0
         cs = w.capillary_settings
         rows.append((uc, wet, wet / dry, cs["n_bridges"], w._inner.pair_count, setup))
-        print(f"  uc={uc:8.0f} Pa: wet {wet * 1e3:.3f} ms CPU/step = {wet / dry:.2f} x dry, "
-              f"{cs['n_bridges']} bridges, {w._inner.pair_count} listed pairs, {builds} rebuilds, "
-              f"set_suction {setup:.2f} s")
+        print(
+            f"  uc={uc:8.0f} Pa: wet {wet * 1e3:.3f} ms CPU/step = {wet / dry:.2f} x dry, "
+            f"{cs['n_bridges']} bridges, {w._inner.pair_count} listed pairs, {builds} rebuilds, "
+            f"set_suction {setup:.2f} s"
+        )
     return dry, rows
 
 
@@ -84,12 +89,16 @@ def bench_state(pk, theta, suctions):
             t = time.perf_counter()
             s = pendular.capillary_state(pk, uc, 0.073, theta, exact=exact)
             dt = time.perf_counter() - t
-            print(f"N={len(pk)} uc={uc:.0f} Pa exact={exact}: {dt:.2f} s, {s.n_bridges} bridges, "
-                  f"Sr={s.saturation:.4g}")
+            print(
+                f"N={len(pk)} uc={uc:.0f} Pa exact={exact}: {dt:.2f} s, {s.n_bridges} bridges, "
+                f"Sr={s.saturation:.4g}"
+            )
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("what", choices=["steps", "state"])
     ap.add_argument("packing")
     ap.add_argument("--steps", type=int, default=300)

@@ -1,4 +1,5 @@
 """Python API of the capillary bridge solver and table (pendular.capillary)."""
+
 from __future__ import annotations
 
 import csv
@@ -10,7 +11,6 @@ import sys
 
 import numpy as np
 import pytest
-
 from pendular import capillary
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -30,7 +30,9 @@ def test_reference_bridges_from_an_independent_solver():
     rows = _reference_rows()
     assert len(rows) == 108
     col = lambda k: np.array([r[k] for r in rows])
-    b = capillary.solve(1.0, col("ratio"), col("distance_star"), col("suction_star"), 1.0, col("theta_rad"))
+    b = capillary.solve(
+        1.0, col("ratio"), col("distance_star"), col("suction_star"), 1.0, col("theta_rad")
+    )
     assert b.exists.all()
     for name in ("delta1", "delta2", "volume", "area", "nn33", "force"):
         rel = np.abs(getattr(b, name) / col(name) - 1.0)
@@ -60,9 +62,12 @@ def test_force_symmetry_and_eq36_identity():
     np.testing.assert_allclose(b.force, b.force2, rtol=1e-7)
     r1, r2, d, uc = 1e-4, 2.5e-4, 1e-6, np.array([500.0, 5000.0, 50000.0])
     lhs = uc * (3 * b.volume + r1 * b.wetted_area1 + r2 * b.wetted_area2) + GAMMA * (
-        2 * b.area + (r1 * b.contact_line1 + r2 * b.contact_line2) * np.sin(theta))
-    rhs = (uc * np.pi * r1**2 * np.sin(b.delta1) ** 2 + GAMMA * b.contact_line1 * np.sin(theta + b.delta1)) * (
-        r1 + r2 + d)
+        2 * b.area + (r1 * b.contact_line1 + r2 * b.contact_line2) * np.sin(theta)
+    )
+    rhs = (
+        uc * np.pi * r1**2 * np.sin(b.delta1) ** 2
+        + GAMMA * b.contact_line1 * np.sin(theta + b.delta1)
+    ) * (r1 + r2 + d)
     np.testing.assert_allclose(lhs, rhs, rtol=1e-7)
     np.testing.assert_allclose(b.area, 2 * b.nn11 + b.nn33, rtol=1e-12)
 
@@ -82,14 +87,23 @@ def test_stable_branch_is_the_larger_volume_one():
     assert s.volume > u.volume and s.delta1 > u.delta1
 
 
-@pytest.mark.parametrize("kwargs, name", [
-    (dict(r1=0.0), "r1"), (dict(r2=-1.0), "r2"), (dict(distance=np.nan), "distance"),
-    (dict(suction=np.inf), "suction"), (dict(surface_tension=0.0), "surface_tension"),
-    (dict(contact_angle=math.radians(90)), "contact_angle"), (dict(contact_angle=-0.1), "contact_angle"),
-    (dict(r1="abc"), "r1"),
-])
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(r1=0.0), "r1"),
+        (dict(r2=-1.0), "r2"),
+        (dict(distance=np.nan), "distance"),
+        (dict(suction=np.inf), "suction"),
+        (dict(surface_tension=0.0), "surface_tension"),
+        (dict(contact_angle=math.radians(90)), "contact_angle"),
+        (dict(contact_angle=-0.1), "contact_angle"),
+        (dict(r1="abc"), "r1"),
+    ],
+)
 def test_invalid_input_raises_value_error_naming_the_parameter(kwargs, name):
-    args = dict(r1=1e-4, r2=1e-4, distance=0.0, suction=1000.0, surface_tension=GAMMA, contact_angle=0.0)
+    args = dict(
+        r1=1e-4, r2=1e-4, distance=0.0, suction=1000.0, surface_tension=GAMMA, contact_angle=0.0
+    )
     args.update(kwargs)
     with pytest.raises(ValueError, match=name):
         capillary.solve(**args)
@@ -105,8 +119,12 @@ def test_profile_spans_the_gap():
 
 @pytest.fixture(scope="module")
 def table(tmp_path_factory):
-    return capillary.BridgeTable(contact_angle=np.radians(10), ratio=(1.0, 1.25), suction_star=(0.5, 200.0),
-                                 cache_dir=tmp_path_factory.mktemp("tables"))
+    return capillary.BridgeTable(
+        contact_angle=np.radians(10),
+        ratio=(1.0, 1.25),
+        suction_star=(0.5, 200.0),
+        cache_dir=tmp_path_factory.mktemp("tables"),
+    )
 
 
 def test_table_error_and_lookups_within_it(table):
@@ -132,10 +150,18 @@ def test_table_error_and_lookups_within_it(table):
 
 
 def test_table_cache_and_fallback(table, tmp_path):
-    t2 = capillary.BridgeTable(contact_angle=table.contact_angle, ratio=(1.0, 1.25), suction_star=(0.5, 200.0),
-                               cache_dir=tmp_path)
-    t3 = capillary.BridgeTable(contact_angle=table.contact_angle, ratio=(1.0, 1.25), suction_star=(0.5, 200.0),
-                               cache_dir=tmp_path)
+    t2 = capillary.BridgeTable(
+        contact_angle=table.contact_angle,
+        ratio=(1.0, 1.25),
+        suction_star=(0.5, 200.0),
+        cache_dir=tmp_path,
+    )
+    t3 = capillary.BridgeTable(
+        contact_angle=table.contact_angle,
+        ratio=(1.0, 1.25),
+        suction_star=(0.5, 200.0),
+        cache_dir=tmp_path,
+    )
     assert not t2.from_cache and t3.from_cache and t3.build_seconds == 0.0
     assert t2.errors == t3.errors
     # Outside the domain (ratio 3): exact fallback, not a zero.
@@ -155,18 +181,42 @@ def test_table_bad_parameters():
 
 
 def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "pendular.cli", "bridge", *args], capture_output=True, text=True)
+    return subprocess.run(
+        [sys.executable, "-m", "pendular.cli", "bridge", *args], capture_output=True, text=True
+    )
 
 
 def test_cli_json_and_plot(tmp_path):
-    out = _cli("--r1", "1.25e-4", "--r2", "1.5e-4", "--distance", "2e-6", "--suction", "4000", "--theta-deg", "10",
-               "--json")
+    out = _cli(
+        "--r1",
+        "1.25e-4",
+        "--r2",
+        "1.5e-4",
+        "--distance",
+        "2e-6",
+        "--suction",
+        "4000",
+        "--theta-deg",
+        "10",
+        "--json",
+    )
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
     b = capillary.solve(1.25e-4, 1.5e-4, 2e-6, 4000.0, GAMMA, math.radians(10))
     assert data["exists"] is True and data["force_N"] == pytest.approx(float(b.force), rel=1e-12)
     png = tmp_path / "bridge.png"
-    out = _cli("--r1", "1e-4", "--r2", "2e-4", "--distance", "5e-6", "--suction", "1000", "--plot", str(png))
+    out = _cli(
+        "--r1",
+        "1e-4",
+        "--r2",
+        "2e-4",
+        "--distance",
+        "5e-6",
+        "--suction",
+        "1000",
+        "--plot",
+        str(png),
+    )
     assert out.returncode == 0, out.stderr
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     bad = _cli("--r1=-1e-4", "--r2", "1e-4", "--distance", "0", "--suction", "1000")
@@ -197,7 +247,9 @@ def test_wide_random_sweep_exists_below_rupture_and_balances():
     assert (b.volume > 0).all() and (b.neck_radius > 0).all()
 
 
-@pytest.mark.parametrize("r2, ustar, theta", [(1.1e-4, 20.0, np.radians(10)), (3e-4, 200.0, 0.6), (1e-4, 1.0, 0.0)])
+@pytest.mark.parametrize(
+    "r2, ustar, theta", [(1.1e-4, 20.0, np.radians(10)), (3e-4, 200.0, 0.6), (1e-4, 1.0, 0.0)]
+)
 def test_near_rupture_precision(r2, ustar, theta):
     """Within eps = 1 - d/d_rupt of rupture the square-root singularity amplifies the
     distance residual; at eps = 1e-6 the default solve must still be within the 1e-6

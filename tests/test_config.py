@@ -1,4 +1,5 @@
 """Experiment config files: units, schema checks, error messages, committed configs."""
+
 import math
 import os
 import sys
@@ -11,7 +12,6 @@ except ImportError:
     sys.modules.setdefault("pendular._core", types.SimpleNamespace(__version__="0"))
 
 import pytest
-
 from pendular.config import SCHEMAS, ConfigError, load_config, parse_quantity, prepare_output_dir
 
 EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
@@ -23,29 +23,39 @@ def write(tmp_path, text, name="exp.toml"):
     return p
 
 
-@pytest.mark.parametrize("text, dim, si", [
-    ("10 kPa", "pressure", 1e4),
-    ("0.25 mm", "length", 0.25e-3),
-    ("10 deg", "angle", math.radians(10)),
-    ("0.073 N/m", "surface_tension", 0.073),
-    ("73 mN/m", "surface_tension", 0.073),
-    ("2500 kg/m^3", "density", 2500.0),
-    ("2.5 g/cm3", "density", 2500.0),
-    ("0.1 1/s", "rate", 0.1),
-    ("0.1 s^-1", "rate", 0.1),
-    ("45 %", "dimensionless", 0.45),
-    ("1e-3", "dimensionless", 1e-3),
-    ("3 um", "length", 3e-6),
-    ("1 bar", "pressure", 1e5),
-])
+@pytest.mark.parametrize(
+    "text, dim, si",
+    [
+        ("10 kPa", "pressure", 1e4),
+        ("0.25 mm", "length", 0.25e-3),
+        ("10 deg", "angle", math.radians(10)),
+        ("0.073 N/m", "surface_tension", 0.073),
+        ("73 mN/m", "surface_tension", 0.073),
+        ("2500 kg/m^3", "density", 2500.0),
+        ("2.5 g/cm3", "density", 2500.0),
+        ("0.1 1/s", "rate", 0.1),
+        ("0.1 s^-1", "rate", 0.1),
+        ("45 %", "dimensionless", 0.45),
+        ("1e-3", "dimensionless", 1e-3),
+        ("3 um", "length", 3e-6),
+        ("1 bar", "pressure", 1e5),
+    ],
+)
 def test_parse_quantity_converts_to_si(text, dim, si):
     # 1e-12 relative: only the float rounding of one multiplication by the prefix.
     assert parse_quantity(text, dim) == pytest.approx(si, rel=1e-12)
 
 
-@pytest.mark.parametrize("text, dim", [("10 m", "pressure"), ("10 kPa", "angle"),
-                                       ("1 s", "rate"), ("5 furlong", "length"),
-                                       ("kPa", "pressure")])
+@pytest.mark.parametrize(
+    "text, dim",
+    [
+        ("10 m", "pressure"),
+        ("10 kPa", "angle"),
+        ("1 s", "rate"),
+        ("5 furlong", "length"),
+        ("kPa", "pressure"),
+    ],
+)
 def test_parse_quantity_rejects_wrong_units(text, dim):
     with pytest.raises(ValueError):
         parse_quantity(text, dim)
@@ -104,45 +114,86 @@ def check_error(tmp_path, text, *fragments):
 
 
 def test_unknown_key_suggests_close_match(tmp_path):
-    check_error(tmp_path, 'experiment = "wet_triaxial"\n[loading]\nlateral_stres = "10 kPa"\n',
-                "lateral_stres", "[loading]", "did you mean 'lateral_stress'")
+    check_error(
+        tmp_path,
+        'experiment = "wet_triaxial"\n[loading]\nlateral_stres = "10 kPa"\n',
+        "lateral_stres",
+        "[loading]",
+        "did you mean 'lateral_stress'",
+    )
 
 
 def test_unknown_section_and_experiment(tmp_path):
-    check_error(tmp_path, 'experiment = "wet_triaxial"\n[packnig]\nn = 3\n', "packnig",
-                "did you mean 'packing'")
-    check_error(tmp_path, 'experiment = "wet_triaxal"\n', "wet_triaxal",
-                "did you mean 'wet_triaxial'")
-    check_error(tmp_path, '[packing]\nn = 3\n', "experiment", "missing")
+    check_error(
+        tmp_path,
+        'experiment = "wet_triaxial"\n[packnig]\nn = 3\n',
+        "packnig",
+        "did you mean 'packing'",
+    )
+    check_error(
+        tmp_path, 'experiment = "wet_triaxal"\n', "wet_triaxal", "did you mean 'wet_triaxial'"
+    )
+    check_error(tmp_path, "[packing]\nn = 3\n", "experiment", "missing")
 
 
 def test_wrong_dimension_names_key_and_expected_unit(tmp_path):
-    check_error(tmp_path, 'experiment = "wet_triaxial"\n[loading]\nlateral_stress = "10 m"\n',
-                "[loading] lateral_stress", "wrong unit", "pressure", "length")
+    check_error(
+        tmp_path,
+        'experiment = "wet_triaxial"\n[loading]\nlateral_stress = "10 m"\n',
+        "[loading] lateral_stress",
+        "wrong unit",
+        "pressure",
+        "length",
+    )
 
 
 def test_wrong_type_and_range(tmp_path):
-    check_error(tmp_path, 'experiment = "wet_triaxial"\n[packing]\nn = 10.5\n',
-                "[packing] n", "integer")
-    check_error(tmp_path, 'experiment = "wet_triaxial"\n[packing]\nn = 1\n',
-                "[packing] n", "out of range")
-    check_error(tmp_path, 'experiment = "wet_triaxial"\n[capillary]\nrule = "contacts"\n',
-                "[capillary] rule", "did you mean 'contact'")
-    check_error(tmp_path, 'experiment = "wet_triaxial"\n[capillary]\nsuctions = []\n',
-                "[capillary] suctions", "non-empty")
-    check_error(tmp_path, 'experiment = "wet_triaxial"\n[capillary]\nsuctions = ["4 kPa", "-1 kPa"]\n',
-                "[capillary] suctions", "item 1", "out of range")
-    check_error(tmp_path, 'experiment = "wet_triaxial"\n[capillary]\noverlap_as_touching = 1\n',
-                "overlap_as_touching", "true or false")
+    check_error(
+        tmp_path, 'experiment = "wet_triaxial"\n[packing]\nn = 10.5\n', "[packing] n", "integer"
+    )
+    check_error(
+        tmp_path, 'experiment = "wet_triaxial"\n[packing]\nn = 1\n', "[packing] n", "out of range"
+    )
+    check_error(
+        tmp_path,
+        'experiment = "wet_triaxial"\n[capillary]\nrule = "contacts"\n',
+        "[capillary] rule",
+        "did you mean 'contact'",
+    )
+    check_error(
+        tmp_path,
+        'experiment = "wet_triaxial"\n[capillary]\nsuctions = []\n',
+        "[capillary] suctions",
+        "non-empty",
+    )
+    check_error(
+        tmp_path,
+        'experiment = "wet_triaxial"\n[capillary]\nsuctions = ["4 kPa", "-1 kPa"]\n',
+        "[capillary] suctions",
+        "item 1",
+        "out of range",
+    )
+    check_error(
+        tmp_path,
+        'experiment = "wet_triaxial"\n[capillary]\noverlap_as_touching = 1\n',
+        "overlap_as_touching",
+        "true or false",
+    )
 
 
 def test_angle_without_unit_gets_a_degree_hint(tmp_path):
-    check_error(tmp_path, 'experiment = "wet_triaxial"\n[material]\nfriction_angle = 20\n',
-                "[material] friction_angle", "out of range", '"20 deg"')
+    check_error(
+        tmp_path,
+        'experiment = "wet_triaxial"\n[material]\nfriction_angle = 20\n',
+        "[material] friction_angle",
+        "out of range",
+        '"20 deg"',
+    )
 
 
 def test_required_value_missing(tmp_path, monkeypatch):
     from pendular import config as C
+
     key = C.Key("needed", "float", "a value the file must give", C.REQUIRED, "length")
     schema = C.Schema("test_required", "test", {"s": {"needed": key}})
     monkeypatch.setitem(C.SCHEMAS, "test_required", schema)
@@ -150,15 +201,27 @@ def test_required_value_missing(tmp_path, monkeypatch):
 
 
 def test_cross_key_checks(tmp_path):
-    check_error(tmp_path, 'experiment = "wet_triaxial"\n[packing]\nd_min = "0.4 mm"\n',
-                "[packing] d_min", "exceeds d_max")
-    check_error(tmp_path, 'experiment = "wet_triaxial"\n[loading]\nstrain_rate = "1 1/s"\n'
-                'inertial_number = 1e-3\n', "strain_rate", "not both")
+    check_error(
+        tmp_path,
+        'experiment = "wet_triaxial"\n[packing]\nd_min = "0.4 mm"\n',
+        "[packing] d_min",
+        "exceeds d_max",
+    )
+    check_error(
+        tmp_path,
+        'experiment = "wet_triaxial"\n[loading]\nstrain_rate = "1 1/s"\ninertial_number = 1e-3\n',
+        "strain_rate",
+        "not both",
+    )
 
 
 def test_quick_section_is_checked_even_without_quick(tmp_path):
-    check_error(tmp_path, 'experiment = "wet_triaxial"\n[quick.packing]\nnn = 3\n',
-                "[quick.packing]", "did you mean 'n'")
+    check_error(
+        tmp_path,
+        'experiment = "wet_triaxial"\n[quick.packing]\nnn = 3\n',
+        "[quick.packing]",
+        "did you mean 'n'",
+    )
 
 
 def test_toml_syntax_error(tmp_path):
@@ -183,6 +246,7 @@ def test_output_folder_checks(tmp_path):
 
 def test_committed_configs_document_every_key():
     import re
+
     for name, schema in SCHEMAS.items():
         if name not in {f.stem for f in EXPERIMENTS.glob("*.toml")}:
             continue  # schemas registered by other tests
@@ -195,6 +259,7 @@ def test_committed_configs_document_every_key():
 
 def test_describe_lists_every_key():
     from pendular.config import describe
+
     md = describe("wet_triaxial")
     assert "`[loading] lateral_stress`" in md and "10000 Pa" in md
     assert md.count("\n| `[") == sum(len(k) for k in SCHEMAS["wet_triaxial"].sections.values())

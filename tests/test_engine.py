@@ -1,11 +1,12 @@
 """Python API of the dry DEM engine: contract names, arrays, errors, experiments, files."""
+
 from __future__ import annotations
 
 import numpy as np
-import pytest
-from hypothesis import given, settings, strategies as st
-
 import pendular
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from pendular import Material, Packing, Simulation
 
 D_MIN, D_MAX = 0.25e-3, 0.30e-3
@@ -41,7 +42,17 @@ def test_contract_names_and_array_shapes():
     assert isinstance(sim.unbalanced_force(), float) and sim.kinetic_energy() >= 0.0
     assert isinstance(sim.packing(), Packing) and len(sim.packing()) == 100
     inter = sim.interactions(active_only=False)
-    for key in ["i", "j", "shift", "branch_m", "gap_m", "force_N", "normal_force_N", "tangential_force_N", "active"]:
+    for key in [
+        "i",
+        "j",
+        "shift",
+        "branch_m",
+        "gap_m",
+        "force_N",
+        "normal_force_N",
+        "tangential_force_N",
+        "active",
+    ]:
         assert key in inter
     assert sim.part_names() == ["contact"]
 
@@ -63,7 +74,10 @@ def test_seed_reproducible():
         (lambda: Packing.from_arrays([[0, 0, 0]], [-1e-4], [1e-3] * 3), "radii"),
         (lambda: Packing.from_arrays([[0, 0, 0]], [0.0], [1e-3] * 3), "radii"),
         (lambda: Packing.from_arrays([[np.inf, 0, 0]], [1e-4], [1e-3] * 3), "centers"),
-        (lambda: Packing.from_arrays([[0, 0, 0], [1e-4, 0, 0]], [1e-4, 1e-4], [1e-3] * 3), "centers"),
+        (
+            lambda: Packing.from_arrays([[0, 0, 0], [1e-4, 0, 0]], [1e-4, 1e-4], [1e-3] * 3),
+            "centers",
+        ),
         (lambda: Packing.from_arrays([[0, 0, 0]], [1e-4], [3e-4, 1e-3, 1e-3]), "cell"),
         (lambda: Packing.from_arrays([[0, 0]], [1e-4], [1e-3] * 3), "centers"),
         (lambda: Material(friction_deg=90.0), "friction_deg"),
@@ -159,8 +173,12 @@ def test_stress_invariant_under_shift_and_reordering(sx, sy, sz, seed):
     ref = Simulation(pk, Material()).stress()
     rng = np.random.default_rng(seed)
     order = rng.permutation(len(pk))
-    moved = Packing.from_arrays(pk.centers[order] + np.array([sx, sy, sz]) * pk.cell, pk.radii[order],
-                                pk.cell, overlap_tolerance=0.5)
+    moved = Packing.from_arrays(
+        pk.centers[order] + np.array([sx, sy, sz]) * pk.cell,
+        pk.radii[order],
+        pk.cell,
+        overlap_tolerance=0.5,
+    )
     s = Simulation(moved, Material()).stress()
     assert np.allclose(s, ref, rtol=0, atol=1e-11 * abs(ref[0, 0]))
 
@@ -204,12 +222,24 @@ def test_save_resume_bit_identical(tmp_path, compressed):
 def test_triaxial_returns_time_series(compressed):
     sim = compressed[0].copy()
     seen = []
-    ts = sim.triaxial(axial_strain=0.01, lateral_stress=10e3, inertial_number=1e-2, record_every=100,
-                      callback=lambda info: seen.append(info["fraction"]))
+    ts = sim.triaxial(
+        axial_strain=0.01,
+        lateral_stress=10e3,
+        inertial_number=1e-2,
+        record_every=100,
+        callback=lambda info: seen.append(info["fraction"]),
+    )
     n = len(ts["step"])
     assert n >= 3 and len(seen) == n - 1
     assert ts["stress_Pa"].shape == (n, 3, 3) and ts["fabric"].shape == (n, 3, 3)
-    for key in ["time_s", "axial_strain", "volumetric_strain", "void_ratio", "coordination", "unbalanced_force"]:
+    for key in [
+        "time_s",
+        "axial_strain",
+        "volumetric_strain",
+        "void_ratio",
+        "coordination",
+        "unbalanced_force",
+    ]:
         assert ts[key].shape == (n,)
     assert ts["axial_strain"][0] == 0.0 and ts["axial_strain"][-1] >= 0.01 - 1e-12
     assert np.all(np.diff(ts["axial_strain"]) > 0)
@@ -233,7 +263,9 @@ def test_callback_stops_and_errors_propagate():
 
 def test_impact_restitution_with_damping():
     r = 1e-4
-    pk = Packing.from_arrays([[0.8e-3, 1e-3, 1e-3], [0.8e-3 + 2 * r + 1e-7, 1e-3, 1e-3]], [r, r], [2e-3] * 3)
+    pk = Packing.from_arrays(
+        [[0.8e-3, 1e-3, 1e-3], [0.8e-3 + 2 * r + 1e-7, 1e-3, 1e-3]], [r, r], [2e-3] * 3
+    )
     for lam in (0.0, 0.2):
         sim = Simulation(pk, Material(), damping=lam, dt_safety=0.02)
         sim.set_velocities([[0.02, 0, 0], [-0.02, 0, 0]])

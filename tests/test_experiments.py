@@ -4,6 +4,7 @@ as suction decreases, trace identity of the two capillary stresses, resume ==
 uninterrupted). The wet experiments need the engine's capillary bridges (wet-DEM issue);
 where the installed build lacks them, the tests check the dry stages and the clear error
 instead, and the wet checks are skipped (the skip says why)."""
+
 from __future__ import annotations
 
 import json
@@ -19,8 +20,8 @@ import pytest
 pendular = pytest.importorskip("pendular._core")  # the compiled engine is required here
 
 import pendular  # noqa: E402
-from pendular import config as C  # noqa: E402
 from pendular import capillary  # noqa: E402
+from pendular import config as C  # noqa: E402
 from pendular.experiments import common as W  # noqa: E402
 from pendular.experiments.runner import Runner, get_experiment  # noqa: E402
 from pendular.io.table import read_table  # noqa: E402
@@ -29,8 +30,9 @@ ROOT = Path(__file__).resolve().parent.parent
 EXPERIMENTS = ROOT / "experiments"
 
 
-def _run(name: str, out: Path, quick: bool = True, resume: bool = False,
-         overrides: dict | None = None):
+def _run(
+    name: str, out: Path, quick: bool = True, resume: bool = False, overrides: dict | None = None
+):
     """Run experiment ``name`` in ``out``; ``overrides`` {(section, key): SI value}."""
     cfg = C.load_config(EXPERIMENTS / f"{name}.toml", quick=quick)
     for (sec, key), v in (overrides or {}).items():
@@ -70,8 +72,9 @@ def test_single_bridge_quick(tmp_path):
     for ucs in cfg.bridge.uc_star:
         m = t["uc_star"] == ucs
         uc = ucs * cfg.bridge.surface_tension / r2
-        d_r = capillary.rupture_distance(r1, r2, uc, cfg.bridge.surface_tension,
-                                         cfg.bridge.contact_angle)
+        d_r = capillary.rupture_distance(
+            r1, r2, uc, cfg.bridge.surface_tension, cfg.bridge.contact_angle
+        )
         assert t["d_star"][m].min() == 0.0
         assert t["d_star"][m].max() == pytest.approx(d_r / r2 * (1 - 1e-4), rel=1e-9)
     # Higher suction, shorter rupture distance (the bridge is smaller).
@@ -82,6 +85,7 @@ def test_single_bridge_quick(tmp_path):
 
 def test_bridge_curve_matches_direct_solve():
     from pendular.experiments.single_bridge import bridge_curve
+
     c = bridge_curve(1e-4, 1.1e-4, 20.0, 0.073, math.radians(10), 5)
     uc = 20.0 * 0.073 / 1.1e-4
     b = capillary.solve(1e-4, 1.1e-4, c["distance_m"], uc, 0.073, math.radians(10))
@@ -109,8 +113,9 @@ def test_critical_state_dry_triaxial(critical_quick):
     # Isotropic state at the target stress and close to the target void ratio: the
     # compaction stops once e <= target, the friction decrements near the end being
     # small, so 0.02 below is generous for 400 spheres.
-    assert t["p_Pa"][prep][-1] == pytest.approx(cfg.loading.lateral_stress,
-                                                rel=2 * cfg.equilibrium.stress_tolerance)
+    assert t["p_Pa"][prep][-1] == pytest.approx(
+        cfg.loading.lateral_stress, rel=2 * cfg.equilibrium.stress_tolerance
+    )
     assert cfg.packing.void_ratio - 0.02 < t["void_ratio"][prep][-1] <= cfg.packing.void_ratio
     # The triaxial reaches its strain; lateral stresses held at 10 kPa past the start-up
     # transient of the servo (5 %: the servo lags a fast quick-run strain rate).
@@ -136,18 +141,28 @@ def test_critical_state_dry_triaxial(critical_quick):
 
 def test_bad_config_fails_before_computing(tmp_path):
     bad = tmp_path / "bad.toml"
-    bad.write_text((EXPERIMENTS / "wet_triaxial.toml").read_text().replace(
-        'lateral_stress = "10 kPa"', 'lateral_stres = "10 kPa"'))
-    r = subprocess.run([sys.executable, "-m", "pendular.cli", "run", str(bad), "--out",
-                        str(tmp_path / "o")], capture_output=True, text=True, timeout=60,
-                       env={**os.environ, "PYTHONPATH": str(Path(pendular.__file__).parents[1])})
+    bad.write_text(
+        (EXPERIMENTS / "wet_triaxial.toml")
+        .read_text()
+        .replace('lateral_stress = "10 kPa"', 'lateral_stres = "10 kPa"')
+    )
+    r = subprocess.run(
+        [sys.executable, "-m", "pendular.cli", "run", str(bad), "--out", str(tmp_path / "o")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env={**os.environ, "PYTHONPATH": str(Path(pendular.__file__).parents[1])},
+    )
     assert r.returncode != 0
     assert "lateral_stres" in r.stderr and "bad.toml" in r.stderr
     assert "did you mean 'lateral_stress'" in r.stderr
     assert not (tmp_path / "o" / "timeseries.csv").exists()
     unit = tmp_path / "unit.toml"
-    unit.write_text((EXPERIMENTS / "isotropic_hydraulic.toml").read_text().replace(
-        'stress = "10 kPa"', 'stress = "10 mm"'))
+    unit.write_text(
+        (EXPERIMENTS / "isotropic_hydraulic.toml")
+        .read_text()
+        .replace('stress = "10 kPa"', 'stress = "10 mm"')
+    )
     with pytest.raises(C.ConfigError, match=r"unit.toml: \[loading\] stress: wrong unit"):
         C.load_config(unit)
 
@@ -162,8 +177,11 @@ def test_isotropic_hydraulic_quick(tmp_path):
     # A ParaView frame at the isotropic state and at each suction's equilibrium, with
     # the bridges from the first suction on; times strictly increasing (no duplicates).
     import xml.etree.ElementTree as ET
-    times = [float(d.get("timestep")) for d in
-             ET.parse(tmp_path / "vtk" / "spheres.pvd").getroot().iter("DataSet")]
+
+    times = [
+        float(d.get("timestep"))
+        for d in ET.parse(tmp_path / "vtk" / "spheres.pvd").getroot().iter("DataSet")
+    ]
     assert len(times) >= 1 + len(cfg.capillary.suctions) and np.all(np.diff(times) > 0)
     bridges = list(ET.parse(tmp_path / "vtk" / "bridges.pvd").getroot().iter("DataSet"))
     assert len(bridges) >= len(cfg.capillary.suctions)
@@ -172,8 +190,9 @@ def test_isotropic_hydraulic_quick(tmp_path):
     assert list(uc) == cfg.capillary.suctions
     # Total stress held at its target on every axis at each equilibrium.
     for a in ("xx", "yy", "zz"):
-        np.testing.assert_allclose(t[f"sigma_{a}_Pa"][eq], cfg.loading.stress,
-                                   rtol=cfg.equilibrium.stress_tolerance)
+        np.testing.assert_allclose(
+            t[f"sigma_{a}_Pa"][eq], cfg.loading.stress, rtol=cfg.equilibrium.stress_tolerance
+        )
     # Sr increases as suction decreases.
     o = np.argsort(uc)
     assert np.all(np.diff(sr[o]) < 0) and np.all(sr > 0)
@@ -233,6 +252,7 @@ def test_wet_triaxial_quick_and_resume(tmp_path, monkeypatch):
                 armed["on"] = False
                 raise KeyboardInterrupt("injected")
         return orig(self, steps)
+
     monkeypatch.setattr(pendular.Simulation, "run", run)
     with pytest.raises(KeyboardInterrupt):
         _run("wet_triaxial", cut)
@@ -254,20 +274,30 @@ def test_vtk_particle_stresses_sum_to_the_sample_stress():
     V = float(np.prod(sim.cell))
     vp = 4 / 3 * np.pi * sim.radii() ** 3
     avg = lambda a: np.einsum("i,ij->j", vp, a.reshape(len(vp), 9)).reshape(3, 3) / V  # noqa: E731
-    for got, part in ((d["stress"], "total"), (d["point_data"]["contact_stress"], "contact"),
-                      (d["point_data"]["capillary_stress"], "capillary")):
+    for got, part in (
+        (d["stress"], "total"),
+        (d["point_data"]["contact_stress"], "contact"),
+        (d["point_data"]["capillary_stress"], "capillary"),
+    ):
         want = sim.stress(part)
         np.testing.assert_allclose(avg(got), want, rtol=0, atol=1e-9 * np.abs(want).max())
     assert len(d["bridges"]["i"]) > 0 and set(d["bridges"]["cell_data"]) >= {
-        "volume", "force", "delta1", "delta2"}
+        "volume",
+        "force",
+        "delta1",
+        "delta2",
+    }
 
 
 def test_isotropic_hydraulic_resume_mid_suction(tmp_path, monkeypatch):
     """Interrupted while re-equilibrating at the first suction (checkpoints every 200
     steps), resumed: the same table as an uninterrupted run (the suction is not imposed
     a second time on the resumed state)."""
-    ov = {("output", "checkpoint_every"): 200, ("output", "vtk_every"): 0,
-          ("output", "figures"): False}
+    ov = {
+        ("output", "checkpoint_every"): 200,
+        ("output", "vtk_every"): 0,
+        ("output", "figures"): False,
+    }
     ref = tmp_path / "ref"
     _run("isotropic_hydraulic", ref, overrides=ov)
     t = read_table(ref / "timeseries.csv")
@@ -284,6 +314,7 @@ def test_isotropic_hydraulic_resume_mid_suction(tmp_path, monkeypatch):
             armed["on"] = False
             raise KeyboardInterrupt("injected")
         return orig(self, steps)
+
     cut = tmp_path / "cut"
     monkeypatch.setattr(pendular.Simulation, "run", run)
     with pytest.raises(KeyboardInterrupt):
@@ -301,15 +332,20 @@ def test_make_report_from_quick_runs(tmp_path, critical_quick):
     and links the figures it copied."""
     import importlib.util
     import shutil
+
     runs = tmp_path / "runs"
     runs.mkdir()
     shutil.copytree(critical_quick, runs / "critical_state")
     _run("single_bridge", runs / "single_bridge")
-    spec = importlib.util.spec_from_file_location("make_report", ROOT / "scripts" / "make_report.py")
+    spec = importlib.util.spec_from_file_location(
+        "make_report", ROOT / "scripts" / "make_report.py"
+    )
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     out = tmp_path / "docs" / "reproduction.md"
-    assert mod.main(["--runs", str(runs), "--out", str(out), "--notes", str(tmp_path / "none")]) == 0
+    assert (
+        mod.main(["--runs", str(runs), "--out", str(out), "--notes", str(tmp_path / "none")]) == 0
+    )
     md = out.read_text()
     assert "| `isotropic_hydraulic` | not run |" in md and "| `single_bridge` | complete |" in md
     assert "| void ratio e at 10 kPa | 0.61 |" in md

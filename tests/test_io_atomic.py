@@ -1,4 +1,5 @@
 """Atomic writes: a failed or killed write leaves the old file whole."""
+
 import os
 import subprocess
 import sys
@@ -12,7 +13,6 @@ except ImportError:
 
 import numpy as np
 import pytest
-
 from pendular.io import atomic
 
 PYTHON_DIR = Path(__file__).resolve().parents[1] / "python"
@@ -28,8 +28,13 @@ def test_write_and_read_back(tmp_path):
     assert (tmp_path / "b.bin").read_bytes() == b"\x00\x01"
     assert np.load(tmp_path / "d.npy").tolist() == [0, 1, 2, 3, 4]
     assert np.load(tmp_path / "e.npz")["a"].sum() == 3
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.txt", "b.bin", "c.json",
-                                                         "d.npy", "e.npz"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "a.txt",
+        "b.bin",
+        "c.json",
+        "d.npy",
+        "e.npz",
+    ]
 
 
 def test_exception_midway_keeps_old_file_and_leaves_no_temp(tmp_path):
@@ -71,8 +76,10 @@ def test_hard_kill_during_write_keeps_old_file(tmp_path):
 
 def test_savefig_png(tmp_path):
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots()
     ax.plot([0, 1], [0, 1])
     atomic.savefig(fig, tmp_path / "f.png")

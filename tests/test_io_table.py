@@ -1,4 +1,5 @@
 """Tidy time-series table: format, exact round trip, refusals, resume truncation."""
+
 import sys
 import types
 
@@ -9,7 +10,6 @@ except ImportError:
 
 import numpy as np
 import pytest
-
 from pendular.io.table import FORMAT_LINE, TimeSeries, read_table, write_table
 
 
@@ -17,8 +17,15 @@ def make(tmp_path):
     ts = TimeSeries(tmp_path / "ts.csv", {"software": "pendular 0.1.0", "config_sha256": "ab12"})
     rng = np.random.default_rng(0)
     for k in range(4):
-        ts.append({"step": k * 10, "time_s": k * 1e-6, "stage": "iso", "p_Pa": rng.normal() * 1e4,
-                   "saturation": 0.1 / 3 * k})
+        ts.append(
+            {
+                "step": k * 10,
+                "time_s": k * 1e-6,
+                "stage": "iso",
+                "p_Pa": rng.normal() * 1e4,
+                "saturation": 0.1 / 3 * k,
+            }
+        )
     ts.append({"step": 40, "stage": "wet", "q_cap_Pa": -12.5})
     ts.flush()
     return ts
@@ -61,9 +68,15 @@ def test_reopen_truncate_matches_uninterrupted(tmp_path):
     ts = TimeSeries.open(tmp_path / "ts.csv")
     assert len(ts) == 5
     ts.truncate(3)
-    ts.append({"step": 30, "time_s": 3e-6, "stage": "iso",
-               "p_Pa": read_table(tmp_path / "ts.csv")["p_Pa"][3],
-               "saturation": 0.1 / 3 * 3})
+    ts.append(
+        {
+            "step": 30,
+            "time_s": 3e-6,
+            "stage": "iso",
+            "p_Pa": read_table(tmp_path / "ts.csv")["p_Pa"][3],
+            "saturation": 0.1 / 3 * 3,
+        }
+    )
     ts.append({"step": 40, "stage": "wet", "q_cap_Pa": -12.5})
     ts.flush()
     assert (tmp_path / "ts.csv").read_text() == full
@@ -78,8 +91,11 @@ def test_truncate_drops_columns_only_later_rows_had(tmp_path):
 
 
 def test_write_table_whole(tmp_path):
-    write_table(tmp_path / "w.csv", {"d_star": np.linspace(0, 1, 3), "uc_star": np.ones(3)},
-                {"software": "x"})
+    write_table(
+        tmp_path / "w.csv",
+        {"d_star": np.linspace(0, 1, 3), "uc_star": np.ones(3)},
+        {"software": "x"},
+    )
     t = read_table(tmp_path / "w.csv")
     assert t["d_star"].tolist() == [0, 0.5, 1] and t.meta["software"] == "x"
     with pytest.raises(ValueError, match="different lengths"):

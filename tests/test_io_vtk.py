@@ -1,4 +1,5 @@
 """VTK XML output, checked by parsing it back with xml.etree (and VTK itself if installed)."""
+
 import base64
 import sys
 import types
@@ -11,7 +12,6 @@ except ImportError:
 
 import numpy as np
 import pytest
-
 from pendular.io import vtk as V
 
 _DTYPES = {"Float64": "<f8", "Float32": "<f4", "Int64": "<i8", "Int32": "<i4", "UInt8": "u1"}
@@ -50,9 +50,17 @@ def test_spheres_vtu(tmp_path, system, encoding):
     x, r, L = system
     v = np.arange(18.0).reshape(6, 3)
     s = np.arange(54.0).reshape(6, 3, 3)
-    V.write_spheres_vtu(tmp_path / "s.vtu", x, r, cell=L, velocity=v, stress=s,
-                        contact_force_norm=r * 2, point_data={"id": np.arange(6)},
-                        encoding=encoding)
+    V.write_spheres_vtu(
+        tmp_path / "s.vtu",
+        x,
+        r,
+        cell=L,
+        velocity=v,
+        stress=s,
+        contact_force_norm=r * 2,
+        point_data={"id": np.arange(6)},
+        encoding=encoding,
+    )
     root = ET.parse(tmp_path / "s.vtu").getroot()
     assert root.get("type") == "UnstructuredGrid"
     piece = root.find("UnstructuredGrid/Piece")
@@ -74,9 +82,16 @@ def test_pairs_split_across_the_box(tmp_path, encoding):
     x = np.array([[0.05, 0.5, 0.5], [0.95, 0.5, 0.5], [0.3, 0.5, 0.5], [0.4, 0.5, 0.5]])
     i, j = np.array([0, 2]), np.array([1, 3])
     shift = np.array([[-1, 0, 0], [0, 0, 0]])  # pair 0: j's image at x = -0.05
-    V.write_pairs_vtp(tmp_path / "b.vtp", x, L, i, j, shift,
-                      cell_data={"volume": [1e-12, 2e-12], "force": [[1, 2, 3], [4, 5, 6]]},
-                      encoding=encoding)
+    V.write_pairs_vtp(
+        tmp_path / "b.vtp",
+        x,
+        L,
+        i,
+        j,
+        shift,
+        cell_data={"volume": [1e-12, 2e-12], "force": [[1, 2, 3], [4, 5, 6]]},
+        encoding=encoding,
+    )
     root = ET.parse(tmp_path / "b.vtp").getroot()
     piece = root.find("PolyData/Piece")
     assert piece.get("NumberOfLines") == "3"  # pair 0 in two halves, pair 1 whole
@@ -87,7 +102,7 @@ def test_pairs_split_across_the_box(tmp_path, encoding):
     pts = read_array(piece.find("Points/DataArray"))
     # Each half starts at its own real sphere and spans half the 0.1 m branch vector;
     # atol 1e-15 m: rounding of 0.95 - 1 + 0.05 in the branch vector.
-    want = [x[0], [0.0, .5, .5], x[1], [1.0, .5, .5], x[2], x[3]]
+    want = [x[0], [0.0, 0.5, 0.5], x[1], [1.0, 0.5, 0.5], x[2], x[3]]
     np.testing.assert_allclose(pts, want, rtol=0, atol=1e-15)
     seg = pts.reshape(-1, 2, 3)
     assert np.all(np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1) < 0.5)  # no box-long line
@@ -120,8 +135,12 @@ def test_bad_inputs():
 def test_series_and_pvd(tmp_path, system):
     x, r, L = system
     ser = V.VtkSeries(tmp_path / "vtk")
-    pairs = {"i": [0, 1], "j": [2, 3], "shift": np.zeros((2, 3)),
-             "cell_data": {"volume": [1.0, 2.0]}}
+    pairs = {
+        "i": [0, 1],
+        "j": [2, 3],
+        "shift": np.zeros((2, 3)),
+        "cell_data": {"volume": [1.0, 2.0]},
+    }
     for k in range(3):
         ser.frame(k, k * 0.5, x, r, L * (1 + 0.01 * k), bridges=pairs)
     root = ET.parse(tmp_path / "vtk" / "spheres.pvd").getroot()
@@ -143,11 +162,20 @@ def test_series_and_pvd(tmp_path, system):
 def test_vtk_library_reads_our_files(tmp_path, system):
     vtk = pytest.importorskip("vtk")  # optional cross-check with the real reader
     from vtk.util.numpy_support import vtk_to_numpy
+
     x, r, L = system
     for enc in ("ascii", "binary"):
         V.write_spheres_vtu(tmp_path / f"s{enc}.vtu", x, r, cell=L, velocity=x, encoding=enc)
-        V.write_pairs_vtp(tmp_path / f"b{enc}.vtp", x, L, [0, 5], [1, 0],
-                          [[0, 0, 0], [1, 1, 0]], cell_data={"volume": [1.0, 2.0]}, encoding=enc)
+        V.write_pairs_vtp(
+            tmp_path / f"b{enc}.vtp",
+            x,
+            L,
+            [0, 5],
+            [1, 0],
+            [[0, 0, 0], [1, 1, 0]],
+            cell_data={"volume": [1.0, 2.0]},
+            encoding=enc,
+        )
         rd = vtk.vtkXMLUnstructuredGridReader()
         rd.SetFileName(str(tmp_path / f"s{enc}.vtu"))
         rd.Update()
@@ -178,4 +206,6 @@ def test_segments_property_random_pairs():
     want = np.where(half[:, None] == 0, l[pair], np.where(half[:, None] == 1, 0.5, -0.5) * l[pair])
     # 1e-12 m: rounding of the wrap (coordinates of order 1 m).
     np.testing.assert_allclose(seg[:, 1] - seg[:, 0], want, rtol=0, atol=1e-12)
-    assert np.all(np.bincount(pair, minlength=200) == np.where(np.isin(np.arange(200), pair[half == 0]), 1, 2))
+    assert np.all(
+        np.bincount(pair, minlength=200) == np.where(np.isin(np.arange(200), pair[half == 0]), 1, 2)
+    )

@@ -1,4 +1,5 @@
 """The benchmark packings shared by pendular, YADE and LIGGGHTS (benchmarks/packings)."""
+
 from __future__ import annotations
 
 import os
@@ -9,17 +10,21 @@ import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "benchmarks", "packings"))
-from packing_io import PackingError, Packing, read_packing, tile, write_packing  # noqa: E402
+from packing_io import Packing, PackingError, read_packing, tile, write_packing  # noqa: E402
 
 N1000 = os.path.join(ROOT, "benchmarks", "packings", "table1_N1000.csv")
 
 
 def test_round_trip_is_exact(tmp_path):
     rng = np.random.default_rng(7)
-    p = Packing((1e-3, 2e-3, 3e-3), rng.random((5, 3)) * 1e-3, 1e-4 * (1 + rng.random(5)), {"seed": "7"})
+    p = Packing(
+        (1e-3, 2e-3, 3e-3), rng.random((5, 3)) * 1e-3, 1e-4 * (1 + rng.random(5)), {"seed": "7"}
+    )
     write_packing(tmp_path / "p.csv", p)
     q = read_packing(tmp_path / "p.csv")
-    assert q.cell == p.cell and q.centres == p.centres and q.radii == p.radii  # %.17g round-trips doubles
+    assert (
+        q.cell == p.cell and q.centres == p.centres and q.radii == p.radii
+    )  # %.17g round-trips doubles
     assert q.meta["seed"] == "7"
     assert os.listdir(tmp_path) == ["p.csv"]  # the temporary file was renamed
 
@@ -34,7 +39,9 @@ def test_tiling_is_a_periodic_image():
     n = len(p)
     i = 17
     k = ((1 * 2 + 0) * 2 + 1) * n + i
-    assert t.centres[k] == pytest.approx((p.centres[i][0] + p.cell[0], p.centres[i][1], p.centres[i][2] + p.cell[2]))
+    assert t.centres[k] == pytest.approx(
+        (p.centres[i][0] + p.cell[0], p.centres[i][1], p.centres[i][2] + p.cell[2])
+    )
 
 
 def test_committed_packing_is_table1():
@@ -57,14 +64,17 @@ def test_committed_packing_is_table1():
     assert 2.0 < contacts / len(p) < 4.0  # coordination 4-8 for a dense frictional packing
 
 
-@pytest.mark.parametrize("text, match", [
-    ("# wrong\n", "first line"),
-    ("# pendular-packing v1\nx_m,y_m,z_m,radius_m\n0,0,0,1\n", "cell"),
-    ("# pendular-packing v1\n# cell 1 1 1\nx,y,z,r\n", "column line"),
-    ("# pendular-packing v1\n# cell 1 1 1\nx_m,y_m,z_m,radius_m\n0,0,0\n", "4 comma-separated"),
-    ("# pendular-packing v1\n# cell 1 1 1\nx_m,y_m,z_m,radius_m\n0,0,0,-1\n", "radius"),
-    ("# pendular-packing v1\n# cell 1 0 1\nx_m,y_m,z_m,radius_m\n", "cell"),
-])
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("# wrong\n", "first line"),
+        ("# pendular-packing v1\nx_m,y_m,z_m,radius_m\n0,0,0,1\n", "cell"),
+        ("# pendular-packing v1\n# cell 1 1 1\nx,y,z,r\n", "column line"),
+        ("# pendular-packing v1\n# cell 1 1 1\nx_m,y_m,z_m,radius_m\n0,0,0\n", "4 comma-separated"),
+        ("# pendular-packing v1\n# cell 1 1 1\nx_m,y_m,z_m,radius_m\n0,0,0,-1\n", "radius"),
+        ("# pendular-packing v1\n# cell 1 0 1\nx_m,y_m,z_m,radius_m\n", "cell"),
+    ],
+)
 def test_bad_files_are_rejected(tmp_path, text, match):
     f = tmp_path / "bad.csv"
     f.write_text(text)

@@ -1,4 +1,5 @@
 """Figures fig04-fig12 from synthetic tidy tables: each is written, is a PNG, is not empty."""
+
 import sys
 import types
 
@@ -9,7 +10,6 @@ except ImportError:
 
 import numpy as np
 import pytest
-
 from pendular import plots
 from pendular import quantities as Q
 from pendular.io.table import TimeSeries, read_table
@@ -25,14 +25,20 @@ def hydraulic_table(anisotropy: float):
     V = 1e-8
     sr = 0.05 * (1e3 / uc) ** 0.7
     ax = np.diag([-0.5, 1.0, -0.5])
-    t = {"suction_Pa": uc, "saturation": sr, "volume_m3": np.full(uc.size, V),
-         "surface_tension_N_per_m": np.full(uc.size, GAMMA)}
+    t = {
+        "suction_Pa": uc,
+        "saturation": sr,
+        "volume_m3": np.full(uc.size, V),
+        "surface_tension_N_per_m": np.full(uc.size, GAMMA),
+    }
     for k, scale in [("vw", 1e-12), ("ssw", 3e-14), ("snw", 4e-9), ("gamma", 2e-9)]:
         m = scale * (1 + 10 * sr)
         aniso = 0 if k in ("vw", "snw") else anisotropy
         T = m[:, None, None] * (np.eye(3) + aniso * ax)
         t.update(Q.flatten_tensor(f"mu_{k}", T))
-    t.update(Q.flatten_tensor("fabric", np.tile(np.eye(3) / 3 + anisotropy * ax / 3, (uc.size, 1, 1))))
+    t.update(
+        Q.flatten_tensor("fabric", np.tile(np.eye(3) / 3 + anisotropy * ax / 3, (uc.size, 1, 1)))
+    )
     Q.add_tensor_scalars(t)
     Q.add_capillary_contributions(t, GAMMA)
     t["p_cap_Pa"] = sum(t[f"p_cap_{k}_Pa"] for k in ("vw", "ssw", "snw", "gamma"))
@@ -43,10 +49,15 @@ def hydraulic_table(anisotropy: float):
 
 def triaxial_table(uc):
     ea = np.linspace(0, 0.3, 40)
-    t = {"axial_strain": ea, "suction_Pa": np.full(ea.size, uc),
-         "q_Pa": 2e4 * ea / (0.02 + ea), "volumetric_strain": 0.01 * ea - 0.2 * ea ** 2,
-         "p_cap_Pa": np.full(ea.size, -500.0), "q_cap_Pa": -100 * np.sin(10 * ea),
-         "saturation": 0.03 + 0.005 * ea}
+    t = {
+        "axial_strain": ea,
+        "suction_Pa": np.full(ea.size, uc),
+        "q_Pa": 2e4 * ea / (0.02 + ea),
+        "volumetric_strain": 0.01 * ea - 0.2 * ea**2,
+        "p_cap_Pa": np.full(ea.size, -500.0),
+        "q_cap_Pa": -100 * np.sin(10 * ea),
+        "saturation": 0.03 + 0.005 * ea,
+    }
     for name, amp in [("F", 0.1), ("ssw_m3", 0.12), ("snw_m2", 0.01), ("gamma_m2", 0.3)]:
         t[f"m_{name}"] = np.full(ea.size, 1.0 / 3 if name == "F" else 1e-9)
         t[f"t_{name}"] = t[f"m_{name}"] * amp * np.tanh(20 * ea)
@@ -59,11 +70,17 @@ def check_png(path):
     assert len(data) > 20_000  # a drawn figure with axes, curves and labels, not a blank
 
 
-@pytest.mark.parametrize("name, make", [
-    ("fig04", lambda: hydraulic_table(0.0)), ("fig05", lambda: hydraulic_table(0.0)),
-    ("fig06", lambda: hydraulic_table(0.2)), ("fig07", lambda: hydraulic_table(0.2)),
-    ("fig09", lambda: hydraulic_table(0.2)), ("fig10", lambda: hydraulic_table(0.2)),
-])
+@pytest.mark.parametrize(
+    "name, make",
+    [
+        ("fig04", lambda: hydraulic_table(0.0)),
+        ("fig05", lambda: hydraulic_table(0.0)),
+        ("fig06", lambda: hydraulic_table(0.2)),
+        ("fig07", lambda: hydraulic_table(0.2)),
+        ("fig09", lambda: hydraulic_table(0.2)),
+        ("fig10", lambda: hydraulic_table(0.2)),
+    ],
+)
 def test_hydraulic_figures(tmp_path, name, make):
     out = plots.FIGURES[name](make(), tmp_path / f"{name}.png")
     check_png(out)
@@ -84,7 +101,7 @@ def test_fig05_computes_terms_from_a_table_read_back(tmp_path):
 def test_fig08_single_bridge(tmp_path):
     rows = {"uc_star": [], "d_star": [], "m_snw_m2": [], "t_snw_m2": [], "radius_ratio": []}
     for u in (2.0, 20.0, 200.0):
-        d = np.linspace(0, 0.3 / u ** 0.3, 15)
+        d = np.linspace(0, 0.3 / u**0.3, 15)
         rows["uc_star"] += [u] * d.size
         rows["d_star"] += d.tolist()
         rows["m_snw_m2"] += [1e-8] * d.size
@@ -96,8 +113,11 @@ def test_fig08_single_bridge(tmp_path):
 def test_fig09_with_per_bridge_data(tmp_path):
     rng = np.random.default_rng(0)
     uc = np.repeat([4e3, 40e3], 200)
-    bridges = {"suction_Pa": uc, "m_snw_m2": np.full(uc.size, 1e-9),
-               "t_snw_m2": rng.normal(0, 3e-10, uc.size)}
+    bridges = {
+        "suction_Pa": uc,
+        "m_snw_m2": np.full(uc.size, 1e-9),
+        "t_snw_m2": rng.normal(0, 3e-10, uc.size),
+    }
     check_png(plots.fig09(hydraulic_table(0.2), tmp_path / "fig09.png", bridges=bridges))
 
 
@@ -105,8 +125,10 @@ def test_fig09_with_per_bridge_data(tmp_path):
 def test_triaxial_figures_dict_and_single_table(tmp_path, name):
     tables = {"$u_c$ = 4 kPa": triaxial_table(4e3), "$u_c$ = 40 kPa": triaxial_table(40e3)}
     check_png(plots.FIGURES[name](tables, tmp_path / f"{name}.png"))
-    both = {k: np.concatenate([triaxial_table(4e3)[k], triaxial_table(40e3)[k]])
-            for k in triaxial_table(4e3)}
+    both = {
+        k: np.concatenate([triaxial_table(4e3)[k], triaxial_table(40e3)[k]])
+        for k in triaxial_table(4e3)
+    }
     assert len(plots.split_by(both)) == 2
     check_png(plots.FIGURES[name](both, tmp_path / f"{name}_single.png"))
 

@@ -1,4 +1,5 @@
 """Progress bar: drawn with an ETA on a terminal, silent otherwise, final line always."""
+
 import io
 import sys
 import types
@@ -9,7 +10,6 @@ except ImportError:
     sys.modules.setdefault("pendular._core", types.SimpleNamespace(__version__="0"))
 
 import pytest
-
 from pendular.progress import Progress
 
 
@@ -54,6 +54,6 @@ def test_unknown_total_and_bad_total():
     p.set(3.5)
     p.close()
     p.close()  # once only
-    assert f.getvalue() .count("\n") == 1 and f.getvalue().startswith("run: 3.5 step")
+    assert f.getvalue().count("\n") == 1 and f.getvalue().startswith("run: 3.5 step")
     with pytest.raises(ValueError, match="total"):
         Progress(0)

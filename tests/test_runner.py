@@ -1,5 +1,6 @@
 """The staged runner: layout, checkpoints, and resume == uninterrupted, with a fake,
 deterministic simulation (a seeded random walk) that has save/load."""
+
 import json
 import os
 import subprocess
@@ -14,7 +15,6 @@ except ImportError:
 
 import numpy as np
 import pytest
-
 from pendular import config as C
 from pendular.experiments.runner import Experiment, Runner, get_experiment
 from pendular.io.table import read_table
@@ -22,16 +22,27 @@ from pendular.io.table import read_table
 HERE = Path(__file__).resolve().parent
 # The child processes below import pendular from where this process found it.
 import pendular as _pendular  # noqa: E402
+
 PENDULAR_ROOT = str(Path(_pendular.__file__).resolve().parent.parent)
 
 # A test experiment schema: a packing seed, a list of "suctions", and the output section.
-C.SCHEMAS.setdefault("fake_walk", C.Schema("fake_walk", "test only", {
-    "packing": {"seed": C.Key("seed", "int", "seed", 1, lo=0),
-                "n": C.Key("n", "int", "walkers", 4, lo=1)},
-    "capillary": {"suctions": C.Key("suctions", "floats", "levels", [1e3, 2e3, 4e3],
-                                    "pressure", lo=0)},
-    "output": C._output("fake_walk"),
-}))
+C.SCHEMAS.setdefault(
+    "fake_walk",
+    C.Schema(
+        "fake_walk",
+        "test only",
+        {
+            "packing": {
+                "seed": C.Key("seed", "int", "seed", 1, lo=0),
+                "n": C.Key("n", "int", "walkers", 4, lo=1),
+            },
+            "capillary": {
+                "suctions": C.Key("suctions", "floats", "levels", [1e3, 2e3, 4e3], "pressure", lo=0)
+            },
+            "output": C._output("fake_walk"),
+        },
+    ),
+)
 
 
 class FakeSim:
@@ -53,8 +64,15 @@ class FakeSim:
 
     def save(self, path):
         with open(path, "w") as f:
-            json.dump({"rng": self.rng.bit_generator.state, "x": self.x.tolist(),
-                       "step": self.step, "level": self.level}, f)
+            json.dump(
+                {
+                    "rng": self.rng.bit_generator.state,
+                    "x": self.x.tolist(),
+                    "step": self.step,
+                    "level": self.level,
+                },
+                f,
+            )
 
     @classmethod
     def load(cls, path):
@@ -68,8 +86,8 @@ class FakeSim:
 
 class FakeWalk(Experiment):
     name = "fake_walk"
-    fail_at = None   # inject an interruption at this step
-    kill_at = None   # hard-kill the process (no cleanup) at this step
+    fail_at = None  # inject an interruption at this step
+    kill_at = None  # hard-kill the process (no cleanup) at this step
 
     def stages(self):
         return ["prepare", "hydraulic"]
@@ -103,9 +121,14 @@ class FakeWalk(Experiment):
             end = ctx.state.setdefault("end", sim.step + 30)
             while sim.step < end:
                 self._run(sim, 10)
-                ctx.record({"step": sim.step, "suction_Pa": levels[k],
-                            "q_Pa": float(sim.x[:, 1].mean()),
-                            "saturation": float(abs(sim.x[:, 2].mean()) / 100)})
+                ctx.record(
+                    {
+                        "step": sim.step,
+                        "suction_Pa": levels[k],
+                        "q_Pa": float(sim.x[:, 1].mean()),
+                        "saturation": float(abs(sim.x[:, 2].mean()) / 100),
+                    }
+                )
                 ctx.tick(sim, sim.step)
             k += 1
             ctx.state["k"] = k
@@ -113,8 +136,12 @@ class FakeWalk(Experiment):
         assert ctx.load_snapshot("prepared").step == 100
 
     def vtk_data(self, sim):
-        return {"time": sim.step * 1e-6, "centers": np.mod(sim.x, 10), "radii": np.ones(len(sim.x)),
-                "cell": [10.0, 10.0, 10.0]}
+        return {
+            "time": sim.step * 1e-6,
+            "centers": np.mod(sim.x, 10),
+            "radii": np.ones(len(sim.x)),
+            "cell": [10.0, 10.0, 10.0],
+        }
 
     def finish(self, sim, ctx):
         t = ctx.table()
@@ -145,17 +172,24 @@ def run(tmp_path, out, resume=False, fail_at=None):
 
 def snapshot(folder):
     """Everything that must not depend on interruptions: table, final state, VTK."""
-    files = {"timeseries.csv", "final.sim"} | {
-        f"vtk/{p.name}" for p in (folder / "vtk").iterdir()}
+    files = {"timeseries.csv", "final.sim"} | {f"vtk/{p.name}" for p in (folder / "vtk").iterdir()}
     return {f: (folder / f).read_bytes() for f in files}
 
 
 def test_layout(tmp_path):
     sim = run(tmp_path, "a")
     out = tmp_path / "a"
-    for f in ["config.toml", "config.resolved.toml", "version.txt", "timeseries.csv",
-              "final.sim", "run.json", "state/checkpoint.json", "vtk/spheres.pvd",
-              "finished.txt"]:
+    for f in [
+        "config.toml",
+        "config.resolved.toml",
+        "version.txt",
+        "timeseries.csv",
+        "final.sim",
+        "run.json",
+        "state/checkpoint.json",
+        "vtk/spheres.pvd",
+        "finished.txt",
+    ]:
         assert (out / f).exists(), f
     assert sim.step == 190
     t = read_table(out / "timeseries.csv")
@@ -183,12 +217,14 @@ def test_hard_kill_then_resume(tmp_path):
     """The process dies without any cleanup (os._exit) mid-stage: the files left are the
     last checkpoint's, and a resume reproduces the uninterrupted run byte for byte."""
     run(tmp_path, "ref")
-    code = (f"import sys; sys.path.insert(0, {str(HERE)!r}); sys.path.insert(0, "
-            f"{PENDULAR_ROOT!r})\n"
-            "import test_runner as T\nfrom pathlib import Path\n"
-            f"tmp = Path({str(tmp_path)!r})\n"
-            "exp = T.FakeWalk(T.make_config(tmp)); exp.kill_at = 143\n"
-            "T.Runner(exp, tmp / 'killed', quiet=True, argv=['t']).run()\n")
+    code = (
+        f"import sys; sys.path.insert(0, {str(HERE)!r}); sys.path.insert(0, "
+        f"{PENDULAR_ROOT!r})\n"
+        "import test_runner as T\nfrom pathlib import Path\n"
+        f"tmp = Path({str(tmp_path)!r})\n"
+        "exp = T.FakeWalk(T.make_config(tmp)); exp.kill_at = 143\n"
+        "T.Runner(exp, tmp / 'killed', quiet=True, argv=['t']).run()\n"
+    )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 17, r.stderr
     marker = json.loads((tmp_path / "killed" / "state" / "checkpoint.json").read_text())
@@ -231,11 +267,13 @@ def test_rerun_after_death_before_first_checkpoint(tmp_path):
     p = tmp_path / "late.toml"
     p.write_text(CONFIG.replace("checkpoint_every = 25", "checkpoint_every = 0"))
     Runner(FakeWalk(C.load_config(p)), tmp_path / "ref", quiet=True, argv=["t"]).run()
-    code = (f"import sys; sys.path.insert(0, {str(HERE)!r}); sys.path.insert(0, "
-            f"{PENDULAR_ROOT!r})\n"
-            "import test_runner as T\nfrom pathlib import Path\nfrom pendular import config as C\n"
-            f"exp = T.FakeWalk(C.load_config({str(p)!r})); exp.kill_at = 90\n"
-            f"T.Runner(exp, Path({str(tmp_path / 'dead')!r}), quiet=True, argv=['t']).run()\n")
+    code = (
+        f"import sys; sys.path.insert(0, {str(HERE)!r}); sys.path.insert(0, "
+        f"{PENDULAR_ROOT!r})\n"
+        "import test_runner as T\nfrom pathlib import Path\nfrom pendular import config as C\n"
+        f"exp = T.FakeWalk(C.load_config({str(p)!r})); exp.kill_at = 90\n"
+        f"T.Runner(exp, Path({str(tmp_path / 'dead')!r}), quiet=True, argv=['t']).run()\n"
+    )
     for resume in (False, True):
         r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
         assert r.returncode == 17, r.stderr
@@ -244,14 +282,18 @@ def test_rerun_after_death_before_first_checkpoint(tmp_path):
         Runner(FakeWalk(C.load_config(p)), tmp_path / "dead", resume=resume, quiet=True).run()
         assert snapshot(tmp_path / "dead") == snapshot(tmp_path / "ref")
         import shutil
+
         shutil.rmtree(tmp_path / "dead")
 
 
 def test_run_command_end_to_end(tmp_path, monkeypatch):
     import argparse
+
     from pendular.experiments import runner as R
-    monkeypatch.setitem(sys.modules, "pendular.experiments.fake_walk",
-                        types.SimpleNamespace(EXPERIMENT=FakeWalk))
+
+    monkeypatch.setitem(
+        sys.modules, "pendular.experiments.fake_walk", types.SimpleNamespace(EXPERIMENT=FakeWalk)
+    )
     parser = R.add_run_arguments(argparse.ArgumentParser())
     (tmp_path / "fake.toml").write_text(CONFIG)
     args = parser.parse_args([str(tmp_path / "fake.toml"), "--out", str(tmp_path / "o"), "--quiet"])

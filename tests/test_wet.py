@@ -1,15 +1,17 @@
 """Python API of the wet engine: pendular.capillary_state, CapillaryState, and the
 suction of a Simulation (contract names, arrays, identities, errors, files)."""
+
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
-import pytest
-from hypothesis import given, settings, strategies as st
-
 import pendular
-from pendular import Material, Packing, Simulation, capillary, quantities as Q
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from pendular import Material, Packing, Simulation, capillary
+from pendular import quantities as Q
 
 D_MIN, D_MAX = 0.25e-3, 0.30e-3
 THETA = np.radians(10)
@@ -28,8 +30,9 @@ def cache(tmp_path_factory):
 
 
 def test_contract_names_shapes_and_units(loose):
-    st_ = pendular.capillary_state(loose, suction=4e3, surface_tension=0.073,
-                                   contact_angle=THETA, rule="equilibrium")
+    st_ = pendular.capillary_state(
+        loose, suction=4e3, surface_tension=0.073, contact_angle=THETA, rule="equilibrium"
+    )
     assert isinstance(st_, pendular.CapillaryState)
     assert st_.n_bridges > 200 and st_.n_bridges == st_.n_contact_bridges + st_.n_distant_bridges
     for name in ("mu_vw", "mu_ssw", "mu_snw", "mu_gamma", "sigma_cap", "sigma_cap_dem", "fabric"):
@@ -38,15 +41,33 @@ def test_contract_names_shapes_and_units(loose):
     assert st_.overlap == "zero" and st_.rule == "equilibrium" and st_.exact
     assert st_.sigma_cont is None and st_.sigma is None
     # Vw I (to rounding); Sr = Vw / V_void; liquid volume is the sum of the bridge volumes.
-    assert np.allclose(st_.mu_vw, st_.liquid_volume * np.eye(3), rtol=0, atol=1e-14 * st_.liquid_volume)
+    assert np.allclose(
+        st_.mu_vw, st_.liquid_volume * np.eye(3), rtol=0, atol=1e-14 * st_.liquid_volume
+    )
     assert st_.saturation == pytest.approx(st_.liquid_volume / st_.void_volume, rel=1e-15)
     assert st_.liquid_volume == pytest.approx(st_.bridges["volume"].sum(), rel=1e-12)
     assert st_.void_volume == pytest.approx(np.prod(loose.cell) - loose.solid_volume(), rel=1e-12)
     b = st_.bridges
     n = st_.n_bridges
-    for k in ("i", "j", "gap", "distance", "delta1", "delta2", "volume", "force", "area",
-              "wetted_area1", "wetted_area2", "contact_line1", "contact_line2", "nn11",
-              "nn33", "neck_radius", "at_contact"):
+    for k in (
+        "i",
+        "j",
+        "gap",
+        "distance",
+        "delta1",
+        "delta2",
+        "volume",
+        "force",
+        "area",
+        "wetted_area1",
+        "wetted_area2",
+        "contact_line1",
+        "contact_line2",
+        "nn11",
+        "nn33",
+        "neck_radius",
+        "at_contact",
+    ):
         assert b[k].shape == (n,), k
     assert b["shift"].shape == (n, 3) and b["branch"].shape == (n, 3)
     assert np.all(b["i"] < b["j"]) and np.all(b["force"] > 0) and np.all(b["gap"] > 0)
@@ -76,23 +97,38 @@ def test_row_uses_registered_names(loose):
     s = pendular.capillary_state(loose, 4e3, 0.073, THETA)
     row = s.row()
     Q.check_names(row)
-    for k in ("p_cap_Pa", "q_cap_Pa", "p_cap_dem_Pa", "m_ssw_m3", "t_snw_m2", "saturation",
-              "p_bishop_Pa", "p_cap_vw_Pa", "p_cap_gamma_Pa", "liquid_volume_m3",
-              "overlap_rule", "n_contact_bridges", "mu_ssw_yy_m3"):
+    for k in (
+        "p_cap_Pa",
+        "q_cap_Pa",
+        "p_cap_dem_Pa",
+        "m_ssw_m3",
+        "t_snw_m2",
+        "saturation",
+        "p_bishop_Pa",
+        "p_cap_vw_Pa",
+        "p_cap_gamma_Pa",
+        "liquid_volume_m3",
+        "overlap_rule",
+        "n_contact_bridges",
+        "mu_ssw_yy_m3",
+    ):
         assert k in row, k
     parts = sum(row[f"p_cap_{k}_Pa"] for k in ("vw", "ssw", "snw", "gamma"))
     assert parts == pytest.approx(row["p_cap_Pa"], rel=1e-12)
     assert row["overlap_rule"] == "zero"
 
 
-@pytest.mark.parametrize("kwargs, name", [
-    (dict(suction=-1.0), "suction"),
-    (dict(suction=float("nan")), "suction"),
-    (dict(surface_tension=0.0), "surface_tension"),
-    (dict(contact_angle=2.0), "contact_angle"),
-    (dict(rule="touching"), "rule"),
-    (dict(overlap="none"), "overlap"),
-])
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(suction=-1.0), "suction"),
+        (dict(suction=float("nan")), "suction"),
+        (dict(surface_tension=0.0), "surface_tension"),
+        (dict(contact_angle=2.0), "contact_angle"),
+        (dict(rule="touching"), "rule"),
+        (dict(overlap="none"), "overlap"),
+    ],
+)
 def test_bad_input_names_the_parameter(loose, kwargs, name):
     args = dict(suction=4e3, surface_tension=0.073, contact_angle=THETA, rule="equilibrium")
     args.update(kwargs)
@@ -113,10 +149,14 @@ def test_rules_and_overlap_conventions():
     assert co.n_bridges == co.n_contact_bridges == eq.n_contact_bridges == eq.n_contacts > 0
     assert eq.n_distant_bridges > 0 and co.n_distant_bridges == 0
     assert np.all(co.bridges["distance"] == 0.0) and np.all(co.bridges["gap"] <= 0)
-    assert geo.overlap == "geometric" and np.all(geo.bridges["distance"][geo.bridges["at_contact"]] < 0)
+    assert geo.overlap == "geometric" and np.all(
+        geo.bridges["distance"][geo.bridges["at_contact"]] < 0
+    )
     # Lenses counted in the void volume.
     assert eq.overlap_volume > 0
-    assert eq.void_volume == pytest.approx(eq.volume - eq.solid_volume + eq.overlap_volume, rel=1e-14)
+    assert eq.void_volume == pytest.approx(
+        eq.volume - eq.solid_volume + eq.overlap_volume, rel=1e-14
+    )
     # 'zero': contact bridges enter sigma_cap with R1+R2 but sigma_cap_dem with |l|.
     res = abs(np.trace(eq.sigma_cap) - np.trace(eq.sigma_cap_dem)) / abs(np.trace(eq.sigma_cap_dem))
     assert 0 < res <= eq.max_overlap_ratio
@@ -128,7 +168,9 @@ def test_table_option_agrees_with_exact(loose, cache):
     assert not b.exact and a.n_bridges == b.n_bridges
     # Table force and volume within 5e-4 relative (measured at build).
     assert b.saturation == pytest.approx(a.saturation, rel=5e-4)
-    assert np.allclose(b.sigma_cap_dem, a.sigma_cap_dem, rtol=0, atol=5e-4 * np.abs(a.sigma_cap_dem).max())
+    assert np.allclose(
+        b.sigma_cap_dem, a.sigma_cap_dem, rtol=0, atol=5e-4 * np.abs(a.sigma_cap_dem).max()
+    )
 
 
 @settings(max_examples=5, deadline=None)
@@ -156,8 +198,9 @@ def test_simulation_suction_api(cache, tmp_path):
         sim.stress(part="capillary")
     with pytest.raises(ValueError, match="suction"):
         sim.capillary_state()
-    sim.set_suction(4e3, surface_tension=0.073, contact_angle=THETA, rule="equilibrium",
-                    cache_dir=cache)
+    sim.set_suction(
+        4e3, surface_tension=0.073, contact_angle=THETA, rule="equilibrium", cache_dir=cache
+    )
     cs = sim.capillary_settings
     assert cs["rule"] == "equilibrium" and cs["overlap"] == "zero" and cs["suction"] == 4e3
     assert cs["table_force_error"] < 5e-4 and cs["max_rupture_distance"] > 0
@@ -208,8 +251,19 @@ def test_capillary_state_command(tmp_path, capsys):
     f = tmp_path / "pk.csv"
     pk.save(f)
     out = tmp_path / "state.csv"
-    rc = cli.main(["capillary-state", str(f), "--suction", "2000", "20000", "--theta-deg", "10",
-                   "--out", str(out)])
+    rc = cli.main(
+        [
+            "capillary-state",
+            str(f),
+            "--suction",
+            "2000",
+            "20000",
+            "--theta-deg",
+            "10",
+            "--out",
+            str(out),
+        ]
+    )
     assert rc == 0 and "Sr =" in capsys.readouterr().out
     t = read_table(out)
     ref = pendular.capillary_state(pk, 2000.0, 0.073, THETA)
@@ -223,8 +277,13 @@ def _three_spheres(alpha):
     """Sphere 0 touched by spheres 1 and 2 whose axes make the angle alpha [rad]."""
     r, big = 1e-4, 2e-3
     c = np.full(3, big / 2)
-    centers = np.array([c, c + 2 * r * np.array([1.0, 0, 0]),
-                        c + 2 * r * np.array([np.cos(alpha), np.sin(alpha), 0])])
+    centers = np.array(
+        [
+            c,
+            c + 2 * r * np.array([1.0, 0, 0]),
+            c + 2 * r * np.array([np.cos(alpha), np.sin(alpha), 0]),
+        ]
+    )
     return pendular.Packing.from_arrays(centers, np.full(3, r), np.full(3, big))
 
 
@@ -235,8 +294,9 @@ def test_merged_menisci_when_caps_meet_on_a_shared_sphere():
     delta = capillary.solve(1e-4, 1e-4, 0.0, 1e3, 0.073, np.radians(10)).delta1
     for deg, merged in ((70, 1), (100, 0), (180, 0)):
         assert (np.radians(deg) < 2 * delta) == bool(merged)
-        st = pendular.capillary_state(_three_spheres(np.radians(deg)), suction=1e3,
-                                      contact_angle=np.radians(10))
+        st = pendular.capillary_state(
+            _three_spheres(np.radians(deg)), suction=1e3, contact_angle=np.radians(10)
+        )
         assert st.n_bridges == 2 and st.n_merged_menisci == merged, deg
 
 
@@ -251,8 +311,12 @@ def test_merged_menisci_count_matches_a_pair_loop():
         e = np.asarray(b["branch"][k]) / np.linalg.norm(b["branch"][k])
         ends.append((int(b["i"][k]), e, b["delta1"][k]))
         ends.append((int(b["j"][k]), -e, b["delta2"][k]))
-    count = sum(1 for x in range(len(ends)) for y in range(x + 1, len(ends))
-                if ends[x][0] == ends[y][0]
-                and np.arccos(np.clip(ends[x][1] @ ends[y][1], -1, 1)) < ends[x][2] + ends[y][2])
+    count = sum(
+        1
+        for x in range(len(ends))
+        for y in range(x + 1, len(ends))
+        if ends[x][0] == ends[y][0]
+        and np.arccos(np.clip(ends[x][1] @ ends[y][1], -1, 1)) < ends[x][2] + ends[y][2]
+    )
     assert count > 0  # 1 kPa is near the funicular limit: some caps meet
     assert st.n_merged_menisci == count

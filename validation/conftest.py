@@ -7,16 +7,24 @@ Each test runs its experiment into ``<runs-dir>/<experiment>`` (resuming it if a
 the same config is there; a finished run is reused as is), then checks it against the
 paper's numbers with the tolerance each assertion states.
 """
+
 from pathlib import Path
 
 import pytest
 
 
 def pytest_addoption(parser):
-    parser.addoption("--run-validation", action="store_true", default=False,
-                     help="run the slow validation tests (the paper's experiments, full size)")
-    parser.addoption("--runs-dir", default=str(Path(__file__).resolve().parent.parent / "runs"),
-                     help="folder of the validation runs' output folders (default: runs/)")
+    parser.addoption(
+        "--run-validation",
+        action="store_true",
+        default=False,
+        help="run the slow validation tests (the paper's experiments, full size)",
+    )
+    parser.addoption(
+        "--runs-dir",
+        default=str(Path(__file__).resolve().parent.parent / "runs"),
+        help="folder of the validation runs' output folders (default: runs/)",
+    )
 
 
 def pytest_collection_modifyitems(config, items):

@@ -4,6 +4,7 @@ Tolerances are wide on purpose and each says why: the paper does not give its sa
 size, strain rate or damping, our sample (1000 spheres) is small, and several of its
 numbers are read from the text of a figure caption (11 %, Sr ranges).
 """
+
 from __future__ import annotations
 
 import json
@@ -11,7 +12,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from pendular import config as C
 from pendular.experiments.runner import Runner, get_experiment
 from pendular.io.table import read_table

@@ -10,6 +10,7 @@ N = 8000 k^3 or 1000 k^3 likewise. Files go to benchmarks/packings/table1_N<N>.c
 existing file is kept unless --force (the committed 1000/8000 files are the reference ones,
 since YADE's compaction is only reproducible for the same YADE build and thread count).
 """
+
 import argparse
 import json
 import os
@@ -32,13 +33,18 @@ def packing_path(n):
 def compact_with_yade(n, seed, out):
     yade = shutil.which("yade")
     if yade is None:
-        raise SystemExit("make_packings: YADE is not installed (apt-get install yade); "
-                         "it is needed to compact N=%d" % n)
+        raise SystemExit(
+            "make_packings: YADE is not installed (apt-get install yade); "
+            "it is needed to compact N=%d" % n
+        )
     # -j1: one thread keeps the compaction deterministic for a given YADE build.
     cmd = [yade, "-n", "-x", "-j1", os.path.join(HERE, "yade_compact.py"), str(n), str(seed), out]
     res = subprocess.run(cmd, capture_output=True, text=True)
     if res.returncode != 0:
-        raise SystemExit("yade compaction failed (%s):\n%s\n%s" % (" ".join(cmd), res.stdout[-3000:], res.stderr[-3000:]))
+        raise SystemExit(
+            "yade compaction failed (%s):\n%s\n%s"
+            % (" ".join(cmd), res.stdout[-3000:], res.stderr[-3000:])
+        )
     report = [l for l in res.stdout.splitlines() if l.startswith("{")]
     print(report[-1] if report else res.stdout[-500:])
 
@@ -62,7 +68,9 @@ def make(n, seed, force):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--sizes", type=int, nargs="+", default=[1000, 8000, 64000])
     ap.add_argument("--seed", type=int, default=1, help="makeCloud seed for the compacted packings")
     ap.add_argument("--force", action="store_true", help="regenerate existing files")

@@ -8,6 +8,7 @@ Other ``# key value`` comment lines are kept as metadata and otherwise ignored.
 Plain Python (no numpy) on purpose: YADE's and LIGGGHTS' drivers import it from their own
 interpreters, where the project's virtual environment is absent.
 """
+
 import math
 import os
 
@@ -30,7 +31,9 @@ class Packing:
         if len(cell) != 3 or not all(math.isfinite(c) and c > 0 for c in cell):
             raise PackingError("cell must be three finite edge lengths > 0 m, got %r" % (cell,))
         if len(centres) != len(radii):
-            raise PackingError("centres (%d) and radii (%d) differ in length" % (len(centres), len(radii)))
+            raise PackingError(
+                "centres (%d) and radii (%d) differ in length" % (len(centres), len(radii))
+            )
         for i, r in enumerate(radii):
             if not (math.isfinite(r) and r > 0):
                 raise PackingError("radius of sphere %d must be finite and > 0 m, got %r" % (i, r))
@@ -74,19 +77,25 @@ def read_packing(path):
                 parts = s[1:].split()
                 if parts and parts[0] == "cell":
                     if len(parts) != 4:
-                        raise PackingError("%s:%d: '# cell Lx Ly Lz' needs 3 lengths" % (path, lineno))
+                        raise PackingError(
+                            "%s:%d: '# cell Lx Ly Lz' needs 3 lengths" % (path, lineno)
+                        )
                     cell = tuple(float(v) for v in parts[1:])
                 elif parts:
                     meta[parts[0]] = " ".join(parts[1:])
                 continue
             if not seen_columns:
                 if s != COLUMNS:
-                    raise PackingError("%s:%d: expected column line %r, got %r" % (path, lineno, COLUMNS, s))
+                    raise PackingError(
+                        "%s:%d: expected column line %r, got %r" % (path, lineno, COLUMNS, s)
+                    )
                 seen_columns = True
                 continue
             vals = s.split(",")
             if len(vals) != 4:
-                raise PackingError("%s:%d: expected 4 comma-separated values, got %d" % (path, lineno, len(vals)))
+                raise PackingError(
+                    "%s:%d: expected 4 comma-separated values, got %d" % (path, lineno, len(vals))
+                )
             x, y, z, r = (float(v) for v in vals)
             centres.append((x, y, z))
             radii.append(r)

@@ -33,11 +33,18 @@ v_solid = N * 4.0 / 3.0 * math.pi * mean_r3
 L0 = (v_solid / (1.0 - 0.75)) ** (1.0 / 3.0)
 
 O.periodic = True
-mat = O.materials.append(FrictMat(young=YOUNG, poisson=POISSON, density=DENSITY_COMPACTION,
-                                  frictionAngle=math.radians(FRICTION_COMPACTION_DEG)))
+mat = O.materials.append(
+    FrictMat(
+        young=YOUNG,
+        poisson=POISSON,
+        density=DENSITY_COMPACTION,
+        frictionAngle=math.radians(FRICTION_COMPACTION_DEG),
+    )
+)
 sp = pack.SpherePack()
-n_made = sp.makeCloud((0, 0, 0), (L0, L0, L0), rMean=r_mean, rRelFuzz=r_fuzz, num=N,
-                      periodic=True, seed=SEED)
+n_made = sp.makeCloud(
+    (0, 0, 0), (L0, L0, L0), rMean=r_mean, rRelFuzz=r_fuzz, num=N, periodic=True, seed=SEED
+)
 if n_made != N:
     raise RuntimeError("makeCloud placed %d spheres instead of N=%d" % (n_made, N))
 sp.toSimulation(material=mat)
@@ -53,11 +60,21 @@ def compaction_done():
 O.engines = [
     ForceResetter(),
     InsertionSortCollider([Bo1_Sphere_Aabb()]),
-    InteractionLoop([Ig2_Sphere_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys()],
-                    [Law2_ScGeom_FrictPhys_CundallStrack()]),
-    PeriTriaxController(label="triax", goal=(-PRESSURE, -PRESSURE, -PRESSURE), stressMask=7,
-                        dynCell=True, maxStrainRate=(2.0, 2.0, 2.0), maxUnbalanced=1e-3,
-                        relStressTol=1e-3, doneHook="compaction_done()"),
+    InteractionLoop(
+        [Ig2_Sphere_Sphere_ScGeom()],
+        [Ip2_FrictMat_FrictMat_FrictPhys()],
+        [Law2_ScGeom_FrictPhys_CundallStrack()],
+    ),
+    PeriTriaxController(
+        label="triax",
+        goal=(-PRESSURE, -PRESSURE, -PRESSURE),
+        stressMask=7,
+        dynCell=True,
+        maxStrainRate=(2.0, 2.0, 2.0),
+        maxUnbalanced=1e-3,
+        relStressTol=1e-3,
+        doneHook="compaction_done()",
+    ),
     NewtonIntegrator(damping=0.5),
 ]
 O.dt = 0.5 * PWaveTimeStep()
@@ -96,6 +113,19 @@ with open(tmp, "w") as f:
         x = O.cell.wrap(b.state.pos)
         f.write("%.17g,%.17g,%.17g,%.17g\n" % (x[0], x[1], x[2], b.shape.radius))
 os.replace(tmp, OUT)
-print(json.dumps({"n": N, "seed": SEED, "out": OUT, "converged": done["flag"], "iter": O.iter,
-                  "wall_s": wall, "void_ratio": e, "mean_stress_Pa": p,
-                  "unbalanced": unbalancedForce(), "cell_m": [Lx, Ly, Lz]}))
+print(
+    json.dumps(
+        {
+            "n": N,
+            "seed": SEED,
+            "out": OUT,
+            "converged": done["flag"],
+            "iter": O.iter,
+            "wall_s": wall,
+            "void_ratio": e,
+            "mean_stress_Pa": p,
+            "unbalanced": unbalancedForce(),
+            "cell_m": [Lx, Ly, Lz],
+        }
+    )
+)

@@ -24,6 +24,7 @@ Same case as yade_bench.py as far as LIGGGHTS allows:
 - timing: LIGGGHTS' own "Loop time of T on P procs for S steps" of the second ``run``
   (after ``--warmup`` steps); particle-steps/s = N S / T.
 """
+
 import argparse
 import json
 import math
@@ -65,7 +66,10 @@ def write_data(path, pk, n_types):
     centres = [r_lo + (k + 0.5) * width for k in range(n_types)]
     tmp = path + ".tmp"
     with open(tmp, "w") as f:
-        f.write("LIGGGHTS data file from %s\n\n%d atoms\n%d atom types\n\n" % (pk.meta.get("generator", "pendular packing"), len(pk), n_types))
+        f.write(
+            "LIGGGHTS data file from %s\n\n%d atoms\n%d atom types\n\n"
+            % (pk.meta.get("generator", "pendular packing"), len(pk), n_types)
+        )
         for axis, L in zip("xyz", pk.cell):
             f.write("0 %.17g %slo %shi\n" % (L, axis, axis))
         f.write("\nAtoms\n\n")
@@ -99,7 +103,8 @@ def properties(centres, wet, liquid_content):
         lines += [
             "fix minsep all property/global minSeparationDistanceRatio scalar 1.01",
             "fix maxsep all property/global maxSeparationDistanceRatio scalar 1.1",
-            "fix liqinit all property/global surfaceLiquidContentInitial scalar %.10g" % liquid_content,
+            "fix liqinit all property/global surfaceLiquidContentInitial scalar %.10g"
+            % liquid_content,
             "fix surften all property/global surfaceTension scalar %.10g" % SURFACE_TENSION,
             "fix visc all property/global fluidViscosity scalar %.10g" % VISCOSITY,
             "fix cangle all property/global contactAngle peratomtype %s"
@@ -108,23 +113,39 @@ def properties(centres, wet, liquid_content):
     return "\n".join(lines)
 
 
-LOOP_RE = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs(?: \(\d+ MPI x \d+ OpenMP\))? for (\d+) steps with (\d+) atoms")
+LOOP_RE = re.compile(
+    r"Loop time of ([0-9.eE+-]+) on (\d+) procs(?: \(\d+ MPI x \d+ OpenMP\))? for (\d+) steps with (\d+) atoms"
+)
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("packing")
     ap.add_argument("case", choices=["dry", "wet"])
     ap.add_argument("--warmup", type=int, default=200)
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--np", type=int, default=1, help="MPI ranks (mpirun -np when > 1)")
-    ap.add_argument("--types", type=int, default=8, help="radius bins = atom types carrying kn per type pair")
-    ap.add_argument("--liquid-content", type=float, default=1.5, help="surface liquid, %% of solid volume (wet)")
-    ap.add_argument("--workdir", default=None, help="keep input, data and log here (default: a temporary folder)")
+    ap.add_argument(
+        "--types", type=int, default=8, help="radius bins = atom types carrying kn per type pair"
+    )
+    ap.add_argument(
+        "--liquid-content", type=float, default=1.5, help="surface liquid, %% of solid volume (wet)"
+    )
+    ap.add_argument(
+        "--workdir",
+        default=None,
+        help="keep input, data and log here (default: a temporary folder)",
+    )
     a = ap.parse_args(argv)
     exe = find_liggghts()
     if exe is None:
-        print(json.dumps({"code": "liggghts", "skipped": "LIGGGHTS not installed (apt-get install liggghts)"}))
+        print(
+            json.dumps(
+                {"code": "liggghts", "skipped": "LIGGGHTS not installed (apt-get install liggghts)"}
+            )
+        )
         return 0
     mpirun = shutil.which("mpirun")
     if a.np > 1 and mpirun is None:
@@ -161,8 +182,18 @@ def main(argv=None):
     loops = LOOP_RE.findall(res.stdout)
     if res.returncode != 0 or len(loops) < 2:
         tail = (res.stdout[-2500:] + "\n" + res.stderr[-1500:]).strip()
-        print(json.dumps({"code": "liggghts", "case": a.case, "n": len(pk), "error": "run failed (rc=%d)" % res.returncode,
-                          "command": " ".join(cmd), "tail": tail}))
+        print(
+            json.dumps(
+                {
+                    "code": "liggghts",
+                    "case": a.case,
+                    "n": len(pk),
+                    "error": "run failed (rc=%d)" % res.returncode,
+                    "command": " ".join(cmd),
+                    "tail": tail,
+                }
+            )
+        )
         return 1
     wall, procs, steps, atoms = loops[-1]
     wall, steps, atoms = float(wall), int(steps), int(atoms)
@@ -172,13 +203,25 @@ def main(argv=None):
     if thermo:
         cn = float(thermo[-1][3]) / atoms
     version = re.search(r"LIGGGHTS \(Version ([^,]+)", res.stdout)
-    print(json.dumps({
-        "code": "liggghts", "version": version.group(1) if version else "?", "case": a.case, "n": atoms,
-        "threads": int(procs), "warmup_steps": a.warmup, "steps": steps, "wall_s": wall,
-        "particle_steps_per_s": atoms * steps / wall,
-        "contacts_per_sphere": cn / 2.0 if cn is not None else None,
-        "types": a.types, "packing": os.path.basename(a.packing), "command": " ".join(cmd),
-    }))
+    print(
+        json.dumps(
+            {
+                "code": "liggghts",
+                "version": version.group(1) if version else "?",
+                "case": a.case,
+                "n": atoms,
+                "threads": int(procs),
+                "warmup_steps": a.warmup,
+                "steps": steps,
+                "wall_s": wall,
+                "particle_steps_per_s": atoms * steps / wall,
+                "contacts_per_sphere": cn / 2.0 if cn is not None else None,
+                "types": a.types,
+                "packing": os.path.basename(a.packing),
+                "command": " ".join(cmd),
+            }
+        )
+    )
     return 0
 
 

@@ -39,7 +39,9 @@ pk = read_packing(os.path.abspath(PACKING))
 N = len(pk)
 O.periodic = True
 O.cell.hSize = Matrix3(pk.cell[0], 0, 0, 0, pk.cell[1], 0, 0, 0, pk.cell[2])
-mat = O.materials.append(FrictMat(young=20e6, poisson=0.21, density=2500.0, frictionAngle=math.radians(20.0)))
+mat = O.materials.append(
+    FrictMat(young=20e6, poisson=0.21, density=2500.0, frictionAngle=math.radians(20.0))
+)
 O.bodies.append([sphere(Vector3(*c), r, material=mat) for c, r in zip(pk.centres, pk.radii)])
 
 detect = 1.0
@@ -48,8 +50,11 @@ if CASE == "dry":
     O.engines = [
         ForceResetter(),
         InsertionSortCollider([Bo1_Sphere_Aabb()]),
-        InteractionLoop([Ig2_Sphere_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys()],
-                        [Law2_ScGeom_FrictPhys_CundallStrack()]),
+        InteractionLoop(
+            [Ig2_Sphere_Sphere_ScGeom()],
+            [Ip2_FrictMat_FrictMat_FrictPhys()],
+            [Law2_ScGeom_FrictPhys_CundallStrack()],
+        ),
         NewtonIntegrator(damping=DAMPING, gravity=(0, 0, 0)),
     ]
 else:
@@ -74,11 +79,18 @@ else:
     O.engines = [
         ForceResetter(),
         InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=detect)]),
-        InteractionLoop([Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=detect)],
-                        [Ip2_FrictMat_FrictMat_CapillaryPhys()],
-                        [Law2_ScGeom_FrictPhys_CundallStrack(neverErase=True)]),
-        Law2_ScGeom_CapillaryPhys_Capillarity(label="cap", capillaryPressure=SUCTION, surfaceTension=GAMMA,
-                                              suffCapFiles=SUFFIX, createDistantMeniscii=True),
+        InteractionLoop(
+            [Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=detect)],
+            [Ip2_FrictMat_FrictMat_CapillaryPhys()],
+            [Law2_ScGeom_FrictPhys_CundallStrack(neverErase=True)],
+        ),
+        Law2_ScGeom_CapillaryPhys_Capillarity(
+            label="cap",
+            capillaryPressure=SUCTION,
+            surfaceTension=GAMMA,
+            suffCapFiles=SUFFIX,
+            createDistantMeniscii=True,
+        ),
         NewtonIntegrator(damping=DAMPING, gravity=(0, 0, 0)),
     ]
 O.dt = DT
@@ -104,12 +116,27 @@ for i in O.interactions:
     if CASE == "wet" and i.phys.meniscus:
         n_bridges += 1
 wall = t2 - t1
-print(json.dumps({
-    "code": "yade", "version": version, "case": CASE, "n": N, "threads": O.numThreads,
-    "warmup_steps": WARMUP, "steps": STEPS, "wall_s": wall, "warmup_wall_s": t1 - t0,
-    "particle_steps_per_s": N * STEPS / wall,
-    # per sphere = pairs / N (each pair counted once); coordination = 2 pairs / N
-    "contacts_per_sphere": n_contacts / N, "bridges_per_sphere": n_bridges / N,
-    "interactions_per_sphere": n_interactions / N, "detection_factor": detect, "table_d_star_max": d_star_max,
-    "unbalanced": unbalancedForce(), "packing": os.path.basename(PACKING),
-}))
+print(
+    json.dumps(
+        {
+            "code": "yade",
+            "version": version,
+            "case": CASE,
+            "n": N,
+            "threads": O.numThreads,
+            "warmup_steps": WARMUP,
+            "steps": STEPS,
+            "wall_s": wall,
+            "warmup_wall_s": t1 - t0,
+            "particle_steps_per_s": N * STEPS / wall,
+            # per sphere = pairs / N (each pair counted once); coordination = 2 pairs / N
+            "contacts_per_sphere": n_contacts / N,
+            "bridges_per_sphere": n_bridges / N,
+            "interactions_per_sphere": n_interactions / N,
+            "detection_factor": detect,
+            "table_d_star_max": d_star_max,
+            "unbalanced": unbalancedForce(),
+            "packing": os.path.basename(PACKING),
+        }
+    )
+)

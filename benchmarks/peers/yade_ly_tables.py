@@ -20,11 +20,11 @@ them once the solver is merged. ``--delta-z`` 1e-4 is 50x coarser than YADE's ad
 to run in about a minute; the neck check of solveLiqBridge still refines the step where the
 profile misses its neck.
 """
+
 import argparse
 import importlib.util
 import math
 import os
-import sys
 import time
 
 import numpy as np
@@ -60,7 +60,9 @@ def stable_bridges(solve, r, theta_deg, u_star, delta_z, d1_step=0.5):
     while d1 + theta_deg < 90.0:
         dz = delta_z
         for _ in range(6):
-            dist, vol, force, de1, de2, _e, nn11, nn33, ok = solve(r, theta_deg, u_star, d1, dz, 0, 0, 0)
+            dist, vol, force, de1, de2, _e, nn11, nn33, ok = solve(
+                r, theta_deg, u_star, d1, dz, 0, 0, 0
+            )
             if ok:
                 break
             dz /= 2.0
@@ -90,7 +92,9 @@ def interp_at(stable, d):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("out_dir")
     ap.add_argument("--theta-deg", type=float, default=10.0)
     ap.add_argument("--uc-star-min", type=float, default=16.0)
@@ -117,8 +121,11 @@ def main(argv=None):
             blocks.append(np.array(rows))
         path = os.path.join(a.out_dir, exporter.table_file_name(r, a.suffix))
         exporter.write_yade_table(path, r, blocks)
-        print("%s: %d distance blocks, d*_rupt in [%.4g, %.4g], %.1f s"
-              % (path, len(blocks), min(d_rupt), max(d_rupt), time.time() - t0), flush=True)
+        print(
+            "%s: %d distance blocks, d*_rupt in [%.4g, %.4g], %.1f s"
+            % (path, len(blocks), min(d_rupt), max(d_rupt), time.time() - t0),
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

@@ -10,11 +10,11 @@ compression positive.
 >>> pk = pendular.Packing.random(n=100, d_min=0.25e-3, d_max=0.30e-3, seed=1)
 >>> sim = pendular.Simulation(pk, mat)
 """
+
 from ._core import __version__
 from .material import Material
 from .packing import Packing
 from .simulation import Simulation
 from .wet import CapillaryState, capillary_state
 
-__all__ = ["__version__", "Material", "Packing", "Simulation", "CapillaryState",
-           "capillary_state"]
+__all__ = ["__version__", "Material", "Packing", "Simulation", "CapillaryState", "capillary_state"]

@@ -3,9 +3,11 @@
 Users should prefer the Python classes ``pendular.Material``, ``pendular.Packing`` and
 ``pendular.Simulation``, which wrap these. SI units everywhere, compression positive.
 """
+
 from __future__ import annotations
 
-from typing import Any, Callable, Optional
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -17,8 +19,13 @@ F64 = npt.NDArray[np.float64]
 # ---- DEM engine ----
 
 class Material:
-    def __init__(self, kn_over_d: float = 10e6, kt_over_kn: float = 0.21,
-                 friction_deg: float = 20.0, density: float = 2500.0) -> None: ...
+    def __init__(
+        self,
+        kn_over_d: float = 10e6,
+        kt_over_kn: float = 0.21,
+        friction_deg: float = 20.0,
+        density: float = 2500.0,
+    ) -> None: ...
     @property
     def kn_over_d(self) -> float: ...  # [Pa]
     @property
@@ -30,9 +37,13 @@ class Material:
 
 class Packing:
     @staticmethod
-    def random(n: int, d_min: float, d_max: float, seed: int, solid_fraction: float = 0.3) -> Packing: ...
+    def random(
+        n: int, d_min: float, d_max: float, seed: int, solid_fraction: float = 0.3
+    ) -> Packing: ...
     @staticmethod
-    def from_arrays(centers: F64, radii: F64, cell: F64, overlap_tolerance: float = 0.02) -> Packing: ...
+    def from_arrays(
+        centers: F64, radii: F64, cell: F64, overlap_tolerance: float = 0.02
+    ) -> Packing: ...
     @staticmethod
     def load(path: str, overlap_tolerance: float = 0.02) -> Packing: ...
     def save(self, path: str) -> None: ...
@@ -46,24 +57,47 @@ class Packing:
     def __len__(self) -> int: ...
 
 class Simulation:
-    def __init__(self, packing: Packing, material: Material, *, damping: float = 0.2,
-                 dt_safety: float = 0.3, dt: Optional[float] = None, density_scaling: float = 1.0,
-                 skin: Optional[float] = None, search_gap: float = 0.0,
-                 search_fraction: float = 0.0, threads: Optional[int] = None) -> None: ...
+    def __init__(
+        self,
+        packing: Packing,
+        material: Material,
+        *,
+        damping: float = 0.2,
+        dt_safety: float = 0.3,
+        dt: float | None = None,
+        density_scaling: float = 1.0,
+        skin: float | None = None,
+        search_gap: float = 0.0,
+        search_fraction: float = 0.0,
+        threads: int | None = None,
+    ) -> None: ...
     def run(self, steps: int) -> None: ...
-    def compress_isotropic(self, stress: float, void_ratio: Optional[float] = None,
-                           compaction_friction_deg: Optional[float] = None,
-                           unbalanced_tol: float = 0.01, stress_tol: float = 0.005,
-                           friction_factor: float = 0.9, void_ratio_tol: float = 0.002,
-                           inertial_number: float = 0.01,
-                           check_every: int = 200, max_steps: int = 3_000_000,
-                           callback: Optional[Callable[[dict], Any]] = None) -> dict[str, Any]: ...
-    def triaxial(self, axial_strain: float = 0.45, lateral_stress: float = 10e3,
-                 strain_rate: Optional[float] = None, inertial_number: float = 1e-3,
-                 record_every: Optional[int] = None,
-                 callback: Optional[Callable[[dict], Any]] = None) -> dict[str, Any]: ...
-    def set_axis_control(self, axis: int, *, stress: Optional[float] = None,
-                         strain_rate: Optional[float] = None) -> None: ...
+    def compress_isotropic(
+        self,
+        stress: float,
+        void_ratio: float | None = None,
+        compaction_friction_deg: float | None = None,
+        unbalanced_tol: float = 0.01,
+        stress_tol: float = 0.005,
+        friction_factor: float = 0.9,
+        void_ratio_tol: float = 0.002,
+        inertial_number: float = 0.01,
+        check_every: int = 200,
+        max_steps: int = 3_000_000,
+        callback: Callable[[dict], Any] | None = None,
+    ) -> dict[str, Any]: ...
+    def triaxial(
+        self,
+        axial_strain: float = 0.45,
+        lateral_stress: float = 10e3,
+        strain_rate: float | None = None,
+        inertial_number: float = 1e-3,
+        record_every: int | None = None,
+        callback: Callable[[dict], Any] | None = None,
+    ) -> dict[str, Any]: ...
+    def set_axis_control(
+        self, axis: int, *, stress: float | None = None, strain_rate: float | None = None
+    ) -> None: ...
     def axis_controls(self) -> list[tuple[str, float]]: ...
     def set_max_strain_rate(self, rate: float) -> None: ...
     @property
@@ -72,7 +106,7 @@ class Simulation:
     def strain_rate(self) -> F64: ...  # (3,) [1/s]
     friction_deg: float  # [deg]
     damping: float
-    threads: Optional[int]
+    threads: int | None
     @property
     def density_scaling(self) -> float: ...
     @property
@@ -92,7 +126,9 @@ class Simulation:
     def forces(self) -> F64: ...  # (N, 3) [N]
     def radii(self) -> F64: ...  # (N,) [m]
     def set_velocities(self, v: F64) -> None: ...
-    def interactions(self, part: str = "contact", active_only: bool = True) -> dict[str, np.ndarray]: ...
+    def interactions(
+        self, part: str = "contact", active_only: bool = True
+    ) -> dict[str, np.ndarray]: ...
     @property
     def step_count(self) -> int: ...
     @property
@@ -109,19 +145,32 @@ class Simulation:
     def pair_count(self) -> int: ...
     def save(self, path: str) -> None: ...
     @staticmethod
-    def load(path: str, threads: Optional[int] = None) -> Simulation: ...
+    def load(path: str, threads: int | None = None) -> Simulation: ...
     def copy(self) -> Simulation: ...
 
 # ---- capillary bridges (capillary work) ----
 
 # ---- wet engine and capillary analysis (wet work; wrapped by pendular.wet and
 # pendular.Simulation) ----
-def capillary_state(packing: Packing, suction: float, surface_tension: float,
-                    contact_angle: float, rule: str, overlap: str, exact: bool,
-                    cache_dir: Optional[str] = None) -> dict: ...
-def sim_set_suction(sim: Simulation, suction: float, surface_tension: float,
-                    contact_angle: float, rule: str, overlap: str,
-                    cache_dir: Optional[str] = None) -> None: ...
+def capillary_state(
+    packing: Packing,
+    suction: float,
+    surface_tension: float,
+    contact_angle: float,
+    rule: str,
+    overlap: str,
+    exact: bool,
+    cache_dir: str | None = None,
+) -> dict: ...
+def sim_set_suction(
+    sim: Simulation,
+    suction: float,
+    surface_tension: float,
+    contact_angle: float,
+    rule: str,
+    overlap: str,
+    cache_dir: str | None = None,
+) -> None: ...
 def sim_remove_suction(sim: Simulation) -> bool: ...
-def sim_capillary_settings(sim: Simulation) -> Optional[dict]: ...
+def sim_capillary_settings(sim: Simulation) -> dict | None: ...
 def sim_capillary_state(sim: Simulation, exact: bool = True) -> dict: ...

@@ -14,6 +14,7 @@ radians. Beyond rupture ``exists`` is False and every quantity of that element i
 >>> bool(b.exists), bool(abs(b.force - b.force2) < 1e-7 * b.force)
 (True, True)
 """
+
 from __future__ import annotations
 
 import math
@@ -67,7 +68,9 @@ class Bridge:
         return {name: getattr(self, name) for name in _FIELDS}
 
     def __repr__(self) -> str:
-        parts = ", ".join(f"{k}={getattr(self, k)!r}" for k in ("exists", "force", "volume", "delta1", "delta2"))
+        parts = ", ".join(
+            f"{k}={getattr(self, k)!r}" for k in ("exists", "force", "volume", "delta1", "delta2")
+        )
         return f"Bridge({parts}, ...)"
 
 
@@ -93,8 +96,17 @@ def _broadcast(**named) -> tuple[tuple[int, ...], list[np.ndarray]]:
     return shape, [np.ascontiguousarray(x, dtype=np.float64).ravel() for x in b]
 
 
-def solve(r1, r2, distance, suction, surface_tension=WATER_SURFACE_TENSION, contact_angle=0.0,
-          *, stable: bool = True, tol: float | None = None) -> Bridge:
+def solve(
+    r1,
+    r2,
+    distance,
+    suction,
+    surface_tension=WATER_SURFACE_TENSION,
+    contact_angle=0.0,
+    *,
+    stable: bool = True,
+    tol: float | None = None,
+) -> Bridge:
     """Solve the capillary bridge exactly.
 
     Parameters (broadcast together):
@@ -109,8 +121,14 @@ def solve(r1, r2, distance, suction, surface_tension=WATER_SURFACE_TENSION, cont
 
     Returns a :class:`Bridge`. Raises ValueError naming the first invalid parameter.
     """
-    shape, (a, b, d, th, uc, g) = _broadcast(r1=r1, r2=r2, distance=distance, contact_angle=contact_angle,
-                                             suction=suction, surface_tension=surface_tension)
+    shape, (a, b, d, th, uc, g) = _broadcast(
+        r1=r1,
+        r2=r2,
+        distance=distance,
+        contact_angle=contact_angle,
+        suction=suction,
+        surface_tension=surface_tension,
+    )
     cols = _core.solve_exact(a, b, d, th, uc, g, stable, tol)
     return Bridge(cols, shape)
 
@@ -119,8 +137,9 @@ def rupture_distance(r1, r2, suction, surface_tension=WATER_SURFACE_TENSION, con
     """Rupture distance d_rupt [m] at imposed suction: the largest distance where the
     bridge exists (where the stable and unstable solutions meet). Broadcasts; NaN only
     where no rupture maximum exists (strongly negative suction)."""
-    shape, (a, b, th, uc, g) = _broadcast(r1=r1, r2=r2, contact_angle=contact_angle, suction=suction,
-                                          surface_tension=surface_tension)
+    shape, (a, b, th, uc, g) = _broadcast(
+        r1=r1, r2=r2, contact_angle=contact_angle, suction=suction, surface_tension=surface_tension
+    )
     out = np.asarray(_core.rupture_distance_exact(a, b, th, uc, g)).reshape(shape)
     return out[()] if shape == () else out
 
@@ -130,14 +149,26 @@ def profile(r1, r2, distance, suction, surface_tension=WATER_SURFACE_TENSION, co
     centre of sphere 1 towards sphere 2, ``y`` the distance to the axis. Scalars only.
     Empty arrays if the bridge does not exist."""
     vals = {}
-    for name, v in dict(r1=r1, r2=r2, distance=distance, suction=suction, surface_tension=surface_tension,
-                        contact_angle=contact_angle).items():
+    for name, v in dict(
+        r1=r1,
+        r2=r2,
+        distance=distance,
+        suction=suction,
+        surface_tension=surface_tension,
+        contact_angle=contact_angle,
+    ).items():
         arr = _check_finite_float(name, v)
         if arr.ndim != 0:
             raise ValueError(f"{name}: profile takes scalars, got shape {arr.shape}")
         vals[name] = float(arr)
-    z, y = _core.profile_exact(vals["r1"], vals["r2"], vals["distance"], vals["contact_angle"], vals["suction"],
-                               vals["surface_tension"])
+    z, y = _core.profile_exact(
+        vals["r1"],
+        vals["r2"],
+        vals["distance"],
+        vals["contact_angle"],
+        vals["suction"],
+        vals["surface_tension"],
+    )
     return np.asarray(z), np.asarray(y)
 
 
@@ -165,8 +196,15 @@ class BridgeTable:
     ``errors`` (per quantity), ``nodes``, ``build_seconds``, ``from_cache``.
     """
 
-    def __init__(self, contact_angle=0.0, ratio=(1.0, 2.0), suction_star=(0.5, 200.0), *,
-                 cache_dir: str | Path | None = None, use_cache: bool = True):
+    def __init__(
+        self,
+        contact_angle=0.0,
+        ratio=(1.0, 2.0),
+        suction_star=(0.5, 200.0),
+        *,
+        cache_dir: str | Path | None = None,
+        use_cache: bool = True,
+    ):
         theta = float(_check_finite_float("contact_angle", contact_angle))
         ratio = tuple(float(x) for x in ratio)
         suction_star = tuple(float(x) for x in suction_star)
@@ -174,33 +212,49 @@ class BridgeTable:
             raise ValueError(f"ratio: must be a (lo, hi) pair, got {ratio!r}")
         if len(suction_star) != 2:
             raise ValueError(f"suction_star: must be a (lo, hi) pair, got {suction_star!r}")
-        self._t = _core.BridgeTable(theta, ratio, suction_star, None if cache_dir is None else str(cache_dir),
-                                    bool(use_cache))
+        self._t = _core.BridgeTable(
+            theta,
+            ratio,
+            suction_star,
+            None if cache_dir is None else str(cache_dir),
+            bool(use_cache),
+        )
 
     contact_angle = property(lambda self: self._t.contact_angle, doc="contact angle [rad]")
     ratio = property(lambda self: self._t.ratio, doc="R2/R1 range")
     suction_star = property(lambda self: self._t.suction_star, doc="uc R1 / gamma range")
-    nodes = property(lambda self: self._t.nodes, doc="grid nodes (ratio, ln suction, sqrt(1 - d/d_rupt))")
-    build_seconds = property(lambda self: self._t.build_seconds, doc="build time [s] (0 if from cache)")
+    nodes = property(
+        lambda self: self._t.nodes, doc="grid nodes (ratio, ln suction, sqrt(1 - d/d_rupt))"
+    )
+    build_seconds = property(
+        lambda self: self._t.build_seconds, doc="build time [s] (0 if from cache)"
+    )
     from_cache = property(lambda self: self._t.from_cache, doc="whether read from the disk cache")
     errors = property(lambda self: self._t.errors, doc="measured max relative error per quantity")
-    max_relative_error = property(lambda self: self._t.max_relative_error,
-                                  doc="largest measured relative error of force and volume")
+    max_relative_error = property(
+        lambda self: self._t.max_relative_error,
+        doc="largest measured relative error of force and volume",
+    )
 
     def solve(self, r1, r2, distance, suction, surface_tension=WATER_SURFACE_TENSION) -> Bridge:
         """Table lookup (exact solve outside the domain); same result type as
         :func:`solve`. Broadcasts."""
-        shape, (a, b, d, uc, g) = _broadcast(r1=r1, r2=r2, distance=distance, suction=suction,
-                                             surface_tension=surface_tension)
+        shape, (a, b, d, uc, g) = _broadcast(
+            r1=r1, r2=r2, distance=distance, suction=suction, surface_tension=surface_tension
+        )
         return Bridge(self._t.solve(a, b, d, uc, g), shape)
 
     def rupture_distance(self, r1, r2, suction, surface_tension=WATER_SURFACE_TENSION):
         """Interpolated rupture distance [m]; NaN outside the ratio/suction range."""
-        shape, (a, b, uc, g) = _broadcast(r1=r1, r2=r2, suction=suction, surface_tension=surface_tension)
+        shape, (a, b, uc, g) = _broadcast(
+            r1=r1, r2=r2, suction=suction, surface_tension=surface_tension
+        )
         out = np.asarray(self._t.rupture_distance(a, b, uc, g)).reshape(shape)
         return out[()] if shape == () else out
 
     def __repr__(self) -> str:
-        return (f"BridgeTable(contact_angle={self.contact_angle!r} rad = {math.degrees(self.contact_angle):.3g} deg, "
-                f"ratio={self.ratio}, suction_star={self.suction_star}, nodes={self.nodes}, "
-                f"max_relative_error={self.max_relative_error:.2e})")
+        return (
+            f"BridgeTable(contact_angle={self.contact_angle!r} rad = {math.degrees(self.contact_angle):.3g} deg, "
+            f"ratio={self.ratio}, suction_star={self.suction_star}, nodes={self.nodes}, "
+            f"max_relative_error={self.max_relative_error:.2e})"
+        )

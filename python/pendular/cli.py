@@ -1,5 +1,6 @@
 """The ``pendular`` command line. Each subcommand lives in ``pendular.commands.<name>``
 and provides ``add_parser(subparsers)`` and ``main(args) -> int``."""
+
 from __future__ import annotations
 
 import argparse

@@ -25,6 +25,7 @@ A plain number is read as SI; an angle given as a plain number is in radians, wh
 why the angle keys' ranges stop short of 20 (a ``friction_angle = 20`` meant in degrees
 fails its range check with a hint to write ``"20 deg"``).
 """
+
 from __future__ import annotations
 
 import difflib
@@ -34,17 +35,28 @@ import math
 import os
 import re
 import tempfile
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any
 
 try:
     import tomllib
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib  # type: ignore[no-redef]
 
-__all__ = ["ConfigError", "Key", "Schema", "Config", "SCHEMAS", "load_config", "parse_quantity",
-           "prepare_output_dir", "describe", "REQUIRED"]
+__all__ = [
+    "ConfigError",
+    "Key",
+    "Schema",
+    "Config",
+    "SCHEMAS",
+    "load_config",
+    "parse_quantity",
+    "prepare_output_dir",
+    "describe",
+    "REQUIRED",
+]
 
 
 class ConfigError(ValueError):
@@ -63,17 +75,33 @@ REQUIRED: Any = _Required()
 # Dimension exponents over (m, kg, s, rad). The angle is its own dimension so that a
 # length or a plain stress given for an angle is caught.
 _BASE = {
-    "m": (1.0, (1, 0, 0, 0)), "g": (1e-3, (0, 1, 0, 0)), "s": (1.0, (0, 0, 1, 0)),
-    "Pa": (1.0, (-1, 1, -2, 0)), "N": (1.0, (1, 1, -2, 0)), "J": (1.0, (2, 1, -2, 0)),
+    "m": (1.0, (1, 0, 0, 0)),
+    "g": (1e-3, (0, 1, 0, 0)),
+    "s": (1.0, (0, 0, 1, 0)),
+    "Pa": (1.0, (-1, 1, -2, 0)),
+    "N": (1.0, (1, 1, -2, 0)),
+    "J": (1.0, (2, 1, -2, 0)),
     "rad": (1.0, (0, 0, 0, 1)),
 }
 _NO_PREFIX = {
-    "deg": (math.pi / 180, (0, 0, 0, 1)), "min": (60.0, (0, 0, 1, 0)),
-    "h": (3600.0, (0, 0, 1, 0)), "bar": (1e5, (-1, 1, -2, 0)), "%": (1e-2, (0, 0, 0, 0)),
+    "deg": (math.pi / 180, (0, 0, 0, 1)),
+    "min": (60.0, (0, 0, 1, 0)),
+    "h": (3600.0, (0, 0, 1, 0)),
+    "bar": (1e5, (-1, 1, -2, 0)),
+    "%": (1e-2, (0, 0, 0, 0)),
     "°": (math.pi / 180, (0, 0, 0, 1)),
 }
-_PREFIX = {"n": 1e-9, "u": 1e-6, "µ": 1e-6, "μ": 1e-6, "m": 1e-3, "c": 1e-2, "k": 1e3,
-           "M": 1e6, "G": 1e9}
+_PREFIX = {
+    "n": 1e-9,
+    "u": 1e-6,
+    "µ": 1e-6,
+    "μ": 1e-6,
+    "m": 1e-3,
+    "c": 1e-2,
+    "k": 1e3,
+    "M": 1e6,
+    "G": 1e9,
+}
 
 #: Named dimensions used by the schemas: exponents and example units for messages.
 DIMENSIONS: dict[str, tuple[tuple[int, ...], str]] = {
@@ -87,9 +115,17 @@ DIMENSIONS: dict[str, tuple[tuple[int, ...], str]] = {
     "rate": ((0, 0, -1, 0), "1/s"),
     "force": ((1, 1, -2, 0), "N, mN"),
 }
-_SI_UNIT = {"dimensionless": "", "length": "m", "pressure": "Pa", "angle": "rad",
-            "surface_tension": "N/m", "density": "kg/m^3", "time": "s", "rate": "1/s",
-            "force": "N"}
+_SI_UNIT = {
+    "dimensionless": "",
+    "length": "m",
+    "pressure": "Pa",
+    "angle": "rad",
+    "surface_tension": "N/m",
+    "density": "kg/m^3",
+    "time": "s",
+    "rate": "1/s",
+    "force": "N",
+}
 
 _TOKEN = re.compile(r"^([A-Za-zµμ%°]+)(?:\^?([-+]?\d+))?$")
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
@@ -123,7 +159,7 @@ def parse_unit(text: str) -> tuple[float, tuple[int, ...]]:
                 raise ValueError(f"cannot read unit {tok!r} in {text!r}")
             f, d = _symbol(m.group(1))
             e = sign * int(m.group(2) or 1)
-            factor *= f ** e
+            factor *= f**e
             dims = [a + e * b for a, b in zip(dims, d)]
     if "/" in den:
         raise ValueError(f"unit {text!r}: at most one '/'")
@@ -151,15 +187,19 @@ def parse_quantity(value, dimension: str) -> float:
     if isinstance(value, (int, float)):
         return float(value)
     if not isinstance(value, str):
-        raise ValueError(f"expected a number or a string with a unit ({examples}), "
-                         f"got {type(value).__name__} {value!r}")
+        raise ValueError(
+            f"expected a number or a string with a unit ({examples}), "
+            f"got {type(value).__name__} {value!r}"
+        )
     m = _NUMBER.match(value)
     if not m:
         raise ValueError(f"cannot read {value!r} as '<number> <unit>' ({examples})")
     factor, dims = parse_unit(m.group(2))
     if tuple(dims) != tuple(want):
-        raise ValueError(f"wrong unit in {value!r}: expected {_dimension_name(want)} "
-                         f"({examples}), got {_dimension_name(dims)}")
+        raise ValueError(
+            f"wrong unit in {value!r}: expected {_dimension_name(want)} "
+            f"({examples}), got {_dimension_name(dims)}"
+        )
     return float(m.group(1)) * factor
 
 
@@ -198,17 +238,20 @@ class Key:
     def range_text(self) -> str:
         lo = "-inf" if self.lo is None else _fmt(self.lo, self.dim)
         hi = "inf" if self.hi is None else _fmt(self.hi, self.dim)
-        return f"{'(' if self.lo_open or self.lo is None else '['}{lo}, {hi}" \
-               f"{')' if self.hi_open or self.hi is None else ']'}"
+        return (
+            f"{'(' if self.lo_open or self.lo is None else '['}{lo}, {hi}"
+            f"{')' if self.hi_open or self.hi is None else ']'}"
+        )
 
     def check_range(self, x: float) -> str | None:
-        bad = ((self.lo is not None and (x < self.lo or (self.lo_open and x == self.lo)))
-               or (self.hi is not None and (x > self.hi or (self.hi_open and x == self.hi))))
+        bad = (self.lo is not None and (x < self.lo or (self.lo_open and x == self.lo))) or (
+            self.hi is not None and (x > self.hi or (self.hi_open and x == self.hi))
+        )
         if not bad:
             return None
         msg = f"{_fmt(x, self.dim)} is out of range {self.range_text()}"
         if self.dim == "angle" and x > 2 * math.pi:
-            msg += f" (a plain number is in radians: write \"{x:g} deg\" for degrees)"
+            msg += f' (a plain number is in radians: write "{x:g} deg" for degrees)'
         return msg
 
 
@@ -255,8 +298,9 @@ class Config:
     schema.
     """
 
-    def __init__(self, schema: Schema, path: Path, values: dict, explicit: set, quick: bool,
-                 title: str = ""):
+    def __init__(
+        self, schema: Schema, path: Path, values: dict, explicit: set, quick: bool, title: str = ""
+    ):
         self.schema = schema
         self.experiment = schema.experiment
         self.path = path
@@ -274,9 +318,11 @@ class Config:
     def to_toml(self) -> str:
         """The resolved configuration (every key, SI units) as TOML text; loading it
         gives the same values."""
-        lines = [f"# resolved configuration of {self.path} (SI units; angles in rad)",
-                 f"# quick = {str(self.quick).lower()}",
-                 f"experiment = {json.dumps(self.experiment)}"]
+        lines = [
+            f"# resolved configuration of {self.path} (SI units; angles in rad)",
+            f"# quick = {str(self.quick).lower()}",
+            f"experiment = {json.dumps(self.experiment)}",
+        ]
         if self.title:
             lines.append(f"title = {json.dumps(self.title)}")
         for sec, keys in self.values.items():
@@ -383,8 +429,12 @@ def _unknown(path, where_prefix: str, name: str, valid) -> ConfigError:
 def _read_sections(schema: Schema, data: Mapping, path, values, explicit, prefix=""):
     for sec, body in data.items():
         if sec not in schema.sections:
-            raise _unknown(path, prefix or "the file", sec if not prefix else sec,
-                           list(schema.sections) + ([] if prefix else ["quick"]))
+            raise _unknown(
+                path,
+                prefix or "the file",
+                sec if not prefix else sec,
+                list(schema.sections) + ([] if prefix else ["quick"]),
+            )
         if not isinstance(body, dict):
             raise _err(path, f"{prefix}[{sec}]".strip(), "expected a table (a [section])")
         keys = schema.sections[sec]
@@ -414,13 +464,15 @@ def load_config(path: str | os.PathLike, quick: bool = False) -> Config:
         raise ConfigError(f"{path}: not valid TOML: {exc}") from None
     exp = data.pop("experiment", None)
     if exp is None:
-        raise ConfigError(f"{path}: experiment: required key missing (one of "
-                          f"{', '.join(map(repr, SCHEMAS))})")
+        raise ConfigError(
+            f"{path}: experiment: required key missing (one of {', '.join(map(repr, SCHEMAS))})"
+        )
     if not isinstance(exp, str) or exp not in SCHEMAS:
         close = difflib.get_close_matches(str(exp), list(SCHEMAS), n=1)
         hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise ConfigError(f"{path}: experiment: unknown experiment {exp!r}{hint} "
-                          f"(known: {', '.join(SCHEMAS)})")
+        raise ConfigError(
+            f"{path}: experiment: unknown experiment {exp!r}{hint} (known: {', '.join(SCHEMAS)})"
+        )
     schema = SCHEMAS[exp]
     title = data.pop("title", "")
     if not isinstance(title, str):
@@ -428,8 +480,9 @@ def load_config(path: str | os.PathLike, quick: bool = False) -> Config:
     quick_data = data.pop("quick", {})
     if not isinstance(quick_data, dict):
         raise ConfigError(f"{path}: quick: expected a table of [quick.<section>] tables")
-    values = {sec: {k: key.default for k, key in keys.items()}
-              for sec, keys in schema.sections.items()}
+    values = {
+        sec: {k: key.default for k, key in keys.items()} for sec, keys in schema.sections.items()
+    }
     explicit: set = set()
     _read_sections(schema, data, path, values, explicit)
     quick_values = {sec: {} for sec in schema.sections}
@@ -462,8 +515,10 @@ def prepare_output_dir(cfg: Config, out: str | os.PathLike | None = None) -> Pat
         os.close(fd)
         os.unlink(probe)
     except OSError as exc:
-        raise ConfigError(f"{cfg.path}: {where}: output folder {str(folder)!r} is not "
-                          f"writable ({exc.strerror or exc})") from None
+        raise ConfigError(
+            f"{cfg.path}: {where}: output folder {str(folder)!r} is not "
+            f"writable ({exc.strerror or exc})"
+        ) from None
     return folder
 
 
@@ -471,12 +526,21 @@ def describe(experiment: str) -> str:
     """A Markdown table of every key of ``experiment``'s schema: section, key, type,
     default (SI), valid range, meaning."""
     schema = SCHEMAS[experiment]
-    lines = [f"### `{experiment}`", "", schema.doc, "",
-             "| key | type | default | range | meaning |", "|---|---|---|---|---|"]
+    lines = [
+        f"### `{experiment}`",
+        "",
+        schema.doc,
+        "",
+        "| key | type | default | range | meaning |",
+        "|---|---|---|---|---|",
+    ]
     for sec, keys in schema.sections.items():
         for k, key in keys.items():
-            kind = key.kind if key.kind not in ("float", "floats") else \
-                f"{key.kind} ({key.dim.replace('_', ' ')})"
+            kind = (
+                key.kind
+                if key.kind not in ("float", "floats")
+                else f"{key.kind} ({key.dim.replace('_', ' ')})"
+            )
             if key.default is REQUIRED:
                 default = "required"
             elif key.default is None:
@@ -486,8 +550,11 @@ def describe(experiment: str) -> str:
                 default = ", ".join(_fmt(v, key.dim) for v in vals)
             else:
                 default = repr(key.default)
-            rng = ", ".join(key.choices) if key.choices else (
-                key.range_text() if key.kind in ("float", "floats", "int") else "")
+            rng = (
+                ", ".join(key.choices)
+                if key.choices
+                else (key.range_text() if key.kind in ("float", "floats", "int") else "")
+            )
             lines.append(f"| `[{sec}] {k}` | {kind} | {default} | {rng} | {key.doc} |")
     return "\n".join(lines) + "\n"
 
@@ -498,81 +565,217 @@ def _f(name, dim, default, doc, **kw) -> Key:
 
 
 def _packing(n_default: int) -> dict[str, Key]:
-    return {k.name: k for k in [
-        Key("n", "int", "number of spheres (the paper does not state its sample size)",
-            n_default, lo=2),
-        _f("d_min", "length", 0.25e-3, "smallest diameter, uniform-in-number PSD "
-           "(Table 1: 0.25 mm)", lo=0, lo_open=True),
-        _f("d_max", "length", 0.30e-3, "largest diameter (Table 1: 0.30 mm)", lo=0,
-           lo_open=True),
-        _f("void_ratio", "dimensionless", 0.61, "target void ratio of the dense packing "
-           "(paper: e = 0.61)", lo=0.3, hi=2.0),
-        Key("seed", "int", "seed of the random sphere placement and radii", 1, lo=0),
-        Key("file", "str", "a pendular-packing v1 file to start from instead of generating "
-            "one (\"\": generate)", ""),
-    ]}
+    return {
+        k.name: k
+        for k in [
+            Key(
+                "n",
+                "int",
+                "number of spheres (the paper does not state its sample size)",
+                n_default,
+                lo=2,
+            ),
+            _f(
+                "d_min",
+                "length",
+                0.25e-3,
+                "smallest diameter, uniform-in-number PSD (Table 1: 0.25 mm)",
+                lo=0,
+                lo_open=True,
+            ),
+            _f(
+                "d_max",
+                "length",
+                0.30e-3,
+                "largest diameter (Table 1: 0.30 mm)",
+                lo=0,
+                lo_open=True,
+            ),
+            _f(
+                "void_ratio",
+                "dimensionless",
+                0.61,
+                "target void ratio of the dense packing (paper: e = 0.61)",
+                lo=0.3,
+                hi=2.0,
+            ),
+            Key("seed", "int", "seed of the random sphere placement and radii", 1, lo=0),
+            Key(
+                "file",
+                "str",
+                'a pendular-packing v1 file to start from instead of generating one ("": generate)',
+                "",
+            ),
+        ]
+    }
 
 
 def _material() -> dict[str, Key]:
-    return {k.name: k for k in [
-        _f("kn_over_d", "pressure", 10e6, "normal stiffness over the pair's harmonic-mean "
-           "diameter, kn = kn_over_d * 4 R1 R2/(R1+R2) (Table 1: 10 MPa)", lo=0, lo_open=True),
-        _f("kt_over_kn", "dimensionless", 0.21, "tangential over normal stiffness (Table 1: "
-           "0.21)", lo=0, hi=10),
-        _f("friction_angle", "angle", math.radians(20), "contact friction angle "
-           "(Table 1: 20 deg)", lo=0, hi=math.pi / 2, hi_open=True),
-        _f("density", "density", 2500.0, "solid density (not in the paper: quasi-static "
-           "runs; glass beads)", lo=0, lo_open=True),
-        _f("damping", "dimensionless", 0.2, "local non-viscous (Cundall) damping "
-           "coefficient (YADE's default)", lo=0, hi=1, hi_open=True),
-    ]}
+    return {
+        k.name: k
+        for k in [
+            _f(
+                "kn_over_d",
+                "pressure",
+                10e6,
+                "normal stiffness over the pair's harmonic-mean "
+                "diameter, kn = kn_over_d * 4 R1 R2/(R1+R2) (Table 1: 10 MPa)",
+                lo=0,
+                lo_open=True,
+            ),
+            _f(
+                "kt_over_kn",
+                "dimensionless",
+                0.21,
+                "tangential over normal stiffness (Table 1: 0.21)",
+                lo=0,
+                hi=10,
+            ),
+            _f(
+                "friction_angle",
+                "angle",
+                math.radians(20),
+                "contact friction angle (Table 1: 20 deg)",
+                lo=0,
+                hi=math.pi / 2,
+                hi_open=True,
+            ),
+            _f(
+                "density",
+                "density",
+                2500.0,
+                "solid density (not in the paper: quasi-static runs; glass beads)",
+                lo=0,
+                lo_open=True,
+            ),
+            _f(
+                "damping",
+                "dimensionless",
+                0.2,
+                "local non-viscous (Cundall) damping coefficient (YADE's default)",
+                lo=0,
+                hi=1,
+                hi_open=True,
+            ),
+        ]
+    }
 
 
 def _capillary(rule: str, suctions_default, single: bool = False) -> dict[str, Key]:
     keys = [
-        _f("surface_tension", "surface_tension", 0.073, "air-water surface tension "
-           "(Table 1: 0.073 N/m)", lo=0, lo_open=True),
-        _f("contact_angle", "angle", math.radians(10), "contact angle (Table 1: 10 deg)",
-           lo=0, hi=math.pi / 2, hi_open=True),
-        Key("suctions", "floats", "capillary pressures uc = un - uw imposed in turn",
-            suctions_default, "pressure", lo=0, lo_open=True),
-        Key("rule", "str", "bridge creation: 'equilibrium' (every pair with a Laplace-Young "
+        _f(
+            "surface_tension",
+            "surface_tension",
+            0.073,
+            "air-water surface tension (Table 1: 0.073 N/m)",
+            lo=0,
+            lo_open=True,
+        ),
+        _f(
+            "contact_angle",
+            "angle",
+            math.radians(10),
+            "contact angle (Table 1: 10 deg)",
+            lo=0,
+            hi=math.pi / 2,
+            hi_open=True,
+        ),
+        Key(
+            "suctions",
+            "floats",
+            "capillary pressures uc = un - uw imposed in turn",
+            suctions_default,
+            "pressure",
+            lo=0,
+            lo_open=True,
+        ),
+        Key(
+            "rule",
+            "str",
+            "bridge creation: 'equilibrium' (every pair with a Laplace-Young "
             "solution; Sections 4.1-4.2) or 'contact' (at contacts only, kept until "
-            "rupture; Section 4.3)", rule, choices=("equilibrium", "contact")),
-        Key("overlap_as_touching", "bool", "compute bridges of overlapping spheres at d = 0 "
-            "(the paper's YADE model)", True),
+            "rupture; Section 4.3)",
+            rule,
+            choices=("equilibrium", "contact"),
+        ),
+        Key(
+            "overlap_as_touching",
+            "bool",
+            "compute bridges of overlapping spheres at d = 0 (the paper's YADE model)",
+            True,
+        ),
     ]
     return {k.name: k for k in keys}
 
 
 def _output(name: str, steps: bool = True) -> dict[str, Key]:
-    keys = [Key("dir", "str", "output folder (relative to the working directory; --out "
-                "overrides)", f"runs/{name}"),
-            Key("figures", "bool", "draw the PNG figures at the end", True)]
+    keys = [
+        Key(
+            "dir",
+            "str",
+            "output folder (relative to the working directory; --out overrides)",
+            f"runs/{name}",
+        ),
+        Key("figures", "bool", "draw the PNG figures at the end", True),
+    ]
     if steps:
         keys += [
-            Key("record_every", "int", "steps between two table rows (each stage's end is "
-                "always recorded)", 1000, lo=1),
-            Key("checkpoint_every", "int", "steps between two checkpoints (0: at stage ends "
-                "only)", 200_000, lo=0),
-            Key("vtk_every", "int", "steps between two VTK frames (0: at stage ends only)",
-                0, lo=0),
-            Key("vtk_encoding", "str", "VTK data encoding", "binary",
-                choices=("binary", "ascii")),
+            Key(
+                "record_every",
+                "int",
+                "steps between two table rows (each stage's end is always recorded)",
+                1000,
+                lo=1,
+            ),
+            Key(
+                "checkpoint_every",
+                "int",
+                "steps between two checkpoints (0: at stage ends only)",
+                200_000,
+                lo=0,
+            ),
+            Key(
+                "vtk_every", "int", "steps between two VTK frames (0: at stage ends only)", 0, lo=0
+            ),
+            Key("vtk_encoding", "str", "VTK data encoding", "binary", choices=("binary", "ascii")),
         ]
     return {k.name: k for k in keys}
 
 
 def _equilibrium() -> dict[str, Key]:
-    return {k.name: k for k in [
-        _f("unbalanced_force", "dimensionless", 1e-3, "equilibrium when the unbalanced-force "
-           "ratio is below this", lo=0, lo_open=True, hi=1),
-        _f("stress_tolerance", "dimensionless", 1e-3, "and every controlled stress is within "
-           "this relative tolerance of its target", lo=0, lo_open=True, hi=0.5),
-        Key("max_steps", "int", "give up (error) if a stage needs more steps", 5_000_000, lo=1),
-        _f("timestep_safety", "dimensionless", 0.3, "time step as a fraction of the critical "
-           "time step sqrt(m_min/kn_max)", lo=0, lo_open=True, hi=1),
-    ]}
+    return {
+        k.name: k
+        for k in [
+            _f(
+                "unbalanced_force",
+                "dimensionless",
+                1e-3,
+                "equilibrium when the unbalanced-force ratio is below this",
+                lo=0,
+                lo_open=True,
+                hi=1,
+            ),
+            _f(
+                "stress_tolerance",
+                "dimensionless",
+                1e-3,
+                "and every controlled stress is within this relative tolerance of its target",
+                lo=0,
+                lo_open=True,
+                hi=0.5,
+            ),
+            Key("max_steps", "int", "give up (error) if a stage needs more steps", 5_000_000, lo=1),
+            _f(
+                "timestep_safety",
+                "dimensionless",
+                0.3,
+                "time step as a fraction of the critical time step sqrt(m_min/kn_max)",
+                lo=0,
+                lo_open=True,
+                hi=1,
+            ),
+        ]
+    }
 
 
 def _shear_rate_check(values, explicit):
@@ -590,18 +793,47 @@ def _psd_check(values, explicit):
 
 
 def _triaxial_loading(strain: float) -> dict[str, Key]:
-    return {k.name: k for k in [
-        _f("lateral_stress", "pressure", 10e3, "constant lateral total stresses Sigma_xx = "
-           "Sigma_zz, also the isotropic preparation stress (paper: 10 kPa)", lo=0,
-           lo_open=True),
-        _f("axial_strain", "dimensionless", strain, "final axial (y) strain, compression "
-           "positive (paper: 45 % for the critical state)", lo=0, lo_open=True, hi=0.9),
-        _f("strain_rate", "rate", None, "axial strain rate; if unset, it follows from "
-           "inertial_number", lo=0, lo_open=True),
-        _f("inertial_number", "dimensionless", 1e-3, "I = strain_rate d_mean sqrt(density/"
-           "lateral_stress); quasi-static below 1e-3 (not in the paper)", lo=0, lo_open=True,
-           hi=0.1),
-    ]}
+    return {
+        k.name: k
+        for k in [
+            _f(
+                "lateral_stress",
+                "pressure",
+                10e3,
+                "constant lateral total stresses Sigma_xx = "
+                "Sigma_zz, also the isotropic preparation stress (paper: 10 kPa)",
+                lo=0,
+                lo_open=True,
+            ),
+            _f(
+                "axial_strain",
+                "dimensionless",
+                strain,
+                "final axial (y) strain, compression positive (paper: 45 % for the critical state)",
+                lo=0,
+                lo_open=True,
+                hi=0.9,
+            ),
+            _f(
+                "strain_rate",
+                "rate",
+                None,
+                "axial strain rate; if unset, it follows from inertial_number",
+                lo=0,
+                lo_open=True,
+            ),
+            _f(
+                "inertial_number",
+                "dimensionless",
+                1e-3,
+                "I = strain_rate d_mean sqrt(density/"
+                "lateral_stress); quasi-static below 1e-3 (not in the paper)",
+                lo=0,
+                lo_open=True,
+                hi=0.1,
+            ),
+        ]
+    }
 
 
 SCHEMAS: dict[str, Schema] = {}
@@ -613,73 +845,133 @@ def _add(schema: Schema) -> None:
 
 _SUCTIONS_HYDRAULIC = [1e3, 2e3, 4e3, 7e3, 10e3, 20e3, 40e3, 70e3, 100e3, 150e3]
 
-_add(Schema(
-    "isotropic_hydraulic",
-    "Experiment 1 (Section 4.1, Figs. 4-5): isotropic packing under 10 kPa total stress, "
-    "hydraulic loading at equilibrium over a range of suctions.",
-    {
-        "packing": _packing(1000),
-        "material": _material(),
-        "capillary": _capillary("equilibrium", _SUCTIONS_HYDRAULIC),
-        "loading": {k.name: k for k in [
-            _f("stress", "pressure", 10e3, "isotropic total stress Sigma_xx = Sigma_yy = "
-               "Sigma_zz held during the hydraulic loading (paper: 10 kPa)", lo=0,
-               lo_open=True)]},
-        "equilibrium": _equilibrium(),
-        "output": _output("isotropic_hydraulic"),
-    },
-    [_psd_check],
-))
+_add(
+    Schema(
+        "isotropic_hydraulic",
+        "Experiment 1 (Section 4.1, Figs. 4-5): isotropic packing under 10 kPa total stress, "
+        "hydraulic loading at equilibrium over a range of suctions.",
+        {
+            "packing": _packing(1000),
+            "material": _material(),
+            "capillary": _capillary("equilibrium", _SUCTIONS_HYDRAULIC),
+            "loading": {
+                k.name: k
+                for k in [
+                    _f(
+                        "stress",
+                        "pressure",
+                        10e3,
+                        "isotropic total stress Sigma_xx = Sigma_yy = "
+                        "Sigma_zz held during the hydraulic loading (paper: 10 kPa)",
+                        lo=0,
+                        lo_open=True,
+                    )
+                ]
+            },
+            "equilibrium": _equilibrium(),
+            "output": _output("isotropic_hydraulic"),
+        },
+        [_psd_check],
+    )
+)
 
-_add(Schema(
-    "critical_state",
-    "Experiment 2 (Section 4.2, Figs. 6, 7, 9, 10): dry triaxial compression to 45 % "
-    "axial strain under 10 kPa lateral stress, then hydraulic loading at equilibrium.",
-    {
-        "packing": _packing(1000),
-        "material": _material(),
-        "capillary": _capillary("equilibrium", _SUCTIONS_HYDRAULIC),
-        "loading": _triaxial_loading(0.45),
-        "equilibrium": _equilibrium(),
-        "output": _output("critical_state"),
-    },
-    [_psd_check, _shear_rate_check],
-))
+_add(
+    Schema(
+        "critical_state",
+        "Experiment 2 (Section 4.2, Figs. 6, 7, 9, 10): dry triaxial compression to 45 % "
+        "axial strain under 10 kPa lateral stress, then hydraulic loading at equilibrium.",
+        {
+            "packing": _packing(1000),
+            "material": _material(),
+            "capillary": _capillary("equilibrium", _SUCTIONS_HYDRAULIC),
+            "loading": _triaxial_loading(0.45),
+            "equilibrium": _equilibrium(),
+            "output": _output("critical_state"),
+        },
+        [_psd_check, _shear_rate_check],
+    )
+)
 
-_add(Schema(
-    "wet_triaxial",
-    "Experiment 4 (Section 4.3, Figs. 11-12): drained triaxial compressions at constant "
-    "suction (4 and 40 kPa), 10 kPa confinement, bridges formed at contacts only.",
-    {
-        "packing": _packing(1000),
-        "material": _material(),
-        "capillary": _capillary("contact", [4e3, 40e3]),
-        "loading": _triaxial_loading(0.45),
-        "equilibrium": _equilibrium(),
-        "output": _output("wet_triaxial"),
-    },
-    [_psd_check, _shear_rate_check],
-))
+_add(
+    Schema(
+        "wet_triaxial",
+        "Experiment 4 (Section 4.3, Figs. 11-12): drained triaxial compressions at constant "
+        "suction (4 and 40 kPa), 10 kPa confinement, bridges formed at contacts only.",
+        {
+            "packing": _packing(1000),
+            "material": _material(),
+            "capillary": _capillary("contact", [4e3, 40e3]),
+            "loading": _triaxial_loading(0.45),
+            "equilibrium": _equilibrium(),
+            "output": _output("wet_triaxial"),
+        },
+        [_psd_check, _shear_rate_check],
+    )
+)
 
-_add(Schema(
-    "single_bridge",
-    "Experiment 3 (Fig. 8): t/m of mu_Snw for one bridge, R2/R1 = 1.1, against d/R2 for "
-    "several dimensionless suctions.",
-    {
-        "bridge": {k.name: k for k in [
-            _f("radius_ratio", "dimensionless", 1.1, "R2/R1 >= 1 (paper: 1.1)", lo=1, hi=100),
-            _f("r1", "length", 0.125e-3, "radius of the smaller sphere (results depend on "
-               "R2 only through the dimensionless variables)", lo=0, lo_open=True),
-            _f("surface_tension", "surface_tension", 0.073, "surface tension (0.073 N/m)",
-               lo=0, lo_open=True),
-            _f("contact_angle", "angle", math.radians(10), "contact angle (10 deg)", lo=0,
-               hi=math.pi / 2, hi_open=True),
-            Key("uc_star", "floats", "dimensionless suctions uc R2/gamma, one curve each "
-                "(2-200 spans 1-100 kPa at R2 = 0.15 mm)", [2.0, 5.0, 20.0, 50.0, 200.0],
-                lo=0, lo_open=True),
-            Key("n_distances", "int", "distances per curve, from contact to rupture", 60,
-                lo=2, hi=100_000),
-        ]},
-        "output": _output("single_bridge", steps=False),
-    },
-))
+_add(
+    Schema(
+        "single_bridge",
+        "Experiment 3 (Fig. 8): t/m of mu_Snw for one bridge, R2/R1 = 1.1, against d/R2 for "
+        "several dimensionless suctions.",
+        {
+            "bridge": {
+                k.name: k
+                for k in [
+                    _f(
+                        "radius_ratio",
+                        "dimensionless",
+                        1.1,
+                        "R2/R1 >= 1 (paper: 1.1)",
+                        lo=1,
+                        hi=100,
+                    ),
+                    _f(
+                        "r1",
+                        "length",
+                        0.125e-3,
+                        "radius of the smaller sphere (results depend on "
+                        "R2 only through the dimensionless variables)",
+                        lo=0,
+                        lo_open=True,
+                    ),
+                    _f(
+                        "surface_tension",
+                        "surface_tension",
+                        0.073,
+                        "surface tension (0.073 N/m)",
+                        lo=0,
+                        lo_open=True,
+                    ),
+                    _f(
+                        "contact_angle",
+                        "angle",
+                        math.radians(10),
+                        "contact angle (10 deg)",
+                        lo=0,
+                        hi=math.pi / 2,
+                        hi_open=True,
+                    ),
+                    Key(
+                        "uc_star",
+                        "floats",
+                        "dimensionless suctions uc R2/gamma, one curve each "
+                        "(2-200 spans 1-100 kPa at R2 = 0.15 mm)",
+                        [2.0, 5.0, 20.0, 50.0, 200.0],
+                        lo=0,
+                        lo_open=True,
+                    ),
+                    Key(
+                        "n_distances",
+                        "int",
+                        "distances per curve, from contact to rupture",
+                        60,
+                        lo=2,
+                        hi=100_000,
+                    ),
+                ]
+            },
+            "output": _output("single_bridge", steps=False),
+        },
+    )
+)

@@ -1,4 +1,5 @@
 """Material parameters of the spheres."""
+
 from __future__ import annotations
 
 from . import _core
@@ -20,13 +21,19 @@ class Material:
 
     __slots__ = ("_inner",)
 
-    def __init__(self, kn_over_d: float = 10e6, kt_over_kn: float = 0.21,
-                 friction_deg: float = 20.0, density: float = 2500.0):
-        self._inner = _core.Material(float(kn_over_d), float(kt_over_kn),
-                                     float(friction_deg), float(density))
+    def __init__(
+        self,
+        kn_over_d: float = 10e6,
+        kt_over_kn: float = 0.21,
+        friction_deg: float = 20.0,
+        density: float = 2500.0,
+    ):
+        self._inner = _core.Material(
+            float(kn_over_d), float(kt_over_kn), float(friction_deg), float(density)
+        )
 
     @classmethod
-    def _wrap(cls, inner: _core.Material) -> "Material":
+    def _wrap(cls, inner: _core.Material) -> Material:
         obj = cls.__new__(cls)
         obj._inner = inner
         return obj

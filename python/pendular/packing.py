@@ -1,4 +1,5 @@
 """Packings: sphere centres and radii in an orthorhombic periodic box (SI units)."""
+
 from __future__ import annotations
 
 import os
@@ -13,7 +14,7 @@ def _float_array(name: str, value, shape_tail: tuple[int, ...], ndim: int) -> np
         a = np.ascontiguousarray(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name}: cannot be read as an array of floats ({exc})") from None
-    if a.ndim != ndim or a.shape[ndim - len(shape_tail):] != shape_tail:
+    if a.ndim != ndim or a.shape[ndim - len(shape_tail) :] != shape_tail:
         want = "(N, 3)" if ndim == 2 else ("(3,)" if shape_tail == (3,) else "(N,)")
         raise ValueError(f"{name}: has shape {a.shape}; expected {want}")
     return a
@@ -42,8 +43,9 @@ class Packing:
         self._inner = _inner
 
     @classmethod
-    def random(cls, n: int, d_min: float, d_max: float, seed: int,
-               solid_fraction: float = 0.3) -> "Packing":
+    def random(
+        cls, n: int, d_min: float, d_max: float, seed: int, solid_fraction: float = 0.3
+    ) -> Packing:
         """A loose random packing: ``n`` spheres, diameters uniform in number in
         [d_min, d_max] [m], placed without overlap (random sequential addition, seeded)
         in a cubic periodic cell of solid fraction ``solid_fraction`` in (0, 0.35]."""
@@ -51,11 +53,14 @@ class Packing:
             raise ValueError(f"n: is {n}; valid range: integer >= 1")
         if int(seed) != seed or seed < 0:
             raise ValueError(f"seed: is {seed}; valid range: integer >= 0")
-        return cls(_core.Packing.random(int(n), float(d_min), float(d_max), int(seed),
-                                        float(solid_fraction)))
+        return cls(
+            _core.Packing.random(
+                int(n), float(d_min), float(d_max), int(seed), float(solid_fraction)
+            )
+        )
 
     @classmethod
-    def from_arrays(cls, centers, radii, cell, overlap_tolerance: float = 0.02) -> "Packing":
+    def from_arrays(cls, centers, radii, cell, overlap_tolerance: float = 0.02) -> Packing:
         """A packing from centres (N, 3) [m], radii (N,) [m] and box edges (3,) [m].
         Centres are wrapped into the box; overlaps larger than
         ``overlap_tolerance * (R1 + R2)`` are rejected."""
@@ -65,7 +70,7 @@ class Packing:
         return cls(_core.Packing.from_arrays(c, r, l, float(overlap_tolerance)))
 
     @classmethod
-    def load(cls, path: str | os.PathLike, overlap_tolerance: float = 0.02) -> "Packing":
+    def load(cls, path: str | os.PathLike, overlap_tolerance: float = 0.02) -> Packing:
         """Read a ``pendular-packing v1`` file."""
         return cls(_core.Packing.load(os.fspath(path), float(overlap_tolerance)))
 

@@ -24,36 +24,60 @@ What each shows (Section 4 of the paper):
 Units on the axes: stresses in kPa, Sr and strains in per cent, volumes in mm^3, areas in
 mm^2, suctions in kPa.
 """
+
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Mapping
 
 import numpy as np
 
 from . import quantities as Q
 from .io.atomic import savefig
 
-__all__ = ["fig04", "fig05", "fig06", "fig07", "fig08", "fig09", "fig10", "fig11", "fig12",
-           "split_by", "FIGURES"]
+__all__ = [
+    "fig04",
+    "fig05",
+    "fig06",
+    "fig07",
+    "fig08",
+    "fig09",
+    "fig10",
+    "fig11",
+    "fig12",
+    "split_by",
+    "FIGURES",
+]
 
-_MICRO = [("vw", r"$\mu_{Vw}$", "mm$^3$", 1e9, "_m3"), ("ssw", r"$\mu_{Ssw}$", "mm$^3$", 1e9, "_m3"),
-          ("snw", r"$\mu_{Snw}$", "mm$^2$", 1e6, "_m2"), ("gamma", r"$\mu_{\Gamma}$", "mm$^2$", 1e6, "_m2")]
-_TERM_LABEL = {"vw": r"$u_c\,\mu_{Vw}$", "ssw": r"$u_c\,\mu_{Ssw}$",
-               "snw": r"$\gamma\,\mu_{Snw}$", "gamma": r"$\gamma\,\mu_{\Gamma}$"}
+_MICRO = [
+    ("vw", r"$\mu_{Vw}$", "mm$^3$", 1e9, "_m3"),
+    ("ssw", r"$\mu_{Ssw}$", "mm$^3$", 1e9, "_m3"),
+    ("snw", r"$\mu_{Snw}$", "mm$^2$", 1e6, "_m2"),
+    ("gamma", r"$\mu_{\Gamma}$", "mm$^2$", 1e6, "_m2"),
+]
+_TERM_LABEL = {
+    "vw": r"$u_c\,\mu_{Vw}$",
+    "ssw": r"$u_c\,\mu_{Ssw}$",
+    "snw": r"$\gamma\,\mu_{Snw}$",
+    "gamma": r"$\gamma\,\mu_{\Gamma}$",
+}
 
 
 def _plt():
     import matplotlib
+
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
+
     return plt
 
 
 def _col(table: Mapping, name: str, fig: str) -> np.ndarray:
     if name not in table:
-        raise ValueError(f"{fig}: column {name!r} missing from the table "
-                         f"(has: {', '.join(sorted(table)) or 'nothing'})")
+        raise ValueError(
+            f"{fig}: column {name!r} missing from the table "
+            f"(has: {', '.join(sorted(table)) or 'nothing'})"
+        )
     return np.asarray(table[name], dtype=float)
 
 
@@ -82,8 +106,9 @@ def _series(data, fig: str, split: str | None = None) -> list[tuple[str, Mapping
     try:
         return [(str(lbl), t) for lbl, t in data]
     except (TypeError, ValueError):
-        raise ValueError(f"{fig}: expected a table or {{label: table}}, got "
-                         f"{type(data).__name__}") from None
+        raise ValueError(
+            f"{fig}: expected a table or {{label: table}}, got {type(data).__name__}"
+        ) from None
 
 
 def _ratio(t: np.ndarray, m: np.ndarray) -> np.ndarray:
@@ -134,16 +159,22 @@ def _x_axis(x: str):
 def fig04(table, path) -> Path:
     """Fig. 4: m and t of mu_Vw, mu_Ssw, mu_Snw, mu_Gamma vs Sr, isotropic sample
     (t stays near 0: the isotropic microstructure is spherical, Eq. 37)."""
-    return _micro_grid(table, path, "fig04", "Fig. 4: microstructure tensors, isotropic "
-                       "hydraulic loading", "saturation")
+    return _micro_grid(
+        table,
+        path,
+        "fig04",
+        "Fig. 4: microstructure tensors, isotropic hydraulic loading",
+        "saturation",
+    )
 
 
 def _with_terms(table, fig: str):
     t = dict(table)
     if not all(f"p_cap_{k}_Pa" in t for k, *_ in _MICRO):
         if "surface_tension_N_per_m" not in t:
-            raise ValueError(f"{fig}: needs columns p_cap_<term>_Pa or "
-                             "surface_tension_N_per_m to compute them")
+            raise ValueError(
+                f"{fig}: needs columns p_cap_<term>_Pa or surface_tension_N_per_m to compute them"
+            )
         Q.add_capillary_contributions(t, float(np.asarray(t["surface_tension_N_per_m"])[0]))
     if "p_bishop_Pa" not in t:
         t["p_bishop_Pa"] = -_col(t, "suction_Pa", fig) * _col(t, "saturation", fig)
@@ -158,14 +189,22 @@ def _cap_panels(table, path, fig_name: str, title: str, deviatoric: bool) -> Pat
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4.2))
     s = "q" if deviatoric else "p"
     for k, *_ in _MICRO:
-        a.plot(sr[o], _col(t, f"{s}_cap_{k}_Pa", fig_name)[o] / 1e3, "o-",
-               label=f"from {_TERM_LABEL[k]}")
+        a.plot(
+            sr[o],
+            _col(t, f"{s}_cap_{k}_Pa", fig_name)[o] / 1e3,
+            "o-",
+            label=f"from {_TERM_LABEL[k]}",
+        )
     a.plot(sr[o], _col(t, f"{s}_cap_Pa", fig_name)[o] / 1e3, "k*-", label=f"${s}_{{cap}}$ (sum)")
     a.set_ylabel(f"contributions to ${s}_{{cap}}$ [kPa]")
     b.plot(sr[o], _col(t, "p_cap_Pa", fig_name)[o] / 1e3, "ko-", label=r"$p_{cap}$ (Eq. 25)")
     if "p_cap_dem_Pa" in t:
-        b.plot(sr[o], _col(t, "p_cap_dem_Pa", fig_name)[o] / 1e3, "c+--",
-               label=r"$p_{cap}^{DEM}$ (Eq. 32)")
+        b.plot(
+            sr[o],
+            _col(t, "p_cap_dem_Pa", fig_name)[o] / 1e3,
+            "c+--",
+            label=r"$p_{cap}^{DEM}$ (Eq. 32)",
+        )
     b.plot(sr[o], _col(t, "p_bishop_Pa", fig_name)[o] / 1e3, "r^--", label=r"$-u_c S_r$ (Bishop)")
     if deviatoric:
         b.plot(sr[o], _col(t, "q_cap_Pa", fig_name)[o] / 1e3, "bs-", label=r"$q_{cap}$")
@@ -181,15 +220,25 @@ def _cap_panels(table, path, fig_name: str, title: str, deviatoric: bool) -> Pat
 def fig05(table, path) -> Path:
     """Fig. 5: (a) the four contributions -(1/V) tr/3 of uc mu_Vw, uc mu_Ssw, gamma mu_Snw,
     gamma mu_Gamma to p_cap vs Sr; (b) p_cap vs Sr against Bishop's -uc Sr."""
-    return _cap_panels(table, path, "fig05", "Fig. 5: capillary stresses, isotropic "
-                       "hydraulic loading", deviatoric=False)
+    return _cap_panels(
+        table,
+        path,
+        "fig05",
+        "Fig. 5: capillary stresses, isotropic hydraulic loading",
+        deviatoric=False,
+    )
 
 
 def fig06(table, path, x: str = "saturation") -> Path:
     """Fig. 6: m and t of each microstructure tensor at critical state, vs Sr (or
     ``x="suction_Pa"``)."""
-    return _micro_grid(table, path, "fig06", "Fig. 6: microstructure tensors at critical "
-                       "state, hydraulic loading", x)
+    return _micro_grid(
+        table,
+        path,
+        "fig06",
+        "Fig. 6: microstructure tensors at critical state, hydraulic loading",
+        x,
+    )
 
 
 def fig07(table, path) -> Path:
@@ -215,8 +264,9 @@ def fig07(table, path) -> Path:
         ax.set_xlabel(r"$u_c$ [kPa]")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    return _finish(fig, path, "Fig. 7: deviatoric natures of the fabric and of the wetted "
-                   "solid surfaces")
+    return _finish(
+        fig, path, "Fig. 7: deviatoric natures of the fabric and of the wetted solid surfaces"
+    )
 
 
 def fig08(table, path) -> Path:
@@ -238,10 +288,21 @@ def fig08(table, path) -> Path:
     ax.legend(fontsize=8)
     rr = table.get("radius_ratio") if hasattr(table, "get") else None
     ratio = f"{float(np.asarray(rr)[0]):g}" if rr is not None and len(np.atleast_1d(rr)) else "1.1"
-    ax.text(0.98, 0.02, r"$u_c^* = u_c R_2/\gamma$, $d^* = d/R_2$, $R_2 > R_1$; bridge axis $y$", ha="right",
-            transform=ax.transAxes, fontsize=8, color="0.3")
-    return _finish(fig, path, rf"Fig. 8: deviatoric nature of $\mu_{{Snw}}$ for one bridge, "
-                   rf"$R_2/R_1$ = {ratio}")
+    ax.text(
+        0.98,
+        0.02,
+        r"$u_c^* = u_c R_2/\gamma$, $d^* = d/R_2$, $R_2 > R_1$; bridge axis $y$",
+        ha="right",
+        transform=ax.transAxes,
+        fontsize=8,
+        color="0.3",
+    )
+    return _finish(
+        fig,
+        path,
+        rf"Fig. 8: deviatoric nature of $\mu_{{Snw}}$ for one bridge, "
+        rf"$R_2/R_1$ = {ratio}",
+    )
 
 
 def fig09(table, path, bridges: Mapping | None = None) -> Path:
@@ -258,15 +319,23 @@ def fig09(table, path, bridges: Mapping | None = None) -> Path:
         br = _ratio(_col(bridges, "t_snw_m2", "fig09"), _col(bridges, "m_snw_m2", "fig09"))
         a.plot(buc / 1e3, br, ".", alpha=0.3, ms=3, label="each bridge")
         levels = sorted(set(buc.tolist()))
-        a.plot(np.array(levels) / 1e3, [np.nanmean(br[buc == v]) for v in levels], "ko-",
-               label="mean over bridges")
+        a.plot(
+            np.array(levels) / 1e3,
+            [np.nanmean(br[buc == v]) for v in levels],
+            "ko-",
+            label="mean over bridges",
+        )
         a.set_title("(a) bridge scale", fontsize=9)
         a.set_ylabel(r"$t_{Snw}/m_{Snw}$ [-]")
     b = axes[-1]
     uc = _col(table, "suction_Pa", "fig09")
     o = np.argsort(uc)
-    b.plot(uc[o] / 1e3, _ratio(_col(table, "t_snw_m2", "fig09"),
-                              _col(table, "m_snw_m2", "fig09"))[o], "bs-", label="sample")
+    b.plot(
+        uc[o] / 1e3,
+        _ratio(_col(table, "t_snw_m2", "fig09"), _col(table, "m_snw_m2", "fig09"))[o],
+        "bs-",
+        label="sample",
+    )
     b.set_title("(b) sample scale", fontsize=9)
     b.set_ylabel(r"$t_{Snw}/m_{Snw}$ [-]")
     for ax in axes:
@@ -281,8 +350,13 @@ def fig09(table, path, bridges: Mapping | None = None) -> Path:
 def fig10(table, path) -> Path:
     """Fig. 10: critical state, (a) q_cap and its four contributions vs Sr; (b) p_cap,
     Bishop's -uc Sr and q_cap vs Sr."""
-    return _cap_panels(table, path, "fig10", "Fig. 10: capillary stresses at critical state, "
-                       "hydraulic loading", deviatoric=True)
+    return _cap_panels(
+        table,
+        path,
+        "fig10",
+        "Fig. 10: capillary stresses at critical state, hydraulic loading",
+        deviatoric=True,
+    )
 
 
 #: Sr ranges the paper reports along its wet triaxials (Section 4.3), by suction [Pa].
@@ -302,14 +376,21 @@ def fig11(tables, path) -> Path:
         a.plot(ea, _col(t, "q_Pa", "fig11") / 1e3, color=color, label=lbl)
         b.plot(ea, _col(t, "volumetric_strain", "fig11") * 100, color=color, label=lbl)
         c.plot(ea, _col(t, "p_cap_Pa", "fig11") / 1e3, color=color, label=rf"$p_{{cap}}$ {lbl}")
-        c.plot(ea, _col(t, "q_cap_Pa", "fig11") / 1e3, "--", color=color,
-               label=rf"$q_{{cap}}$ {lbl}")
+        c.plot(
+            ea, _col(t, "q_cap_Pa", "fig11") / 1e3, "--", color=color, label=rf"$q_{{cap}}$ {lbl}"
+        )
         d.plot(ea, _col(t, "saturation", "fig11") * 100, color=color, label=lbl)
         if "suction_Pa" in t and len(t["suction_Pa"]):
             band = PAPER_SR_BANDS.get(round(float(np.asarray(t["suction_Pa"])[0])))
             if band is not None:
-                d.axhspan(100 * band[0], 100 * band[1], color=color, alpha=0.15, lw=0,
-                          label=f"paper's range, {lbl}")
+                d.axhspan(
+                    100 * band[0],
+                    100 * band[1],
+                    color=color,
+                    alpha=0.15,
+                    lw=0,
+                    label=f"paper's range, {lbl}",
+                )
     a.set_ylabel(r"$q = \Sigma_{yy} - \Sigma_{xx}$ [kPa]")
     b.set_ylabel(r"$\varepsilon_v$ (contraction > 0) [%]")
     c.set_ylabel("capillary stresses [kPa]")
@@ -335,22 +416,39 @@ def fig12(tables, path) -> Path:
     for k, (lbl, t) in enumerate(_series(tables, "fig12", split="suction_Pa")):
         color = f"C{k}"
         ea = _col(t, "axial_strain", "fig12") * 100
-        a.plot(ea, _ratio(_col(t, "t_F", "fig12"), _col(t, "m_F", "fig12")), "--",
-               color=color, label=rf"$t_F/m_F$ {lbl}")
-        a.plot(ea, _ratio(_col(t, "t_ssw_m3", "fig12"), _col(t, "m_ssw_m3", "fig12")),
-               color=color, label=rf"$t_{{Ssw}}/m_{{Ssw}}$ {lbl}")
-        b.plot(ea, _ratio(_col(t, "t_snw_m2", "fig12"), _col(t, "m_snw_m2", "fig12")),
-               color=color, label=rf"$t_{{Snw}}/m_{{Snw}}$ {lbl}")
-        b.plot(ea, _ratio(_col(t, "t_gamma_m2", "fig12"), _col(t, "m_gamma_m2", "fig12")),
-               ":", color=color, label=rf"$t_\Gamma/m_\Gamma$ {lbl}")
+        a.plot(
+            ea,
+            _ratio(_col(t, "t_F", "fig12"), _col(t, "m_F", "fig12")),
+            "--",
+            color=color,
+            label=rf"$t_F/m_F$ {lbl}",
+        )
+        a.plot(
+            ea,
+            _ratio(_col(t, "t_ssw_m3", "fig12"), _col(t, "m_ssw_m3", "fig12")),
+            color=color,
+            label=rf"$t_{{Ssw}}/m_{{Ssw}}$ {lbl}",
+        )
+        b.plot(
+            ea,
+            _ratio(_col(t, "t_snw_m2", "fig12"), _col(t, "m_snw_m2", "fig12")),
+            color=color,
+            label=rf"$t_{{Snw}}/m_{{Snw}}$ {lbl}",
+        )
+        b.plot(
+            ea,
+            _ratio(_col(t, "t_gamma_m2", "fig12"), _col(t, "m_gamma_m2", "fig12")),
+            ":",
+            color=color,
+            label=rf"$t_\Gamma/m_\Gamma$ {lbl}",
+        )
     for ax in (a, b):
         ax.set_xlabel(r"$\varepsilon_{yy}$ [%]")
         ax.set_ylabel("deviatoric ratio t/m [-]")
         ax.axhline(0, color="0.6", lw=0.6)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-    return _finish(fig, path, "Fig. 12: microstructure evolutions during the triaxial "
-                   "compressions")
+    return _finish(fig, path, "Fig. 12: microstructure evolutions during the triaxial compressions")
 
 
 #: Figure functions by name, for drivers and the report script.

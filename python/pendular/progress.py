@@ -6,6 +6,7 @@ leaving the ``with`` block) prints one final line, ``"<desc>: <n>/<total> <unit>
 <elapsed> s"`` (plus ``, interrupted`` when the block raised), so logs of batch runs and
 of ``--quiet`` runs still say how far a run got and how long it took.
 """
+
 from __future__ import annotations
 
 import sys
@@ -31,8 +32,15 @@ class Progress:
     done (a resumed run starts its bar where the checkpoint was).
     """
 
-    def __init__(self, total: float | None, desc: str = "", unit: str = "step",
-                 quiet: bool = False, file: IO | None = None, initial: float = 0):
+    def __init__(
+        self,
+        total: float | None,
+        desc: str = "",
+        unit: str = "step",
+        quiet: bool = False,
+        file: IO | None = None,
+        initial: float = 0,
+    ):
         if total is not None and not total > 0:
             raise ValueError(f"Progress: total must be > 0 or None, got {total}")
         self.file = sys.stderr if file is None else file
@@ -46,9 +54,17 @@ class Progress:
         self._bar = None
         if self.drawn:
             from tqdm import tqdm
-            self._bar = tqdm(total=total, desc=desc, unit=unit, file=self.file,
-                             initial=initial, dynamic_ncols=True, leave=False,
-                             mininterval=0.5)
+
+            self._bar = tqdm(
+                total=total,
+                desc=desc,
+                unit=unit,
+                file=self.file,
+                initial=initial,
+                dynamic_ncols=True,
+                leave=False,
+                mininterval=0.5,
+            )
 
     def update(self, n: float = 1) -> None:
         """Advance by ``n``."""
@@ -83,10 +99,9 @@ class Progress:
         done = f"{self.n:g}" + (f"/{self.total:g}" if self.total is not None else "")
         tail = ", interrupted" if interrupted else ""
         prefix = f"{self.desc}: " if self.desc else ""
-        print(f"{prefix}{done} {self.unit} in {elapsed:.1f} s{tail}", file=self.file,
-              flush=True)
+        print(f"{prefix}{done} {self.unit} in {elapsed:.1f} s{tail}", file=self.file, flush=True)
 
-    def __enter__(self) -> "Progress":
+    def __enter__(self) -> Progress:
         return self
 
     def __exit__(self, exc_type, exc, tb) -> None:

@@ -32,12 +32,13 @@ negative. Stress columns ``sigma_*`` are the net stress ``Sigma - un I`` (Eq. 31
 Registering a driver-specific column: ``register(Quantity(...))``; the table writer
 refuses names that are not registered (a typo would otherwise create a silent column).
 """
+
 from __future__ import annotations
 
 import difflib
 import re
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from typing import Iterable, Mapping
 
 import numpy as np
 
@@ -110,29 +111,96 @@ class TensorSpec:
 TENSORS: dict[str, TensorSpec] = {
     s.prefix: s
     for s in [
-        TensorSpec("sigma", "_Pa", "Pa", "net total stress Sigma - un I (Eq. 31)",
-                   "p_Pa", "q_Pa", r"$p$", r"$q$"),
-        TensorSpec("sigma_cont", "_Pa", "Pa", "contact stress (Eq. 19)",
-                   "p_cont_Pa", "q_cont_Pa", r"$p_{cont}$", r"$q_{cont}$"),
-        TensorSpec("sigma_cap", "_Pa", "Pa",
-                   "capillary stress from the microstructure tensors (Eq. 25)",
-                   "p_cap_Pa", "q_cap_Pa", r"$p_{cap}$", r"$q_{cap}$"),
-        TensorSpec("sigma_cap_dem", "_Pa", "Pa",
-                   "capillary stress from bridge forces, (1/V) sum f_cap (x) l (Eq. 32)",
-                   "p_cap_dem_Pa", "q_cap_dem_Pa", r"$p_{cap}^{DEM}$", r"$q_{cap}^{DEM}$"),
-        TensorSpec("mu_vw", "_m3", "m^3", "liquid-volume tensor mu_Vw = Vw I (Eq. 21)",
-                   "m_vw_m3", "t_vw_m3", r"$m_{Vw}$", r"$t_{Vw}$"),
-        TensorSpec("mu_ssw", "_m3", "m^3",
-                   "wetted-solid-surface tensor sum_p R_p int n(x)n dS (Eq. 22)",
-                   "m_ssw_m3", "t_ssw_m3", r"$m_{Ssw}$", r"$t_{Ssw}$"),
-        TensorSpec("mu_snw", "_m2", "m^2",
-                   "fluid-fluid-interface tensor int (I - n(x)n) dS (Eq. 23)",
-                   "m_snw_m2", "t_snw_m2", r"$m_{Snw}$", r"$t_{Snw}$"),
-        TensorSpec("mu_gamma", "_m2", "m^2",
-                   "contact-line tensor sum_p R_p int nu(x)n dl (Eq. 24)",
-                   "m_gamma_m2", "t_gamma_m2", r"$m_{\Gamma}$", r"$t_{\Gamma}$"),
-        TensorSpec("fabric", "", "", "contact fabric tensor (1/nc) sum n(x)n (Eq. 46)",
-                   "m_F", "t_F", r"$m_F$", r"$t_F$"),
+        TensorSpec(
+            "sigma",
+            "_Pa",
+            "Pa",
+            "net total stress Sigma - un I (Eq. 31)",
+            "p_Pa",
+            "q_Pa",
+            r"$p$",
+            r"$q$",
+        ),
+        TensorSpec(
+            "sigma_cont",
+            "_Pa",
+            "Pa",
+            "contact stress (Eq. 19)",
+            "p_cont_Pa",
+            "q_cont_Pa",
+            r"$p_{cont}$",
+            r"$q_{cont}$",
+        ),
+        TensorSpec(
+            "sigma_cap",
+            "_Pa",
+            "Pa",
+            "capillary stress from the microstructure tensors (Eq. 25)",
+            "p_cap_Pa",
+            "q_cap_Pa",
+            r"$p_{cap}$",
+            r"$q_{cap}$",
+        ),
+        TensorSpec(
+            "sigma_cap_dem",
+            "_Pa",
+            "Pa",
+            "capillary stress from bridge forces, (1/V) sum f_cap (x) l (Eq. 32)",
+            "p_cap_dem_Pa",
+            "q_cap_dem_Pa",
+            r"$p_{cap}^{DEM}$",
+            r"$q_{cap}^{DEM}$",
+        ),
+        TensorSpec(
+            "mu_vw",
+            "_m3",
+            "m^3",
+            "liquid-volume tensor mu_Vw = Vw I (Eq. 21)",
+            "m_vw_m3",
+            "t_vw_m3",
+            r"$m_{Vw}$",
+            r"$t_{Vw}$",
+        ),
+        TensorSpec(
+            "mu_ssw",
+            "_m3",
+            "m^3",
+            "wetted-solid-surface tensor sum_p R_p int n(x)n dS (Eq. 22)",
+            "m_ssw_m3",
+            "t_ssw_m3",
+            r"$m_{Ssw}$",
+            r"$t_{Ssw}$",
+        ),
+        TensorSpec(
+            "mu_snw",
+            "_m2",
+            "m^2",
+            "fluid-fluid-interface tensor int (I - n(x)n) dS (Eq. 23)",
+            "m_snw_m2",
+            "t_snw_m2",
+            r"$m_{Snw}$",
+            r"$t_{Snw}$",
+        ),
+        TensorSpec(
+            "mu_gamma",
+            "_m2",
+            "m^2",
+            "contact-line tensor sum_p R_p int nu(x)n dl (Eq. 24)",
+            "m_gamma_m2",
+            "t_gamma_m2",
+            r"$m_{\Gamma}$",
+            r"$t_{\Gamma}$",
+        ),
+        TensorSpec(
+            "fabric",
+            "",
+            "",
+            "contact fabric tensor (1/nc) sum n(x)n (Eq. 46)",
+            "m_F",
+            "t_F",
+            r"$m_F$",
+            r"$t_F$",
+        ),
     ]
 }
 
@@ -145,13 +213,24 @@ _SCALARS = [
     Quantity("time_s", "s", "simulated time", r"$t$"),
     Quantity("wall_time_s", "s", "wall-clock time since the run started", r"wall time"),
     Quantity("stage", "", "name of the runner stage that recorded the row", "stage", "str"),
-    Quantity("axial_strain", "", "axial (y) strain, compression positive, 1 - Ly/Ly0",
-             r"$\varepsilon_{yy}$"),
-    Quantity("lateral_strain", "", "mean lateral (x, z) strain, compression positive, "
-             "1 - L/L0",
-             r"$\varepsilon_{xx}$"),
-    Quantity("volumetric_strain", "", "volumetric strain, contraction positive, 1 - V/V0",
-             r"$\varepsilon_v$"),
+    Quantity(
+        "axial_strain",
+        "",
+        "axial (y) strain, compression positive, 1 - Ly/Ly0",
+        r"$\varepsilon_{yy}$",
+    ),
+    Quantity(
+        "lateral_strain",
+        "",
+        "mean lateral (x, z) strain, compression positive, 1 - L/L0",
+        r"$\varepsilon_{xx}$",
+    ),
+    Quantity(
+        "volumetric_strain",
+        "",
+        "volumetric strain, contraction positive, 1 - V/V0",
+        r"$\varepsilon_v$",
+    ),
     Quantity("void_ratio", "", "void ratio e = V_voids / V_solid", r"$e$"),
     Quantity("porosity", "", "porosity n = V_voids / V", r"$n$"),
     Quantity("volume_m3", "m^3", "volume V of the periodic cell", r"$V$"),
@@ -162,21 +241,22 @@ _SCALARS = [
     Quantity("n_contacts", "", "number of contacts (overlapping pairs)", r"$n_c$", "int"),
     Quantity("n_bridges", "", "number of capillary bridges", r"$n_b$", "int"),
     Quantity("coordination", "", "mean coordination number 2 nc / N", r"$Z$"),
-    Quantity("saturation", "", "degree of saturation Sr = Vw / V_voids (a fraction)",
-             r"$S_r$"),
+    Quantity("saturation", "", "degree of saturation Sr = Vw / V_voids (a fraction)", r"$S_r$"),
     Quantity("suction_Pa", "Pa", "capillary pressure (suction) uc = un - uw", r"$u_c$"),
-    Quantity("surface_tension_N_per_m", "N/m", "fluid-fluid surface tension gamma",
-             r"$\gamma$"),
+    Quantity("surface_tension_N_per_m", "N/m", "fluid-fluid surface tension gamma", r"$\gamma$"),
     Quantity("liquid_volume_m3", "m^3", "total liquid volume Vw of the bridges", r"$V_w$"),
-    Quantity("unbalanced_force", "", "mean resultant force on the spheres over the mean "
-             "contact force (equilibrium criterion)", "unbalanced force"),
+    Quantity(
+        "unbalanced_force",
+        "",
+        "mean resultant force on the spheres over the mean contact force (equilibrium criterion)",
+        "unbalanced force",
+    ),
     Quantity("inertial_number", "", "inertial number I = strain rate d sqrt(rho/p)", r"$I$"),
-    Quantity("kinetic_energy_J", "J", "translational + rotational kinetic energy",
-             r"$E_k$"),
-    Quantity("p_bishop_Pa", "Pa", "Bishop's estimate -uc Sr of the mean capillary stress",
-             r"$-u_c S_r$"),
-    Quantity("stress_ratio_cont", "", "q_cont / p_cont (Eq. 48)",
-             r"$q_{cont}/p_{cont}$"),
+    Quantity("kinetic_energy_J", "J", "translational + rotational kinetic energy", r"$E_k$"),
+    Quantity(
+        "p_bishop_Pa", "Pa", "Bishop's estimate -uc Sr of the mean capillary stress", r"$-u_c S_r$"
+    ),
+    Quantity("stress_ratio_cont", "", "q_cont / p_cont (Eq. 48)", r"$q_{cont}/p_{cont}$"),
     # Single-bridge study (Fig. 8): dimensionless variables of one bridge.
     Quantity("radius_ratio", "", "R2 / R1 of a bridge, R1 <= R2", r"$R_2/R_1$"),
     Quantity("d_star", "", "dimensionless surface distance d / R2", r"$d^* = d/R_2$"),
@@ -201,8 +281,9 @@ def register(q: Quantity) -> Quantity:
         raise ValueError(f"Quantity {q.name!r}: dtype must be float, int or str, got {q.dtype!r}")
     old = QUANTITIES.get(q.name)
     if old is not None and old != q:
-        raise ValueError(f"quantity {q.name!r} is already registered with a different "
-                         f"definition ({old})")
+        raise ValueError(
+            f"quantity {q.name!r} is already registered with a different definition ({old})"
+        )
     QUANTITIES[q.name] = q
     return q
 
@@ -219,8 +300,9 @@ def _spec(prefix: str) -> TensorSpec:
     except KeyError:
         close = difflib.get_close_matches(prefix, list(TENSORS), n=1)
         hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise ValueError(f"unknown tensor prefix {prefix!r}{hint} "
-                         f"(known: {', '.join(TENSORS)})") from None
+        raise ValueError(
+            f"unknown tensor prefix {prefix!r}{hint} (known: {', '.join(TENSORS)})"
+        ) from None
 
 
 for _q in _SCALARS:
@@ -228,19 +310,34 @@ for _q in _SCALARS:
 for _s in TENSORS.values():
     for _c, _col in zip(COMPONENTS, tensor_columns(_s.prefix)):
         register(Quantity(_col, _s.unit, f"{_c} component of the {_s.description}"))
-    register(Quantity(_s.m_name, _s.unit, f"mean part tr/3 of the {_s.description}",
-                      _s.m_symbol))
-    register(Quantity(_s.t_name, _s.unit, f"deviatoric part T_yy - (T_xx+T_zz)/2 of the "
-                      f"{_s.description}", _s.t_symbol))
+    register(Quantity(_s.m_name, _s.unit, f"mean part tr/3 of the {_s.description}", _s.m_symbol))
+    register(
+        Quantity(
+            _s.t_name,
+            _s.unit,
+            f"deviatoric part T_yy - (T_xx+T_zz)/2 of the {_s.description}",
+            _s.t_symbol,
+        )
+    )
 for _k, _f in _CAP_TERMS.items():
     _sym = {"vw": "Vw", "ssw": "Ssw", "snw": "Snw", "gamma": r"\Gamma"}[_k]
     _pre = r"u_c" if _f == "uc" else r"\gamma"
-    register(Quantity(f"p_cap_{_k}_Pa", "Pa",
-                      f"contribution -(1/V) {_f} m_{_k} to p_cap (Eq. 25, 43)",
-                      rf"$-{_pre}\,m_{{{_sym}}}/V$"))
-    register(Quantity(f"q_cap_{_k}_Pa", "Pa",
-                      f"contribution -(1/V) {_f} t_{_k} to q_cap (Eq. 25, 47)",
-                      rf"$-{_pre}\,t_{{{_sym}}}/V$"))
+    register(
+        Quantity(
+            f"p_cap_{_k}_Pa",
+            "Pa",
+            f"contribution -(1/V) {_f} m_{_k} to p_cap (Eq. 25, 43)",
+            rf"$-{_pre}\,m_{{{_sym}}}/V$",
+        )
+    )
+    register(
+        Quantity(
+            f"q_cap_{_k}_Pa",
+            "Pa",
+            f"contribution -(1/V) {_f} t_{_k} to q_cap (Eq. 25, 47)",
+            rf"$-{_pre}\,t_{{{_sym}}}/V$",
+        )
+    )
 
 
 def lookup(name: str) -> Quantity:
@@ -250,8 +347,9 @@ def lookup(name: str) -> Quantity:
     except KeyError:
         close = difflib.get_close_matches(name, list(QUANTITIES), n=1)
         hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise ValueError(f"unknown quantity {name!r}{hint} (register it with "
-                         f"pendular.quantities.register)") from None
+        raise ValueError(
+            f"unknown quantity {name!r}{hint} (register it with pendular.quantities.register)"
+        ) from None
 
 
 def is_known(name: str) -> bool:
@@ -281,8 +379,7 @@ def flatten_tensor(prefix: str, tensor) -> dict[str, np.ndarray | float]:
     """
     t = np.asarray(tensor, dtype=float)
     if t.shape[-2:] != (3, 3) or t.ndim not in (2, 3):
-        raise ValueError(f"tensor {prefix!r}: expected shape (3, 3) or (n, 3, 3), "
-                         f"got {t.shape}")
+        raise ValueError(f"tensor {prefix!r}: expected shape (3, 3) or (n, 3, 3), got {t.shape}")
     if not np.all(np.isfinite(t)):
         raise ValueError(f"tensor {prefix!r} has non-finite entries: {t}")
     cols = tensor_columns(prefix)
@@ -431,8 +528,11 @@ def check_names(names: Iterable[str]) -> None:
         lookup(n)
 
 
-def make_row(values: Mapping[str, object], tensors: Mapping[str, object] | None = None,
-             surface_tension: float | None = None) -> dict:
+def make_row(
+    values: Mapping[str, object],
+    tensors: Mapping[str, object] | None = None,
+    surface_tension: float | None = None,
+) -> dict:
     """One table row from scalar ``values`` and 3x3 ``tensors`` keyed by ``TENSORS``
     prefix: the tensors flattened into their nine columns, their ``m``/``t`` scalars,
     ``stress_ratio_cont``, and, when ``surface_tension`` [N/m] is given and the row has
@@ -453,12 +553,19 @@ def make_row(values: Mapping[str, object], tensors: Mapping[str, object] | None 
 
 
 #: Names of ``Simulation.triaxial`` record arrays (engine branch) -> tensor prefix.
-ENGINE_TENSORS = {"stress_Pa": "sigma", "contact_stress_Pa": "sigma_cont",
-                  "capillary_stress_Pa": "sigma_cap_dem", "fabric": "fabric"}
+ENGINE_TENSORS = {
+    "stress_Pa": "sigma",
+    "contact_stress_Pa": "sigma_cont",
+    "capillary_stress_Pa": "sigma_cap_dem",
+    "fabric": "fabric",
+}
 
 
-def from_engine_record(record: Mapping[str, object], strict: bool = True,
-                       ignore: Iterable[str] = ("interrupted", "strain_rate_per_s")) -> dict:
+def from_engine_record(
+    record: Mapping[str, object],
+    strict: bool = True,
+    ignore: Iterable[str] = ("interrupted", "strain_rate_per_s"),
+) -> dict:
     """Table columns from a record dict of the engine (``Simulation.triaxial`` returns
     one: ``step``, ``time_s``, ``axial_strain``, ``stress_Pa`` (n, 3, 3), ``fabric``
     (n, 3, 3), ``cell_m`` (n, 3), ...): tensors flattened (``ENGINE_TENSORS``) with their
@@ -481,8 +588,10 @@ def from_engine_record(record: Mapping[str, object], strict: bool = True,
         elif k in QUANTITIES:
             out[k] = np.asarray(v).copy() if np.ndim(v) else v
         elif strict:
-            raise ValueError(f"engine record key {k!r} has no table column (map it in "
-                             "pendular.quantities.from_engine_record or pass strict=False)")
+            raise ValueError(
+                f"engine record key {k!r} has no table column (map it in "
+                "pendular.quantities.from_engine_record or pass strict=False)"
+            )
     add_tensor_scalars(out)
     return out
 

@@ -1,8 +1,9 @@
 """The DEM simulation: spheres in a deformable, stress-controlled periodic cell."""
+
 from __future__ import annotations
 
 import os
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
@@ -41,24 +42,39 @@ class Simulation:
 
     __slots__ = ("_inner",)
 
-    def __init__(self, packing: Packing, material: Material, *, damping: float = 0.2,
-                 dt_safety: float = 0.3, dt: float | None = None,
-                 density_scaling: float = 1.0, skin: float | None = None,
-                 search_gap: float = 0.0, search_fraction: float = 0.0,
-                 threads: int | None = None):
+    def __init__(
+        self,
+        packing: Packing,
+        material: Material,
+        *,
+        damping: float = 0.2,
+        dt_safety: float = 0.3,
+        dt: float | None = None,
+        density_scaling: float = 1.0,
+        skin: float | None = None,
+        search_gap: float = 0.0,
+        search_fraction: float = 0.0,
+        threads: int | None = None,
+    ):
         if not isinstance(packing, Packing):
             raise TypeError("packing: expected a pendular.Packing")
         if not isinstance(material, Material):
             raise TypeError("material: expected a pendular.Material")
         self._inner = _core.Simulation(
-            packing._inner, material._inner, damping=float(damping),
-            dt_safety=float(dt_safety), dt=None if dt is None else float(dt),
+            packing._inner,
+            material._inner,
+            damping=float(damping),
+            dt_safety=float(dt_safety),
+            dt=None if dt is None else float(dt),
             density_scaling=float(density_scaling),
-            skin=None if skin is None else float(skin), search_gap=float(search_gap),
-            search_fraction=float(search_fraction), threads=_threads(threads))
+            skin=None if skin is None else float(skin),
+            search_gap=float(search_gap),
+            search_fraction=float(search_fraction),
+            threads=_threads(threads),
+        )
 
     @classmethod
-    def _wrap(cls, inner: _core.Simulation) -> "Simulation":
+    def _wrap(cls, inner: _core.Simulation) -> Simulation:
         obj = cls.__new__(cls)
         obj._inner = inner
         return obj
@@ -70,14 +86,22 @@ class Simulation:
             raise ValueError(f"steps: is {steps}; valid range: integer >= 0")
         self._inner.run(int(steps))
 
-    def compress_isotropic(self, stress: float, void_ratio: float | None = None, *,
-                           compaction_friction_deg: float | None = None,
-                           unbalanced_tol: float = 0.01, stress_tol: float = 0.005,
-                           friction_factor: float = 0.9, void_ratio_tol: float = 0.002,
-                           inertial_number: float = 0.01,
-                           check_every: int = 200, max_steps: int = 3_000_000,
-                           callback: ProgressCallback | None = None,
-                           progress: bool = False) -> dict:
+    def compress_isotropic(
+        self,
+        stress: float,
+        void_ratio: float | None = None,
+        *,
+        compaction_friction_deg: float | None = None,
+        unbalanced_tol: float = 0.01,
+        stress_tol: float = 0.005,
+        friction_factor: float = 0.9,
+        void_ratio_tol: float = 0.002,
+        inertial_number: float = 0.01,
+        check_every: int = 200,
+        max_steps: int = 3_000_000,
+        callback: ProgressCallback | None = None,
+        progress: bool = False,
+    ) -> dict:
         """Isotropic compression to ``stress`` [Pa] on every axis, ending in static
         equilibrium (unbalanced force ratio < ``unbalanced_tol``, each normal stress within
         ``stress_tol`` of the target). With ``void_ratio`` (and no
@@ -99,18 +123,32 @@ class Simulation:
         cb, close = _compose(callback, progress, None, "compress")
         try:
             return self._inner.compress_isotropic(
-                float(stress), None if void_ratio is None else float(void_ratio),
+                float(stress),
+                None if void_ratio is None else float(void_ratio),
                 None if compaction_friction_deg is None else float(compaction_friction_deg),
-                float(unbalanced_tol), float(stress_tol), float(friction_factor),
-                float(void_ratio_tol), float(inertial_number), _count("check_every", check_every),
-                _count("max_steps", max_steps), cb)
+                float(unbalanced_tol),
+                float(stress_tol),
+                float(friction_factor),
+                float(void_ratio_tol),
+                float(inertial_number),
+                _count("check_every", check_every),
+                _count("max_steps", max_steps),
+                cb,
+            )
         finally:
             close()
 
-    def triaxial(self, axial_strain: float = 0.45, lateral_stress: float = 10e3, *,
-                 strain_rate: float | None = None, inertial_number: float = 1e-3,
-                 record_every: int | None = None,
-                 callback: ProgressCallback | None = None, progress: bool = False) -> dict:
+    def triaxial(
+        self,
+        axial_strain: float = 0.45,
+        lateral_stress: float = 10e3,
+        *,
+        strain_rate: float | None = None,
+        inertial_number: float = 1e-3,
+        record_every: int | None = None,
+        callback: ProgressCallback | None = None,
+        progress: bool = False,
+    ) -> dict:
         """Triaxial compression along y (strain rate imposed) with x and z held at
         ``lateral_stress`` [Pa], to the axial strain ``1 - Ly/Ly0`` = ``axial_strain``.
         Default rate: ``I / (d_mean sqrt(rho / lateral_stress))`` with inertial number
@@ -126,14 +164,19 @@ class Simulation:
         cb, close = _compose(callback, progress, 100.0, "triaxial")
         try:
             return self._inner.triaxial(
-                float(axial_strain), float(lateral_stress),
-                None if strain_rate is None else float(strain_rate), float(inertial_number),
-                None if record_every is None else _count("record_every", record_every), cb)
+                float(axial_strain),
+                float(lateral_stress),
+                None if strain_rate is None else float(strain_rate),
+                float(inertial_number),
+                None if record_every is None else _count("record_every", record_every),
+                cb,
+            )
         finally:
             close()
 
-    def set_axis_control(self, axis: int, *, stress: float | None = None,
-                         strain_rate: float | None = None) -> None:
+    def set_axis_control(
+        self, axis: int, *, stress: float | None = None, strain_rate: float | None = None
+    ) -> None:
         """Control axis 0, 1 or 2 (x, y, z) by a target stress [Pa] or a strain rate
         ``d ln L / dt`` [1/s] (negative compresses)."""
         self._inner.set_axis_control(int(axis), stress=stress, strain_rate=strain_rate)
@@ -155,10 +198,16 @@ class Simulation:
         return self._inner.stress(part)
 
     # ---- capillarity ----
-    def set_suction(self, suction: float, surface_tension: float = 0.073,
-                    contact_angle: float = 0.0, rule: str = "equilibrium", *,
-                    overlap: str = "zero",
-                    cache_dir: str | os.PathLike | None = None) -> None:
+    def set_suction(
+        self,
+        suction: float,
+        surface_tension: float = 0.073,
+        contact_angle: float = 0.0,
+        rule: str = "equilibrium",
+        *,
+        overlap: str = "zero",
+        cache_dir: str | os.PathLike | None = None,
+    ) -> None:
         """Impose (or change) a uniform suction ``uc = un - uw`` [Pa] (> 0, drained):
         every bridge carries the attractive force of its Laplace-Young solution along the
         line of centres. surface_tension: gamma [N/m]; contact_angle: theta [rad] in
@@ -180,8 +229,7 @@ class Simulation:
         from .wet import _settings
 
         s = _settings(suction, surface_tension, contact_angle, rule, overlap)
-        _core.sim_set_suction(self._inner, *s,
-                              None if cache_dir is None else os.fspath(cache_dir))
+        _core.sim_set_suction(self._inner, *s, None if cache_dir is None else os.fspath(cache_dir))
 
     def remove_suction(self) -> bool:
         """Remove the capillary law (dry again). Returns whether a suction was set."""
@@ -335,18 +383,20 @@ class Simulation:
         self._inner.save(os.fspath(path))
 
     @classmethod
-    def load(cls, path: str | os.PathLike, threads: int | None = None) -> "Simulation":
+    def load(cls, path: str | os.PathLike, threads: int | None = None) -> Simulation:
         """Load a state saved by ``save``."""
         return cls._wrap(_core.Simulation.load(os.fspath(path), _threads(threads)))
 
-    def copy(self) -> "Simulation":
+    def copy(self) -> Simulation:
         """An independent copy of the whole state."""
         return self._wrap(self._inner.copy())
 
     def __repr__(self) -> str:
         ds = f", density_scaling={self.density_scaling}" if self.density_scaling != 1.0 else ""
-        return (f"Simulation(n={len(self)}, step={self.step_count}, e={self.void_ratio():.4f}, "
-                f"p={np.trace(self.stress()) / 3:.4g} Pa{ds})")
+        return (
+            f"Simulation(n={len(self)}, step={self.step_count}, e={self.void_ratio():.4f}, "
+            f"p={np.trace(self.stress()) / 3:.4g} Pa{ds})"
+        )
 
 
 def _threads(t):
@@ -374,9 +424,13 @@ def _compose(callback, progress: bool, total, desc):
             bar.n = round(100.0 * info["fraction"], 1)
         else:
             bar.update(1)
-        bar.set_postfix(e=f"{info['void_ratio']:.4f}", p=f"{info['mean_stress_Pa']:.4g}",
-                        unb=f"{info['unbalanced_force']:.2g}", phi=f"{info['friction_deg']:.2f}",
-                        refresh=False)
+        bar.set_postfix(
+            e=f"{info['void_ratio']:.4f}",
+            p=f"{info['mean_stress_Pa']:.4g}",
+            unb=f"{info['unbalanced_force']:.2g}",
+            phi=f"{info['friction_deg']:.2f}",
+            refresh=False,
+        )
         bar.refresh()
         return None if callback is None else callback(info)
 

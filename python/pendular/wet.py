@@ -23,6 +23,7 @@ Conventions (SI, compression positive, so capillary stresses are negative):
 - Void volume ``V - sum V_sphere + sum V_lens`` (pairwise overlap lenses; triple overlaps
   neglected); ``saturation = liquid_volume / void_volume``.
 """
+
 from __future__ import annotations
 
 import os
@@ -45,14 +46,29 @@ RULES = ("equilibrium", "contact")
 OVERLAPS = ("zero", "geometric")
 
 for _q in (
-    Q.Quantity("n_contact_bridges", "", "number of bridges between touching or overlapping "
-               "spheres", r"$n_b^{c}$", "int"),
-    Q.Quantity("n_distant_bridges", "", "number of bridges between separated spheres",
-               r"$n_b^{d}$", "int"),
-    Q.Quantity("void_volume_m3", "m^3", "void volume V - sum V_sphere + sum V_lens "
-               "(pairwise overlap lenses)", r"$V_v$"),
-    Q.Quantity("overlap_rule", "", "how bridges of overlapping spheres are solved: 'zero' "
-               "(at d = 0, as YADE) or 'geometric'", "overlap", "str"),
+    Q.Quantity(
+        "n_contact_bridges",
+        "",
+        "number of bridges between touching or overlapping spheres",
+        r"$n_b^{c}$",
+        "int",
+    ),
+    Q.Quantity(
+        "n_distant_bridges", "", "number of bridges between separated spheres", r"$n_b^{d}$", "int"
+    ),
+    Q.Quantity(
+        "void_volume_m3",
+        "m^3",
+        "void volume V - sum V_sphere + sum V_lens (pairwise overlap lenses)",
+        r"$V_v$",
+    ),
+    Q.Quantity(
+        "overlap_rule",
+        "",
+        "how bridges of overlapping spheres are solved: 'zero' (at d = 0, as YADE) or 'geometric'",
+        "overlap",
+        "str",
+    ),
     Q.Quantity("bridge_rule", "", "bridge rule: 'equilibrium' or 'contact'", "rule", "str"),
     Q.Quantity("contact_angle_rad", "rad", "contact angle theta", r"$\theta$"),
 ):
@@ -108,8 +124,11 @@ class CapillaryState:
         self.__dict__.update(d)
         self.bridges = dict(b)
         self.contributions = Q.capillary_contributions(
-            self.suction, self.surface_tension, self.volume,
-            {"vw": self.mu_vw, "ssw": self.mu_ssw, "snw": self.mu_snw, "gamma": self.mu_gamma})
+            self.suction,
+            self.surface_tension,
+            self.volume,
+            {"vw": self.mu_vw, "ssw": self.mu_ssw, "snw": self.mu_snw, "gamma": self.mu_gamma},
+        )
         self.sigma = None if self.sigma_cont is None else self.sigma_cont + self.sigma_cap_dem
 
     @property
@@ -140,9 +159,15 @@ class CapillaryState:
 
     def tensors(self) -> dict:
         """The 3x3 tensors by ``pendular.quantities.TENSORS`` prefix (those present)."""
-        t = {"sigma_cap": self.sigma_cap, "sigma_cap_dem": self.sigma_cap_dem,
-             "mu_vw": self.mu_vw, "mu_ssw": self.mu_ssw, "mu_snw": self.mu_snw,
-             "mu_gamma": self.mu_gamma, "fabric": self.fabric}
+        t = {
+            "sigma_cap": self.sigma_cap,
+            "sigma_cap_dem": self.sigma_cap_dem,
+            "mu_vw": self.mu_vw,
+            "mu_ssw": self.mu_ssw,
+            "mu_snw": self.mu_snw,
+            "mu_gamma": self.mu_gamma,
+            "fabric": self.fabric,
+        }
         if self.sigma_cont is not None:
             t["sigma_cont"] = self.sigma_cont
             t["sigma"] = self.sigma
@@ -153,25 +178,34 @@ class CapillaryState:
         nine columns and m/t scalars, the four contributions to p_cap/q_cap and
         ``p_bishop_Pa``."""
         values = {
-            "suction_Pa": self.suction, "surface_tension_N_per_m": self.surface_tension,
-            "contact_angle_rad": self.contact_angle, "bridge_rule": self.rule,
-            "overlap_rule": self.overlap, "n_bridges": self.n_bridges,
+            "suction_Pa": self.suction,
+            "surface_tension_N_per_m": self.surface_tension,
+            "contact_angle_rad": self.contact_angle,
+            "bridge_rule": self.rule,
+            "overlap_rule": self.overlap,
+            "n_bridges": self.n_bridges,
             "n_contact_bridges": self.n_contact_bridges,
-            "n_distant_bridges": self.n_distant_bridges, "n_contacts": self.n_contacts,
-            "volume_m3": self.volume, "void_volume_m3": self.void_volume,
-            "liquid_volume_m3": self.liquid_volume, "saturation": self.saturation,
+            "n_distant_bridges": self.n_distant_bridges,
+            "n_contacts": self.n_contacts,
+            "volume_m3": self.volume,
+            "void_volume_m3": self.void_volume,
+            "liquid_volume_m3": self.liquid_volume,
+            "saturation": self.saturation,
             "void_ratio": self.volume / self.solid_volume - 1.0,
         }
         return Q.make_row(values, self.tensors(), surface_tension=self.surface_tension)
 
     def __repr__(self) -> str:
-        return (f"CapillaryState(uc={self.suction:g} Pa, rule={self.rule!r}, "
-                f"overlap={self.overlap!r}, n_bridges={self.n_bridges}, "
-                f"Sr={self.saturation:.4g}, p_cap={self.p_cap:.4g} Pa)")
+        return (
+            f"CapillaryState(uc={self.suction:g} Pa, rule={self.rule!r}, "
+            f"overlap={self.overlap!r}, n_bridges={self.n_bridges}, "
+            f"Sr={self.saturation:.4g}, p_cap={self.p_cap:.4g} Pa)"
+        )
 
 
 CapillaryState.__doc__ += "\n    Per-bridge columns:\n" + "".join(
-    f"\n    - ``{k}``: {v}" for k, v in _BRIDGE_FIELDS.items())
+    f"\n    - ``{k}``: {v}" for k, v in _BRIDGE_FIELDS.items()
+)
 
 
 def _check_choice(name: str, value, valid) -> str:
@@ -181,15 +215,26 @@ def _check_choice(name: str, value, valid) -> str:
 
 
 def _settings(suction, surface_tension, contact_angle, rule, overlap):
-    return (float(suction), float(surface_tension), float(contact_angle),
-            _check_choice("rule", rule, RULES), _check_choice("overlap", overlap, OVERLAPS))
+    return (
+        float(suction),
+        float(surface_tension),
+        float(contact_angle),
+        _check_choice("rule", rule, RULES),
+        _check_choice("overlap", overlap, OVERLAPS),
+    )
 
 
-def capillary_state(packing: Packing, suction: float,
-                    surface_tension: float = WATER_SURFACE_TENSION,
-                    contact_angle: float = 0.0, rule: str = "equilibrium", *,
-                    overlap: str = "zero", exact: bool = True,
-                    cache_dir: str | os.PathLike | None = None) -> CapillaryState:
+def capillary_state(
+    packing: Packing,
+    suction: float,
+    surface_tension: float = WATER_SURFACE_TENSION,
+    contact_angle: float = 0.0,
+    rule: str = "equilibrium",
+    *,
+    overlap: str = "zero",
+    exact: bool = True,
+    cache_dir: str | os.PathLike | None = None,
+) -> CapillaryState:
     """Capillary analysis of ``packing`` without dynamics (a DEM state or a packing from
     tomography) at imposed suction.
 
@@ -207,8 +252,9 @@ def capillary_state(packing: Packing, suction: float,
     if not isinstance(packing, Packing):
         raise TypeError("packing: expected a pendular.Packing")
     s = _settings(suction, surface_tension, contact_angle, rule, overlap)
-    d = _core.capillary_state(packing._inner, *s, bool(exact),
-                              None if cache_dir is None else os.fspath(cache_dir))
+    d = _core.capillary_state(
+        packing._inner, *s, bool(exact), None if cache_dir is None else os.fspath(cache_dir)
+    )
     return CapillaryState(d)
 
 
@@ -223,7 +269,9 @@ def _merged_menisci(bridges: dict) -> int:
     e = b / np.linalg.norm(b, axis=1, keepdims=True)
     sphere = np.concatenate([i, j])
     axis = np.concatenate([e, -e])
-    delta = np.concatenate([np.asarray(bridges["delta1"], float), np.asarray(bridges["delta2"], float)])
+    delta = np.concatenate(
+        [np.asarray(bridges["delta1"], float), np.asarray(bridges["delta2"], float)]
+    )
     order = np.argsort(sphere, kind="stable")
     sphere, axis, delta = sphere[order], axis[order], delta[order]
     _, start, count = np.unique(sphere, return_index=True, return_counts=True)

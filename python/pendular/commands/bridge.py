@@ -6,6 +6,7 @@ Example::
     pendular bridge --r1 1e-4 --r2 1e-4 --distance 0 --suction 2000 --json
     pendular bridge --r1 1e-4 --r2 2e-4 --distance 5e-6 --suction 1000 --plot bridge.png
 """
+
 from __future__ import annotations
 
 import json
@@ -22,14 +23,28 @@ def add_parser(sub):
     )
     p.add_argument("--r1", type=float, required=True, help="radius of sphere 1 [m]")
     p.add_argument("--r2", type=float, required=True, help="radius of sphere 2 [m]")
-    p.add_argument("--distance", type=float, required=True,
-                   help="surface-to-surface distance [m] (0 touching, < 0 overlap)")
-    p.add_argument("--suction", type=float, required=True, help="suction uc = u_gas - u_liquid [Pa]")
-    p.add_argument("--surface-tension", type=float, default=0.073, help="surface tension [N/m] (default 0.073)")
-    p.add_argument("--theta-deg", type=float, default=0.0, help="contact angle [deg] in [0, 90) (default 0)")
-    p.add_argument("--unstable", action="store_true", help="return the unstable (smaller-volume) solution")
+    p.add_argument(
+        "--distance",
+        type=float,
+        required=True,
+        help="surface-to-surface distance [m] (0 touching, < 0 overlap)",
+    )
+    p.add_argument(
+        "--suction", type=float, required=True, help="suction uc = u_gas - u_liquid [Pa]"
+    )
+    p.add_argument(
+        "--surface-tension", type=float, default=0.073, help="surface tension [N/m] (default 0.073)"
+    )
+    p.add_argument(
+        "--theta-deg", type=float, default=0.0, help="contact angle [deg] in [0, 90) (default 0)"
+    )
+    p.add_argument(
+        "--unstable", action="store_true", help="return the unstable (smaller-volume) solution"
+    )
     p.add_argument("--json", action="store_true", help="print the bridge as JSON")
-    p.add_argument("--plot", metavar="PNG", help="draw the meniscus between the two spheres into this file")
+    p.add_argument(
+        "--plot", metavar="PNG", help="draw the meniscus between the two spheres into this file"
+    )
     return p
 
 
@@ -37,18 +52,43 @@ def _bridge_dict(args):
     from pendular import capillary
 
     theta = math.radians(args.theta_deg)
-    b = capillary.solve(args.r1, args.r2, args.distance, args.suction, args.surface_tension, theta,
-                        stable=not args.unstable)
+    b = capillary.solve(
+        args.r1,
+        args.r2,
+        args.distance,
+        args.suction,
+        args.surface_tension,
+        theta,
+        stable=not args.unstable,
+    )
     out = {
-        "r1_m": args.r1, "r2_m": args.r2, "distance_m": args.distance, "suction_pa": args.suction,
-        "surface_tension_n_per_m": args.surface_tension, "contact_angle_rad": theta,
+        "r1_m": args.r1,
+        "r2_m": args.r2,
+        "distance_m": args.distance,
+        "suction_pa": args.suction,
+        "surface_tension_n_per_m": args.surface_tension,
+        "contact_angle_rad": theta,
         "branch": "unstable" if args.unstable else "stable",
-        "rupture_distance_m": float(capillary.rupture_distance(args.r1, args.r2, args.suction,
-                                                               args.surface_tension, theta)),
+        "rupture_distance_m": float(
+            capillary.rupture_distance(args.r1, args.r2, args.suction, args.surface_tension, theta)
+        ),
     }
-    units = {"exists": "", "delta1": "rad", "delta2": "rad", "volume": "m3", "area": "m2", "neck_radius": "m",
-             "force": "N", "force2": "N", "wetted_area1": "m2", "wetted_area2": "m2", "contact_line1": "m",
-             "contact_line2": "m", "nn11": "m2", "nn33": "m2"}
+    units = {
+        "exists": "",
+        "delta1": "rad",
+        "delta2": "rad",
+        "volume": "m3",
+        "area": "m2",
+        "neck_radius": "m",
+        "force": "N",
+        "force2": "N",
+        "wetted_area1": "m2",
+        "wetted_area2": "m2",
+        "contact_line1": "m",
+        "contact_line2": "m",
+        "nn11": "m2",
+        "nn33": "m2",
+    }
     for k, u in units.items():
         v = getattr(b, k)
         out[f"{k}_{u}" if u else k] = bool(v) if k == "exists" else float(v)
@@ -64,7 +104,9 @@ def _plot(args, theta, path):
 
     from pendular import capillary
 
-    z, y = capillary.profile(args.r1, args.r2, args.distance, args.suction, args.surface_tension, theta)
+    z, y = capillary.profile(
+        args.r1, args.r2, args.distance, args.suction, args.surface_tension, theta
+    )
     fig, ax = plt.subplots(figsize=(6, 4))
     c2 = args.r1 + args.r2 + args.distance
     for c, r in ((0.0, args.r1), (c2, args.r2)):
@@ -83,7 +125,9 @@ def _plot(args, theta, path):
     ax.set_ylim(-h, h)
     ax.set_xlabel("z [m]")
     ax.set_ylabel("y [m]")
-    ax.set_title(f"{title}: uc = {args.suction:g} Pa, theta = {args.theta_deg:g} deg, d = {args.distance:g} m")
+    ax.set_title(
+        f"{title}: uc = {args.suction:g} Pa, theta = {args.theta_deg:g} deg, d = {args.distance:g} m"
+    )
     fig.tight_layout()
     # Atomic write: a temporary file in the target folder, then rename.
     folder = os.path.dirname(os.path.abspath(path))

@@ -11,6 +11,7 @@ Prints one line per suction (bridges, Sr, p_cap, p_cap_dem, Bishop's -uc Sr); ``
 writes every quantity (one row per suction, ``pendular.quantities`` names) as a
 ``pendular-timeseries v1`` CSV, atomically; ``--json`` prints the rows as JSON.
 """
+
 from __future__ import annotations
 
 import json
@@ -24,16 +25,36 @@ def add_parser(sub):
         description="Capillary analysis of a pendular-packing v1 file at imposed suction(s), SI units.",
     )
     p.add_argument("packing", help="pendular-packing v1 CSV file")
-    p.add_argument("--suction", type=float, nargs="+", required=True, help="suction(s) uc [Pa], > 0")
-    p.add_argument("--surface-tension", type=float, default=0.073, help="surface tension [N/m] (default 0.073)")
-    p.add_argument("--theta-deg", type=float, default=0.0, help="contact angle [deg] in [0, 90) (default 0)")
-    p.add_argument("--rule", choices=["equilibrium", "contact"], default="equilibrium",
-                   help="bridges between every pair with a solution (default) or at contacts only")
-    p.add_argument("--overlap", choices=["zero", "geometric"], default="zero",
-                   help="bridges of overlapping spheres at d = 0 (default, as YADE) or overlapped")
-    p.add_argument("--table", action="store_true", help="solve with a cached table instead of exactly")
-    p.add_argument("--overlap-tolerance", type=float, default=0.02,
-                   help="largest accepted overlap as a fraction of R1 + R2 (default 0.02)")
+    p.add_argument(
+        "--suction", type=float, nargs="+", required=True, help="suction(s) uc [Pa], > 0"
+    )
+    p.add_argument(
+        "--surface-tension", type=float, default=0.073, help="surface tension [N/m] (default 0.073)"
+    )
+    p.add_argument(
+        "--theta-deg", type=float, default=0.0, help="contact angle [deg] in [0, 90) (default 0)"
+    )
+    p.add_argument(
+        "--rule",
+        choices=["equilibrium", "contact"],
+        default="equilibrium",
+        help="bridges between every pair with a solution (default) or at contacts only",
+    )
+    p.add_argument(
+        "--overlap",
+        choices=["zero", "geometric"],
+        default="zero",
+        help="bridges of overlapping spheres at d = 0 (default, as YADE) or overlapped",
+    )
+    p.add_argument(
+        "--table", action="store_true", help="solve with a cached table instead of exactly"
+    )
+    p.add_argument(
+        "--overlap-tolerance",
+        type=float,
+        default=0.02,
+        help="largest accepted overlap as a fraction of R1 + R2 (default 0.02)",
+    )
     p.add_argument("--out", metavar="CSV", help="write all quantities, one row per suction")
     p.add_argument("--json", action="store_true", help="print the rows as JSON")
     return p
@@ -47,14 +68,23 @@ def main(args) -> int:
     theta = math.radians(args.theta_deg)
     rows = []
     for uc in args.suction:
-        st = pendular.capillary_state(pk, uc, args.surface_tension, theta, args.rule,
-                                      overlap=args.overlap, exact=not args.table)
+        st = pendular.capillary_state(
+            pk,
+            uc,
+            args.surface_tension,
+            theta,
+            args.rule,
+            overlap=args.overlap,
+            exact=not args.table,
+        )
         rows.append(st.row())
         if not args.json:
-            print(f"uc = {uc:g} Pa: {st.n_bridges} bridges ({st.n_contact_bridges} at contacts), "
-                  f"Sr = {st.saturation:.5g}, p_cap = {st.p_cap:.5g} Pa, "
-                  f"p_cap_dem = {float(pendular.quantities.mean_scalar(st.sigma_cap_dem)):.5g} Pa, "
-                  f"-uc Sr = {st.p_bishop:.5g} Pa (overlap '{st.overlap}', rule '{st.rule}')")
+            print(
+                f"uc = {uc:g} Pa: {st.n_bridges} bridges ({st.n_contact_bridges} at contacts), "
+                f"Sr = {st.saturation:.5g}, p_cap = {st.p_cap:.5g} Pa, "
+                f"p_cap_dem = {float(pendular.quantities.mean_scalar(st.sigma_cap_dem)):.5g} Pa, "
+                f"-uc Sr = {st.p_bishop:.5g} Pa (overlap '{st.overlap}', rule '{st.rule}')"
+            )
     if args.json:
         print(json.dumps(rows, indent=1))
     if args.out:

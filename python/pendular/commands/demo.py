@@ -10,6 +10,7 @@ Table 1 of Duriez et al. (2017): diameters uniform in [0.25, 0.30] mm, kn/D = 10
 kt/kn = 0.21, friction 20 deg. The density (2500 kg/m3) is not in Table 1: it sets the
 time scale only, since the runs are quasi-static.
 """
+
 from __future__ import annotations
 
 import sys
@@ -27,14 +28,28 @@ def add_parser(sub):
     p.add_argument("--n", type=int, default=1000, help="number of spheres (default 1000)")
     p.add_argument("--seed", type=int, default=1, help="packing seed (default 1)")
     p.add_argument("--stress", type=float, default=10e3, help="target stress in Pa (default 10e3)")
-    p.add_argument("--void-ratio", type=float, default=0.61, help="target void ratio (default 0.61)")
-    p.add_argument("--threads", type=int, default=None, help="worker threads (default: RAYON_NUM_THREADS)")
-    p.add_argument("--save", default=None, help="write the final packing to this file (pendular-packing v1)")
+    p.add_argument(
+        "--void-ratio", type=float, default=0.61, help="target void ratio (default 0.61)"
+    )
+    p.add_argument(
+        "--threads", type=int, default=None, help="worker threads (default: RAYON_NUM_THREADS)"
+    )
+    p.add_argument(
+        "--save", default=None, help="write the final packing to this file (pendular-packing v1)"
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--suction", type=float, default=10e3,
-                   help="suction uc of the wet stage in Pa (default 10e3)")
-    p.add_argument("--theta-deg", type=float, default=10.0,
-                   help="contact angle of the wet stage in degrees (default 10)")
+    p.add_argument(
+        "--suction",
+        type=float,
+        default=10e3,
+        help="suction uc of the wet stage in Pa (default 10e3)",
+    )
+    p.add_argument(
+        "--theta-deg",
+        type=float,
+        default=10.0,
+        help="contact angle of the wet stage in degrees (default 10)",
+    )
     p.add_argument("--dry", action="store_true", help="stop after the dry compression")
     return p
 
@@ -46,20 +61,28 @@ def main(args) -> int:
     t0 = time.perf_counter()
     pk = pendular.Packing.random(n=args.n, d_min=0.25e-3, d_max=0.30e-3, seed=args.seed)
     sim = pendular.Simulation(pk, mat, threads=args.threads)
-    print(f"pendular demo: {args.n} spheres, d in [0.25, 0.30] mm, seed {args.seed}; "
-          f"compressing to {args.stress:g} Pa toward e = {args.void_ratio:g} "
-          f"(dt = {sim.dt:.3g} s)", file=sys.stderr)
-    rep = sim.compress_isotropic(stress=args.stress, void_ratio=args.void_ratio,
-                                 progress=not args.no_progress)
+    print(
+        f"pendular demo: {args.n} spheres, d in [0.25, 0.30] mm, seed {args.seed}; "
+        f"compressing to {args.stress:g} Pa toward e = {args.void_ratio:g} "
+        f"(dt = {sim.dt:.3g} s)",
+        file=sys.stderr,
+    )
+    rep = sim.compress_isotropic(
+        stress=args.stress, void_ratio=args.void_ratio, progress=not args.no_progress
+    )
     wall = time.perf_counter() - t0
     s = rep["stress_Pa"]
     p = np.trace(s) / 3.0
     print(f"void ratio        {rep['void_ratio']:.4f}")
     print(f"coordination      {rep['coordination']:.3f}")
-    print(f"mean stress       {p:.1f} Pa  (diagonal {s[0, 0]:.1f}, {s[1, 1]:.1f}, {s[2, 2]:.1f} Pa)")
+    print(
+        f"mean stress       {p:.1f} Pa  (diagonal {s[0, 0]:.1f}, {s[1, 1]:.1f}, {s[2, 2]:.1f} Pa)"
+    )
     print(f"unbalanced force  {rep['unbalanced_force']:.2e}")
     print(f"compaction friction {rep['compaction_friction_deg']:.2f} deg (working 20 deg)")
-    print(f"steps             {rep['steps']}  ({'converged' if rep['converged'] else 'NOT converged'})")
+    print(
+        f"steps             {rep['steps']}  ({'converged' if rep['converged'] else 'NOT converged'})"
+    )
     print(f"wall time         {wall:.1f} s  ({rep['steps'] * args.n / wall:.3g} particle-steps/s)")
     ok = bool(rep["converged"])
     if not args.dry:
@@ -73,21 +96,30 @@ def main(args) -> int:
 def _wet_stage(sim, args) -> bool:
     """Impose the suction, re-equilibrate at the same total stress, print the decomposition."""
     t0 = time.perf_counter()
-    print(f"wetting: suction {args.suction:g} Pa, contact angle {args.theta_deg:g} deg, "
-          "rule 'equilibrium', overlapping contacts solved at d = 0", file=sys.stderr)
+    print(
+        f"wetting: suction {args.suction:g} Pa, contact angle {args.theta_deg:g} deg, "
+        "rule 'equilibrium', overlapping contacts solved at d = 0",
+        file=sys.stderr,
+    )
     sim.set_suction(args.suction, 0.073, np.radians(args.theta_deg), "equilibrium")
     rep = sim.compress_isotropic(stress=args.stress, progress=not args.no_progress)
     st = sim.capillary_state()
     wall = time.perf_counter() - t0
     total = np.trace(sim.stress()) / 3.0
     contact = np.trace(sim.stress("contact")) / 3.0
-    print(f"bridges           {st.n_bridges}  ({st.n_contact_bridges} at contacts, "
-          f"{st.n_distant_bridges} distant)")
+    print(
+        f"bridges           {st.n_bridges}  ({st.n_contact_bridges} at contacts, "
+        f"{st.n_distant_bridges} distant)"
+    )
     print(f"saturation Sr     {st.saturation:.4f}  (overlaps: bridges at d = 0)")
     print(f"total mean stress {total:.1f} Pa   contact {contact:.1f} Pa")
-    print(f"p_cap             {st.p_cap:.1f} Pa (Eq. 25)   {np.trace(st.sigma_cap_dem) / 3:.1f} Pa "
-          f"(Eq. 32)   Bishop -uc Sr {st.p_bishop:.1f} Pa")
+    print(
+        f"p_cap             {st.p_cap:.1f} Pa (Eq. 25)   {np.trace(st.sigma_cap_dem) / 3:.1f} Pa "
+        f"(Eq. 32)   Bishop -uc Sr {st.p_bishop:.1f} Pa"
+    )
     print(f"void ratio        {sim.void_ratio():.4f}")
-    print(f"wet steps         {rep['steps']}  ({'converged' if rep['converged'] else 'NOT converged'}, "
-          f"{wall:.1f} s)")
+    print(
+        f"wet steps         {rep['steps']}  ({'converged' if rep['converged'] else 'NOT converged'}, "
+        f"{wall:.1f} s)"
+    )
     return bool(rep["converged"])

@@ -13,11 +13,13 @@ Wet-DEM API used (``pendular.Simulation``):
 ``void_volume``, ``mu_vw``, ``mu_ssw``, ``mu_snw``, ``mu_gamma``, ``sigma_cap``,
 ``sigma_cap_dem``, ``bridges``) and ``sim.stress(part=...)``.
 """
+
 from __future__ import annotations
 
 import inspect
 import math
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -29,20 +31,59 @@ try:  # the wet-DEM module registers n_contact_bridges, void_volume_m3, ... (whe
 except ImportError:
     _wet = None
 
-__all__ = ["DemExperiment", "equilibrium_rows", "d_mean", "build_simulation", "prepare_isotropic",
-           "equilibrate", "triaxial", "state_row", "capillary_columns", "set_suction",
-           "vtk_frame", "quasi_static_rate", "equilibrium_error", "bridge_rows"]
+__all__ = [
+    "DemExperiment",
+    "equilibrium_rows",
+    "d_mean",
+    "build_simulation",
+    "prepare_isotropic",
+    "equilibrate",
+    "triaxial",
+    "state_row",
+    "capillary_columns",
+    "set_suction",
+    "vtk_frame",
+    "quasi_static_rate",
+    "equilibrium_error",
+    "bridge_rows",
+]
 
-Q.register(Q.Quantity("equilibrium", "", "1 for a row recorded at equilibrium at the end "
-                      "of a loading step (a suction, the isotropic preparation), else 0",
-                      "equilibrium", "int"))
-Q.register(Q.Quantity("max_overlap_ratio", "", "largest overlap / (R1 + R2) among the "
-                      "bridges: the bound on |sigma_cap - sigma_cap_dem| / |sigma_cap| under "
-                      "the 'zero' overlap convention", "max overlap ratio"))
-Q.register(Q.Quantity("stress_error", "", "largest |Sigma_kk / target - 1| over the "
-                      "stress-controlled axes", "stress error"))
-Q.register(Q.Quantity("strain_rate_per_s", "1/s", "imposed axial strain rate (compression "
-                      "positive)", r"$\dot\varepsilon_{yy}$"))
+Q.register(
+    Q.Quantity(
+        "equilibrium",
+        "",
+        "1 for a row recorded at equilibrium at the end "
+        "of a loading step (a suction, the isotropic preparation), else 0",
+        "equilibrium",
+        "int",
+    )
+)
+Q.register(
+    Q.Quantity(
+        "max_overlap_ratio",
+        "",
+        "largest overlap / (R1 + R2) among the "
+        "bridges: the bound on |sigma_cap - sigma_cap_dem| / |sigma_cap| under "
+        "the 'zero' overlap convention",
+        "max overlap ratio",
+    )
+)
+Q.register(
+    Q.Quantity(
+        "stress_error",
+        "",
+        "largest |Sigma_kk / target - 1| over the stress-controlled axes",
+        "stress error",
+    )
+)
+Q.register(
+    Q.Quantity(
+        "strain_rate_per_s",
+        "1/s",
+        "imposed axial strain rate (compression positive)",
+        r"$\dot\varepsilon_{yy}$",
+    )
+)
 Q.register(Q.Quantity("dt_s", "s", "DEM time step", r"$\Delta t$"))
 
 
@@ -56,6 +97,7 @@ class DemExperiment(Experiment):
 
     def load(self, path):
         import pendular
+
         return pendular.Simulation.load(path)
 
     def vtk_data(self, sim):
@@ -82,10 +124,15 @@ def build_simulation(cfg):
         pk = pendular.Packing.load(p.file)
     else:
         pk = pendular.Packing.random(n=p.n, d_min=p.d_min, d_max=p.d_max, seed=p.seed)
-    mat = pendular.Material(kn_over_d=m.kn_over_d, kt_over_kn=m.kt_over_kn,
-                            friction_deg=math.degrees(m.friction_angle), density=m.density)
-    return pendular.Simulation(pk, mat, damping=m.damping,
-                               dt_safety=cfg.equilibrium.timestep_safety)
+    mat = pendular.Material(
+        kn_over_d=m.kn_over_d,
+        kt_over_kn=m.kt_over_kn,
+        friction_deg=math.degrees(m.friction_angle),
+        density=m.density,
+    )
+    return pendular.Simulation(
+        pk, mat, damping=m.damping, dt_safety=cfg.equilibrium.timestep_safety
+    )
 
 
 def d_mean(sim) -> float:
@@ -108,24 +155,36 @@ def prepare_isotropic(sim, cfg, ctx, stress: float) -> dict:
     equilibrium row. Raises RuntimeError if it does not converge within max_steps."""
     eq = cfg.equilibrium
     with ctx.progress(None, "isotropic compression", unit="check") as bar:
+
         def cb(info):
             bar.update(1)
-            bar.set_postfix(e=f"{info['void_ratio']:.4f}",
-                            p=f"{info['mean_stress_Pa']:.4g}",
-                            unb=f"{info['unbalanced_force']:.2g}")
+            bar.set_postfix(
+                e=f"{info['void_ratio']:.4f}",
+                p=f"{info['mean_stress_Pa']:.4g}",
+                unb=f"{info['unbalanced_force']:.2g}",
+            )
             return None
-        rep = sim.compress_isotropic(stress, cfg.packing.void_ratio,
-                                     unbalanced_tol=eq.unbalanced_force,
-                                     stress_tol=eq.stress_tolerance,
-                                     max_steps=eq.max_steps, callback=cb)
+
+        rep = sim.compress_isotropic(
+            stress,
+            cfg.packing.void_ratio,
+            unbalanced_tol=eq.unbalanced_force,
+            stress_tol=eq.stress_tolerance,
+            max_steps=eq.max_steps,
+            callback=cb,
+        )
     if not rep["converged"]:
-        raise RuntimeError(f"isotropic compression to {stress:g} Pa did not reach "
-                           f"equilibrium within [equilibrium] max_steps = {eq.max_steps} "
-                           f"(unbalanced force {rep['unbalanced_force']:.3g}, e = "
-                           f"{rep['void_ratio']:.4f})")
-    ctx.log(f"isotropic state: e = {rep['void_ratio']:.4f}, Z = {rep['coordination']:.3f}, "
-            f"compaction friction {rep['compaction_friction_deg']:.3g} deg, "
-            f"{rep['steps']} steps")
+        raise RuntimeError(
+            f"isotropic compression to {stress:g} Pa did not reach "
+            f"equilibrium within [equilibrium] max_steps = {eq.max_steps} "
+            f"(unbalanced force {rep['unbalanced_force']:.3g}, e = "
+            f"{rep['void_ratio']:.4f})"
+        )
+    ctx.log(
+        f"isotropic state: e = {rep['void_ratio']:.4f}, Z = {rep['coordination']:.3f}, "
+        f"compaction friction {rep['compaction_friction_deg']:.3g} deg, "
+        f"{rep['steps']} steps"
+    )
     return rep
 
 
@@ -141,8 +200,9 @@ def equilibrium_error(sim, targets: Mapping[int, float]) -> float:
 CHECK_EVERY = 200
 
 
-def equilibrate(sim, cfg, ctx, targets: Mapping[int, float], record=None, desc="equilibrium",
-                min_steps: int = 0) -> int:
+def equilibrate(
+    sim, cfg, ctx, targets: Mapping[int, float], record=None, desc="equilibrium", min_steps: int = 0
+) -> int:
     """Run with axes ``targets`` ({axis: stress [Pa]}) stress-controlled (the others keep
     their control) until the unbalanced force ratio and the stress errors are below the
     ``[equilibrium]`` tolerances, after at least ``min_steps`` steps. Resumable: the start
@@ -157,21 +217,26 @@ def equilibrate(sim, cfg, ctx, targets: Mapping[int, float], record=None, desc="
     with ctx.progress(None, desc, unit="check") as bar:
         while True:
             done = sim.step_count - start
-            if (done >= min_steps and sim.unbalanced_force() < eq.unbalanced_force
-                    and equilibrium_error(sim, targets) < eq.stress_tolerance):
+            if (
+                done >= min_steps
+                and sim.unbalanced_force() < eq.unbalanced_force
+                and equilibrium_error(sim, targets) < eq.stress_tolerance
+            ):
                 break
             if done >= eq.max_steps:
                 raise RuntimeError(
                     f"{desc}: no equilibrium within [equilibrium] max_steps = {eq.max_steps} "
                     f"(unbalanced force {sim.unbalanced_force():.3g} vs "
                     f"{eq.unbalanced_force:g}, stress error "
-                    f"{equilibrium_error(sim, targets):.3g} vs {eq.stress_tolerance:g})")
+                    f"{equilibrium_error(sim, targets):.3g} vs {eq.stress_tolerance:g})"
+                )
             n = CHECK_EVERY - sim.step_count % CHECK_EVERY
             before = sim.step_count
             sim.run(n)
             bar.update(1)
-            bar.set_postfix(unb=f"{sim.unbalanced_force():.2g}",
-                            err=f"{equilibrium_error(sim, targets):.2g}")
+            bar.set_postfix(
+                unb=f"{sim.unbalanced_force():.2g}", err=f"{equilibrium_error(sim, targets):.2g}"
+            )
             if record is not None and sim.step_count // every > before // every:
                 record(sim)
             ctx.tick(sim, sim.step_count)
@@ -179,8 +244,9 @@ def equilibrate(sim, cfg, ctx, targets: Mapping[int, float], record=None, desc="
     return sim.step_count - start
 
 
-def triaxial(sim, cfg, ctx, record, lateral_stress: float, axial_strain: float,
-             rate: float) -> None:
+def triaxial(
+    sim, cfg, ctx, record, lateral_stress: float, axial_strain: float, rate: float
+) -> None:
     """Strain-controlled compression along y at ``rate`` [1/s] (``d ln Ly/dt = -rate``)
     with x and z servoed to ``lateral_stress`` [Pa], to the axial strain ``1 - Ly/Ly0``
     = ``axial_strain``. ``record(sim, l0)`` is called at the start, every
@@ -198,8 +264,12 @@ def triaxial(sim, cfg, ctx, record, lateral_stress: float, axial_strain: float,
     sim.set_max_strain_rate(2.0 * rate)
     target_ly = l0[1] * (1.0 - axial_strain)
     every = cfg.output.record_every
-    with ctx.progress(100.0 * axial_strain, "triaxial", unit="% strain",
-                      initial=100.0 * (1.0 - sim.cell[1] / l0[1])) as bar:
+    with ctx.progress(
+        100.0 * axial_strain,
+        "triaxial",
+        unit="% strain",
+        initial=100.0 * (1.0 - sim.cell[1] / l0[1]),
+    ) as bar:
         while sim.cell[1] > target_ly * (1.0 + 1e-12):
             left = math.ceil(math.log(sim.cell[1] / target_ly) / rate / sim.dt)
             n = max(1, min(left, every - sim.step_count % every))
@@ -224,8 +294,17 @@ def _get(obj, name, default=None):
     return getattr(obj, name, default)
 
 
-def hydraulic_loading(sim, cfg, ctx, targets: Mapping[int, float], rule: str, *,
-                      record_transient: bool = False, before=None, after=None) -> None:
+def hydraulic_loading(
+    sim,
+    cfg,
+    ctx,
+    targets: Mapping[int, float],
+    rule: str,
+    *,
+    record_transient: bool = False,
+    before=None,
+    after=None,
+) -> None:
     """The resumable hydraulic-loading stage of the wet experiments: for each suction of
     ``cfg.capillary.suctions`` [Pa] (resuming at ``ctx.state['k']``), set it once (rule
     ``rule``), call ``before(sim)``, equilibrate with ``targets`` ({axis: stress [Pa]})
@@ -251,8 +330,15 @@ def hydraulic_loading(sim, cfg, ctx, targets: Mapping[int, float], rule: str, *,
 
             def record(s, uc=uc):
                 ctx.record(state_row(s, cfg, uc, l0=l0, extra={"equilibrium": 0}))
-            equilibrate(sim, cfg, ctx, targets, record=record if record_transient else None,
-                        desc=f"uc = {uc / 1e3:g} kPa")
+
+            equilibrate(
+                sim,
+                cfg,
+                ctx,
+                targets,
+                record=record if record_transient else None,
+                desc=f"uc = {uc / 1e3:g} kPa",
+            )
             ctx.record(state_row(sim, cfg, uc, l0=l0, extra={"equilibrium": 1}))
             ctx.vtk(sim)  # one ParaView frame per suction
             if after is not None:
@@ -267,8 +353,11 @@ def set_suction(sim, cfg, suction: float, rule: str | None = None) -> None:
     """``sim.set_suction`` with the config's gamma, theta, rule and overlap convention
     (the latter passed only if the engine's signature takes it)."""
     c = cfg.capillary
-    kwargs: dict[str, Any] = {"surface_tension": c.surface_tension,
-                              "contact_angle": c.contact_angle, "rule": rule or c.rule}
+    kwargs: dict[str, Any] = {
+        "surface_tension": c.surface_tension,
+        "contact_angle": c.contact_angle,
+        "rule": rule or c.rule,
+    }
     try:
         params = inspect.signature(sim.set_suction).parameters
     except (TypeError, ValueError):
@@ -282,11 +371,20 @@ def set_suction(sim, cfg, suction: float, rule: str | None = None) -> None:
     sim.set_suction(float(suction), **kwargs)
 
 
-_STATE_SCALARS = {"n_bridges": "n_bridges", "liquid_volume": "liquid_volume_m3",
-                  "saturation": "saturation", "void_volume": "void_volume_m3"}
-_STATE_TENSORS = {"mu_vw": "mu_vw", "mu_ssw": "mu_ssw", "mu_snw": "mu_snw",
-                  "mu_gamma": "mu_gamma", "sigma_cap": "sigma_cap",
-                  "sigma_cap_dem": "sigma_cap_dem"}
+_STATE_SCALARS = {
+    "n_bridges": "n_bridges",
+    "liquid_volume": "liquid_volume_m3",
+    "saturation": "saturation",
+    "void_volume": "void_volume_m3",
+}
+_STATE_TENSORS = {
+    "mu_vw": "mu_vw",
+    "mu_ssw": "mu_ssw",
+    "mu_snw": "mu_snw",
+    "mu_gamma": "mu_gamma",
+    "sigma_cap": "sigma_cap",
+    "sigma_cap_dem": "sigma_cap_dem",
+}
 
 
 def capillary_columns(state) -> tuple[dict, dict]:
@@ -313,8 +411,14 @@ def capillary_columns(state) -> tuple[dict, dict]:
     return scalars, tensors
 
 
-def state_row(sim, cfg=None, suction: float | None = None, extra: Mapping | None = None,
-              l0=None, v0: float | None = None) -> dict:
+def state_row(
+    sim,
+    cfg=None,
+    suction: float | None = None,
+    extra: Mapping | None = None,
+    l0=None,
+    v0: float | None = None,
+) -> dict:
     """One table row of the current state: cell, void ratio, coordination, stresses
     (net total, contact), fabric, unbalanced force; strains from ``l0`` (cell edges at
     the loading's start [m]) and ``v0`` (its volume [m^3]); with ``suction`` [Pa] and the
@@ -325,10 +429,17 @@ def state_row(sim, cfg=None, suction: float | None = None, extra: Mapping | None
     n = len(sim)
     z = float(sim.coordination())
     vals: dict[str, Any] = {
-        "step": int(sim.step_count), "time_s": float(sim.time), "dt_s": float(sim.dt),
-        "n_particles": n, "n_contacts": int(round(z * n / 2)), "coordination": z,
-        "void_ratio": float(sim.void_ratio()), "volume_m3": vol,
-        "cell_x_m": cell[0], "cell_y_m": cell[1], "cell_z_m": cell[2],
+        "step": int(sim.step_count),
+        "time_s": float(sim.time),
+        "dt_s": float(sim.dt),
+        "n_particles": n,
+        "n_contacts": int(round(z * n / 2)),
+        "coordination": z,
+        "void_ratio": float(sim.void_ratio()),
+        "volume_m3": vol,
+        "cell_x_m": cell[0],
+        "cell_y_m": cell[1],
+        "cell_z_m": cell[2],
         "unbalanced_force": float(sim.unbalanced_force()),
         "kinetic_energy_J": float(sim.kinetic_energy()),
     }
@@ -338,8 +449,11 @@ def state_row(sim, cfg=None, suction: float | None = None, extra: Mapping | None
         vals["axial_strain"] = 1.0 - cell[1] / l0[1]
         vals["lateral_strain"] = 1.0 - 0.5 * (cell[0] / l0[0] + cell[2] / l0[2])
         vals["volumetric_strain"] = 1.0 - vol / (v0 if v0 is not None else float(np.prod(l0)))
-    tensors = {"sigma": sim.stress("total"), "sigma_cont": sim.stress("contact"),
-               "fabric": sim.fabric()}
+    tensors = {
+        "sigma": sim.stress("total"),
+        "sigma_cont": sim.stress("contact"),
+        "fabric": sim.fabric(),
+    }
     gamma = None
     if suction is not None:
         sc, tc = capillary_columns(sim.capillary_state())
@@ -380,21 +494,31 @@ def bridge_rows(sim, cfg, suction: float) -> dict[str, np.ndarray]:
     c = cfg.capillary
     if all(_get(b, k) is not None for k in ("area", "nn11", "nn33", "volume", "force")):
         # The engine's own bridge solutions: no second solve.
-        cols = {k: np.asarray(_get(b, k), dtype=float)
-                for k in ("area", "nn11", "nn33", "volume", "force", "delta1", "delta2")}
+        cols = {
+            k: np.asarray(_get(b, k), dtype=float)
+            for k in ("area", "nn11", "nn33", "volume", "force", "delta1", "delta2")
+        }
         ok = np.ones(len(i), dtype=bool)
     else:
         d = np.maximum(gap, 0.0) if c.overlap_as_touching else gap
         sol = capillary.solve(r[i], r[j], d, suction, c.surface_tension, c.contact_angle)
         ok = np.asarray(sol.exists, dtype=bool)
-        cols = {k: np.asarray(getattr(sol, k), dtype=float)
-                for k in ("area", "nn11", "nn33", "volume", "force", "delta1", "delta2")}
+        cols = {
+            k: np.asarray(getattr(sol, k), dtype=float)
+            for k in ("area", "nn11", "nn33", "volume", "force", "delta1", "delta2")
+        }
     mu = Q.bridge_mu_snw(cols["area"][ok], cols["nn11"][ok], cols["nn33"][ok], branch[ok])
     k = int(ok.sum())
-    return {"suction_Pa": np.full(k, float(suction)), "distance_m": gap[ok],
-            "bridge_volume_m3": cols["volume"][ok], "bridge_force_N": cols["force"][ok],
-            "delta1_rad": cols["delta1"][ok], "delta2_rad": cols["delta2"][ok],
-            "m_snw_m2": Q.mean_scalar(mu), "t_snw_m2": Q.deviatoric_scalar(mu)}
+    return {
+        "suction_Pa": np.full(k, float(suction)),
+        "distance_m": gap[ok],
+        "bridge_volume_m3": cols["volume"][ok],
+        "bridge_force_N": cols["force"][ok],
+        "delta1_rad": cols["delta1"][ok],
+        "delta2_rad": cols["delta2"][ok],
+        "m_snw_m2": Q.mean_scalar(mu),
+        "t_snw_m2": Q.deviatoric_scalar(mu),
+    }
 
 
 # ------------------------------------------------------------------------- VTK
@@ -419,14 +543,27 @@ def vtk_frame(sim) -> dict:
     stress = np.zeros((n, 3, 3))
     np.add.at(stress, i, fl)
     np.add.at(stress, j, fl)
-    vp = (4.0 / 3.0 * np.pi * r ** 3)[:, None, None]
+    vp = (4.0 / 3.0 * np.pi * r**3)[:, None, None]
     stress /= vp
-    out = {"time": float(sim.time), "centers": x, "radii": r, "cell": np.asarray(sim.cell),
-           "velocity": np.asarray(sim.velocities()), "contact_force_norm": fnorm,
-           "stress": stress,
-           "contacts": {"i": i, "j": j, "shift": np.asarray(c["shift"], dtype=float),
-                        "cell_data": {"force": f, "normal_force": np.asarray(c["normal_force_N"]),
-                                      "gap": np.asarray(c["gap_m"])}}}
+    out = {
+        "time": float(sim.time),
+        "centers": x,
+        "radii": r,
+        "cell": np.asarray(sim.cell),
+        "velocity": np.asarray(sim.velocities()),
+        "contact_force_norm": fnorm,
+        "stress": stress,
+        "contacts": {
+            "i": i,
+            "j": j,
+            "shift": np.asarray(c["shift"], dtype=float),
+            "cell_data": {
+                "force": f,
+                "normal_force": np.asarray(c["normal_force_N"]),
+                "gap": np.asarray(c["gap_m"]),
+            },
+        },
+    }
     if sim.capillary_settings is not None:
         # The engine's own (table) bridges: what it integrates, and cheaper than a re-solve.
         b = _get(sim.capillary_state(exact=False), "bridges")
@@ -437,7 +574,11 @@ def vtk_frame(sim) -> dict:
                     v = _get(b, key)
                     if v is not None:
                         arr = np.asarray(v, dtype=float)
-                        cd[name] = np.linalg.norm(arr, axis=1) if arr.ndim == 2 and name == "force" else arr
+                        cd[name] = (
+                            np.linalg.norm(arr, axis=1)
+                            if arr.ndim == 2 and name == "force"
+                            else arr
+                        )
                         break
             bi = np.asarray(_get(b, "i"), dtype=np.int64)
             bj = np.asarray(_get(b, "j"), dtype=np.int64)
@@ -446,17 +587,27 @@ def vtk_frame(sim) -> dict:
                 # Attractive force on j, -F e, gives f (x) l = -F |l| e (x) e, shared
                 # evenly like the contacts': the per-particle capillary stress (Eq. 32).
                 br = np.asarray(br, dtype=float)
-                fl = -0.5 * (np.asarray(_get(b, "force"), dtype=float)
-                             / np.linalg.norm(br, axis=1))[:, None, None] \
-                    * br[:, :, None] * br[:, None, :]
+                fl = (
+                    -0.5
+                    * (np.asarray(_get(b, "force"), dtype=float) / np.linalg.norm(br, axis=1))[
+                        :, None, None
+                    ]
+                    * br[:, :, None]
+                    * br[:, None, :]
+                )
                 cap = np.zeros((n, 3, 3))
                 np.add.at(cap, bi, fl)
                 np.add.at(cap, bj, fl)
                 cap /= vp
-                out["point_data"] = {"contact_stress": stress.reshape(n, 9),
-                                     "capillary_stress": cap.reshape(n, 9)}
+                out["point_data"] = {
+                    "contact_stress": stress.reshape(n, 9),
+                    "capillary_stress": cap.reshape(n, 9),
+                }
                 out["stress"] = stress + cap
-            out["bridges"] = {"i": bi, "j": bj,
-                              "shift": np.asarray(_get(b, "shift"), dtype=float),
-                              "cell_data": cd}
+            out["bridges"] = {
+                "i": bi,
+                "j": bj,
+                "shift": np.asarray(_get(b, "shift"), dtype=float),
+                "cell_data": cd,
+            }
     return out

@@ -18,6 +18,7 @@ Figures: fig06 (m, t of each microstructure tensor vs Sr), fig07 (t/m of mu_Ssw 
 t_F/m_F vs suction), fig09 (mu_Snw at bridge and sample scale), fig10 (p_cap, q_cap and
 their contributions vs Sr). ``summary.json``: the numbers the report compares.
 """
+
 from __future__ import annotations
 
 import json
@@ -51,8 +52,10 @@ class CriticalState(W.DemExperiment):
             rate = ctx.state.setdefault("rate", W.quasi_static_rate(cfg, sim, lat))
 
             def record(s, l0):
-                ctx.record(W.state_row(s, l0=l0, extra={"equilibrium": 0,
-                                                        "strain_rate_per_s": rate}))
+                ctx.record(
+                    W.state_row(s, l0=l0, extra={"equilibrium": 0, "strain_rate_per_s": rate})
+                )
+
             W.triaxial(sim, cfg, ctx, record, lat, cfg.loading.axial_strain, rate)
             return None
         # hydraulic: the axial strain held, the lateral stresses servoed
@@ -63,9 +66,16 @@ class CriticalState(W.DemExperiment):
             for n in range(len(rows["suction_Pa"])):
                 bridges.append({c: v[n] for c, v in rows.items()})
             bridges.flush()
-        W.hydraulic_loading(sim, cfg, ctx, {0: lat, 2: lat}, "equilibrium",
-                            before=lambda s: s.set_axis_control(1, strain_rate=0.0),
-                            after=add_bridges)
+
+        W.hydraulic_loading(
+            sim,
+            cfg,
+            ctx,
+            {0: lat, 2: lat},
+            "equilibrium",
+            before=lambda s: s.set_axis_control(1, strain_rate=0.0),
+            after=add_bridges,
+        )
         return None
 
     def finish(self, sim, ctx):
@@ -109,7 +119,8 @@ def summary(table) -> dict:
             "axial_strain": float(last["axial_strain"]),
             "q_over_p_last10pct_mean": float(np.mean(tri["q_Pa"][-n_end:] / tri["p_Pa"][-n_end:])),
             "q_over_p_peak": float(np.max(tri["q_Pa"] / tri["p_Pa"])),
-            "void_ratio": float(last["void_ratio"]), "coordination": float(last["coordination"]),
+            "void_ratio": float(last["void_ratio"]),
+            "coordination": float(last["coordination"]),
             "t_F_over_m_F": float(last["t_F"] / last["m_F"]),
             "lateral_stress_Pa": float(0.5 * (last["sigma_xx_Pa"] + last["sigma_zz_Pa"])),
             "strain_rate_per_s": float(last["strain_rate_per_s"]),
@@ -120,19 +131,27 @@ def summary(table) -> dict:
         r = {k: v[n] for k, v in wet.items()}
         ssw = r["t_ssw_m3"] / r["m_ssw_m3"] if r["m_ssw_m3"] else float("nan")
         fab = r["t_F"] / r["m_F"]
-        rows.append({
-            "suction_Pa": float(r["suction_Pa"]), "saturation": float(r["saturation"]),
-            "n_bridges": int(r["n_bridges"]), "t_over_m_ssw": float(ssw),
-            "t_over_m_fabric": float(fab),
-            "ssw_vs_fabric_rel_diff": float(abs(ssw - fab) / abs(fab)),
-            "t_over_m_snw": float(r["t_snw_m2"] / r["m_snw_m2"]) if r["m_snw_m2"] else None,
-            "t_over_m_gamma": float(r["t_gamma_m2"] / r["m_gamma_m2"]) if r["m_gamma_m2"] else None,
-            "p_cap_Pa": float(r["p_cap_Pa"]), "q_cap_Pa": float(r["q_cap_Pa"]),
-            "p_cap_dem_Pa": float(r["p_cap_dem_Pa"]), "q_cap_dem_Pa": float(r["q_cap_dem_Pa"]),
-            "p_bishop_Pa": float(-r["suction_Pa"] * r["saturation"]),
-            "lateral_stress_Pa": float(0.5 * (r["sigma_xx_Pa"] + r["sigma_zz_Pa"])),
-            "void_ratio": float(r["void_ratio"]),
-        })
+        rows.append(
+            {
+                "suction_Pa": float(r["suction_Pa"]),
+                "saturation": float(r["saturation"]),
+                "n_bridges": int(r["n_bridges"]),
+                "t_over_m_ssw": float(ssw),
+                "t_over_m_fabric": float(fab),
+                "ssw_vs_fabric_rel_diff": float(abs(ssw - fab) / abs(fab)),
+                "t_over_m_snw": float(r["t_snw_m2"] / r["m_snw_m2"]) if r["m_snw_m2"] else None,
+                "t_over_m_gamma": float(r["t_gamma_m2"] / r["m_gamma_m2"])
+                if r["m_gamma_m2"]
+                else None,
+                "p_cap_Pa": float(r["p_cap_Pa"]),
+                "q_cap_Pa": float(r["q_cap_Pa"]),
+                "p_cap_dem_Pa": float(r["p_cap_dem_Pa"]),
+                "q_cap_dem_Pa": float(r["q_cap_dem_Pa"]),
+                "p_bishop_Pa": float(-r["suction_Pa"] * r["saturation"]),
+                "lateral_stress_Pa": float(0.5 * (r["sigma_xx_Pa"] + r["sigma_zz_Pa"])),
+                "void_ratio": float(r["void_ratio"]),
+            }
+        )
     out["hydraulic"] = rows
     return out
 

@@ -21,6 +21,7 @@ Sr, p_cap, p_cap_DEM, -uc Sr, the stress held, for the report.
 
 Python API: ``pendular.experiments.isotropic_hydraulic.run(config_path, out, quick=False)``.
 """
+
 from __future__ import annotations
 
 import json
@@ -49,8 +50,14 @@ class IsotropicHydraulic(W.DemExperiment):
             W.prepare_isotropic(sim, cfg, ctx, stress)
             ctx.record(W.state_row(sim, extra={"equilibrium": 1}))
             return None
-        W.hydraulic_loading(sim, cfg, ctx, {0: stress, 1: stress, 2: stress}, cfg.capillary.rule,
-                            record_transient=True)
+        W.hydraulic_loading(
+            sim,
+            cfg,
+            ctx,
+            {0: stress, 1: stress, 2: stress},
+            cfg.capillary.rule,
+            record_transient=True,
+        )
         return None
 
     def finish(self, sim, ctx):
@@ -70,23 +77,31 @@ def summary(table) -> dict:
     dry = W.equilibrium_rows(table, "prepare")
     out: dict = {}
     if len(dry.get("step", [])):
-        out["isotropic"] = {"void_ratio": float(dry["void_ratio"][-1]),
-                            "coordination": float(dry["coordination"][-1]),
-                            "p_Pa": float(dry["p_Pa"][-1]),
-                            "n_particles": int(dry["n_particles"][-1]),
-                            "dt_s": float(dry["dt_s"][-1])}
+        out["isotropic"] = {
+            "void_ratio": float(dry["void_ratio"][-1]),
+            "coordination": float(dry["coordination"][-1]),
+            "p_Pa": float(dry["p_Pa"][-1]),
+            "n_particles": int(dry["n_particles"][-1]),
+            "dt_s": float(dry["dt_s"][-1]),
+        }
     wet = W.equilibrium_rows(table, "hydraulic")
     rows = []
     for n in range(len(wet.get("step", []))):
         r = {k: v[n] for k, v in wet.items()}
         sig = np.array([r["sigma_xx_Pa"], r["sigma_yy_Pa"], r["sigma_zz_Pa"]])
-        row = {"suction_Pa": float(r["suction_Pa"]), "saturation": float(r["saturation"]),
-               "n_bridges": int(r["n_bridges"]), "void_ratio": float(r["void_ratio"]),
-               "coordination": float(r["coordination"]),
-               "p_cap_Pa": float(r["p_cap_Pa"]), "p_cap_dem_Pa": float(r["p_cap_dem_Pa"]),
-               "q_cap_Pa": float(r["q_cap_Pa"]),
-               "p_bishop_Pa": float(-r["suction_Pa"] * r["saturation"]),
-               "sigma_diag_Pa": sig.tolist(), "p_cont_Pa": float(r["p_cont_Pa"])}
+        row = {
+            "suction_Pa": float(r["suction_Pa"]),
+            "saturation": float(r["saturation"]),
+            "n_bridges": int(r["n_bridges"]),
+            "void_ratio": float(r["void_ratio"]),
+            "coordination": float(r["coordination"]),
+            "p_cap_Pa": float(r["p_cap_Pa"]),
+            "p_cap_dem_Pa": float(r["p_cap_dem_Pa"]),
+            "q_cap_Pa": float(r["q_cap_Pa"]),
+            "p_bishop_Pa": float(-r["suction_Pa"] * r["saturation"]),
+            "sigma_diag_Pa": sig.tolist(),
+            "p_cont_Pa": float(r["p_cont_Pa"]),
+        }
         for k in ("vw", "ssw", "snw", "gamma"):
             row[f"p_cap_{k}_Pa"] = float(r[f"p_cap_{k}_Pa"])
         rows.append(row)

@@ -65,6 +65,7 @@ drops the table rows and VTK frames recorded after it, reloads the simulation an
 stage's ``ctx.state``, and continues in the stage it was in. A run started without
 ``--resume`` refuses a folder that already holds one.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -84,8 +85,15 @@ from ..io.table import TimeSeries
 from ..io.vtk import VtkSeries
 from ..progress import Progress
 
-__all__ = ["Experiment", "StageContext", "Runner", "get_experiment", "add_run_arguments",
-           "run_command", "software_version"]
+__all__ = [
+    "Experiment",
+    "StageContext",
+    "Runner",
+    "get_experiment",
+    "add_run_arguments",
+    "run_command",
+    "software_version",
+]
 
 MARKER = "checkpoint.json"
 KEEP_CHECKPOINTS = 2
@@ -95,10 +103,12 @@ def software_version() -> str:
     """The pendular version: the compiled extension's, else the installed package's."""
     try:
         from .. import _core
+
         return str(_core.__version__)
     except Exception:  # the extension may be missing in a pure-Python checkout
         try:
             from importlib.metadata import version
+
             return version("pendular")
         except Exception:
             return "unknown"
@@ -120,7 +130,7 @@ class Experiment:
         """The ordered stage names (identifiers; they appear in the table's ``stage``)."""
         raise NotImplementedError
 
-    def create(self, ctx: "StageContext"):
+    def create(self, ctx: StageContext):
         """Build the initial simulation (called once, on a fresh run)."""
         raise NotImplementedError
 
@@ -128,7 +138,7 @@ class Experiment:
         """Rebuild a simulation from a file written by its ``save(path)``."""
         raise NotImplementedError
 
-    def run_stage(self, name: str, sim, ctx: "StageContext"):
+    def run_stage(self, name: str, sim, ctx: StageContext):
         """Advance ``sim`` through stage ``name``; may return a replacement simulation
         (e.g. one loaded from a snapshot), else None."""
         raise NotImplementedError
@@ -138,7 +148,7 @@ class Experiment:
         current state, or None for no VTK output (the default)."""
         return None
 
-    def finish(self, sim, ctx: "StageContext") -> None:
+    def finish(self, sim, ctx: StageContext) -> None:
         """After the last stage: draw the figures (``ctx.table()``, ``ctx.out``)."""
 
 
@@ -150,7 +160,7 @@ class StageContext:
     stage). resumed: whether this stage continues from a mid-stage checkpoint.
     """
 
-    def __init__(self, runner: "Runner"):
+    def __init__(self, runner: Runner):
         self._r = runner
         self.out: Path = runner.out
         self.config = runner.experiment.config
@@ -207,8 +217,14 @@ class Runner:
     argv: the command line, recorded in version.txt.
     """
 
-    def __init__(self, experiment: Experiment, out, resume: bool = False, quiet: bool = False,
-                 argv: list[str] | None = None):
+    def __init__(
+        self,
+        experiment: Experiment,
+        out,
+        resume: bool = False,
+        quiet: bool = False,
+        argv: list[str] | None = None,
+    ):
         self.experiment = experiment
         cfg = experiment.config
         self.out = C.prepare_output_dir(cfg, out)
@@ -220,10 +236,14 @@ class Runner:
         self.checkpoint_every = int(o.get("checkpoint_every", 0))
         self.vtk_every = int(o.get("vtk_every", 0))
         self.vtk_encoding = o.get("vtk_encoding", "binary")
-        self.table = TimeSeries(self.out / "timeseries.csv",
-                                {"software": f"pendular {software_version()}",
-                                 "experiment": cfg.experiment,
-                                 "config_sha256": cfg.sha256})
+        self.table = TimeSeries(
+            self.out / "timeseries.csv",
+            {
+                "software": f"pendular {software_version()}",
+                "experiment": cfg.experiment,
+                "config_sha256": cfg.sha256,
+            },
+        )
         self.vtk = None
         self.seq = 0
         self.last_ckpt_step = 0
@@ -266,16 +286,25 @@ class Runner:
         self.seq += 1
         name = f"ckpt-{self.seq:06d}.sim"
         self._save_sim(sim, self.state_dir / name)
-        write_json(self.state_dir / MARKER, {
-            "seq": self.seq, "file": name, "step": step,
-            "stage_index": self._stage_index, "stage": self.ctx.stage,
-            "stage_complete": stage_complete, "stage_state": self.ctx.state,
-            "table_rows": len(self.table),
-            "vtk_frames": self._vtk_series().n_frames() if self.vtk is not None else 0,
-            "last_vtk_step": self.last_vtk_step, "snapshots": self.snapshots,
-            "wall_s": self._wall_now(stage_complete), "config_sha256": self.experiment.config.sha256,
-            "finished": False,
-        })
+        write_json(
+            self.state_dir / MARKER,
+            {
+                "seq": self.seq,
+                "file": name,
+                "step": step,
+                "stage_index": self._stage_index,
+                "stage": self.ctx.stage,
+                "stage_complete": stage_complete,
+                "stage_state": self.ctx.state,
+                "table_rows": len(self.table),
+                "vtk_frames": self._vtk_series().n_frames() if self.vtk is not None else 0,
+                "last_vtk_step": self.last_vtk_step,
+                "snapshots": self.snapshots,
+                "wall_s": self._wall_now(stage_complete),
+                "config_sha256": self.experiment.config.sha256,
+                "finished": False,
+            },
+        )
         self.last_ckpt_step = step
         for old in sorted(self.state_dir.glob("ckpt-*.sim"))[:-KEEP_CHECKPOINTS]:
             old.unlink()
@@ -292,8 +321,10 @@ class Runner:
     def _tick(self, sim, step: int) -> None:
         if self.vtk_every and step // self.vtk_every > self.last_vtk_step // self.vtk_every:
             self._vtk_frame(sim, step)
-        if (self.checkpoint_every
-                and step // self.checkpoint_every > self.last_ckpt_step // self.checkpoint_every):
+        if (
+            self.checkpoint_every
+            and step // self.checkpoint_every > self.last_ckpt_step // self.checkpoint_every
+        ):
             self.checkpoint(sim, step, stage_complete=False)
 
     # ----------------------------------------------------------------- set-up
@@ -303,13 +334,24 @@ class Runner:
         os.replace(self.out / ".config.toml.partial", self.out / "config.toml")
         write_text(self.out / "config.resolved.toml", cfg.to_toml())
         import numpy
-        write_text(self.out / "version.txt", "".join(f"{k}: {v}\n" for k, v in [
-            ("pendular", software_version()), ("git_commit", _git_commit()),
-            ("python", sys.version.split()[0]),
-            ("numpy", numpy.__version__), ("platform", platform.platform()),
-            ("command", " ".join(self.argv)), ("config", str(cfg.path)),
-            ("config_sha256", cfg.sha256), ("quick", cfg.quick),
-        ]))
+
+        write_text(
+            self.out / "version.txt",
+            "".join(
+                f"{k}: {v}\n"
+                for k, v in [
+                    ("pendular", software_version()),
+                    ("git_commit", _git_commit()),
+                    ("python", sys.version.split()[0]),
+                    ("numpy", numpy.__version__),
+                    ("platform", platform.platform()),
+                    ("command", " ".join(self.argv)),
+                    ("config", str(cfg.path)),
+                    ("config_sha256", cfg.sha256),
+                    ("quick", cfg.quick),
+                ]
+            ),
+        )
 
     def _fresh(self):
         # Whatever a run that died before its first checkpoint left (VTK frames, a
@@ -328,20 +370,22 @@ class Runner:
         has_run = marker_path.exists() or (self.out / "timeseries.csv").exists()
         if not self.resume:
             if has_run:
-                raise C.ConfigError(f"{cfg.path}: output folder {str(self.out)!r} already "
-                                    "holds a run; pass --resume to continue it or choose "
-                                    "another --out")
+                raise C.ConfigError(
+                    f"{cfg.path}: output folder {str(self.out)!r} already "
+                    "holds a run; pass --resume to continue it or choose "
+                    "another --out"
+                )
             return self._fresh()
         if not marker_path.exists():
-            self.ctx.log(f"{self.out}: no checkpoint to resume from; starting from the "
-                         "beginning")
+            self.ctx.log(f"{self.out}: no checkpoint to resume from; starting from the beginning")
             return self._fresh()
         m = json.loads(marker_path.read_text())
         if m["config_sha256"] != cfg.sha256:
             raise C.ConfigError(
                 f"{cfg.path}: the configuration differs from the one the run in "
                 f"{str(self.out)!r} was started with (see its config.resolved.toml); "
-                "resume with the same config and --quick setting, or choose another --out")
+                "resume with the same config and --quick setting, or choose another --out"
+            )
         self.seq = m["seq"]
         self.last_ckpt_step = m["step"]
         self.last_vtk_step = m["last_vtk_step"]
@@ -354,9 +398,11 @@ class Runner:
         index = m["stage_index"]
         stages = list(self.experiment.stages())
         if index >= len(stages) or stages[index] != m["stage"]:
-            raise C.ConfigError(f"{cfg.path}: the checkpoint in {str(self.out)!r} is at "
-                                f"stage {m['stage']!r}, which this driver's stages "
-                                f"{stages} do not have at position {index}")
+            raise C.ConfigError(
+                f"{cfg.path}: the checkpoint in {str(self.out)!r} is at "
+                f"stage {m['stage']!r}, which this driver's stages "
+                f"{stages} do not have at position {index}"
+            )
         sim = self.experiment.load(self.state_dir / m["file"])
         if m.get("finished"):
             return sim, len(self.experiment.stages())
@@ -406,11 +452,16 @@ class Runner:
             m = json.loads(marker.read_text())
             m.update(finished=True, wall_s=self.wall)
             write_json(marker, m)
-        write_json(self.out / "run.json", {
-            "experiment": self.experiment.config.experiment, "stages": stages,
-            "wall_s": self.wall, "rows": len(self.table),
-            "finished_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-        })
+        write_json(
+            self.out / "run.json",
+            {
+                "experiment": self.experiment.config.experiment,
+                "stages": stages,
+                "wall_s": self.wall,
+                "rows": len(self.table),
+                "finished_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+            },
+        )
         self.ctx.log(f"done: {self.out}")
         return sim
 
@@ -419,14 +470,21 @@ def _git_commit() -> str:
     """The commit of the source tree pendular was imported from (``+dirty`` if it has
     uncommitted changes), or ``unknown`` outside a git checkout."""
     import subprocess
+
     here = Path(__file__).resolve().parent
     try:
-        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
-                              text=True, timeout=10)
+        head = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=10
+        )
         if head.returncode != 0:
             return "unknown"
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               cwd=here, capture_output=True, text=True, timeout=10)
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=here,
+            capture_output=True,
+            text=True,
+            timeout=10,
+        )
         return head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
     except (OSError, subprocess.SubprocessError):
         return "unknown"
@@ -449,8 +507,10 @@ def get_experiment(name: str) -> type[Experiment]:
         module = importlib.import_module(f"pendular.experiments.{name}")
     except ModuleNotFoundError as exc:
         if exc.name == f"pendular.experiments.{name}":
-            raise ValueError(f"experiment {name!r} has no driver in this build "
-                             f"(pendular.experiments.{name} is missing)") from None
+            raise ValueError(
+                f"experiment {name!r} has no driver in this build "
+                f"(pendular.experiments.{name} is missing)"
+            ) from None
         raise
     cls = getattr(module, "EXPERIMENT", None)
     if not (isinstance(cls, type) and issubclass(cls, Experiment)):
@@ -460,13 +520,20 @@ def get_experiment(name: str) -> type[Experiment]:
 
 def add_run_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """The ``pendular run`` arguments: config, --out, --quick, --resume, --quiet."""
-    parser.add_argument("config", help="experiment config file (TOML), e.g. "
-                        "experiments/isotropic_hydraulic.toml")
+    parser.add_argument(
+        "config", help="experiment config file (TOML), e.g. experiments/isotropic_hydraulic.toml"
+    )
     parser.add_argument("--out", help="output folder (default: the config's [output] dir)")
-    parser.add_argument("--quick", action="store_true",
-                        help="apply the config's [quick] overrides: a small run in minutes")
-    parser.add_argument("--resume", action="store_true",
-                        help="continue the run in the output folder from its last checkpoint")
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="apply the config's [quick] overrides: a small run in minutes",
+    )
+    parser.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the run in the output folder from its last checkpoint",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
     return parser
 

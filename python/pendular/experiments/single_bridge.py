@@ -17,6 +17,7 @@ caption defines d*. (``pendular.capillary.BridgeTable``'s ``suction_star`` is
 
 No DEM: the "simulation" the runner checkpoints is the list of curves done so far.
 """
+
 from __future__ import annotations
 
 import json
@@ -24,8 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import capillary
-from .. import plots
+from .. import capillary, plots
 from .. import quantities as Q
 from ..io.atomic import write_text
 from .runner import Experiment
@@ -45,8 +45,9 @@ def distances(d_rupt: float, n: int) -> np.ndarray:
     return d_rupt * (1.0 - RUPTURE_MARGIN) * (1.0 - (1.0 - u) ** 2)
 
 
-def bridge_curve(r1: float, r2: float, uc_star: float, surface_tension: float,
-                 contact_angle: float, n: int) -> dict[str, np.ndarray]:
+def bridge_curve(
+    r1: float, r2: float, uc_star: float, surface_tension: float, contact_angle: float, n: int
+) -> dict[str, np.ndarray]:
     """Table columns of one Fig. 8 curve: ``n`` stable bridges from contact to rupture at
     ``uc = uc_star gamma / R2`` (R2 = max(r1, r2)) [Pa]; radii [m], gamma [N/m], theta
     [rad]. Raises ValueError if a bridge on the curve has no solution (it must exist
@@ -60,16 +61,23 @@ def bridge_curve(r1: float, r2: float, uc_star: float, surface_tension: float,
     b = capillary.solve(r_small, r_big, d, uc, surface_tension, contact_angle)
     if not np.all(b.exists):
         bad = d[~np.asarray(b.exists)]
-        raise ValueError(f"uc_star = {uc_star:g}: no bridge at d = {bad[0]:.6g} m below "
-                         f"the rupture distance {d_rupt:.6g} m")
+        raise ValueError(
+            f"uc_star = {uc_star:g}: no bridge at d = {bad[0]:.6g} m below "
+            f"the rupture distance {d_rupt:.6g} m"
+        )
     axis = np.tile([0.0, 1.0, 0.0], (n, 1))
     mu = Q.bridge_mu_snw(b.area, b.nn11, b.nn33, axis)
     cols = {
-        "uc_star": np.full(n, uc_star), "radius_ratio": np.full(n, r_big / r_small),
-        "suction_Pa": np.full(n, uc), "surface_tension_N_per_m": np.full(n, surface_tension),
-        "distance_m": d, "d_star": d / r_big,
-        "bridge_volume_m3": np.asarray(b.volume), "bridge_force_N": np.asarray(b.force),
-        "delta1_rad": np.asarray(b.delta1), "delta2_rad": np.asarray(b.delta2),
+        "uc_star": np.full(n, uc_star),
+        "radius_ratio": np.full(n, r_big / r_small),
+        "suction_Pa": np.full(n, uc),
+        "surface_tension_N_per_m": np.full(n, surface_tension),
+        "distance_m": d,
+        "d_star": d / r_big,
+        "bridge_volume_m3": np.asarray(b.volume),
+        "bridge_force_N": np.asarray(b.force),
+        "delta1_rad": np.asarray(b.delta1),
+        "delta2_rad": np.asarray(b.delta2),
     }
     cols.update(Q.flatten_tensor("mu_snw", mu))
     cols["m_snw_m2"] = Q.mean_scalar(mu)
@@ -87,7 +95,7 @@ class _Curves:
         Path(path).write_text(json.dumps({"curves_done": self.step_count}) + "\n")
 
     @classmethod
-    def load(cls, path) -> "_Curves":
+    def load(cls, path) -> _Curves:
         return cls(int(json.loads(Path(path).read_text())["curves_done"]))
 
 
@@ -112,8 +120,7 @@ class SingleBridge(Experiment):
         with ctx.progress(len(levels), "bridges", unit="curve", initial=sim.step_count) as bar:
             while sim.step_count < len(levels):
                 ucs = levels[sim.step_count]
-                cols = bridge_curve(r1, r2, ucs, b.surface_tension, b.contact_angle,
-                                    b.n_distances)
+                cols = bridge_curve(r1, r2, ucs, b.surface_tension, b.contact_angle, b.n_distances)
                 n = len(cols["d_star"])
                 for k in range(n):
                     ctx.record({"step": sim.step_count, **{c: v[k] for c, v in cols.items()}})
@@ -139,11 +146,21 @@ def summary(table) -> dict:
         d = np.asarray(table["d_star"])[m]
         r = np.asarray(table["t_snw_m2"])[m] / np.asarray(table["m_snw_m2"])[m]
         o = np.argsort(d)
-        out.append({"uc_star": v, "d_star_rupture": float(d[o][-1] / (1 - RUPTURE_MARGIN)),
-                    "t_over_m_contact": float(r[o][0]), "t_over_m_rupture": float(r[o][-1]),
-                    "t_over_m_min": float(r.min()), "t_over_m_max": float(r.max())})
-    return {"radius_ratio": float(np.asarray(table["radius_ratio"])[0]), "curves": out,
-            "definitions": "d* = d/R2, uc* = uc R2/gamma, R2 the larger radius"}
+        out.append(
+            {
+                "uc_star": v,
+                "d_star_rupture": float(d[o][-1] / (1 - RUPTURE_MARGIN)),
+                "t_over_m_contact": float(r[o][0]),
+                "t_over_m_rupture": float(r[o][-1]),
+                "t_over_m_min": float(r.min()),
+                "t_over_m_max": float(r.max()),
+            }
+        )
+    return {
+        "radius_ratio": float(np.asarray(table["radius_ratio"])[0]),
+        "curves": out,
+        "definitions": "d* = d/R2, uc* = uc R2/gamma, R2 the larger radius",
+    }
 
 
 EXPERIMENT = SingleBridge

@@ -21,6 +21,7 @@ Figures: fig11 (q, volumetric strain, p_cap and q_cap, Sr vs axial strain, one c
 suction) and fig12 (t/m of the fabric, mu_Ssw, mu_Snw, mu_Gamma vs axial strain).
 ``summary.json``: Sr range, peak and final q, q_cap extremes per suction.
 """
+
 from __future__ import annotations
 
 import json
@@ -72,15 +73,18 @@ class WetTriaxial(W.DemExperiment):
                 sim = replaced = ctx.load_snapshot("isotropic")
                 W.set_suction(sim, cfg, uc, rule=cfg.capillary.rule)
                 ctx.state["loaded"] = True
-            W.equilibrate(sim, cfg, ctx, {0: lat, 1: lat, 2: lat},
-                          desc=f"wetting at uc = {uc / 1e3:g} kPa")
+            W.equilibrate(
+                sim, cfg, ctx, {0: lat, 1: lat, 2: lat}, desc=f"wetting at uc = {uc / 1e3:g} kPa"
+            )
             ctx.record(W.state_row(sim, cfg, uc, extra={"equilibrium": 1}))
             return replaced
         rate = ctx.state.setdefault("rate", W.quasi_static_rate(cfg, sim, lat))
 
         def record(s, l0):
-            ctx.record(W.state_row(s, cfg, uc, l0=l0, extra={"equilibrium": 0,
-                                                             "strain_rate_per_s": rate}))
+            ctx.record(
+                W.state_row(s, cfg, uc, l0=l0, extra={"equilibrium": 0, "strain_rate_per_s": rate})
+            )
+
         W.triaxial(sim, cfg, ctx, record, lat, cfg.loading.axial_strain, rate)
         return None
 
@@ -91,7 +95,10 @@ class WetTriaxial(W.DemExperiment):
             return
         plots.fig11(paths, ctx.out / "fig11.png")
         plots.fig12(paths, ctx.out / "fig12.png")
-        write_text(ctx.out / "summary.json", json.dumps(summary(t, self.config.loading.lateral_stress), indent=2) + "\n")
+        write_text(
+            ctx.out / "summary.json",
+            json.dumps(summary(t, self.config.loading.lateral_stress), indent=2) + "\n",
+        )
 
 
 def _triaxial_rows(table) -> dict:
@@ -122,15 +129,21 @@ def summary(table, lateral_stress: float | None = None) -> dict:
             "saturation_start": float(t["saturation"][0]),
             "q_peak_Pa": float(np.max(t["q_Pa"])),
             "axial_strain_at_q_peak": float(t["axial_strain"][int(np.argmax(t["q_Pa"]))]),
-            "q_final_Pa": float(t["q_Pa"][-1]), "p_final_Pa": float(t["p_Pa"][-1]),
+            "q_final_Pa": float(t["q_Pa"][-1]),
+            "p_final_Pa": float(t["p_Pa"][-1]),
             "axial_strain_final": float(t["axial_strain"][-1]),
             "volumetric_strain_final": float(t["volumetric_strain"][-1]),
-            "q_cap_min_Pa": float(np.min(qcap)), "q_cap_max_Pa": float(np.max(qcap)),
+            "q_cap_min_Pa": float(np.min(qcap)),
+            "q_cap_max_Pa": float(np.max(qcap)),
             "axial_strain_at_max_abs_q_cap": float(t["axial_strain"][int(np.argmax(np.abs(qcap)))]),
-            "p_cap_min_Pa": float(np.min(t["p_cap_Pa"])), "p_cap_max_Pa": float(np.max(t["p_cap_Pa"])),
-            "t_over_m_final": {"fabric": r("t_F", "m_F"), "ssw": r("t_ssw_m3", "m_ssw_m3"),
-                               "snw": r("t_snw_m2", "m_snw_m2"),
-                               "gamma": r("t_gamma_m2", "m_gamma_m2")},
+            "p_cap_min_Pa": float(np.min(t["p_cap_Pa"])),
+            "p_cap_max_Pa": float(np.max(t["p_cap_Pa"])),
+            "t_over_m_final": {
+                "fabric": r("t_F", "m_F"),
+                "ssw": r("t_ssw_m3", "m_ssw_m3"),
+                "snw": r("t_snw_m2", "m_snw_m2"),
+                "gamma": r("t_gamma_m2", "m_gamma_m2"),
+            },
             "lateral_stress_max_rel_error": _lateral_error(t, lateral_stress, 0.0),
             # Past the servo's start-up transient (the axial rate jumps from 0 at the start).
             "lateral_stress_max_rel_error_after_1pct": _lateral_error(t, lateral_stress, 0.01),

@@ -28,11 +28,12 @@ name in YADE: one set of files holds one contact angle.
 Reference: Duriez & Wan, Acta Geotechnica 12 (2017), doi:10.1007/s11440-016-0500-8 (the
 table layout); Duriez et al., J. Mech. Phys. Solids (2017), doi:10.1016/j.jmps.2017.03.006.
 """
+
 from __future__ import annotations
 
 import math
 import os
-from typing import Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 
@@ -40,7 +41,16 @@ import numpy as np
 YADE_RADIUS_RATIOS = (1.0, 1.1, 1.25, 1.5, 1.75, 2.0, 3.0, 4.0, 5.0, 10.0)
 
 #: Columns of a table row, in file order.
-COLUMNS = ("d_star", "uc_star", "v_star", "f_star", "delta1_deg", "delta2_deg", "nn11_star", "nn33_star")
+COLUMNS = (
+    "d_star",
+    "uc_star",
+    "v_star",
+    "f_star",
+    "delta1_deg",
+    "delta2_deg",
+    "nn11_star",
+    "nn33_star",
+)
 
 # The last distance block sits this fraction below the largest rupture distance: exactly at
 # rupture the two solution branches meet and a solver may report the bridge either way.
@@ -57,7 +67,9 @@ def _ratio_text(r: float) -> str:
     return "%g" % r
 
 
-def default_suctions_star(n: int = 100, uc_star_min: float = 0.05, uc_star_max: float = 500.0) -> np.ndarray:
+def default_suctions_star(
+    n: int = 100, uc_star_min: float = 0.05, uc_star_max: float = 500.0
+) -> np.ndarray:
     """A geometric grid of ``n`` dimensionless suctions uc* = uc R2 / gamma [-].
 
     The default range covers uc from about 20 Pa to 250 kPa for R2 = 0.15 mm in water
@@ -66,14 +78,19 @@ def default_suctions_star(n: int = 100, uc_star_min: float = 0.05, uc_star_max: 
     if int(n) != n or n < 2:
         raise ValueError("n must be an integer >= 2, got %r" % (n,))
     if not (0.0 < uc_star_min < uc_star_max and math.isfinite(uc_star_max)):
-        raise ValueError("need 0 < uc_star_min < uc_star_max < inf, got uc_star_min=%r, uc_star_max=%r"
-                         % (uc_star_min, uc_star_max))
+        raise ValueError(
+            "need 0 < uc_star_min < uc_star_max < inf, got uc_star_min=%r, uc_star_max=%r"
+            % (uc_star_min, uc_star_max)
+        )
     return np.geomspace(uc_star_min, uc_star_max, int(n))
 
 
 def _check_inputs(radius_ratio, contact_angle, suctions_star, surface_tension, reference_radius):
     if not (math.isfinite(radius_ratio) and radius_ratio >= 1.0):
-        raise ValueError("radius_ratio must be finite and >= 1 (R2/R1 with R2 the larger), got %r" % (radius_ratio,))
+        raise ValueError(
+            "radius_ratio must be finite and >= 1 (R2/R1 with R2 the larger), got %r"
+            % (radius_ratio,)
+        )
     if not (math.isfinite(contact_angle) and 0.0 <= contact_angle < 0.5 * math.pi):
         raise ValueError("contact_angle must be in [0, pi/2) rad, got %r rad" % (contact_angle,))
     if not (math.isfinite(surface_tension) and surface_tension > 0.0):
@@ -82,13 +99,17 @@ def _check_inputs(radius_ratio, contact_angle, suctions_star, surface_tension, r
         raise ValueError("reference_radius must be finite and > 0 m, got %r" % (reference_radius,))
     u = np.asarray(suctions_star, dtype=float)
     if u.ndim != 1 or u.size < 2:
-        raise ValueError("suctions_star must be a 1-D sequence of at least 2 values, got shape %r" % (u.shape,))
+        raise ValueError(
+            "suctions_star must be a 1-D sequence of at least 2 values, got shape %r" % (u.shape,)
+        )
     if not np.all(np.isfinite(u)) or u[0] <= 0.0:
         raise ValueError("suctions_star must be finite and > 0, got first value %r" % (u[0],))
     if np.any(np.diff(u) <= 0.0):
         i = int(np.argmax(np.diff(u) <= 0.0))
-        raise ValueError("suctions_star must be strictly increasing, got %r then %r at index %d"
-                         % (u[i], u[i + 1], i + 1))
+        raise ValueError(
+            "suctions_star must be strictly increasing, got %r then %r at index %d"
+            % (u[i], u[i + 1], i + 1)
+        )
     return u
 
 
@@ -98,8 +119,10 @@ def _default_solver():
     try:
         from pendular import capillary
     except ImportError as exc:
-        raise ImportError("pendular.capillary (the Laplace-Young bridge solver) is not in this build; "
-                          "pass solver= an object with its solve() and rupture_distance()") from exc
+        raise ImportError(
+            "pendular.capillary (the Laplace-Young bridge solver) is not in this build; "
+            "pass solver= an object with its solve() and rupture_distance()"
+        ) from exc
     return capillary
 
 
@@ -130,8 +153,13 @@ def yade_table(
     bad input, when a bridge does not exist at contact for every suction (suction too high for
     the solver), or when the solver returns non-finite values.
     """
-    u = _check_inputs(float(radius_ratio), float(contact_angle), suctions_star,
-                      float(surface_tension), float(reference_radius))
+    u = _check_inputs(
+        float(radius_ratio),
+        float(contact_angle),
+        suctions_star,
+        float(surface_tension),
+        float(reference_radius),
+    )
     cap = solver if solver is not None else _default_solver()
     r2 = float(reference_radius)
     r1 = r2 / float(radius_ratio)
@@ -143,25 +171,41 @@ def yade_table(
         if int(n_distances) != n_distances or n_distances < 2:
             raise ValueError("n_distances must be an integer >= 2, got %r" % (n_distances,))
         d_rupt = np.asarray(cap.rupture_distance(r1, r2, suction, gamma, theta), dtype=float)
-        if d_rupt.shape != suction.shape or not np.all(np.isfinite(d_rupt)) or np.any(d_rupt <= 0.0):
-            raise ValueError("solver's rupture_distance gave non-finite or non-positive values for suctions_star "
-                             "in [%g, %g]" % (u[0], u[-1]))
+        if (
+            d_rupt.shape != suction.shape
+            or not np.all(np.isfinite(d_rupt))
+            or np.any(d_rupt <= 0.0)
+        ):
+            raise ValueError(
+                "solver's rupture_distance gave non-finite or non-positive values for suctions_star "
+                "in [%g, %g]" % (u[0], u[-1])
+            )
         d_top = float(d_rupt.max()) * (1.0 - RUPTURE_MARGIN)
         d_star = np.linspace(0.0, d_top / r2, int(n_distances))
     else:
         d_star = np.asarray(distances_star, dtype=float)
-        if d_star.ndim != 1 or d_star.size < 2 or d_star[0] != 0.0 or np.any(np.diff(d_star) <= 0.0) \
-                or not np.all(np.isfinite(d_star)):
-            raise ValueError("distances_star must be finite, strictly increasing, at least 2 values, the first 0; "
-                             "got %r" % (list(d_star[:5]),))
+        if (
+            d_star.ndim != 1
+            or d_star.size < 2
+            or d_star[0] != 0.0
+            or np.any(np.diff(d_star) <= 0.0)
+            or not np.all(np.isfinite(d_star))
+        ):
+            raise ValueError(
+                "distances_star must be finite, strictly increasing, at least 2 values, the first 0; "
+                "got %r" % (list(d_star[:5]),)
+            )
 
-    b = cap.solve(r1, r2, (d_star * r2)[:, None], suction[None, :],
-                  surface_tension=gamma, contact_angle=theta)
+    b = cap.solve(
+        r1, r2, (d_star * r2)[:, None], suction[None, :], surface_tension=gamma, contact_angle=theta
+    )
     exists = np.broadcast_to(np.asarray(b.exists, dtype=bool), (d_star.size, u.size))
     if not np.all(exists[0]):
         missing = u[~exists[0]]
-        raise ValueError("no bridge at contact (d = 0) for radius_ratio=%g, contact_angle=%g rad at uc* = %s; "
-                         "lower the largest suctions_star" % (radius_ratio, theta, np.array2string(missing[:5])))
+        raise ValueError(
+            "no bridge at contact (d = 0) for radius_ratio=%g, contact_angle=%g rad at uc* = %s; "
+            "lower the largest suctions_star" % (radius_ratio, theta, np.array2string(missing[:5]))
+        )
     cols = [
         np.broadcast_to(d_star[:, None], exists.shape),
         np.broadcast_to(u[None, :], exists.shape),
@@ -178,8 +222,10 @@ def yade_table(
     for i in range(d_star.size):
         rows = table[i][exists[i]]
         if not np.all(np.isfinite(rows)):
-            raise ValueError("solver returned non-finite bridge values at d* = %g for radius_ratio=%g"
-                             % (d_star[i], radius_ratio))
+            raise ValueError(
+                "solver returned non-finite bridge values at d* = %g for radius_ratio=%g"
+                % (d_star[i], radius_ratio)
+            )
         blocks.append(np.array(rows))
     # YADE interpolates in suction between two rows of a block and indexes the block's last
     # row for its distance: a block needs at least 2 rows. Near the largest rupture distance
@@ -190,10 +236,15 @@ def yade_table(
         blocks.pop()
     for i, blk in enumerate(blocks):
         if blk.shape[0] < 2:
-            raise ValueError("distance block %d (d* = %g) has %d bridge(s) but a later block has more: "
-                             "existence is not monotonic in distance" % (i, d_star[i], blk.shape[0]))
+            raise ValueError(
+                "distance block %d (d* = %g) has %d bridge(s) but a later block has more: "
+                "existence is not monotonic in distance" % (i, d_star[i], blk.shape[0])
+            )
     if len(blocks) < 2:
-        raise ValueError("fewer than 2 usable distance blocks for radius_ratio=%g: widen suctions_star" % radius_ratio)
+        raise ValueError(
+            "fewer than 2 usable distance blocks for radius_ratio=%g: widen suctions_star"
+            % radius_ratio
+        )
     return blocks
 
 
@@ -211,7 +262,9 @@ def format_yade_table(radius_ratio: float, blocks: Iterable[np.ndarray]) -> str:
     return "\n".join(out) + "\n"
 
 
-def write_yade_table(path: str | os.PathLike, radius_ratio: float, blocks: Iterable[np.ndarray]) -> str:
+def write_yade_table(
+    path: str | os.PathLike, radius_ratio: float, blocks: Iterable[np.ndarray]
+) -> str:
     """Write one capillary file atomically (temporary file, then rename); returns the path."""
     path = os.fspath(path)
     text = format_yade_table(radius_ratio, blocks)
@@ -255,9 +308,20 @@ def write_yade_tables(
     os.makedirs(directory, exist_ok=True)
     paths = []
     for r in radius_ratios:
-        blocks = yade_table(r, contact_angle, u, n_distances=n_distances, surface_tension=surface_tension,
-                            reference_radius=reference_radius, solver=solver)
-        paths.append(write_yade_table(os.path.join(os.fspath(directory), table_file_name(r, suffix)), r, blocks))
+        blocks = yade_table(
+            r,
+            contact_angle,
+            u,
+            n_distances=n_distances,
+            surface_tension=surface_tension,
+            reference_radius=reference_radius,
+            solver=solver,
+        )
+        paths.append(
+            write_yade_table(
+                os.path.join(os.fspath(directory), table_file_name(r, suffix)), r, blocks
+            )
+        )
     return paths
 
 
@@ -278,7 +342,9 @@ def read_yade_table(path: str | os.PathLike) -> tuple[float, list[np.ndarray]]:
                 raise ValueError("%s: a row does not have 8 columns" % (path,))
             blocks.append(np.array(rows, dtype=float).reshape(n_rows, 8))
     except (StopIteration, IndexError):
-        raise ValueError("%s: file ends before the %s announced distance blocks" % (path, n_d)) from None
+        raise ValueError(
+            "%s: file ends before the %s announced distance blocks" % (path, n_d)
+        ) from None
     return r, blocks
 
 
@@ -286,11 +352,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     """``python -m pendular.export.yade_tables OUT_DIR --theta-deg 10 [--uc-star-min ..]``."""
     import argparse
 
-    ap = argparse.ArgumentParser(prog="python -m pendular.export.yade_tables",
-                                 description="Write YADE's ten capillary files M(r=X) from pendular's bridge solver.")
+    ap = argparse.ArgumentParser(
+        prog="python -m pendular.export.yade_tables",
+        description="Write YADE's ten capillary files M(r=X) from pendular's bridge solver.",
+    )
     ap.add_argument("out_dir")
     ap.add_argument("--theta-deg", type=float, required=True, help="contact angle [deg]")
-    ap.add_argument("--uc-star-min", type=float, default=0.05, help="smallest uc* = uc R2/gamma [-]")
+    ap.add_argument(
+        "--uc-star-min", type=float, default=0.05, help="smallest uc* = uc R2/gamma [-]"
+    )
     ap.add_argument("--uc-star-max", type=float, default=500.0, help="largest uc* [-]")
     ap.add_argument("--n-uc", type=int, default=100, help="number of suctions (geometric grid)")
     ap.add_argument("--n-distances", type=int, default=80, help="distance blocks per file")
@@ -298,8 +368,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     a = ap.parse_args(argv)
     try:
         u = default_suctions_star(a.n_uc, a.uc_star_min, a.uc_star_max)
-        for p in write_yade_tables(a.out_dir, math.radians(a.theta_deg), u, suffix=a.suffix,
-                                   n_distances=a.n_distances):
+        for p in write_yade_tables(
+            a.out_dir, math.radians(a.theta_deg), u, suffix=a.suffix, n_distances=a.n_distances
+        ):
             print(p)
     except (ValueError, ImportError) as exc:
         print("yade_tables: error: %s" % exc)

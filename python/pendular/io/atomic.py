@@ -6,20 +6,29 @@ killed at any instant therefore leaves either the complete old file or the compl
 one, never a truncated file; a failed write leaves no temporary behind (a hard kill can
 leave one, named ``.<name>.<random>.tmp``, which no reader looks at).
 """
+
 from __future__ import annotations
 
 import contextlib
-import io
 import json
 import os
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
-from typing import IO, Iterator
+from typing import IO
 
 import numpy as np
 
-__all__ = ["atomic_open", "write_text", "write_bytes", "write_json", "save_npy",
-           "save_npz", "savefig", "fsync_dir"]
+__all__ = [
+    "atomic_open",
+    "write_text",
+    "write_bytes",
+    "write_json",
+    "save_npy",
+    "save_npz",
+    "savefig",
+    "fsync_dir",
+]
 
 
 def fsync_dir(folder: str | os.PathLike) -> None:
@@ -37,8 +46,9 @@ def fsync_dir(folder: str | os.PathLike) -> None:
 
 
 @contextlib.contextmanager
-def atomic_open(path: str | os.PathLike, mode: str = "w", encoding: str = "utf-8",
-                newline: str | None = "\n") -> Iterator[IO]:
+def atomic_open(
+    path: str | os.PathLike, mode: str = "w", encoding: str = "utf-8", newline: str | None = "\n"
+) -> Iterator[IO]:
     """Open a temporary file that replaces ``path`` on a clean exit of the ``with`` block.
 
     mode: ``"w"`` (text) or ``"wb"`` (bytes). The parent folder must exist. On an
@@ -51,9 +61,9 @@ def atomic_open(path: str | os.PathLike, mode: str = "w", encoding: str = "utf-8
     fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
     try:
         if mode == "w":
-            f = io.open(fd, "w", encoding=encoding, newline=newline)
+            f = open(fd, "w", encoding=encoding, newline=newline)
         else:
-            f = io.open(fd, "wb")
+            f = open(fd, "wb")
         with f:
             yield f
             f.flush()

@@ -20,14 +20,15 @@ Appending rewrites the whole file atomically (``pendular.io.atomic``): tables ha
 most some ten thousand rows, and a rewrite is what keeps an interrupted run from ever
 leaving a truncated table.
 """
+
 from __future__ import annotations
 
 import csv
 import io
 import math
 import os
+from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Iterable, Mapping
 
 import numpy as np
 
@@ -52,7 +53,7 @@ class Table(dict):
         """Number of rows (0 for a table without columns)."""
         return len(next(iter(self.values()))) if self else 0
 
-    def where(self, mask) -> "Table":
+    def where(self, mask) -> Table:
         """A new Table with the rows where the boolean ``mask`` is true."""
         mask = np.asarray(mask, dtype=bool)
         return Table({k: v[mask] for k, v in self.items()}, self.meta)
@@ -63,8 +64,9 @@ def _format_value(name: str, v, row_index: int) -> str:
         return ""
     if isinstance(v, str):
         if any(ch in v for ch in ',"\n\r'):
-            raise ValueError(f"column {name!r}, row {row_index}: string {v!r} contains a "
-                             "comma, quote or newline")
+            raise ValueError(
+                f"column {name!r}, row {row_index}: string {v!r} contains a comma, quote or newline"
+            )
         return v
     if isinstance(v, (bool, np.bool_)):
         return "1" if v else "0"
@@ -73,11 +75,14 @@ def _format_value(name: str, v, row_index: int) -> str:
     try:
         x = float(v)
     except (TypeError, ValueError):
-        raise ValueError(f"column {name!r}, row {row_index}: value {v!r} is not a number "
-                         "or a string") from None
+        raise ValueError(
+            f"column {name!r}, row {row_index}: value {v!r} is not a number or a string"
+        ) from None
     if not math.isfinite(x):
-        raise ValueError(f"column {name!r}, row {row_index}: non-finite value {x!r} "
-                         "(an upstream computation failed; refusing to record it)")
+        raise ValueError(
+            f"column {name!r}, row {row_index}: non-finite value {x!r} "
+            "(an upstream computation failed; refusing to record it)"
+        )
     return "%.17g" % x
 
 
@@ -89,8 +94,9 @@ class TimeSeries:
     registered in ``pendular.quantities`` (a typo would otherwise start a new column).
     """
 
-    def __init__(self, path: str | os.PathLike, meta: Mapping[str, object] | None = None,
-                 strict: bool = True):
+    def __init__(
+        self, path: str | os.PathLike, meta: Mapping[str, object] | None = None, strict: bool = True
+    ):
         self.path = Path(path)
         self.meta: dict[str, str] = {}
         for k, v in (meta or {}).items():
@@ -161,11 +167,12 @@ class TimeSeries:
 
     def to_table(self) -> Table:
         """The rows as a Table of numpy arrays (as ``read_table`` would give)."""
-        return _parse(self.columns, [[r.get(c, "") for c in self.columns] for r in self.rows],
-                      self.meta)
+        return _parse(
+            self.columns, [[r.get(c, "") for c in self.columns] for r in self.rows], self.meta
+        )
 
     @classmethod
-    def open(cls, path: str | os.PathLike, strict: bool = True) -> "TimeSeries":
+    def open(cls, path: str | os.PathLike, strict: bool = True) -> TimeSeries:
         """Reopen an existing table to append to it (a resumed run)."""
         columns, raw, meta = _read_raw(Path(path))
         ts = cls(path, meta, strict=strict)
@@ -178,8 +185,9 @@ def _read_raw(path: Path):
     text = path.read_text(encoding="utf-8")
     lines = text.splitlines()
     if not lines or lines[0].strip() != FORMAT_LINE:
-        raise ValueError(f"{path}: not a pendular time-series table (first line must be "
-                         f"{FORMAT_LINE!r})")
+        raise ValueError(
+            f"{path}: not a pendular time-series table (first line must be {FORMAT_LINE!r})"
+        )
     meta: dict[str, str] = {}
     body_start = None
     for k, line in enumerate(lines[1:], start=1):
@@ -196,8 +204,9 @@ def _read_raw(path: Path):
     columns, raw = rows[0], rows[1:]
     for n, r in enumerate(raw):
         if len(r) != len(columns):
-            raise ValueError(f"{path}: data row {n} has {len(r)} fields, the column line "
-                             f"{len(columns)}")
+            raise ValueError(
+                f"{path}: data row {n} has {len(r)} fields, the column line {len(columns)}"
+            )
     return columns, raw, meta
 
 
@@ -233,8 +242,12 @@ def read_table(path: str | os.PathLike) -> Table:
     return _parse(columns, raw, meta)
 
 
-def write_table(path: str | os.PathLike, table: Mapping[str, object],
-                meta: Mapping[str, object] | None = None, strict: bool = True) -> None:
+def write_table(
+    path: str | os.PathLike,
+    table: Mapping[str, object],
+    meta: Mapping[str, object] | None = None,
+    strict: bool = True,
+) -> None:
     """Write a whole table at once (``{column: 1-D array}``, equal lengths) atomically."""
     cols = list(table)
     arrays = [np.asarray(table[c]) for c in cols]
@@ -243,7 +256,6 @@ def write_table(path: str | os.PathLike, table: Mapping[str, object],
         raise ValueError(f"write_table: columns have different lengths {sorted(n)}")
     ts = TimeSeries(path, meta, strict=strict)
     for i in range(n.pop() if n else 0):
-        ts.append({c: a[i].item() if hasattr(a[i], "item") else a[i]
-                   for c, a in zip(cols, arrays)})
+        ts.append({c: a[i].item() if hasattr(a[i], "item") else a[i] for c, a in zip(cols, arrays)})
     ts.columns = cols
     ts.flush()

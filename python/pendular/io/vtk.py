@@ -23,24 +23,36 @@ Encoding: ``"binary"`` (default; inline base64 of a UInt64 byte count followed b
 little-endian data, as VTK writes uncompressed inline binary with header_type UInt64)
 or ``"ascii"`` (``%.17g``: exact, larger, readable). Every file is written atomically.
 """
+
 from __future__ import annotations
 
 import base64
 import os
 import xml.etree.ElementTree as ET
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Mapping
 
 import numpy as np
 
 from .atomic import write_text
 
-__all__ = ["write_spheres_vtu", "write_pairs_vtp", "write_bridges_vtp", "write_cell_vtp",
-           "pair_segments", "PvdIndex", "VtkSeries"]
+__all__ = [
+    "write_spheres_vtu",
+    "write_pairs_vtp",
+    "write_bridges_vtp",
+    "write_cell_vtp",
+    "pair_segments",
+    "PvdIndex",
+    "VtkSeries",
+]
 
-_VTK_TYPES = {np.dtype(np.float64): "Float64", np.dtype(np.float32): "Float32",
-              np.dtype(np.int64): "Int64", np.dtype(np.int32): "Int32",
-              np.dtype(np.uint8): "UInt8"}
+_VTK_TYPES = {
+    np.dtype(np.float64): "Float64",
+    np.dtype(np.float32): "Float32",
+    np.dtype(np.int64): "Int64",
+    np.dtype(np.int32): "Int32",
+    np.dtype(np.uint8): "UInt8",
+}
 
 
 def _cell_matrix(cell) -> np.ndarray:
@@ -58,8 +70,11 @@ def _cell_matrix(cell) -> np.ndarray:
 
 def _check(name: str, a, shape_tail: tuple, n: int | None, dtype=float) -> np.ndarray:
     arr = np.asarray(a, dtype=dtype)
-    if arr.ndim != 1 + len(shape_tail) or arr.shape[1:] != shape_tail or (
-            n is not None and arr.shape[0] != n):
+    if (
+        arr.ndim != 1 + len(shape_tail)
+        or arr.shape[1:] != shape_tail
+        or (n is not None and arr.shape[0] != n)
+    ):
         want = ("n" if n is None else str(n),) + tuple(map(str, shape_tail))
         raise ValueError(f"{name}: expected shape ({', '.join(want)}), got {arr.shape}")
     if arr.dtype.kind == "f" and not np.all(np.isfinite(arr)):
@@ -96,8 +111,10 @@ def _data_array(parent, name: str | None, data: np.ndarray, encoding: str, ncomp
 
 
 def _vtkfile(kind: str) -> ET.Element:
-    return ET.Element("VTKFile", {"type": kind, "version": "1.0",
-                                  "byte_order": "LittleEndian", "header_type": "UInt64"})
+    return ET.Element(
+        "VTKFile",
+        {"type": kind, "version": "1.0", "byte_order": "LittleEndian", "header_type": "UInt64"},
+    )
 
 
 def _write_xml(path, root: ET.Element) -> None:
@@ -128,9 +145,19 @@ def _wrap(centers: np.ndarray, H: np.ndarray):
     return centers - k @ H.T, k.astype(np.int64)
 
 
-def write_spheres_vtu(path, centers, radii, *, cell=None, velocity=None,
-                      contact_force_norm=None, stress=None, point_data=None,
-                      encoding: str = "binary", wrap: bool = True) -> None:
+def write_spheres_vtu(
+    path,
+    centers,
+    radii,
+    *,
+    cell=None,
+    velocity=None,
+    contact_force_norm=None,
+    stress=None,
+    point_data=None,
+    encoding: str = "binary",
+    wrap: bool = True,
+) -> None:
     """Write N spheres as a ``.vtu`` (points + vertex cells).
 
     centers (N, 3) [m]; radii (N,) [m]; cell: box edge lengths (3,) [m] or 3x3 cell
@@ -161,8 +188,11 @@ def write_spheres_vtu(path, centers, radii, *, cell=None, velocity=None,
             raise ValueError(f"point_data: {k!r} clashes with a standard array")
         pd[k] = v
     root = _vtkfile("UnstructuredGrid")
-    piece = ET.SubElement(ET.SubElement(root, "UnstructuredGrid"), "Piece",
-                          {"NumberOfPoints": str(n), "NumberOfCells": str(n)})
+    piece = ET.SubElement(
+        ET.SubElement(root, "UnstructuredGrid"),
+        "Piece",
+        {"NumberOfPoints": str(n), "NumberOfCells": str(n)},
+    )
     attrs = {"Scalars": "radius"}
     if "velocity" in pd:
         attrs["Vectors"] = "velocity"
@@ -198,8 +228,9 @@ def pair_segments(centers, cell, i, j, shift, wrap: bool = True):
     s = s.astype(np.int64)
     for name, idx in (("i", i), ("j", j)):
         if m and (idx.min() < 0 or idx.max() >= n):
-            raise ValueError(f"pair index {name} out of range [0, {n}): "
-                             f"min {idx.min()}, max {idx.max()}")
+            raise ValueError(
+                f"pair index {name} out of range [0, {n}): min {idx.min()}, max {idx.max()}"
+            )
     branch = x[j] + s @ H.T - x[i]
     if wrap:
         xw, k = _wrap(x, H)
@@ -219,8 +250,9 @@ def pair_segments(centers, cell, i, j, shift, wrap: bool = True):
     return points, seg_pair, half
 
 
-def write_pairs_vtp(path, centers, cell, i, j, shift, *, cell_data=None,
-                    encoding: str = "binary", wrap: bool = True) -> None:
+def write_pairs_vtp(
+    path, centers, cell, i, j, shift, *, cell_data=None, encoding: str = "binary", wrap: bool = True
+) -> None:
     """Write pairs (bridges or contacts) as line cells of a ``.vtp``.
 
     Geometry as ``pair_segments``; cell_data ``{name: (M,) or (M, k)}`` per pair (e.g.
@@ -242,9 +274,17 @@ def write_pairs_vtp(path, centers, cell, i, j, shift, *, cell_data=None,
     cd["pair_index"] = pair_idx
     cd["half"] = half
     root = _vtkfile("PolyData")
-    piece = ET.SubElement(ET.SubElement(root, "PolyData"), "Piece", {
-        "NumberOfPoints": str(len(points)), "NumberOfVerts": "0",
-        "NumberOfLines": str(nseg), "NumberOfStrips": "0", "NumberOfPolys": "0"})
+    piece = ET.SubElement(
+        ET.SubElement(root, "PolyData"),
+        "Piece",
+        {
+            "NumberOfPoints": str(len(points)),
+            "NumberOfVerts": "0",
+            "NumberOfLines": str(nseg),
+            "NumberOfStrips": "0",
+            "NumberOfPolys": "0",
+        },
+    )
     ET.SubElement(piece, "PointData")
     _add_arrays(ET.SubElement(piece, "CellData"), cd, nseg, "cell_data", encoding)
     _data_array(ET.SubElement(piece, "Points"), "Points", points, encoding, 3)
@@ -264,12 +304,24 @@ def write_cell_vtp(path, cell, encoding: str = "ascii") -> None:
     H = _cell_matrix(cell)
     corners = np.array([[a, b, c] for a in (0, 1) for b in (0, 1) for c in (0, 1)], float)
     pts = corners @ H.T
-    edges = [(p, q) for p in range(8) for q in range(p + 1, 8)
-             if np.sum(np.abs(corners[p] - corners[q])) == 1]
+    edges = [
+        (p, q)
+        for p in range(8)
+        for q in range(p + 1, 8)
+        if np.sum(np.abs(corners[p] - corners[q])) == 1
+    ]
     root = _vtkfile("PolyData")
-    piece = ET.SubElement(ET.SubElement(root, "PolyData"), "Piece", {
-        "NumberOfPoints": "8", "NumberOfVerts": "0", "NumberOfLines": str(len(edges)),
-        "NumberOfStrips": "0", "NumberOfPolys": "0"})
+    piece = ET.SubElement(
+        ET.SubElement(root, "PolyData"),
+        "Piece",
+        {
+            "NumberOfPoints": "8",
+            "NumberOfVerts": "0",
+            "NumberOfLines": str(len(edges)),
+            "NumberOfStrips": "0",
+            "NumberOfPolys": "0",
+        },
+    )
     _data_array(ET.SubElement(piece, "Points"), "Points", pts, encoding, 3)
     lines = ET.SubElement(piece, "Lines")
     _data_array(lines, "connectivity", np.array(edges, dtype=np.int64).ravel(), encoding)
@@ -308,12 +360,14 @@ class PvdIndex:
 
     def write(self) -> None:
         """Rewrite the index file atomically."""
-        root = ET.Element("VTKFile", {"type": "Collection", "version": "0.1",
-                                      "byte_order": "LittleEndian"})
+        root = ET.Element(
+            "VTKFile", {"type": "Collection", "version": "0.1", "byte_order": "LittleEndian"}
+        )
         coll = ET.SubElement(root, "Collection")
         for t, f in self.entries:
-            ET.SubElement(coll, "DataSet", {"timestep": "%.17g" % t, "group": "",
-                                            "part": "0", "file": f})
+            ET.SubElement(
+                coll, "DataSet", {"timestep": "%.17g" % t, "group": "", "part": "0", "file": f}
+            )
         _write_xml(self.path, root)
 
 
@@ -350,18 +404,38 @@ class VtkSeries:
             if idx.path.exists() or idx.entries:
                 idx.write()
 
-    def frame(self, index: int, time: float, centers, radii, cell, *, velocity=None,
-              contact_force_norm=None, stress=None, point_data=None,
-              bridges: Mapping | None = None, contacts: Mapping | None = None) -> None:
+    def frame(
+        self,
+        index: int,
+        time: float,
+        centers,
+        radii,
+        cell,
+        *,
+        velocity=None,
+        contact_force_norm=None,
+        stress=None,
+        point_data=None,
+        bridges: Mapping | None = None,
+        contacts: Mapping | None = None,
+    ) -> None:
         """Write frame ``index`` at simulated ``time`` [s].
 
         bridges / contacts: ``{"i": (M,), "j": (M,), "shift": (M, 3), "cell_data": {...}}``.
         """
         tag = f"{int(index):06d}"
         f = self.folder / f"spheres_{tag}.vtu"
-        write_spheres_vtu(f, centers, radii, cell=cell, velocity=velocity,
-                          contact_force_norm=contact_force_norm, stress=stress,
-                          point_data=point_data, encoding=self.encoding)
+        write_spheres_vtu(
+            f,
+            centers,
+            radii,
+            cell=cell,
+            velocity=velocity,
+            contact_force_norm=contact_force_norm,
+            stress=stress,
+            point_data=point_data,
+            encoding=self.encoding,
+        )
         self._index("spheres").add(time, f)
         f = self.folder / f"cell_{tag}.vtp"
         write_cell_vtp(f, cell)
@@ -373,7 +447,14 @@ class VtkSeries:
             if unknown:
                 raise ValueError(f"{kind}: unknown keys {sorted(unknown)}")
             f = self.folder / f"{kind}_{tag}.vtp"
-            write_pairs_vtp(f, centers, cell, pairs["i"], pairs["j"], pairs["shift"],
-                            cell_data=pairs.get("cell_data"), encoding=self.encoding)
+            write_pairs_vtp(
+                f,
+                centers,
+                cell,
+                pairs["i"],
+                pairs["j"],
+                pairs["shift"],
+                cell_data=pairs.get("cell_data"),
+                encoding=self.encoding,
+            )
             self._index(kind).add(time, f)
-
