@@ -1,5 +1,7 @@
-"""Tidy time-series table: format, exact round trip, refusals, resume truncation."""
+"""Tidy time-series table: format (plain CSV + sidecar JSON; v1 still read), exact
+round trip, pandas with no options, refusals, resume truncation."""
 
+import json
 import sys
 import types
 
@@ -10,7 +12,14 @@ except ImportError:
 
 import numpy as np
 import pytest
-from pendular.io.table import FORMAT_LINE, TimeSeries, read_table, write_table
+from pendular.io.table import (
+    FORMAT,
+    FORMAT_LINE,
+    TimeSeries,
+    read_table,
+    sidecar_path,
+    write_table,
+)
 
 
 def make(tmp_path):
@@ -35,9 +44,11 @@ def test_header_and_exact_round_trip(tmp_path):
     ts = make(tmp_path)
     text = (tmp_path / "ts.csv").read_text()
     lines = text.splitlines()
-    assert lines[0] == FORMAT_LINE
-    assert "# software pendular 0.1.0" in lines and "# config_sha256 ab12" in lines
-    assert any(l.startswith("# column p_Pa [Pa] ") for l in lines)
+    assert lines[0] == "step,time_s,stage,p_Pa,saturation,q_cap_Pa" and len(lines) == 6
+    side = json.loads(sidecar_path(tmp_path / "ts.csv").read_text())
+    assert side["format"] == FORMAT and side["meta"]["config_sha256"] == "ab12"
+    assert side["meta"]["software"] == "pendular 0.1.0"
+    assert side["columns"]["p_Pa"]["unit"] == "Pa" and side["columns"]["p_Pa"]["description"]
     t = read_table(tmp_path / "ts.csv")
     assert t.meta["config_sha256"] == "ab12"
     assert t["step"].dtype == np.int64 and t["step"].tolist() == [0, 10, 20, 30, 40]
@@ -104,8 +115,64 @@ def test_write_table_whole(tmp_path):
 
 def test_rejects_foreign_and_ragged_files(tmp_path):
     (tmp_path / "f.csv").write_text("a,b\n1,2\n")
-    with pytest.raises(ValueError, match="not a pendular time-series"):
+    with pytest.raises(ValueError, match="not a pendular time-series.*no sidecar f.meta.json"):
+        read_table(tmp_path / "f.csv")
+    (tmp_path / "f.meta.json").write_text('{"format": "something else"}')
+    with pytest.raises(ValueError, match="f.meta.json: not a 'pendular-timeseries v2'"):
+        read_table(tmp_path / "f.csv")
+    (tmp_path / "f.meta.json").write_text('{"format": ')
+    with pytest.raises(ValueError, match="f.meta.json:1: not JSON"):
         read_table(tmp_path / "f.csv")
     (tmp_path / "r.csv").write_text(FORMAT_LINE + "\nstep,p_Pa\n1,2\n3\n")
-    with pytest.raises(ValueError, match="row 1 has 1 fields"):
+    with pytest.raises(ValueError, match="r.csv:4: data row 1 has 1 fields"):
         read_table(tmp_path / "r.csv")
+    (tmp_path / "r2.csv").write_text("step,p_Pa\n1,2\n3,4,5\n")
+    (tmp_path / "r2.meta.json").write_text(json.dumps({"format": FORMAT}))
+    with pytest.raises(ValueError, match="r2.csv:3: data row 1 has 3 fields"):
+        read_table(tmp_path / "r2.csv")
+
+
+def test_v1_files_still_read(tmp_path):
+    (tmp_path / "old.csv").write_text(
+        FORMAT_LINE + "\n# software pendular 0.0.9\n# column p_Pa [Pa] mean stress\n"
+        "step,stage,p_Pa\n0,iso,1.5\n10,wet,\n"
+    )
+    t = read_table(tmp_path / "old.csv")
+    assert t.meta == {"software": "pendular 0.0.9"}
+    assert t["step"].tolist() == [0, 10] and t["p_Pa"][0] == 1.5 and np.isnan(t["p_Pa"][1])
+    ts = TimeSeries.open(tmp_path / "old.csv")
+    ts.flush()  # a resumed v1 table is rewritten as v2 with the same content
+    assert not (tmp_path / "old.csv").read_text().startswith("#")
+    again = read_table(tmp_path / "old.csv")
+    assert again.meta == t.meta and again["stage"].tolist() == ["iso", "wet"]
+
+
+def test_pandas_reads_it_with_no_options(tmp_path):
+    pd = pytest.importorskip("pandas")
+    import pendular.io
+
+    ts = make(tmp_path)
+    plain = pd.read_csv(tmp_path / "ts.csv")
+    assert list(plain.columns) == ts.columns and len(plain) == 5
+    assert plain["step"].tolist() == [0, 10, 20, 30, 40]
+    assert np.array_equal(plain["p_Pa"].to_numpy()[:4], ts.to_table()["p_Pa"][:4])
+    df = pendular.io.read_table(tmp_path / "ts.csv")
+    assert df.attrs["meta"]["config_sha256"] == "ab12" and df.attrs["units"]["p_Pa"] == "Pa"
+    assert df["step"].dtype == np.int64 and df["stage"].tolist() == ["iso"] * 4 + ["wet"]
+    assert np.array_equal(df["p_Pa"].to_numpy()[:4], ts.to_table()["p_Pa"][:4])
+    assert np.isnan(df["q_cap_Pa"].to_numpy()[:4]).all()
+    with pytest.raises(ValueError, match="no sidecar"):
+        pendular.io.read_table(tmp_path / "ts.meta.json")
+
+
+def test_parquet_copy(tmp_path):
+    pytest.importorskip("pyarrow")
+    import pendular.io
+
+    make(tmp_path)
+    out = pendular.io.write_parquet(tmp_path / "ts.csv")
+    assert out == tmp_path / "ts.parquet"
+    a = pendular.io.read_table(tmp_path / "ts.csv")
+    b = pendular.io.read_table(out)
+    assert list(a.columns) == list(b.columns)
+    assert a.equals(b) and b.attrs["meta"]["config_sha256"] == "ab12"

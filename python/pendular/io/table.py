@@ -1,30 +1,38 @@
 """Tidy time-series tables: one row per record, one column per quantity, as CSV.
 
-File format (``pendular-timeseries v1``)::
+File format (``pendular-timeseries v2``): a plain CSV that ``pandas.read_csv(path)``
+reads with no options, and a sidecar JSON beside it (``timeseries.csv`` ->
+``timeseries.meta.json``) with what the table's header lines used to hold::
 
-    # pendular-timeseries v1
-    # software pendular 0.1.0
-    # config_sha256 3f2a...
-    # <key> <value>                       any other metadata, one per line
-    # column p_Pa [Pa] mean part tr/3 of the net total stress ...
-    step,time_s,stage,p_Pa,...
-    0,0,isotropic,10012.5,...
+    timeseries.csv                         timeseries.meta.json
+    step,time_s,stage,p_Pa,...             {"format": "pendular-timeseries v2",
+    0,0,isotropic,10012.5,...               "meta": {"software": "pendular 0.1.0",
+                                                     "config_sha256": "3f2a...", ...},
+                                            "columns": {"p_Pa": {"unit": "Pa",
+                                                        "description": "..."}, ...}}
 
-Column names are ``pendular.quantities`` names (unit suffix included); the ``# column``
-lines repeat each one's unit and description so the file reads on its own. Floats are
-written with ``%.17g`` (they read back bit for bit), an empty field is a value the row
-did not record (read back as NaN in a float column, "" in a string one). Non-finite
-values are refused at ``append``: a NaN in a table is a bug upstream, not data.
+Column names are ``pendular.quantities`` names (unit suffix included); the sidecar's
+``columns`` repeats each one's unit and description so the pair reads on its own.
+Floats are written with ``%.17g`` (they read back bit for bit), an empty field is a
+value the row did not record (read back as NaN in a float column, "" in a string one).
+Non-finite values are refused at ``append``: a NaN in a table is a bug upstream, not data.
 
-Appending rewrites the whole file atomically (``pendular.io.atomic``): tables have at
-most some ten thousand rows, and a rewrite is what keeps an interrupted run from ever
-leaving a truncated table.
+The strict reader (``read_table`` here; ``pendular.io.read_table`` for a pandas
+DataFrame) refuses a CSV without its sidecar, a sidecar of another format and ragged
+rows. It also reads ``pendular-timeseries v1`` files, where the metadata sat in ``#``
+lines above the column line (``# pendular-timeseries v1``, ``# <key> <value>``,
+``# column <name> [<unit>] <description>``).
+
+Appending rewrites the whole file atomically (``pendular.io.atomic``), the sidecar
+first: tables have at most some ten thousand rows, and a rewrite is what keeps an
+interrupted run from ever leaving a truncated table.
 """
 
 from __future__ import annotations
 
 import csv
 import io
+import json
 import math
 import os
 from collections.abc import Iterable, Mapping
@@ -35,9 +43,26 @@ import numpy as np
 from .. import quantities as Q
 from .atomic import write_text
 
-__all__ = ["TimeSeries", "Table", "read_table", "write_table", "FORMAT_LINE"]
+__all__ = [
+    "TimeSeries",
+    "Table",
+    "read_table",
+    "write_table",
+    "sidecar_path",
+    "FORMAT",
+    "FORMAT_LINE",
+]
 
+#: The format name in the sidecar JSON.
+FORMAT = "pendular-timeseries v2"
+#: The first line of a v1 table (metadata in ``#`` lines), still read.
 FORMAT_LINE = "# pendular-timeseries v1"
+
+
+def sidecar_path(path: str | os.PathLike) -> Path:
+    """The metadata JSON of the table ``path`` (``x.csv`` -> ``x.meta.json``)."""
+    path = Path(path)
+    return path.with_name(path.stem + ".meta.json")
 
 
 class Table(dict):
@@ -146,23 +171,30 @@ class TimeSeries:
         self.columns = [c for c in self.columns if c in used]
 
     def to_csv(self) -> str:
-        """The file's text."""
+        """The CSV file's text (column line and rows; no metadata)."""
         buf = io.StringIO()
-        buf.write(FORMAT_LINE + "\n")
-        for k, v in self.meta.items():
-            buf.write(f"# {k} {v}\n")
-        for c in self.columns:
-            q = Q.QUANTITIES.get(c)
-            if q is not None:
-                buf.write(f"# column {c} [{q.unit}] {q.description}\n")
         w = csv.writer(buf, lineterminator="\n")
         w.writerow(self.columns)
         for r in self.rows:
             w.writerow([r.get(c, "") for c in self.columns])
         return buf.getvalue()
 
+    def sidecar(self) -> dict:
+        """The sidecar JSON's content: format, metadata, each column's unit and
+        description (None for a column that ``pendular.quantities`` does not know)."""
+        cols = {}
+        for c in self.columns:
+            q = Q.QUANTITIES.get(c)
+            cols[c] = (
+                {"unit": q.unit, "description": q.description}
+                if q is not None
+                else {"unit": None, "description": None}
+            )
+        return {"format": FORMAT, "meta": dict(self.meta), "columns": cols}
+
     def flush(self) -> None:
-        """Rewrite the file atomically with every row so far."""
+        """Rewrite the sidecar, then the CSV, atomically, with every row so far."""
+        write_text(sidecar_path(self.path), json.dumps(self.sidecar(), indent=1) + "\n")
         write_text(self.path, self.to_csv())
 
     def to_table(self) -> Table:
@@ -182,30 +214,47 @@ class TimeSeries:
 
 
 def _read_raw(path: Path):
+    if not path.is_file():
+        raise ValueError(f"{path}: no such file")
     text = path.read_text(encoding="utf-8")
     lines = text.splitlines()
-    if not lines or lines[0].strip() != FORMAT_LINE:
-        raise ValueError(
-            f"{path}: not a pendular time-series table (first line must be {FORMAT_LINE!r})"
-        )
     meta: dict[str, str] = {}
-    body_start = None
-    for k, line in enumerate(lines[1:], start=1):
-        if line.startswith("#"):
-            parts = line[1:].strip().split(None, 1)
-            if parts and parts[0] != "column":
-                meta[parts[0]] = parts[1] if len(parts) > 1 else ""
-        else:
-            body_start = k
-            break
-    if body_start is None:
-        raise ValueError(f"{path}: no column line")
+    if lines and lines[0].strip() == FORMAT_LINE:
+        body_start = None
+        for k, line in enumerate(lines[1:], start=1):
+            if line.startswith("#"):
+                parts = line[1:].strip().split(None, 1)
+                if parts and parts[0] != "column":
+                    meta[parts[0]] = parts[1] if len(parts) > 1 else ""
+            else:
+                body_start = k
+                break
+        if body_start is None:
+            raise ValueError(f"{path}: no column line")
+    else:
+        side = sidecar_path(path)
+        if not side.is_file():
+            raise ValueError(
+                f"{path}: not a pendular time-series table (no sidecar {side.name}, and the "
+                f"first line is not {FORMAT_LINE!r}); pandas.read_csv reads any CSV"
+            )
+        try:
+            info = json.loads(side.read_text(encoding="utf-8"))
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"{side}:{exc.lineno}: not JSON ({exc.msg})") from None
+        if not isinstance(info, dict) or info.get("format") != FORMAT:
+            raise ValueError(f"{side}: not a {FORMAT!r} sidecar (its 'format' must be {FORMAT!r})")
+        meta = {str(k): str(v) for k, v in dict(info.get("meta", {})).items()}
+        if not lines:
+            raise ValueError(f"{path}:1: no column line")
+        body_start = 0
     rows = list(csv.reader(lines[body_start:]))
     columns, raw = rows[0], rows[1:]
     for n, r in enumerate(raw):
         if len(r) != len(columns):
             raise ValueError(
-                f"{path}: data row {n} has {len(r)} fields, the column line {len(columns)}"
+                f"{path}:{body_start + n + 2}: data row {n} has {len(r)} fields, "
+                f"the column line {len(columns)}"
             )
     return columns, raw, meta
 
