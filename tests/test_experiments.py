@@ -224,6 +224,19 @@ def test_critical_state_hydraulic_quick(critical_quick):
     assert np.all(t["t_ssw_m3"][eq] > 0)
     b = read_table(out / "bridges.csv")
     assert set(b["suction_Pa"]) == set(t["suction_Pa"][eq])
+    # Each bridge's i, j and image shift rebuild its distance from the final state (the
+    # last suction's bridges are those of final.sim).
+    import pendular
+
+    sim = pendular.Simulation.load(out / "final.sim")
+    last = b["suction_Pa"] == b["suction_Pa"][-1]
+    x, r, cell = np.asarray(sim.positions()), np.asarray(sim.radii()), np.asarray(sim.cell)
+    i, j = b["i"][last], b["j"][last]
+    assert b["i"].dtype == np.int64 and np.all(i != j)
+    shift = np.stack([b[f"shift_{a}"][last] for a in "xyz"], axis=1)
+    assert np.any(shift != 0)  # some bridges cross the periodic boundary
+    gap = np.linalg.norm(x[j] + shift * cell - x[i], axis=1) - r[i] - r[j]
+    np.testing.assert_allclose(gap, b["distance_m"][last], rtol=0, atol=1e-12 * r.max())
 
 
 def test_wet_triaxial_quick_and_resume(tmp_path, monkeypatch):

@@ -172,7 +172,8 @@ def run(tmp_path, out, resume=False, fail_at=None):
 
 def snapshot(folder):
     """Everything that must not depend on interruptions: table, final state, VTK."""
-    files = {"timeseries.csv", "final.sim"} | {f"vtk/{p.name}" for p in (folder / "vtk").iterdir()}
+    files = {"timeseries.csv", "timeseries.meta.json", "final.sim"}
+    files |= {f"vtk/{p.name}" for p in (folder / "vtk").iterdir()}
     return {f: (folder / f).read_bytes() for f in files}
 
 

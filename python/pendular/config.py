@@ -738,7 +738,21 @@ def _output(name: str, steps: bool = True) -> dict[str, Key]:
                 "vtk_every", "int", "steps between two VTK frames (0: at stage ends only)", 0, lo=0
             ),
             Key("vtk_encoding", "str", "VTK data encoding", "binary", choices=("binary", "ascii")),
+            Key(
+                "gsd",
+                "bool",
+                "also write each VTK frame to trajectory.gsd (OVITO; needs the gsd package)",
+                False,
+            ),
         ]
+    keys.append(
+        Key(
+            "parquet",
+            "bool",
+            "also write the tables as .parquet at the end (needs pandas and pyarrow)",
+            False,
+        )
+    )
     return {k.name: k for k in keys}
 
 

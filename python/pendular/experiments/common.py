@@ -58,6 +58,18 @@ Q.register(
         "int",
     )
 )
+Q.register(Q.Quantity("i", "", "index of a pair's first particle (0-based)", "i", "int"))
+Q.register(Q.Quantity("j", "", "index of a pair's second particle (0-based)", "j", "int"))
+for _a in "xyz":
+    Q.register(
+        Q.Quantity(
+            f"shift_{_a}",
+            "",
+            f"periodic image of j along {_a}: l = x_j + L shift - x_i (integer)",
+            f"$s_{_a}$",
+            "int",
+        )
+    )
 Q.register(
     Q.Quantity(
         "max_overlap_ratio",
@@ -467,7 +479,9 @@ def state_row(
 
 
 def bridge_rows(sim, cfg, suction: float) -> dict[str, np.ndarray]:
-    """Per-bridge columns at the current state (for Fig. 9(a)): suction, distance,
+    """Per-bridge columns at the current state (for Fig. 9(a)): the particle indices
+    ``i``, ``j`` and the image shift ``shift_x/y/z`` of j (``l = x_j + L shift - x_i``),
+    suction, distance,
     volume, force, filling angles, and mu_Snw of each bridge in the sample frame with its
     m and t. Bridge geometry from ``capillary_state()['bridges']`` (i, j and the branch
     vector or the image shift); mu_Snw of each bridge from its meniscus area and normal
@@ -480,6 +494,7 @@ def bridge_rows(sim, cfg, suction: float) -> dict[str, np.ndarray]:
         raise ValueError("capillary_state() has no 'bridges'")
     i = np.asarray(_get(b, "i"), dtype=np.int64)
     j = np.asarray(_get(b, "j"), dtype=np.int64)
+    shift = np.rint(np.asarray(_get(b, "shift"), dtype=float)).astype(np.int64).reshape(-1, 3)
     r = np.asarray(sim.radii())
     branch = _get(b, "branch_m")
     if branch is None:
@@ -487,7 +502,6 @@ def bridge_rows(sim, cfg, suction: float) -> dict[str, np.ndarray]:
     if branch is None:
         # Rebuild the branch vector from the wrapped positions and the image shift.
         x = np.asarray(sim.positions())
-        shift = np.asarray(_get(b, "shift"), dtype=float)
         branch = x[j] + shift * np.asarray(sim.cell) - x[i]
     branch = np.asarray(branch, dtype=float)
     gap = np.linalg.norm(branch, axis=1) - r[i] - r[j]
@@ -510,6 +524,11 @@ def bridge_rows(sim, cfg, suction: float) -> dict[str, np.ndarray]:
     mu = Q.bridge_mu_snw(cols["area"][ok], cols["nn11"][ok], cols["nn33"][ok], branch[ok])
     k = int(ok.sum())
     return {
+        "i": i[ok],
+        "j": j[ok],
+        "shift_x": shift[ok, 0],
+        "shift_y": shift[ok, 1],
+        "shift_z": shift[ok, 2],
         "suction_Pa": np.full(k, float(suction)),
         "distance_m": gap[ok],
         "bridge_volume_m3": cols["volume"][ok],

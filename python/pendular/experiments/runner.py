@@ -54,6 +54,8 @@ Output folder::
                            isotropic state both wet triaxials start from
     final.sim              the final state
     vtk/*.vtu, *.vtp, *.pvd  ParaView series (pendular.io.vtk)
+    trajectory.gsd         with ``[output] gsd``: the VTK frames as GSD (pendular.io.gsdfile)
+    *.parquet              with ``[output] parquet``: the tables as Parquet, at the end
     fig*.png               figures (``finish``)
     run.json               wall time of each stage and of the run, steps, finish time
 
@@ -245,6 +247,26 @@ class Runner:
             },
         )
         self.vtk = None
+        self.gsd = None
+        if o.get("gsd", False):
+            try:
+                import gsd.hoomd  # noqa: F401
+            except ImportError:
+                raise C.ConfigError(
+                    f"{cfg.path}: [output] gsd = true needs the gsd package (pip install gsd)"
+                ) from None
+            from ..io.gsdfile import GsdTrajectory
+
+            self.gsd = GsdTrajectory(self.out / "trajectory.gsd")
+        if o.get("parquet", False):
+            try:
+                import pandas  # noqa: F401
+                import pyarrow  # noqa: F401
+            except ImportError:
+                raise C.ConfigError(
+                    f"{cfg.path}: [output] parquet = true needs pandas and pyarrow "
+                    "(pip install pandas pyarrow)"
+                ) from None
         self.seq = 0
         self.last_ckpt_step = 0
         self.last_vtk_step = 0
@@ -277,6 +299,8 @@ class Runner:
         time_s = float(data.pop("time", step))
         series = self._vtk_series()
         series.frame(series.n_frames(), time_s, **data)
+        if self.gsd is not None:
+            self.gsd.append(step, time_s, suction=_suction(sim), **data)
         self.last_vtk_step = step
 
     def checkpoint(self, sim, step: int, stage_complete: bool) -> None:
@@ -298,6 +322,7 @@ class Runner:
                 "stage_state": self.ctx.state,
                 "table_rows": len(self.table),
                 "vtk_frames": self._vtk_series().n_frames() if self.vtk is not None else 0,
+                "gsd_frames": self.gsd.n_frames() if self.gsd is not None else 0,
                 "last_vtk_step": self.last_vtk_step,
                 "snapshots": self.snapshots,
                 "wall_s": self._wall_now(stage_complete),
@@ -360,6 +385,8 @@ class Runner:
             (self.out / "timeseries.csv").unlink()
         if (self.out / "vtk").exists():
             self._vtk_series().truncate(0)
+        if (self.out / "trajectory.gsd").exists():
+            (self.out / "trajectory.gsd").unlink()
         self._write_run_files()
         return self.experiment.create(self.ctx), 0
 
@@ -395,6 +422,8 @@ class Runner:
         self.table.truncate(m["table_rows"])
         if (self.out / "vtk").exists():
             self._vtk_series().truncate(m["vtk_frames"])
+        if self.gsd is not None:
+            self.gsd.truncate(min(m.get("gsd_frames", 0), self.gsd.n_frames()))
         index = m["stage_index"]
         stages = list(self.experiment.stages())
         if index >= len(stages) or stages[index] != m["stage"]:
@@ -441,6 +470,14 @@ class Runner:
         self.table.flush()
         if self.experiment.config.values["output"].get("figures", True):
             self.experiment.finish(sim, self.ctx)
+        if self.experiment.config.values["output"].get("parquet", False):
+            from ..io.dataframe import write_parquet
+
+            from ..io.table import sidecar_path
+
+            for csv in sorted(self.out.glob("*.csv")):
+                if sidecar_path(csv).exists():
+                    write_parquet(csv)
         # Replaced, not added: re-running finish on a finished run (--resume) redraws the
         # figures; it is not more work of the run.
         self.wall["finish"] = time.monotonic() - t_fin
@@ -488,6 +525,19 @@ def _git_commit() -> str:
         return head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
     except (OSError, subprocess.SubprocessError):
         return "unknown"
+
+
+def _suction(sim) -> float | None:
+    """The simulation's suction [Pa], or None when dry (or not a pendular.Simulation)."""
+    settings = getattr(sim, "capillary_settings", None)
+    if settings is None:
+        return None
+    v = (
+        settings.get("suction")
+        if isinstance(settings, dict)
+        else getattr(settings, "suction", None)
+    )
+    return None if v is None else float(v)
 
 
 def _sim_step(sim, default: int) -> int:
