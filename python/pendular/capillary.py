@@ -110,14 +110,16 @@ def solve(
     """Solve the capillary bridge exactly.
 
     Parameters (broadcast together):
-      r1, r2: sphere radii [m], > 0, any order and ratio.
-      distance: surface-to-surface distance [m]; 0 touching, < 0 overlap.
-      suction: capillary pressure uc = u_gas - u_liquid [Pa]; > 0 pendular (concave),
-        0 and < 0 (convex) supported where solutions exist.
-      surface_tension: gamma [N/m], > 0.
-      contact_angle: theta [rad] in [0, pi/2).
-      stable: True (default) returns the stable, larger-volume solution; False the other.
-      tol: integration tolerance (default 1e-8: outputs within ~1e-8 relative of a high-precision solve).
+
+    - r1, r2: sphere radii [m], > 0, any order and ratio.
+    - distance: surface-to-surface distance [m]; 0 touching, < 0 overlap.
+    - suction: capillary pressure uc = u_gas - u_liquid [Pa]; > 0 pendular (concave),
+      0 and < 0 (convex) supported where solutions exist.
+    - surface_tension: gamma [N/m], > 0.
+    - contact_angle: theta [rad] in [0, pi/2).
+    - stable: True (default) returns the stable, larger-volume solution; False the other.
+    - tol: integration tolerance (default 1e-8: outputs within ~1e-8 relative of a
+      high-precision solve).
 
     Returns a :class:`Bridge`. Raises ValueError naming the first invalid parameter.
     """

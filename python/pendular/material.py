@@ -9,11 +9,12 @@ class Material:
     """Mechanical parameters of the solid.
 
     Parameters (defaults: Table 1 of Duriez et al. 2017, doi:10.1016/j.jmps.2017.03.006):
-        kn_over_d: ``kn / D`` [Pa]; per pair ``kn = kn_over_d * 4 R1 R2 / (R1 + R2)``
-            (YADE's FrictMat mapping). Default 10e6.
-        kt_over_kn: ``kt / kn`` [-]. Default 0.21.
-        friction_deg: inter-particle friction angle [deg], in [0, 90). Default 20.
-        density: solid density [kg/m3]. Not in Table 1; default 2500 (glass-like).
+
+    - kn_over_d: ``kn / D`` [Pa]; per pair ``kn = kn_over_d * 4 R1 R2 / (R1 + R2)``
+      (YADE's FrictMat mapping). Default 10e6.
+    - kt_over_kn: ``kt / kn`` [-]. Default 0.21.
+    - friction_deg: inter-particle friction angle [deg], in [0, 90). Default 20.
+    - density: solid density [kg/m3]. Not in Table 1; default 2500 (glass-like).
 
     >>> Material(friction_deg=20.0).friction_deg
     20.0

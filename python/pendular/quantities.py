@@ -415,7 +415,7 @@ def deviatoric_scalar(tensor) -> np.ndarray:
 
 
 def deviatoric_norm(tensor) -> np.ndarray:
-    """sqrt(3/2) |T - m I| of the symmetric part, signed by T_yy - (T_xx + T_zz)/2.
+    """``sqrt(3/2) |T - m I|`` of the symmetric part, signed by T_yy - (T_xx + T_zz)/2.
 
     Equals ``deviatoric_scalar`` for a tensor axisymmetric about y; it differs (it is
     larger) when the state is not axisymmetric, which is how to measure that.
@@ -507,7 +507,7 @@ def add_capillary_contributions(table: dict, surface_tension: float) -> list[str
 
 
 def trace_identity_residual(table: Mapping[str, np.ndarray]) -> np.ndarray:
-    """|p_cap - p_cap_dem| / max(|p_cap|, |p_cap_dem|) per row: the trace identity
+    """``|p_cap - p_cap_dem| / max(|p_cap|, |p_cap_dem|)`` per row: the trace identity
     tr sigma_cap = tr sigma_cap_DEM (Eq. 33-36) as a relative residual (0 where both are 0).
     """
     a = np.asarray(table["p_cap_Pa"], dtype=float)

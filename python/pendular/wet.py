@@ -79,7 +79,7 @@ _BRIDGE_FIELDS = {
     "j": "particle 2, int",
     "shift": "(n, 3) periodic image of j, in cell edges, int",
     "branch": "(n, 3) branch vector from centre i to centre j [m]",
-    "gap": "geometric surface gap |l| - R1 - R2 [m] (negative: overlap)",
+    "gap": "geometric surface gap ``|l| - R1 - R2`` [m] (negative: overlap)",
     "distance": "distance the bridge was solved at [m] (0 for overlaps under 'zero')",
     "delta1": "filling angle on sphere i [rad]",
     "delta2": "filling angle on sphere j [rad]",
