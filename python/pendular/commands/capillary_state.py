@@ -9,7 +9,8 @@ Example::
 
 Prints one line per suction (bridges, Sr, p_cap, p_cap_dem, Bishop's -uc Sr); ``--out``
 writes every quantity (one row per suction, ``pendular.quantities`` names) as a
-``pendular-timeseries v1`` CSV, atomically; ``--json`` prints the rows as JSON.
+``pendular-timeseries v2`` CSV (and its ``.meta.json`` sidecar), atomically; ``--json``
+prints the rows as JSON.
 """
 
 from __future__ import annotations
