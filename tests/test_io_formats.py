@@ -422,3 +422,33 @@ def test_gsd_trajectory_bonds_and_truncate(tmp_path):
     assert not list(tmp_path.glob(".*tmp"))
     with pytest.raises(ValueError, match="truncate"):
         traj.truncate(2)
+
+
+YADE = shutil.which("yade")
+
+
+@pytest.mark.skipif(YADE is None, reason="YADE not installed")
+def test_yade_loads_what_pendular_writes_and_back(tmp_path):
+    """YADE's own ymport.textExt reads pendular's file into a periodic cell, and its
+    export.textExt writes it again; pendular reads that back (to YADE's %g precision)."""
+    sph = make_spheres(n=50)
+    S.write(tmp_path / "pendular.txt", sph)
+    (tmp_path / "y.py").write_text(
+        "from yade import ymport, export\n"
+        "lines = open('pendular.txt').read().splitlines()\n"
+        "cell = [float(v) for v in next(l for l in lines if l.startswith('# cell')).split()[2:]]\n"
+        "O.periodic = True\nO.cell.setBox(*cell)\n"
+        "O.bodies.append(ymport.textExt('pendular.txt', format='x_y_z_r'))\n"
+        "export.textExt('yade.txt', format='x_y_z_r',\n"
+        "               comment='cell %r %r %r' % tuple(O.cell.size))\n"
+    )
+    subprocess.run(
+        [YADE, "-n", "-x", "y.py"], cwd=tmp_path, check=True, capture_output=True, timeout=300
+    )
+    back = S.read(tmp_path / "yade.txt")
+    assert np.array_equal(back.cell, sph.cell)  # %r: exact
+    # export.textExt writes %g: 6 significant digits, relative error <= 5e-6
+    assert np.allclose(back.radii, sph.radii, rtol=5e-6, atol=0)
+    # (compared across the periodic boundary: a centre rounded up to L wraps to 0)
+    d = np.mod(back.centers - sph.centers + 0.5 * sph.cell, sph.cell) - 0.5 * sph.cell
+    assert np.all(np.abs(d) <= 5e-6 * np.abs(sph.centers) + 1e-300)
