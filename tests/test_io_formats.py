@@ -452,3 +452,18 @@ def test_yade_loads_what_pendular_writes_and_back(tmp_path):
     # (compared across the periodic boundary: a centre rounded up to L wraps to 0)
     d = np.mod(back.centers - sph.centers + 0.5 * sph.cell, sph.cell) - 0.5 * sph.cell
     assert np.all(np.abs(d) <= 5e-6 * np.abs(sph.centers) + 1e-300)
+
+
+def test_write_a_simulation_state(tmp_path):
+    import pendular
+
+    pk = pendular.Packing.random(n=30, d_min=0.25e-3, d_max=0.30e-3, seed=5)
+    sim = pendular.Simulation(pk, pendular.Material(density=2650.0))
+    sim.run(5)
+    S.write(tmp_path / "s.data", sim)
+    back = S.read(tmp_path / "s.data")
+    assert np.array_equal(back.centers, np.mod(sim.positions(), sim.cell))
+    assert np.array_equal(back.velocity, sim.velocities())
+    assert np.all(back.density == 2650.0)
+    S.write(tmp_path / "s.dump", sim)
+    assert S.read(tmp_path / "s.dump").timestep == sim.step_count == 5
