@@ -24,7 +24,7 @@ except NameError:  # sphinx-gallery runs the script in its own folder, without _
 root = here.parents[1]  # the repository: docs/examples/..
 config = root / "experiments" / "isotropic_hydraulic.toml"
 work = Path(tempfile.mkdtemp(prefix="pendular-docs-"))
-text = config.read_text().replace("figures = true", "figures = true\ngsd = true")
+text = config.read_text().replace("gsd = false", "gsd = true")
 (work / "iso.toml").write_text(text)
 
 cfg = load_config(work / "iso.toml", quick=True)
