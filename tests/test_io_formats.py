@@ -467,3 +467,38 @@ def test_write_a_simulation_state(tmp_path):
     assert np.all(back.density == 2650.0)
     S.write(tmp_path / "s.dump", sim)
     assert S.read(tmp_path / "s.dump").timestep == sim.step_count == 5
+
+
+LIGGGHTS = shutil.which("liggghts")
+
+
+@pytest.mark.skipif(LIGGGHTS is None, reason="LIGGGHTS not installed")
+def test_liggghts_reads_what_pendular_writes_and_back(tmp_path):
+    """LIGGGHTS 3.8 (atom_style granular) reads pendular's data file; its write_data
+    and dump custom outputs read back as the same spheres."""
+    sph = make_spheres(n=40)
+    S.write(tmp_path / "pendular.data", sph)
+    fmt = '"%d %d' + " %.17g" * 5 + '"'
+    (tmp_path / "in.liggghts").write_text(
+        "atom_style granular\natom_modify map array\nboundary p p p\nnewton off\n"
+        "communicate single vel yes\nunits si\nread_data pendular.data\n"
+        f"write_dump all custom lig.dump id type x y z radius density modify format {fmt}\n"
+        "write_data lig.data\n"
+    )
+    subprocess.run(
+        [LIGGGHTS, "-in", "in.liggghts", "-log", "none", "-echo", "none"],
+        cwd=tmp_path,
+        check=True,
+        capture_output=True,
+        timeout=120,
+    )
+    data = S.read(tmp_path / "lig.data")  # %.16e: exact
+    assert np.array_equal(data.cell, sph.cell) and np.array_equal(data.radii, sph.radii)
+    assert np.array_equal(data.centers, sph.centers)
+    assert np.allclose(data.density, 2500.0, rtol=1e-15, atol=0)  # recomputed from the mass
+    dump = S.read(tmp_path / "lig.dump")
+    assert np.array_equal(dump.radii, sph.radii)
+    # LIGGGHTS prints the dump's box bounds with %g (6 digits)
+    assert np.allclose(dump.cell, sph.cell, rtol=5e-6, atol=0)
+    d = np.mod(dump.centers - sph.centers + 0.5 * sph.cell, sph.cell) - 0.5 * sph.cell
+    assert np.all(np.abs(d) <= 5e-6 * sph.cell)

@@ -19,7 +19,8 @@ Data file (``read_data`` / ``write_data``), as LAMMPS' ``read_data`` takes it::
 
     id vx vy vz wx wy wz
 
-Units must be SI (``units si``: metres, kg/m^3, m/s): LIGGGHTS granular inputs use them.
+Units must be SI (``units si``: metres, kg/m^3, m/s): LIGGGHTS granular inputs use them;
+LIGGGHTS' ``atom_style granular`` has the same columns and is accepted.
 Other sections (``Masses``, coefficient sections) are skipped; a section whose lines do
 not have the sphere style's columns, or an ``Atoms`` section marked with another style,
 is refused. Image flags are applied (``x + ix Lx``) before wrapping into the box.
@@ -148,7 +149,7 @@ def read_data(path, **_) -> Spheres:
             sections[name] = (k + 1, [])
             if name == "Atoms" and "#" in raw:
                 style = raw.split("#", 1)[1].strip()
-                if style and style != "sphere":
+                if style and style not in ("sphere", "granular"):  # LIGGGHTS: granular
                     raise FormatError(
                         path, k + 1, f"Atoms section of style {style!r}; need atom_style sphere"
                     )
