@@ -91,3 +91,33 @@ def test_gsd_frame_of_a_wet_simulation(tmp_path):
         rtol=0,
         atol=1e-6 * sim.cell.max(),  # float32
     )
+
+
+def test_ovito_reads_the_bonds(tmp_path):
+    """OVITO itself (its Python module, when installed: pip install ovito) reads the
+    bond types, the log/bonds properties, and finds each bond's periodic image equal to
+    pendular's shift."""
+    ovito_io = pytest.importorskip("ovito.io")
+    import pendular
+    from pendular.experiments.common import vtk_frame
+    from pendular.io.gsdfile import GsdTrajectory
+
+    pk = pendular.Packing.random(n=200, d_min=0.25e-3, d_max=0.30e-3, seed=4, solid_fraction=0.35)
+    sim = pendular.Simulation(pk, pendular.Material())
+    sim.set_suction(4e3, surface_tension=0.073, contact_angle=np.radians(10), rule="equilibrium")
+    sim.run(20)
+    data = vtk_frame(sim)
+    time_s = data.pop("time")
+    GsdTrajectory(tmp_path / "w.gsd").append(sim.step_count, time_s, suction=4e3, **data)
+    frame = ovito_io.import_file(str(tmp_path / "w.gsd")).compute(0)
+    bonds = frame.particles.bonds
+    types = {t.id: t.name for t in bonds["Bond Type"].types}
+    assert types == {0: "contact", 1: "bridge"}
+    kind = np.asarray(bonds["Bond Type"])
+    assert (kind == 1).sum() == len(data["bridges"]["i"]) > 0
+    for name in ("force", "volume", "suction", "delta1", "delta2", "shift"):
+        assert name in bonds, name
+    assert np.array_equal(np.asarray(bonds["Periodic Image"]), np.asarray(bonds["shift"]))
+    np.testing.assert_allclose(
+        np.asarray(frame.particles["Radius"]), sim.radii(), rtol=2.0**-23, atol=0
+    )
