@@ -9,7 +9,6 @@ Radii and distances in metres, suction in pascals, angles in radians.
 
 import matplotlib.pyplot as plt
 import numpy as np
-
 from pendular import capillary
 
 r1, r2 = 1.25e-4, 1.5e-4  # [m]

@@ -10,7 +10,6 @@ packing compressed to 10 kPa by a short DEM run.
 
 import matplotlib.pyplot as plt
 import numpy as np
-
 import pendular
 
 pk = pendular.Packing.random(n=400, d_min=0.25e-3, d_max=0.30e-3, seed=1)
@@ -25,7 +24,9 @@ st = pendular.capillary_state(
     packing, suction=4e3, surface_tension=0.073, contact_angle=np.radians(10), rule="equilibrium"
 )
 print(f"{st.n_bridges} bridges ({st.n_distant_bridges} between spheres not touching)")
-print(f"saturation {st.saturation:.4f}, p_cap {st.p_cap:.1f} Pa, Bishop -uc Sr {st.p_bishop:.1f} Pa")
+print(
+    f"saturation {st.saturation:.4f}, p_cap {st.p_cap:.1f} Pa, Bishop -uc Sr {st.p_bishop:.1f} Pa"
+)
 print("sigma_cap [Pa] =\n", np.array2string(st.sigma_cap, precision=2))
 for name, tensor in st.contributions.items():
     print(f"  {name:6s} trace/3 = {np.trace(tensor) / 3:9.2f} Pa")
@@ -35,7 +36,9 @@ for name, tensor in st.contributions.items():
 # suction (as the paper's Fig. 5).
 suctions = np.array([1e3, 2e3, 4e3, 10e3, 40e3])
 rows = [
-    pendular.capillary_state(packing, suction=u, surface_tension=0.073, contact_angle=np.radians(10))
+    pendular.capillary_state(
+        packing, suction=u, surface_tension=0.073, contact_angle=np.radians(10)
+    )
     for u in suctions
 ]
 fig, ax = plt.subplots(figsize=(5.5, 3.8))

@@ -11,7 +11,6 @@ import os
 
 import matplotlib.pyplot as plt
 import numpy as np
-
 import pendular
 
 QUICK = os.environ.get("PENDULAR_DOCS_QUICK") == "1"

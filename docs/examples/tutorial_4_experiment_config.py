@@ -12,7 +12,6 @@ import tempfile
 from pathlib import Path
 
 import matplotlib.pyplot as plt
-
 import pendular.io
 from pendular.config import load_config
 from pendular.experiments.runner import Runner, get_experiment
@@ -37,7 +36,9 @@ print(sorted(p.name for p in (work / "run").iterdir()))
 df = pendular.io.read_table(work / "run" / "timeseries.csv")
 print(df.attrs["meta"])
 eq = df[(df["stage"] == "hydraulic") & (df["equilibrium"] == 1)]
-print(eq[["suction_Pa", "saturation", "p_cap_Pa", "p_bishop_Pa", "n_bridges"]].to_string(index=False))
+print(
+    eq[["suction_Pa", "saturation", "p_cap_Pa", "p_bishop_Pa", "n_bridges"]].to_string(index=False)
+)
 
 fig, ax = plt.subplots(figsize=(5, 3.5))
 ax.semilogx(eq["suction_Pa"], eq["p_cap_Pa"], "o-", label="p_cap")
