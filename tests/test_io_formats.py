@@ -417,6 +417,11 @@ def test_gsd_trajectory_bonds_and_truncate(tmp_path):
         assert f.log["particles/stress"].shape == (5, 9) and np.all(f.log["particles/stress"] == 10)
         # HOOMD's box is centred on the origin
         assert np.all(np.abs(f.particles.position) <= 0.5 * sph.cell)
+    mid = S.read(tmp_path / "t.gsd", frame=1)  # a trajectory's frame as a packing
+    assert mid.timestep == 10 and len(mid) == 5
+    assert np.all(np.abs(mid.centers - sph.centers) <= 2.0**-24 * sph.cell)
+    with pytest.raises(S.FormatError, match="frame: is 3; the file has 3 frame"):
+        S.read(tmp_path / "t.gsd", frame=3)
     traj.truncate(1)
     assert traj.n_frames() == 1
     assert not list(tmp_path.glob(".*tmp"))

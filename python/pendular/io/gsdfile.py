@@ -142,6 +142,11 @@ class GsdTrajectory:
     copied to a temporary beside it, the frame appended, and the copy renamed over the
     original (a run killed at any instant leaves the previous frames whole).
 
+    Each append costs a copy of the file so far: right for the runner's frames (stage
+    ends and every ``vtk_every`` steps, tens to hundreds of frames); a script writing
+    thousands of frames of a large packing is better served by ``gsd.hoomd.open(path,
+    "a")`` with :func:`make_frame`, without the atomicity.
+
     path: the ``.gsd`` file. precision: ``"single"`` (HOOMD's schema) or ``"double"``.
     """
 
