@@ -394,12 +394,13 @@ def read_dump(path, frame: int = -1, **_) -> Spheres:
     )
 
 
-def write_dump(path, sph: Spheres, *, density: float | None = None, **_) -> None:
+def write_dump(path, sph: Spheres, **_) -> None:
     """Write one frame as a ``dump custom`` text file: ``id type x y z radius`` (+
-    ``density``, ``vx vy vz`` when known), periodic box ``pp pp pp`` from 0 to L."""
+    ``density``, ``vx vy vz`` when the spheres carry them), periodic box ``pp pp pp``
+    from 0 to L."""
     path = Path(path)
     cell = sph.require_cell(path)
-    ids, types, rho = _defaults(sph, density)
+    ids, types, rho = _defaults(sph, None)
     x = np.mod(sph.centers, cell)
     cols = ["id", "type", "x", "y", "z", "radius"]
     arrays = [ids, types, x[:, 0], x[:, 1], x[:, 2], sph.radii]
