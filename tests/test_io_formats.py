@@ -332,13 +332,13 @@ def test_lammps_reads_what_pendular_writes_and_back(tmp_path):
     d = S.read(tmp_path / "lammps.dump")
     assert np.array_equal(d.cell, sph.cell)
     assert np.array_equal(d.radii, sph.radii)
-    assert np.allclose(d.centers, sph.centers, rtol=0, atol=1e-15 * sph.cell.max())
+    assert np.array_equal(d.centers, sph.centers)
     assert np.array_equal(d.velocity, sph.velocity)
     # The reverse: LAMMPS' own data file read by pendular.
     back = S.read(tmp_path / "lammps.data")
     assert np.array_equal(back.cell, sph.cell)
     assert np.array_equal(back.radii, sph.radii)
-    assert np.allclose(back.centers, sph.centers, rtol=0, atol=1e-15 * sph.cell.max())
+    assert np.array_equal(back.centers, sph.centers)
     assert np.allclose(back.density, 2650.0, rtol=1e-15)
 
 
@@ -358,6 +358,7 @@ def test_pendular_reads_a_packing_made_by_lammps(tmp_path):
     assert len(a) == 30 and np.array_equal(a.cell, [3e-3, 2e-3, 1e-3])
     assert np.array_equal(a.ids, b.ids) and np.array_equal(a.types, b.types)
     assert np.array_equal(a.radii, np.where(a.types == 1, 5e-5, 1e-4))
+    # the dump has scaled xs: xs L + xlo rounds at 1e-19 m; 1e-15 m leaves margin
     assert np.allclose(a.centers, b.centers, rtol=0, atol=1e-15)
     assert np.array_equal(a.density[a.types == 2], np.full(10, 3000.0))
 
