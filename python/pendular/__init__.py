@@ -12,9 +12,19 @@ compression positive.
 """
 
 from ._core import __version__
+from .errors import CorruptFileError, SimulationError
 from .material import Material
 from .packing import Packing
 from .simulation import Simulation
 from .wet import CapillaryState, capillary_state
 
-__all__ = ["__version__", "Material", "Packing", "Simulation", "CapillaryState", "capillary_state"]
+__all__ = [
+    "__version__",
+    "CorruptFileError",
+    "Material",
+    "Packing",
+    "Simulation",
+    "SimulationError",
+    "CapillaryState",
+    "capillary_state",
+]

@@ -14,6 +14,7 @@ pub mod analysis;
 pub mod capillary;
 pub mod contact;
 pub mod control;
+pub mod error;
 pub mod geometry;
 pub mod integrate;
 pub mod io;
@@ -21,30 +22,4 @@ pub mod neighbor;
 pub mod packing;
 pub mod simulation;
 
-/// Errors raised by the core for invalid input. The message names the parameter, its
-/// value and the valid range; the bindings turn it into a Python `ValueError`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct InvalidInput {
-    /// Name of the offending parameter, as the user spelled it.
-    pub parameter: String,
-    /// Human-readable message: value and valid range.
-    pub message: String,
-}
-
-impl InvalidInput {
-    /// Build an error for `parameter` with a message that gives its value and valid range.
-    pub fn new(parameter: impl Into<String>, message: impl Into<String>) -> Self {
-        Self {
-            parameter: parameter.into(),
-            message: message.into(),
-        }
-    }
-}
-
-impl std::fmt::Display for InvalidInput {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}: {}", self.parameter, self.message)
-    }
-}
-
-impl std::error::Error for InvalidInput {}
+pub use error::{Error, InvalidInput, NumericalTrouble};

@@ -8,6 +8,7 @@ use pendular_core::io;
 use pendular_core::packing::Packing;
 use pendular_core::simulation::experiments::IsotropicOptions;
 use pendular_core::simulation::{LawSlot, PairPart, SimOptions, Simulation};
+use pendular_core::InvalidInput;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct ToyBridge {
@@ -55,9 +56,14 @@ impl PairLaw for ToyBridge {
     }
 }
 
-fn factory(name: &str, params: &[f64]) -> Option<Box<dyn PairPart>> {
-    (name == "toy")
-        .then(|| Box::new(LawSlot::new(ToyBridge { f0: params[0] })) as Box<dyn PairPart>)
+fn factory(name: &str, params: &[f64]) -> Option<Result<Box<dyn PairPart>, InvalidInput>> {
+    (name == "toy").then(|| match params {
+        [f0] => Ok(Box::new(LawSlot::new(ToyBridge { f0: *f0 })) as Box<dyn PairPart>),
+        _ => Err(InvalidInput::new(
+            "params",
+            format!("{} values; the toy law has 1", params.len()),
+        )),
+    })
 }
 
 fn wet_sim(f0: f64) -> Simulation {
@@ -145,7 +151,7 @@ fn second_law_state_survives_rebuilds_and_save_load() {
     assert!(Simulation::load(&path)
         .err()
         .unwrap()
-        .message
+        .to_string()
         .contains("toy"));
     let mut c = io::load_state(&path, &factory, None).unwrap();
     std::fs::remove_file(&path).unwrap();

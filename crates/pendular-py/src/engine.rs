@@ -1,6 +1,6 @@
 //! Bindings of the DEM engine: `Material`, `Packing`, `Simulation`. Conversions and
 //! wrappers only; the physics is in `pendular-core`.
-use crate::errors::invalid;
+use crate::errors::{catch, failed, guard, invalid};
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
 use pendular_core::contact::Material;
@@ -20,7 +20,7 @@ use std::sync::Mutex;
 
 /// Builds an extra pair law from its name and parameters when a state file is loaded
 /// (see `pendular_core::io::PartFactory`); `None` for names it does not know.
-pub type PartFactory = fn(&str, &[f64]) -> Option<Box<dyn PairPart>>;
+pub type PartFactory = fn(&str, &[f64]) -> Option<Result<Box<dyn PairPart>, InvalidInput>>;
 
 static PART_FACTORIES: Mutex<Vec<PartFactory>> = Mutex::new(Vec::new());
 
@@ -34,7 +34,7 @@ pub fn register_part_factory(f: PartFactory) {
         .push(f);
 }
 
-fn registered_parts(name: &str, params: &[f64]) -> Option<Box<dyn PairPart>> {
+fn registered_parts(name: &str, params: &[f64]) -> Option<Result<Box<dyn PairPart>, InvalidInput>> {
     let list = PART_FACTORIES.lock().unwrap_or_else(|e| e.into_inner());
     list.iter().find_map(|f| f(name, params))
 }
@@ -136,8 +136,8 @@ impl PyPacking {
         solid_fraction: f64,
     ) -> PyResult<Self> {
         let p = py
-            .detach(|| Packing::random(n, d_min, d_max, seed, solid_fraction))
-            .map_err(invalid)?;
+            .detach(|| catch(|| Packing::random(n, d_min, d_max, seed, solid_fraction)))
+            .map_err(failed("Packing.random"))?;
         Ok(Self { inner: p })
     }
     #[staticmethod]
@@ -157,19 +157,22 @@ impl PyPacking {
                 format!("has {} entries; expected 3 edge lengths (m)", l.len()),
             )));
         }
-        let p =
-            Packing::from_arrays(c, r, [l[0], l[1], l[2]], overlap_tolerance).map_err(invalid)?;
+        let p = guard("Packing.from_arrays", || {
+            Packing::from_arrays(c, r, [l[0], l[1], l[2]], overlap_tolerance)
+        })?;
         Ok(Self { inner: p })
     }
     #[staticmethod]
     #[pyo3(signature = (path, overlap_tolerance=0.02))]
     fn load(path: PathBuf, overlap_tolerance: f64) -> PyResult<Self> {
         Ok(Self {
-            inner: io::load_packing(&path, overlap_tolerance).map_err(invalid)?,
+            inner: guard("Packing.load", || {
+                io::load_packing(&path, overlap_tolerance)
+            })?,
         })
     }
     fn save(&self, path: PathBuf) -> PyResult<()> {
-        io::save_packing(&self.inner, &path).map_err(invalid)
+        guard("Packing.save", || io::save_packing(&self.inner, &path))
     }
     #[getter]
     fn centers<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
@@ -268,14 +271,15 @@ impl PySimulation {
         };
         let (pk, m) = (packing.inner.clone(), material.inner);
         let sim = py
-            .detach(move || Simulation::new(&pk, m, opts))
-            .map_err(invalid)?;
+            .detach(move || catch(|| Simulation::new(&pk, m, opts)))
+            .map_err(failed("Simulation"))?;
         Ok(Self { inner: sim })
     }
 
     fn run(&mut self, py: Python<'_>, steps: u64) -> PyResult<()> {
         let sim = &mut self.inner;
-        py.detach(move || sim.run(steps)).map_err(invalid)
+        py.detach(move || catch(|| sim.run(steps)))
+            .map_err(failed("Simulation.run"))
     }
 
     #[pyo3(signature = (stress, void_ratio=None, compaction_friction_deg=None, unbalanced_tol=0.01, stress_tol=0.005, friction_factor=0.9, void_ratio_tol=0.002, inertial_number=0.01, check_every=200, max_steps=3_000_000, callback=None))]
@@ -313,10 +317,10 @@ impl PySimulation {
             err: None,
         };
         let mut f = |p: &Progress<'_>| pc.call(p);
-        let rep = self
-            .inner
-            .compress_isotropic(&opts, Some(&mut f))
-            .map_err(invalid)?;
+        let inner = &mut self.inner;
+        let rep = guard("Simulation.compress_isotropic", || {
+            inner.compress_isotropic(&opts, Some(&mut f))
+        })?;
         if let Some(e) = pc.err {
             return Err(e);
         }
@@ -329,6 +333,7 @@ impl PySimulation {
         d.set_item("compaction_friction_deg", rep.compaction_friction_deg)?;
         d.set_item("converged", rep.converged)?;
         d.set_item("interrupted", rep.interrupted)?;
+        d.set_item("stop_reason", rep.stop.describe())?;
         d.set_item("density_scaling", self.inner.options().density_scaling)?;
         Ok(d)
     }
@@ -358,7 +363,10 @@ impl PySimulation {
             err: None,
         };
         let mut f = |p: &Progress<'_>| pc.call(p);
-        let ts = self.inner.triaxial(&opts, Some(&mut f)).map_err(invalid)?;
+        let inner = &mut self.inner;
+        let ts = guard("Simulation.triaxial", || {
+            inner.triaxial(&opts, Some(&mut f))
+        })?;
         if let Some(e) = pc.err {
             return Err(e);
         }
@@ -613,14 +621,15 @@ impl PySimulation {
     }
     fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
         let sim = &self.inner;
-        py.detach(move || sim.save(&path)).map_err(invalid)
+        py.detach(move || catch(|| sim.save(&path)))
+            .map_err(failed("Simulation.save"))
     }
     #[staticmethod]
     #[pyo3(signature = (path, threads=None))]
     fn load(py: Python<'_>, path: PathBuf, threads: Option<usize>) -> PyResult<Self> {
         let sim = py
-            .detach(move || io::load_state(&path, &registered_parts, threads))
-            .map_err(invalid)?;
+            .detach(move || catch(|| io::load_state(&path, &registered_parts, threads)))
+            .map_err(failed("Simulation.load"))?;
         Ok(Self { inner: sim })
     }
     fn copy(&self) -> Self {

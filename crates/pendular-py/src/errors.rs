@@ -1,8 +1,147 @@
-//! Conversion of core errors into Python exceptions.
-use pyo3::exceptions::PyValueError;
-use pyo3::PyErr;
+//! Conversion of core errors into Python exceptions, and the panic guard.
+//!
+//! | core | Python |
+//! |---|---|
+//! | `Error::Invalid` (`InvalidInput`) | `ValueError` |
+//! | `Error::Io` | `OSError` (the subclass of its errno: `FileNotFoundError`, `PermissionError`, ...), with `filename` |
+//! | `Error::Corrupt` | `pendular.CorruptFileError` (a `ValueError`), with `path` and `what` |
+//! | `Error::Numerical` | `pendular.SimulationError` (a `RuntimeError`), with `step`, `item`, `quantity`, `value`, `limit`, `hint` |
+//! | a panic in Rust | `pendular.SimulationError` naming the call that failed (the process lives on) |
+use pendular_core::{Error, NumericalTrouble};
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::panic::{catch_unwind, AssertUnwindSafe};
 
-/// `InvalidInput` from the core becomes a `ValueError` whose message names the parameter.
-pub fn invalid(e: pendular_core::InvalidInput) -> PyErr {
-    PyValueError::new_err(e.to_string())
+/// The class `name` of `pendular.errors`, or `fallback` when that module cannot be
+/// imported (the extension used on its own).
+fn error_class<'py>(
+    py: Python<'py>,
+    name: &str,
+    fallback: Bound<'py, pyo3::types::PyType>,
+) -> Bound<'py, PyAny> {
+    py.import("pendular.errors")
+        .and_then(|m| m.getattr(name))
+        .unwrap_or_else(|_| fallback.into_any())
+}
+
+fn raise(
+    py: Python<'_>,
+    class: &str,
+    fallback: Bound<'_, pyo3::types::PyType>,
+    msg: String,
+    attrs: &Bound<'_, PyDict>,
+) -> PyErr {
+    let cls = error_class(py, class, fallback);
+    match cls.call1((msg.clone(),)) {
+        Ok(exc) => {
+            for (k, v) in attrs.iter() {
+                if let Ok(k) = k.extract::<String>() {
+                    let _ = exc.setattr(k.as_str(), v);
+                }
+            }
+            PyErr::from_value(exc)
+        }
+        Err(_) => PyRuntimeError::new_err(msg),
+    }
+}
+
+fn simulation_error(py: Python<'_>, t: &NumericalTrouble, msg: String) -> PyErr {
+    let d = PyDict::new(py);
+    let _ = d.set_item("step", t.step);
+    let _ = d.set_item("item", &t.item);
+    let _ = d.set_item("quantity", &t.quantity);
+    let _ = d.set_item("value", t.value);
+    let _ = d.set_item("limit", t.limit);
+    let _ = d.set_item("hint", &t.hint);
+    raise(
+        py,
+        "SimulationError",
+        py.get_type::<PyRuntimeError>(),
+        msg,
+        &d,
+    )
+}
+
+/// A core error (or anything that converts into one) as the Python exception of the
+/// table in the module documentation.
+pub fn invalid(e: impl Into<Error>) -> PyErr {
+    let e: Error = e.into();
+    Python::attach(|py| match &e {
+        Error::Invalid(v) => PyValueError::new_err(v.to_string()),
+        Error::Io { path, source } => {
+            let errno = source.raw_os_error().unwrap_or(match source.kind() {
+                std::io::ErrorKind::NotFound => 2,
+                std::io::ErrorKind::PermissionDenied => 13,
+                std::io::ErrorKind::IsADirectory => 21,
+                std::io::ErrorKind::NotADirectory => 20,
+                _ => 5,
+            });
+            let text = source.to_string();
+            PyOSError::new_err((errno, text, path.display().to_string()))
+        }
+        Error::Corrupt { path, what } => {
+            let d = PyDict::new(py);
+            let _ = d.set_item("path", path.display().to_string());
+            let _ = d.set_item("what", what);
+            raise(
+                py,
+                "CorruptFileError",
+                py.get_type::<PyValueError>(),
+                e.to_string(),
+                &d,
+            )
+        }
+        Error::Numerical(t) => simulation_error(py, t, e.to_string()),
+    })
+}
+
+/// A panic caught at the boundary, or the core's error.
+pub enum Failure {
+    /// The core returned an error.
+    Core(Error),
+    /// Rust panicked; the message of the panic.
+    Panic(String),
+}
+
+/// Run `f`, catching a panic (which must never reach Python as `PanicException`).
+pub fn catch<T, E: Into<Error>>(f: impl FnOnce() -> Result<T, E>) -> Result<T, Failure> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(r) => r.map_err(|e| Failure::Core(e.into())),
+        Err(payload) => {
+            let msg = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            Err(Failure::Panic(msg))
+        }
+    }
+}
+
+/// The Python exception of a [`Failure`] in the call `what` (e.g. `"Simulation.run"`).
+pub fn failed(what: &str) -> impl Fn(Failure) -> PyErr + '_ {
+    move |f| match f {
+        Failure::Core(e) => invalid(e),
+        Failure::Panic(msg) => Python::attach(|py| {
+            let t = NumericalTrouble {
+                step: 0,
+                item: what.into(),
+                quantity: "internal error".into(),
+                value: f64::NAN,
+                limit: f64::NAN,
+                hint: String::new(),
+            };
+            simulation_error(
+                py,
+                &t,
+                format!("{what} failed inside the engine: {msg}. This is a bug in pendular (please report it with the inputs); the object may be left inconsistent: reload it from a file"),
+            )
+        }),
+    }
+}
+
+/// [`catch`] and [`failed`] together, for calls made while attached to Python.
+pub fn guard<T, E: Into<Error>>(what: &str, f: impl FnOnce() -> Result<T, E>) -> PyResult<T> {
+    catch(f).map_err(failed(what))
 }

@@ -439,11 +439,14 @@ pub fn law_from_params(p: &[f64], cache_dir: Option<&Path>) -> Result<CapillaryL
 
 /// A state-file factory ([`crate::io::PartFactory`]) that knows the capillary law
 /// (its table comes from the default cache, or is rebuilt).
-pub fn part_factory(name: &str, params: &[f64]) -> Option<Box<dyn crate::simulation::PairPart>> {
+pub fn part_factory(
+    name: &str,
+    params: &[f64],
+) -> Option<Result<Box<dyn crate::simulation::PairPart>, InvalidInput>> {
     if name != CapillaryLaw::NAME {
         return None;
     }
-    law_from_params(params, None).ok().map(|law| {
+    Some(law_from_params(params, None).map(|law| {
         Box::new(crate::simulation::LawSlot::new(law)) as Box<dyn crate::simulation::PairPart>
-    })
+    }))
 }

@@ -36,37 +36,84 @@
 pub mod table_cache;
 use crate::contact::{Material, PairForce};
 use crate::control::AxisControl;
+use crate::error::Error;
 use crate::geometry::Vec3;
 use crate::neighbor::Pair;
 use crate::packing::Packing;
 use crate::simulation::{PairPart, SimOptions, Simulation};
 use crate::InvalidInput;
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Magic first line of a packing file.
 pub const PACKING_MAGIC: &str = "# pendular-packing v1";
 /// Column line of a packing file.
 pub const PACKING_COLUMNS: &str = "x_m,y_m,z_m,radius_m";
 const STATE_MAGIC: &[u8; 16] = b"PENDULAR-STATE\n\0";
-/// Version of the state file format written by this build.
-pub const STATE_VERSION: u32 = 1;
+/// Version of the state file format written by this build. Version 1 files (no
+/// checksum) are still read, and checked field by field like version 2 ones.
+pub const STATE_VERSION: u32 = 2;
+/// Bytes before the body of a version 2 state file: magic, version, body length, CRC.
+const STATE_HEADER_V2: usize = 16 + 4 + 8 + 4;
 
-fn io_err(path: &Path, e: impl std::fmt::Display) -> InvalidInput {
-    InvalidInput::new("path", format!("{}: {e}", path.display()))
+/// Prefix of the temporary files of [`write_atomic`] (`.<name>.tmp-<pid>`): what
+/// [`remove_orphan_temporaries`] looks for.
+pub const TMP_MARKER: &str = ".tmp-";
+
+const CRC32C_TABLE: [u32; 256] = {
+    let mut t = [0u32; 256];
+    let mut i = 0;
+    while i < 256 {
+        let mut c = i as u32;
+        let mut k = 0;
+        while k < 8 {
+            c = if c & 1 != 0 {
+                (c >> 1) ^ 0x82F6_3B78
+            } else {
+                c >> 1
+            };
+            k += 1;
+        }
+        t[i] = c;
+        i += 1;
+    }
+    t
+};
+
+/// CRC-32C (Castagnoli polynomial, reflected, as iSCSI and ext4 use): detects every
+/// burst of up to 32 flipped bits and all but 2^-32 of random corruptions.
+pub fn crc32c(bytes: &[u8]) -> u32 {
+    let mut c = !0u32;
+    for &b in bytes {
+        c = CRC32C_TABLE[((c ^ b as u32) & 0xFF) as usize] ^ (c >> 8);
+    }
+    !c
 }
 
-/// Write `bytes` to `path` atomically: a temporary file beside it, then a rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), InvalidInput> {
+/// Write `bytes` to `path` atomically: a temporary file beside it, then a rename. The
+/// file gets the process's usual permissions (umask).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .ok_or_else(|| io_err(path, "not a file name"))?;
+    let name = path.file_name().ok_or_else(|| {
+        Error::io(
+            path,
+            std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"),
+        )
+    })?;
+    if path.is_dir() {
+        return Err(Error::io(
+            path,
+            std::io::Error::new(
+                std::io::ErrorKind::IsADirectory,
+                "is a directory; give a file name",
+            ),
+        ));
+    }
     let tmp = dir.join(format!(
-        ".{}.tmp-{}",
+        ".{}{TMP_MARKER}{}",
         name.to_string_lossy(),
         std::process::id()
     ));
@@ -78,11 +125,41 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), InvalidInput> {
     })();
     if let Err(e) = res {
         let _ = std::fs::remove_file(&tmp);
-        return Err(io_err(path, e));
+        return Err(Error::io(path, e));
     }
     Ok(())
 }
 
+/// Remove the temporary files that interrupted atomic writes left in `dir` (not its
+/// subfolders): `.<name>.tmp-<pid>` where no process `<pid>` runs any more (on systems
+/// without `/proc`, any such file). Returns the files removed.
+pub fn remove_orphan_temporaries(dir: &Path) -> Result<Vec<PathBuf>, Error> {
+    let mut removed = Vec::new();
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(removed),
+        Err(e) => return Err(Error::io(dir, e)),
+    };
+    let have_proc = Path::new("/proc/self").exists();
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let Some(pid) = name
+            .strip_prefix('.')
+            .and_then(|n| n.rsplit_once(TMP_MARKER))
+            .and_then(|(_, pid)| pid.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        let alive =
+            pid == std::process::id() || (have_proc && Path::new(&format!("/proc/{pid}")).exists());
+        if !alive {
+            let p = entry.path();
+            std::fs::remove_file(&p).map_err(|e| Error::io(&p, e))?;
+            removed.push(p);
+        }
+    }
+    Ok(removed)
+}
 /// `v` formatted as C's `%.17g` (17 significant digits, shortest of fixed/exponent).
 pub fn fmt_g17(v: f64) -> String {
     if v == 0.0 {
@@ -144,34 +221,36 @@ pub fn packing_to_string(p: &Packing) -> String {
 }
 
 /// Save a packing to `path` (atomically).
-pub fn save_packing(p: &Packing, path: &Path) -> Result<(), InvalidInput> {
+pub fn save_packing(p: &Packing, path: &Path) -> Result<(), Error> {
     write_atomic(path, packing_to_string(p).as_bytes())
 }
 
 /// Parse the text of a packing file and validate the packing (overlap tolerance as in
-/// [`Packing::from_arrays`]). `what` names the source in error messages.
-pub fn packing_from_str(
-    text: &str,
-    what: &str,
-    overlap_tolerance: f64,
-) -> Result<Packing, InvalidInput> {
-    let bad =
-        |line: usize, msg: String| InvalidInput::new("path", format!("{what}, line {line}: {msg}"));
+/// [`Packing::from_arrays`]). `what` names the source in error messages, which give the
+/// line. A leading UTF-8 byte-order mark is skipped; `# cell` must appear once; when a
+/// `# n N` line is present (pendular writes one) the file must hold exactly `N` rows.
+pub fn packing_from_str(text: &str, what: &str, overlap_tolerance: f64) -> Result<Packing, Error> {
+    let src = PathBuf::from(what);
+    let bad = |line: usize, msg: String| Error::corrupt(&src, format!("line {line}: {msg}"));
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines = text.lines().enumerate();
     match lines.next() {
         Some((_, l)) if l.trim() == PACKING_MAGIC => {}
         Some((_, l)) => {
+            let shown: String = l.chars().take(60).collect();
             return Err(bad(
                 1,
-                format!("first line is '{l}'; expected '{PACKING_MAGIC}'"),
-            ))
+                format!("first line is '{shown}'; expected '{PACKING_MAGIC}'"),
+            ));
         }
         None => return Err(bad(1, "empty file".into())),
     }
-    let mut cell: Option<Vec3> = None;
+    let mut cell: Option<(Vec3, usize)> = None;
+    let mut count: Option<(usize, usize)> = None;
     let mut columns = false;
     let mut centers = Vec::new();
     let mut radii = Vec::new();
+    let mut row_lines = Vec::new();
     for (k, raw) in lines {
         let line = raw.trim();
         let no = k + 1;
@@ -180,26 +259,55 @@ pub fn packing_from_str(
         }
         if let Some(c) = line.strip_prefix('#') {
             let mut it = c.split_whitespace();
-            if it.next() == Some("cell") {
-                let v: Vec<f64> = it
-                    .map(|t| t.parse::<f64>())
-                    .collect::<Result<_, _>>()
-                    .map_err(|e| bad(no, format!("cell: {e}")))?;
-                if v.len() != 3 {
-                    return Err(bad(
-                        no,
-                        format!("'# cell' needs 3 lengths in m, found {}", v.len()),
-                    ));
+            match it.next() {
+                Some("cell") => {
+                    if let Some((_, first)) = cell {
+                        return Err(bad(
+                            no,
+                            format!("second '# cell' line (the first is line {first})"),
+                        ));
+                    }
+                    let v: Vec<f64> = it
+                        .map(|t| t.parse::<f64>())
+                        .collect::<Result<_, _>>()
+                        .map_err(|e| bad(no, format!("cell: {e}")))?;
+                    if v.len() != 3 {
+                        return Err(bad(
+                            no,
+                            format!("'# cell' needs 3 lengths in m, found {}", v.len()),
+                        ));
+                    }
+                    if let Some(l) = v.iter().find(|l| !(l.is_finite() && **l > 0.0)) {
+                        return Err(bad(no, format!("cell edge {l} m; valid range > 0, finite")));
+                    }
+                    cell = Some(([v[0], v[1], v[2]], no));
                 }
-                cell = Some([v[0], v[1], v[2]]);
+                Some("n") => {
+                    if let Some((_, first)) = count {
+                        return Err(bad(
+                            no,
+                            format!("second '# n' line (the first is line {first})"),
+                        ));
+                    }
+                    let v: Vec<&str> = it.collect();
+                    let n = match v.as_slice() {
+                        [t] => t
+                            .parse::<usize>()
+                            .map_err(|e| bad(no, format!("'# n {t}': {e}")))?,
+                        _ => return Err(bad(no, "'# n' needs one sphere count".into())),
+                    };
+                    count = Some((n, no));
+                }
+                _ => {}
             }
             continue;
         }
         if !columns {
             if line.replace(' ', "") != PACKING_COLUMNS {
+                let shown: String = line.chars().take(60).collect();
                 return Err(bad(
                     no,
-                    format!("expected the column line '{PACKING_COLUMNS}', found '{line}'"),
+                    format!("expected the column line '{PACKING_COLUMNS}', found '{shown}'"),
                 ));
             }
             columns = true;
@@ -207,27 +315,75 @@ pub fn packing_from_str(
         }
         let v: Vec<f64> = line
             .split(',')
-            .map(|t| t.trim().parse::<f64>())
-            .collect::<Result<_, _>>()
-            .map_err(|e| bad(no, format!("{e}")))?;
+            .map(|t| {
+                t.trim()
+                    .parse::<f64>()
+                    .map_err(|e| bad(no, format!("'{}': {e}", t.trim())))
+            })
+            .collect::<Result<_, _>>()?;
         if v.len() != 4 {
             return Err(bad(
                 no,
                 format!("expected 4 values x,y,z,radius, found {}", v.len()),
             ));
         }
+        if let Some(x) = v[..3].iter().find(|x| !x.is_finite()) {
+            return Err(bad(no, format!("centre coordinate {x} m; must be finite")));
+        }
+        if !(v[3].is_finite() && v[3] > 0.0) {
+            return Err(bad(
+                no,
+                format!("radius {} m; valid range > 0, finite", v[3]),
+            ));
+        }
         centers.push([v[0], v[1], v[2]]);
         radii.push(v[3]);
+        row_lines.push(no);
     }
-    let cell = cell
-        .ok_or_else(|| InvalidInput::new("path", format!("{what}: no '# cell Lx Ly Lz' line")))?;
-    Packing::from_arrays(centers, radii, cell, overlap_tolerance)
+    let (cell, _) = cell.ok_or_else(|| Error::corrupt(&src, "no '# cell Lx Ly Lz' line"))?;
+    if let Some((n, no)) = count {
+        if n != radii.len() {
+            return Err(bad(
+                no,
+                format!(
+                    "'# n {n}' but the file holds {} sphere rows (truncated or edited?)",
+                    radii.len()
+                ),
+            ));
+        }
+    }
+    Packing::from_arrays(centers, radii, cell, overlap_tolerance).map_err(|e| {
+        // Sphere indices in the message are rows: name their lines too.
+        let lines: Vec<String> = e
+            .message
+            .split(|c: char| !c.is_ascii_digit())
+            .filter_map(|t| t.parse::<usize>().ok())
+            .filter_map(|k| row_lines.get(k))
+            .take(2)
+            .map(|l| l.to_string())
+            .collect();
+        let at = if e.message.starts_with("spheres") && lines.len() == 2 {
+            format!(" (lines {} and {})", lines[0], lines[1])
+        } else {
+            String::new()
+        };
+        Error::corrupt(&src, format!("{}: {}{at}", e.parameter, e.message))
+    })
 }
 
 /// Load a packing file.
-pub fn load_packing(path: &Path, overlap_tolerance: f64) -> Result<Packing, InvalidInput> {
-    let text = std::fs::read_to_string(path).map_err(|e| io_err(path, e))?;
-    packing_from_str(&text, &path.display().to_string(), overlap_tolerance)
+pub fn load_packing(path: &Path, overlap_tolerance: f64) -> Result<Packing, Error> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let text = std::str::from_utf8(&bytes).map_err(|e| {
+        Error::corrupt(
+            path,
+            format!(
+                "not UTF-8 text (invalid byte at offset {})",
+                e.valid_up_to()
+            ),
+        )
+    })?;
+    packing_from_str(text, &path.display().to_string(), overlap_tolerance)
 }
 
 struct W(Vec<u8>);
@@ -264,48 +420,64 @@ struct R<'a> {
     at: usize,
 }
 impl<'a> R<'a> {
-    fn take(&mut self, n: usize) -> Result<&'a [u8], InvalidInput> {
-        if self.at + n > self.b.len() {
-            return Err(InvalidInput::new("path", "state file is truncated"));
+    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+        if self.at.saturating_add(n) > self.b.len() {
+            return Err(format!(
+                "truncated: {} bytes needed at offset {}, the body has {}",
+                n,
+                self.at,
+                self.b.len()
+            ));
         }
         let s = &self.b[self.at..self.at + n];
         self.at += n;
         Ok(s)
     }
-    fn u8(&mut self) -> Result<u8, InvalidInput> {
+    fn u8(&mut self) -> Result<u8, String> {
         Ok(self.take(1)?[0])
     }
-    fn u32(&mut self) -> Result<u32, InvalidInput> {
+    fn u32(&mut self) -> Result<u32, String> {
         Ok(u32::from_le_bytes(self.take(4)?.try_into().unwrap()))
     }
-    fn i32(&mut self) -> Result<i32, InvalidInput> {
+    fn i32(&mut self) -> Result<i32, String> {
         Ok(i32::from_le_bytes(self.take(4)?.try_into().unwrap()))
     }
-    fn u64(&mut self) -> Result<u64, InvalidInput> {
+    fn u64(&mut self) -> Result<u64, String> {
         Ok(u64::from_le_bytes(self.take(8)?.try_into().unwrap()))
     }
-    fn f(&mut self) -> Result<f64, InvalidInput> {
+    fn f(&mut self) -> Result<f64, String> {
         Ok(f64::from_le_bytes(self.take(8)?.try_into().unwrap()))
     }
-    fn count(&mut self, per_item: usize) -> Result<usize, InvalidInput> {
-        let n = self.u64()? as usize;
-        if n.saturating_mul(per_item) > self.b.len() {
-            return Err(InvalidInput::new(
-                "path",
-                "state file is corrupt (count larger than the file)",
+    /// A count whose items take at least `per_item` bytes each: refused (before any
+    /// allocation) when the rest of the file cannot hold them.
+    fn count(&mut self, what: &str, per_item: usize) -> Result<usize, String> {
+        let n = self.u64()?;
+        let left = (self.b.len() - self.at) as u64;
+        if n.saturating_mul(per_item.max(1) as u64) > left {
+            return Err(format!(
+                "{what} count {n} does not fit in the {left} bytes left"
             ));
         }
-        Ok(n)
+        Ok(n as usize)
     }
-    fn fs(&mut self, n: usize) -> Result<Vec<f64>, InvalidInput> {
+    fn fs(&mut self, n: usize) -> Result<Vec<f64>, String> {
         (0..n).map(|_| self.f()).collect()
     }
-    fn v3(&mut self) -> Result<Vec3, InvalidInput> {
+    fn v3(&mut self) -> Result<Vec3, String> {
         Ok([self.f()?, self.f()?, self.f()?])
     }
-    fn v3s(&mut self, n: usize) -> Result<Vec<Vec3>, InvalidInput> {
+    fn v3s(&mut self, n: usize) -> Result<Vec<Vec3>, String> {
         (0..n).map(|_| self.v3()).collect()
     }
+}
+
+fn all_finite(what: &str, v: impl IntoIterator<Item = f64>) -> Result<(), String> {
+    for (k, x) in v.into_iter().enumerate() {
+        if !x.is_finite() {
+            return Err(format!("{what}: value {k} is {x}; must be finite"));
+        }
+    }
+    Ok(())
 }
 
 fn write_part(w: &mut W, part: &dyn PairPart, ctx: &crate::simulation::PassContext<'_>) {
@@ -332,9 +504,19 @@ fn write_part(w: &mut W, part: &dyn PairPart, ctx: &crate::simulation::PassConte
 
 /// The whole simulation state as bytes (format in the module doc).
 pub fn state_to_bytes(sim: &Simulation) -> Vec<u8> {
+    let body = state_body(sim);
+    let mut out = Vec::with_capacity(STATE_HEADER_V2 + body.len());
+    out.extend_from_slice(STATE_MAGIC);
+    out.extend_from_slice(&STATE_VERSION.to_le_bytes());
+    out.extend_from_slice(&(body.len() as u64).to_le_bytes());
+    out.extend_from_slice(&crc32c(&body).to_le_bytes());
+    out.extend_from_slice(&body);
+    out
+}
+
+/// Everything after the header: the same bytes as the body of a version 1 file.
+fn state_body(sim: &Simulation) -> Vec<u8> {
     let mut w = W(Vec::new());
-    w.0.extend_from_slice(STATE_MAGIC);
-    w.u32(STATE_VERSION);
     let n = sim.p.radius.len();
     w.u64(n as u64);
     w.u64(sim.nl.pairs.len() as u64);
@@ -403,44 +585,119 @@ pub fn state_to_bytes(sim: &Simulation) -> Vec<u8> {
 }
 
 /// Save the whole simulation state to `path` (atomically).
-pub fn save_state(sim: &Simulation, path: &Path) -> Result<(), InvalidInput> {
+pub fn save_state(sim: &Simulation, path: &Path) -> Result<(), Error> {
     write_atomic(path, &state_to_bytes(sim))
 }
 
-/// Builds an extra pair law from its name and parameters when a state is loaded;
-/// returns `None` for names it does not know.
-pub type PartFactory<'a> = &'a dyn Fn(&str, &[f64]) -> Option<Box<dyn PairPart>>;
+/// Builds an extra pair law from its name and parameters when a state is loaded:
+/// `None` for a name it does not know, `Some(Err(_))` with the reason when it knows the
+/// name but cannot build the law from these parameters.
+pub type PartFactory<'a> =
+    &'a dyn Fn(&str, &[f64]) -> Option<Result<Box<dyn PairPart>, InvalidInput>>;
 
 /// Rebuild a simulation from state bytes. Extra pair laws (beyond the contact law) are
-/// made by `factory`; an unknown law is an error naming it.
+/// made by `factory`; an unknown law is an error naming it. `source` names the file in
+/// errors. Every field goes through the checks of the API's constructors (a state file
+/// cannot hold what the API would refuse); version 2 files are first checked whole
+/// against their CRC-32C.
 pub fn state_from_bytes(
     bytes: &[u8],
+    source: &Path,
     factory: PartFactory<'_>,
     threads: Option<usize>,
-) -> Result<Simulation, InvalidInput> {
-    let mut r = R { b: bytes, at: 0 };
-    if r.take(16)? != STATE_MAGIC {
-        return Err(InvalidInput::new(
-            "path",
-            "not a pendular state file (bad magic)",
-        ));
+) -> Result<Simulation, Error> {
+    let corrupt = |what: String| Error::corrupt(source, what);
+    if bytes.len() < 20 || &bytes[..16] != STATE_MAGIC {
+        return Err(corrupt("not a pendular state file (bad magic)".into()));
     }
-    let version = r.u32()?;
-    if version != STATE_VERSION {
-        return Err(InvalidInput::new(
-            "path",
-            format!("state file version {version}; this build reads version {STATE_VERSION}"),
-        ));
+    let version = u32::from_le_bytes(bytes[16..20].try_into().unwrap());
+    let body = match version {
+        1 => &bytes[20..],
+        2 => {
+            if bytes.len() < STATE_HEADER_V2 {
+                return Err(corrupt("truncated header".into()));
+            }
+            let len = u64::from_le_bytes(bytes[20..28].try_into().unwrap());
+            let crc = u32::from_le_bytes(bytes[28..32].try_into().unwrap());
+            let body = &bytes[STATE_HEADER_V2..];
+            if len != body.len() as u64 {
+                return Err(corrupt(format!(
+                    "the header gives a body of {len} bytes, the file has {} (truncated or extended)",
+                    body.len()
+                )));
+            }
+            let actual = crc32c(body);
+            if actual != crc {
+                return Err(corrupt(format!(
+                    "checksum mismatch (CRC-32C {actual:08x}, header {crc:08x}): the file was altered"
+                )));
+            }
+            body
+        }
+        v => {
+            return Err(corrupt(format!(
+                "state file version {v}; this build reads versions 1 and {STATE_VERSION}"
+            )))
+        }
+    };
+    let mut r = R { b: body, at: 0 };
+    let sim = read_body(&mut r, factory, threads).map_err(|e| match e {
+        BodyError::Corrupt(what) => corrupt(what),
+        BodyError::Other(e) => e,
+    })?;
+    if r.at != body.len() {
+        return Err(corrupt(format!(
+            "{} trailing bytes after the end marker",
+            body.len() - r.at
+        )));
     }
-    let n = r.count(8)?;
-    let np = r.count(8)?;
-    let nparts = r.count(8)?;
+    Ok(sim)
+}
+
+enum BodyError {
+    Corrupt(String),
+    Other(Error),
+}
+
+impl From<String> for BodyError {
+    fn from(s: String) -> Self {
+        Self::Corrupt(s)
+    }
+}
+
+/// A field refused by a constructor's check: the file is corrupt.
+fn field<T>(what: &str, r: Result<T, InvalidInput>) -> Result<T, String> {
+    r.map_err(|e| format!("{what}: {e}"))
+}
+
+fn read_body(
+    r: &mut R<'_>,
+    factory: PartFactory<'_>,
+    threads: Option<usize>,
+) -> Result<Simulation, BodyError> {
+    // Smallest bytes per particle and per pair (for the count checks).
+    let n = r.count("particle", 4 + 8 * 3 + 8 * 3 * 6)?;
+    let np = r.count("pair", 20)?;
+    let nparts = r.count("pair law", 4 + 8 + 8 + 8 * 12)?;
+    if n == 0 {
+        return Err("0 particles".to_string().into());
+    }
+    if n > u32::MAX as usize {
+        return Err(format!("{n} particles, beyond the u32 index range").into());
+    }
     let cell = r.v3()?;
     let (kn_over_d, kt_over_kn, friction_deg, density) = (r.f()?, r.f()?, r.f()?, r.f()?);
-    let material = Material::new(kn_over_d, kt_over_kn, friction_deg, density)?;
+    let material = field(
+        "material",
+        Material::new(kn_over_d, kt_over_kn, friction_deg, density),
+    )?;
     let damping = r.f()?;
     let dt_safety = r.f()?;
-    let has_dt = r.u8()? != 0;
+    let has_dt = match r.u8()? {
+        0 => false,
+        1 => true,
+        k => return Err(format!("imposed-dt flag is {k}; must be 0 or 1").into()),
+    };
     let dt_v = r.f()?;
     let density_scaling = r.f()?;
     let skin = r.f()?;
@@ -456,29 +713,43 @@ pub fn state_from_bytes(
         search_fraction,
         threads,
     };
+    field("options", opts.check())?;
     let dt = r.f()?;
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(format!("time step {dt} s; valid range > 0, finite").into());
+    }
     let step = r.u64()?;
     let time = r.f()?;
+    if !(time.is_finite() && time >= 0.0) {
+        return Err(format!("time {time} s; valid range >= 0, finite").into());
+    }
     let mut axes = [AxisControl::StrainRate(0.0); 3];
-    for a in axes.iter_mut() {
+    for (k, a) in axes.iter_mut().enumerate() {
         let kind = r.u8()?;
         let v = r.f()?;
         *a = match kind {
             0 => AxisControl::StrainRate(v),
             1 => AxisControl::Stress(v),
-            k => {
-                return Err(InvalidInput::new(
-                    "path",
-                    format!("state file: unknown axis control kind {k}"),
-                ))
-            }
+            k => return Err(format!("unknown axis control kind {k}").into()),
         };
+        field("control", crate::control::CellController::check(k, *a))?;
     }
     let max_rate = r.f()?;
     let relax = r.f()?;
     let rates = r.v3()?;
     let integral = r.v3()?;
+    all_finite("strain rates", rates)?;
+    all_finite("servo integral", integral)?;
     let ids: Vec<u32> = (0..n).map(|_| r.u32()).collect::<Result<_, _>>()?;
+    let mut seen = vec![false; n];
+    for &id in &ids {
+        match seen.get_mut(id as usize) {
+            Some(s) if !*s => *s = true,
+            Some(_) => return Err(format!("particle id {id} appears twice").into()),
+            None => return Err(format!("particle id {id} beyond the {n} particles").into()),
+        }
+    }
+    drop(seen);
     let radius = r.fs(n)?;
     let mass = r.fs(n)?;
     let inertia = r.fs(n)?;
@@ -487,31 +758,54 @@ pub fn state_from_bytes(
     let angvel = r.v3s(n)?;
     let force = r.v3s(n)?;
     let torque = r.v3s(n)?;
+    for (what, v) in [
+        ("positions", &pos),
+        ("velocities", &vel),
+        ("angular velocities", &angvel),
+        ("forces", &force),
+        ("torques", &torque),
+    ] {
+        all_finite(what, v.iter().flatten().copied())?;
+    }
     let nl_skin = r.f()?;
     let max_cutoff = r.f()?;
     let builds = r.u64()?;
     let ref_lengths = r.v3()?;
+    if nl_skin.to_bits() != skin.to_bits() {
+        return Err(
+            format!("neighbour skin {nl_skin} m differs from the option's {skin} m").into(),
+        );
+    }
+    if !(max_cutoff.is_finite() && max_cutoff > 0.0) {
+        return Err(format!("neighbour cutoff {max_cutoff} m; valid range > 0, finite").into());
+    }
     let ref_positions = r.v3s(n)?;
-    let mut pairs = Vec::with_capacity(np);
-    for _ in 0..np {
+    all_finite(
+        "neighbour reference positions",
+        ref_positions.iter().flatten().copied(),
+    )?;
+    let mut pairs: Vec<Pair> = Vec::with_capacity(np);
+    for k in 0..np {
         let i = r.u32()?;
         let j = r.u32()?;
         let shift = [r.i32()?, r.i32()?, r.i32()?];
-        if i as usize >= n || j as usize >= n {
-            return Err(InvalidInput::new(
-                "path",
-                "state file is corrupt (pair index out of range)",
-            ));
+        if i as usize >= n || j as usize >= n || i >= j {
+            return Err(format!("pair {k} is ({i}, {j}); needs i < j < {n}").into());
         }
-        if shift.iter().any(|s| i8::try_from(*s).is_err()) {
-            return Err(InvalidInput::new(
-                "path",
-                "state file is corrupt (pair image shift beyond +-127 cell edges)",
-            ));
+        let Some(p) = Pair::try_new(i, j, shift) else {
+            return Err(format!("pair {k} image shift {shift:?} beyond +-127 cell edges").into());
+        };
+        if let Some(prev) = pairs.last() {
+            if *prev >= p {
+                return Err(
+                    format!("pair {k} ({i}, {j}, {shift:?}) is out of order or repeated").into(),
+                );
+            }
         }
-        pairs.push(Pair::new(i, j, shift));
+        pairs.push(p);
     }
-    // Build a simulation shell from the stored packing, then overwrite its state.
+    // Build a simulation shell from the stored packing (the API's validation of radii,
+    // cell and positions), then overwrite its state.
     let centers: Vec<Vec3> = (0..n)
         .map(|k| std::array::from_fn(|a| pos[k][a].rem_euclid(1.0) * cell[a]))
         .collect();
@@ -520,7 +814,21 @@ pub fn state_from_bytes(
         radii: radius.clone(),
         cell,
     };
-    let mut sim = Simulation::new(&pk, material, opts)?;
+    let mut sim = Simulation::new(&pk, material, opts).map_err(|e| format!("particles: {e}"))?;
+    // Masses and inertias follow from radius and density (as `Simulation::new` computes
+    // them): anything else was edited.
+    let rho = material.density * opts.density_scaling;
+    for k in 0..n {
+        let r = radius[k];
+        let m = rho * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+        if m.to_bits() != mass[k].to_bits() || (0.4 * m * r * r).to_bits() != inertia[k].to_bits() {
+            return Err(format!(
+                "particle {k}: mass {} kg / inertia {} kg m^2 do not follow from its radius {r} m and the density",
+                mass[k], inertia[k]
+            )
+            .into());
+        }
+    }
     sim.p.ids = ids;
     sim.p.radius = radius;
     sim.p.mass = mass;
@@ -533,28 +841,42 @@ pub fn state_from_bytes(
     sim.dt = dt;
     sim.step = step;
     sim.time = time;
-    sim.cell.lengths = cell;
     sim.control.axes = axes;
-    sim.control.max_strain_rate = max_rate;
-    sim.control.relaxation_steps = relax;
+    field("max_strain_rate", sim.set_max_strain_rate(max_rate))?;
+    field("relaxation_steps", sim.set_relaxation_steps(relax))?;
     sim.control.rates = rates;
     sim.control.integral = integral;
     sim.nl.skin = nl_skin;
     // Installed as at its build (reference positions and edges), so the slab schedule,
     // hence the order of every force sum, is the one the saved run had.
-    let ref_cell = crate::geometry::PeriodicCell::new(ref_lengths)?;
+    let ref_cell = field(
+        "reference cell",
+        crate::geometry::PeriodicCell::new(ref_lengths),
+    )?;
     sim.nl
         .install(pairs, n, &ref_positions, &ref_cell, max_cutoff);
     sim.nl.builds = builds;
     sim.extras.clear();
     for k in 0..nparts {
         let len = r.u32()? as usize;
+        if len > 256 {
+            return Err(format!("law {k}: name of {len} bytes").into());
+        }
         let name = String::from_utf8(r.take(len)?.to_vec())
-            .map_err(|_| InvalidInput::new("path", "state file: bad law name"))?;
-        let npar = r.count(8)?;
+            .map_err(|_| format!("law {k}: name is not UTF-8"))?;
+        let npar = r.count("law parameter", 8)?;
         let params = r.fs(npar)?;
-        let hlen = r.count(1)?;
-        let hist = r.fs(np * hlen)?;
+        all_finite(&format!("law '{name}' parameters"), params.iter().copied())?;
+        let hlen = r.count("history value", 0)?;
+        if hlen > 64 {
+            return Err(format!("law '{name}': {hlen} values per history").into());
+        }
+        let nh = np
+            .checked_mul(hlen)
+            .filter(|&m| m.saturating_mul(8) <= r.b.len() - r.at)
+            .ok_or_else(|| format!("law '{name}': histories do not fit in the file"))?;
+        let hist = r.fs(nh)?;
+        all_finite(&format!("law '{name}' histories"), hist.iter().copied())?;
         let mut forces = Vec::with_capacity(np);
         for _ in 0..np {
             let force = r.v3()?;
@@ -575,39 +897,67 @@ pub fn state_from_bytes(
             *row = r.v3()?;
         }
         let stiff = r.v3()?;
+        all_finite(
+            &format!("law '{name}' stress"),
+            stress.iter().flatten().copied(),
+        )?;
+        all_finite(&format!("law '{name}' stiffness"), stiff)?;
         if k == 0 {
             if name != "contact" || params.len() != 3 {
-                return Err(InvalidInput::new(
-                    "path",
-                    format!("state file: first law is '{name}', expected 'contact'"),
-                ));
+                return Err(format!(
+                    "first law is '{name}' with {} parameters, expected 'contact' with 3",
+                    params.len()
+                )
+                .into());
             }
-            sim.contact.law.kn_over_d = params[0];
-            sim.contact.law.kt_over_kn = params[1];
+            if params[0].to_bits() != material.kn_over_d.to_bits()
+                || params[1].to_bits() != material.kt_over_kn.to_bits()
+            {
+                return Err(format!(
+                    "contact law stiffness ({}, {}) differs from the material's ({}, {})",
+                    params[0], params[1], material.kn_over_d, material.kt_over_kn
+                )
+                .into());
+            }
+            let phi = params[2].atan().to_degrees();
+            field(
+                "contact friction",
+                crate::contact::check_friction("friction_deg", phi),
+            )?;
             sim.contact.law.tan_phi = params[2];
-            sim.contact.restore(&hist, forces, stress, stiff)?;
+            field(
+                "contact law",
+                sim.contact.restore(&hist, forces, stress, stiff),
+            )?;
         } else {
-            let mut part = factory(&name, &params).ok_or_else(|| {
-                InvalidInput::new("path", format!("state file has pair law '{name}', which this loader cannot build; pass a factory that knows it"))
-            })?;
+            let mut part = match factory(&name, &params) {
+                None => {
+                    return Err(BodyError::Other(Error::Invalid(InvalidInput::new(
+                        "factory",
+                        format!("the state file has pair law '{name}', which this loader does not know; load it with a factory that builds '{name}' (pendular.Simulation.load knows the laws of the pendular package)"),
+                    ))))
+                }
+                Some(Err(e)) => {
+                    return Err(format!("pair law '{name}' cannot be rebuilt from its parameters {params:?}: {e}").into())
+                }
+                Some(Ok(p)) => p,
+            };
             if part.history_len() != hlen {
-                return Err(InvalidInput::new(
-                    "path",
-                    format!(
-                        "state file: law '{name}' has {hlen} values per history, this build {}",
-                        part.history_len()
-                    ),
-                ));
+                return Err(format!(
+                    "law '{name}' has {hlen} values per history, this build {}",
+                    part.history_len()
+                )
+                .into());
             }
-            part.restore(&hist, forces, stress, stiff)?;
+            field(
+                &format!("law '{name}'"),
+                part.restore(&hist, forces, stress, stiff),
+            )?;
             sim.extras.push(part);
         }
     }
     if r.take(4)? != b"END\n" {
-        return Err(InvalidInput::new(
-            "path",
-            "state file is corrupt (no end marker)",
-        ));
+        return Err("no end marker".to_string().into());
     }
     Ok(sim)
 }
@@ -617,23 +967,26 @@ pub fn load_state(
     path: &Path,
     factory: PartFactory<'_>,
     threads: Option<usize>,
-) -> Result<Simulation, InvalidInput> {
-    let bytes = std::fs::read(path).map_err(|e| io_err(path, e))?;
-    state_from_bytes(&bytes, factory, threads)
+) -> Result<Simulation, Error> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    state_from_bytes(&bytes, path, factory, threads)
 }
 
 /// A factory that knows no extra law (dry simulations).
-pub fn no_extra_laws(_name: &str, _params: &[f64]) -> Option<Box<dyn PairPart>> {
+pub fn no_extra_laws(
+    _name: &str,
+    _params: &[f64],
+) -> Option<Result<Box<dyn PairPart>, InvalidInput>> {
     None
 }
 
 impl Simulation {
     /// Save the whole state (atomically); see [`crate::io`] for the format.
-    pub fn save(&self, path: &Path) -> Result<(), InvalidInput> {
+    pub fn save(&self, path: &Path) -> Result<(), Error> {
         save_state(self, path)
     }
     /// Load a dry state (contact law only); use [`load_state`] with a factory for more laws.
-    pub fn load(path: &Path) -> Result<Self, InvalidInput> {
+    pub fn load(path: &Path) -> Result<Self, Error> {
         load_state(path, &no_extra_laws, None)
     }
 }
@@ -673,7 +1026,7 @@ mod tests {
         let no_cell = text.replace("# cell", "# size");
         assert!(packing_from_str(&no_cell, "mem", 0.02)
             .unwrap_err()
-            .message
+            .to_string()
             .contains("cell"));
     }
 }

@@ -8,17 +8,20 @@
 //!
 //! Layout: magic `PNDLTBL\0`, format version (u32), then the spec (theta, ratio lo/hi,
 //! suction lo/hi as f64; nodes as 3 u64; target error f64; check points u64; seed u64),
-//! the error report (NQ + 1 f64, points u64), the two arrays (u64 length + f64 values).
+//! the error report (NQ + 1 f64, points u64), the two arrays (u64 length + f64 values),
+//! and last the CRC-32C of everything before it (u32). A file that fails any check
+//! (checksum, length, trailing bytes, values the table constructor refuses) is not
+//! trusted: the table is rebuilt and the file replaced.
 
 use crate::capillary::laplace_young::LaplaceYoung;
 use crate::capillary::table::{BridgeTable, ErrorReport, TableSpec, NQ};
 use crate::InvalidInput;
-use std::io::{Read, Write};
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8; 8] = b"PNDLTBL\0";
 /// Bumped whenever the file layout or the meaning of the stored values changes.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 fn io_err(path: &Path, e: std::io::Error) -> InvalidInput {
     InvalidInput::new(
@@ -106,15 +109,13 @@ pub fn save(path: &Path, requested: &TableSpec, table: &BridgeTable) -> Result<(
     b.extend_from_slice(&(e.points as u64).to_le_bytes());
     put_f64s(&mut b, &table.rupture);
     put_f64s(&mut b, &table.data);
+    let crc = super::crc32c(&b);
+    b.extend_from_slice(&crc.to_le_bytes());
     if let Some(parent) = path.parent() {
         std::fs::create_dir_all(parent).map_err(|e| io_err(parent, e))?;
     }
-    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
-    let mut f = std::fs::File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
-    f.write_all(&b)
-        .and_then(|_| f.sync_all())
-        .map_err(|e| io_err(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
+    super::write_atomic(path, &b)
+        .map_err(|e| InvalidInput::new("cache_dir", format!("cannot write the table cache: {e}")))
 }
 
 struct Reader<'a>(&'a [u8]);
@@ -157,8 +158,8 @@ impl Reader<'_> {
     }
 }
 
-/// Read a cached table; `Ok(None)` when the file is absent, of another version, or was
-/// built from a different requested spec.
+/// Read a cached table; `Ok(None)` when the file is absent, of another version, built
+/// from a different requested spec, or corrupt (the caller then rebuilds it).
 pub fn load(path: &Path, requested: &TableSpec) -> Result<Option<BridgeTable>, InvalidInput> {
     let mut buf = Vec::new();
     match std::fs::File::open(path) {
@@ -166,7 +167,14 @@ pub fn load(path: &Path, requested: &TableSpec) -> Result<Option<BridgeTable>, I
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
         Err(e) => return Err(io_err(path, e)),
     };
-    let mut r = Reader(&buf);
+    if buf.len() < 4 {
+        return Ok(None);
+    }
+    let (content, crc) = buf.split_at(buf.len() - 4);
+    if super::crc32c(content).to_le_bytes() != crc {
+        return Ok(None);
+    }
+    let mut r = Reader(content);
     let parsed = (|| {
         if r.take(8)? != MAGIC || u32::from_le_bytes(r.take(4)?.try_into().ok()?) != FORMAT_VERSION
         {
@@ -182,6 +190,9 @@ pub fn load(path: &Path, requested: &TableSpec) -> Result<Option<BridgeTable>, I
         let points = r.u64()? as usize;
         let rupture = r.f64s()?;
         let data = r.f64s()?;
+        if !r.0.is_empty() {
+            return None;
+        }
         Some((
             req,
             spec,
@@ -200,7 +211,7 @@ pub fn load(path: &Path, requested: &TableSpec) -> Result<Option<BridgeTable>, I
     if spec_bytes(&req) != spec_bytes(requested) {
         return Ok(None);
     }
-    BridgeTable::from_parts(spec, err, rupture, data).map(Some)
+    Ok(BridgeTable::from_parts(spec, err, rupture, data).ok())
 }
 
 /// Load the table for `spec` from `dir` (default: [`default_cache_dir`]) or build it and

@@ -127,7 +127,7 @@ impl SlabSchedule {
     ) -> Self {
         let n = reduced.len();
         let single = Self::single(n, pairs.len());
-        let Some(dims) = sort_dims(lengths, max_cutoff) else {
+        let Some(dims) = sort_dims(lengths, max_cutoff, n) else {
             return single;
         };
         let ns = dims[2];
@@ -170,27 +170,43 @@ impl SlabSchedule {
     }
 }
 
-/// Cells per axis for a grid of cells at least `size` [m] wide, or `None` when some axis
-/// would have fewer than 3 cells (then the search is all-pairs).
-pub fn grid_dims(lengths: Vec3, size: f64) -> Option<[usize; 3]> {
-    let mut n = [0usize; 3];
-    for k in 0..3 {
-        let c = (lengths[k] / size).floor();
-        // NaN (size 0 or non-finite) also falls back to the all-pairs search.
-        if c.is_nan() || c < 3.0 {
-            return None;
+/// Most grid cells per particle: a grid never needs more than a few cells per particle,
+/// and the cap keeps the cell arrays O(N) however large or loose the box (a 2-sphere
+/// packing in a 1 m box would otherwise ask for 1024^3 cells).
+pub const MAX_CELLS_PER_PARTICLE: usize = 16;
+
+/// Cells per axis of a grid of cells at least `size` [m] wide with at most
+/// `27 + MAX_CELLS_PER_PARTICLE n` cells in all (cells are widened to stay under it; wider
+/// cells are still correct, only slower), or `None` when some axis would have fewer
+/// than 3 cells (then the search is all-pairs).
+pub fn grid_dims(lengths: Vec3, size: f64, n: usize) -> Option<[usize; 3]> {
+    let cap = (27 + MAX_CELLS_PER_PARTICLE.saturating_mul(n)) as f64;
+    let mut size = size;
+    let mut c = [0.0f64; 3];
+    for _ in 0..8 {
+        for k in 0..3 {
+            let ck = (lengths[k] / size).floor();
+            // NaN (size 0 or non-finite) also falls back to the all-pairs search.
+            if ck.is_nan() || ck < 3.0 {
+                return None;
+            }
+            c[k] = ck.min(1024.0);
         }
-        n[k] = c.min(1024.0) as usize;
+        let total = c[0] * c[1] * c[2];
+        if total <= cap {
+            return Some(c.map(|x| x as usize));
+        }
+        size *= (total / cap).cbrt() * (1.0 + 1e-9);
     }
-    Some(n)
+    None
 }
 
 /// The grid of the spatial sort at rebuilds: [`grid_dims`] with the z-layers merged to a
 /// multiple of 6 (when there are at least 6), so the layers are also the slabs of the
 /// coloured force pass ([`SlabSchedule`]): a multiple of 3 for the colouring, and an
 /// even count per colour, which two workers share evenly.
-pub fn sort_dims(lengths: Vec3, size: f64) -> Option<[usize; 3]> {
-    let mut d = grid_dims(lengths, size)?;
+pub fn sort_dims(lengths: Vec3, size: f64, n: usize) -> Option<[usize; 3]> {
+    let mut d = grid_dims(lengths, size, n)?;
     if d[2] >= 6 {
         d[2] = 6 * (d[2] / 6);
     }
@@ -255,7 +271,7 @@ pub fn build_pairs(
         c * c
     };
     const CHUNK: usize = 256;
-    let chunks: Vec<Vec<Pair>> = match grid_dims(l, max_cutoff) {
+    let chunks: Vec<Vec<Pair>> = match grid_dims(l, max_cutoff, n) {
         Some(dims) => {
             let total = dims[0] * dims[1] * dims[2];
             let mut start = vec![0u32; total + 1];
@@ -506,7 +522,7 @@ mod tests {
         let skin = 0.03e-3;
         let range = |r1: f64, r2: f64| 0.25 * (r1 + r2);
         let (pairs, _) = build_pairs(&reduced, &pk.radii, &cell, &range, skin);
-        assert!(grid_dims(cell.lengths, 0.3e-3 * 1.25 + skin).is_some());
+        assert!(grid_dims(cell.lengths, 0.3e-3 * 1.25 + skin, 1000).is_some());
         let mut expect = Vec::new();
         for i in 0..reduced.len() {
             for j in i + 1..reduced.len() {
@@ -525,7 +541,7 @@ mod tests {
         let c2 = PeriodicCell::new(small.cell).unwrap();
         let r2: Vec<Vec3> = small.centers.iter().map(|x| c2.to_reduced(*x)).collect();
         let (p2, mc) = build_pairs(&r2, &small.radii, &c2, &|_, _| 0.0, 0.15e-3);
-        assert!(grid_dims(c2.lengths, mc).is_none() && mc < 0.5 * c2.lengths[0]);
+        assert!(grid_dims(c2.lengths, mc, 1000).is_none() && mc < 0.5 * c2.lengths[0]);
         assert_eq!(p2, brute(&r2, &small.radii, &c2, 0.15e-3));
     }
 }

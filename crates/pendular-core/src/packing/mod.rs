@@ -156,7 +156,7 @@ impl Packing {
     pub fn worst_overlap(&self) -> Option<(usize, usize, f64)> {
         let cell = PeriodicCell { lengths: self.cell };
         let r_max = self.radii.iter().cloned().fold(0.0, f64::max);
-        let grid = Grid::new(self.cell, 2.0 * r_max);
+        let grid = Grid::new(self.cell, 2.0 * r_max, self.len());
         let mut bins: Vec<Vec<usize>> = vec![Vec::new(); grid.total()];
         let reduced: Vec<Vec3> = self.centers.iter().map(|x| cell.to_reduced(*x)).collect();
         for (k, s) in reduced.iter().enumerate() {
@@ -236,7 +236,7 @@ impl Packing {
         let l = (vs / solid_fraction).cbrt().max(2.0 * d_max * 1.0001);
         let cell = [l; 3];
         let pc = PeriodicCell { lengths: cell };
-        let grid = Grid::new(cell, d_max);
+        let grid = Grid::new(cell, d_max, n);
         let mut bins: Vec<Vec<usize>> = vec![Vec::new(); grid.total()];
         let mut reduced: Vec<Vec3> = Vec::with_capacity(n);
         const MAX_TRIES: usize = 100_000;
@@ -281,10 +281,21 @@ pub(crate) struct Grid {
 }
 
 impl Grid {
-    pub fn new(cell: Vec3, min_size: f64) -> Self {
+    /// At most `27 + MAX_CELLS_PER_PARTICLE items` cells (wider cells when the box is
+    /// large or loose), so the bins stay O(N).
+    pub fn new(cell: Vec3, min_size: f64, items: usize) -> Self {
+        let cap = (27 + crate::neighbor::MAX_CELLS_PER_PARTICLE.saturating_mul(items)) as f64;
+        let mut size = min_size;
         let mut n = [1usize; 3];
-        for k in 0..3 {
-            n[k] = ((cell[k] / min_size).floor() as usize).clamp(1, 1024);
+        for _ in 0..8 {
+            for k in 0..3 {
+                n[k] = ((cell[k] / size).floor() as usize).clamp(1, 1024);
+            }
+            let total = (n[0] * n[1] * n[2]) as f64;
+            if total <= cap {
+                break;
+            }
+            size *= (total / cap).cbrt() * (1.0 + 1e-9);
         }
         Self { n }
     }

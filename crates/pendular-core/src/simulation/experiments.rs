@@ -4,7 +4,7 @@ use super::{quasi_static_strain_rate, Simulation};
 use crate::analysis::stress::mean_stress;
 use crate::control::AxisControl;
 use crate::geometry::{Mat3, Vec3};
-use crate::InvalidInput;
+use crate::{Error, InvalidInput};
 
 /// Progress handed to a callback during an experiment.
 #[derive(Debug, Clone, Copy)]
@@ -96,10 +96,41 @@ pub struct IsotropicReport {
     pub unbalanced: f64,
     /// Friction angle at the end of compaction [deg].
     pub compaction_friction_deg: f64,
-    /// Whether equilibrium was reached within `max_steps`.
+    /// Whether equilibrium was reached within `max_steps`, at the target void ratio
+    /// when one was given.
     pub converged: bool,
     /// Whether the callback stopped it.
     pub interrupted: bool,
+    /// Why it stopped.
+    pub stop: IsotropicStop,
+}
+
+/// Why [`Simulation::compress_isotropic`] stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum IsotropicStop {
+    /// Static equilibrium at the target (void ratio at or below the target, if any).
+    Converged,
+    /// `max_steps` steps were taken first.
+    MaxSteps,
+    /// The target void ratio is out of reach: the packing stayed looser than it even
+    /// with friction lowered to zero (the report's void ratio is the densest reached).
+    VoidRatioUnreachable,
+    /// The callback asked to stop.
+    Interrupted,
+}
+
+impl IsotropicStop {
+    /// A short explanation for users.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::Converged => "static equilibrium at the target",
+            Self::MaxSteps => "max_steps reached before equilibrium",
+            Self::VoidRatioUnreachable => {
+                "the target void ratio is out of reach: the packing stays looser even frictionless (the void ratio reached is reported)"
+            }
+            Self::Interrupted => "interrupted by the callback",
+        }
+    }
 }
 
 /// Options of [`Simulation::triaxial`].
@@ -196,19 +227,21 @@ impl Simulation {
         &mut self,
         opts: &IsotropicOptions,
         mut callback: Option<Callback<'_>>,
-    ) -> Result<IsotropicReport, InvalidInput> {
+    ) -> Result<IsotropicReport, Error> {
         if !(opts.stress.is_finite() && opts.stress > 0.0) {
             return Err(InvalidInput::new(
                 "stress",
                 format!("is {} Pa; valid range > 0, finite", opts.stress),
-            ));
+            )
+            .into());
         }
         if let Some(e) = opts.void_ratio {
             if !(e.is_finite() && e > 0.0) {
                 return Err(InvalidInput::new(
                     "void_ratio",
                     format!("is {e}; valid range > 0, finite"),
-                ));
+                )
+                .into());
             }
         }
         if let Some(f) = opts.compaction_friction_deg {
@@ -222,14 +255,13 @@ impl Simulation {
             ("inertial_number", opts.inertial_number, 0.0, 1.0),
         ] {
             if !(v.is_finite() && v > lo && v < hi) {
-                return Err(InvalidInput::new(
-                    name,
-                    format!("is {v}; valid range ({lo}, {hi})"),
-                ));
+                return Err(
+                    InvalidInput::new(name, format!("is {v}; valid range ({lo}, {hi})")).into(),
+                );
             }
         }
         if opts.check_every == 0 {
-            return Err(InvalidInput::new("check_every", "is 0; valid range >= 1"));
+            return Err(InvalidInput::new("check_every", "is 0; valid range >= 1").into());
         }
         let working = self.friction_deg();
         let start = self.step;
@@ -248,6 +280,9 @@ impl Simulation {
         let lower = opts.void_ratio.is_some() && opts.compaction_friction_deg.is_none();
         let mut interrupted = false;
         let mut converged = false;
+        let mut unreachable = false;
+        // Never more than `max_steps` steps in all.
+        let chunk = |s: &Simulation| opts.check_every.min(opts.max_steps - (s.step - start));
         let equilibrated = |s: &Simulation| {
             s.unbalanced_force() < opts.unbalanced_tol
                 && s.stress_error(opts.stress) < opts.stress_tol
@@ -264,7 +299,7 @@ impl Simulation {
         let mut refinements = 0;
         // Compaction.
         while self.step - start < opts.max_steps {
-            self.run(opts.check_every)?;
+            self.run(chunk(self))?;
             if let Some(cb) = callback.as_mut() {
                 if !cb(&self.progress("compaction", -1.0)) {
                     interrupted = true;
@@ -291,7 +326,9 @@ impl Simulation {
                 // so each decrease acts on a jammed state.
                 if settled(self) {
                     if friction < 1e-3 {
-                        break; // target unreachable even frictionless: keep the densest state
+                        // Unreachable even frictionless: keep the densest state.
+                        unreachable = true;
+                        break;
                     }
                     // Smaller decrements close to the target limit the undershoot.
                     let close = self.void_ratio() - opts.void_ratio.unwrap_or(0.0) < 0.02;
@@ -316,10 +353,10 @@ impl Simulation {
         if !interrupted {
             while self.step - start < opts.max_steps {
                 if equilibrated(self) {
-                    converged = true;
+                    converged = !unreachable;
                     break;
                 }
-                self.run(opts.check_every)?;
+                self.run(chunk(self))?;
                 if let Some(cb) = callback.as_mut() {
                     if !cb(&self.progress("equilibrium", -1.0)) {
                         interrupted = true;
@@ -337,6 +374,15 @@ impl Simulation {
             compaction_friction_deg: friction,
             converged,
             interrupted,
+            stop: if interrupted {
+                IsotropicStop::Interrupted
+            } else if unreachable {
+                IsotropicStop::VoidRatioUnreachable
+            } else if converged {
+                IsotropicStop::Converged
+            } else {
+                IsotropicStop::MaxSteps
+            },
         })
     }
 
@@ -367,18 +413,20 @@ impl Simulation {
         &mut self,
         opts: &TriaxialOptions,
         mut callback: Option<Callback<'_>>,
-    ) -> Result<TimeSeries, InvalidInput> {
+    ) -> Result<TimeSeries, Error> {
         if !(opts.axial_strain.is_finite() && opts.axial_strain > 0.0 && opts.axial_strain <= 0.9) {
             return Err(InvalidInput::new(
                 "axial_strain",
                 format!("is {}; valid range (0, 0.9]", opts.axial_strain),
-            ));
+            )
+            .into());
         }
         if !(opts.lateral_stress.is_finite() && opts.lateral_stress > 0.0) {
             return Err(InvalidInput::new(
                 "lateral_stress",
                 format!("is {} Pa; valid range > 0, finite", opts.lateral_stress),
-            ));
+            )
+            .into());
         }
         if !(opts.inertial_number.is_finite()
             && opts.inertial_number > 0.0
@@ -387,14 +435,16 @@ impl Simulation {
             return Err(InvalidInput::new(
                 "inertial_number",
                 format!("is {}; valid range (0, 1)", opts.inertial_number),
-            ));
+            )
+            .into());
         }
         let rate = match opts.strain_rate {
             Some(r) if !(r.is_finite() && r > 0.0) => {
                 return Err(InvalidInput::new(
                     "strain_rate",
                     format!("is {r} 1/s; valid range > 0, finite"),
-                ))
+                )
+                .into())
             }
             Some(r) => r,
             None => quasi_static_strain_rate(
@@ -405,7 +455,7 @@ impl Simulation {
             ),
         };
         if opts.record_every == Some(0) {
-            return Err(InvalidInput::new("record_every", "is 0; valid range >= 1"));
+            return Err(InvalidInput::new("record_every", "is 0; valid range >= 1").into());
         }
         let total_steps = ((-(1.0 - opts.axial_strain).ln() / rate) / self.dt).ceil() as u64;
         let every = opts.record_every.unwrap_or((total_steps / 200).max(1));

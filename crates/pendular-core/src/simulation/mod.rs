@@ -29,7 +29,7 @@ use crate::geometry::{add_outer, dot, mat_add, Mat3, PeriodicCell, Shift, Vec3, 
 use crate::integrate;
 use crate::neighbor::{self, NeighborList, Pair};
 use crate::packing::Packing;
-use crate::InvalidInput;
+use crate::{Error, InvalidInput, NumericalTrouble};
 use rayon::prelude::*;
 use std::sync::Arc;
 use std::time::Instant;
@@ -155,6 +155,63 @@ impl SimOptions {
     }
 }
 
+/// Limits beyond which [`Simulation::run`] stops with a [`NumericalTrouble`] instead of
+/// integrating an exploding sample. Checked every `check_every` steps (read-only: the
+/// checks never change the trajectory). The defaults are far from quasi-static states
+/// (per-step displacements there are below 1e-4 of a radius, overlaps about 1e-3 of
+/// `R1 + R2` at 10 kPa) and are crossed within a few steps once the time step is a few
+/// times the critical one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StabilityLimits {
+    /// Largest displacement of a particle in one step relative to the affine motion,
+    /// `|v| dt / R`, as a fraction of its radius [-] (default 0.05).
+    pub max_step_displacement: f64,
+    /// Largest overlap of a pair, `(R1 + R2 - |l|) / (R1 + R2)` [-] (default 0.25: the
+    /// centres of equal spheres half a radius closer than contact).
+    pub max_overlap: f64,
+    /// Largest growth factor of the kinetic energy between two checks while no axis is
+    /// driven (every axis at a fixed zero strain rate) [-] (default 1e6).
+    pub max_kinetic_growth: f64,
+    /// Steps between checks (default 10; 0 turns the checks off).
+    pub check_every: u64,
+}
+
+impl Default for StabilityLimits {
+    fn default() -> Self {
+        Self {
+            max_step_displacement: 0.05,
+            max_overlap: 0.25,
+            max_kinetic_growth: 1e6,
+            check_every: 10,
+        }
+    }
+}
+
+impl StabilityLimits {
+    /// Check every field; errors name the field.
+    pub fn check(&self) -> Result<(), InvalidInput> {
+        let pos = |name: &str, v: f64, hi: f64| {
+            if v.is_finite() && v > 0.0 && v <= hi {
+                Ok(())
+            } else {
+                Err(InvalidInput::new(
+                    name,
+                    format!("is {v}; valid range (0, {hi}]"),
+                ))
+            }
+        };
+        pos("max_step_displacement", self.max_step_displacement, 1.0)?;
+        pos("max_overlap", self.max_overlap, 1.0)?;
+        if !(self.max_kinetic_growth.is_finite() && self.max_kinetic_growth > 1.0) {
+            return Err(InvalidInput::new(
+                "max_kinetic_growth",
+                format!("is {}; valid range > 1, finite", self.max_kinetic_growth),
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// One interaction of the pair list, for analysis (see [`Simulation::interactions`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InteractionRecord {
@@ -249,6 +306,9 @@ pub struct Simulation {
     pub(crate) time: f64,
     pool: Option<Arc<rayon::ThreadPool>>,
     timers: StageTimes,
+    stability: StabilityLimits,
+    /// Kinetic energy at the last stability check [J] (0: none yet).
+    last_kinetic: f64,
 }
 
 impl Clone for Simulation {
@@ -267,6 +327,8 @@ impl Clone for Simulation {
             time: self.time,
             pool: self.pool.clone(),
             timers: self.timers,
+            stability: self.stability,
+            last_kinetic: self.last_kinetic,
         }
     }
 }
@@ -360,7 +422,10 @@ impl Simulation {
             time: 0.0,
             pool: make_pool(opts.threads)?,
             timers: StageTimes::default(),
+            stability: StabilityLimits::default(),
+            last_kinetic: 0.0,
         };
+        sim.check_cutoff("skin")?;
         sim.in_pool(|s| {
             s.rebuild();
             s.compute_forces(&team::Team::serial());
@@ -403,6 +468,10 @@ impl Simulation {
             ));
         }
         self.extras.push(part);
+        if let Err(e) = self.check_cutoff("part") {
+            self.extras.pop();
+            return Err(e);
+        }
         self.nl.ref_positions.clear();
         self.in_pool(|s| {
             s.rebuild();
@@ -481,7 +550,7 @@ impl Simulation {
         let r_max = self.p.radius.iter().cloned().fold(0.0, f64::max);
         let max_cut = 2.0 * r_max + self.search_range(r_max, r_max) + self.nl.skin;
         // Spatial sort: particles of one grid cell become contiguous in memory.
-        let perm: Vec<u32> = match neighbor::sort_dims(self.cell.lengths, max_cut) {
+        let perm: Vec<u32> = match neighbor::sort_dims(self.cell.lengths, max_cut, n) {
             Some(dims) => neighbor::cell_order(&self.p.pos, dims),
             None => (0..n as u32).collect(),
         };
@@ -676,14 +745,15 @@ impl Simulation {
         s.iter().flatten().all(|v| v.is_finite())
     }
 
-    /// Advance `steps` time steps under the current cell control. Stops with an error
-    /// (naming `dt`) at the first step whose positions, cell or stress are not finite:
-    /// the run went unstable (time step too large for the stiffness, say); the state is
-    /// then that of the failing step.
-    pub fn run(&mut self, steps: u64) -> Result<(), InvalidInput> {
+    /// Advance `steps` time steps under the current cell control. Stops with
+    /// [`Error::Numerical`] at the first sign of instability: a position, the cell or the
+    /// stress not finite, or one of the [`StabilityLimits`] crossed (checked every
+    /// `check_every` steps and after the last step); the state is then that of the
+    /// failing step.
+    pub fn run(&mut self, steps: u64) -> Result<(), Error> {
         // A team of spinning threads for the step's parallel regions, as many as the
         // pool has (results do not depend on it); a short run is not worth starting one.
-        let ok = self.in_pool(|s| {
+        let res = self.in_pool(|s| {
             let work = steps.saturating_mul(s.len() as u64);
             let size = if work < MIN_TEAM_WORK || s.len() < MIN_TEAM_PARTICLES {
                 1
@@ -691,25 +761,164 @@ impl Simulation {
                 rayon::current_num_threads()
             };
             team::with_team(size, |team| {
-                for _ in 0..steps {
+                let every = s.stability.check_every;
+                for k in 0..steps {
                     if !s.step_once(team) {
-                        return false;
+                        return Err(s.non_finite_trouble());
+                    }
+                    if every > 0 && (s.step % every == 0 || k + 1 == steps) {
+                        s.check_stability()?;
                     }
                 }
-                true
+                Ok(())
             })
         });
-        if ok {
-            Ok(())
-        } else {
-            Err(InvalidInput::new(
-                "dt",
-                format!(
-                    "is {} s; the simulation became unstable at step {} (non-finite positions, cell or stress); use a smaller dt or dt_safety",
-                    self.dt, self.step
-                ),
-            ))
+        res.map_err(Error::Numerical)
+    }
+
+    /// The stability limits [`Simulation::run`] checks.
+    pub fn stability_limits(&self) -> StabilityLimits {
+        self.stability
+    }
+
+    /// Set the stability limits (see [`StabilityLimits`]); errors name the field.
+    pub fn set_stability_limits(&mut self, limits: StabilityLimits) -> Result<(), InvalidInput> {
+        limits.check()?;
+        self.stability = limits;
+        Ok(())
+    }
+
+    const DT_HINT: &'static str = "the time step is too large for the contact stiffness: lower dt (or dt_safety), or kn_over_d";
+
+    /// What is not finite after a failed step, and where.
+    fn non_finite_trouble(&self) -> NumericalTrouble {
+        let trouble = |item: String, quantity: &str, value: f64| NumericalTrouble {
+            step: self.step,
+            item,
+            quantity: quantity.into(),
+            value,
+            limit: f64::MAX,
+            hint: Self::DT_HINT.into(),
+        };
+        for (k, x) in self.p.pos.iter().enumerate() {
+            if let Some(v) = x.iter().find(|v| !v.is_finite()) {
+                return trouble(
+                    format!("particle {}", self.p.ids[k]),
+                    "reduced position",
+                    *v,
+                );
+            }
         }
+        if let Some(l) = self
+            .cell
+            .lengths
+            .iter()
+            .find(|l| !(l.is_finite() && **l > 0.0))
+        {
+            return trouble("cell".into(), "edge length [m]", *l);
+        }
+        let bad = self
+            .stress()
+            .iter()
+            .flatten()
+            .copied()
+            .find(|v| !v.is_finite());
+        trouble("state".into(), "stress [Pa]", bad.unwrap_or(f64::NAN))
+    }
+
+    /// The [`StabilityLimits`] checks (read-only).
+    fn check_stability(&mut self) -> Result<(), NumericalTrouble> {
+        let lim = self.stability;
+        let trouble =
+            |item: String, quantity: &str, value: f64, limit: f64, hint: &str| NumericalTrouble {
+                step: self.step,
+                item,
+                quantity: quantity.into(),
+                value,
+                limit,
+                hint: hint.into(),
+            };
+        let (mut worst, mut at) = (0.0f64, 0usize);
+        for k in 0..self.p.vel.len() {
+            let u = dot(self.p.vel[k], self.p.vel[k]).sqrt() * self.dt / self.p.radius[k];
+            if u > worst || u.is_nan() {
+                (worst, at) = (u, k);
+                if u.is_nan() {
+                    break;
+                }
+            }
+        }
+        if worst > lim.max_step_displacement || worst.is_nan() {
+            return Err(trouble(
+                format!("particle {}", self.p.ids[at]),
+                "displacement in one step / radius",
+                worst,
+                lim.max_step_displacement,
+                Self::DT_HINT,
+            ));
+        }
+        let (mut worst, mut at) = (0.0f64, None);
+        for p in &self.nl.pairs {
+            let (i, j) = (p.i as usize, p.j as usize);
+            let b = self.cell.branch(self.p.pos[i], self.p.pos[j], p.shift());
+            let sum = self.p.radius[i] + self.p.radius[j];
+            let ov = (sum - dot(b, b).sqrt()) / sum;
+            if ov > worst {
+                (worst, at) = (ov, Some((i, j)));
+            }
+        }
+        if let Some((i, j)) = at.filter(|_| worst > lim.max_overlap) {
+            return Err(trouble(
+                format!("pair {}-{}", self.p.ids[i], self.p.ids[j]),
+                "overlap / (R1 + R2)",
+                worst,
+                lim.max_overlap,
+                "the spheres interpenetrate: lower dt (or dt_safety), raise kn_over_d, or lower the imposed stress or strain rate",
+            ));
+        }
+        let ke = self.kinetic_energy();
+        let undriven = self
+            .control
+            .axes
+            .iter()
+            .all(|a| *a == AxisControl::StrainRate(0.0));
+        let prev = std::mem::replace(&mut self.last_kinetic, ke);
+        if undriven && prev > 0.0 && (ke > lim.max_kinetic_growth * prev || ke.is_nan()) {
+            return Err(trouble(
+                "state".into(),
+                "kinetic energy growth factor between checks, no driver",
+                ke / prev,
+                lim.max_kinetic_growth,
+                Self::DT_HINT,
+            ));
+        }
+        Ok(())
+    }
+
+    /// Refuse a neighbour cutoff (largest diameter + interaction range + skin) that
+    /// reaches the smallest cell edge: a sphere would then meet its own images.
+    fn check_cutoff(&self, parameter: &str) -> Result<(), InvalidInput> {
+        let r_max = self.p.radius.iter().cloned().fold(0.0, f64::max);
+        let range = self.search_range(r_max, r_max);
+        let cut = 2.0 * r_max + range + self.nl.skin;
+        let edge = self
+            .cell
+            .lengths
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
+        if cut < edge {
+            return Ok(());
+        }
+        Err(InvalidInput::new(
+            parameter,
+            format!(
+                "makes the neighbour cutoff {cut:.4e} m (largest diameter {:.4e} m + interaction range {range:.4e} m + skin {:.4e} m), which reaches the smallest cell edge {edge:.4e} m; the skin must be below {:.4e} m (or use a larger cell)",
+                2.0 * r_max,
+                self.nl.skin,
+                (edge - 2.0 * r_max - range).max(0.0)
+            ),
+        ))
     }
 
     // ---- control ----
