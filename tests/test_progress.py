@@ -10,7 +10,7 @@ except ImportError:
     sys.modules.setdefault("pendular._core", types.SimpleNamespace(__version__="0"))
 
 import pytest
-from pendular.progress import Progress
+from pendular.progress import LOG_EVERY_PERCENT, Progress
 
 
 class FakeTTY(io.StringIO):
@@ -18,13 +18,25 @@ class FakeTTY(io.StringIO):
         return True
 
 
-def test_not_a_tty_prints_only_the_final_line():
+def test_not_a_tty_prints_a_line_every_few_per_cent_and_the_final_line():
     f = io.StringIO()
     with Progress(100, "prepare", file=f) as p:
-        for _ in range(10):
-            p.update(10)
-    lines = f.getvalue().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("prepare: 100/100 step in ")
+        for _ in range(100):
+            p.update(1)
+    text = f.getvalue()
+    lines = text.splitlines()
+    assert "\r" not in text
+    # One line each LOG_EVERY_PERCENT (10 %) below 100 %, then the final line.
+    assert len(lines) == 100 // LOG_EVERY_PERCENT
+    assert lines[0].startswith("prepare: 10/100 step (10 %)")
+    assert lines[-1].startswith("prepare: 100/100 step in ")
+
+
+def test_counts_are_rounded():
+    f = io.StringIO()
+    with Progress(10.0, "shear", unit="%", file=f) as p:
+        p.set(2.703115742530604)
+    assert f.getvalue().splitlines()[-1].startswith("shear: 2.703/10 % in ")
 
 
 def test_tty_draws_bar_with_eta_and_final_line():

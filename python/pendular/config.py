@@ -458,6 +458,13 @@ def load_config(path: str | os.PathLike, quick: bool = False) -> Config:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read the config file: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(
+            f"{path}: not a text config file (not UTF-8: byte {exc.object[exc.start]:#04x} at "
+            f"offset {exc.start}); a config is a TOML text file"
+        ) from None
+    if "\x00" in text:
+        raise ConfigError(f"{path}: not a text config file (it holds NUL bytes)")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -508,7 +515,15 @@ def prepare_output_dir(cfg: Config, out: str | os.PathLike | None = None) -> Pat
     """Create the run's output folder (``out``, else ``[output] dir``) and check that it
     is writable, before any computation. Raises ConfigError naming the option or key."""
     where = "--out" if out is not None else "[output] dir"
-    folder = Path(out if out is not None else cfg.values["output"]["dir"]).expanduser()
+    name = out if out is not None else cfg.values["output"]["dir"]
+    if not str(name).strip():
+        raise ConfigError(
+            f"{cfg.path}: {where}: the output folder is empty; give a folder name (a run "
+            "never writes into the current folder unnamed)"
+        )
+    folder = Path(name).expanduser()
+    if folder.exists() and not folder.is_dir():
+        raise ConfigError(f"{cfg.path}: {where}: {str(folder)!r} is a file, not a folder")
     try:
         folder.mkdir(parents=True, exist_ok=True)
         fd, probe = tempfile.mkstemp(dir=folder, prefix=".write-test.")
@@ -792,6 +807,30 @@ def _psd_check(values, explicit):
     return None
 
 
+#: Largest dimensionless suction uc R / gamma the engine's bridge table covers
+#: (``TableSpec::validate`` in crates/pendular-core/src/capillary/table.rs); the table of
+#: a packing spans its radii with a 1 % margin.
+MAX_SUCTION_STAR = 1e6
+
+
+def _suction_check(values, explicit):
+    p, c = values.get("packing"), values.get("capillary")
+    if not (p and c):
+        return None
+    r_max = 0.5 * p["d_max"] * 1.01
+    limit = MAX_SUCTION_STAR * c["surface_tension"] / r_max
+    worst = max(c["suctions"])
+    if worst > limit:
+        return (
+            "capillary",
+            "suctions",
+            f"suction {worst:g} Pa is beyond the bridge table's range: uc R_max / gamma must "
+            f"stay <= {MAX_SUCTION_STAR:g}, i.e. uc <= {limit:.4g} Pa with d_max = "
+            f"{p['d_max']:g} m and surface_tension = {c['surface_tension']:g} N/m",
+        )
+    return None
+
+
 def _triaxial_loading(strain: float) -> dict[str, Key]:
     return {
         k.name: k
@@ -871,7 +910,7 @@ _add(
             "equilibrium": _equilibrium(),
             "output": _output("isotropic_hydraulic"),
         },
-        [_psd_check],
+        [_psd_check, _suction_check],
     )
 )
 
@@ -888,7 +927,7 @@ _add(
             "equilibrium": _equilibrium(),
             "output": _output("critical_state"),
         },
-        [_psd_check, _shear_rate_check],
+        [_psd_check, _shear_rate_check, _suction_check],
     )
 )
 
@@ -905,7 +944,7 @@ _add(
             "equilibrium": _equilibrium(),
             "output": _output("wet_triaxial"),
         },
-        [_psd_check, _shear_rate_check],
+        [_psd_check, _shear_rate_check, _suction_check],
     )
 )
 

@@ -1,10 +1,13 @@
 """A progress bar with ETA for long runs (tqdm underneath).
 
 ``Progress(total, desc)`` draws a bar on ``file`` (stderr) when it is a terminal and
-``quiet`` is false; otherwise it draws nothing while running. Either way ``close`` (or
-leaving the ``with`` block) prints one final line, ``"<desc>: <n>/<total> <unit> in
+``quiet`` is false. When ``file`` is not a terminal (a log), it prints instead one plain
+line each time another ``LOG_EVERY_PERCENT`` per cent is done (every ``LOG_EVERY_S``
+seconds when the total is unknown): no carriage returns in logs. Either way ``close``
+(or leaving the ``with`` block) prints one final line, ``"<desc>: <n>/<total> <unit> in
 <elapsed> s"`` (plus ``, interrupted`` when the block raised), so logs of batch runs and
-of ``--quiet`` runs still say how far a run got and how long it took.
+of ``--quiet`` runs still say how far a run got and how long it took. Counts are shown
+with 4 significant digits.
 """
 
 from __future__ import annotations
@@ -13,7 +16,16 @@ import sys
 import time
 from typing import IO
 
-__all__ = ["Progress"]
+__all__ = ["Progress", "LOG_EVERY_PERCENT", "LOG_EVERY_S"]
+
+#: Per cent of the total between two log lines when the output is not a terminal.
+LOG_EVERY_PERCENT = 10
+#: Seconds between two log lines when the total is unknown and the output is not a terminal.
+LOG_EVERY_S = 30.0
+
+
+def _num(x: float) -> str:
+    return f"{x:.4g}"
 
 
 def _isatty(f) -> bool:
@@ -51,6 +63,10 @@ class Progress:
         self.start = time.monotonic()
         self.closed = False
         self.drawn = not quiet and _isatty(self.file)
+        self.logged = not quiet and not self.drawn
+        self._postfix: dict = {}
+        self._next_log = self._log_mark(initial)
+        self._last_log_t = self.start
         self._bar = None
         if self.drawn:
             from tqdm import tqdm
@@ -66,18 +82,44 @@ class Progress:
                 mininterval=0.5,
             )
 
+    def _log_mark(self, n: float) -> float:
+        """The count at which the next log line is due (known totals)."""
+        if self.total is None:
+            return float("inf")
+        step = self.total * LOG_EVERY_PERCENT / 100.0
+        return (int(n / step) + 1) * step
+
+    def _line(self) -> str:
+        prefix = f"{self.desc}: " if self.desc else ""
+        done = _num(self.n) + (f"/{_num(self.total)}" if self.total is not None else "")
+        pct = f" ({100.0 * self.n / self.total:.0f} %)" if self.total else ""
+        post = "".join(f", {k} {v}" for k, v in self._postfix.items())
+        elapsed = time.monotonic() - self.start
+        return f"{prefix}{done} {self.unit}{pct}{post}, {elapsed:.1f} s"
+
     def update(self, n: float = 1) -> None:
         """Advance by ``n``."""
         self.n += n
         if self._bar is not None:
             self._bar.update(n)
+        elif self.logged:
+            now = time.monotonic()
+            due = self.n >= self._next_log and (self.total is None or self.n < self.total)
+            if self.total is None and now - self._last_log_t >= LOG_EVERY_S:
+                due = True
+            if due:
+                print(self._line(), file=self.file, flush=True)
+                self._next_log = self._log_mark(self.n)
+                self._last_log_t = now
 
     def set(self, n: float) -> None:
         """Set the count to ``n`` (for progress measured, not counted, e.g. strain)."""
         self.update(n - self.n)
 
     def set_postfix(self, **values) -> None:
-        """Show ``key=value`` pairs after the bar (e.g. the current suction)."""
+        """Show ``key=value`` pairs after the bar or in the log lines (e.g. the current
+        suction, as strings with their units)."""
+        self._postfix = dict(values)
         if self._bar is not None:
             self._bar.set_postfix(values, refresh=False)
 
@@ -96,7 +138,7 @@ class Progress:
         if self._bar is not None:
             self._bar.close()
         elapsed = time.monotonic() - self.start
-        done = f"{self.n:g}" + (f"/{self.total:g}" if self.total is not None else "")
+        done = _num(self.n) + (f"/{_num(self.total)}" if self.total is not None else "")
         tail = ", interrupted" if interrupted else ""
         prefix = f"{self.desc}: " if self.desc else ""
         print(f"{prefix}{done} {self.unit} in {elapsed:.1f} s{tail}", file=self.file, flush=True)

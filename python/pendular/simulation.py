@@ -15,9 +15,9 @@ ProgressCallback = Callable[[dict], "bool | None"]
 
 
 def _progress_bar(total: float | None, desc: str):
-    from tqdm.auto import tqdm
+    from .progress import Progress
 
-    return tqdm(total=total, desc=desc, unit="%" if total else " checks", leave=False)
+    return Progress(total, desc, unit="%" if total else "checks")
 
 
 class Simulation:
@@ -420,18 +420,16 @@ def _compose(callback, progress: bool, total, desc):
     bar = _progress_bar(total, desc)
 
     def cb(info: dict):
-        if "fraction" in info:
-            bar.n = round(100.0 * info["fraction"], 1)
-        else:
-            bar.update(1)
         bar.set_postfix(
             e=f"{info['void_ratio']:.4f}",
-            p=f"{info['mean_stress_Pa']:.4g}",
-            unb=f"{info['unbalanced_force']:.2g}",
-            phi=f"{info['friction_deg']:.2f}",
-            refresh=False,
+            p=f"{info['mean_stress_Pa']:.4g} Pa",
+            unbalanced=f"{info['unbalanced_force']:.2g}",
+            friction=f"{info['friction_deg']:.2f} deg",
         )
-        bar.refresh()
+        if "fraction" in info:
+            bar.set(round(100.0 * info["fraction"], 1))
+        else:
+            bar.update(1)
         return None if callback is None else callback(info)
 
     return cb, bar.close

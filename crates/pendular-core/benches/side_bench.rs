@@ -77,6 +77,13 @@ fn main() {
         .collect();
     let usage = "side_bench PACKING.csv dry|wet [--threads 1,2] [--warmup W] [--steps S] [--tile NX NY NZ] [--suction UC] [--cache DIR]";
     let path = PathBuf::from(args.first().expect(usage));
+    // `cargo bench` runs in the crate's folder: a relative path given from the workspace
+    // root (as the README does) is found there too.
+    let path = if path.is_relative() && !path.exists() {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").join(&path)
+    } else {
+        path
+    };
     let case = args.get(1).expect(usage).clone();
     assert!(
         case == "dry" || case == "wet",

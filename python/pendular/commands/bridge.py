@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
+
+from pendular.commands import check_output_file
+from pendular.io.atomic import savefig
 
 
 def add_parser(sub):
@@ -129,20 +130,15 @@ def _plot(args, theta, path):
         f"{title}: uc = {args.suction:g} Pa, theta = {args.theta_deg:g} deg, d = {args.distance:g} m"
     )
     fig.tight_layout()
-    # Atomic write: a temporary file in the target folder, then rename.
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=folder)
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=150)
-        os.replace(tmp, path)
+        savefig(fig, path, dpi=150)  # atomic, usual permissions (umask)
     finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
         plt.close(fig)
 
 
 def main(args) -> int:
+    if args.plot is not None:
+        check_output_file(args.plot, "--plot")
     out, theta = _bridge_dict(args)
     if args.json:
         print(json.dumps(out, indent=2))

@@ -62,8 +62,12 @@ def add_parser(sub):
 
 def main(args) -> int:
     import pendular
+
+    from pendular.commands import check_output_file
     from pendular.io.table import write_table
 
+    if args.out is not None:
+        check_output_file(args.out, "--out")
     pk = pendular.Packing.load(args.packing, args.overlap_tolerance)
     theta = math.radians(args.theta_deg)
     rows = []

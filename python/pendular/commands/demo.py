@@ -18,6 +18,9 @@ import time
 
 import numpy as np
 
+from pendular.commands import check_output_file
+from pendular.config import MAX_SUCTION_STAR
+
 
 def add_parser(sub):
     p = sub.add_parser(
@@ -54,9 +57,46 @@ def add_parser(sub):
     return p
 
 
+def _check(args) -> None:
+    """Every argument checked before any work (a bad wet-stage value would otherwise
+    surface only after the dry stage). Raises ValueError naming the option."""
+    import math
+
+    def bad(option, value, valid):
+        raise ValueError(f"{option}: is {value}; valid range {valid}")
+
+    if args.n < 2:
+        bad("--n", args.n, ">= 2")
+    if args.seed < 0:
+        bad("--seed", args.seed, ">= 0")
+    if not (math.isfinite(args.stress) and args.stress > 0):
+        bad("--stress", args.stress, "> 0 Pa, finite")
+    if not (math.isfinite(args.void_ratio) and args.void_ratio > 0):
+        bad("--void-ratio", args.void_ratio, "> 0, finite")
+    if args.threads is not None and args.threads < 1:
+        bad("--threads", args.threads, ">= 1")
+    if args.save is not None:
+        check_output_file(args.save, "--save")
+    if not args.dry:
+        from pendular import capillary
+
+        if not (math.isfinite(args.suction) and args.suction > 0):
+            bad("--suction", args.suction, "> 0 Pa, finite (pendular regime)")
+        if not (math.isfinite(args.theta_deg) and 0 <= args.theta_deg < 90):
+            bad("--theta-deg", args.theta_deg, "[0, 90) deg")
+        # The bridge solver's own checks (suction, angle, radii of the demo's spheres).
+        capillary.rupture_distance(
+            0.125e-3, 0.15e-3, args.suction, 0.073, math.radians(args.theta_deg)
+        )
+        limit = MAX_SUCTION_STAR * 0.073 / (0.15e-3 * 1.01)
+        if args.suction > limit:
+            bad("--suction", args.suction, f"<= {limit:.4g} Pa (uc R_max / gamma <= 1e6)")
+
+
 def main(args) -> int:
     import pendular
 
+    _check(args)
     mat = pendular.Material(kn_over_d=10e6, kt_over_kn=0.21, friction_deg=20.0, density=2500.0)
     t0 = time.perf_counter()
     pk = pendular.Packing.random(n=args.n, d_min=0.25e-3, d_max=0.30e-3, seed=args.seed)

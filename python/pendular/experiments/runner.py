@@ -63,7 +63,10 @@ simulation to a temporary name, renames it, and only then rewrites the marker, s
 kill at any instant leaves the previous checkpoint valid. ``--resume`` reads the marker,
 drops the table rows and VTK frames recorded after it, reloads the simulation and the
 stage's ``ctx.state``, and continues in the stage it was in. A run started without
-``--resume`` refuses a folder that already holds one.
+``--resume`` refuses a folder that already holds one, and any run refuses a non-empty
+folder that is not a pendular run folder unless ``force`` (``--force``) is given. At each
+start, the temporary files interrupted atomic writes left in the run folder (``.*.tmp``,
+``.*.partial``, ``.*.tmp-<pid>`` of a dead process) are removed.
 """
 
 from __future__ import annotations
@@ -73,6 +76,8 @@ import importlib
 import json
 import os
 import platform
+import re
+import shlex
 import shutil
 import sys
 import time
@@ -97,6 +102,53 @@ __all__ = [
 
 MARKER = "checkpoint.json"
 KEEP_CHECKPOINTS = 2
+#: Names of the temporary files of atomic writes: ``io.atomic`` (``.<name>.<random>.tmp``),
+#: the runner (``.<name>.partial``) and the engine (``.<name>.tmp-<pid>``).
+_TEMPORARY = re.compile(r"^\..+(\.tmp|\.partial|\.tmp-(?P<pid>\d+))$")
+
+
+def is_run_folder(folder: Path) -> bool:
+    """Whether ``folder`` holds a pendular run (a checkpoint marker, or the files every
+    run writes first)."""
+    return (folder / "state" / MARKER).exists() or (
+        (folder / "version.txt").exists() and (folder / "config.resolved.toml").exists()
+    )
+
+
+def remove_orphan_temporaries(folder: Path) -> list[Path]:
+    """Remove the temporary files interrupted atomic writes left in a run folder (and its
+    ``state/`` and ``vtk/``); an engine temporary whose process still runs is kept.
+    Returns the files removed."""
+    removed = []
+    for d in (folder, folder / "state", folder / "vtk"):
+        if not d.is_dir():
+            continue
+        for p in d.iterdir():
+            m = _TEMPORARY.match(p.name)
+            if not m or not p.is_file():
+                continue
+            pid = m.group("pid")
+            if pid is not None and _alive(int(pid)):
+                continue
+            p.unlink()
+            removed.append(p)
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a run (still a KeyboardInterrupt): where it stopped."""
 
 
 def software_version() -> str:
@@ -214,7 +266,8 @@ class Runner:
 
     out: output folder (created; checked writable). resume: continue from the last
     checkpoint (a fresh start if there is none). quiet: no progress bars or messages.
-    argv: the command line, recorded in version.txt.
+    argv: the command line, recorded in version.txt. force: accept a non-empty folder
+    that is not a pendular run (its run files are then overwritten).
     """
 
     def __init__(
@@ -224,10 +277,21 @@ class Runner:
         resume: bool = False,
         quiet: bool = False,
         argv: list[str] | None = None,
+        force: bool = False,
     ):
         self.experiment = experiment
         cfg = experiment.config
         self.out = C.prepare_output_dir(cfg, out)
+        self.force = force
+        if is_run_folder(self.out):
+            remove_orphan_temporaries(self.out)
+        elif not force and any(self.out.iterdir()):
+            raise C.ConfigError(
+                f"{cfg.path}: output folder {str(self.out)!r} is not empty and holds no "
+                "pendular run; choose an empty or new folder, or pass --force to write "
+                "into it anyway (config.toml, summary.json, figures and state/ in it would "
+                "be overwritten)"
+            )
         self.resume = resume
         self.quiet = quiet
         self.argv = list(sys.argv if argv is None else argv)
@@ -253,6 +317,7 @@ class Runner:
         self.ctx = StageContext(self)
         self._stage_index = 0
         self._stage_t0: float | None = None
+        self._sim = None
 
     # ----------------------------------------------------------------- checkpoints
     def _save_sim(self, sim, path: Path) -> None:
@@ -319,6 +384,7 @@ class Runner:
         return wall
 
     def _tick(self, sim, step: int) -> None:
+        self._sim = sim
         if self.vtk_every and step // self.vtk_every > self.last_vtk_step // self.vtk_every:
             self._vtk_frame(sim, step)
         if (
@@ -416,8 +482,24 @@ class Runner:
 
     # ----------------------------------------------------------------- run
     def run(self):
-        """Run (or resume) every stage, then ``finish``; returns the final simulation."""
+        """Run (or resume) every stage, then ``finish``; returns the final simulation.
+        Ctrl-C raises :class:`RunInterrupted` with where the run stopped."""
+        try:
+            return self._run()
+        except KeyboardInterrupt:
+            step = _sim_step(self._sim, self.last_ckpt_step) if self._sim is not None else None
+            where = f"stage {self.ctx.stage!r}" if self.ctx.stage else "set-up"
+            at = f" at step {step}" if step is not None else ""
+            ckpt = (
+                f"the last checkpoint is at step {self.last_ckpt_step}"
+                if self.seq
+                else "no checkpoint yet (a resume starts from the beginning)"
+            )
+            raise RunInterrupted(f"interrupted in {where}{at}; {ckpt}") from None
+
+    def _run(self):
         sim, first = self._start()
+        self._sim = sim
         stages = list(self.experiment.stages())
         for k in range(first, len(stages)):
             name = stages[k]
@@ -429,6 +511,7 @@ class Runner:
             replaced = self.experiment.run_stage(name, sim, self.ctx)
             if replaced is not None:
                 sim = replaced
+                self._sim = sim
             self.wall[name] = self.wall.get(name, 0.0) + time.monotonic() - self._stage_t0
             self._stage_t0 = None
             step = _sim_step(sim, self.last_ckpt_step)
@@ -535,12 +618,42 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
         help="continue the run in the output folder from its last checkpoint",
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="write into a non-empty folder that is not a pendular run (overwrites its run files)",
+    )
     return parser
 
 
+def resume_command(args: argparse.Namespace, out: Path) -> str:
+    """The ``pendular run ... --resume`` command line that continues this run."""
+    words = ["pendular", "run", args.config, "--out", str(out), "--resume"]
+    if args.quick:
+        words.append("--quick")
+    if args.quiet:
+        words.append("--quiet")
+    return shlex.join(words)
+
+
 def run_command(args: argparse.Namespace) -> int:
-    """``pendular run``: check the config and the output folder, then run or resume."""
+    """``pendular run``: check the config and the output folder, then run or resume.
+    Ctrl-C prints where the run stopped and the command that resumes it (exit 130)."""
     cfg = C.load_config(args.config, quick=args.quick)
     driver = get_experiment(cfg.experiment)
-    Runner(driver(cfg), args.out, resume=args.resume, quiet=args.quiet).run()
+    runner = Runner(
+        driver(cfg),
+        args.out,
+        resume=args.resume,
+        quiet=args.quiet,
+        force=getattr(args, "force", False),
+    )
+    try:
+        runner.run()
+    except RunInterrupted as exc:
+        print(
+            f"pendular run: {exc}. Resume with: {resume_command(args, runner.out)}",
+            file=sys.stderr,
+        )
+        return 130
     return 0

@@ -340,9 +340,20 @@ class PvdIndex:
         self.path = Path(path)
         self.entries: list[tuple[float, str]] = []
         if self.path.exists():
-            root = ET.parse(self.path).getroot()
-            for ds in root.iter("DataSet"):
-                self.entries.append((float(ds.get("timestep")), ds.get("file")))
+            try:
+                root = ET.parse(self.path).getroot()
+                for ds in root.iter("DataSet"):
+                    t, f = float(ds.get("timestep")), ds.get("file")
+                    if f is None:
+                        raise ValueError("a DataSet without a file")
+                    self.entries.append((t, f))
+            except (ET.ParseError, TypeError, ValueError) as exc:
+                from ..errors import CorruptFileError
+
+                raise CorruptFileError(
+                    f"{self.path}: not a valid ParaView .pvd index ({exc}); remove it to "
+                    "start the series afresh"
+                ) from None
 
     def add(self, time: float, file) -> None:
         """Add (or replace, for the same file) one entry, then rewrite the index."""

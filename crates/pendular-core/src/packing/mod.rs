@@ -120,7 +120,14 @@ impl Packing {
                     format!("centre {k} is {x:?}; coordinates must be finite (m)"),
                 ));
             }
-            wrapped.push(c.to_real(c.to_reduced(*x)));
+            let s = c.to_reduced(*x);
+            if !s.iter().all(|v| v.is_finite()) {
+                return Err(InvalidInput::new(
+                    "centers",
+                    format!("centre {k} is {x:?} m, which overflows in the cell {cell:?} m (reduced coordinates {s:?}); valid range: |x| below about 1e300 cell edges"),
+                ));
+            }
+            wrapped.push(c.to_real(s));
         }
         let pk = Self {
             centers: wrapped,
