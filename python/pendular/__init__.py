@@ -11,7 +11,7 @@ compression positive.
 >>> sim = pendular.Simulation(pk, mat)
 """
 
-from ._core import __version__
+from ._core import StabilityLimits, __version__
 from .errors import CorruptFileError, SimulationError
 from .material import Material
 from .packing import Packing
@@ -25,6 +25,7 @@ __all__ = [
     "Packing",
     "Simulation",
     "SimulationError",
+    "StabilityLimits",
     "CapillaryState",
     "capillary_state",
 ]

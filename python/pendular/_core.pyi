@@ -56,6 +56,22 @@ class Packing:
     def solid_volume(self) -> float: ...  # [m3]
     def __len__(self) -> int: ...
 
+class StabilityLimits:
+    """Limits of the instability checks of ``Simulation.run`` (frozen)."""
+
+    def __init__(
+        self,
+        *,
+        max_step_displacement: float | None = None,  # |v| dt / R [-], default 0.05
+        max_overlap: float | None = None,  # (R1 + R2 - |l|) / (R1 + R2) [-], default 0.25
+        max_kinetic_growth: float | None = None,  # factor between checks [-], default 1e6
+        check_every: int | None = None,  # steps, default 10; 0: off
+    ) -> None: ...
+    max_step_displacement: float
+    max_overlap: float
+    max_kinetic_growth: float
+    check_every: int
+
 class Simulation:
     def __init__(
         self,
@@ -100,6 +116,7 @@ class Simulation:
     ) -> None: ...
     def axis_controls(self) -> list[tuple[str, float]]: ...
     def set_max_strain_rate(self, rate: float) -> None: ...
+    stability_limits: StabilityLimits
     @property
     def max_strain_rate(self) -> float: ...  # [1/s]
     @property

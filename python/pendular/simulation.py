@@ -81,7 +81,9 @@ class Simulation:
 
     # ---- running ----
     def run(self, steps: int) -> None:
-        """Advance ``steps`` time steps under the current cell control."""
+        """Advance ``steps`` time steps under the current cell control. Raises
+        ``pendular.SimulationError`` at the first sign of instability (see
+        ``stability_limits``); the state is then that of the failing step."""
         if int(steps) != steps or steps < 0:
             raise ValueError(f"steps: is {steps}; valid range: integer >= 0")
         self._inner.run(int(steps))
@@ -188,6 +190,24 @@ class Simulation:
     def set_max_strain_rate(self, rate: float) -> None:
         """Largest strain rate [1/s] of stress-controlled axes."""
         self._inner.set_max_strain_rate(float(rate))
+
+    @property
+    def stability_limits(self) -> _core.StabilityLimits:
+        """The limits ``run`` checks (every ``check_every`` steps) to stop an unstable run
+        with a ``pendular.SimulationError`` naming the step, the particle or pair, the
+        quantity and its limit: ``max_step_displacement`` (largest ``|v| dt / R`` in one
+        step, default 0.05), ``max_overlap`` (largest ``(R1 + R2 - |l|) / (R1 + R2)``,
+        default 0.25), ``max_kinetic_growth`` (kinetic energy growth factor between two
+        checks while no axis is driven, default 1e6), ``check_every`` (default 10; 0
+        turns the checks off). Set with ``sim.stability_limits =
+        pendular.StabilityLimits(max_overlap=0.1)``; the checks only read the state."""
+        return self._inner.stability_limits
+
+    @stability_limits.setter
+    def stability_limits(self, limits: _core.StabilityLimits) -> None:
+        if not isinstance(limits, _core.StabilityLimits):
+            raise TypeError("stability_limits: expected a pendular.StabilityLimits")
+        self._inner.stability_limits = limits
 
     # ---- state ----
     def stress(self, part: str = "total") -> np.ndarray:

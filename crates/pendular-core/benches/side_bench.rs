@@ -80,7 +80,9 @@ fn main() {
     // `cargo bench` runs in the crate's folder: a relative path given from the workspace
     // root (as the README does) is found there too.
     let path = if path.is_relative() && !path.exists() {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").join(&path)
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../..")
+            .join(&path)
     } else {
         path
     };

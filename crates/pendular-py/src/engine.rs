@@ -10,7 +10,7 @@ use pendular_core::io;
 use pendular_core::packing::Packing;
 use pendular_core::simulation::experiments::{IsotropicOptions, Progress, TriaxialOptions};
 use pendular_core::simulation::PairPart;
-use pendular_core::simulation::{SimOptions, Simulation};
+use pendular_core::simulation::{SimOptions, Simulation, StabilityLimits};
 use pendular_core::InvalidInput;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -69,6 +69,58 @@ fn read_vec3s(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Vec3>> 
         )));
     }
     Ok(v.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
+}
+
+/// The limits `Simulation.run` checks to stop an unstable run (see
+/// `pendular_core::simulation::StabilityLimits`): `max_step_displacement` (|v| dt / R, -),
+/// `max_overlap` ((R1 + R2 - |l|) / (R1 + R2), -), `max_kinetic_growth` (factor between
+/// two checks with no driven axis, -), `check_every` (steps; 0: off).
+#[pyclass(name = "StabilityLimits", module = "pendular._core", frozen, get_all)]
+#[derive(Clone, Copy)]
+pub struct PyStabilityLimits {
+    pub max_step_displacement: f64,
+    pub max_overlap: f64,
+    pub max_kinetic_growth: f64,
+    pub check_every: u64,
+}
+
+impl From<StabilityLimits> for PyStabilityLimits {
+    fn from(l: StabilityLimits) -> Self {
+        Self {
+            max_step_displacement: l.max_step_displacement,
+            max_overlap: l.max_overlap,
+            max_kinetic_growth: l.max_kinetic_growth,
+            check_every: l.check_every,
+        }
+    }
+}
+
+#[pymethods]
+impl PyStabilityLimits {
+    #[new]
+    #[pyo3(signature = (*, max_step_displacement=None, max_overlap=None, max_kinetic_growth=None, check_every=None))]
+    fn new(
+        max_step_displacement: Option<f64>,
+        max_overlap: Option<f64>,
+        max_kinetic_growth: Option<f64>,
+        check_every: Option<u64>,
+    ) -> PyResult<Self> {
+        let d = StabilityLimits::default();
+        let l = StabilityLimits {
+            max_step_displacement: max_step_displacement.unwrap_or(d.max_step_displacement),
+            max_overlap: max_overlap.unwrap_or(d.max_overlap),
+            max_kinetic_growth: max_kinetic_growth.unwrap_or(d.max_kinetic_growth),
+            check_every: check_every.unwrap_or(d.check_every),
+        };
+        l.check().map_err(invalid)?;
+        Ok(l.into())
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "StabilityLimits(max_step_displacement={}, max_overlap={}, max_kinetic_growth={}, check_every={})",
+            self.max_step_displacement, self.max_overlap, self.max_kinetic_growth, self.check_every
+        )
+    }
 }
 
 /// Material parameters (Table 1 of Duriez et al. 2017 plus a density).
@@ -425,6 +477,21 @@ impl PySimulation {
         self.inner.set_max_strain_rate(rate).map_err(invalid)
     }
     #[getter]
+    fn stability_limits(&self) -> PyStabilityLimits {
+        self.inner.stability_limits().into()
+    }
+    #[setter]
+    fn set_stability_limits(&mut self, l: PyRef<'_, PyStabilityLimits>) -> PyResult<()> {
+        self.inner
+            .set_stability_limits(StabilityLimits {
+                max_step_displacement: l.max_step_displacement,
+                max_overlap: l.max_overlap,
+                max_kinetic_growth: l.max_kinetic_growth,
+                check_every: l.check_every,
+            })
+            .map_err(invalid)
+    }
+    #[getter]
     fn max_strain_rate(&self) -> f64 {
         self.inner.controller().max_strain_rate
     }
@@ -640,6 +707,7 @@ impl PySimulation {
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyStabilityLimits>()?;
     m.add_class::<PyMaterial>()?;
     m.add_class::<PyPacking>()?;
     m.add_class::<PySimulation>()?;

@@ -62,7 +62,6 @@ def add_parser(sub):
 
 def main(args) -> int:
     import pendular
-
     from pendular.commands import check_output_file
     from pendular.io.table import write_table
 

@@ -1,0 +1,353 @@
+"""Robustness (issue 12): no input aborts the process or reaches Python as a Rust panic,
+no corrupt file loads, numerical trouble is reported where it starts, no folder is
+overwritten, and the command line answers bad input with one line. Each test would have
+caught the class it names; the fuzz tests print their counts (``pytest -s``)."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pendular
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from pendular import CorruptFileError, SimulationError
+from pendular import config as C
+from pendular.cli import main as cli_main
+from pendular.experiments import runner as R
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+import test_runner as TR  # noqa: E402  (the fake experiment of the runner tests)
+
+MAT = pendular.Material()
+
+
+def small_packing(n=60, seed=3):
+    return pendular.Packing.random(n=n, d_min=0.25e-3, d_max=0.30e-3, seed=seed)
+
+
+# ----------------------------------------------------------------- 1. never a panic
+def test_memory_follows_the_spheres_not_the_box():
+    # A 2-sphere packing in a 1 m box and a very loose packing used to abort the
+    # interpreter ("memory allocation of ... bytes failed").
+    pk = pendular.Packing.from_arrays([[0.1, 0.1, 0.1], [0.5, 0.5, 0.5]], [1e-4, 1e-4], [1, 1, 1])
+    sim = pendular.Simulation(pk, MAT)
+    sim.run(10)
+    loose = pendular.Packing.random(n=100, d_min=0.25e-3, d_max=0.3e-3, seed=1, solid_fraction=1e-6)
+    pendular.Simulation(loose, MAT).run(10)
+
+
+def test_a_large_skin_is_a_value_error_naming_skin():
+    with pytest.raises(ValueError, match=r"^skin: .*cell edge"):
+        pendular.Simulation(small_packing(), MAT, skin=1.0)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    dt=st.one_of(st.none(), st.floats(1e-12, 1e300)),
+    skin=st.one_of(st.none(), st.floats(1e-9, 1e3)),
+    damping=st.floats(0, 0.99),
+    stress=st.floats(1.0, 1e12),
+)
+def test_any_options_give_a_result_or_a_python_error(dt, skin, damping, stress):
+    """Never a PanicException (a BaseException): a result, a ValueError or a
+    SimulationError."""
+    try:
+        sim = pendular.Simulation(small_packing(40), MAT, dt=dt, skin=skin, damping=damping)
+        sim.compress_isotropic(stress, max_steps=400, check_every=100)
+    except (ValueError, SimulationError):
+        pass
+
+
+def test_non_finite_reduced_coordinates_are_refused():
+    with pytest.raises(ValueError, match="centers: centre 0 .*overflows"):
+        pendular.Packing.from_arrays([[1e308, 0, 0], [1e-3, 1e-3, 1e-3]], [1e-4, 1e-4], [2e-3] * 3)
+
+
+# ----------------------------------------------------------------- 2. state files
+def _saved(tmp_path, wet: bool) -> Path:
+    sim = pendular.Simulation(small_packing(), MAT)
+    sim.compress_isotropic(10e3, max_steps=600, check_every=200)
+    if wet:
+        sim.set_suction(4e3, 0.073, np.radians(10), "equilibrium", cache_dir=tmp_path / "cache")
+        sim.run(20)
+    path = tmp_path / ("wet.sim" if wet else "dry.sim")
+    sim.save(path)
+    return path
+
+
+@pytest.mark.parametrize("wet", [False, True])
+def test_fuzzed_state_files_raise_corrupt_file_error(tmp_path, wet, capsys):
+    path = _saved(tmp_path, wet)
+    good = path.read_bytes()
+    pendular.Simulation.load(path)  # intact: loads
+    rng = np.random.default_rng(7)
+    bad = tmp_path / "bad.sim"
+    flips = rng.integers(0, len(good) * 8, 300)
+    cuts = rng.integers(0, len(good), 100)
+    for bit in flips:
+        b = bytearray(good)
+        b[bit // 8] ^= 1 << (bit % 8)
+        bad.write_bytes(bytes(b))
+        with pytest.raises(CorruptFileError) as e:
+            pendular.Simulation.load(bad)
+        assert str(bad) in str(e.value) and e.value.path == str(bad)
+    for n in cuts:
+        bad.write_bytes(good[:n])
+        with pytest.raises(CorruptFileError):
+            pendular.Simulation.load(bad)
+    bad.write_bytes(good + b"\0")
+    with pytest.raises(CorruptFileError, match="body of"):
+        pendular.Simulation.load(bad)
+    with capsys.disabled():
+        print(f"\nstate fuzz ({'wet' if wet else 'dry'}): {len(flips)} flips, {len(cuts) + 1} cuts")
+
+
+def test_missing_and_directory_paths_are_os_errors(tmp_path):
+    with pytest.raises(FileNotFoundError):
+        pendular.Simulation.load(tmp_path / "none.sim")
+    with pytest.raises(IsADirectoryError):
+        pendular.Packing.load(tmp_path)
+    with pytest.raises(IsADirectoryError):
+        small_packing().save(tmp_path)
+
+
+def test_a_resumed_state_is_bit_identical(tmp_path):
+    sim = pendular.Simulation(small_packing(), MAT)
+    sim.compress_isotropic(10e3, max_steps=400, check_every=200)
+    sim.save(tmp_path / "s.sim")
+    back = pendular.Simulation.load(tmp_path / "s.sim")
+    sim.run(300)
+    back.run(300)
+    assert np.array_equal(sim.positions(), back.positions())
+    assert np.array_equal(sim.stress(), back.stress())
+
+
+# ----------------------------------------------------------------- 3. numerical trouble
+def test_a_time_step_too_large_is_reported_with_where_and_how():
+    pk = small_packing(300, 9)
+    ref = pendular.Simulation(pk, MAT)
+    fast = pendular.Simulation(pk, MAT, dt=5 * ref.dt)
+    with pytest.raises(SimulationError) as e:
+        fast.compress_isotropic(10e3, max_steps=20000)
+    err = e.value
+    assert err.value > err.limit and "dt" in err.hint
+    assert err.item.startswith(("particle", "pair")) and err.step > 0
+    assert fast.void_ratio() < 2.0  # stopped before the sample blew up
+    ref.compress_isotropic(10e3, max_steps=20000)  # the default step passes
+
+
+def test_stability_limits_are_parameters():
+    sim = pendular.Simulation(small_packing(), MAT)
+    assert sim.stability_limits.max_overlap == 0.25
+    sim.stability_limits = pendular.StabilityLimits(max_overlap=1e-12, check_every=1)
+    with pytest.raises(SimulationError, match="overlap"):
+        sim.compress_isotropic(10e3, max_steps=2000)
+    with pytest.raises(ValueError, match="max_overlap"):
+        pendular.StabilityLimits(max_overlap=-1)
+
+
+def test_an_impossible_void_ratio_is_not_converged_and_max_steps_holds():
+    sim = pendular.Simulation(small_packing(150, 2), MAT)
+    rep = sim.compress_isotropic(10e3, void_ratio=0.05, max_steps=400_000)
+    assert rep["converged"] is False and "out of reach" in rep["stop_reason"]
+    assert rep["void_ratio"] > 0.3
+    sim = pendular.Simulation(small_packing(150, 2), MAT)
+    rep = sim.compress_isotropic(10e3, max_steps=1000, check_every=300)
+    assert rep["steps"] == 1000 and not rep["converged"]
+
+
+# ----------------------------------------------------------------- 4. packing files
+@settings(max_examples=150, deadline=None)
+@given(data=st.data())
+def test_edited_packing_files_fail_naming_file_and_line(tmp_path_factory, data):
+    folder = tmp_path_factory.mktemp("pk")
+    pk = small_packing(20)
+    path = folder / "p.csv"
+    pk.save(path)
+    lines = path.read_text().splitlines()
+    k = data.draw(st.integers(4, len(lines) - 1), label="row line index")
+    bad_value = data.draw(st.sampled_from(["nan", "inf", "-1e-4", "0", "x", ""]))
+    field = data.draw(st.integers(0, 3))
+    row = lines[k].split(",")
+    row[field] = bad_value
+    if field < 3 and bad_value in ("-1e-4", "0"):
+        return  # a valid coordinate
+    lines[k] = ",".join(row)
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(CorruptFileError) as e:
+        pendular.Packing.load(path)
+    assert str(path) in str(e.value) and f"line {k + 1}" in str(e.value)
+
+
+def test_packing_header_checks(tmp_path):
+    pk = small_packing(30)
+    path = tmp_path / "p.csv"
+    pk.save(path)
+    text = path.read_text()
+    assert "# n 30" in text
+    lines = text.splitlines()
+    path.write_text("\n".join(lines[:10]) + "\n")  # truncated: 6 of 30 rows
+    with pytest.raises(CorruptFileError, match="line 3: '# n 30' but the file holds 6"):
+        pendular.Packing.load(path)
+    path.write_text(text.replace("# n 30\n", "# n 30\n# cell 1 1 1\n"))
+    with pytest.raises(CorruptFileError, match="second '# cell'"):
+        pendular.Packing.load(path)
+    path.write_bytes(b"\xef\xbb\xbf" + text.encode())
+    back = pendular.Packing.load(path)  # a UTF-8 BOM is skipped
+    assert np.array_equal(back.centers, pk.centers)
+    path.write_bytes(b"\x00\xff" * 20)
+    with pytest.raises(CorruptFileError, match="not UTF-8"):
+        pendular.Packing.load(path)
+
+
+# ----------------------------------------------------------------- 4. run folders
+def fake_args(tmp_path, out, **kw):
+    cfg = tmp_path / "fake.toml"
+    cfg.write_text(TR.CONFIG)
+    return argparse.Namespace(
+        config=str(cfg), out=str(out), quick=False, resume=False, quiet=True, force=False, **kw
+    )
+
+
+@pytest.fixture
+def fake_experiment(monkeypatch):
+    monkeypatch.setattr(R, "get_experiment", lambda name: TR.FakeWalk)
+
+
+def test_a_non_empty_folder_that_is_not_a_run_is_refused(tmp_path, fake_experiment):
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "config.toml").write_text("my notes")
+    with pytest.raises(C.ConfigError, match="not empty and holds no pendular run"):
+        R.run_command(fake_args(tmp_path, out))
+    assert (out / "config.toml").read_text() == "my notes"
+    args = fake_args(tmp_path, out)
+    args.force = True
+    assert R.run_command(args) == 0
+    with pytest.raises(C.ConfigError, match="empty"):
+        R.run_command(fake_args(tmp_path, ""))
+
+
+def test_ctrl_c_prints_where_and_the_resume_command(tmp_path, fake_experiment, monkeypatch, capsys):
+    class Interrupted(TR.FakeWalk):
+        fail_at = 60
+
+    monkeypatch.setattr(R, "get_experiment", lambda name: Interrupted)
+    out = tmp_path / "cut"
+    assert R.run_command(fake_args(tmp_path, out)) == 130
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert "interrupted in stage 'prepare' at step 60" in err[0]
+    assert f"pendular run {tmp_path / 'fake.toml'} --out {out} --resume" in err[0]
+    # Orphan temporaries of interrupted atomic writes are removed at the next start.
+    for name in [
+        ".timeseries.csv.abc123.tmp",
+        "state/.ckpt-000009.sim.partial",
+        ".final.sim.tmp-999999999",
+    ]:
+        (out / name).write_text("x")
+    monkeypatch.setattr(R, "get_experiment", lambda name: TR.FakeWalk)
+    args = fake_args(tmp_path, out)
+    args.resume = True
+    assert R.run_command(args) == 0
+    assert not list(out.glob(".*.tmp*")) and not list((out / "state").glob(".*.partial"))
+
+
+def test_run_files_get_the_umask_permissions(tmp_path, fake_experiment):
+    old = os.umask(0o022)
+    try:
+        out = tmp_path / "perm"
+        R.run_command(fake_args(tmp_path, out))
+    finally:
+        os.umask(old)
+    for p in out.rglob("*"):
+        if p.is_file():
+            assert p.stat().st_mode & 0o777 == 0o644, p
+
+
+# ----------------------------------------------------------------- 5. command line
+def test_negative_option_values_reach_the_validation(capsys):
+    assert (
+        cli_main(
+            [
+                "bridge",
+                "--r1",
+                "1.25e-4",
+                "--r2",
+                "1.5e-4",
+                "--distance",
+                "-1e-6",
+                "--suction",
+                "4000",
+                "--theta-deg",
+                "10",
+                "--json",
+            ]
+        )
+        == 0
+    )
+    assert '"distance_m": -1e-06' in capsys.readouterr().out
+    assert (
+        cli_main(
+            ["bridge", "--r1", "-1e-4", "--r2", "1e-4", "--distance", "0", "--suction", "4000"]
+        )
+        == 2
+    )
+    assert "r1" in capsys.readouterr().err
+
+
+def test_version_and_binary_config(tmp_path, capsys):
+    with pytest.raises(SystemExit) as e:
+        cli_main(["--version"])
+    assert (
+        e.value.code == 0 and capsys.readouterr().out.strip() == f"pendular {pendular.__version__}"
+    )
+    cfg = tmp_path / "bin.toml"
+    cfg.write_bytes(bytes(range(256)))
+    assert cli_main(["run", str(cfg)]) == 2
+    err = capsys.readouterr().err
+    assert str(cfg) in err and "not a text config" in err and "Traceback" not in err
+
+
+def test_unwritable_outputs_are_one_line_errors(tmp_path, capsys):
+    base = ["bridge", "--r1", "1e-4", "--r2", "1e-4", "--distance", "1e-6", "--suction", "4000"]
+    for target in [str(tmp_path / "no" / "x.png"), str(tmp_path)]:
+        assert cli_main(base + ["--plot", target]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.count("\n") == 0 and "--plot" in err and ".tmp" not in err
+        assert "tmp" not in err.replace(str(tmp_path), "")
+
+
+def test_demo_checks_its_arguments_before_any_work(capsys):
+    t0 = time.perf_counter()
+    assert cli_main(["demo", "--suction", "1e12"]) == 2
+    assert cli_main(["demo", "--theta-deg", "95"]) == 2
+    assert time.perf_counter() - t0 < 2.0
+    err = capsys.readouterr().err
+    assert "--suction" in err and "--theta-deg" in err
+
+
+def test_config_suction_beyond_the_table_range_is_refused(tmp_path):
+    p = tmp_path / "c.toml"
+    p.write_text(
+        'experiment = "isotropic_hydraulic"\n[capillary]\nsuctions = ["4 kPa", "1e12 Pa"]\n'
+    )
+    with pytest.raises(C.ConfigError, match=r"\[capillary\] suctions.*table's range"):
+        C.load_config(p)
+
+
+def test_piping_into_head_prints_no_broken_pipe():
+    cmd = (
+        f"{sys.executable} -m pendular.cli bridge --r1 1e-4 --r2 1e-4 --distance 1e-6 "
+        "--suction 4000 --json | head -c 1"
+    )
+    r = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=60)
+    assert "BrokenPipe" not in r.stderr and "Traceback" not in r.stderr
