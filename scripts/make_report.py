@@ -556,6 +556,14 @@ def _figures(runs: dict, fig_dir: Path, doc_dir: Path) -> list[str]:
     return out
 
 
+def completeness(report_text: str) -> tuple[int, int]:
+    """(complete, partial) runs a report's run table lists."""
+    rows = [r for r in report_text.splitlines() if r.startswith("| `")]
+    complete = sum(1 for r in rows if r.split("|")[2].strip() == "complete")
+    partial = sum(1 for r in rows if r.split("|")[2].strip().startswith("partial"))
+    return complete, partial
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", default=str(ROOT / "runs"), help="folder of the run folders")
@@ -564,6 +572,11 @@ def main(argv=None) -> int:
         "--notes",
         default=str(ROOT / "docs" / "reproduction_notes.md"),
         help="hand-written discussion appended verbatim (if it exists)",
+    )
+    ap.add_argument(
+        "--force",
+        action="store_true",
+        help="overwrite the report even with one that covers fewer complete runs",
     )
     args = ap.parse_args(argv)
     runs_dir, out = Path(args.runs), Path(args.out)
@@ -608,8 +621,20 @@ def main(argv=None) -> int:
     notes = Path(args.notes)
     if notes.exists():
         lines += ["## Where and why our numbers differ", "", notes.read_text().strip(), ""]
+    text = "\n".join(lines) + "\n"
+    if out.exists() and not args.force:
+        old, new = completeness(out.read_text()), completeness(text)
+        if new < old:
+            print(
+                f"make_report: error: {out} covers {old[0]} complete and {old[1]} partial "
+                f"runs, the new report only {new[0]} and {new[1]} (runs looked for in "
+                f"{runs_dir}); not overwritten. Pass --runs with the run folders, or "
+                "--force to write it anyway.",
+                file=sys.stderr,
+            )
+            return 1
     out.parent.mkdir(parents=True, exist_ok=True)
-    write_text(out, "\n".join(lines) + "\n")
+    write_text(out, text)
     print(f"wrote {out}")
     return 0
 

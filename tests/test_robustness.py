@@ -351,3 +351,45 @@ def test_piping_into_head_prints_no_broken_pipe():
     )
     r = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=60)
     assert "BrokenPipe" not in r.stderr and "Traceback" not in r.stderr
+
+
+def test_make_report_refuses_to_empty_a_report(tmp_path):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "make_report", HERE.parent / "scripts" / "make_report.py"
+    )
+    mr = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mr)
+    committed = (HERE.parent / "docs" / "reproduction.md").read_text()
+    assert mr.completeness(committed)[0] >= 1
+    out = tmp_path / "docs" / "reproduction.md"
+    out.parent.mkdir()
+    out.write_text(committed)
+    empty = tmp_path / "runs"
+    empty.mkdir()
+    args = ["--runs", str(empty), "--out", str(out), "--notes", str(tmp_path / "none.md")]
+    assert mr.main(args) == 1
+    assert out.read_text() == committed
+    assert mr.main(args + ["--force"]) == 0
+    assert mr.completeness(out.read_text()) == (0, 0)
+
+
+# ----------------------------------------------------------------- 6. docs that stay true
+def test_readme_capillary_numbers_match_the_code():
+    """The README's Sr and p_cap of the Table 1 packing, as the README rounds them (the
+    demo and triaxial numbers: validation/test_readme_numbers.py)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "readme_numbers", HERE.parent / "scripts" / "readme_numbers.py"
+    )
+    rn = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(rn)
+    g = rn.GROUPS["capillary"]
+    text = rn.README.read_text()
+    assert rn.differences(text, g, g.compute()) == []
+    # The patterns find every group (a README edit that breaks one fails here).
+    for group in rn.GROUPS.values():
+        rn.find(text, group)
+

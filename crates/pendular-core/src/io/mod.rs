@@ -10,14 +10,24 @@
 //! <x>,<y>,<z>,<R>
 //! ...
 //! ```
-//! Lines starting with `#` are comments; the first line must be `# pendular-packing v1`;
-//! `# cell` gives the periodic box edges in m (box from 0 to L on each axis); other
-//! `# key value` lines are ignored. One sphere a line: centre in m, radius in m, printed
-//! with `%.17g` (exact round trip). Blank lines are ignored.
+//! Lines starting with `#` are comments; the first line must be `# pendular-packing v1`
+//! (a UTF-8 byte-order mark before it is skipped); `# cell` gives the periodic box
+//! edges in m (box from 0 to L on each axis), exactly once; `# n N` (which pendular
+//! writes) gives the sphere count, and a file whose rows do not match it is refused
+//! (a truncated file); other `# key value` lines are ignored. One sphere a line: centre
+//! in m, radius in m, printed with `%.17g` (exact round trip). Blank lines are ignored.
+//! Every error names the file and the line.
 //!
-//! # State file, `pendular-state` version 1
-//! Little-endian binary: the 16-byte magic `PENDULAR-STATE\n\0`, a `u32` version (1),
-//! then in order: counts (`u64` particles, pairs, laws); cell edges (3 `f64`, m); the
+//! # State file, `pendular-state` version 2
+//! Little-endian binary: the 16-byte magic `PENDULAR-STATE\n\0`, a `u32` version (2), a
+//! `u64` body length and the `u32` CRC-32C of the body, then the body. Version 1 files
+//! (magic, version 1, body; no length or checksum) are still read. A file whose checksum,
+//! length or trailing bytes do not match is refused, and every field of the body goes
+//! through the checks of the API's constructors (material, options, time step,
+//! controller, ids a permutation, finite positions and velocities, masses that follow
+//! from radii and density, pairs `i < j` in range, sorted and unique, finite
+//! histories), so a state file cannot hold what the API would refuse. The body, in
+//! order: counts (`u64` particles, pairs, laws); cell edges (3 `f64`, m); the
 //! material (kn/D Pa, kt/kn, friction deg, density kg/m³); engine options (damping,
 //! dt safety, imposed dt flag `u8` + `f64` s, density scaling, skin m, search gap m,
 //! search fraction); dt s, step `u64`, time s; the controller (per axis a `u8` kind,
