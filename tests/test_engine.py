@@ -123,7 +123,7 @@ def test_packing_file_round_trip_is_exact(tmp_path):
     assert np.array_equal(back.cell, pk.cell)
     bad = tmp_path / "bad.csv"
     bad.write_text("x,y,z,r\n1,2,3,4\n")
-    with pytest.raises(ValueError, match="path"):
+    with pytest.raises(ValueError, match="bad.csv: .*line 1"):  # a CorruptFileError
         Packing.load(bad)
 
 
@@ -215,7 +215,7 @@ def test_save_resume_bit_identical(tmp_path, compressed):
         assert np.array_equal(getattr(a, name)(), getattr(c, name)()), name
     assert np.array_equal(a.stress(), c.stress()) and np.array_equal(a.cell, c.cell)
     assert a.axis_controls() == c.axis_controls()
-    with pytest.raises(ValueError, match="path"):
+    with pytest.raises(FileNotFoundError, match="missing.bin"):
         Simulation.load(tmp_path / "missing.bin")
 
 

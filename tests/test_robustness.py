@@ -360,6 +360,7 @@ def test_make_report_refuses_to_empty_a_report(tmp_path):
         "make_report", HERE.parent / "scripts" / "make_report.py"
     )
     mr = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mr
     spec.loader.exec_module(mr)
     committed = (HERE.parent / "docs" / "reproduction.md").read_text()
     assert mr.completeness(committed)[0] >= 1
@@ -385,6 +386,7 @@ def test_readme_capillary_numbers_match_the_code():
         "readme_numbers", HERE.parent / "scripts" / "readme_numbers.py"
     )
     rn = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = rn  # dataclasses look their module up
     spec.loader.exec_module(rn)
     g = rn.GROUPS["capillary"]
     text = rn.README.read_text()
@@ -392,4 +394,3 @@ def test_readme_capillary_numbers_match_the_code():
     # The patterns find every group (a README edit that breaks one fails here).
     for group in rn.GROUPS.values():
         rn.find(text, group)
-

@@ -2,6 +2,7 @@
 rounds it, wall times excepted (scripts/readme_numbers.py)."""
 
 import importlib.util
+import sys
 from pathlib import Path
 
 import pytest
@@ -14,6 +15,7 @@ def _script():
         "readme_numbers", ROOT / "scripts" / "readme_numbers.py"
     )
     m = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = m  # dataclasses look their module up
     spec.loader.exec_module(m)
     return m
 

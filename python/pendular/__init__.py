@@ -11,7 +11,7 @@ compression positive.
 >>> sim = pendular.Simulation(pk, mat)
 """
 
-from ._core import StabilityLimits, __version__
+from ._core import __version__
 from .errors import CorruptFileError, SimulationError
 from .material import Material
 from .packing import Packing
@@ -29,3 +29,13 @@ __all__ = [
     "CapillaryState",
     "capillary_state",
 ]
+
+
+def __getattr__(name: str):
+    # Looked up on use: the pure-Python parts (config, runner, progress) import this
+    # package without the compiled extension.
+    if name == "StabilityLimits":
+        from ._core import StabilityLimits
+
+        return StabilityLimits
+    raise AttributeError(f"module 'pendular' has no attribute {name!r}")

@@ -117,10 +117,13 @@ class Simulation:
         bounded by the inertial number ``inertial_number``.
 
         ``callback(info: dict)`` is called every ``check_every`` steps (``False`` stops);
-        ``progress=True`` shows a tqdm bar. Returns a dict: ``steps``, ``void_ratio``,
+        ``progress=True`` shows a progress bar (a line every few per cent in a log).
+        Never more than ``max_steps`` steps. Returns a dict: ``steps``, ``void_ratio``,
         ``coordination``, ``stress_Pa`` (3, 3), ``unbalanced_force``,
-        ``compaction_friction_deg``, ``converged``, ``interrupted``, ``density_scaling``
-        (1: off).
+        ``compaction_friction_deg``, ``converged`` (equilibrium reached, at the target void
+        ratio when one is given), ``interrupted``, ``stop_reason`` (why it stopped: the
+        target, ``max_steps``, a target void ratio out of reach even frictionless, or the
+        callback), ``density_scaling`` (1: off).
         """
         cb, close = _compose(callback, progress, None, "compress")
         try:

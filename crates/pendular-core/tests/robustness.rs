@@ -289,19 +289,16 @@ fn fuzzed_packing_files_never_load_corrupted() {
             "{k} lines"
         );
     }
-    // Byte truncations anywhere: refused, or (a cut inside the last number) a packing
-    // of the same count.
+    // Byte truncations anywhere: refused (the count, and the final line break).
     let mut rng = SplitMix64::new(1);
-    let (mut refused, mut same_count) = (0, 0);
-    for _ in 0..2000 {
+    let cuts = 2000;
+    for _ in 0..cuts {
         let at = (rng.next_u64() % text.len() as u64) as usize;
-        match io::packing_from_str(&text[..at], "p.csv", 0.02) {
-            Err(_) => refused += 1,
-            Ok(p) => {
-                assert_eq!(p.len(), pk.len(), "cut at {at} of {}", text.len());
-                same_count += 1;
-            }
-        }
+        assert!(
+            io::packing_from_str(&text[..at], "p.csv", 0.02).is_err(),
+            "cut at {at} of {}",
+            text.len()
+        );
     }
     // Bit flips: refused, or a packing the validation accepts (a flipped digit is a
     // valid number); never a panic.
@@ -319,7 +316,10 @@ fn fuzzed_packing_files_never_load_corrupted() {
             }
         }
     }
-    eprintln!("packing fuzz: {} line cuts, 2000 byte cuts ({refused} refused, {same_count} same count), 3000 flips ({flipped_ok} still valid packings)", lines.len() - 1);
+    eprintln!(
+        "packing fuzz: {} line cuts and {cuts} byte cuts refused; 3000 flips, {flipped_ok} still valid packings",
+        lines.len() - 1
+    );
     // Field edits, each with its line in the message.
     let bad_cases = [
         (text.replacen("# n 40", "# n 1000", 1), "line 3"),

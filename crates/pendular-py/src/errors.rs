@@ -77,7 +77,11 @@ pub fn invalid(e: impl Into<Error>) -> PyErr {
                 std::io::ErrorKind::NotADirectory => 20,
                 _ => 5,
             });
-            let text = source.to_string();
+            // Python prints the errno itself: drop Rust's " (os error N)" suffix.
+            let mut text = source.to_string();
+            if let Some(at) = text.find(" (os error") {
+                text.truncate(at);
+            }
             PyOSError::new_err((errno, text, path.display().to_string()))
         }
         Error::Corrupt { path, what } => {

@@ -175,10 +175,10 @@ def prepare_isotropic(sim, cfg, ctx, stress: float) -> dict:
         )
     if not rep["converged"]:
         raise RuntimeError(
-            f"isotropic compression to {stress:g} Pa did not reach "
-            f"equilibrium within [equilibrium] max_steps = {eq.max_steps} "
-            f"(unbalanced force {rep['unbalanced_force']:.3g}, e = "
-            f"{rep['void_ratio']:.4f})"
+            f"isotropic compression to {stress:g} Pa did not converge: "
+            f"{rep['stop_reason']} ([equilibrium] max_steps = {eq.max_steps}; "
+            f"unbalanced force {rep['unbalanced_force']:.3g}, e = "
+            f"{rep['void_ratio']:.4f}, target [packing] void_ratio = {cfg.packing.void_ratio})"
         )
     ctx.log(
         f"isotropic state: e = {rep['void_ratio']:.4f}, Z = {rep['coordination']:.3f}, "

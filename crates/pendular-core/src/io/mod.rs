@@ -238,7 +238,8 @@ pub fn save_packing(p: &Packing, path: &Path) -> Result<(), Error> {
 /// Parse the text of a packing file and validate the packing (overlap tolerance as in
 /// [`Packing::from_arrays`]). `what` names the source in error messages, which give the
 /// line. A leading UTF-8 byte-order mark is skipped; `# cell` must appear once; when a
-/// `# n N` line is present (pendular writes one) the file must hold exactly `N` rows.
+/// `# n N` line is present (pendular writes one) the file must hold exactly `N` rows and
+/// end with a line break.
 pub fn packing_from_str(text: &str, what: &str, overlap_tolerance: f64) -> Result<Packing, Error> {
     let src = PathBuf::from(what);
     let bad = |line: usize, msg: String| Error::corrupt(&src, format!("line {line}: {msg}"));
@@ -359,6 +360,14 @@ pub fn packing_from_str(text: &str, what: &str, overlap_tolerance: f64) -> Resul
                     "'# n {n}' but the file holds {} sphere rows (truncated or edited?)",
                     radii.len()
                 ),
+            ));
+        }
+        // Files with a count end with a line break: without it the last number may be cut.
+        if n > 0 && !text.ends_with('\n') {
+            let last = row_lines.last().copied().unwrap_or(no);
+            return Err(bad(
+                last,
+                "the last row has no line break: the file is truncated".into(),
             ));
         }
     }

@@ -232,10 +232,29 @@ impl Packing {
                 format!("is {solid_fraction}; valid range (0, 0.35]"),
             ));
         }
+        if n > u32::MAX as usize {
+            return Err(InvalidInput::new(
+                "n",
+                format!(
+                    "is {n}; valid range 1..={} (particle ids are 32-bit)",
+                    u32::MAX
+                ),
+            ));
+        }
+        // Refused, not aborted, when the memory is not there (radii, positions, bins).
+        let mut radii: Vec<f64> = Vec::new();
+        if radii.try_reserve_exact(n.saturating_mul(8)).is_err() {
+            return Err(InvalidInput::new(
+                "n",
+                format!(
+                    "is {n}: the packing would need about {} bytes, which cannot be allocated",
+                    n.saturating_mul(8 * 8)
+                ),
+            ));
+        }
+        radii.shrink_to(n);
         let mut rng = SplitMix64::new(seed);
-        let radii: Vec<f64> = (0..n)
-            .map(|_| 0.5 * (d_min + (d_max - d_min) * rng.next_f64()))
-            .collect();
+        radii.extend((0..n).map(|_| 0.5 * (d_min + (d_max - d_min) * rng.next_f64())));
         let vs: f64 = radii
             .iter()
             .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r)

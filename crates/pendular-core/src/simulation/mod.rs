@@ -378,6 +378,21 @@ impl Simulation {
         let cell = PeriodicCell::new(pk.cell)?;
         let n = pk.len();
         let rho = material.density * opts.density_scaling;
+        if n > u32::MAX as usize {
+            return Err(InvalidInput::new(
+                "packing",
+                format!("has {n} spheres; valid range <= {} (32-bit ids)", u32::MAX),
+            ));
+        }
+        // The engine holds about 600 B per sphere (benchmarks/RESULTS.md): refused, not
+        // aborted, when that cannot be allocated.
+        let need = n.saturating_mul(600);
+        if Vec::<u8>::new().try_reserve_exact(need).is_err() {
+            return Err(InvalidInput::new(
+                "packing",
+                format!("has {n} spheres, which would need about {need} bytes of memory; that cannot be allocated"),
+            ));
+        }
         let mut p = Particles::default();
         for k in 0..n {
             let r = pk.radii[k];
