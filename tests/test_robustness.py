@@ -66,6 +66,14 @@ def test_any_options_give_a_result_or_a_python_error(dt, skin, damping, stress):
         pass
 
 
+def test_a_panic_in_rust_is_a_simulation_error_and_the_process_lives():
+    from pendular import _core
+
+    with pytest.raises(SimulationError, match="_panic_for_tests failed inside the engine: boom"):
+        _core._panic_for_tests("boom")
+    assert pendular.Simulation(small_packing(), MAT).step_count == 0
+
+
 def test_non_finite_reduced_coordinates_are_refused():
     with pytest.raises(ValueError, match="centers: centre 0 .*overflows"):
         pendular.Packing.from_arrays([[1e308, 0, 0], [1e-3, 1e-3, 1e-3]], [1e-4, 1e-4], [2e-3] * 3)

@@ -56,6 +56,8 @@ class Packing:
     def solid_volume(self) -> float: ...  # [m3]
     def __len__(self) -> int: ...
 
+def _panic_for_tests(message: str) -> None: ...  # raises SimulationError (test hook)
+
 class StabilityLimits:
     """Limits of the instability checks of ``Simulation.run`` (frozen)."""
 

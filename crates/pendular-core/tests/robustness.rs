@@ -209,6 +209,24 @@ fn edited_fields_are_refused_with_what_is_wrong() {
             other => panic!("{label}: {:?}", other.map(|_| "loaded")),
         }
     }
+    // A capillary law whose parameters the law refuses: the law's own reason is given.
+    let name = b"capillary";
+    let at = good
+        .windows(name.len())
+        .position(|w| w == name)
+        .expect("the wet state names its law");
+    let mut b = good.clone();
+    let suction_at = at + name.len() + 8; // after the name, the parameter count
+    b[suction_at..suction_at + 8].copy_from_slice(&(-1.0f64).to_le_bytes());
+    reseal(&mut b);
+    let e = load(&b)
+        .err()
+        .expect("a negative suction is refused")
+        .to_string();
+    assert!(
+        e.contains("cannot be rebuilt") && e.contains("suction: is -1 Pa"),
+        "{e}"
+    );
     // A repeated pair: copy pair 1 over pair 2 (pairs follow the reference positions).
     let np = sim.pair_count();
     assert!(np > 3);

@@ -149,3 +149,12 @@ pub fn failed(what: &str) -> impl Fn(Failure) -> PyErr + '_ {
 pub fn guard<T, E: Into<Error>>(what: &str, f: impl FnOnce() -> Result<T, E>) -> PyResult<T> {
     catch(f).map_err(failed(what))
 }
+
+/// Panics inside the guard, to test that a panic reaches Python as a
+/// `pendular.SimulationError` naming the call (`_core._panic_for_tests`).
+#[pyfunction]
+pub fn _panic_for_tests(message: &str) -> PyResult<()> {
+    guard("_panic_for_tests", || -> Result<(), Error> {
+        panic!("{message}")
+    })
+}

@@ -1,7 +1,7 @@
 //! Bindings of the wet engine: the capillary analysis of a packing and the suction of a
 //! simulation. Conversions only; the physics is in `pendular-core`.
 use crate::engine::{PyPacking, PySimulation};
-use crate::errors::invalid;
+use crate::errors::{catch, failed, invalid};
 use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray2};
 use pendular_core::analysis::capillary_state as cs;
@@ -137,14 +137,16 @@ fn capillary_state<'py>(
     let pk = &packing.inner;
     let st = py
         .detach(|| {
-            let solver = if exact {
-                Solver::default()
-            } else {
-                cs::table_solver(pk, &s, cache_dir.as_deref())?
-            };
-            cs::analyse(pk, &s, &solver)
+            catch(|| {
+                let solver = if exact {
+                    Solver::default()
+                } else {
+                    cs::table_solver(pk, &s, cache_dir.as_deref())?
+                };
+                cs::analyse(pk, &s, &solver)
+            })
         })
-        .map_err(invalid)?;
+        .map_err(failed("capillary_state"))?;
     state_dict(py, &st)
 }
 
@@ -164,8 +166,8 @@ fn sim_set_suction(
 ) -> PyResult<()> {
     let s = settings(suction, surface_tension, contact_angle, rule, overlap)?;
     let inner = &mut sim.inner;
-    py.detach(move || inner.set_suction(s, cache_dir.as_deref()))
-        .map_err(invalid)
+    py.detach(move || catch(|| inner.set_suction(s, cache_dir.as_deref())))
+        .map_err(failed("Simulation.set_suction"))
 }
 
 /// Remove the suction (dry again); returns whether one was set.
@@ -205,17 +207,19 @@ fn sim_capillary_state<'py>(
     let inner = &sim.inner;
     let st = py
         .detach(|| {
-            let solver = if exact {
-                Solver::default()
-            } else {
-                match inner.capillary_law() {
-                    Some(l) => Solver::Table(l.table.clone()),
-                    None => Solver::default(),
-                }
-            };
-            inner.capillary_state(&solver)
+            catch(|| {
+                let solver = if exact {
+                    Solver::default()
+                } else {
+                    match inner.capillary_law() {
+                        Some(l) => Solver::Table(l.table.clone()),
+                        None => Solver::default(),
+                    }
+                };
+                inner.capillary_state(&solver)
+            })
         })
-        .map_err(invalid)?;
+        .map_err(failed("Simulation.capillary_state"))?;
     state_dict(py, &st)
 }
 
