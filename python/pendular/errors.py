@@ -28,7 +28,7 @@ class SimulationError(RuntimeError):
     """A run stopped on numerical trouble (or an internal failure of the engine).
 
     Attributes, when the engine raised it: ``step`` (int, the step count at the check),
-    ``item`` (``"particle 12"``, ``"pair 3-17"``, ``"cell"`` or ``"state"``; user ids),
+    ``item`` (``"particle 12"``, ``"pair 3-17"``, ``"cell"`` or ``"the sample"``; user ids),
     ``quantity`` (what was checked, with its unit), ``value`` and ``limit`` (floats, in
     that unit) and ``hint`` (how to fix it). The simulation is left at the failing step.
     """

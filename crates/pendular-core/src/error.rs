@@ -48,7 +48,7 @@ pub struct NumericalTrouble {
     /// Step count at which the check failed.
     pub step: u64,
     /// The particle (`"particle 12"`, user id) or pair (`"pair 3-17"`) concerned, or
-    /// `"cell"` / `"state"` when no single one is.
+    /// `"cell"` / `"the sample"` when no single one is.
     pub item: String,
     /// The quantity checked, with its unit (`"displacement in one step [m]"`).
     pub quantity: String,

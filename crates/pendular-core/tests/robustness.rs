@@ -432,3 +432,38 @@ fn a_time_step_too_large_is_reported_where_it_starts() {
     // The reference time step runs the same steps without a report.
     sim.run(2000).unwrap();
 }
+
+#[test]
+fn kinetic_energy_growing_without_a_driver_is_reported() {
+    // A dense packing in a fixed cell (no driver) integrated at 6 times the default step:
+    // with the other two limits out of the way and a growth of 10 allowed between checks
+    // (10 steps), the energy check reports it.
+    let mut sim = Simulation::new(
+        &Packing::random(200, 0.25e-3, 0.30e-3, 5, 0.3).unwrap(),
+        table1(),
+        SimOptions::default(),
+    )
+    .unwrap();
+    let iso = pendular_core::simulation::experiments::IsotropicOptions::new(1e4);
+    assert!(sim.compress_isotropic(&iso, None).unwrap().converged);
+    let opts = SimOptions {
+        dt: Some(5.0 * sim.dt()),
+        ..Default::default()
+    };
+    let mut fast = Simulation::new(&sim.packing(), table1(), opts).unwrap();
+    fast.set_stability_limits(pendular_core::simulation::StabilityLimits {
+        max_step_displacement: 1.0,
+        max_overlap: 1.0,
+        max_kinetic_growth: 10.0,
+        check_every: 10,
+    })
+    .unwrap();
+    match fast.run(5000) {
+        Err(Error::Numerical(t)) => {
+            assert!(t.quantity.starts_with("kinetic energy"), "{t}");
+            assert!(t.value > 10.0 && t.limit == 10.0, "{t}");
+            eprintln!("{t}");
+        }
+        other => panic!("not reported: {:?}", other.map(|_| fast.kinetic_energy())),
+    }
+}

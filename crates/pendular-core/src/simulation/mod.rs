@@ -838,7 +838,7 @@ impl Simulation {
             .flatten()
             .copied()
             .find(|v| !v.is_finite());
-        trouble("state".into(), "stress [Pa]", bad.unwrap_or(f64::NAN))
+        trouble("the sample".into(), "stress [Pa]", bad.unwrap_or(f64::NAN))
     }
 
     /// The [`StabilityLimits`] checks (read-only).
@@ -853,6 +853,22 @@ impl Simulation {
                 limit,
                 hint: hint.into(),
             };
+        let ke = self.kinetic_energy();
+        let undriven = self
+            .control
+            .axes
+            .iter()
+            .all(|a| *a == AxisControl::StrainRate(0.0));
+        let prev = std::mem::replace(&mut self.last_kinetic, ke);
+        if undriven && prev > 0.0 && (ke > lim.max_kinetic_growth * prev || ke.is_nan()) {
+            return Err(trouble(
+                "the sample".into(),
+                "kinetic energy growth between two checks (no axis driven)",
+                ke / prev,
+                lim.max_kinetic_growth,
+                Self::DT_HINT,
+            ));
+        }
         let (mut worst, mut at) = (0.0f64, 0usize);
         for k in 0..self.p.vel.len() {
             let u = dot(self.p.vel[k], self.p.vel[k]).sqrt() * self.dt / self.p.radius[k];
@@ -889,22 +905,6 @@ impl Simulation {
                 worst,
                 lim.max_overlap,
                 "the spheres interpenetrate: lower dt (or dt_safety), raise kn_over_d, or lower the imposed stress or strain rate",
-            ));
-        }
-        let ke = self.kinetic_energy();
-        let undriven = self
-            .control
-            .axes
-            .iter()
-            .all(|a| *a == AxisControl::StrainRate(0.0));
-        let prev = std::mem::replace(&mut self.last_kinetic, ke);
-        if undriven && prev > 0.0 && (ke > lim.max_kinetic_growth * prev || ke.is_nan()) {
-            return Err(trouble(
-                "state".into(),
-                "kinetic energy growth factor between checks, no driver",
-                ke / prev,
-                lim.max_kinetic_growth,
-                Self::DT_HINT,
             ));
         }
         Ok(())
