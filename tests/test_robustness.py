@@ -402,3 +402,13 @@ def test_readme_capillary_numbers_match_the_code():
     # The patterns find every group (a README edit that breaks one fails here).
     for group in rn.GROUPS.values():
         rn.find(text, group)
+
+
+def test_a_corrupt_pvd_is_a_corrupt_file_error(tmp_path):
+    from pendular.io.vtk import PvdIndex
+
+    p = tmp_path / "spheres.pvd"
+    for text in ["<VTKFile><Collection><DataSet timestep=", "<a><DataSet timestep='x'/></a>"]:
+        p.write_text(text)
+        with pytest.raises(CorruptFileError, match="spheres.pvd: not a valid ParaView"):
+            PvdIndex(p)

@@ -467,3 +467,30 @@ fn kinetic_energy_growing_without_a_driver_is_reported() {
         other => panic!("not reported: {:?}", other.map(|_| fast.kinetic_energy())),
     }
 }
+
+#[test]
+fn a_corrupt_table_cache_is_rebuilt_not_trusted() {
+    use pendular_core::capillary::table::TableSpec;
+    use pendular_core::io::table_cache;
+    let dir = std::env::temp_dir().join(format!("pendular-robust-table-{}", std::process::id()));
+    let spec = TableSpec::new(10f64.to_radians(), (1.0, 1.2), (1.0, 3.0));
+    let (built, cached) = table_cache::load_or_build(spec, Some(&dir)).unwrap();
+    assert!(!cached);
+    let path = table_cache::cache_path(&dir, &spec);
+    let good = std::fs::read(&path).unwrap();
+    for (k, edit) in [good.len() / 2, good.len() - 1, 20].into_iter().enumerate() {
+        let mut b = good.clone();
+        b[edit] ^= 0x10;
+        if k == 2 {
+            b.extend_from_slice(b"tail");
+        }
+        std::fs::write(&path, &b).unwrap();
+        let (again, cached) = table_cache::load_or_build(spec, Some(&dir)).unwrap();
+        assert!(!cached, "edit {k}: a corrupt cache was trusted");
+        assert_eq!(again.data, built.data);
+        // The rebuilt table replaced the corrupt file.
+        assert_eq!(std::fs::read(&path).unwrap(), good);
+    }
+    assert!(table_cache::load_or_build(spec, Some(&dir)).unwrap().1);
+    let _ = std::fs::remove_dir_all(&dir);
+}
