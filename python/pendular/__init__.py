@@ -12,9 +12,30 @@ compression positive.
 """
 
 from ._core import __version__
+from .errors import CorruptFileError, SimulationError
 from .material import Material
 from .packing import Packing
 from .simulation import Simulation
 from .wet import CapillaryState, capillary_state
 
-__all__ = ["__version__", "Material", "Packing", "Simulation", "CapillaryState", "capillary_state"]
+__all__ = [
+    "__version__",
+    "CorruptFileError",
+    "Material",
+    "Packing",
+    "Simulation",
+    "SimulationError",
+    "StabilityLimits",
+    "CapillaryState",
+    "capillary_state",
+]
+
+
+def __getattr__(name: str):
+    # Looked up on use: the pure-Python parts (config, runner, progress) import this
+    # package without the compiled extension.
+    if name == "StabilityLimits":
+        from ._core import StabilityLimits
+
+        return StabilityLimits
+    raise AttributeError(f"module 'pendular' has no attribute {name!r}")

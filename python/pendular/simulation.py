@@ -15,9 +15,9 @@ ProgressCallback = Callable[[dict], "bool | None"]
 
 
 def _progress_bar(total: float | None, desc: str):
-    from tqdm.auto import tqdm
+    from .progress import Progress
 
-    return tqdm(total=total, desc=desc, unit="%" if total else " checks", leave=False)
+    return Progress(total, desc, unit="%" if total else "checks")
 
 
 class Simulation:
@@ -81,7 +81,9 @@ class Simulation:
 
     # ---- running ----
     def run(self, steps: int) -> None:
-        """Advance ``steps`` time steps under the current cell control."""
+        """Advance ``steps`` time steps under the current cell control. Raises
+        ``pendular.SimulationError`` at the first sign of instability (see
+        ``stability_limits``); the state is then that of the failing step."""
         if int(steps) != steps or steps < 0:
             raise ValueError(f"steps: is {steps}; valid range: integer >= 0")
         self._inner.run(int(steps))
@@ -115,10 +117,13 @@ class Simulation:
         bounded by the inertial number ``inertial_number``.
 
         ``callback(info: dict)`` is called every ``check_every`` steps (``False`` stops);
-        ``progress=True`` shows a tqdm bar. Returns a dict: ``steps``, ``void_ratio``,
+        ``progress=True`` shows a progress bar (a line every few per cent in a log).
+        Never more than ``max_steps`` steps. Returns a dict: ``steps``, ``void_ratio``,
         ``coordination``, ``stress_Pa`` (3, 3), ``unbalanced_force``,
-        ``compaction_friction_deg``, ``converged``, ``interrupted``, ``density_scaling``
-        (1: off).
+        ``compaction_friction_deg``, ``converged`` (equilibrium reached, at the target void
+        ratio when one is given), ``interrupted``, ``stop_reason`` (why it stopped: the
+        target, ``max_steps``, a target void ratio out of reach even frictionless, or the
+        callback), ``density_scaling`` (1: off).
         """
         cb, close = _compose(callback, progress, None, "compress")
         try:
@@ -188,6 +193,24 @@ class Simulation:
     def set_max_strain_rate(self, rate: float) -> None:
         """Largest strain rate [1/s] of stress-controlled axes."""
         self._inner.set_max_strain_rate(float(rate))
+
+    @property
+    def stability_limits(self) -> _core.StabilityLimits:
+        """The limits ``run`` checks (every ``check_every`` steps) to stop an unstable run
+        with a ``pendular.SimulationError`` naming the step, the particle or pair, the
+        quantity and its limit: ``max_step_displacement`` (largest ``|v| dt / R`` in one
+        step, default 0.05), ``max_overlap`` (largest ``(R1 + R2 - |l|) / (R1 + R2)``,
+        default 0.25), ``max_kinetic_growth`` (kinetic energy growth factor between two
+        checks while no axis is driven, default 1e6), ``check_every`` (default 10; 0
+        turns the checks off). Set with ``sim.stability_limits =
+        pendular.StabilityLimits(max_overlap=0.1)``; the checks only read the state."""
+        return self._inner.stability_limits
+
+    @stability_limits.setter
+    def stability_limits(self, limits: _core.StabilityLimits) -> None:
+        if not isinstance(limits, _core.StabilityLimits):
+            raise TypeError("stability_limits: expected a pendular.StabilityLimits")
+        self._inner.stability_limits = limits
 
     # ---- state ----
     def stress(self, part: str = "total") -> np.ndarray:
@@ -420,18 +443,16 @@ def _compose(callback, progress: bool, total, desc):
     bar = _progress_bar(total, desc)
 
     def cb(info: dict):
-        if "fraction" in info:
-            bar.n = round(100.0 * info["fraction"], 1)
-        else:
-            bar.update(1)
         bar.set_postfix(
             e=f"{info['void_ratio']:.4f}",
-            p=f"{info['mean_stress_Pa']:.4g}",
-            unb=f"{info['unbalanced_force']:.2g}",
-            phi=f"{info['friction_deg']:.2f}",
-            refresh=False,
+            p=f"{info['mean_stress_Pa']:.4g} Pa",
+            unbalanced=f"{info['unbalanced_force']:.2g}",
+            friction=f"{info['friction_deg']:.2f} deg",
         )
-        bar.refresh()
+        if "fraction" in info:
+            bar.set(round(100.0 * info["fraction"], 1))
+        else:
+            bar.update(1)
         return None if callback is None else callback(info)
 
     return cb, bar.close

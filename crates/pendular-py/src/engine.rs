@@ -1,6 +1,6 @@
 //! Bindings of the DEM engine: `Material`, `Packing`, `Simulation`. Conversions and
 //! wrappers only; the physics is in `pendular-core`.
-use crate::errors::invalid;
+use crate::errors::{catch, failed, guard, invalid};
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
 use pendular_core::contact::Material;
@@ -10,7 +10,7 @@ use pendular_core::io;
 use pendular_core::packing::Packing;
 use pendular_core::simulation::experiments::{IsotropicOptions, Progress, TriaxialOptions};
 use pendular_core::simulation::PairPart;
-use pendular_core::simulation::{SimOptions, Simulation};
+use pendular_core::simulation::{SimOptions, Simulation, StabilityLimits};
 use pendular_core::InvalidInput;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -20,7 +20,7 @@ use std::sync::Mutex;
 
 /// Builds an extra pair law from its name and parameters when a state file is loaded
 /// (see `pendular_core::io::PartFactory`); `None` for names it does not know.
-pub type PartFactory = fn(&str, &[f64]) -> Option<Box<dyn PairPart>>;
+pub type PartFactory = fn(&str, &[f64]) -> Option<Result<Box<dyn PairPart>, InvalidInput>>;
 
 static PART_FACTORIES: Mutex<Vec<PartFactory>> = Mutex::new(Vec::new());
 
@@ -34,7 +34,7 @@ pub fn register_part_factory(f: PartFactory) {
         .push(f);
 }
 
-fn registered_parts(name: &str, params: &[f64]) -> Option<Box<dyn PairPart>> {
+fn registered_parts(name: &str, params: &[f64]) -> Option<Result<Box<dyn PairPart>, InvalidInput>> {
     let list = PART_FACTORIES.lock().unwrap_or_else(|e| e.into_inner());
     list.iter().find_map(|f| f(name, params))
 }
@@ -69,6 +69,58 @@ fn read_vec3s(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Vec3>> 
         )));
     }
     Ok(v.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
+}
+
+/// The limits `Simulation.run` checks to stop an unstable run (see
+/// `pendular_core::simulation::StabilityLimits`): `max_step_displacement` (|v| dt / R, -),
+/// `max_overlap` ((R1 + R2 - |l|) / (R1 + R2), -), `max_kinetic_growth` (factor between
+/// two checks with no driven axis, -), `check_every` (steps; 0: off).
+#[pyclass(name = "StabilityLimits", module = "pendular._core", frozen, get_all)]
+#[derive(Clone, Copy)]
+pub struct PyStabilityLimits {
+    pub max_step_displacement: f64,
+    pub max_overlap: f64,
+    pub max_kinetic_growth: f64,
+    pub check_every: u64,
+}
+
+impl From<StabilityLimits> for PyStabilityLimits {
+    fn from(l: StabilityLimits) -> Self {
+        Self {
+            max_step_displacement: l.max_step_displacement,
+            max_overlap: l.max_overlap,
+            max_kinetic_growth: l.max_kinetic_growth,
+            check_every: l.check_every,
+        }
+    }
+}
+
+#[pymethods]
+impl PyStabilityLimits {
+    #[new]
+    #[pyo3(signature = (*, max_step_displacement=None, max_overlap=None, max_kinetic_growth=None, check_every=None))]
+    fn new(
+        max_step_displacement: Option<f64>,
+        max_overlap: Option<f64>,
+        max_kinetic_growth: Option<f64>,
+        check_every: Option<u64>,
+    ) -> PyResult<Self> {
+        let d = StabilityLimits::default();
+        let l = StabilityLimits {
+            max_step_displacement: max_step_displacement.unwrap_or(d.max_step_displacement),
+            max_overlap: max_overlap.unwrap_or(d.max_overlap),
+            max_kinetic_growth: max_kinetic_growth.unwrap_or(d.max_kinetic_growth),
+            check_every: check_every.unwrap_or(d.check_every),
+        };
+        l.check().map_err(invalid)?;
+        Ok(l.into())
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "StabilityLimits(max_step_displacement={}, max_overlap={}, max_kinetic_growth={}, check_every={})",
+            self.max_step_displacement, self.max_overlap, self.max_kinetic_growth, self.check_every
+        )
+    }
 }
 
 /// Material parameters (Table 1 of Duriez et al. 2017 plus a density).
@@ -136,8 +188,8 @@ impl PyPacking {
         solid_fraction: f64,
     ) -> PyResult<Self> {
         let p = py
-            .detach(|| Packing::random(n, d_min, d_max, seed, solid_fraction))
-            .map_err(invalid)?;
+            .detach(|| catch(|| Packing::random(n, d_min, d_max, seed, solid_fraction)))
+            .map_err(failed("Packing.random"))?;
         Ok(Self { inner: p })
     }
     #[staticmethod]
@@ -157,19 +209,22 @@ impl PyPacking {
                 format!("has {} entries; expected 3 edge lengths (m)", l.len()),
             )));
         }
-        let p =
-            Packing::from_arrays(c, r, [l[0], l[1], l[2]], overlap_tolerance).map_err(invalid)?;
+        let p = guard("Packing.from_arrays", || {
+            Packing::from_arrays(c, r, [l[0], l[1], l[2]], overlap_tolerance)
+        })?;
         Ok(Self { inner: p })
     }
     #[staticmethod]
     #[pyo3(signature = (path, overlap_tolerance=0.02))]
     fn load(path: PathBuf, overlap_tolerance: f64) -> PyResult<Self> {
         Ok(Self {
-            inner: io::load_packing(&path, overlap_tolerance).map_err(invalid)?,
+            inner: guard("Packing.load", || {
+                io::load_packing(&path, overlap_tolerance)
+            })?,
         })
     }
     fn save(&self, path: PathBuf) -> PyResult<()> {
-        io::save_packing(&self.inner, &path).map_err(invalid)
+        guard("Packing.save", || io::save_packing(&self.inner, &path))
     }
     #[getter]
     fn centers<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
@@ -268,14 +323,15 @@ impl PySimulation {
         };
         let (pk, m) = (packing.inner.clone(), material.inner);
         let sim = py
-            .detach(move || Simulation::new(&pk, m, opts))
-            .map_err(invalid)?;
+            .detach(move || catch(|| Simulation::new(&pk, m, opts)))
+            .map_err(failed("Simulation"))?;
         Ok(Self { inner: sim })
     }
 
     fn run(&mut self, py: Python<'_>, steps: u64) -> PyResult<()> {
         let sim = &mut self.inner;
-        py.detach(move || sim.run(steps)).map_err(invalid)
+        py.detach(move || catch(|| sim.run(steps)))
+            .map_err(failed("Simulation.run"))
     }
 
     #[pyo3(signature = (stress, void_ratio=None, compaction_friction_deg=None, unbalanced_tol=0.01, stress_tol=0.005, friction_factor=0.9, void_ratio_tol=0.002, inertial_number=0.01, check_every=200, max_steps=3_000_000, callback=None))]
@@ -313,10 +369,10 @@ impl PySimulation {
             err: None,
         };
         let mut f = |p: &Progress<'_>| pc.call(p);
-        let rep = self
-            .inner
-            .compress_isotropic(&opts, Some(&mut f))
-            .map_err(invalid)?;
+        let inner = &mut self.inner;
+        let rep = guard("Simulation.compress_isotropic", || {
+            inner.compress_isotropic(&opts, Some(&mut f))
+        })?;
         if let Some(e) = pc.err {
             return Err(e);
         }
@@ -329,6 +385,7 @@ impl PySimulation {
         d.set_item("compaction_friction_deg", rep.compaction_friction_deg)?;
         d.set_item("converged", rep.converged)?;
         d.set_item("interrupted", rep.interrupted)?;
+        d.set_item("stop_reason", rep.stop.describe())?;
         d.set_item("density_scaling", self.inner.options().density_scaling)?;
         Ok(d)
     }
@@ -358,7 +415,10 @@ impl PySimulation {
             err: None,
         };
         let mut f = |p: &Progress<'_>| pc.call(p);
-        let ts = self.inner.triaxial(&opts, Some(&mut f)).map_err(invalid)?;
+        let inner = &mut self.inner;
+        let ts = guard("Simulation.triaxial", || {
+            inner.triaxial(&opts, Some(&mut f))
+        })?;
         if let Some(e) = pc.err {
             return Err(e);
         }
@@ -415,6 +475,21 @@ impl PySimulation {
     }
     fn set_max_strain_rate(&mut self, rate: f64) -> PyResult<()> {
         self.inner.set_max_strain_rate(rate).map_err(invalid)
+    }
+    #[getter]
+    fn stability_limits(&self) -> PyStabilityLimits {
+        self.inner.stability_limits().into()
+    }
+    #[setter]
+    fn set_stability_limits(&mut self, l: PyRef<'_, PyStabilityLimits>) -> PyResult<()> {
+        self.inner
+            .set_stability_limits(StabilityLimits {
+                max_step_displacement: l.max_step_displacement,
+                max_overlap: l.max_overlap,
+                max_kinetic_growth: l.max_kinetic_growth,
+                check_every: l.check_every,
+            })
+            .map_err(invalid)
     }
     #[getter]
     fn max_strain_rate(&self) -> f64 {
@@ -613,14 +688,15 @@ impl PySimulation {
     }
     fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
         let sim = &self.inner;
-        py.detach(move || sim.save(&path)).map_err(invalid)
+        py.detach(move || catch(|| sim.save(&path)))
+            .map_err(failed("Simulation.save"))
     }
     #[staticmethod]
     #[pyo3(signature = (path, threads=None))]
     fn load(py: Python<'_>, path: PathBuf, threads: Option<usize>) -> PyResult<Self> {
         let sim = py
-            .detach(move || io::load_state(&path, &registered_parts, threads))
-            .map_err(invalid)?;
+            .detach(move || catch(|| io::load_state(&path, &registered_parts, threads)))
+            .map_err(failed("Simulation.load"))?;
         Ok(Self { inner: sim })
     }
     fn copy(&self) -> Self {
@@ -631,6 +707,7 @@ impl PySimulation {
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyStabilityLimits>()?;
     m.add_class::<PyMaterial>()?;
     m.add_class::<PyPacking>()?;
     m.add_class::<PySimulation>()?;

@@ -120,7 +120,14 @@ impl Packing {
                     format!("centre {k} is {x:?}; coordinates must be finite (m)"),
                 ));
             }
-            wrapped.push(c.to_real(c.to_reduced(*x)));
+            let s = c.to_reduced(*x);
+            if !s.iter().all(|v| v.is_finite()) {
+                return Err(InvalidInput::new(
+                    "centers",
+                    format!("centre {k} is {x:?} m, which overflows in the cell {cell:?} m (reduced coordinates {s:?}); valid range: |x| below about 1e300 cell edges"),
+                ));
+            }
+            wrapped.push(c.to_real(s));
         }
         let pk = Self {
             centers: wrapped,
@@ -156,7 +163,7 @@ impl Packing {
     pub fn worst_overlap(&self) -> Option<(usize, usize, f64)> {
         let cell = PeriodicCell { lengths: self.cell };
         let r_max = self.radii.iter().cloned().fold(0.0, f64::max);
-        let grid = Grid::new(self.cell, 2.0 * r_max);
+        let grid = Grid::new(self.cell, 2.0 * r_max, self.len());
         let mut bins: Vec<Vec<usize>> = vec![Vec::new(); grid.total()];
         let reduced: Vec<Vec3> = self.centers.iter().map(|x| cell.to_reduced(*x)).collect();
         for (k, s) in reduced.iter().enumerate() {
@@ -225,10 +232,29 @@ impl Packing {
                 format!("is {solid_fraction}; valid range (0, 0.35]"),
             ));
         }
+        if n > u32::MAX as usize {
+            return Err(InvalidInput::new(
+                "n",
+                format!(
+                    "is {n}; valid range 1..={} (particle ids are 32-bit)",
+                    u32::MAX
+                ),
+            ));
+        }
+        // Refused, not aborted, when the memory is not there (radii, positions, bins).
+        let mut radii: Vec<f64> = Vec::new();
+        if radii.try_reserve_exact(n.saturating_mul(8)).is_err() {
+            return Err(InvalidInput::new(
+                "n",
+                format!(
+                    "is {n}: the packing would need about {} bytes, which cannot be allocated",
+                    n.saturating_mul(8 * 8)
+                ),
+            ));
+        }
+        radii.shrink_to(n);
         let mut rng = SplitMix64::new(seed);
-        let radii: Vec<f64> = (0..n)
-            .map(|_| 0.5 * (d_min + (d_max - d_min) * rng.next_f64()))
-            .collect();
+        radii.extend((0..n).map(|_| 0.5 * (d_min + (d_max - d_min) * rng.next_f64())));
         let vs: f64 = radii
             .iter()
             .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
@@ -236,7 +262,7 @@ impl Packing {
         let l = (vs / solid_fraction).cbrt().max(2.0 * d_max * 1.0001);
         let cell = [l; 3];
         let pc = PeriodicCell { lengths: cell };
-        let grid = Grid::new(cell, d_max);
+        let grid = Grid::new(cell, d_max, n);
         let mut bins: Vec<Vec<usize>> = vec![Vec::new(); grid.total()];
         let mut reduced: Vec<Vec3> = Vec::with_capacity(n);
         const MAX_TRIES: usize = 100_000;
@@ -281,10 +307,21 @@ pub(crate) struct Grid {
 }
 
 impl Grid {
-    pub fn new(cell: Vec3, min_size: f64) -> Self {
+    /// At most `27 + MAX_CELLS_PER_PARTICLE items` cells (wider cells when the box is
+    /// large or loose), so the bins stay O(N).
+    pub fn new(cell: Vec3, min_size: f64, items: usize) -> Self {
+        let cap = (27 + crate::neighbor::MAX_CELLS_PER_PARTICLE.saturating_mul(items)) as f64;
+        let mut size = min_size;
         let mut n = [1usize; 3];
-        for k in 0..3 {
-            n[k] = ((cell[k] / min_size).floor() as usize).clamp(1, 1024);
+        for _ in 0..8 {
+            for k in 0..3 {
+                n[k] = ((cell[k] / size).floor() as usize).clamp(1, 1024);
+            }
+            let total = (n[0] * n[1] * n[2]) as f64;
+            if total <= cap {
+                break;
+            }
+            size *= (total / cap).cbrt() * (1.0 + 1e-9);
         }
         Self { n }
     }
