@@ -89,7 +89,7 @@ def test_bridge_curve_matches_direct_solve():
     c = bridge_curve(1e-4, 1.1e-4, 20.0, 0.073, math.radians(10), 5)
     uc = 20.0 * 0.073 / 1.1e-4
     b = capillary.solve(1e-4, 1.1e-4, c["distance_m"], uc, 0.073, math.radians(10))
-    # With e = y, t = nn11 - nn33 and m = 2 Sm / 3 exactly (physics.md), so the two
+    # With e = y, t = nn11 - nn33 and m = 2 Sm / 3 exactly (an axisymmetric bridge along y), so the two
     # routes agree to rounding.
     np.testing.assert_allclose(c["t_snw_m2"], b.nn11 - b.nn33, rtol=1e-12, atol=1e-24)
     np.testing.assert_allclose(c["m_snw_m2"], 2 * b.area / 3, rtol=1e-12)

@@ -597,8 +597,8 @@ def from_engine_record(
 
 
 def bridge_mu_snw(area, nn11, nn33, axis) -> np.ndarray:
-    """mu_Snw of single bridges, ``Sm I - [nn33 e(x)e + nn11 (I - e(x)e)]`` (physics.md),
-    shape (..., 3, 3) [m^2].
+    """mu_Snw of single bridges, ``Sm I - [nn33 e(x)e + nn11 (I - e(x)e)]`` (the integral
+    of ``I - n (x) n`` over the meniscus), shape (..., 3, 3) [m^2].
 
     area: meniscus area Sm [m^2]; nn11, nn33: the transverse and axial moments of the
     meniscus normal [m^2] (``pendular.capillary`` gives all three); axis: the unit bridge

@@ -148,8 +148,8 @@ fn constant_volume_rupture_matches_lian() {
     }
 }
 
-/// The constant-volume rupture distance is not the imposed-suction one: physics.md warns
-/// they can differ by several times. Check the constant-volume value exceeds the
+/// The constant-volume rupture distance is not the imposed-suction one: the two can differ
+/// by several times. Check the constant-volume value exceeds the
 /// imposed-suction rupture distance at the suction of the same-volume rupture bridge.
 #[test]
 fn constant_volume_rupture_exceeds_imposed_suction_rupture_at_same_volume() {

@@ -3,7 +3,8 @@ capillary bridge.
 
 One bridge between spheres of radii R1 <= R2 (R2/R1 = 1.1 in the paper), its axis along
 y, solved exactly (``pendular.capillary.solve``) from contact (d = 0) to rupture at each
-dimensionless suction. For each bridge the fluid-fluid interface tensor is (physics.md)
+dimensionless suction. For each bridge the fluid-fluid interface tensor (the integral of
+I - n (x) n over the meniscus) is
 
     mu_Snw = Sm I - [nn33 e(x)e + nn11 (I - e(x)e)]          [m^2]
 

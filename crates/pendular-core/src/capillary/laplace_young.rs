@@ -54,7 +54,7 @@
 //!
 //! Overlapping spheres (`d < 0`) are supported while both contact lines lie outside the
 //! overlap lens; the volume is then the true liquid volume (the lens is not subtracted
-//! twice), while wetted areas are the full caps `2 pi R^2 (1 - cos delta)` of physics.md.
+//! twice), while wetted areas are the full caps `2 pi R^2 (1 - cos delta)` (`docs/theory/capillary.md`).
 
 use crate::InvalidInput;
 use std::f64::consts::PI;

@@ -30,7 +30,7 @@
 //! 90 ns); [`BridgeTable::rupture_distance`] gives the interaction range. The table is
 //! immutable after the build (`Send + Sync`): share one `&BridgeTable` across threads.
 //! DEM overlaps (`d < 0`) are outside the domain: the paper's convention is to evaluate
-//! them at `d = 0` (physics.md), which the caller does by clamping.
+//! them at `d = 0` (Duriez et al. 2017, as YADE), which the caller does by clamping.
 
 use super::laplace_young::{
     nondimensionalise, to_si, Branch, Bridge, Dimensionless, LaplaceYoung, Rupture, Shot,

@@ -375,7 +375,7 @@ mod tests {
     #[test]
     fn harmonic_mean_stiffness_matches_yade_mapping() {
         let law = LinearCoulomb::from_material(&Material::new(10e6, 0.21, 20.0, 2500.0).unwrap());
-        // physics.md: 2727 N/m for R = 0.125 and 0.150 mm (10 MPa x 4 R1 R2 / (R1 + R2)).
+        // YADE's mapping: 2727 N/m for R = 0.125 and 0.150 mm (10 MPa x 4 R1 R2 / (R1 + R2)).
         let kn = law.kn(0.125e-3, 0.150e-3);
         assert!((kn - 2727.2727272727).abs() < 1e-6, "{kn}");
     }

@@ -2,8 +2,8 @@
 //! to a target normal stress, as YADE's `PeriTriaxController` or MercuryDPM's
 //! stress-controlled periodic boundaries do.
 //!
-//! The controller reads a stress the engine supplies: the sum of all stress parts (today
-//! the contact part; later capillary too), so it targets the *total* stress.
+//! The controller reads a stress the engine supplies: the sum of all stress parts (the
+//! contact part and the capillary part when a suction is set), so it targets the *total* stress.
 //! Strain rates are `d ln(L_k) / dt` [1/s], positive in extension; stresses are
 //! compression positive [Pa].
 use crate::geometry::{Mat3, Vec3};
