@@ -242,19 +242,6 @@ impl Axis {
     }
 }
 
-/// splitmix64: a small, seeded generator for the error-measurement points.
-struct SplitMix(u64);
-impl SplitMix {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// Stored form of each quantity: logs, except the force, stored as is so the hot-loop
 /// force lookup needs no `exp` (it is O(1) to O(10) and smooth, and interpolates as well).
 fn shot_logs(s: &Shot) -> [f64; NQ] {
@@ -668,7 +655,7 @@ impl BridgeTable {
     pub fn measure_error(&self, n: usize, seed: u64) -> ErrorReport {
         let solver = LaplaceYoung::default();
         let ((ra, rb), (la, lb)) = self.axes();
-        let mut rng = SplitMix(seed);
+        let mut rng = crate::packing::SplitMix64::new(seed);
         let pts: Vec<[f64; 3]> = (0..n)
             .map(|_| [rng.next_f64(), rng.next_f64(), rng.next_f64()])
             .collect();

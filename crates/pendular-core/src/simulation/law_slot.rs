@@ -10,6 +10,7 @@
 //! loop, [`PairPart::pass_with_contact`], monomorphised for the extra law's type. The
 //! accumulation order is fixed by the pair list and the schedule, never by the threads.
 use super::team::Team;
+use super::Shared;
 use crate::contact::{LinearCoulomb, PairForce, PairGeometry, PairLaw};
 use crate::geometry::{add_outer, dot, Mat3, Vec3, ZERO_MAT};
 use crate::neighbor::Pair;
@@ -367,27 +368,6 @@ pub fn moment_sum(forces: &[PairForce], branches: &[Vec3]) -> Mat3 {
         }
     }
     m
-}
-
-/// A raw pointer to the start of an array that the workers of one colour of a
-/// [`SlabSchedule`] share. Safety rests on the schedule: within one colour no two slabs
-/// touch the same particle or the same pair (see [`SlabSchedule`]).
-#[derive(Clone, Copy)]
-struct Shared<T>(*mut T);
-// SAFETY: the pointer is only dereferenced at indices the schedule gives to one worker.
-unsafe impl<T> Send for Shared<T> {}
-unsafe impl<T> Sync for Shared<T> {}
-
-impl<T> Shared<T> {
-    fn of(v: &mut [T]) -> Self {
-        Self(v.as_mut_ptr())
-    }
-    /// Element `k`. Safety: `k` is in bounds and no other worker uses it meanwhile.
-    #[inline(always)]
-    #[allow(clippy::mut_from_ref)]
-    unsafe fn at(&self, k: usize) -> &mut T {
-        &mut *self.0.add(k)
-    }
 }
 
 /// Run `slab(s)` for every slab of `sched`: colour after colour, the slabs of one colour

@@ -197,18 +197,24 @@ const MIN_TEAM_WORK: u64 = 200_000;
 /// threads were measured slower than one at 1000 spheres (benchmarks/RESULTS.md).
 const MIN_TEAM_PARTICLES: usize = 4000;
 
-/// A raw pointer to a per-particle array shared by the members of a team, each touching
-/// only its own share of the particles.
+/// A raw pointer to the start of an array shared by the members of a team (the
+/// integration's per-particle arrays, a colour's slabs in the pair pass), each member
+/// touching only the indices its share owns: its block of particles, or the particles and
+/// pairs of its slabs (no two slabs of one colour touch the same ones, see
+/// [`crate::neighbor::SlabSchedule`]).
 #[derive(Clone, Copy)]
-struct SharedArr<T>(*mut T);
+pub(crate) struct Shared<T>(*mut T);
 // SAFETY: dereferenced only at indices of the member's own share.
-unsafe impl<T> Send for SharedArr<T> {}
-unsafe impl<T> Sync for SharedArr<T> {}
-impl<T> SharedArr<T> {
+unsafe impl<T> Send for Shared<T> {}
+unsafe impl<T> Sync for Shared<T> {}
+impl<T> Shared<T> {
+    pub(crate) fn of(v: &mut [T]) -> Self {
+        Self(v.as_mut_ptr())
+    }
     /// Element `k`. Safety: in bounds, and no other member uses it meanwhile.
     #[inline(always)]
     #[allow(clippy::mut_from_ref)]
-    unsafe fn at(&self, k: usize) -> &mut T {
+    pub(crate) unsafe fn at(&self, k: usize) -> &mut T {
         &mut *self.0.add(k)
     }
 }
@@ -612,14 +618,11 @@ impl Simulation {
         let p = &mut self.p;
         let (mass, inertia) = (&p.mass, &p.inertia);
         let (sp, vp, wp) = (
-            SharedArr(p.pos.as_mut_ptr()),
-            SharedArr(p.vel.as_mut_ptr()),
-            SharedArr(p.angvel.as_mut_ptr()),
+            Shared::of(&mut p.pos),
+            Shared::of(&mut p.vel),
+            Shared::of(&mut p.angvel),
         );
-        let (fp, tp) = (
-            SharedArr(p.force.as_mut_ptr()),
-            SharedArr(p.torque.as_mut_ptr()),
-        );
+        let (fp, tp) = (Shared::of(&mut p.force), Shared::of(&mut p.torque));
         // Integration with the forces of the last pass, which are then zeroed for the
         // pass of this step (one sweep over the particles instead of two); the result is
         // the largest squared displacement since the last build (NaN when a position is
