@@ -38,9 +38,10 @@ use std::path::Path;
 use std::sync::Arc;
 
 /// Which pairs carry a bridge (see the module documentation).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum BridgeRule {
-    /// Every pair with a Laplace-Young solution at the current suction.
+    /// Every pair with a Laplace-Young solution at the current suction (default).
+    #[default]
     Equilibrium,
     /// Bridges form at contacts, persist until rupture.
     Contact,
@@ -68,9 +69,10 @@ impl BridgeRule {
 }
 
 /// How the bridge of two overlapping spheres (`d < 0`) is computed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum OverlapRule {
     /// At `d = 0` (the paper's YADE model; default).
+    #[default]
     Zero,
     /// At the overlapped distance `d < 0`.
     Geometric,
@@ -101,6 +103,15 @@ impl OverlapRule {
         }
     }
 }
+
+/// Surface tension of air-water at 20 °C [N/m] (Table 1 of Duriez et al. 2017): the
+/// default of every API taking a surface tension.
+pub const DEFAULT_SURFACE_TENSION: f64 = 0.073;
+
+/// Contact angle [rad]: 10 degrees, the value of Table 1 of Duriez et al. (2017), of every
+/// experiment config, of the demo and of the command line, so that a call that omits it
+/// reproduces the paper (0, perfect wetting, was the default of a few functions only).
+pub const DEFAULT_CONTACT_ANGLE: f64 = 10.0 * (std::f64::consts::PI / 180.0);
 
 /// Capillary settings: suction, surface tension, contact angle, rule, overlap convention.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -129,6 +129,19 @@ pub struct Material {
     pub density: f64,
 }
 
+impl Default for Material {
+    /// Table 1 of Duriez et al. (2017): `kn/D` = 10 MPa, `kt/kn` = 0.21, friction 20 deg;
+    /// density 2500 kg/m³ (glass-like; it sets only the time scale of quasi-static runs).
+    fn default() -> Self {
+        Self {
+            kn_over_d: 10e6,
+            kt_over_kn: 0.21,
+            friction_deg: 20.0,
+            density: 2500.0,
+        }
+    }
+}
+
 impl Material {
     /// Validated material. Errors name the parameter, its value and the valid range.
     ///

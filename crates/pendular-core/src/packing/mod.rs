@@ -21,6 +21,10 @@ pub struct Packing {
 /// 2 % admits them and still rejects spheres placed on top of each other.
 pub const DEFAULT_OVERLAP_TOLERANCE: f64 = 0.02;
 
+/// Solid fraction of the loose cubic cell [`Packing::random`] places spheres in: loose
+/// enough for random sequential placement to succeed quickly.
+pub const DEFAULT_SOLID_FRACTION: f64 = 0.3;
+
 /// SplitMix64 pseudo-random generator (Steele, Lea & Flood 2014): tiny, seedable and
 /// identical on every platform, which is all a reproducible packing needs.
 #[derive(Debug, Clone)]

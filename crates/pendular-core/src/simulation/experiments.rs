@@ -118,6 +118,13 @@ pub struct TriaxialOptions {
     pub record_every: Option<u64>,
 }
 
+impl Default for TriaxialOptions {
+    /// The paper's test (Section 4.2): to 45 % axial strain under 10 kPa lateral stress.
+    fn default() -> Self {
+        Self::new(0.45, 10e3)
+    }
+}
+
 impl TriaxialOptions {
     /// Defaults for a final axial strain and a lateral stress [Pa].
     pub fn new(axial_strain: f64, lateral_stress: f64) -> Self {
