@@ -24,11 +24,11 @@ def main() -> None:
     r1 = rng.uniform(1.25e-4, 1.5e-4, n)
     r2 = rng.uniform(1.25e-4, 1.5e-4, n)
     uc = np.exp(rng.uniform(np.log(1e3), np.log(4e4), n))
-    dr = capillary.rupture_distance(r1, r2, uc, 0.073, theta)
+    dr = capillary.rupture_distance(r1, r2, suction=uc, surface_tension=0.073, contact_angle=theta)
     d = 0.95 * dr * rng.uniform(0, 1, n)
 
     t = time.perf_counter()
-    exact = capillary.solve(r1, r2, d, uc, 0.073, theta)
+    exact = capillary.solve(r1, r2, d, suction=uc, surface_tension=0.073, contact_angle=theta)
     t_exact = time.perf_counter() - t
 
     with tempfile.TemporaryDirectory() as cache:
@@ -46,7 +46,7 @@ def main() -> None:
     m = 10
     t = time.perf_counter()
     for _ in range(m):
-        tab = table.solve(r1, r2, d, uc, 0.073)
+        tab = table.solve(r1, r2, d, suction=uc, surface_tension=0.073)
     t_tab = (time.perf_counter() - t) / m
     ok = exact.exists & tab.exists
     err_f = np.abs(tab.force[ok] / exact.force[ok] - 1).max()

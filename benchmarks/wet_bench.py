@@ -63,7 +63,7 @@ def bench_steps(pk, steps, threads, suctions, theta):
     for uc in suctions:
         w = sim.copy()
         t = time.perf_counter()
-        w.set_suction(uc, 0.073, theta, "equilibrium")
+        w.set_suction(uc, surface_tension=0.073, contact_angle=theta, rule="equilibrium")
         setup = time.perf_counter() - t
         w.compress_isotropic(stress=10e3, unbalanced_tol=1e-3, stress_tol=1e-3)
         w.run(20)
@@ -85,9 +85,13 @@ def bench_state(pk, theta, suctions):
 
     for uc in suctions:
         for exact in (True, False):
-            pendular.capillary_state(pk, uc, 0.073, theta, exact=False) if not exact else None
+            pendular.capillary_state(
+                pk, uc, surface_tension=0.073, contact_angle=theta, exact=False
+            ) if not exact else None
             t = time.perf_counter()
-            s = pendular.capillary_state(pk, uc, 0.073, theta, exact=exact)
+            s = pendular.capillary_state(
+                pk, uc, surface_tension=0.073, contact_angle=theta, exact=exact
+            )
             dt = time.perf_counter() - t
             print(
                 f"N={len(pk)} uc={uc:.0f} Pa exact={exact}: {dt:.2f} s, {s.n_bridges} bridges, "

@@ -29,7 +29,7 @@ print(
 )
 for uc in [1e3, 4e3, 40e3]:
     t0 = time.time()
-    sim.set_suction(uc, 0.073, np.radians(10), "equilibrium")
+    sim.set_suction(uc, surface_tension=0.073, contact_angle="10 deg", rule="equilibrium")
     r = sim.compress_isotropic(stress=10e3, unbalanced_tol=1e-3, stress_tol=1e-3)
     st = sim.capillary_state()
     print(

@@ -247,8 +247,8 @@ def _table1(runs: dict) -> list[str]:
     extra = [
         ("density", ("material", "density"), 1, "kg/m^3"),
         ("local damping", ("material", "damping"), 1, ""),
-        ("time step / critical", ("equilibrium", "timestep_safety"), 1, ""),
-        ("unbalanced-force tolerance", ("equilibrium", "unbalanced_force"), 1, ""),
+        ("time step / critical", ("equilibrium", "dt_safety"), 1, ""),
+        ("unbalanced-force tolerance", ("equilibrium", "unbalanced_tol"), 1, ""),
     ]
     for name, (sec, key), f, unit in extra:
         v = cfg.get(sec, {}).get(key) if cfg else None

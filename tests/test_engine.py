@@ -28,7 +28,9 @@ def dense(n=300, seed=2, inflate=1.2):
 
 
 def test_contract_names_and_array_shapes():
-    mat = pendular.Material(kn_over_d=10e6, kt_over_kn=0.21, friction_deg=20.0, density=2500.0)
+    mat = pendular.Material(
+        kn_over_d=10e6, kt_over_kn=0.21, friction_angle="20 deg", density=2500.0
+    )
     pk = pendular.Packing.random(n=100, d_min=D_MIN, d_max=D_MAX, seed=1)
     assert pk.centers.shape == (100, 3) and pk.centers.dtype == np.float64
     assert pk.radii.shape == (100,) and pk.cell.shape == (3,)
@@ -42,18 +44,17 @@ def test_contract_names_and_array_shapes():
     assert isinstance(sim.unbalanced_force(), float) and sim.kinetic_energy() >= 0.0
     assert isinstance(sim.packing(), Packing) and len(sim.packing()) == 100
     inter = sim.interactions(active_only=False)
-    for key in [
-        "i",
-        "j",
-        "shift",
-        "branch_m",
-        "gap_m",
-        "force_N",
-        "normal_force_N",
-        "tangential_force_N",
-        "active",
-    ]:
-        assert key in inter
+    n = len(inter)
+    assert n > 0 and inter.branch.shape == (n, 3) and inter.force.shape == (n, 3)
+    for key in ["i", "j", "gap", "normal_force", "active"]:
+        assert getattr(inter, key).shape == (n,)
+    assert inter.shift.shape == (n, 3) and inter.tangential_force.shape == (n, 3)
+    # The dict-style access of the old API still works for one release, with a warning.
+    with pytest.warns(DeprecationWarning, match="attribute .branch"):
+        old = inter["branch_m"]
+    assert np.array_equal(old, inter.branch)
+    with pytest.raises(KeyError):
+        inter["no_such_key"]
     assert sim.part_names() == ["contact"]
 
 
@@ -80,8 +81,10 @@ def test_seed_reproducible():
         ),
         (lambda: Packing.from_arrays([[0, 0, 0]], [1e-4], [3e-4, 1e-3, 1e-3]), "cell"),
         (lambda: Packing.from_arrays([[0, 0]], [1e-4], [1e-3] * 3), "centers"),
-        (lambda: Material(friction_deg=90.0), "friction_deg"),
-        (lambda: Material(friction_deg=-1.0), "friction_deg"),
+        (lambda: Material(friction_angle="90 deg"), "friction_angle"),
+        (lambda: Material(friction_angle=-0.01), "friction_angle"),
+        (lambda: Material(friction_angle=20), "friction_angle"),
+        (lambda: Material(friction_angle="20 kPa"), "friction_angle"),
         (lambda: Material(kn_over_d=0.0), "kn_over_d"),
         (lambda: Material(density=float("inf")), "density"),
     ],
@@ -105,8 +108,8 @@ def test_bad_simulation_arguments():
         sim.compress_isotropic(stress=-1.0)
     with pytest.raises(ValueError, match="axial_strain"):
         sim.triaxial(axial_strain=1.5)
-    with pytest.raises(ValueError, match="friction_deg"):
-        sim.friction_deg = 95.0
+    with pytest.raises(ValueError, match="friction_angle"):
+        sim.friction_angle = "95 deg"
     with pytest.raises(ValueError, match="axis"):
         sim.set_axis_control(5, stress=1.0)
 
@@ -129,34 +132,34 @@ def test_packing_file_round_trip_is_exact(tmp_path):
 
 def test_isotropic_compression_reaches_target(compressed):
     sim, rep = compressed
-    assert rep["converged"] and not rep["interrupted"]
+    assert rep.converged and not rep.interrupted
     s = sim.stress()
     # Equilibrium criterion of the run: each normal stress within 0.5 %; 1 % is the claim.
     assert np.all(np.abs(np.diag(s) / 10e3 - 1.0) < 0.01)
     assert sim.unbalanced_force() < 0.01
-    assert np.array_equal(rep["stress_Pa"], s)
-    assert 3.5 < rep["coordination"] < 6.5
+    assert np.array_equal(rep.stress, s)
+    assert 3.5 < rep.coordination < 6.5
 
 
 def test_love_weber_from_interactions_matches_engine(compressed):
     sim, _ = compressed
     it = sim.interactions()
     vol = float(np.prod(sim.cell))
-    sigma = np.einsum("ka,kb->ab", it["force_N"], it["branch_m"]) / vol
+    sigma = np.einsum("ka,kb->ab", it.force, it.branch) / vol
     # Same sum in another order: rounding only (1e-12 relative).
     assert np.allclose(sigma, sim.stress("contact"), rtol=0, atol=1e-12 * abs(sigma[0, 0]))
-    assert np.all(it["normal_force_N"] > 0) and np.all(it["gap_m"] < 0)
+    assert np.all(it.normal_force > 0) and np.all(it.gap < 0)
     # Coulomb: |Ft| <= tan(phi) Fn (to rounding).
-    ft = np.linalg.norm(it["tangential_force_N"], axis=1)
-    assert np.all(ft <= np.tan(np.radians(20.0)) * it["normal_force_N"] * (1 + 1e-9))
+    ft = np.linalg.norm(it.tangential_force, axis=1)
+    assert np.all(ft <= np.tan(np.radians(20.0)) * it.normal_force * (1 + 1e-9))
     # Fabric from the interaction normals.
-    n = it["branch_m"] / np.linalg.norm(it["branch_m"], axis=1)[:, None]
+    n = it.branch / np.linalg.norm(it.branch, axis=1)[:, None]
     assert np.allclose(np.einsum("ka,kb->ab", n, n) / len(n), sim.fabric(), atol=1e-12)
     assert sim.coordination() == pytest.approx(2 * len(n) / len(sim))
     # The shift refers to the wrapped positions sim.positions(): l = x_j + shift L - x_i.
     x = sim.positions()
     branch = x[it["j"]] + it["shift"] * sim.cell - x[it["i"]]
-    assert np.allclose(branch, it["branch_m"], rtol=0, atol=1e-15)
+    assert np.allclose(branch, it.branch, rtol=0, atol=1e-15)
 
 
 def test_newton_third_law():
@@ -229,9 +232,9 @@ def test_triaxial_returns_time_series(compressed):
         record_every=100,
         callback=lambda info: seen.append(info["fraction"]),
     )
-    n = len(ts["step"])
+    n = len(ts.step)
     assert n >= 3 and len(seen) == n - 1
-    assert ts["stress_Pa"].shape == (n, 3, 3) and ts["fabric"].shape == (n, 3, 3)
+    assert ts.stress.shape == (n, 3, 3) and ts.fabric.shape == (n, 3, 3)
     for key in [
         "time_s",
         "axial_strain",
@@ -241,10 +244,10 @@ def test_triaxial_returns_time_series(compressed):
         "unbalanced_force",
     ]:
         assert ts[key].shape == (n,)
-    assert ts["axial_strain"][0] == 0.0 and ts["axial_strain"][-1] >= 0.01 - 1e-12
-    assert np.all(np.diff(ts["axial_strain"]) > 0)
+    assert ts.axial_strain[0] == 0.0 and ts.axial_strain[-1] >= 0.01 - 1e-12
+    assert np.all(np.diff(ts.axial_strain) > 0)
     # Axial loading makes sigma_yy the largest stress.
-    s = ts["stress_Pa"][-1]
+    s = ts.stress[-1]
     assert s[1, 1] > s[0, 0] and s[1, 1] > s[2, 2]
 
 
@@ -252,7 +255,7 @@ def test_callback_stops_and_errors_propagate():
     pk = Packing.random(n=100, d_min=D_MIN, d_max=D_MAX, seed=7)
     sim = Simulation(pk, Material())
     rep = sim.compress_isotropic(stress=10e3, check_every=50, callback=lambda info: False)
-    assert rep["interrupted"] and rep["steps"] == 50
+    assert rep.interrupted and rep.steps == 50
 
     def boom(info):
         raise RuntimeError("stop here")
@@ -324,6 +327,6 @@ def test_void_ratio_target_is_not_overshot_by_a_friction_step():
     pk = pendular.Packing.random(n=1000, d_min=0.25e-3, d_max=0.30e-3, seed=1)
     sim = pendular.Simulation(pk, pendular.Material())
     rep = sim.compress_isotropic(stress=10e3, void_ratio=0.61)
-    assert rep["converged"]
-    assert 0.61 - 0.002 <= rep["void_ratio"] <= 0.61
-    assert np.trace(rep["stress_Pa"]) / 3 == pytest.approx(10e3, rel=5e-3)
+    assert rep.converged
+    assert 0.61 - 0.002 <= rep.void_ratio <= 0.61
+    assert np.trace(rep.stress) / 3 == pytest.approx(10e3, rel=5e-3)

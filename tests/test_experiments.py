@@ -114,7 +114,7 @@ def test_critical_state_dry_triaxial(critical_quick):
     # compaction stops once e <= target, the friction decrements near the end being
     # small, so 0.02 below is generous for 400 spheres.
     assert t["p_Pa"][prep][-1] == pytest.approx(
-        cfg.loading.lateral_stress, rel=2 * cfg.equilibrium.stress_tolerance
+        cfg.loading.lateral_stress, rel=2 * cfg.equilibrium.stress_tol
     )
     assert cfg.packing.void_ratio - 0.02 < t["void_ratio"][prep][-1] <= cfg.packing.void_ratio
     # The triaxial reaches its strain; lateral stresses held at 10 kPa past the start-up
@@ -191,7 +191,7 @@ def test_isotropic_hydraulic_quick(tmp_path):
     # Total stress held at its target on every axis at each equilibrium.
     for a in ("xx", "yy", "zz"):
         np.testing.assert_allclose(
-            t[f"sigma_{a}_Pa"][eq], cfg.loading.stress, rtol=cfg.equilibrium.stress_tolerance
+            t[f"sigma_{a}_Pa"][eq], cfg.loading.stress, rtol=cfg.equilibrium.stress_tol
         )
     # Sr increases as suction decreases.
     o = np.argsort(uc)

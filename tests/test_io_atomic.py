@@ -62,7 +62,6 @@ def test_hard_kill_during_write_keeps_old_file(tmp_path):
     code = (
         "import os, sys\n"
         f"sys.path.insert(0, {str(PYTHON_DIR)!r})\n"
-        "import types; sys.modules['pendular._core'] = types.SimpleNamespace(__version__='0')\n"
         "from pendular.io.atomic import atomic_open\n"
         f"with atomic_open({str(target)!r}) as f:\n"
         "    f.write('x' * 5_000_000)\n"

@@ -6,11 +6,15 @@ surface_tension`` (Laplace-Young; Duriez et al. 2017, doi:10.1016/j.jmps.2017.03
 Its meridian is integrated exactly (Rust core, arc-length form, tolerance 1e-8); of the
 two solutions at imposed suction the stable, larger-volume one is returned.
 
-All functions broadcast over their array arguments like numpy ufuncs. SI units; angles in
-radians. Beyond rupture ``exists`` is False and every quantity of that element is 0.
+All functions broadcast over their array arguments like numpy ufuncs. The geometric
+arguments (radii, distance) come first; the physical ones (suction, surface tension,
+contact angle) are keyword-only, in SI units or as strings with a unit (``"2 kPa"``,
+``"10 deg"``); bare angles are radians. ``None`` takes the engine's default
+(``pendular._core.DEFAULTS``: gamma = 0.073 N/m, theta = 10 deg, Table 1 of the paper).
+Beyond rupture ``exists`` is False and every quantity of that element is 0.
 
 >>> from pendular import capillary
->>> b = capillary.solve(1e-4, 1.2e-4, 1e-6, 2000.0, contact_angle=0.1745)
+>>> b = capillary.solve(1e-4, 1.2e-4, 1e-6, suction="2 kPa", contact_angle="10 deg")
 >>> bool(b.exists), bool(abs(b.force - b.force2) < 1e-7 * b.force)
 (True, True)
 """
@@ -18,54 +22,73 @@ radians. Beyond rupture ``exists`` is False and every quantity of that element i
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, fields
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _core
+from ._args import Quantity, keyword_only, quantities, quantity
 
 __all__ = ["Bridge", "BridgeTable", "solve", "rupture_distance", "profile"]
 
-#: Surface tension of air-water at 20 C [N/m].
-WATER_SURFACE_TENSION = 0.073
+#: Surface tension of air-water at 20 C [N/m]: the engine's default.
+WATER_SURFACE_TENSION: float = _core.DEFAULTS.surface_tension
 
-_FIELDS = {
-    "exists": "whether a solution exists (bool)",
-    "delta1": "filling angle on sphere 1 [rad]",
-    "delta2": "filling angle on sphere 2 [rad]",
-    "volume": "liquid volume Vm [m^3]",
-    "area": "lateral fluid-fluid (meniscus) area Sm [m^2]",
-    "neck_radius": "smallest distance from the axis to the meniscus [m]",
-    "force": "attractive force norm from sphere 1's contact line (Eq. 30) [N]",
-    "force2": "the same from sphere 2; equals force at equilibrium [N]",
-    "wetted_area1": "wetted area of sphere 1, 2 pi R1^2 (1 - cos delta1) [m^2]",
-    "wetted_area2": "wetted area of sphere 2 [m^2]",
-    "contact_line1": "contact-line length on sphere 1, 2 pi R1 sin delta1 [m]",
-    "contact_line2": "contact-line length on sphere 2 [m]",
-    "nn11": "transverse moment of the meniscus normal, integral of n_1^2 over Sm [m^2]",
-    "nn33": "axial moment of the meniscus normal, integral of n_axial^2 over Sm [m^2]",
-}
+#: An array argument: numbers in SI units (any shape, broadcast), or one string with a
+#: unit.
+ArrayQuantity = npt.ArrayLike | str
+
+F64 = npt.NDArray[np.float64]
 
 
+@dataclass(frozen=True)
 class Bridge:
     """Solved bridges: numpy arrays of the broadcast input shape (0-d for scalars).
+    Where ``exists`` is False all quantities are 0."""
 
-    Attributes (where ``exists`` is False all are 0):
-    """
+    exists: Any
+    """whether a solution exists (bool)"""
+    delta1: Any
+    """filling angle on sphere 1 [rad]"""
+    delta2: Any
+    """filling angle on sphere 2 [rad]"""
+    volume: Any
+    """liquid volume Vm [m^3]"""
+    area: Any
+    """lateral fluid-fluid (meniscus) area Sm [m^2]"""
+    neck_radius: Any
+    """smallest distance from the axis to the meniscus [m]"""
+    force: Any
+    """attractive force norm from sphere 1's contact line (Eq. 30) [N]"""
+    force2: Any
+    """the same from sphere 2; equals force at equilibrium [N]"""
+    wetted_area1: Any
+    """wetted area of sphere 1, 2 pi R1^2 (1 - cos delta1) [m^2]"""
+    wetted_area2: Any
+    """wetted area of sphere 2 [m^2]"""
+    contact_line1: Any
+    """contact-line length on sphere 1, 2 pi R1 sin delta1 [m]"""
+    contact_line2: Any
+    """contact-line length on sphere 2 [m]"""
+    nn11: Any
+    """transverse moment of the meniscus normal, integral of n_1^2 over Sm [m^2]"""
+    nn33: Any
+    """axial moment of the meniscus normal, integral of n_axial^2 over Sm [m^2]"""
 
-    __slots__ = tuple(_FIELDS)
+    @classmethod
+    def _from_core(cls, c: _core.BridgeArrays, shape: tuple[int, ...]) -> Bridge:
+        values = {}
+        for f in fields(cls):
+            v = np.asarray(getattr(c, f.name)).reshape(shape)
+            values[f.name] = v[()] if shape == () else v
+        return cls(**values)
 
-    def __init__(self, columns: dict, shape: tuple[int, ...]):
-        for name in _FIELDS:
-            value = np.asarray(columns[name]).reshape(shape)
-            object.__setattr__(self, name, value[()] if shape == () else value)
-
-    def __setattr__(self, name, value):
-        raise AttributeError("Bridge is read-only")
-
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, Any]:
         """The fields as a dict of arrays (or scalars)."""
-        return {name: getattr(self, name) for name in _FIELDS}
+        return {f.name: getattr(self, f.name) for f in fields(self)}
 
     def __repr__(self) -> str:
         parts = ", ".join(
@@ -74,19 +97,10 @@ class Bridge:
         return f"Bridge({parts}, ...)"
 
 
-Bridge.__doc__ += "".join(f"\n    - ``{k}``: {v}" for k, v in _FIELDS.items())
-
-
-def _check_finite_float(name: str, value) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: must be a real number or array of them, got {value!r}") from exc
-    return arr
-
-
-def _broadcast(**named) -> tuple[tuple[int, ...], list[np.ndarray]]:
-    arrays = {k: _check_finite_float(k, v) for k, v in named.items()}
+def _broadcast(**named: Any) -> tuple[tuple[int, ...], list[F64]]:
+    """The named arguments (``name=(value, dimension)``) in SI, broadcast together and
+    flattened."""
+    arrays = {k: quantities(k, v, dim) for k, (v, dim) in named.items()}
     try:
         b = np.broadcast_arrays(*arrays.values())
     except ValueError as exc:
@@ -96,68 +110,99 @@ def _broadcast(**named) -> tuple[tuple[int, ...], list[np.ndarray]]:
     return shape, [np.ascontiguousarray(x, dtype=np.float64).ravel() for x in b]
 
 
+def _gamma(v: ArrayQuantity | None) -> ArrayQuantity:
+    return _core.DEFAULTS.surface_tension if v is None else v
+
+
+def _theta(v: ArrayQuantity | None) -> ArrayQuantity:
+    return _core.DEFAULTS.contact_angle if v is None else v
+
+
+@keyword_only(3, ("suction", "surface_tension", "contact_angle"))
 def solve(
-    r1,
-    r2,
-    distance,
-    suction,
-    surface_tension=WATER_SURFACE_TENSION,
-    contact_angle=0.0,
+    r1: ArrayQuantity,
+    r2: ArrayQuantity,
+    distance: ArrayQuantity,
     *,
+    suction: ArrayQuantity,
+    surface_tension: ArrayQuantity | None = None,
+    contact_angle: ArrayQuantity | None = None,
     stable: bool = True,
     tol: float | None = None,
 ) -> Bridge:
     """Solve the capillary bridge exactly.
 
-    Parameters (broadcast together):
+    Parameters (broadcast together; numbers in SI or a string with a unit):
       r1, r2: sphere radii [m], > 0, any order and ratio.
       distance: surface-to-surface distance [m]; 0 touching, < 0 overlap.
       suction: capillary pressure uc = u_gas - u_liquid [Pa]; > 0 pendular (concave),
         0 and < 0 (convex) supported where solutions exist.
-      surface_tension: gamma [N/m], > 0.
-      contact_angle: theta [rad] in [0, pi/2).
+      surface_tension: gamma [N/m], > 0 (default 0.073).
+      contact_angle: theta [rad] in [0, pi/2) (default 10 deg).
       stable: True (default) returns the stable, larger-volume solution; False the other.
-      tol: integration tolerance (default 1e-8: outputs within ~1e-8 relative of a high-precision solve).
+      tol: integration tolerance (default 1e-8: outputs within ~1e-8 relative of a
+        high-precision solve).
 
     Returns a :class:`Bridge`. Raises ValueError naming the first invalid parameter.
     """
     shape, (a, b, d, th, uc, g) = _broadcast(
-        r1=r1,
-        r2=r2,
-        distance=distance,
-        contact_angle=contact_angle,
-        suction=suction,
-        surface_tension=surface_tension,
+        r1=(r1, "length"),
+        r2=(r2, "length"),
+        distance=(distance, "length"),
+        contact_angle=(_theta(contact_angle), "angle"),
+        suction=(suction, "pressure"),
+        surface_tension=(_gamma(surface_tension), "surface_tension"),
     )
-    cols = _core.solve_exact(a, b, d, th, uc, g, stable, tol)
-    return Bridge(cols, shape)
+    return Bridge._from_core(_core.solve_exact(a, b, d, th, uc, g, stable, tol), shape)
 
 
-def rupture_distance(r1, r2, suction, surface_tension=WATER_SURFACE_TENSION, contact_angle=0.0):
+@keyword_only(2, ("suction", "surface_tension", "contact_angle"))
+def rupture_distance(
+    r1: ArrayQuantity,
+    r2: ArrayQuantity,
+    *,
+    suction: ArrayQuantity,
+    surface_tension: ArrayQuantity | None = None,
+    contact_angle: ArrayQuantity | None = None,
+) -> Any:
     """Rupture distance d_rupt [m] at imposed suction: the largest distance where the
     bridge exists (where the stable and unstable solutions meet). Broadcasts; NaN only
-    where no rupture maximum exists (strongly negative suction)."""
+    where no rupture maximum exists (strongly negative suction). Defaults as
+    :func:`solve`."""
     shape, (a, b, th, uc, g) = _broadcast(
-        r1=r1, r2=r2, contact_angle=contact_angle, suction=suction, surface_tension=surface_tension
+        r1=(r1, "length"),
+        r2=(r2, "length"),
+        contact_angle=(_theta(contact_angle), "angle"),
+        suction=(suction, "pressure"),
+        surface_tension=(_gamma(surface_tension), "surface_tension"),
     )
     out = np.asarray(_core.rupture_distance_exact(a, b, th, uc, g)).reshape(shape)
     return out[()] if shape == () else out
 
 
-def profile(r1, r2, distance, suction, surface_tension=WATER_SURFACE_TENSION, contact_angle=0.0):
+@keyword_only(3, ("suction", "surface_tension", "contact_angle"))
+def profile(
+    r1: Quantity,
+    r2: Quantity,
+    distance: Quantity,
+    *,
+    suction: Quantity,
+    surface_tension: Quantity | None = None,
+    contact_angle: Quantity | None = None,
+) -> tuple[F64, F64]:
     """Meridian profile ``(z, y)`` of the stable bridge [m]: ``z`` along the axis from the
     centre of sphere 1 towards sphere 2, ``y`` the distance to the axis. Scalars only.
-    Empty arrays if the bridge does not exist."""
+    Empty arrays if the bridge does not exist. Defaults as :func:`solve`."""
     vals = {}
-    for name, v in dict(
-        r1=r1,
-        r2=r2,
-        distance=distance,
-        suction=suction,
-        surface_tension=surface_tension,
-        contact_angle=contact_angle,
-    ).items():
-        arr = _check_finite_float(name, v)
+    for name, v, dim in (
+        ("r1", r1, "length"),
+        ("r2", r2, "length"),
+        ("distance", distance, "length"),
+        ("suction", suction, "pressure"),
+        ("surface_tension", _gamma(surface_tension), "surface_tension"),
+        ("contact_angle", _theta(contact_angle), "angle"),
+    ):
+        arr = quantities(name, v, dim)
         if arr.ndim != 0:
             raise ValueError(f"{name}: profile takes scalars, got shape {arr.shape}")
         vals[name] = float(arr)
@@ -172,16 +217,13 @@ def profile(r1, r2, distance, suction, surface_tension=WATER_SURFACE_TENSION, co
     return np.asarray(z), np.asarray(y)
 
 
-def _default_cache_dir() -> Path:
-    return Path.home() / ".cache" / "pendular"
-
-
 class BridgeTable:
     """An error-controlled bridge table for one contact angle (built by the exact solver
     in parallel, cached on disk under a key of its parameters).
 
     Parameters:
-      contact_angle: theta [rad] in [0, pi/2).
+      contact_angle: theta [rad] in [0, pi/2), or a string with a unit (default: the
+        engine's, 10 deg).
       ratio: (lo, hi) range of R2/R1, R1 the smaller radius, 1 <= lo < hi.
       suction_star: (lo, hi) range of uc R1 / gamma, 0 < lo < hi.
       cache_dir: folder of the disk cache (default: $PENDULAR_CACHE_DIR, else
@@ -198,63 +240,113 @@ class BridgeTable:
 
     def __init__(
         self,
-        contact_angle=0.0,
-        ratio=(1.0, 2.0),
-        suction_star=(0.5, 200.0),
+        contact_angle: Quantity | None = None,
+        ratio: tuple[float, float] = (1.0, 2.0),
+        suction_star: tuple[float, float] = (0.5, 200.0),
         *,
         cache_dir: str | Path | None = None,
         use_cache: bool = True,
-    ):
-        theta = float(_check_finite_float("contact_angle", contact_angle))
-        ratio = tuple(float(x) for x in ratio)
-        suction_star = tuple(float(x) for x in suction_star)
-        if len(ratio) != 2:
+    ) -> None:
+        theta = quantity("contact_angle", _theta(contact_angle), "angle")
+        r = tuple(float(x) for x in ratio)
+        s = tuple(float(x) for x in suction_star)
+        if len(r) != 2:
             raise ValueError(f"ratio: must be a (lo, hi) pair, got {ratio!r}")
-        if len(suction_star) != 2:
+        if len(s) != 2:
             raise ValueError(f"suction_star: must be a (lo, hi) pair, got {suction_star!r}")
         self._t = _core.BridgeTable(
             theta,
-            ratio,
-            suction_star,
+            (r[0], r[1]),
+            (s[0], s[1]),
             None if cache_dir is None else str(cache_dir),
             bool(use_cache),
         )
 
-    contact_angle = property(lambda self: self._t.contact_angle, doc="contact angle [rad]")
-    ratio = property(lambda self: self._t.ratio, doc="R2/R1 range")
-    suction_star = property(lambda self: self._t.suction_star, doc="uc R1 / gamma range")
-    nodes = property(
-        lambda self: self._t.nodes, doc="grid nodes (ratio, ln suction, sqrt(1 - d/d_rupt))"
-    )
-    build_seconds = property(
-        lambda self: self._t.build_seconds, doc="build time [s] (0 if from cache)"
-    )
-    from_cache = property(lambda self: self._t.from_cache, doc="whether read from the disk cache")
-    errors = property(lambda self: self._t.errors, doc="measured max relative error per quantity")
-    max_relative_error = property(
-        lambda self: self._t.max_relative_error,
-        doc="largest measured relative error of force and volume",
-    )
+    @property
+    def contact_angle(self) -> float:
+        """Contact angle [rad]."""
+        return self._t.contact_angle
 
-    def solve(self, r1, r2, distance, suction, surface_tension=WATER_SURFACE_TENSION) -> Bridge:
+    @property
+    def ratio(self) -> tuple[float, float]:
+        """R2/R1 range."""
+        return self._t.ratio
+
+    @property
+    def suction_star(self) -> tuple[float, float]:
+        """uc R1 / gamma range."""
+        return self._t.suction_star
+
+    @property
+    def nodes(self) -> tuple[int, int, int]:
+        """Grid nodes (ratio, ln suction, sqrt(1 - d/d_rupt))."""
+        return self._t.nodes
+
+    @property
+    def build_seconds(self) -> float:
+        """Build time [s] (0 if from cache)."""
+        return self._t.build_seconds
+
+    @property
+    def from_cache(self) -> bool:
+        """Whether the table was read from the disk cache."""
+        return self._t.from_cache
+
+    @property
+    def errors(self) -> dict[str, float]:
+        """Measured max relative error per quantity, plus ``rupture_distance`` and the
+        number of test ``points``."""
+        return self._t.errors
+
+    @property
+    def max_relative_error(self) -> float:
+        """Largest measured relative error of force and volume."""
+        return self._t.max_relative_error
+
+    @keyword_only(4, ("suction", "surface_tension"))
+    def solve(
+        self,
+        r1: ArrayQuantity,
+        r2: ArrayQuantity,
+        distance: ArrayQuantity,
+        *,
+        suction: ArrayQuantity,
+        surface_tension: ArrayQuantity | None = None,
+    ) -> Bridge:
         """Table lookup (exact solve outside the domain); same result type as
         :func:`solve`. Broadcasts."""
         shape, (a, b, d, uc, g) = _broadcast(
-            r1=r1, r2=r2, distance=distance, suction=suction, surface_tension=surface_tension
+            r1=(r1, "length"),
+            r2=(r2, "length"),
+            distance=(distance, "length"),
+            suction=(suction, "pressure"),
+            surface_tension=(_gamma(surface_tension), "surface_tension"),
         )
-        return Bridge(self._t.solve(a, b, d, uc, g), shape)
+        return Bridge._from_core(self._t.solve(a, b, d, uc, g), shape)
 
-    def rupture_distance(self, r1, r2, suction, surface_tension=WATER_SURFACE_TENSION):
+    @keyword_only(3, ("suction", "surface_tension"))
+    def rupture_distance(
+        self,
+        r1: ArrayQuantity,
+        r2: ArrayQuantity,
+        *,
+        suction: ArrayQuantity,
+        surface_tension: ArrayQuantity | None = None,
+    ) -> Any:
         """Interpolated rupture distance [m]; NaN outside the ratio/suction range."""
         shape, (a, b, uc, g) = _broadcast(
-            r1=r1, r2=r2, suction=suction, surface_tension=surface_tension
+            r1=(r1, "length"),
+            r2=(r2, "length"),
+            suction=(suction, "pressure"),
+            surface_tension=(_gamma(surface_tension), "surface_tension"),
         )
         out = np.asarray(self._t.rupture_distance(a, b, uc, g)).reshape(shape)
         return out[()] if shape == () else out
 
     def __repr__(self) -> str:
         return (
-            f"BridgeTable(contact_angle={self.contact_angle!r} rad = {math.degrees(self.contact_angle):.3g} deg, "
+            f"BridgeTable(contact_angle={self.contact_angle!r} rad = "
+            f"{math.degrees(self.contact_angle):.3g} deg, "
             f"ratio={self.ratio}, suction_star={self.suction_star}, nodes={self.nodes}, "
             f"max_relative_error={self.max_relative_error:.2e})"
         )

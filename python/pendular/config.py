@@ -35,10 +35,13 @@ import math
 import os
 import re
 import tempfile
+import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+from . import _core
 
 try:
     import tomllib
@@ -426,6 +429,22 @@ def _unknown(path, where_prefix: str, name: str, valid) -> ConfigError:
     return ConfigError(f"{path}: {what}{hint} (valid: {', '.join(valid)})")
 
 
+def _overlap_from_bool(raw: object) -> str:
+    if not isinstance(raw, bool):
+        raise ValueError(f"expected true or false, got {raw!r}")
+    return "zero" if raw else "geometric"
+
+
+#: Keys renamed to the API's keywords, still read for one release (with a
+#: DeprecationWarning): old name -> (new name, conversion of the old value or None).
+RENAMED_KEYS: dict[str, tuple[str, Callable[[object], object] | None]] = {
+    "timestep_safety": ("dt_safety", None),
+    "unbalanced_force": ("unbalanced_tol", None),
+    "stress_tolerance": ("stress_tol", None),
+    "overlap_as_touching": ("overlap", _overlap_from_bool),
+}
+
+
 def _read_sections(schema: Schema, data: Mapping, path, values, explicit, prefix=""):
     for sec, body in data.items():
         if sec not in schema.sections:
@@ -439,6 +458,20 @@ def _read_sections(schema: Schema, data: Mapping, path, values, explicit, prefix
             raise _err(path, f"{prefix}[{sec}]".strip(), "expected a table (a [section])")
         keys = schema.sections[sec]
         for k, raw in body.items():
+            if k in RENAMED_KEYS and RENAMED_KEYS[k][0] in keys and k not in keys:
+                new, conv = RENAMED_KEYS[k]
+                warnings.warn(
+                    f"{path}: [{prefix}{sec}] {k} is deprecated and goes in the next "
+                    f"release: use {new}",
+                    DeprecationWarning,
+                    stacklevel=2,
+                )
+                if conv is not None:
+                    try:
+                        raw = conv(raw)
+                    except ValueError as exc:
+                        raise _err(path, _where(f"{prefix}{sec}", k), str(exc)) from None
+                k = new
             if k not in keys:
                 raise _unknown(path, f"[{prefix}{sec}]", k, keys)
             values[sec][k] = _convert(keys[k], raw, path, f"{prefix}{sec}")
@@ -617,7 +650,7 @@ def _material() -> dict[str, Key]:
             _f(
                 "kn_over_d",
                 "pressure",
-                10e6,
+                _core.DEFAULTS.kn_over_d,
                 "normal stiffness over the pair's harmonic-mean "
                 "diameter, kn = kn_over_d * 4 R1 R2/(R1+R2) (Table 1: 10 MPa)",
                 lo=0,
@@ -626,7 +659,7 @@ def _material() -> dict[str, Key]:
             _f(
                 "kt_over_kn",
                 "dimensionless",
-                0.21,
+                _core.DEFAULTS.kt_over_kn,
                 "tangential over normal stiffness (Table 1: 0.21)",
                 lo=0,
                 hi=10,
@@ -634,7 +667,7 @@ def _material() -> dict[str, Key]:
             _f(
                 "friction_angle",
                 "angle",
-                math.radians(20),
+                _core.DEFAULTS.friction_angle,
                 "contact friction angle (Table 1: 20 deg)",
                 lo=0,
                 hi=math.pi / 2,
@@ -643,7 +676,7 @@ def _material() -> dict[str, Key]:
             _f(
                 "density",
                 "density",
-                2500.0,
+                _core.DEFAULTS.density,
                 "solid density (not in the paper: quasi-static runs; glass beads)",
                 lo=0,
                 lo_open=True,
@@ -651,7 +684,7 @@ def _material() -> dict[str, Key]:
             _f(
                 "damping",
                 "dimensionless",
-                0.2,
+                _core.DEFAULTS.damping,
                 "local non-viscous (Cundall) damping coefficient (YADE's default)",
                 lo=0,
                 hi=1,
@@ -666,7 +699,7 @@ def _capillary(rule: str, suctions_default, single: bool = False) -> dict[str, K
         _f(
             "surface_tension",
             "surface_tension",
-            0.073,
+            _core.DEFAULTS.surface_tension,
             "air-water surface tension (Table 1: 0.073 N/m)",
             lo=0,
             lo_open=True,
@@ -674,7 +707,7 @@ def _capillary(rule: str, suctions_default, single: bool = False) -> dict[str, K
         _f(
             "contact_angle",
             "angle",
-            math.radians(10),
+            _core.DEFAULTS.contact_angle,
             "contact angle (Table 1: 10 deg)",
             lo=0,
             hi=math.pi / 2,
@@ -699,10 +732,12 @@ def _capillary(rule: str, suctions_default, single: bool = False) -> dict[str, K
             choices=("equilibrium", "contact"),
         ),
         Key(
-            "overlap_as_touching",
-            "bool",
-            "compute bridges of overlapping spheres at d = 0 (the paper's YADE model)",
-            True,
+            "overlap",
+            "str",
+            "how bridges of overlapping spheres are solved: 'zero' (at d = 0, the paper's "
+            "YADE model) or 'geometric' (at the overlapped distance)",
+            _core.DEFAULTS.overlap,
+            choices=("zero", "geometric"),
         ),
     ]
     return {k.name: k for k in keys}
@@ -747,7 +782,7 @@ def _equilibrium() -> dict[str, Key]:
         k.name: k
         for k in [
             _f(
-                "unbalanced_force",
+                "unbalanced_tol",
                 "dimensionless",
                 1e-3,
                 "equilibrium when the unbalanced-force ratio is below this",
@@ -756,7 +791,7 @@ def _equilibrium() -> dict[str, Key]:
                 hi=1,
             ),
             _f(
-                "stress_tolerance",
+                "stress_tol",
                 "dimensionless",
                 1e-3,
                 "and every controlled stress is within this relative tolerance of its target",
@@ -766,9 +801,9 @@ def _equilibrium() -> dict[str, Key]:
             ),
             Key("max_steps", "int", "give up (error) if a stage needs more steps", 5_000_000, lo=1),
             _f(
-                "timestep_safety",
+                "dt_safety",
                 "dimensionless",
-                0.3,
+                _core.DEFAULTS.dt_safety,
                 "time step as a fraction of the critical time step sqrt(m_min/kn_max)",
                 lo=0,
                 lo_open=True,
@@ -938,7 +973,7 @@ _add(
                     _f(
                         "surface_tension",
                         "surface_tension",
-                        0.073,
+                        _core.DEFAULTS.surface_tension,
                         "surface tension (0.073 N/m)",
                         lo=0,
                         lo_open=True,
@@ -946,7 +981,7 @@ _add(
                     _f(
                         "contact_angle",
                         "angle",
-                        math.radians(10),
+                        _core.DEFAULTS.contact_angle,
                         "contact angle (10 deg)",
                         lo=0,
                         hi=math.pi / 2,

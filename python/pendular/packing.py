@@ -5,8 +5,10 @@ from __future__ import annotations
 import os
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _core
+from ._args import Quantity, optional, quantity
 
 
 def _float_array(name: str, value, shape_tail: tuple[int, ...], ndim: int) -> np.ndarray:
@@ -44,35 +46,54 @@ class Packing:
 
     @classmethod
     def random(
-        cls, n: int, d_min: float, d_max: float, seed: int, solid_fraction: float = 0.3
+        cls,
+        n: int,
+        d_min: Quantity,
+        d_max: Quantity,
+        seed: int,
+        solid_fraction: float | None = None,
     ) -> Packing:
         """A loose random packing: ``n`` spheres, diameters uniform in number in
-        [d_min, d_max] [m], placed without overlap (random sequential addition, seeded)
-        in a cubic periodic cell of solid fraction ``solid_fraction`` in (0, 0.35]."""
+        [d_min, d_max] [m] (numbers in m or strings with a unit, ``"0.25 mm"``), placed
+        without overlap (random sequential addition, seeded) in a cubic periodic cell of
+        solid fraction ``solid_fraction`` in (0, 0.35] (None: the engine's 0.3)."""
         if int(n) != n or n < 1:
             raise ValueError(f"n: is {n}; valid range: integer >= 1")
         if int(seed) != seed or seed < 0:
             raise ValueError(f"seed: is {seed}; valid range: integer >= 0")
         return cls(
             _core.Packing.random(
-                int(n), float(d_min), float(d_max), int(seed), float(solid_fraction)
+                int(n),
+                quantity("d_min", d_min, "length"),
+                quantity("d_max", d_max, "length"),
+                int(seed),
+                optional("solid_fraction", solid_fraction, "dimensionless"),
             )
         )
 
     @classmethod
-    def from_arrays(cls, centers, radii, cell, overlap_tolerance: float = 0.02) -> Packing:
+    def from_arrays(
+        cls,
+        centers: npt.ArrayLike,
+        radii: npt.ArrayLike,
+        cell: npt.ArrayLike,
+        overlap_tolerance: float | None = None,
+    ) -> Packing:
         """A packing from centres (N, 3) [m], radii (N,) [m] and box edges (3,) [m].
         Centres are wrapped into the box; overlaps larger than
-        ``overlap_tolerance * (R1 + R2)`` are rejected."""
+        ``overlap_tolerance * (R1 + R2)`` are rejected (None: the engine's 0.02)."""
         c = _float_array("centers", centers, (3,), 2)
         r = _float_array("radii", radii, (), 1)
         l = _float_array("cell", cell, (3,), 1)
-        return cls(_core.Packing.from_arrays(c, r, l, float(overlap_tolerance)))
+        tol = optional("overlap_tolerance", overlap_tolerance, "dimensionless")
+        return cls(_core.Packing.from_arrays(c, r, l, tol))
 
     @classmethod
-    def load(cls, path: str | os.PathLike, overlap_tolerance: float = 0.02) -> Packing:
-        """Read a ``pendular-packing v1`` file."""
-        return cls(_core.Packing.load(os.fspath(path), float(overlap_tolerance)))
+    def load(cls, path: str | os.PathLike[str], overlap_tolerance: float | None = None) -> Packing:
+        """Read a ``pendular-packing v1`` file (``overlap_tolerance`` as in
+        :meth:`from_arrays`)."""
+        tol = optional("overlap_tolerance", overlap_tolerance, "dimensionless")
+        return cls(_core.Packing.load(os.fspath(path), tol))
 
     def save(self, path: str | os.PathLike) -> None:
         """Write a ``pendular-packing v1`` file (atomically)."""

@@ -29,7 +29,8 @@ the ``t``, so ``q_cap`` is exactly the sum of its four contributions, as ``p_cap
 Sign convention: compression positive (stresses and strains), so capillary stresses are
 negative. Stress columns ``sigma_*`` are the net stress ``Sigma - un I`` (Eq. 31).
 
-Registering a driver-specific column: ``register(Quantity(...))``; the table writer
+Every column of the package is declared here; a user's own column:
+``register(Quantity(...))``; the table writer
 refuses names that are not registered (a typo would otherwise create a silent column).
 """
 
@@ -266,6 +267,62 @@ _SCALARS = [
     Quantity("bridge_force_N", "N", "capillary force norm of one bridge (Eq. 30)", r"$F$"),
     Quantity("delta1_rad", "rad", "filling angle on sphere 1", r"$\delta_1$"),
     Quantity("delta2_rad", "rad", "filling angle on sphere 2", r"$\delta_2$"),
+    # Capillary analysis (pendular.wet.CapillaryState.row).
+    Quantity(
+        "n_contact_bridges",
+        "",
+        "number of bridges between touching or overlapping spheres",
+        r"$n_b^{c}$",
+        "int",
+    ),
+    Quantity(
+        "n_distant_bridges", "", "number of bridges between separated spheres", r"$n_b^{d}$", "int"
+    ),
+    Quantity(
+        "void_volume_m3",
+        "m^3",
+        "void volume V - sum V_sphere + sum V_lens (pairwise overlap lenses)",
+        r"$V_v$",
+    ),
+    Quantity(
+        "overlap_rule",
+        "",
+        "how bridges of overlapping spheres are solved: 'zero' (at d = 0, as YADE) or 'geometric'",
+        "overlap",
+        "str",
+    ),
+    Quantity("bridge_rule", "", "bridge rule: 'equilibrium' or 'contact'", "rule", "str"),
+    Quantity("contact_angle_rad", "rad", "contact angle theta", r"$\theta$"),
+    # Experiment tables (pendular.experiments.common.state_row).
+    Quantity(
+        "equilibrium",
+        "",
+        "1 for a row recorded at equilibrium at the end "
+        "of a loading step (a suction, the isotropic preparation), else 0",
+        "equilibrium",
+        "int",
+    ),
+    Quantity(
+        "max_overlap_ratio",
+        "",
+        "largest overlap / (R1 + R2) among the "
+        "bridges: the bound on |sigma_cap - sigma_cap_dem| / |sigma_cap| under "
+        "the 'zero' overlap convention",
+        "max overlap ratio",
+    ),
+    Quantity(
+        "stress_error",
+        "",
+        "largest |Sigma_kk / target - 1| over the stress-controlled axes",
+        "stress error",
+    ),
+    Quantity(
+        "strain_rate_per_s",
+        "1/s",
+        "imposed axial strain rate (compression positive)",
+        r"$\dot\varepsilon_{yy}$",
+    ),
+    Quantity("dt_s", "s", "DEM time step", r"$\Delta t$"),
 ]
 
 QUANTITIES: dict[str, Quantity] = {}

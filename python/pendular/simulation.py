@@ -2,19 +2,38 @@
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _core
+from ._args import (
+    Quantity,
+    friction_degrees,
+    keyword_only,
+    optional,
+    quantity,
+    renamed,
+    warn_renamed,
+)
 from .material import Material
 from .packing import Packing, _float_array
 
-ProgressCallback = Callable[[dict], "bool | None"]
+if TYPE_CHECKING:
+    from .wet import CapillaryState
+
+#: A progress callback: called with a ``pendular._core.Progress``; returning ``False``
+#: stops the experiment (reported as interrupted).
+ProgressCallback = Callable[[_core.Progress], "bool | None"]
+
+F64 = npt.NDArray[np.float64]
 
 
-def _progress_bar(total: float | None, desc: str):
+def _progress_bar(total: float | None, desc: str) -> Any:
     from tqdm.auto import tqdm
 
     return tqdm(total=total, desc=desc, unit="%" if total else " checks", leave=False)
@@ -22,22 +41,25 @@ def _progress_bar(total: float | None, desc: str):
 
 class Simulation:
     """A DEM simulation (linear contact with Coulomb friction, Cundall damping,
-    leapfrog time stepping; capillary bridges once ``set_suction`` is called) of a packing in a periodic cell whose axes are each stress- or
+        leapfrog time stepping; capillary bridges once ``set_suction`` is called) of a
+        packing in a periodic cell whose axes are each stress- or
     strain-rate-controlled. SI units everywhere, compression positive.
 
-    Engine options (keyword-only): ``damping`` (Cundall local damping, [0, 1), default
-    0.2), ``dt_safety`` (dt = dt_safety * sqrt(m_min / kn_max), (0, 1], default 0.3),
-    ``dt`` [s] (overrides), ``density_scaling`` (>= 1, 1 = off; reported in ``repr``),
-    ``skin`` [m] (Verlet skin, default 0.1 mean diameter), ``search_gap`` [m] and
-    ``search_fraction`` (extra neighbour range beyond contact, as a gap or a fraction of
-    R1+R2), ``threads`` (default: ``RAYON_NUM_THREADS``; results do not depend on it;
-    runs of fewer than 4000 spheres use one thread, where a second one was measured to
-    cost more than it gives).
+        Engine options (keyword-only; ``None`` takes the engine's default, in
+        ``pendular._core.DEFAULTS``; physical ones accept strings with units):
+        ``damping`` (Cundall local damping, [0, 1), default 0.2), ``dt_safety``
+        (dt = dt_safety * sqrt(m_min / kn_max), (0, 1], default 0.3), ``dt`` [s]
+        (overrides), ``density_scaling`` (>= 1, default 1 = off; reported in ``repr``),
+        ``skin`` [m] (Verlet skin, default 0.1 mean diameter), ``search_gap`` [m] and
+        ``search_fraction`` (extra neighbour range beyond contact, as a gap or a fraction of
+        R1+R2; default 0), ``threads`` (default: ``RAYON_NUM_THREADS``; results do not depend on it;
+        runs of fewer than 4000 spheres use one thread, where a second one was measured to
+        cost more than it gives).
 
-    >>> pk = Packing.random(n=100, d_min=0.25e-3, d_max=0.30e-3, seed=1)
-    >>> sim = Simulation(pk, Material())
-    >>> sim.run(10); sim.step_count
-    10
+        >>> pk = Packing.random(n=100, d_min=0.25e-3, d_max=0.30e-3, seed=1)
+        >>> sim = Simulation(pk, Material())
+        >>> sim.run(10); sim.step_count
+        10
     """
 
     __slots__ = ("_inner",)
@@ -47,15 +69,15 @@ class Simulation:
         packing: Packing,
         material: Material,
         *,
-        damping: float = 0.2,
-        dt_safety: float = 0.3,
-        dt: float | None = None,
-        density_scaling: float = 1.0,
-        skin: float | None = None,
-        search_gap: float = 0.0,
-        search_fraction: float = 0.0,
+        damping: float | None = None,
+        dt_safety: float | None = None,
+        dt: Quantity | None = None,
+        density_scaling: float | None = None,
+        skin: Quantity | None = None,
+        search_gap: Quantity | None = None,
+        search_fraction: float | None = None,
         threads: int | None = None,
-    ):
+    ) -> None:
         if not isinstance(packing, Packing):
             raise TypeError("packing: expected a pendular.Packing")
         if not isinstance(material, Material):
@@ -63,13 +85,13 @@ class Simulation:
         self._inner = _core.Simulation(
             packing._inner,
             material._inner,
-            damping=float(damping),
-            dt_safety=float(dt_safety),
-            dt=None if dt is None else float(dt),
-            density_scaling=float(density_scaling),
-            skin=None if skin is None else float(skin),
-            search_gap=float(search_gap),
-            search_fraction=float(search_fraction),
+            damping=optional("damping", damping, "dimensionless"),
+            dt_safety=optional("dt_safety", dt_safety, "dimensionless"),
+            dt=optional("dt", dt, "time"),
+            density_scaling=optional("density_scaling", density_scaling, "dimensionless"),
+            skin=optional("skin", skin, "length"),
+            search_gap=optional("search_gap", search_gap, "length"),
+            search_fraction=optional("search_fraction", search_fraction, "dimensionless"),
             threads=_threads(threads),
         )
 
@@ -86,111 +108,124 @@ class Simulation:
             raise ValueError(f"steps: is {steps}; valid range: integer >= 0")
         self._inner.run(int(steps))
 
+    @renamed("compaction_friction_deg", "compaction_friction_angle", degrees=True)
     def compress_isotropic(
         self,
-        stress: float,
+        stress: Quantity,
         void_ratio: float | None = None,
         *,
-        compaction_friction_deg: float | None = None,
-        unbalanced_tol: float = 0.01,
-        stress_tol: float = 0.005,
-        friction_factor: float = 0.9,
-        void_ratio_tol: float = 0.002,
-        inertial_number: float = 0.01,
-        check_every: int = 200,
-        max_steps: int = 3_000_000,
+        compaction_friction_angle: Quantity | None = None,
+        unbalanced_tol: float | None = None,
+        stress_tol: float | None = None,
+        friction_factor: float | None = None,
+        void_ratio_tol: float | None = None,
+        inertial_number: float | None = None,
+        check_every: int | None = None,
+        max_steps: int | None = None,
         callback: ProgressCallback | None = None,
         progress: bool = False,
-    ) -> dict:
+    ) -> _core.IsotropicReport:
         """Isotropic compression to ``stress`` [Pa] on every axis, ending in static
-        equilibrium (unbalanced force ratio < ``unbalanced_tol``, each normal stress within
-        ``stress_tol`` of the target). With ``void_ratio`` (and no
-        ``compaction_friction_deg``), friction is multiplied (in tan) by
-        ``friction_factor`` each time the packing settles while still looser than the
-        target, then the working friction is restored. A decrease that settles denser
-        than ``void_ratio - void_ratio_tol`` is undone (the state before it restored) and
-        retried with a smaller one (up to 4 times); the void ratio then usually ends within
+        equilibrium (unbalanced force ratio < ``unbalanced_tol``, default 0.01, each normal
+        stress within ``stress_tol``, default 0.005, of the target). With ``void_ratio``
+        (and no ``compaction_friction_angle`` [rad], or a string ``"2 deg"``), friction
+        is multiplied (in tan) by ``friction_factor`` (default 0.9) each time the packing
+        settles while still looser than the target, then the working friction is
+        restored. A decrease that settles denser than ``void_ratio - void_ratio_tol``
+        (default 0.002) is undone (the state before it restored) and retried with a
+        smaller one (up to 4 times); the void ratio then usually ends within
         ``void_ratio_tol`` below the target (a packing that keeps collapsing at unchanged
-        friction can still end denser: the report gives the void ratio reached). Compaction strain rate
-        bounded by the inertial number ``inertial_number``.
+        friction can still end denser: the report gives the void ratio reached).
+        Compaction strain rate
+        bounded by the inertial number ``inertial_number`` (default 0.01); at most
+        ``max_steps`` (default 3e6). ``None`` takes the engine's default
+        (``pendular._core.DEFAULTS``).
 
-        ``callback(info: dict)`` is called every ``check_every`` steps (``False`` stops);
-        ``progress=True`` shows a tqdm bar. Returns a dict: ``steps``, ``void_ratio``,
-        ``coordination``, ``stress_Pa`` (3, 3), ``unbalanced_force``,
-        ``compaction_friction_deg``, ``converged``, ``interrupted``, ``density_scaling``
-        (1: off).
+        ``callback(info: pendular._core.Progress)`` is called every ``check_every``
+        (default 200) steps (``False`` stops); ``progress=True`` shows a tqdm bar. Returns
+        a ``pendular._core.IsotropicReport``: ``steps``, ``void_ratio``, ``coordination``,
+        ``stress`` (3, 3) [Pa], ``unbalanced_force``, ``compaction_friction_angle`` [rad],
+        ``converged``, ``interrupted``, ``density_scaling`` (1: off).
         """
         cb, close = _compose(callback, progress, None, "compress")
         try:
             return self._inner.compress_isotropic(
-                float(stress),
-                None if void_ratio is None else float(void_ratio),
-                None if compaction_friction_deg is None else float(compaction_friction_deg),
-                float(unbalanced_tol),
-                float(stress_tol),
-                float(friction_factor),
-                float(void_ratio_tol),
-                float(inertial_number),
-                _count("check_every", check_every),
-                _count("max_steps", max_steps),
-                cb,
+                quantity("stress", stress, "pressure"),
+                optional("void_ratio", void_ratio, "dimensionless"),
+                compaction_friction_deg=friction_degrees(
+                    "compaction_friction_angle", compaction_friction_angle
+                ),
+                unbalanced_tol=optional("unbalanced_tol", unbalanced_tol, "dimensionless"),
+                stress_tol=optional("stress_tol", stress_tol, "dimensionless"),
+                friction_factor=optional("friction_factor", friction_factor, "dimensionless"),
+                void_ratio_tol=optional("void_ratio_tol", void_ratio_tol, "dimensionless"),
+                inertial_number=optional("inertial_number", inertial_number, "dimensionless"),
+                check_every=_count("check_every", check_every),
+                max_steps=_count("max_steps", max_steps),
+                callback=cb,
             )
         finally:
             close()
 
     def triaxial(
         self,
-        axial_strain: float = 0.45,
-        lateral_stress: float = 10e3,
+        axial_strain: Quantity | None = None,
+        lateral_stress: Quantity | None = None,
         *,
-        strain_rate: float | None = None,
-        inertial_number: float = 1e-3,
+        strain_rate: Quantity | None = None,
+        inertial_number: float | None = None,
         record_every: int | None = None,
         callback: ProgressCallback | None = None,
         progress: bool = False,
-    ) -> dict:
+    ) -> _core.TriaxialSeries:
         """Triaxial compression along y (strain rate imposed) with x and z held at
-        ``lateral_stress`` [Pa], to the axial strain ``1 - Ly/Ly0`` = ``axial_strain``.
-        Default rate: ``I / (d_mean sqrt(rho / lateral_stress))`` with inertial number
-        ``I = 1e-3`` (quasi-static). Records every ``record_every`` steps (default: about
-        200 records); ``callback(info)`` is called at each record.
+        ``lateral_stress`` [Pa] (default 10 kPa), to the axial strain ``1 - Ly/Ly0`` =
+        ``axial_strain`` (default 0.45, or ``"45 %"``). Default rate [1/s]:
+        ``I / (d_mean sqrt(rho / lateral_stress))`` with inertial number ``I =
+        inertial_number`` (default 1e-3: quasi-static). Records every ``record_every``
+        steps (default: about 200 records); ``callback(info)`` is called at each record.
+        ``None`` takes the engine's default (``pendular._core.DEFAULTS``).
 
-        Returns a dict of numpy arrays: ``step``, ``time_s``, ``axial_strain``,
-        ``volumetric_strain`` (``1 - V/V0``), ``stress_Pa`` (n, 3, 3; total),
-        ``contact_stress_Pa`` (n, 3, 3), ``void_ratio``, ``coordination``, ``fabric``
-        (n, 3, 3), ``unbalanced_force``, ``cell_m`` (n, 3); and ``strain_rate_per_s``,
-        ``interrupted``, ``density_scaling`` (1: off).
+        Returns a ``pendular._core.TriaxialSeries`` of numpy arrays: ``step``, ``time``
+        [s], ``axial_strain``, ``volumetric_strain`` (``1 - V/V0``), ``stress`` (n, 3, 3;
+        total) [Pa], ``contact_stress`` (n, 3, 3) [Pa], ``void_ratio``, ``coordination``,
+        ``fabric`` (n, 3, 3), ``unbalanced_force``, ``cell`` (n, 3) [m]; and
+        ``strain_rate`` [1/s], ``interrupted``, ``density_scaling`` (1: off).
         """
         cb, close = _compose(callback, progress, 100.0, "triaxial")
         try:
             return self._inner.triaxial(
-                float(axial_strain),
-                float(lateral_stress),
-                None if strain_rate is None else float(strain_rate),
-                float(inertial_number),
-                None if record_every is None else _count("record_every", record_every),
-                cb,
+                optional("axial_strain", axial_strain, "dimensionless"),
+                optional("lateral_stress", lateral_stress, "pressure"),
+                strain_rate=optional("strain_rate", strain_rate, "rate"),
+                inertial_number=optional("inertial_number", inertial_number, "dimensionless"),
+                record_every=_count("record_every", record_every),
+                callback=cb,
             )
         finally:
             close()
 
     def set_axis_control(
-        self, axis: int, *, stress: float | None = None, strain_rate: float | None = None
+        self, axis: int, *, stress: Quantity | None = None, strain_rate: Quantity | None = None
     ) -> None:
         """Control axis 0, 1 or 2 (x, y, z) by a target stress [Pa] or a strain rate
         ``d ln L / dt`` [1/s] (negative compresses)."""
-        self._inner.set_axis_control(int(axis), stress=stress, strain_rate=strain_rate)
+        self._inner.set_axis_control(
+            int(axis),
+            stress=optional("stress", stress, "pressure"),
+            strain_rate=optional("strain_rate", strain_rate, "rate"),
+        )
 
     def axis_controls(self) -> list[tuple[str, float]]:
         """Per axis ``("stress", Pa)`` or ``("strain_rate", 1/s)``."""
         return self._inner.axis_controls()
 
-    def set_max_strain_rate(self, rate: float) -> None:
+    def set_max_strain_rate(self, rate: Quantity) -> None:
         """Largest strain rate [1/s] of stress-controlled axes."""
-        self._inner.set_max_strain_rate(float(rate))
+        self._inner.set_max_strain_rate(quantity("rate", rate, "rate"))
 
     # ---- state ----
-    def stress(self, part: str = "total") -> np.ndarray:
+    def stress(self, part: str = "total") -> F64:
         """Stress (3, 3) [Pa], compression positive: ``"total"`` (the net stress
         ``sigma_cont + sigma_cap``, Eq. 31: what the cell control targets), ``"contact"``
         (Eq. 19) or ``"capillary"`` (``(1/V) sum f_cap l`` over the bridges, Eq. 32, from
@@ -198,27 +233,31 @@ class Simulation:
         return self._inner.stress(part)
 
     # ---- capillarity ----
+    @keyword_only(2, ("surface_tension", "contact_angle", "rule"))
     def set_suction(
         self,
-        suction: float,
-        surface_tension: float = 0.073,
-        contact_angle: float = 0.0,
-        rule: str = "equilibrium",
+        suction: Quantity,
         *,
-        overlap: str = "zero",
-        cache_dir: str | os.PathLike | None = None,
+        surface_tension: Quantity | None = None,
+        contact_angle: Quantity | None = None,
+        rule: str | None = None,
+        overlap: str | None = None,
+        cache_dir: str | os.PathLike[str] | None = None,
     ) -> None:
         """Impose (or change) a uniform suction ``uc = un - uw`` [Pa] (> 0, drained):
         every bridge carries the attractive force of its Laplace-Young solution along the
-        line of centres. surface_tension: gamma [N/m]; contact_angle: theta [rad] in
-        [0, pi/2); rule: ``"equilibrium"`` (a bridge between every pair with a solution at
-        this suction, recomputed on each change) or ``"contact"`` (bridges form at
-        contacts, persist while the spheres separate, break beyond the rupture distance;
-        on a change, existing bridges that still have a solution are kept and new ones
-        form at contacts); overlap: ``"zero"`` (bridges of overlapping spheres computed at
-        d = 0, as YADE; default) or ``"geometric"`` (the overlapped geometry, solved
-        exactly at every step: about 40 us per contact, i.e. ~0.1 s a step for a
-        1000-sphere packing; meant for analysis and short runs).
+        line of centres. Physical arguments take numbers in SI units or strings with a
+        unit (``"4 kPa"``, ``"10 deg"``); ``None`` takes the engine's default
+        (``pendular._core.DEFAULTS``). surface_tension: gamma [N/m] (default 0.073);
+        contact_angle: theta [rad] in [0, pi/2) (default 10 deg, Table 1); rule:
+        ``"equilibrium"`` (default: a bridge between every pair with a solution at this
+        suction, recomputed on each change) or ``"contact"`` (bridges form at contacts,
+        persist while the spheres separate, break beyond the rupture distance; on a
+        change, existing bridges that still have a solution are kept and new ones form at
+        contacts); overlap: ``"zero"`` (default: bridges of overlapping spheres computed
+        at d = 0, as YADE) or ``"geometric"`` (the overlapped geometry, solved exactly at
+        every step: about 40 us per contact, i.e. ~0.1 s a step for a 1000-sphere
+        packing; meant for analysis and short runs).
 
         The force pass uses an error-controlled bridge table (force within 5e-4 relative)
         built for this packing's radii and the suction, cached on disk (``cache_dir``,
@@ -226,24 +265,29 @@ class Simulation:
         time. The neighbour range becomes the largest rupture distance; forces are
         re-evaluated at once. Stress control then acts on the total stress.
         """
-        from .wet import _settings
-
-        s = _settings(suction, surface_tension, contact_angle, rule, overlap)
-        _core.sim_set_suction(self._inner, *s, None if cache_dir is None else os.fspath(cache_dir))
+        self._inner.set_suction(
+            quantity("suction", suction, "pressure"),
+            surface_tension=optional("surface_tension", surface_tension, "surface_tension"),
+            contact_angle=optional("contact_angle", contact_angle, "angle"),
+            rule=rule,
+            overlap=overlap,
+            cache_dir=None if cache_dir is None else os.fspath(cache_dir),
+        )
 
     def remove_suction(self) -> bool:
         """Remove the capillary law (dry again). Returns whether a suction was set."""
-        return _core.sim_remove_suction(self._inner)
+        return self._inner.remove_suction()
 
     @property
-    def capillary_settings(self) -> dict | None:
-        """``suction`` [Pa], ``surface_tension`` [N/m], ``contact_angle`` [rad], ``rule``,
-        ``overlap``, ``max_rupture_distance`` [m] (the neighbour range), the table's
-        measured ``table_force_error`` / ``table_volume_error``, and ``n_bridges`` of the
-        last force pass; None when dry."""
-        return _core.sim_capillary_settings(self._inner)
+    def capillary_settings(self) -> _core.CapillarySettings | None:
+        """The capillary law (a ``pendular._core.CapillarySettings``: ``suction`` [Pa],
+        ``surface_tension`` [N/m], ``contact_angle`` [rad], ``rule``, ``overlap``,
+        ``max_rupture_distance`` [m] (the neighbour range), the table's measured
+        ``table_force_error`` / ``table_volume_error``, and ``n_bridges`` of the last
+        force pass); None when dry."""
+        return self._inner.capillary_settings
 
-    def capillary_state(self, exact: bool = True):
+    def capillary_state(self, exact: bool = True) -> CapillaryState:
         """Capillary analysis of the current state (a :class:`pendular.wet.CapillaryState`):
         the bridges the engine carries, re-solved exactly (``exact=False``: with the
         engine's table), microstructure tensors, ``sigma_cap`` (Eq. 25), ``sigma_cap_dem``
@@ -251,7 +295,7 @@ class Simulation:
         (= sigma_cont + sigma_cap_dem) of the simulation. Raises ValueError when dry."""
         from .wet import CapillaryState
 
-        return CapillaryState(_core.sim_capillary_state(self._inner, bool(exact)))
+        return CapillaryState.from_core(self._inner.capillary_state(bool(exact)))
 
     def part_names(self) -> list[str]:
         """Names of the stress parts present."""
@@ -305,11 +349,12 @@ class Simulation:
         """Radii (N,) [m]."""
         return self._inner.radii()
 
-    def interactions(self, part: str = "contact", active_only: bool = True) -> dict:
-        """The pair list as numpy arrays: ``i``, ``j`` (particle indices), ``shift``
-        (n, 3; periodic image of j), ``branch_m`` (n, 3; centre i to centre j),
-        ``gap_m``, ``force_N`` (n, 3; on j), ``normal_force_N`` (repulsion positive),
-        ``tangential_force_N`` (n, 3), ``active``."""
+    def interactions(self, part: str = "contact", active_only: bool = True) -> _core.Interactions:
+        """The pair list of a pair law (a ``pendular._core.Interactions`` of numpy
+        arrays): ``i``, ``j`` (particle indices), ``shift`` (n, 3; periodic image of j),
+        ``branch`` (n, 3; centre i to centre j) [m], ``gap`` [m], ``force`` (n, 3; on j)
+        [N], ``normal_force`` (repulsion positive) [N], ``tangential_force`` (n, 3) [N],
+        ``active``."""
         return self._inner.interactions(part, bool(active_only))
 
     @property
@@ -338,12 +383,22 @@ class Simulation:
         return self._inner.strain_rate
 
     @property
+    def friction_angle(self) -> float:
+        """Contact friction angle [rad]; settable (a number in rad or ``"20 deg"``)."""
+        return math.radians(self._inner.friction_deg)
+
+    @friction_angle.setter
+    def friction_angle(self, value: Quantity) -> None:
+        self._inner.friction_deg = friction_degrees("friction_angle", value)
+
+    @property
     def friction_deg(self) -> float:
-        """Contact friction angle [deg] (settable)."""
+        """Contact friction angle [deg] (the ``_deg`` view of ``friction_angle``)."""
         return self._inner.friction_deg
 
     @friction_deg.setter
     def friction_deg(self, value: float) -> None:
+        warn_renamed("setting friction_deg", "friction_angle")
         self._inner.friction_deg = float(value)
 
     @property
@@ -399,7 +454,7 @@ class Simulation:
         )
 
 
-def _threads(t):
+def _threads(t: int | None) -> int | None:
     if t is None:
         return None
     if int(t) != t or t < 1:
@@ -407,28 +462,32 @@ def _threads(t):
     return int(t)
 
 
-def _count(name: str, v) -> int:
+def _count(name: str, v: int | None) -> int | None:
+    if v is None:
+        return None
     if int(v) != v or v < 1:
         raise ValueError(f"{name}: is {v}; valid range: integer >= 1")
     return int(v)
 
 
-def _compose(callback, progress: bool, total, desc):
+def _compose(
+    callback: ProgressCallback | None, progress: bool, total: float | None, desc: str
+) -> tuple[ProgressCallback | None, Callable[[], None]]:
     """Combine a user callback and an optional tqdm bar into one callback."""
     if not progress:
         return callback, lambda: None
     bar = _progress_bar(total, desc)
 
-    def cb(info: dict):
-        if "fraction" in info:
-            bar.n = round(100.0 * info["fraction"], 1)
+    def cb(info: _core.Progress) -> bool | None:
+        if info.fraction is not None:
+            bar.n = round(100.0 * info.fraction, 1)
         else:
             bar.update(1)
         bar.set_postfix(
-            e=f"{info['void_ratio']:.4f}",
-            p=f"{info['mean_stress_Pa']:.4g}",
-            unb=f"{info['unbalanced_force']:.2g}",
-            phi=f"{info['friction_deg']:.2f}",
+            e=f"{info.void_ratio:.4f}",
+            p=f"{info.mean_stress:.4g}",
+            unb=f"{info.unbalanced_force:.2g}",
+            phi=f"{math.degrees(info.friction_angle):.2f}",
             refresh=False,
         )
         bar.refresh()

@@ -26,16 +26,20 @@ Conventions (SI, compression positive, so capillary stresses are negative):
 
 from __future__ import annotations
 
+import functools
 import os
+from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _core
 from . import quantities as Q
-from .capillary import WATER_SURFACE_TENSION
+from ._args import Quantity, keyword_only, optional, quantity
 from .packing import Packing
 
-__all__ = ["capillary_state", "CapillaryState", "RULES", "OVERLAPS"]
+__all__ = ["capillary_state", "CapillaryState", "BridgeColumns", "RULES", "OVERLAPS"]
 
 #: Bridge rules: ``"equilibrium"`` (every pair with a Laplace-Young solution at the
 #: suction; hydraulic loading, paper Sections 4.1-4.2) and ``"contact"`` (bridges form at
@@ -45,91 +49,164 @@ RULES = ("equilibrium", "contact")
 #: ``"geometric"`` (at the overlapped distance).
 OVERLAPS = ("zero", "geometric")
 
-for _q in (
-    Q.Quantity(
-        "n_contact_bridges",
-        "",
-        "number of bridges between touching or overlapping spheres",
-        r"$n_b^{c}$",
-        "int",
-    ),
-    Q.Quantity(
-        "n_distant_bridges", "", "number of bridges between separated spheres", r"$n_b^{d}$", "int"
-    ),
-    Q.Quantity(
-        "void_volume_m3",
-        "m^3",
-        "void volume V - sum V_sphere + sum V_lens (pairwise overlap lenses)",
-        r"$V_v$",
-    ),
-    Q.Quantity(
-        "overlap_rule",
-        "",
-        "how bridges of overlapping spheres are solved: 'zero' (at d = 0, as YADE) or 'geometric'",
-        "overlap",
-        "str",
-    ),
-    Q.Quantity("bridge_rule", "", "bridge rule: 'equilibrium' or 'contact'", "rule", "str"),
-    Q.Quantity("contact_angle_rad", "rad", "contact angle theta", r"$\theta$"),
-):
-    Q.register(_q)
-
-_BRIDGE_FIELDS = {
-    "i": "particle 1 (packing order), int",
-    "j": "particle 2, int",
-    "shift": "(n, 3) periodic image of j, in cell edges, int",
-    "branch": "(n, 3) branch vector from centre i to centre j [m]",
-    "gap": "geometric surface gap |l| - R1 - R2 [m] (negative: overlap)",
-    "distance": "distance the bridge was solved at [m] (0 for overlaps under 'zero')",
-    "delta1": "filling angle on sphere i [rad]",
-    "delta2": "filling angle on sphere j [rad]",
-    "volume": "liquid volume Vm [m^3]",
-    "force": "attractive force norm (Eq. 30) [N]",
-    "area": "meniscus (fluid-fluid) area Sm [m^2]",
-    "wetted_area1": "wetted area of sphere i [m^2]",
-    "wetted_area2": "wetted area of sphere j [m^2]",
-    "contact_line1": "contact-line length on sphere i [m]",
-    "contact_line2": "contact-line length on sphere j [m]",
-    "nn11": "transverse moment of the meniscus normal [m^2]",
-    "nn33": "axial moment of the meniscus normal [m^2]",
-    "neck_radius": "neck radius [m]",
-    "at_contact": "bool: spheres touch or overlap (gap <= 0)",
-}
+F64 = npt.NDArray[np.float64]
+I64 = npt.NDArray[np.int64]
+B = npt.NDArray[np.bool_]
 
 
+def _deprecated_item(obj: object, key: str) -> Any:
+    import warnings
+
+    if key.startswith("_") or not hasattr(obj, key):
+        raise KeyError(key)
+    warnings.warn(
+        f"{type(obj).__name__}[{key!r}] is deprecated (it was a dict) and goes in the next "
+        f"release: use the attribute .{key}",
+        DeprecationWarning,
+        stacklevel=3,
+    )
+    return getattr(obj, key)
+
+
+@dataclass(frozen=True)
+class BridgeColumns:
+    """Per-bridge columns of a capillary analysis: numpy arrays, one entry per bridge."""
+
+    i: I64
+    """particle 1 (packing order)"""
+    j: I64
+    """particle 2"""
+    shift: I64
+    """(n, 3) periodic image of j, in cell edges"""
+    branch: F64
+    """(n, 3) branch vector from centre i to centre j [m]"""
+    gap: F64
+    """geometric surface gap |l| - R1 - R2 [m] (negative: overlap)"""
+    distance: F64
+    """distance the bridge was solved at [m] (0 for overlaps under 'zero')"""
+    delta1: F64
+    """filling angle on sphere i [rad]"""
+    delta2: F64
+    """filling angle on sphere j [rad]"""
+    volume: F64
+    """liquid volume Vm [m^3]"""
+    force: F64
+    """attractive force norm (Eq. 30) [N]"""
+    area: F64
+    """meniscus (fluid-fluid) area Sm [m^2]"""
+    wetted_area1: F64
+    """wetted area of sphere i [m^2]"""
+    wetted_area2: F64
+    """wetted area of sphere j [m^2]"""
+    contact_line1: F64
+    """contact-line length on sphere i [m]"""
+    contact_line2: F64
+    """contact-line length on sphere j [m]"""
+    nn11: F64
+    """transverse moment of the meniscus normal [m^2]"""
+    nn33: F64
+    """axial moment of the meniscus normal [m^2]"""
+    neck_radius: F64
+    """neck radius [m]"""
+    at_contact: B
+    """spheres touch or overlap (gap <= 0)"""
+
+    @classmethod
+    def from_core(cls, c: _core.BridgeColumns) -> BridgeColumns:
+        return cls(**{f.name: getattr(c, f.name) for f in fields(cls)})
+
+    def __len__(self) -> int:
+        return int(self.gap.shape[0])
+
+    def __getitem__(self, key: str) -> Any:
+        """Deprecated dict-style access (``bridges["i"]``): use the attribute."""
+        return _deprecated_item(self, key)
+
+
+@dataclass(frozen=True)
 class CapillaryState:
-    """Result of a capillary analysis. Attributes (SI units, compression positive):
+    """Result of a capillary analysis (SI units, compression positive). The four terms
+    of Eq. 25 are in ``contributions``; ``p_cap``, ``q_cap``, ``p_bishop`` and
+    ``sigma`` are derived."""
 
-    - ``suction`` [Pa], ``surface_tension`` [N/m], ``contact_angle`` [rad], ``rule``,
-      ``overlap`` (the convention used for overlapping spheres), ``exact`` (bridges solved
-      exactly, else by table);
-    - ``n_bridges``, ``n_contact_bridges`` (gap <= 0), ``n_distant_bridges``,
-      ``n_contacts`` (overlapping pairs);
-    - ``volume`` (cell) [m^3], ``solid_volume`` [m^3], ``overlap_volume`` (sum of
-      pairwise lenses) [m^3], ``void_volume`` [m^3], ``liquid_volume`` Vw [m^3],
-      ``saturation`` Sr = Vw / void_volume [-], ``max_overlap_ratio`` [-];
-    - 3x3 numpy arrays: ``mu_vw``, ``mu_ssw`` [m^3], ``mu_snw``, ``mu_gamma`` [m^2],
-      ``sigma_cap`` (Eq. 25) [Pa], ``sigma_cap_dem`` (Eq. 32) [Pa], ``fabric`` [-]
-      (overlapping pairs), ``sigma_cont`` [Pa] (a simulation's contact stress; None for a
-      bare packing), ``sigma`` (``sigma_cont + sigma_cap_dem``, the DEM total net stress,
-      Eq. 31; None for a bare packing);
-    - ``contributions``: the four terms of Eq. 25 (Fig. 5), ``{"vw": -(uc/V) mu_vw,
-      "ssw": -(uc/V) mu_ssw, "snw": -(gamma/V) mu_snw, "gamma": -(gamma/V) mu_gamma}`` [Pa];
-    - ``p_cap``, ``q_cap`` [Pa] (of sigma_cap), ``p_bishop = -uc Sr`` [Pa];
-    - ``bridges``: per-bridge columns, a dict of numpy arrays (keys below).
-    """
+    suction: float
+    """suction uc [Pa]"""
+    surface_tension: float
+    """surface tension gamma [N/m]"""
+    contact_angle: float
+    """contact angle theta [rad]"""
+    rule: str
+    """bridge rule, 'equilibrium' or 'contact'"""
+    overlap: str
+    """convention for overlapping spheres, 'zero' or 'geometric'"""
+    exact: bool
+    """bridges solved exactly (else by table)"""
+    n_bridges: int
+    """number of bridges"""
+    n_contact_bridges: int
+    """bridges between touching or overlapping spheres (gap <= 0)"""
+    n_distant_bridges: int
+    """bridges between separated spheres"""
+    n_contacts: int
+    """overlapping pairs"""
+    volume: float
+    """cell volume [m^3]"""
+    solid_volume: float
+    """solid volume [m^3]"""
+    overlap_volume: float
+    """sum of the pairwise overlap lenses [m^3]"""
+    void_volume: float
+    """void volume [m^3]"""
+    liquid_volume: float
+    """liquid volume Vw [m^3]"""
+    saturation: float
+    """degree of saturation Sr = Vw / void_volume [-]"""
+    max_overlap_ratio: float
+    """largest overlap / (R1 + R2) among the bridges [-]"""
+    mu_vw: F64
+    """(3, 3) mu_Vw [m^3]"""
+    mu_ssw: F64
+    """(3, 3) mu_Ssw [m^3]"""
+    mu_snw: F64
+    """(3, 3) mu_Snw [m^2]"""
+    mu_gamma: F64
+    """(3, 3) mu_Gamma [m^2]"""
+    sigma_cap: F64
+    """(3, 3) capillary stress from the microstructure, Eq. 25 [Pa]"""
+    sigma_cap_dem: F64
+    """(3, 3) capillary stress from the bridge forces, Eq. 32 [Pa]"""
+    fabric: F64
+    """(3, 3) fabric of the overlapping pairs [-]"""
+    sigma_cont: F64 | None
+    """(3, 3) a simulation's contact stress [Pa]; None for a bare packing"""
+    bridges: BridgeColumns
+    """per-bridge columns"""
 
-    def __init__(self, d: dict):
-        b = d.pop("bridges")
-        self.__dict__.update(d)
-        self.bridges = dict(b)
-        self.contributions = Q.capillary_contributions(
+    @classmethod
+    def from_core(cls, c: _core.CapillaryState) -> CapillaryState:
+        values = {f.name: getattr(c, f.name) for f in fields(cls) if f.name != "bridges"}
+        return cls(**values, bridges=BridgeColumns.from_core(c.bridges))
+
+    def __getitem__(self, key: str) -> Any:
+        """Deprecated dict-style access (``st["saturation"]``): use the attribute."""
+        return _deprecated_item(self, key)
+
+    @property
+    def sigma(self) -> F64 | None:
+        """(3, 3) DEM total net stress ``sigma_cont + sigma_cap_dem`` (Eq. 31) [Pa];
+        None for a bare packing."""
+        return None if self.sigma_cont is None else self.sigma_cont + self.sigma_cap_dem
+
+    @property
+    def contributions(self) -> dict[str, F64]:
+        """The four terms of Eq. 25 (Fig. 5) [Pa]: ``vw`` = -(uc/V) mu_vw, ``ssw`` =
+        -(uc/V) mu_ssw, ``snw`` = -(gamma/V) mu_snw, ``gamma`` = -(gamma/V) mu_gamma."""
+        return Q.capillary_contributions(
             self.suction,
             self.surface_tension,
             self.volume,
             {"vw": self.mu_vw, "ssw": self.mu_ssw, "snw": self.mu_snw, "gamma": self.mu_gamma},
         )
-        self.sigma = None if self.sigma_cont is None else self.sigma_cont + self.sigma_cap_dem
 
     @property
     def p_cap(self) -> float:
@@ -141,23 +218,21 @@ class CapillaryState:
         """Deviatoric capillary stress sigma_yy - (sigma_xx + sigma_zz)/2 [Pa]."""
         return float(Q.deviatoric_scalar(self.sigma_cap))
 
-    @property
+    @functools.cached_property
     def n_merged_menisci(self) -> int:
         """Pairs of bridges whose wetted caps overlap on a sphere they share: there the
         two menisci meet, and the liquid is no longer in separate pendular bridges (the
         onset of the funicular regime, outside this model). Caps of half-angles delta_a,
         delta_b about axes a, b overlap when the angle between a and b is below
         delta_a + delta_b. 0 in the pendular regime."""
-        if not hasattr(self, "_n_merged"):
-            self._n_merged = _merged_menisci(self.bridges)
-        return self._n_merged
+        return _merged_menisci(self.bridges)
 
     @property
     def p_bishop(self) -> float:
         """Bishop's estimate of the mean capillary stress, -uc Sr [Pa]."""
         return -self.suction * self.saturation
 
-    def tensors(self) -> dict:
+    def tensors(self) -> dict[str, F64]:
         """The 3x3 tensors by ``pendular.quantities.TENSORS`` prefix (those present)."""
         t = {
             "sigma_cap": self.sigma_cap,
@@ -170,10 +245,10 @@ class CapillaryState:
         }
         if self.sigma_cont is not None:
             t["sigma_cont"] = self.sigma_cont
-            t["sigma"] = self.sigma
+            t["sigma"] = self.sigma_cont + self.sigma_cap_dem
         return t
 
-    def row(self) -> dict:
+    def row(self) -> dict[str, Any]:
         """One table row (``pendular.quantities`` names): the scalars, the tensors'
         nine columns and m/t scalars, the four contributions to p_cap/q_cap and
         ``p_bishop_Pa``."""
@@ -203,45 +278,34 @@ class CapillaryState:
         )
 
 
-CapillaryState.__doc__ += "\n    Per-bridge columns:\n" + "".join(
-    f"\n    - ``{k}``: {v}" for k, v in _BRIDGE_FIELDS.items()
-)
-
-
-def _check_choice(name: str, value, valid) -> str:
-    if value not in valid:
+def _check_choice(name: str, value: str | None, valid: tuple[str, ...]) -> str | None:
+    if value is not None and value not in valid:
         raise ValueError(f"{name}: is {value!r}; valid values: {', '.join(map(repr, valid))}")
     return value
 
 
-def _settings(suction, surface_tension, contact_angle, rule, overlap):
-    return (
-        float(suction),
-        float(surface_tension),
-        float(contact_angle),
-        _check_choice("rule", rule, RULES),
-        _check_choice("overlap", overlap, OVERLAPS),
-    )
-
-
+@keyword_only(2, ("surface_tension", "contact_angle", "rule"))
 def capillary_state(
     packing: Packing,
-    suction: float,
-    surface_tension: float = WATER_SURFACE_TENSION,
-    contact_angle: float = 0.0,
-    rule: str = "equilibrium",
+    suction: Quantity,
     *,
-    overlap: str = "zero",
+    surface_tension: Quantity | None = None,
+    contact_angle: Quantity | None = None,
+    rule: str | None = None,
+    overlap: str | None = None,
     exact: bool = True,
-    cache_dir: str | os.PathLike | None = None,
+    cache_dir: str | os.PathLike[str] | None = None,
 ) -> CapillaryState:
     """Capillary analysis of ``packing`` without dynamics (a DEM state or a packing from
-    tomography) at imposed suction.
+    tomography) at imposed suction. Physical arguments take numbers in SI units or
+    strings with a unit (``"4 kPa"``, ``"10 deg"``); ``None`` takes the engine's default
+    (``pendular._core.DEFAULTS``).
 
-    suction: uc = un - uw [Pa], > 0; surface_tension: gamma [N/m], > 0; contact_angle:
-    theta [rad] in [0, pi/2); rule: ``"equilibrium"`` (a bridge between every pair,
-    touching or not, with a Laplace-Young solution at the suction) or ``"contact"``
-    (bridges at touching/overlapping pairs only); overlap: ``"zero"`` (default; bridges of
+    suction: uc = un - uw [Pa], > 0; surface_tension: gamma [N/m], > 0 (default 0.073);
+    contact_angle: theta [rad] in [0, pi/2) (default 10 deg, Table 1); rule:
+    ``"equilibrium"`` (default: a bridge between every pair, touching or not, with a
+    Laplace-Young solution at the suction) or ``"contact"`` (bridges at
+    touching/overlapping pairs only); overlap: ``"zero"`` (default; bridges of
     overlapping spheres solved at d = 0, as YADE) or ``"geometric"``; exact: solve every
     bridge with the exact solver (default; analysis values precision), else with an
     error-controlled table (force and volume within 5e-4; built once and cached in
@@ -251,27 +315,31 @@ def capillary_state(
     """
     if not isinstance(packing, Packing):
         raise TypeError("packing: expected a pendular.Packing")
-    s = _settings(suction, surface_tension, contact_angle, rule, overlap)
-    d = _core.capillary_state(
-        packing._inner, *s, bool(exact), None if cache_dir is None else os.fspath(cache_dir)
+    c = _core.capillary_state(
+        packing._inner,
+        quantity("suction", suction, "pressure"),
+        surface_tension=optional("surface_tension", surface_tension, "surface_tension"),
+        contact_angle=optional("contact_angle", contact_angle, "angle"),
+        rule=_check_choice("rule", rule, RULES),
+        overlap=_check_choice("overlap", overlap, OVERLAPS),
+        exact=bool(exact),
+        cache_dir=None if cache_dir is None else os.fspath(cache_dir),
     )
-    return CapillaryState(d)
+    return CapillaryState.from_core(c)
 
 
-def _merged_menisci(bridges: dict) -> int:
+def _merged_menisci(bridges: BridgeColumns) -> int:
     """Count the pairs of bridges whose caps overlap on a common sphere (vectorised: the
     caps of each sphere padded to the largest count, compared all against all)."""
-    i = np.asarray(bridges["i"], dtype=np.int64)
+    i = np.asarray(bridges.i, dtype=np.int64)
     if i.size < 2:
         return 0
-    j = np.asarray(bridges["j"], dtype=np.int64)
-    b = np.asarray(bridges["branch"], dtype=float).reshape(-1, 3)
+    j = np.asarray(bridges.j, dtype=np.int64)
+    b = np.asarray(bridges.branch, dtype=float).reshape(-1, 3)
     e = b / np.linalg.norm(b, axis=1, keepdims=True)
     sphere = np.concatenate([i, j])
     axis = np.concatenate([e, -e])
-    delta = np.concatenate(
-        [np.asarray(bridges["delta1"], float), np.asarray(bridges["delta2"], float)]
-    )
+    delta = np.concatenate([np.asarray(bridges.delta1, float), np.asarray(bridges.delta2, float)])
     order = np.argsort(sphere, kind="stable")
     sphere, axis, delta = sphere[order], axis[order], delta[order]
     _, start, count = np.unique(sphere, return_index=True, return_counts=True)

@@ -1,7 +1,7 @@
 //! Bindings of the capillary bridge solver and table: conversions only, no physics.
 //! Arrays arrive flattened and already broadcast by `pendular.capillary`.
 use crate::errors::invalid;
-use numpy::{IntoPyArray, PyReadonlyArray1};
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pendular_core::capillary::laplace_young::{Branch, Bridge, LaplaceYoung};
 use pendular_core::capillary::table::{BridgeTable as CoreTable, TableSpec, QUANTITY_NAMES};
 use pendular_core::io::table_cache;
@@ -11,57 +11,59 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
 
-/// Names of the per-bridge outputs, in the order `bridges_to_dict` fills them.
-const FIELDS: [&str; 14] = [
-    "delta1",
-    "delta2",
-    "volume",
-    "area",
-    "neck_radius",
-    "force",
-    "force2",
-    "wetted_area1",
-    "wetted_area2",
-    "contact_line1",
-    "contact_line2",
-    "nn11",
-    "nn33",
-    "exists",
-];
-
-fn fields(b: &Bridge) -> [f64; 13] {
-    [
-        b.delta1,
-        b.delta2,
-        b.volume,
-        b.area,
-        b.neck_radius,
-        b.force,
-        b.force2,
-        b.wetted_area1,
-        b.wetted_area2,
-        b.contact_line1,
-        b.contact_line2,
-        b.nn11,
-        b.nn33,
-    ]
+/// Solved bridges as flat numpy arrays, one entry per input element (reshaped to the
+/// broadcast input shape by `pendular.capillary.Bridge`). Where `exists` is False every
+/// quantity is 0.
+#[pyclass(name = "BridgeArrays", module = "pendular._core", frozen, get_all)]
+pub struct PyBridgeArrays {
+    /// Whether a solution exists.
+    exists: Py<PyArray1<bool>>,
+    /// Filling angle on sphere 1 [rad].
+    delta1: Py<PyArray1<f64>>,
+    /// Filling angle on sphere 2 [rad].
+    delta2: Py<PyArray1<f64>>,
+    /// Liquid volume [m^3].
+    volume: Py<PyArray1<f64>>,
+    /// Meniscus (fluid-fluid) area [m^2].
+    area: Py<PyArray1<f64>>,
+    /// Neck radius [m].
+    neck_radius: Py<PyArray1<f64>>,
+    /// Attractive force from sphere 1's contact line (Eq. 30) [N].
+    force: Py<PyArray1<f64>>,
+    /// The same from sphere 2 [N].
+    force2: Py<PyArray1<f64>>,
+    /// Wetted area of sphere 1 [m^2].
+    wetted_area1: Py<PyArray1<f64>>,
+    /// Wetted area of sphere 2 [m^2].
+    wetted_area2: Py<PyArray1<f64>>,
+    /// Contact-line length on sphere 1 [m].
+    contact_line1: Py<PyArray1<f64>>,
+    /// Contact-line length on sphere 2 [m].
+    contact_line2: Py<PyArray1<f64>>,
+    /// Transverse moment of the meniscus normal [m^2].
+    nn11: Py<PyArray1<f64>>,
+    /// Axial moment of the meniscus normal [m^2].
+    nn33: Py<PyArray1<f64>>,
 }
 
-fn bridges_to_dict<'py>(py: Python<'py>, bridges: &[Bridge]) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    let n = bridges.len();
-    let mut cols: Vec<Vec<f64>> = (0..13).map(|_| Vec::with_capacity(n)).collect();
-    for b in bridges {
-        for (c, v) in cols.iter_mut().zip(fields(b)) {
-            c.push(v);
-        }
+fn bridge_arrays(py: Python<'_>, b: &[Bridge]) -> PyBridgeArrays {
+    let f = |g: &dyn Fn(&Bridge) -> f64| PyArray1::from_iter(py, b.iter().map(g)).unbind();
+    PyBridgeArrays {
+        exists: PyArray1::from_iter(py, b.iter().map(|x| x.exists)).unbind(),
+        delta1: f(&|x| x.delta1),
+        delta2: f(&|x| x.delta2),
+        volume: f(&|x| x.volume),
+        area: f(&|x| x.area),
+        neck_radius: f(&|x| x.neck_radius),
+        force: f(&|x| x.force),
+        force2: f(&|x| x.force2),
+        wetted_area1: f(&|x| x.wetted_area1),
+        wetted_area2: f(&|x| x.wetted_area2),
+        contact_line1: f(&|x| x.contact_line1),
+        contact_line2: f(&|x| x.contact_line2),
+        nn11: f(&|x| x.nn11),
+        nn33: f(&|x| x.nn33),
     }
-    for (name, c) in FIELDS.iter().zip(cols) {
-        d.set_item(*name, c.into_pyarray(py))?;
-    }
-    let exists: Vec<bool> = bridges.iter().map(|b| b.exists).collect();
-    d.set_item("exists", exists.into_pyarray(py))?;
-    Ok(d)
 }
 
 fn slices<'a>(arrays: &'a [&'a PyReadonlyArray1<'a, f64>]) -> PyResult<Vec<&'a [f64]>> {
@@ -106,7 +108,7 @@ fn solve_exact<'py>(
     surface_tension: PyReadonlyArray1<'py, f64>,
     stable: bool,
     tol: Option<f64>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<PyBridgeArrays> {
     let ly = match tol {
         Some(t) => LaplaceYoung::with_tolerance(t).map_err(invalid)?,
         None => LaplaceYoung::default(),
@@ -128,7 +130,7 @@ fn solve_exact<'py>(
     let out = par_map(py, s[0].len(), |i| {
         ly.solve_branch(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i], branch)
     })?;
-    bridges_to_dict(py, &out)
+    Ok(bridge_arrays(py, &out))
 }
 
 /// Rupture distance [m] of broadcast 1-D arrays; NaN where no rupture maximum exists
@@ -264,14 +266,14 @@ impl PyBridgeTable {
         distance: PyReadonlyArray1<'py, f64>,
         suction: PyReadonlyArray1<'py, f64>,
         surface_tension: PyReadonlyArray1<'py, f64>,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<PyBridgeArrays> {
         let arrs = [&r1, &r2, &distance, &suction, &surface_tension];
         let s = slices(&arrs)?;
         let t = &self.table;
         let out = par_map(py, s[0].len(), |i| {
             t.solve(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i])
         })?;
-        bridges_to_dict(py, &out)
+        Ok(bridge_arrays(py, &out))
     }
 
     /// Interpolated rupture distance [m]; NaN outside the ratio/suction range.
@@ -301,5 +303,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rupture_distance_exact, m)?)?;
     m.add_function(wrap_pyfunction!(profile_exact, m)?)?;
     m.add_class::<PyBridgeTable>()?;
+    m.add_class::<PyBridgeArrays>()?;
     Ok(())
 }

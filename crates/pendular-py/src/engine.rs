@@ -1,74 +1,125 @@
 //! Bindings of the DEM engine: `Material`, `Packing`, `Simulation`. Conversions and
 //! wrappers only; the physics is in `pendular-core`.
+use crate::convert::{deprecated_item, mat3, mat3s, read_vec3s, shifts, vec3s};
 use crate::errors::invalid;
-use numpy::ndarray::{Array1, Array2, Array3};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
+use pendular_core::capillary::law as cap;
 use pendular_core::contact::Material;
 use pendular_core::control::AxisControl;
-use pendular_core::geometry::{Mat3, Vec3};
+use pendular_core::geometry::{dot, Vec3};
 use pendular_core::io;
-use pendular_core::packing::Packing;
+use pendular_core::packing::{Packing, DEFAULT_OVERLAP_TOLERANCE, DEFAULT_SOLID_FRACTION};
 use pendular_core::simulation::experiments::{IsotropicOptions, Progress, TriaxialOptions};
 use pendular_core::simulation::PairPart;
 use pendular_core::simulation::{SimOptions, Simulation};
 use pendular_core::InvalidInput;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 use std::path::PathBuf;
-use std::sync::Mutex;
 
-/// Builds an extra pair law from its name and parameters when a state file is loaded
-/// (see `pendular_core::io::PartFactory`); `None` for names it does not know.
-pub type PartFactory = fn(&str, &[f64]) -> Option<Box<dyn PairPart>>;
-
-static PART_FACTORIES: Mutex<Vec<PartFactory>> = Mutex::new(Vec::new());
-
-/// Register a factory for `Simulation.load` (binding files of other pair laws call this
-/// from their `register`, e.g. the capillary bridge law).
-#[allow(dead_code)]
-pub fn register_part_factory(f: PartFactory) {
-    PART_FACTORIES
-        .lock()
-        .unwrap_or_else(|e| e.into_inner())
-        .push(f);
+/// The extra pair laws a state file can hold, rebuilt from their name and parameters by
+/// each law's own factory (declared with the law).
+fn known_parts(name: &str, params: &[f64]) -> Option<Box<dyn PairPart>> {
+    cap::part_factory(name, params)
 }
 
-fn registered_parts(name: &str, params: &[f64]) -> Option<Box<dyn PairPart>> {
-    let list = PART_FACTORIES.lock().unwrap_or_else(|e| e.into_inner());
-    list.iter().find_map(|f| f(name, params))
+/// The engine's defaults, the one source of every default of the Python API and the
+/// configs (SI units, angles in rad).
+#[pyclass(name = "Defaults", module = "pendular._core", frozen, get_all)]
+pub struct PyDefaults {
+    /// `kn / D` [Pa] (Table 1).
+    kn_over_d: f64,
+    /// `kt / kn` [-] (Table 1).
+    kt_over_kn: f64,
+    /// Contact friction angle [rad] (Table 1: 20 deg).
+    friction_angle: f64,
+    /// Solid density [kg/m^3].
+    density: f64,
+    /// Cundall local damping [-].
+    damping: f64,
+    /// Time step over the critical one `sqrt(m_min / kn_max)` [-].
+    dt_safety: f64,
+    /// Density scaling factor (1: off) [-].
+    density_scaling: f64,
+    /// Extra neighbour range as a gap [m].
+    search_gap: f64,
+    /// Extra neighbour range as a fraction of `R1 + R2` [-].
+    search_fraction: f64,
+    /// Solid fraction of `Packing.random`'s loose cell [-].
+    solid_fraction: f64,
+    /// Largest accepted overlap of a loaded packing, over `R1 + R2` [-].
+    overlap_tolerance: f64,
+    /// Air-water surface tension [N/m] (Table 1).
+    surface_tension: f64,
+    /// Contact angle [rad] (Table 1: 10 deg).
+    contact_angle: f64,
+    /// Bridge rule.
+    rule: &'static str,
+    /// Overlap convention.
+    overlap: &'static str,
+    /// Isotropic compression: unbalanced force ratio at equilibrium [-].
+    unbalanced_tol: f64,
+    /// Isotropic compression: relative stress tolerance at equilibrium [-].
+    stress_tol: f64,
+    /// Isotropic compression: factor on `tan(phi)` of each friction decrease [-].
+    friction_factor: f64,
+    /// Isotropic compression: accepted undershoot of the target void ratio [-].
+    void_ratio_tol: f64,
+    /// Isotropic compression: inertial number bounding the strain rate [-].
+    compaction_inertial_number: f64,
+    /// Isotropic compression: steps between checks.
+    check_every: u64,
+    /// Isotropic compression: steps before giving up.
+    max_steps: u64,
+    /// Triaxial test: axial strain reached `1 - Ly/Ly0` [-] (Section 4.2: 0.45).
+    axial_strain: f64,
+    /// Triaxial test: lateral stress [Pa] (Section 4.2: 10 kPa).
+    lateral_stress: f64,
+    /// Triaxial test: inertial number setting the default strain rate [-].
+    inertial_number: f64,
 }
 
-fn vec3s<'py>(py: Python<'py>, v: &[Vec3]) -> Bound<'py, PyArray2<f64>> {
-    let flat: Vec<f64> = v.iter().flatten().copied().collect();
-    Array2::from_shape_vec((v.len(), 3), flat)
-        .expect("n x 3")
-        .into_pyarray(py)
-}
-
-fn mat3<'py>(py: Python<'py>, m: &Mat3) -> Bound<'py, PyArray2<f64>> {
-    let flat: Vec<f64> = m.iter().flatten().copied().collect();
-    Array2::from_shape_vec((3, 3), flat)
-        .expect("3 x 3")
-        .into_pyarray(py)
-}
-
-fn mat3s<'py>(py: Python<'py>, v: &[Mat3]) -> Bound<'py, PyArray3<f64>> {
-    let flat: Vec<f64> = v.iter().flatten().flatten().copied().collect();
-    Array3::from_shape_vec((v.len(), 3, 3), flat)
-        .expect("n x 3 x 3")
-        .into_pyarray(py)
-}
-
-fn read_vec3s(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Vec3>> {
-    let v = a.as_array();
-    if v.ncols() != 3 {
-        return Err(invalid(InvalidInput::new(
-            name,
-            format!("has shape {:?}; expected (N, 3)", v.shape()),
-        )));
+impl PyDefaults {
+    fn engine() -> Self {
+        let m = Material::default();
+        let o = SimOptions::default();
+        let iso = IsotropicOptions::new(1.0);
+        let tri = TriaxialOptions::default();
+        Self {
+            kn_over_d: m.kn_over_d,
+            kt_over_kn: m.kt_over_kn,
+            friction_angle: m.friction_deg.to_radians(),
+            density: m.density,
+            damping: o.damping,
+            dt_safety: o.dt_safety,
+            density_scaling: o.density_scaling,
+            search_gap: o.search_gap,
+            search_fraction: o.search_fraction,
+            solid_fraction: DEFAULT_SOLID_FRACTION,
+            overlap_tolerance: DEFAULT_OVERLAP_TOLERANCE,
+            surface_tension: cap::DEFAULT_SURFACE_TENSION,
+            contact_angle: cap::DEFAULT_CONTACT_ANGLE,
+            rule: cap::BridgeRule::default().name(),
+            overlap: cap::OverlapRule::default().name(),
+            unbalanced_tol: iso.unbalanced_tol,
+            stress_tol: iso.stress_tol,
+            friction_factor: iso.friction_factor,
+            void_ratio_tol: iso.void_ratio_tol,
+            compaction_inertial_number: iso.inertial_number,
+            check_every: iso.check_every,
+            max_steps: iso.max_steps,
+            axial_strain: tri.axial_strain,
+            lateral_stress: tri.lateral_stress,
+            inertial_number: tri.inertial_number,
+        }
     }
-    Ok(v.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
+}
+
+#[pymethods]
+impl PyDefaults {
+    fn __repr__(&self) -> String {
+        "pendular._core.DEFAULTS (the engine's defaults)".to_string()
+    }
 }
 
 /// Material parameters (Table 1 of Duriez et al. 2017 plus a density).
@@ -81,10 +132,22 @@ pub struct PyMaterial {
 #[pymethods]
 impl PyMaterial {
     #[new]
-    #[pyo3(signature = (kn_over_d=10e6, kt_over_kn=0.21, friction_deg=20.0, density=2500.0))]
-    fn new(kn_over_d: f64, kt_over_kn: f64, friction_deg: f64, density: f64) -> PyResult<Self> {
+    #[pyo3(signature = (kn_over_d=None, kt_over_kn=None, friction_deg=None, density=None))]
+    fn new(
+        kn_over_d: Option<f64>,
+        kt_over_kn: Option<f64>,
+        friction_deg: Option<f64>,
+        density: Option<f64>,
+    ) -> PyResult<Self> {
+        let d = Material::default();
         Ok(Self {
-            inner: Material::new(kn_over_d, kt_over_kn, friction_deg, density).map_err(invalid)?,
+            inner: Material::new(
+                kn_over_d.unwrap_or(d.kn_over_d),
+                kt_over_kn.unwrap_or(d.kt_over_kn),
+                friction_deg.unwrap_or(d.friction_deg),
+                density.unwrap_or(d.density),
+            )
+            .map_err(invalid)?,
         })
     }
     /// kn / D [Pa].
@@ -126,28 +189,30 @@ pub struct PyPacking {
 #[pymethods]
 impl PyPacking {
     #[staticmethod]
-    #[pyo3(signature = (n, d_min, d_max, seed, solid_fraction=0.3))]
+    #[pyo3(signature = (n, d_min, d_max, seed, solid_fraction=None))]
     fn random(
         py: Python<'_>,
         n: usize,
         d_min: f64,
         d_max: f64,
         seed: u64,
-        solid_fraction: f64,
+        solid_fraction: Option<f64>,
     ) -> PyResult<Self> {
+        let solid_fraction = solid_fraction.unwrap_or(DEFAULT_SOLID_FRACTION);
         let p = py
             .detach(|| Packing::random(n, d_min, d_max, seed, solid_fraction))
             .map_err(invalid)?;
         Ok(Self { inner: p })
     }
     #[staticmethod]
-    #[pyo3(signature = (centers, radii, cell, overlap_tolerance=0.02))]
+    #[pyo3(signature = (centers, radii, cell, overlap_tolerance=None))]
     fn from_arrays(
         centers: PyReadonlyArray2<'_, f64>,
         radii: PyReadonlyArray1<'_, f64>,
         cell: PyReadonlyArray1<'_, f64>,
-        overlap_tolerance: f64,
+        overlap_tolerance: Option<f64>,
     ) -> PyResult<Self> {
+        let overlap_tolerance = overlap_tolerance.unwrap_or(DEFAULT_OVERLAP_TOLERANCE);
         let c = read_vec3s("centers", &centers)?;
         let r: Vec<f64> = radii.as_array().to_vec();
         let l = cell.as_array();
@@ -162,10 +227,11 @@ impl PyPacking {
         Ok(Self { inner: p })
     }
     #[staticmethod]
-    #[pyo3(signature = (path, overlap_tolerance=0.02))]
-    fn load(path: PathBuf, overlap_tolerance: f64) -> PyResult<Self> {
+    #[pyo3(signature = (path, overlap_tolerance=None))]
+    fn load(path: PathBuf, overlap_tolerance: Option<f64>) -> PyResult<Self> {
+        let tol = overlap_tolerance.unwrap_or(DEFAULT_OVERLAP_TOLERANCE);
         Ok(Self {
-            inner: io::load_packing(&path, overlap_tolerance).map_err(invalid)?,
+            inner: io::load_packing(&path, tol).map_err(invalid)?,
         })
     }
     fn save(&self, path: PathBuf) -> PyResult<()> {
@@ -191,18 +257,223 @@ impl PyPacking {
     }
 }
 
-fn progress_dict<'py>(py: Python<'py>, p: &Progress<'_>) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("stage", p.stage)?;
-    d.set_item("step", p.step)?;
-    d.set_item("mean_stress_Pa", p.mean_stress)?;
-    d.set_item("void_ratio", p.void_ratio)?;
-    d.set_item("unbalanced_force", p.unbalanced)?;
-    d.set_item("friction_deg", p.friction_deg)?;
-    if p.fraction >= 0.0 {
-        d.set_item("fraction", p.fraction)?;
+/// Progress of an experiment, handed to a callback.
+#[pyclass(name = "Progress", module = "pendular._core", frozen, get_all)]
+pub struct PyProgress {
+    /// Stage: `"compaction"`, `"equilibrium"` or `"triaxial"`.
+    stage: String,
+    /// Step count.
+    step: u64,
+    /// Mean total stress [Pa].
+    mean_stress: f64,
+    /// Void ratio [-].
+    void_ratio: f64,
+    /// Unbalanced force ratio [-].
+    unbalanced_force: f64,
+    /// Contact friction angle now [rad].
+    friction_angle: f64,
+    /// Fraction of the experiment done in [0, 1] where known (triaxial), else None.
+    fraction: Option<f64>,
+}
+
+#[pymethods]
+impl PyProgress {
+    fn __getitem__<'py>(slf: &Bound<'py, Self>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+        if key == "friction_deg" {
+            let deg = slf.get().friction_angle.to_degrees();
+            deprecated_item(slf.as_any(), "Progress", "friction_angle", &[])?;
+            return Ok(deg.into_pyobject(slf.py())?.into_any());
+        }
+        deprecated_item(
+            slf.as_any(),
+            "Progress",
+            key,
+            &[("mean_stress_Pa", "mean_stress")],
+        )
     }
-    Ok(d)
+    fn __repr__(&self) -> String {
+        format!(
+            "Progress(stage={:?}, step={}, mean_stress={:.6} Pa, void_ratio={:.4}, unbalanced_force={:.3e})",
+            self.stage, self.step, self.mean_stress, self.void_ratio, self.unbalanced_force
+        )
+    }
+}
+
+impl PyProgress {
+    fn of(p: &Progress<'_>) -> Self {
+        Self {
+            stage: p.stage.to_string(),
+            step: p.step,
+            mean_stress: p.mean_stress,
+            void_ratio: p.void_ratio,
+            unbalanced_force: p.unbalanced,
+            friction_angle: p.friction_deg.to_radians(),
+            fraction: (p.fraction >= 0.0).then_some(p.fraction),
+        }
+    }
+}
+
+/// Result of `Simulation.compress_isotropic`.
+#[pyclass(name = "IsotropicReport", module = "pendular._core", frozen, get_all)]
+pub struct PyIsotropicReport {
+    /// Steps taken.
+    steps: u64,
+    /// Final void ratio [-].
+    void_ratio: f64,
+    /// Final coordination number [-].
+    coordination: f64,
+    /// Final total stress (3, 3) [Pa].
+    stress: Py<PyArray2<f64>>,
+    /// Final unbalanced force ratio [-].
+    unbalanced_force: f64,
+    /// Friction angle at the end of compaction [rad].
+    compaction_friction_angle: f64,
+    /// Whether equilibrium was reached within `max_steps`.
+    converged: bool,
+    /// Whether the callback stopped it.
+    interrupted: bool,
+    /// Density scaling factor (1: off) [-].
+    density_scaling: f64,
+}
+
+#[pymethods]
+impl PyIsotropicReport {
+    fn __getitem__<'py>(slf: &Bound<'py, Self>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+        if key == "compaction_friction_deg" {
+            let deg = slf.get().compaction_friction_angle.to_degrees();
+            deprecated_item(
+                slf.as_any(),
+                "IsotropicReport",
+                "compaction_friction_angle",
+                &[],
+            )?;
+            return Ok(deg.into_pyobject(slf.py())?.into_any());
+        }
+        deprecated_item(
+            slf.as_any(),
+            "IsotropicReport",
+            key,
+            &[("stress_Pa", "stress")],
+        )
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "IsotropicReport(steps={}, void_ratio={:.4}, coordination={:.3}, converged={})",
+            self.steps, self.void_ratio, self.coordination, self.converged
+        )
+    }
+}
+
+/// Time series of `Simulation.triaxial` (one entry per record; numpy arrays).
+#[pyclass(name = "TriaxialSeries", module = "pendular._core", frozen, get_all)]
+pub struct PyTriaxialSeries {
+    /// Step count of each record, (n,).
+    step: Py<PyArray1<u64>>,
+    /// Time (n,) [s].
+    time: Py<PyArray1<f64>>,
+    /// Axial strain `1 - Ly/Ly0` (n,) [-], compression positive.
+    axial_strain: Py<PyArray1<f64>>,
+    /// Volumetric strain `1 - V/V0` (n,) [-], compression positive.
+    volumetric_strain: Py<PyArray1<f64>>,
+    /// Total stress (n, 3, 3) [Pa].
+    stress: Py<PyArray3<f64>>,
+    /// Contact stress (n, 3, 3) [Pa].
+    contact_stress: Py<PyArray3<f64>>,
+    /// Void ratio (n,) [-].
+    void_ratio: Py<PyArray1<f64>>,
+    /// Coordination number (n,) [-].
+    coordination: Py<PyArray1<f64>>,
+    /// Fabric tensor (n, 3, 3) [-].
+    fabric: Py<PyArray3<f64>>,
+    /// Unbalanced force ratio (n,) [-].
+    unbalanced_force: Py<PyArray1<f64>>,
+    /// Cell edges (n, 3) [m].
+    cell: Py<PyArray2<f64>>,
+    /// The axial strain rate used [1/s].
+    strain_rate: f64,
+    /// Whether the callback stopped it.
+    interrupted: bool,
+    /// Density scaling factor (1: off) [-].
+    density_scaling: f64,
+}
+
+#[pymethods]
+impl PyTriaxialSeries {
+    fn __getitem__<'py>(slf: &Bound<'py, Self>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+        deprecated_item(
+            slf.as_any(),
+            "TriaxialSeries",
+            key,
+            &[
+                ("time_s", "time"),
+                ("stress_Pa", "stress"),
+                ("contact_stress_Pa", "contact_stress"),
+                ("cell_m", "cell"),
+                ("strain_rate_per_s", "strain_rate"),
+            ],
+        )
+    }
+    fn __len__(&self, py: Python<'_>) -> usize {
+        numpy::PyUntypedArrayMethods::len(self.time.bind(py))
+    }
+    fn __repr__(&self, py: Python<'_>) -> String {
+        format!(
+            "TriaxialSeries(records={}, strain_rate={:.4e} 1/s, interrupted={})",
+            numpy::PyUntypedArrayMethods::len(self.time.bind(py)),
+            self.strain_rate,
+            self.interrupted
+        )
+    }
+}
+
+/// The pair list of one pair law as numpy arrays (`Simulation.interactions`).
+#[pyclass(name = "Interactions", module = "pendular._core", frozen, get_all)]
+pub struct PyInteractions {
+    /// Particle 1 (packing order), (n,).
+    i: Py<PyArray1<i64>>,
+    /// Particle 2, (n,).
+    j: Py<PyArray1<i64>>,
+    /// Periodic image of j, in cell edges, (n, 3).
+    shift: Py<PyArray2<i64>>,
+    /// Branch vector from centre i to centre j (n, 3) [m].
+    branch: Py<PyArray2<f64>>,
+    /// Surface gap `|l| - R1 - R2` (n,) [m] (negative: overlap).
+    gap: Py<PyArray1<f64>>,
+    /// Force on j (n, 3) [N].
+    force: Py<PyArray2<f64>>,
+    /// Normal force, repulsion positive (n,) [N].
+    normal_force: Py<PyArray1<f64>>,
+    /// Tangential force (n, 3) [N].
+    tangential_force: Py<PyArray2<f64>>,
+    /// Whether the law acted on the pair, (n,).
+    active: Py<PyArray1<bool>>,
+}
+
+#[pymethods]
+impl PyInteractions {
+    fn __getitem__<'py>(slf: &Bound<'py, Self>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+        deprecated_item(
+            slf.as_any(),
+            "Interactions",
+            key,
+            &[
+                ("branch_m", "branch"),
+                ("gap_m", "gap"),
+                ("force_N", "force"),
+                ("normal_force_N", "normal_force"),
+                ("tangential_force_N", "tangential_force"),
+            ],
+        )
+    }
+    fn __len__(&self, py: Python<'_>) -> usize {
+        numpy::PyUntypedArrayMethods::len(self.gap.bind(py))
+    }
+    fn __repr__(&self, py: Python<'_>) -> String {
+        format!(
+            "Interactions(n={})",
+            numpy::PyUntypedArrayMethods::len(self.gap.bind(py))
+        )
+    }
 }
 
 /// Calls the Python callback (if any) with a progress dict and checks for Ctrl-C; the
@@ -220,7 +491,7 @@ impl<'py> PyCallback<'py> {
             return false;
         }
         let Some(cb) = &self.cb else { return true };
-        let res = progress_dict(self.py, p).and_then(|d| cb.call1((d,)));
+        let res = cb.call1((PyProgress::of(p),));
         match res {
             // Only an explicit False stops; None (no return value) goes on.
             Ok(v) => !v.is_instance_of::<pyo3::types::PyBool>() || v.is_truthy().unwrap_or(true),
@@ -241,29 +512,30 @@ pub struct PySimulation {
 #[pymethods]
 impl PySimulation {
     #[new]
-    #[pyo3(signature = (packing, material, *, damping=0.2, dt_safety=0.3, dt=None, density_scaling=1.0, skin=None, search_gap=0.0, search_fraction=0.0, threads=None))]
+    #[pyo3(signature = (packing, material, *, damping=None, dt_safety=None, dt=None, density_scaling=None, skin=None, search_gap=None, search_fraction=None, threads=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         packing: &PyPacking,
         material: &PyMaterial,
-        damping: f64,
-        dt_safety: f64,
+        damping: Option<f64>,
+        dt_safety: Option<f64>,
         dt: Option<f64>,
-        density_scaling: f64,
+        density_scaling: Option<f64>,
         skin: Option<f64>,
-        search_gap: f64,
-        search_fraction: f64,
+        search_gap: Option<f64>,
+        search_fraction: Option<f64>,
         threads: Option<usize>,
     ) -> PyResult<Self> {
+        let d = SimOptions::default();
         let opts = SimOptions {
-            damping,
-            dt_safety,
+            damping: damping.unwrap_or(d.damping),
+            dt_safety: dt_safety.unwrap_or(d.dt_safety),
             dt,
-            density_scaling,
+            density_scaling: density_scaling.unwrap_or(d.density_scaling),
             skin,
-            search_gap,
-            search_fraction,
+            search_gap: search_gap.unwrap_or(d.search_gap),
+            search_fraction: search_fraction.unwrap_or(d.search_fraction),
             threads,
         };
         let (pk, m) = (packing.inner.clone(), material.inner);
@@ -278,7 +550,7 @@ impl PySimulation {
         py.detach(move || sim.run(steps)).map_err(invalid)
     }
 
-    #[pyo3(signature = (stress, void_ratio=None, compaction_friction_deg=None, unbalanced_tol=0.01, stress_tol=0.005, friction_factor=0.9, void_ratio_tol=0.002, inertial_number=0.01, check_every=200, max_steps=3_000_000, callback=None))]
+    #[pyo3(signature = (stress, void_ratio=None, *, compaction_friction_deg=None, unbalanced_tol=None, stress_tol=None, friction_factor=None, void_ratio_tol=None, inertial_number=None, check_every=None, max_steps=None, callback=None))]
     #[allow(clippy::too_many_arguments)]
     fn compress_isotropic<'py>(
         &mut self,
@@ -286,26 +558,27 @@ impl PySimulation {
         stress: f64,
         void_ratio: Option<f64>,
         compaction_friction_deg: Option<f64>,
-        unbalanced_tol: f64,
-        stress_tol: f64,
-        friction_factor: f64,
-        void_ratio_tol: f64,
-        inertial_number: f64,
-        check_every: u64,
-        max_steps: u64,
+        unbalanced_tol: Option<f64>,
+        stress_tol: Option<f64>,
+        friction_factor: Option<f64>,
+        void_ratio_tol: Option<f64>,
+        inertial_number: Option<f64>,
+        check_every: Option<u64>,
+        max_steps: Option<u64>,
         callback: Option<Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<PyIsotropicReport> {
+        let d = IsotropicOptions::new(stress);
         let opts = IsotropicOptions {
             stress,
             void_ratio,
             compaction_friction_deg,
-            unbalanced_tol,
-            stress_tol,
-            friction_factor,
-            void_ratio_tol,
-            inertial_number,
-            check_every,
-            max_steps,
+            unbalanced_tol: unbalanced_tol.unwrap_or(d.unbalanced_tol),
+            stress_tol: stress_tol.unwrap_or(d.stress_tol),
+            friction_factor: friction_factor.unwrap_or(d.friction_factor),
+            void_ratio_tol: void_ratio_tol.unwrap_or(d.void_ratio_tol),
+            inertial_number: inertial_number.unwrap_or(d.inertial_number),
+            check_every: check_every.unwrap_or(d.check_every),
+            max_steps: max_steps.unwrap_or(d.max_steps),
         };
         let mut pc = PyCallback {
             py,
@@ -320,36 +593,37 @@ impl PySimulation {
         if let Some(e) = pc.err {
             return Err(e);
         }
-        let d = PyDict::new(py);
-        d.set_item("steps", rep.steps)?;
-        d.set_item("void_ratio", rep.void_ratio)?;
-        d.set_item("coordination", rep.coordination)?;
-        d.set_item("stress_Pa", mat3(py, &rep.stress))?;
-        d.set_item("unbalanced_force", rep.unbalanced)?;
-        d.set_item("compaction_friction_deg", rep.compaction_friction_deg)?;
-        d.set_item("converged", rep.converged)?;
-        d.set_item("interrupted", rep.interrupted)?;
-        d.set_item("density_scaling", self.inner.options().density_scaling)?;
-        Ok(d)
+        Ok(PyIsotropicReport {
+            steps: rep.steps,
+            void_ratio: rep.void_ratio,
+            coordination: rep.coordination,
+            stress: mat3(py, &rep.stress).unbind(),
+            unbalanced_force: rep.unbalanced,
+            compaction_friction_angle: rep.compaction_friction_deg.to_radians(),
+            converged: rep.converged,
+            interrupted: rep.interrupted,
+            density_scaling: self.inner.options().density_scaling,
+        })
     }
 
-    #[pyo3(signature = (axial_strain=0.45, lateral_stress=10e3, strain_rate=None, inertial_number=1e-3, record_every=None, callback=None))]
+    #[pyo3(signature = (axial_strain=None, lateral_stress=None, *, strain_rate=None, inertial_number=None, record_every=None, callback=None))]
     #[allow(clippy::too_many_arguments)]
     fn triaxial<'py>(
         &mut self,
         py: Python<'py>,
-        axial_strain: f64,
-        lateral_stress: f64,
+        axial_strain: Option<f64>,
+        lateral_stress: Option<f64>,
         strain_rate: Option<f64>,
-        inertial_number: f64,
+        inertial_number: Option<f64>,
         record_every: Option<u64>,
         callback: Option<Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<PyTriaxialSeries> {
+        let d = TriaxialOptions::default();
         let opts = TriaxialOptions {
-            axial_strain,
-            lateral_stress,
+            axial_strain: axial_strain.unwrap_or(d.axial_strain),
+            lateral_stress: lateral_stress.unwrap_or(d.lateral_stress),
             strain_rate,
-            inertial_number,
+            inertial_number: inertial_number.unwrap_or(d.inertial_number),
             record_every,
         };
         let mut pc = PyCallback {
@@ -362,25 +636,23 @@ impl PySimulation {
         if let Some(e) = pc.err {
             return Err(e);
         }
-        let d = PyDict::new(py);
-        d.set_item("step", Array1::from(ts.step.clone()).into_pyarray(py))?;
-        d.set_item("time_s", PyArray1::from_slice(py, &ts.time))?;
-        d.set_item("axial_strain", PyArray1::from_slice(py, &ts.axial_strain))?;
-        d.set_item(
-            "volumetric_strain",
-            PyArray1::from_slice(py, &ts.volumetric_strain),
-        )?;
-        d.set_item("stress_Pa", mat3s(py, &ts.stress))?;
-        d.set_item("contact_stress_Pa", mat3s(py, &ts.contact_stress))?;
-        d.set_item("void_ratio", PyArray1::from_slice(py, &ts.void_ratio))?;
-        d.set_item("coordination", PyArray1::from_slice(py, &ts.coordination))?;
-        d.set_item("fabric", mat3s(py, &ts.fabric))?;
-        d.set_item("unbalanced_force", PyArray1::from_slice(py, &ts.unbalanced))?;
-        d.set_item("cell_m", vec3s(py, &ts.cell))?;
-        d.set_item("strain_rate_per_s", ts.strain_rate)?;
-        d.set_item("interrupted", ts.interrupted)?;
-        d.set_item("density_scaling", self.inner.options().density_scaling)?;
-        Ok(d)
+        let f = |v: &[f64]| PyArray1::from_slice(py, v).unbind();
+        Ok(PyTriaxialSeries {
+            step: PyArray1::from_slice(py, &ts.step).unbind(),
+            time: f(&ts.time),
+            axial_strain: f(&ts.axial_strain),
+            volumetric_strain: f(&ts.volumetric_strain),
+            stress: mat3s(py, &ts.stress).unbind(),
+            contact_stress: mat3s(py, &ts.contact_stress).unbind(),
+            void_ratio: f(&ts.void_ratio),
+            coordination: f(&ts.coordination),
+            fabric: mat3s(py, &ts.fabric).unbind(),
+            unbalanced_force: f(&ts.unbalanced),
+            cell: vec3s(py, &ts.cell).unbind(),
+            strain_rate: ts.strain_rate,
+            interrupted: ts.interrupted,
+            density_scaling: self.inner.options().density_scaling,
+        })
     }
 
     /// Set the control of one axis: exactly one of `stress` [Pa] or `strain_rate` [1/s].
@@ -514,59 +786,28 @@ impl PySimulation {
         self.inner.set_velocities(&v).map_err(invalid)
     }
     #[pyo3(signature = (part="contact", active_only=true))]
-    fn interactions<'py>(
+    fn interactions(
         &self,
-        py: Python<'py>,
+        py: Python<'_>,
         part: &str,
         active_only: bool,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<PyInteractions> {
         let recs = self
             .inner
             .interactions(part, active_only)
             .map_err(invalid)?;
-        let n = recs.len();
-        let d = PyDict::new(py);
-        d.set_item(
-            "i",
-            Array1::from_iter(recs.iter().map(|r| r.i as i64)).into_pyarray(py),
-        )?;
-        d.set_item(
-            "j",
-            Array1::from_iter(recs.iter().map(|r| r.j as i64)).into_pyarray(py),
-        )?;
-        let sh: Vec<i64> = recs
-            .iter()
-            .flat_map(|r| r.shift.map(|s| s as i64))
-            .collect();
-        d.set_item(
-            "shift",
-            Array2::from_shape_vec((n, 3), sh)
-                .expect("n x 3")
-                .into_pyarray(py),
-        )?;
-        d.set_item(
-            "branch_m",
-            vec3s(py, &recs.iter().map(|r| r.branch).collect::<Vec<_>>()),
-        )?;
-        d.set_item(
-            "gap_m",
-            Array1::from_iter(recs.iter().map(|r| r.gap)).into_pyarray(py),
-        )?;
         let forces: Vec<Vec3> = recs.iter().map(|r| r.force.force).collect();
         let normals: Vec<Vec3> = recs
             .iter()
             .map(|r| {
-                let l = (r.branch[0] * r.branch[0]
-                    + r.branch[1] * r.branch[1]
-                    + r.branch[2] * r.branch[2])
-                    .sqrt();
+                let l = dot(r.branch, r.branch).sqrt();
                 [r.branch[0] / l, r.branch[1] / l, r.branch[2] / l]
             })
             .collect();
         let fn_: Vec<f64> = forces
             .iter()
             .zip(&normals)
-            .map(|(f, n)| f[0] * n[0] + f[1] * n[1] + f[2] * n[2])
+            .map(|(f, n)| dot(*f, *n))
             .collect();
         let ft: Vec<Vec3> = forces
             .iter()
@@ -574,14 +815,20 @@ impl PySimulation {
             .zip(&fn_)
             .map(|((f, n), s)| [f[0] - s * n[0], f[1] - s * n[1], f[2] - s * n[2]])
             .collect();
-        d.set_item("force_N", vec3s(py, &forces))?;
-        d.set_item("normal_force_N", PyArray1::from_vec(py, fn_))?;
-        d.set_item("tangential_force_N", vec3s(py, &ft))?;
-        d.set_item(
-            "active",
-            Array1::from_iter(recs.iter().map(|r| r.force.active)).into_pyarray(py),
-        )?;
-        Ok(d)
+        let ints = |g: &dyn Fn(&pendular_core::simulation::InteractionRecord) -> u32| {
+            PyArray1::from_iter(py, recs.iter().map(|r| i64::from(g(r)))).unbind()
+        };
+        Ok(PyInteractions {
+            i: ints(&|r| r.i),
+            j: ints(&|r| r.j),
+            shift: shifts(py, &recs.iter().map(|r| r.shift).collect::<Vec<_>>()).unbind(),
+            branch: vec3s(py, &recs.iter().map(|r| r.branch).collect::<Vec<_>>()).unbind(),
+            gap: PyArray1::from_iter(py, recs.iter().map(|r| r.gap)).unbind(),
+            force: vec3s(py, &forces).unbind(),
+            normal_force: PyArray1::from_vec(py, fn_).unbind(),
+            tangential_force: vec3s(py, &ft).unbind(),
+            active: PyArray1::from_iter(py, recs.iter().map(|r| r.force.active)).unbind(),
+        })
     }
     #[getter]
     fn step_count(&self) -> u64 {
@@ -619,7 +866,7 @@ impl PySimulation {
     #[pyo3(signature = (path, threads=None))]
     fn load(py: Python<'_>, path: PathBuf, threads: Option<usize>) -> PyResult<Self> {
         let sim = py
-            .detach(move || io::load_state(&path, &registered_parts, threads))
+            .detach(move || io::load_state(&path, &known_parts, threads))
             .map_err(invalid)?;
         Ok(Self { inner: sim })
     }
@@ -628,9 +875,52 @@ impl PySimulation {
             inner: self.inner.clone(),
         }
     }
+
+    /// Impose or change a uniform suction (see `pendular.Simulation.set_suction`);
+    /// `None` takes the engine's default.
+    #[pyo3(signature = (suction, *, surface_tension=None, contact_angle=None, rule=None, overlap=None, cache_dir=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn set_suction(
+        &mut self,
+        py: Python<'_>,
+        suction: f64,
+        surface_tension: Option<f64>,
+        contact_angle: Option<f64>,
+        rule: Option<&str>,
+        overlap: Option<&str>,
+        cache_dir: Option<PathBuf>,
+    ) -> PyResult<()> {
+        let s = crate::wet::settings(suction, surface_tension, contact_angle, rule, overlap)?;
+        crate::wet::set_suction(py, &mut self.inner, s, cache_dir)
+    }
+    /// Remove the capillary law (dry again); returns whether one was set.
+    fn remove_suction(&mut self, py: Python<'_>) -> bool {
+        let inner = &mut self.inner;
+        py.detach(move || inner.remove_suction())
+    }
+    /// The capillary law's settings, or None when dry.
+    #[getter]
+    fn capillary_settings(&self) -> Option<crate::wet::PyCapillarySettings> {
+        crate::wet::capillary_settings(&self.inner)
+    }
+    /// Capillary analysis of the current bridges (exactly re-solved, or by the table).
+    #[pyo3(signature = (exact=true))]
+    fn capillary_state(
+        &self,
+        py: Python<'_>,
+        exact: bool,
+    ) -> PyResult<crate::wet::PyCapillaryState> {
+        crate::wet::sim_capillary_state(py, &self.inner, exact)
+    }
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("DEFAULTS", PyDefaults::engine())?;
+    m.add_class::<PyDefaults>()?;
+    m.add_class::<PyProgress>()?;
+    m.add_class::<PyIsotropicReport>()?;
+    m.add_class::<PyTriaxialSeries>()?;
+    m.add_class::<PyInteractions>()?;
     m.add_class::<PyMaterial>()?;
     m.add_class::<PyPacking>()?;
     m.add_class::<PySimulation>()?;

@@ -14,6 +14,9 @@ import math
 import os
 import tempfile
 
+from .. import _core
+from .._args import cli_angle, cli_type
+
 
 def add_parser(sub):
     p = sub.add_parser(
@@ -21,23 +24,35 @@ def add_parser(sub):
         help="solve one capillary bridge exactly (Laplace-Young) and print or plot it",
         description="Solve the stable Laplace-Young capillary bridge between two spheres (SI units).",
     )
-    p.add_argument("--r1", type=float, required=True, help="radius of sphere 1 [m]")
-    p.add_argument("--r2", type=float, required=True, help="radius of sphere 2 [m]")
+    length, d = cli_type("length"), _core.DEFAULTS
+    p.add_argument("--r1", type=length, required=True, help="radius of sphere 1 [m] or '0.1 mm'")
+    p.add_argument("--r2", type=length, required=True, help="radius of sphere 2 [m]")
     p.add_argument(
         "--distance",
-        type=float,
+        type=length,
         required=True,
         help="surface-to-surface distance [m] (0 touching, < 0 overlap)",
     )
     p.add_argument(
-        "--suction", type=float, required=True, help="suction uc = u_gas - u_liquid [Pa]"
+        "--suction",
+        type=cli_type("pressure"),
+        required=True,
+        help="suction uc = u_gas - u_liquid [Pa] or '4 kPa'",
     )
     p.add_argument(
-        "--surface-tension", type=float, default=0.073, help="surface tension [N/m] (default 0.073)"
+        "--surface-tension",
+        type=cli_type("surface_tension"),
+        default=d.surface_tension,
+        help=f"surface tension [N/m] (default {d.surface_tension:g})",
     )
     p.add_argument(
-        "--theta-deg", type=float, default=0.0, help="contact angle [deg] in [0, 90) (default 0)"
+        "--contact-angle",
+        type=cli_type("angle"),
+        default=None,
+        help="contact angle [rad] or '10 deg', in [0, pi/2) "
+        f"(default {math.degrees(d.contact_angle):g} deg)",
     )
+    p.add_argument("--theta-deg", type=float, default=None, help="the contact angle in degrees")
     p.add_argument(
         "--unstable", action="store_true", help="return the unstable (smaller-volume) solution"
     )
@@ -51,14 +66,15 @@ def add_parser(sub):
 def _bridge_dict(args):
     from pendular import capillary
 
-    theta = math.radians(args.theta_deg)
+    a = cli_angle(args)
+    theta = _core.DEFAULTS.contact_angle if a is None else a
     b = capillary.solve(
         args.r1,
         args.r2,
         args.distance,
-        args.suction,
-        args.surface_tension,
-        theta,
+        suction=args.suction,
+        surface_tension=args.surface_tension,
+        contact_angle=theta,
         stable=not args.unstable,
     )
     out = {
@@ -70,7 +86,13 @@ def _bridge_dict(args):
         "contact_angle_rad": theta,
         "branch": "unstable" if args.unstable else "stable",
         "rupture_distance_m": float(
-            capillary.rupture_distance(args.r1, args.r2, args.suction, args.surface_tension, theta)
+            capillary.rupture_distance(
+                args.r1,
+                args.r2,
+                suction=args.suction,
+                surface_tension=args.surface_tension,
+                contact_angle=theta,
+            )
         ),
     }
     units = {
@@ -105,7 +127,12 @@ def _plot(args, theta, path):
     from pendular import capillary
 
     z, y = capillary.profile(
-        args.r1, args.r2, args.distance, args.suction, args.surface_tension, theta
+        args.r1,
+        args.r2,
+        args.distance,
+        suction=args.suction,
+        surface_tension=args.surface_tension,
+        contact_angle=theta,
     )
     fig, ax = plt.subplots(figsize=(6, 4))
     c2 = args.r1 + args.r2 + args.distance
@@ -126,7 +153,7 @@ def _plot(args, theta, path):
     ax.set_xlabel("z [m]")
     ax.set_ylabel("y [m]")
     ax.set_title(
-        f"{title}: uc = {args.suction:g} Pa, theta = {args.theta_deg:g} deg, d = {args.distance:g} m"
+        f"{title}: uc = {args.suction:g} Pa, theta = {math.degrees(theta):g} deg, d = {args.distance:g} m"
     )
     fig.tight_layout()
     # Atomic write: a temporary file in the target folder, then rename.

@@ -17,6 +17,9 @@ from __future__ import annotations
 import json
 import math
 
+from .. import _core
+from .._args import cli_angle, cli_type
+
 
 def add_parser(sub):
     p = sub.add_parser(
@@ -25,25 +28,38 @@ def add_parser(sub):
         description="Capillary analysis of a pendular-packing v1 file at imposed suction(s), SI units.",
     )
     p.add_argument("packing", help="pendular-packing v1 CSV file")
+    d = _core.DEFAULTS
     p.add_argument(
-        "--suction", type=float, nargs="+", required=True, help="suction(s) uc [Pa], > 0"
+        "--suction",
+        type=cli_type("pressure"),
+        nargs="+",
+        required=True,
+        help="suction(s) uc [Pa] or '4 kPa', > 0",
     )
     p.add_argument(
-        "--surface-tension", type=float, default=0.073, help="surface tension [N/m] (default 0.073)"
+        "--surface-tension",
+        type=cli_type("surface_tension"),
+        default=None,
+        help=f"surface tension [N/m] (default {d.surface_tension:g})",
     )
     p.add_argument(
-        "--theta-deg", type=float, default=0.0, help="contact angle [deg] in [0, 90) (default 0)"
+        "--contact-angle",
+        type=cli_type("angle"),
+        default=None,
+        help="contact angle [rad] or '10 deg', in [0, pi/2) "
+        f"(default {math.degrees(d.contact_angle):g} deg)",
     )
+    p.add_argument("--theta-deg", type=float, default=None, help="the contact angle in degrees")
     p.add_argument(
         "--rule",
         choices=["equilibrium", "contact"],
-        default="equilibrium",
+        default=None,
         help="bridges between every pair with a solution (default) or at contacts only",
     )
     p.add_argument(
         "--overlap",
         choices=["zero", "geometric"],
-        default="zero",
+        default=None,
         help="bridges of overlapping spheres at d = 0 (default, as YADE) or overlapped",
     )
     p.add_argument(
@@ -52,8 +68,8 @@ def add_parser(sub):
     p.add_argument(
         "--overlap-tolerance",
         type=float,
-        default=0.02,
-        help="largest accepted overlap as a fraction of R1 + R2 (default 0.02)",
+        default=None,
+        help=f"largest accepted overlap as a fraction of R1 + R2 (default {d.overlap_tolerance:g})",
     )
     p.add_argument("--out", metavar="CSV", help="write all quantities, one row per suction")
     p.add_argument("--json", action="store_true", help="print the rows as JSON")
@@ -65,15 +81,15 @@ def main(args) -> int:
     from pendular.io.table import write_table
 
     pk = pendular.Packing.load(args.packing, args.overlap_tolerance)
-    theta = math.radians(args.theta_deg)
+    theta = cli_angle(args)
     rows = []
     for uc in args.suction:
         st = pendular.capillary_state(
             pk,
             uc,
-            args.surface_tension,
-            theta,
-            args.rule,
+            surface_tension=args.surface_tension,
+            contact_angle=theta,
+            rule=args.rule,
             overlap=args.overlap,
             exact=not args.table,
         )

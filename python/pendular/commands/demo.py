@@ -13,10 +13,13 @@ time scale only, since the runs are quasi-static.
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
 import numpy as np
+
+from .._args import cli_type
 
 
 def add_parser(sub):
@@ -27,7 +30,12 @@ def add_parser(sub):
     )
     p.add_argument("--n", type=int, default=1000, help="number of spheres (default 1000)")
     p.add_argument("--seed", type=int, default=1, help="packing seed (default 1)")
-    p.add_argument("--stress", type=float, default=10e3, help="target stress in Pa (default 10e3)")
+    p.add_argument(
+        "--stress",
+        type=cli_type("pressure"),
+        default=10e3,
+        help="target stress in Pa or '10 kPa' (default 10e3)",
+    )
     p.add_argument(
         "--void-ratio", type=float, default=0.61, help="target void ratio (default 0.61)"
     )
@@ -40,9 +48,9 @@ def add_parser(sub):
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument(
         "--suction",
-        type=float,
+        type=cli_type("pressure"),
         default=10e3,
-        help="suction uc of the wet stage in Pa (default 10e3)",
+        help="suction uc of the wet stage in Pa or '10 kPa' (default 10e3)",
     )
     p.add_argument(
         "--theta-deg",
@@ -57,7 +65,9 @@ def add_parser(sub):
 def main(args) -> int:
     import pendular
 
-    mat = pendular.Material(kn_over_d=10e6, kt_over_kn=0.21, friction_deg=20.0, density=2500.0)
+    mat = pendular.Material(
+        kn_over_d="10 MPa", kt_over_kn=0.21, friction_angle="20 deg", density=2500.0
+    )
     t0 = time.perf_counter()
     pk = pendular.Packing.random(n=args.n, d_min=0.25e-3, d_max=0.30e-3, seed=args.seed)
     sim = pendular.Simulation(pk, mat, threads=args.threads)
@@ -71,20 +81,19 @@ def main(args) -> int:
         stress=args.stress, void_ratio=args.void_ratio, progress=not args.no_progress
     )
     wall = time.perf_counter() - t0
-    s = rep["stress_Pa"]
+    s = rep.stress
     p = np.trace(s) / 3.0
-    print(f"void ratio        {rep['void_ratio']:.4f}")
-    print(f"coordination      {rep['coordination']:.3f}")
+    print(f"void ratio        {rep.void_ratio:.4f}")
+    print(f"coordination      {rep.coordination:.3f}")
     print(
         f"mean stress       {p:.1f} Pa  (diagonal {s[0, 0]:.1f}, {s[1, 1]:.1f}, {s[2, 2]:.1f} Pa)"
     )
-    print(f"unbalanced force  {rep['unbalanced_force']:.2e}")
-    print(f"compaction friction {rep['compaction_friction_deg']:.2f} deg (working 20 deg)")
-    print(
-        f"steps             {rep['steps']}  ({'converged' if rep['converged'] else 'NOT converged'})"
-    )
-    print(f"wall time         {wall:.1f} s  ({rep['steps'] * args.n / wall:.3g} particle-steps/s)")
-    ok = bool(rep["converged"])
+    print(f"unbalanced force  {rep.unbalanced_force:.2e}")
+    phi = math.degrees(rep.compaction_friction_angle)
+    print(f"compaction friction {phi:.2f} deg (working 20 deg)")
+    print(f"steps             {rep.steps}  ({'converged' if rep.converged else 'NOT converged'})")
+    print(f"wall time         {wall:.1f} s  ({rep.steps * args.n / wall:.3g} particle-steps/s)")
+    ok = rep.converged
     if not args.dry:
         ok = _wet_stage(sim, args) and ok
     if args.save:
@@ -101,7 +110,12 @@ def _wet_stage(sim, args) -> bool:
         "rule 'equilibrium', overlapping contacts solved at d = 0",
         file=sys.stderr,
     )
-    sim.set_suction(args.suction, 0.073, np.radians(args.theta_deg), "equilibrium")
+    sim.set_suction(
+        args.suction,
+        surface_tension=0.073,
+        contact_angle=f"{args.theta_deg!r} deg",
+        rule="equilibrium",
+    )
     rep = sim.compress_isotropic(stress=args.stress, progress=not args.no_progress)
     st = sim.capillary_state()
     wall = time.perf_counter() - t0
@@ -119,7 +133,7 @@ def _wet_stage(sim, args) -> bool:
     )
     print(f"void ratio        {sim.void_ratio():.4f}")
     print(
-        f"wet steps         {rep['steps']}  ({'converged' if rep['converged'] else 'NOT converged'}, "
+        f"wet steps         {rep.steps}  ({'converged' if rep.converged else 'NOT converged'}, "
         f"{wall:.1f} s)"
     )
-    return bool(rep["converged"])
+    return rep.converged

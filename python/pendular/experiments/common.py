@@ -1,22 +1,14 @@
 """What the DEM experiment drivers share: building the sample from a config, resumable
-equilibration and triaxial loops, the table row of a state, VTK frames, and the adapter
-to the wet-DEM API.
+equilibration and triaxial loops, the table row of a state, VTK frames.
 
 Every loop here advances the simulation in chunks whose boundaries follow from the
 simulation's step counter and from ``ctx.state`` (never from how many chunks this process
 ran), so that a run resumed from a checkpoint takes exactly the same steps as an
 uninterrupted one (``pendular.experiments.runner``).
-
-Wet-DEM API used (``pendular.Simulation``):
-``sim.set_suction(uc, surface_tension=..., contact_angle=..., rule=...)``,
-``sim.capillary_state()`` (``n_bridges``, ``liquid_volume``, ``saturation``,
-``void_volume``, ``mu_vw``, ``mu_ssw``, ``mu_snw``, ``mu_gamma``, ``sigma_cap``,
-``sigma_cap_dem``, ``bridges``) and ``sim.stress(part=...)``.
 """
 
 from __future__ import annotations
 
-import inspect
 import math
 from collections.abc import Mapping
 from typing import Any
@@ -25,11 +17,6 @@ import numpy as np
 
 from .. import quantities as Q
 from .runner import Experiment
-
-try:  # the wet-DEM module registers n_contact_bridges, void_volume_m3, ... (when built)
-    from .. import wet as _wet  # noqa: F401
-except ImportError:
-    _wet = None
 
 __all__ = [
     "DemExperiment",
@@ -47,44 +34,6 @@ __all__ = [
     "equilibrium_error",
     "bridge_rows",
 ]
-
-Q.register(
-    Q.Quantity(
-        "equilibrium",
-        "",
-        "1 for a row recorded at equilibrium at the end "
-        "of a loading step (a suction, the isotropic preparation), else 0",
-        "equilibrium",
-        "int",
-    )
-)
-Q.register(
-    Q.Quantity(
-        "max_overlap_ratio",
-        "",
-        "largest overlap / (R1 + R2) among the "
-        "bridges: the bound on |sigma_cap - sigma_cap_dem| / |sigma_cap| under "
-        "the 'zero' overlap convention",
-        "max overlap ratio",
-    )
-)
-Q.register(
-    Q.Quantity(
-        "stress_error",
-        "",
-        "largest |Sigma_kk / target - 1| over the stress-controlled axes",
-        "stress error",
-    )
-)
-Q.register(
-    Q.Quantity(
-        "strain_rate_per_s",
-        "1/s",
-        "imposed axial strain rate (compression positive)",
-        r"$\dot\varepsilon_{yy}$",
-    )
-)
-Q.register(Q.Quantity("dt_s", "s", "DEM time step", r"$\Delta t$"))
 
 
 class DemExperiment(Experiment):
@@ -127,12 +76,10 @@ def build_simulation(cfg):
     mat = pendular.Material(
         kn_over_d=m.kn_over_d,
         kt_over_kn=m.kt_over_kn,
-        friction_deg=math.degrees(m.friction_angle),
+        friction_angle=m.friction_angle,
         density=m.density,
     )
-    return pendular.Simulation(
-        pk, mat, damping=m.damping, dt_safety=cfg.equilibrium.timestep_safety
-    )
+    return pendular.Simulation(pk, mat, damping=m.damping, dt_safety=cfg.equilibrium.dt_safety)
 
 
 def d_mean(sim) -> float:
@@ -159,31 +106,31 @@ def prepare_isotropic(sim, cfg, ctx, stress: float) -> dict:
         def cb(info):
             bar.update(1)
             bar.set_postfix(
-                e=f"{info['void_ratio']:.4f}",
-                p=f"{info['mean_stress_Pa']:.4g}",
-                unb=f"{info['unbalanced_force']:.2g}",
+                e=f"{info.void_ratio:.4f}",
+                p=f"{info.mean_stress:.4g}",
+                unb=f"{info.unbalanced_force:.2g}",
             )
             return None
 
         rep = sim.compress_isotropic(
             stress,
             cfg.packing.void_ratio,
-            unbalanced_tol=eq.unbalanced_force,
-            stress_tol=eq.stress_tolerance,
+            unbalanced_tol=eq.unbalanced_tol,
+            stress_tol=eq.stress_tol,
             max_steps=eq.max_steps,
             callback=cb,
         )
-    if not rep["converged"]:
+    if not rep.converged:
         raise RuntimeError(
             f"isotropic compression to {stress:g} Pa did not reach "
             f"equilibrium within [equilibrium] max_steps = {eq.max_steps} "
-            f"(unbalanced force {rep['unbalanced_force']:.3g}, e = "
-            f"{rep['void_ratio']:.4f})"
+            f"(unbalanced force {rep.unbalanced_force:.3g}, e = "
+            f"{rep.void_ratio:.4f})"
         )
     ctx.log(
-        f"isotropic state: e = {rep['void_ratio']:.4f}, Z = {rep['coordination']:.3f}, "
-        f"compaction friction {rep['compaction_friction_deg']:.3g} deg, "
-        f"{rep['steps']} steps"
+        f"isotropic state: e = {rep.void_ratio:.4f}, Z = {rep.coordination:.3f}, "
+        f"compaction friction {math.degrees(rep.compaction_friction_angle):.3g} deg, "
+        f"{rep.steps} steps"
     )
     return rep
 
@@ -219,16 +166,16 @@ def equilibrate(
             done = sim.step_count - start
             if (
                 done >= min_steps
-                and sim.unbalanced_force() < eq.unbalanced_force
-                and equilibrium_error(sim, targets) < eq.stress_tolerance
+                and sim.unbalanced_force() < eq.unbalanced_tol
+                and equilibrium_error(sim, targets) < eq.stress_tol
             ):
                 break
             if done >= eq.max_steps:
                 raise RuntimeError(
                     f"{desc}: no equilibrium within [equilibrium] max_steps = {eq.max_steps} "
                     f"(unbalanced force {sim.unbalanced_force():.3g} vs "
-                    f"{eq.unbalanced_force:g}, stress error "
-                    f"{equilibrium_error(sim, targets):.3g} vs {eq.stress_tolerance:g})"
+                    f"{eq.unbalanced_tol:g}, stress error "
+                    f"{equilibrium_error(sim, targets):.3g} vs {eq.stress_tol:g})"
                 )
             n = CHECK_EVERY - sim.step_count % CHECK_EVERY
             before = sim.step_count
@@ -287,13 +234,7 @@ def _q(sim) -> float:
     return float(s[1, 1] - 0.5 * (s[0, 0] + s[2, 2]))
 
 
-# ------------------------------------------------------------------ wet API adapter
-def _get(obj, name, default=None):
-    if isinstance(obj, Mapping):
-        return obj.get(name, default)
-    return getattr(obj, name, default)
-
-
+# -------------------------------------------------------------------- wet stages
 def hydraulic_loading(
     sim,
     cfg,
@@ -350,64 +291,32 @@ def hydraulic_loading(
 
 
 def set_suction(sim, cfg, suction: float, rule: str | None = None) -> None:
-    """``sim.set_suction`` with the config's gamma, theta, rule and overlap convention
-    (the latter passed only if the engine's signature takes it)."""
+    """``sim.set_suction`` with the config's gamma, theta, rule and overlap convention."""
     c = cfg.capillary
-    kwargs: dict[str, Any] = {
-        "surface_tension": c.surface_tension,
-        "contact_angle": c.contact_angle,
-        "rule": rule or c.rule,
-    }
-    try:
-        params = inspect.signature(sim.set_suction).parameters
-    except (TypeError, ValueError):
-        params = {}
-    if "overlap_as_touching" in params:
-        kwargs["overlap_as_touching"] = c.overlap_as_touching
-    elif "overlap" in params:
-        # The engine names the conventions: "zero" computes an overlapping pair's bridge
-        # at d = 0 (the paper's YADE model), "geometric" at its negative distance.
-        kwargs["overlap"] = "zero" if c.overlap_as_touching else "geometric"
-    sim.set_suction(float(suction), **kwargs)
-
-
-_STATE_SCALARS = {
-    "n_bridges": "n_bridges",
-    "liquid_volume": "liquid_volume_m3",
-    "saturation": "saturation",
-    "void_volume": "void_volume_m3",
-}
-_STATE_TENSORS = {
-    "mu_vw": "mu_vw",
-    "mu_ssw": "mu_ssw",
-    "mu_snw": "mu_snw",
-    "mu_gamma": "mu_gamma",
-    "sigma_cap": "sigma_cap",
-    "sigma_cap_dem": "sigma_cap_dem",
-}
+    sim.set_suction(
+        float(suction),
+        surface_tension=c.surface_tension,
+        contact_angle=c.contact_angle,
+        rule=rule or c.rule,
+        overlap=c.overlap,
+    )
 
 
 def capillary_columns(state) -> tuple[dict, dict]:
-    """(scalar columns, tensors by prefix) of a ``capillary_state()`` result (a dict or
-    an object with those attributes). A missing entry raises ValueError naming it."""
-    scalars, tensors = {}, {}
-    for k, col in _STATE_SCALARS.items():
-        v = _get(state, k)
-        if v is None:
-            raise ValueError(f"capillary_state() has no {k!r}")
-        scalars[col] = int(v) if col == "n_bridges" else float(v)
-    for k in ("n_contact_bridges", "n_distant_bridges"):
-        v = _get(state, k)
-        if v is not None:
-            scalars[k] = int(v)
-    v = _get(state, "max_overlap_ratio")
-    if v is not None:
-        scalars["max_overlap_ratio"] = float(v)
-    for k, prefix in _STATE_TENSORS.items():
-        v = _get(state, k)
-        if v is None:
-            raise ValueError(f"capillary_state() has no {k!r}")
-        tensors[prefix] = np.asarray(v, dtype=float).reshape(3, 3)
+    """(scalar columns, tensors by prefix) of a :class:`pendular.wet.CapillaryState`."""
+    scalars = {
+        "n_bridges": int(state.n_bridges),
+        "liquid_volume_m3": float(state.liquid_volume),
+        "saturation": float(state.saturation),
+        "void_volume_m3": float(state.void_volume),
+        "n_contact_bridges": int(state.n_contact_bridges),
+        "n_distant_bridges": int(state.n_distant_bridges),
+        "max_overlap_ratio": float(state.max_overlap_ratio),
+    }
+    tensors = {
+        k: np.asarray(getattr(state, k), dtype=float).reshape(3, 3)
+        for k in ("mu_vw", "mu_ssw", "mu_snw", "mu_gamma", "sigma_cap", "sigma_cap_dem")
+    }
     return scalars, tensors
 
 
@@ -469,44 +378,21 @@ def state_row(
 def bridge_rows(sim, cfg, suction: float) -> dict[str, np.ndarray]:
     """Per-bridge columns at the current state (for Fig. 9(a)): suction, distance,
     volume, force, filling angles, and mu_Snw of each bridge in the sample frame with its
-    m and t. Bridge geometry from ``capillary_state()['bridges']`` (i, j and the branch
-    vector or the image shift); mu_Snw of each bridge from its meniscus area and normal
-    moments (``area``, ``nn11``, ``nn33``), solved again exactly where the state lacks
-    them."""
-    from .. import capillary
-
-    b = _get(sim.capillary_state(), "bridges")
-    if b is None:
-        raise ValueError("capillary_state() has no 'bridges'")
-    i = np.asarray(_get(b, "i"), dtype=np.int64)
-    j = np.asarray(_get(b, "j"), dtype=np.int64)
+    m and t, from the bridges of ``sim.capillary_state()`` (solved exactly): mu_Snw of
+    each bridge from its meniscus area and normal moments (``area``, ``nn11``,
+    ``nn33``)."""
+    b = sim.capillary_state().bridges
+    i = np.asarray(b.i, dtype=np.int64)
+    j = np.asarray(b.j, dtype=np.int64)
     r = np.asarray(sim.radii())
-    branch = _get(b, "branch_m")
-    if branch is None:
-        branch = _get(b, "branch")
-    if branch is None:
-        # Rebuild the branch vector from the wrapped positions and the image shift.
-        x = np.asarray(sim.positions())
-        shift = np.asarray(_get(b, "shift"), dtype=float)
-        branch = x[j] + shift * np.asarray(sim.cell) - x[i]
-    branch = np.asarray(branch, dtype=float)
+    branch = np.asarray(b.branch, dtype=float)
     gap = np.linalg.norm(branch, axis=1) - r[i] - r[j]
-    c = cfg.capillary
-    if all(_get(b, k) is not None for k in ("area", "nn11", "nn33", "volume", "force")):
-        # The engine's own bridge solutions: no second solve.
-        cols = {
-            k: np.asarray(_get(b, k), dtype=float)
-            for k in ("area", "nn11", "nn33", "volume", "force", "delta1", "delta2")
-        }
-        ok = np.ones(len(i), dtype=bool)
-    else:
-        d = np.maximum(gap, 0.0) if c.overlap_as_touching else gap
-        sol = capillary.solve(r[i], r[j], d, suction, c.surface_tension, c.contact_angle)
-        ok = np.asarray(sol.exists, dtype=bool)
-        cols = {
-            k: np.asarray(getattr(sol, k), dtype=float)
-            for k in ("area", "nn11", "nn33", "volume", "force", "delta1", "delta2")
-        }
+    # The engine's own bridge solutions: every bridge it carries exists.
+    cols = {
+        k: np.asarray(getattr(b, k), dtype=float)
+        for k in ("area", "nn11", "nn33", "volume", "force", "delta1", "delta2")
+    }
+    ok = np.ones(len(b), dtype=bool)
     mu = Q.bridge_mu_snw(cols["area"][ok], cols["nn11"][ok], cols["nn33"][ok], branch[ok])
     k = int(ok.sum())
     return {
@@ -534,9 +420,9 @@ def vtk_frame(sim) -> dict:
     r = np.asarray(sim.radii())
     n = len(r)
     c = sim.interactions("contact")
-    i, j = np.asarray(c["i"], dtype=np.int64), np.asarray(c["j"], dtype=np.int64)
-    f = np.asarray(c["force_N"], dtype=float)
-    l = np.asarray(c["branch_m"], dtype=float)
+    i, j = np.asarray(c.i, dtype=np.int64), np.asarray(c.j, dtype=np.int64)
+    f = np.asarray(c.force, dtype=float)
+    l = np.asarray(c.branch, dtype=float)
     fn = np.linalg.norm(f, axis=1)
     fnorm = np.bincount(i, fn, n) + np.bincount(j, fn, n)
     fl = 0.5 * f[:, :, None] * l[:, None, :]
@@ -556,58 +442,46 @@ def vtk_frame(sim) -> dict:
         "contacts": {
             "i": i,
             "j": j,
-            "shift": np.asarray(c["shift"], dtype=float),
+            "shift": np.asarray(c.shift, dtype=float),
             "cell_data": {
                 "force": f,
-                "normal_force": np.asarray(c["normal_force_N"]),
-                "gap": np.asarray(c["gap_m"]),
+                "normal_force": np.asarray(c.normal_force),
+                "gap": np.asarray(c.gap),
             },
         },
     }
     if sim.capillary_settings is not None:
         # The engine's own (table) bridges: what it integrates, and cheaper than a re-solve.
-        b = _get(sim.capillary_state(exact=False), "bridges")
-        if b is not None and len(np.atleast_1d(_get(b, "i", []))):
-            cd = {}
-            for name in ("volume", "force", "delta1", "delta2"):
-                for key in (name, f"{name}_m3", f"{name}_N", f"{name}_rad"):
-                    v = _get(b, key)
-                    if v is not None:
-                        arr = np.asarray(v, dtype=float)
-                        cd[name] = (
-                            np.linalg.norm(arr, axis=1)
-                            if arr.ndim == 2 and name == "force"
-                            else arr
-                        )
-                        break
-            bi = np.asarray(_get(b, "i"), dtype=np.int64)
-            bj = np.asarray(_get(b, "j"), dtype=np.int64)
-            br = _get(b, "branch")
-            if br is not None and _get(b, "force") is not None:
-                # Attractive force on j, -F e, gives f (x) l = -F |l| e (x) e, shared
-                # evenly like the contacts': the per-particle capillary stress (Eq. 32).
-                br = np.asarray(br, dtype=float)
-                fl = (
-                    -0.5
-                    * (np.asarray(_get(b, "force"), dtype=float) / np.linalg.norm(br, axis=1))[
-                        :, None, None
-                    ]
-                    * br[:, :, None]
-                    * br[:, None, :]
-                )
-                cap = np.zeros((n, 3, 3))
-                np.add.at(cap, bi, fl)
-                np.add.at(cap, bj, fl)
-                cap /= vp
-                out["point_data"] = {
-                    "contact_stress": stress.reshape(n, 9),
-                    "capillary_stress": cap.reshape(n, 9),
-                }
-                out["stress"] = stress + cap
+        b = sim.capillary_state(exact=False).bridges
+        if len(b):
+            cd = {
+                k: np.asarray(getattr(b, k), dtype=float)
+                for k in ("volume", "force", "delta1", "delta2")
+            }
+            bi = np.asarray(b.i, dtype=np.int64)
+            bj = np.asarray(b.j, dtype=np.int64)
+            br = np.asarray(b.branch, dtype=float)
+            # Attractive force on j, -F e, gives f (x) l = -F |l| e (x) e, shared evenly
+            # like the contacts': the per-particle capillary stress (Eq. 32).
+            fl = (
+                -0.5
+                * (cd["force"] / np.linalg.norm(br, axis=1))[:, None, None]
+                * br[:, :, None]
+                * br[:, None, :]
+            )
+            cap = np.zeros((n, 3, 3))
+            np.add.at(cap, bi, fl)
+            np.add.at(cap, bj, fl)
+            cap /= vp
+            out["point_data"] = {
+                "contact_stress": stress.reshape(n, 9),
+                "capillary_stress": cap.reshape(n, 9),
+            }
+            out["stress"] = stress + cap
             out["bridges"] = {
                 "i": bi,
                 "j": bj,
-                "shift": np.asarray(_get(b, "shift"), dtype=float),
+                "shift": np.asarray(b.shift, dtype=float),
                 "cell_data": cd,
             }
     return out

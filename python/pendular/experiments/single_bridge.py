@@ -55,11 +55,17 @@ def bridge_curve(
     below the rupture distance; a failure means a solver problem, not data)."""
     r_small, r_big = min(r1, r2), max(r1, r2)
     uc = uc_star * surface_tension / r_big
-    d_rupt = float(capillary.rupture_distance(r_small, r_big, uc, surface_tension, contact_angle))
+    d_rupt = float(
+        capillary.rupture_distance(
+            r_small, r_big, suction=uc, surface_tension=surface_tension, contact_angle=contact_angle
+        )
+    )
     if not np.isfinite(d_rupt) or d_rupt <= 0:
         raise ValueError(f"uc_star = {uc_star:g}: no rupture distance (got {d_rupt})")
     d = distances(d_rupt, n)
-    b = capillary.solve(r_small, r_big, d, uc, surface_tension, contact_angle)
+    b = capillary.solve(
+        r_small, r_big, d, suction=uc, surface_tension=surface_tension, contact_angle=contact_angle
+    )
     if not np.all(b.exists):
         bad = d[~np.asarray(b.exists)]
         raise ValueError(

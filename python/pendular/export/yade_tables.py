@@ -170,7 +170,12 @@ def yade_table(
     if distances_star is None:
         if int(n_distances) != n_distances or n_distances < 2:
             raise ValueError("n_distances must be an integer >= 2, got %r" % (n_distances,))
-        d_rupt = np.asarray(cap.rupture_distance(r1, r2, suction, gamma, theta), dtype=float)
+        d_rupt = np.asarray(
+            cap.rupture_distance(
+                r1, r2, suction=suction, surface_tension=gamma, contact_angle=theta
+            ),
+            dtype=float,
+        )
         if (
             d_rupt.shape != suction.shape
             or not np.all(np.isfinite(d_rupt))
@@ -197,7 +202,12 @@ def yade_table(
             )
 
     b = cap.solve(
-        r1, r2, (d_star * r2)[:, None], suction[None, :], surface_tension=gamma, contact_angle=theta
+        r1,
+        r2,
+        (d_star * r2)[:, None],
+        suction=suction[None, :],
+        surface_tension=gamma,
+        contact_angle=theta,
     )
     exists = np.broadcast_to(np.asarray(b.exists, dtype=bool), (d_star.size, u.size))
     if not np.all(exists[0]):
