@@ -9,6 +9,9 @@
 //! Modules follow the physics stages. SI units everywhere; compression positive.
 //! This crate has no Python in it: the bindings live in `pendular-py`.
 #![warn(missing_docs)]
+// Range checks are written `!(x > lo)` on purpose: NaN fails them (a `x <= lo` would let
+// it through), which the suggested rewrites would hide.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
 
 pub mod analysis;
 pub mod capillary;

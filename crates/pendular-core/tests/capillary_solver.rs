@@ -289,7 +289,9 @@ fn overlap_zero_and_negative_suction() {
 #[test]
 fn invalid_input_names_the_parameter() {
     let ly = LaplaceYoung::default();
-    let cases: [(&str, (f64, f64, f64, f64, f64, f64)); 7] = [
+    // (r1, r2, d, theta, uc, gamma), in solve's order.
+    type Args = (f64, f64, f64, f64, f64, f64);
+    let cases: [(&str, Args); 7] = [
         ("r1", (0.0, 1e-4, 0.0, 0.1, 1e3, GAMMA)),
         ("r2", (1e-4, -1e-4, 0.0, 0.1, 1e3, GAMMA)),
         ("distance", (1e-4, 1e-4, f64::NAN, 0.1, 1e3, GAMMA)),

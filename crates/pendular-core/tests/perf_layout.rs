@@ -2,6 +2,8 @@
 //! law without torques adds none and moves nothing differently), the per-pair results
 //! rebuilt from them add up to the particle forces, and the stage timers account for the
 //! step loop.
+// Axis loops index several arrays at once: clearer with an index than zipped iterators.
+#![allow(clippy::needless_range_loop)]
 use pendular_core::contact::{Material, PairForce, PairGeometry, PairLaw};
 use pendular_core::geometry::scale;
 use pendular_core::packing::Packing;

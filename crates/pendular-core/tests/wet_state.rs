@@ -1,6 +1,8 @@
 //! Static capillary analysis: the stress identities of Duriez et al. (2017) on packings
 //! with hundreds of bridges, the equilibrium rule's bridge set against a brute-force scan,
 //! invariance under periodic shifts and reordering, void volume and overlap conventions.
+// Axis loops index several arrays at once: clearer with an index than zipped iterators.
+#![allow(clippy::needless_range_loop)]
 use pendular_core::analysis::capillary_state::{analyse, lens_volume, Solver};
 use pendular_core::analysis::microstructure::bridge_tensors;
 use pendular_core::capillary::laplace_young::LaplaceYoung;

@@ -154,6 +154,9 @@ fn rupture_distance_exact<'py>(
     Ok(out.into_pyarray(py))
 }
 
+/// A meridian profile: axial and radial coordinates [m].
+type Profile<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// Meridian profile of one stable bridge: `(z, y)` arrays [m], empty if none exists.
 #[pyfunction]
 fn profile_exact<'py>(
@@ -164,10 +167,7 @@ fn profile_exact<'py>(
     contact_angle: f64,
     suction: f64,
     surface_tension: f64,
-) -> PyResult<(
-    Bound<'py, numpy::PyArray1<f64>>,
-    Bound<'py, numpy::PyArray1<f64>>,
-)> {
+) -> PyResult<Profile<'py>> {
     let pts = LaplaceYoung::default()
         .profile(r1, r2, distance, contact_angle, suction, surface_tension)
         .map_err(invalid)?;
@@ -235,6 +235,7 @@ impl PyBridgeTable {
     }
     /// Whether the table was read from the disk cache.
     #[getter]
+    #[allow(clippy::wrong_self_convention)] // a Python property, not a conversion
     fn from_cache(&self) -> bool {
         self.from_cache
     }

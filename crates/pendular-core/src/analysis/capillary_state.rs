@@ -57,7 +57,7 @@ impl Default for Solver {
 }
 
 impl Solver {
-    /// The bridge of radii `r1`, `r2` [m] at distance `d` [m] (stable branch).
+    /// The bridge of radii `r1`, `r2` \[m\] at distance `d` \[m\] (stable branch).
     pub fn solve(
         &self,
         r1: f64,
@@ -108,11 +108,11 @@ pub struct BridgeRecord {
     pub j: u32,
     /// Image shift of particle 2 [cell edges].
     pub shift: Shift,
-    /// Branch vector from centre 1 to centre 2 [m].
+    /// Branch vector from centre 1 to centre 2 \[m\].
     pub branch: Vec3,
-    /// Geometric surface gap `|l| - R1 - R2` [m] (negative: overlap).
+    /// Geometric surface gap `|l| - R1 - R2` \[m\] (negative: overlap).
     pub gap: f64,
-    /// Distance the bridge was solved at [m] (the gap, or 0 for overlaps under `Zero`).
+    /// Distance the bridge was solved at \[m\] (the gap, or 0 for overlaps under `Zero`).
     pub distance: f64,
     /// The solved bridge (sphere 1 = `i`).
     pub bridge: Bridge,
@@ -125,7 +125,7 @@ impl BridgeRecord {
     }
 }
 
-/// Result of a capillary analysis (module documentation). Tensors [SI], compression
+/// Result of a capillary analysis (module documentation). Tensors \[SI\], compression
 /// positive.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CapillaryState {
@@ -141,42 +141,42 @@ pub struct CapillaryState {
     pub n_distant_bridges: usize,
     /// Overlapping pairs (gap `< 0`).
     pub n_contacts: usize,
-    /// Cell volume `V` [m³].
+    /// Cell volume `V` \[m³\].
     pub volume: f64,
-    /// Sum of sphere volumes [m³].
+    /// Sum of sphere volumes \[m³\].
     pub solid_volume: f64,
-    /// Sum of pairwise overlap-lens volumes [m³].
+    /// Sum of pairwise overlap-lens volumes \[m³\].
     pub overlap_volume: f64,
-    /// Void volume `V - V_solid + V_lens` [m³].
+    /// Void volume `V - V_solid + V_lens` \[m³\].
     pub void_volume: f64,
-    /// Liquid volume `Vw` [m³].
+    /// Liquid volume `Vw` \[m³\].
     pub liquid_volume: f64,
     /// Saturation `Sr = Vw / V_void` [-].
     pub saturation: f64,
     /// Largest `|d| / (R1 + R2)` over contact bridges [-]: bounds the relative difference of
     /// their contributions to `sigma_cap` and `sigma_cap_dem` under [`OverlapRule::Zero`](crate::capillary::law::OverlapRule::Zero).
     pub max_overlap_ratio: f64,
-    /// `mu_Vw = Vw I` [m³].
+    /// `mu_Vw = Vw I` \[m³\].
     pub mu_vw: Tensor,
-    /// `mu_Ssw` [m³].
+    /// `mu_Ssw` \[m³\].
     pub mu_ssw: Tensor,
-    /// `mu_Snw` [m²].
+    /// `mu_Snw` \[m²\].
     pub mu_snw: Tensor,
-    /// `mu_Gamma` [m²].
+    /// `mu_Gamma` \[m²\].
     pub mu_gamma: Tensor,
-    /// Capillary stress from the microstructure, Eq. 25 [Pa].
+    /// Capillary stress from the microstructure, Eq. 25 \[Pa\].
     pub sigma_cap: Tensor,
-    /// Capillary stress from bridge forces, Eq. 32 [Pa].
+    /// Capillary stress from bridge forces, Eq. 32 \[Pa\].
     pub sigma_cap_dem: Tensor,
     /// Fabric tensor over overlapping pairs [-] (zero when none).
     pub fabric: Tensor,
-    /// Contact stress [Pa]: set by [`crate::simulation::Simulation::capillary_state`];
+    /// Contact stress \[Pa\]: set by [`crate::simulation::Simulation::capillary_state`];
     /// `None` for a bare packing (no contact law).
     pub sigma_cont: Option<Tensor>,
 }
 
-/// Volume [m³] of the lens common to spheres of radii `a`, `b` [m] at centre distance `dc`
-/// [m]: `pi (a + b - dc)^2 (dc^2 + 2 dc (a + b) - 3 (a - b)^2) / (12 dc)` when they
+/// Volume \[m³\] of the lens common to spheres of radii `a`, `b` \[m\] at centre distance `dc`
+/// \[m\]: `pi (a + b - dc)^2 (dc^2 + 2 dc (a + b) - 3 (a - b)^2) / (12 dc)` when they
 /// overlap (`|a - b| < dc < a + b`), the smaller sphere when one contains the other, 0
 /// apart.
 ///
@@ -197,7 +197,7 @@ pub fn lens_volume(a: f64, b: f64, dc: f64) -> f64 {
     PI * h * h * (dc * dc + 2.0 * dc * (a + b) - 3.0 * (a - b) * (a - b)) / (12.0 * dc)
 }
 
-/// Upper bound [m] of the rupture distance over pairs of radii in `[r_min, r_max]` at
+/// Upper bound \[m\] of the rupture distance over pairs of radii in `[r_min, r_max]` at
 /// `settings`, by the exact solver on a grid with a 1 % margin (rupture distance grows
 /// smoothly with the radii at fixed suction).
 pub fn max_rupture_distance(

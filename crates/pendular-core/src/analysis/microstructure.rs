@@ -47,8 +47,8 @@ fn unit(e: [f64; 3]) -> [f64; 3] {
     [e[0] / n, e[1] / n, e[2] / n]
 }
 
-/// `∫cap n⊗n dS` [m^2] over a spherical cap of radius `radius` [m] and half-angle `delta`
-/// [rad] about the axis `e` (any sign, normalised here):
+/// `∫cap n⊗n dS` [m^2] over a spherical cap of radius `radius` \[m\] and half-angle `delta`
+/// \[rad\] about the axis `e` (any sign, normalised here):
 /// `2 pi R^2 [ (1 - cos^3 d)/3 e⊗e + (2/3 - cos d + cos^3 d / 3)/2 (I - e⊗e) ]`.
 /// Its trace is the cap area `2 pi R^2 (1 - cos d)`.
 ///
@@ -69,8 +69,8 @@ pub fn cap_nn(radius: f64, delta: f64, e: [f64; 3]) -> Tensor {
     )
 }
 
-/// `∫Gamma nu⊗n dl` [m] on the contact circle of a cap of radius `radius` [m], half-angle
-/// `delta` [rad] about `e`, contact angle `theta` [rad]; `nu` the meniscus conormal
+/// `∫Gamma nu⊗n dl` \[m\] on the contact circle of a cap of radius `radius` \[m\], half-angle
+/// `delta` \[rad\] about `e`, contact angle `theta` \[rad\]; `nu` the meniscus conormal
 /// (`nu·n = sin theta`): `R sin(d) pi [2 sin(theta+d) cos(d) e⊗e - cos(theta+d) sin(d) (I - e⊗e)]`.
 /// Its trace is `Gamma sin theta`, `Gamma = 2 pi R sin d`.
 pub fn contact_line_nu_n(radius: f64, delta: f64, theta: f64, e: [f64; 3]) -> Tensor {
@@ -98,7 +98,7 @@ pub struct BridgeTensors {
 
 impl BridgeTensors {
     /// `uc (volume + wetted) + gamma (meniscus + contact_line)` [N m], with suction `uc`
-    /// [Pa] and surface tension `gamma` [N/m]: equals `F (R1 + R2 + d) e⊗e` at equilibrium.
+    /// \[Pa\] and surface tension `gamma` [N/m]: equals `F (R1 + R2 + d) e⊗e` at equilibrium.
     pub fn capillary_sum(&self, uc: f64, gamma: f64) -> Tensor {
         let a = add(&self.volume, &self.wetted, 1.0);
         let b = add(&self.meniscus, &self.contact_line, 1.0);
@@ -113,7 +113,7 @@ impl BridgeTensors {
 }
 
 /// Microstructure contributions of a solved bridge between spheres of radii `r1`, `r2`
-/// [m] (the bridge's sphere order), contact angle `theta` [rad], axis `e` from centre 1 to
+/// \[m\] (the bridge's sphere order), contact angle `theta` \[rad\], axis `e` from centre 1 to
 /// centre 2 (normalised here). A bridge with `exists == false` gives zero tensors.
 pub fn bridge_tensors(r1: f64, r2: f64, theta: f64, bridge: &Bridge, e: [f64; 3]) -> BridgeTensors {
     if !bridge.exists {

@@ -1,15 +1,15 @@
 //! Homogenized quantities from the pair list: Love-Weber stress, fabric, coordination.
 //!
 //! Love-Weber (Duriez et al. 2017, Eq. 19): `sigma = (1/V) sum_pairs f ⊗ l`, with `f`
-//! the force on particle 2 [N] and `l` the branch vector from centre 1 to centre 2
-//! (periodic shift included) [m]; compression positive since repulsion is along `+l`.
+//! the force on particle 2 \[N\] and `l` the branch vector from centre 1 to centre 2
+//! (periodic shift included) \[m\]; compression positive since repulsion is along `+l`.
 //! The engine accumulates it per pair law during the force pass
 //! ([`crate::simulation::LawSlot`]); the functions here recompute it from arrays, for
 //! analysis of saved or imported states.
 use crate::geometry::{add_outer, mat_scale, Mat3, Vec3, ZERO_MAT};
 
-/// `(1/V) sum_k f_k ⊗ l_k` [Pa] over pairs with force `forces[k]` on particle 2 [N] and
-/// branch `branches[k]` [m]; `volume` [m³].
+/// `(1/V) sum_k f_k ⊗ l_k` \[Pa\] over pairs with force `forces[k]` on particle 2 \[N\] and
+/// branch `branches[k]` \[m\]; `volume` \[m³\].
 ///
 /// ```
 /// let s = pendular_core::analysis::stress::love_weber(&[[1.0, 0.0, 0.0]], &[[2.0, 0.0, 0.0]], 4.0);
@@ -45,7 +45,7 @@ pub fn coordination(n_contacts: usize, n_particles: usize) -> f64 {
     }
 }
 
-/// Mean stress `p = tr(sigma) / 3` [Pa].
+/// Mean stress `p = tr(sigma) / 3` \[Pa\].
 pub fn mean_stress(s: &Mat3) -> f64 {
     (s[0][0] + s[1][1] + s[2][2]) / 3.0
 }

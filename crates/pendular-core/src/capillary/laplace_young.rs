@@ -105,9 +105,9 @@ impl Default for LaplaceYoung {
 /// lengths in units of `R1`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Shot {
-    /// Filling angle on sphere 1 [rad].
+    /// Filling angle on sphere 1 \[rad\].
     pub delta1: f64,
-    /// Filling angle on sphere 2 [rad].
+    /// Filling angle on sphere 2 \[rad\].
     pub delta2: f64,
     /// Surface-to-surface distance `d/R1` [-].
     pub distance: f64,
@@ -138,7 +138,7 @@ pub struct Dimensionless {
     pub ratio: f64,
     /// `u = uc R1 / gamma` [-].
     pub suction: f64,
-    /// Contact angle [rad], in `[0, pi/2)`.
+    /// Contact angle \[rad\], in `[0, pi/2)`.
     pub theta: f64,
 }
 
@@ -147,7 +147,7 @@ pub struct Dimensionless {
 pub struct Rupture {
     /// Rupture distance `d_rupt / R1` [-].
     pub distance: f64,
-    /// Filling angle on sphere 1 at rupture [rad].
+    /// Filling angle on sphere 1 at rupture \[rad\].
     pub delta1: f64,
     /// The bridge at rupture.
     pub shot: Shot,
@@ -162,27 +162,27 @@ pub struct Rupture {
 pub struct Bridge {
     /// Whether a Laplace-Young solution exists at this distance and suction.
     pub exists: bool,
-    /// Filling angle on sphere 1 [rad].
+    /// Filling angle on sphere 1 \[rad\].
     pub delta1: f64,
-    /// Filling angle on sphere 2 [rad].
+    /// Filling angle on sphere 2 \[rad\].
     pub delta2: f64,
     /// Liquid volume `Vm` [m^3].
     pub volume: f64,
     /// Lateral fluid-fluid (meniscus) area `Sm` [m^2].
     pub area: f64,
-    /// Neck radius: the smallest distance from the axis to the meniscus [m].
+    /// Neck radius: the smallest distance from the axis to the meniscus \[m\].
     pub neck_radius: f64,
-    /// Attractive force norm from the contact line on sphere 1 (Eq. 30) [N].
+    /// Attractive force norm from the contact line on sphere 1 (Eq. 30) \[N\].
     pub force: f64,
-    /// The same from sphere 2; equals `force` at equilibrium [N].
+    /// The same from sphere 2; equals `force` at equilibrium \[N\].
     pub force2: f64,
     /// Wetted area of sphere 1, `2 pi R1^2 (1 - cos delta1)` [m^2].
     pub wetted_area1: f64,
     /// Wetted area of sphere 2 [m^2].
     pub wetted_area2: f64,
-    /// Contact-line length on sphere 1, `2 pi R1 sin delta1` [m].
+    /// Contact-line length on sphere 1, `2 pi R1 sin delta1` \[m\].
     pub contact_line1: f64,
-    /// Contact-line length on sphere 2 [m].
+    /// Contact-line length on sphere 2 \[m\].
     pub contact_line2: f64,
     /// `∫_Sm n_1^2 dS`, one transverse component of the meniscus normal moment [m^2].
     pub nn11: f64,
@@ -207,7 +207,7 @@ fn positive(name: &str, v: f64) -> Result<f64, InvalidInput> {
     }
 }
 
-/// Check a contact angle [rad]: finite, in `[0, pi/2)`.
+/// Check a contact angle \[rad\]: finite, in `[0, pi/2)`.
 pub fn check_theta(theta: f64) -> Result<f64, InvalidInput> {
     finite("contact_angle", theta)?;
     if (0.0..PI / 2.0).contains(&theta) {
@@ -729,11 +729,7 @@ impl LaplaceYoung {
             let cur = shoot(p, a, self.tol);
             match (prev, cur) {
                 (None, Some(sb)) if sb.volume > 1e-6 => return,
-                (Some(sa), Some(sb)) => {
-                    if !continuous(&sa, &sb) || stop(&sa, &sb) {
-                        return;
-                    }
-                }
+                (Some(sa), Some(sb)) if !continuous(&sa, &sb) || stop(&sa, &sb) => return,
                 (Some(_), None) => return,
                 _ => {}
             }
@@ -963,9 +959,9 @@ impl LaplaceYoung {
         self.solve_branch(r1, r2, distance, theta, uc, gamma, Branch::Stable)
     }
 
-    /// Solve a bridge between spheres of radii `r1`, `r2` [m] at surface distance
-    /// `distance` [m] (negative: overlap), contact angle `theta` [rad] in `[0, pi/2)`,
-    /// suction `uc = un - uw` [Pa] and surface tension `gamma` [N/m], on the given branch.
+    /// Solve a bridge between spheres of radii `r1`, `r2` \[m\] at surface distance
+    /// `distance` \[m\] (negative: overlap), contact angle `theta` \[rad\] in `[0, pi/2)`,
+    /// suction `uc = un - uw` \[Pa\] and surface tension `gamma` [N/m], on the given branch.
     /// Beyond rupture (or where no solution exists) `exists` is false and all quantities 0.
     #[allow(clippy::too_many_arguments)]
     pub fn solve_branch(
@@ -1042,7 +1038,7 @@ impl LaplaceYoung {
         None
     }
 
-    /// Rupture distance `d_rupt` [m] at imposed suction, or `None` where no rupture
+    /// Rupture distance `d_rupt` \[m\] at imposed suction, or `None` where no rupture
     /// maximum exists in the admissible filling angles (only at negative suction, where
     /// the family can grow monotonically until its meniscus would overhang; bridges then
     /// exist up to that end, see [`LaplaceYoung::solve_dimensionless`]).
@@ -1058,7 +1054,7 @@ impl LaplaceYoung {
         Ok(self.rupture_dimensionless(&p).map(|r| r.distance * rs))
     }
 
-    /// The meridian profile of the stable bridge as `(z, y)` points [m]: `z` along the
+    /// The meridian profile of the stable bridge as `(z, y)` points \[m\]: `z` along the
     /// axis from the centre of sphere 1 (as given by the caller) towards sphere 2, `y` the
     /// distance to the axis. Empty when the bridge does not exist.
     pub fn profile(

@@ -94,7 +94,7 @@ impl OverlapRule {
             Self::Geometric => "geometric",
         }
     }
-    /// The distance [m] a bridge is solved at, for a surface gap `gap` [m].
+    /// The distance \[m\] a bridge is solved at, for a surface gap `gap` \[m\].
     #[inline(always)]
     pub fn solve_distance(&self, gap: f64) -> f64 {
         match self {
@@ -108,7 +108,7 @@ impl OverlapRule {
 /// default of every API taking a surface tension.
 pub const DEFAULT_SURFACE_TENSION: f64 = 0.073;
 
-/// Contact angle [rad]: 10 degrees, the value of Table 1 of Duriez et al. (2017), of every
+/// Contact angle \[rad\]: 10 degrees, the value of Table 1 of Duriez et al. (2017), of every
 /// experiment config, of the demo and of the command line, so that a call that omits it
 /// reproduces the paper (0, perfect wetting, was the default of a few functions only).
 pub const DEFAULT_CONTACT_ANGLE: f64 = 10.0 * (std::f64::consts::PI / 180.0);
@@ -116,11 +116,11 @@ pub const DEFAULT_CONTACT_ANGLE: f64 = 10.0 * (std::f64::consts::PI / 180.0);
 /// Capillary settings: suction, surface tension, contact angle, rule, overlap convention.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CapillarySettings {
-    /// Suction `uc = un - uw` [Pa], > 0 (pendular regime).
+    /// Suction `uc = un - uw` \[Pa\], > 0 (pendular regime).
     pub suction: f64,
     /// Surface tension `gamma` [N/m], > 0.
     pub surface_tension: f64,
-    /// Contact angle `theta` [rad], in `[0, pi/2)`.
+    /// Contact angle `theta` \[rad\], in `[0, pi/2)`.
     pub contact_angle: f64,
     /// Bridge rule.
     pub rule: BridgeRule,
@@ -186,13 +186,13 @@ impl CapillarySettings {
 pub struct BridgeState {
     /// The pair had a bridge at the last evaluation.
     pub bridged: bool,
-    /// Force norm of this pair's bridge at `d = 0` [N]; 0 when not yet known.
+    /// Force norm of this pair's bridge at `d = 0` \[N\]; 0 when not yet known.
     pub force_at_contact: f64,
     /// Cached distance-independent part of the table lookup (default: not yet known).
     pub key: ForceKey,
 }
 
-/// The table spec the law builds for radii in `[r_min, r_max]` [m] and `settings`: radius
+/// The table spec the law builds for radii in `[r_min, r_max]` \[m\] and `settings`: radius
 /// ratio `[1, r_max/r_min]`, dimensionless suction `uc R1 / gamma` over `R1` in
 /// `[r_min, r_max]`, each padded by 1 % (the table needs a non-empty box, and a margin
 /// keeps rounding at the edges inside it).
@@ -225,14 +225,14 @@ pub struct CapillaryLaw {
     pub settings: CapillarySettings,
     /// The error-controlled bridge table of the hot loop (shared, read-only).
     pub table: Arc<BridgeTable>,
-    /// Radius range `[r_min, r_max]` [m] the table covers.
+    /// Radius range `[r_min, r_max]` \[m\] the table covers.
     pub radius_range: (f64, f64),
-    /// Upper bound of the rupture distance over the radius range [m]: the law's range.
+    /// Upper bound of the rupture distance over the radius range \[m\]: the law's range.
     pub max_rupture_distance: f64,
 }
 
 impl CapillaryLaw {
-    /// The law for radii in `[r_min, r_max]` [m]: loads its table from the disk cache
+    /// The law for radii in `[r_min, r_max]` \[m\]: loads its table from the disk cache
     /// (`cache_dir`, default [`crate::io::table_cache::default_cache_dir`]) or builds it
     /// there (seconds for a Table 1 packing).
     pub fn new(
@@ -247,7 +247,7 @@ impl CapillaryLaw {
     }
 
     /// The law with a given table; checks it has the settings' contact angle and covers
-    /// the radii in `[r_min, r_max]` [m] at the settings' suction.
+    /// the radii in `[r_min, r_max]` \[m\] at the settings' suction.
     pub fn with_table(
         settings: CapillarySettings,
         table: Arc<BridgeTable>,
@@ -304,7 +304,7 @@ impl CapillaryLaw {
         })
     }
 
-    /// Force norm [N] of the bridge of radii `r1`, `r2` [m] solved at distance `d` [m],
+    /// Force norm \[N\] of the bridge of radii `r1`, `r2` \[m\] solved at distance `d` \[m\],
     /// `None` when there is no bridge: the table, with an exact solve outside its domain
     /// (overlaps under [`OverlapRule::Geometric`]).
     #[inline(always)]

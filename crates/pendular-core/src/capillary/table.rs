@@ -63,7 +63,7 @@ const RUPT_REFINE: usize = 4;
 /// Parameters of a table: its key in the disk cache.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TableSpec {
-    /// Contact angle [rad], in `[0, pi/2)`.
+    /// Contact angle \[rad\], in `[0, pi/2)`.
     pub theta: f64,
     /// Radius ratio range `R2/R1` [-], `1 <= lo < hi`.
     pub ratio: (f64, f64),
@@ -474,8 +474,8 @@ impl BridgeTable {
         Ok((r, lu, (1.0 - d / dr).sqrt(), dr))
     }
 
-    /// Table lookup of the stable bridge for radii `r1`, `r2` [m] (any order), surface
-    /// distance `distance` [m], suction `uc` [Pa] and surface tension `gamma` [N/m]. The
+    /// Table lookup of the stable bridge for radii `r1`, `r2` \[m\] (any order), surface
+    /// distance `distance` \[m\], suction `uc` \[Pa\] and surface tension `gamma` [N/m]. The
     /// contact angle is the table's. Inputs are not validated (hot loop): non-finite or
     /// non-positive values give `OutOfDomain`.
     ///
@@ -529,7 +529,7 @@ impl BridgeTable {
         }
     }
 
-    /// Fast path for the force norm alone [N]: `Ok(Some(F))`, `Ok(None)` beyond rupture,
+    /// Fast path for the force norm alone \[N\]: `Ok(Some(F))`, `Ok(None)` beyond rupture,
     /// `Err(())` outside the domain. Same arguments as [`BridgeTable::lookup`].
     #[inline]
     #[allow(clippy::result_unit_err)]
@@ -607,7 +607,7 @@ impl BridgeTable {
         ))
     }
 
-    /// Interpolated rupture distance [m] at the table's contact angle, `None` outside the
+    /// Interpolated rupture distance \[m\] at the table's contact angle, `None` outside the
     /// ratio or suction range.
     pub fn rupture_distance(&self, r1: f64, r2: f64, uc: f64, gamma: f64) -> Option<f64> {
         let rs = r1.min(r2);
@@ -692,8 +692,8 @@ impl BridgeTable {
             .collect();
         let mut rep = ErrorReport::default();
         for (errs, dr) in per_point.into_iter().flatten() {
-            for i in 0..NQ {
-                rep.max[i] = rep.max[i].max(errs[i]);
+            for (m, e) in rep.max.iter_mut().zip(errs) {
+                *m = m.max(e);
             }
             rep.rupture_distance = rep.rupture_distance.max(dr);
             rep.points += 1;

@@ -15,17 +15,17 @@ use crate::InvalidInput;
 /// Particle 1 is the pair's `i`, particle 2 its `j` (seen through its periodic image).
 #[derive(Debug, Clone, Copy)]
 pub struct PairGeometry {
-    /// Radius of particle 1 [m].
+    /// Radius of particle 1 \[m\].
     pub r1: f64,
-    /// Radius of particle 2 [m].
+    /// Radius of particle 2 \[m\].
     pub r2: f64,
-    /// Branch vector `l` from centre 1 to centre 2, periodic shift included [m].
+    /// Branch vector `l` from centre 1 to centre 2, periodic shift included \[m\].
     pub branch: Vec3,
-    /// Centre distance `|l|` [m].
+    /// Centre distance `|l|` \[m\].
     pub distance: f64,
     /// Unit normal `e = l / |l|` from 1 to 2.
     pub normal: Vec3,
-    /// Surface gap `d = |l| - R1 - R2` [m]; negative when the spheres overlap.
+    /// Surface gap `d = |l| - R1 - R2` \[m\]; negative when the spheres overlap.
     pub gap: f64,
     /// Velocity of centre 2 relative to centre 1, the affine part of the cell's
     /// deformation included [m/s].
@@ -34,14 +34,14 @@ pub struct PairGeometry {
     pub angvel1: Vec3,
     /// Angular velocity of particle 2 [rad/s].
     pub angvel2: Vec3,
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt: f64,
 }
 
 /// What a law returns for one pair.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PairForce {
-    /// Force on particle 2 [N]; particle 1 receives `-force` (Newton's third law is
+    /// Force on particle 2 \[N\]; particle 1 receives `-force` (Newton's third law is
     /// built into the accumulation). Repulsion points along `+e`.
     pub force: Vec3,
     /// Torque on particle 1 about its centre [N m].
@@ -75,8 +75,8 @@ pub trait PairLaw: Send + Sync + Clone + 'static {
     /// one; the pass then skips comparing a resting pair's history before resetting it.
     const IDLE_IS_DEFAULT: bool = false;
 
-    /// Largest surface gap [m] at which the law can act on a pair of radii `r1`, `r2`
-    /// [m]; the neighbour search covers it. Must not decrease with the radii. Contract:
+    /// Largest surface gap \[m\] at which the law can act on a pair of radii `r1`, `r2`
+    /// \[m\]; the neighbour search covers it. Must not decrease with the radii. Contract:
     /// for a gap at or beyond it the loop does not call [`Self::evaluate`]; the pair gets
     /// no force and its history is reset to `Default` (a bridge beyond its rupture
     /// distance is broken).
@@ -119,11 +119,11 @@ pub trait PairLaw: Send + Sync + Clone + 'static {
 /// which that table does not give).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Material {
-    /// `kn / D` [Pa]: normal stiffness per harmonic-mean pair diameter (Table 1: 10 MPa).
+    /// `kn / D` \[Pa\]: normal stiffness per harmonic-mean pair diameter (Table 1: 10 MPa).
     pub kn_over_d: f64,
     /// `kt / kn` [-] (Table 1: 0.21).
     pub kt_over_kn: f64,
-    /// Inter-particle friction angle [deg], in [0, 90) (Table 1: 20).
+    /// Inter-particle friction angle \[deg\], in [0, 90) (Table 1: 20).
     pub friction_deg: f64,
     /// Solid density [kg/m³] (not in Table 1; 2500 is a glass-like value).
     pub density: f64,
@@ -184,7 +184,7 @@ impl Material {
     }
 }
 
-/// Check a friction angle [deg] is in [0, 90).
+/// Check a friction angle \[deg\] is in [0, 90).
 pub fn check_friction(name: &str, friction_deg: f64) -> Result<(), InvalidInput> {
     if !(friction_deg.is_finite() && (0.0..90.0).contains(&friction_deg)) {
         return Err(InvalidInput::new(
@@ -210,7 +210,7 @@ pub fn check_friction(name: &str, friction_deg: f64) -> Result<(), InvalidInput>
 /// The contact point sits at `R1 - u/2` from centre 1 and `R2 - u/2` from centre 2.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LinearCoulomb {
-    /// `kn / D` [Pa].
+    /// `kn / D` \[Pa\].
     pub kn_over_d: f64,
     /// `kt / kn` [-].
     pub kt_over_kn: f64,
@@ -221,7 +221,7 @@ pub struct LinearCoulomb {
 /// History of a [`LinearCoulomb`] contact.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ContactHistory {
-    /// Tangential (shear) force on particle 2 [N], in the contact plane.
+    /// Tangential (shear) force on particle 2 \[N\], in the contact plane.
     pub shear: Vec3,
     /// Contact normal at the previous step (zero for a new contact).
     pub normal: Vec3,
@@ -236,7 +236,7 @@ impl LinearCoulomb {
             tan_phi: m.friction_deg.to_radians().tan(),
         }
     }
-    /// Normal stiffness `kn = (kn/D) 4 R1 R2 / (R1 + R2)` [N/m] of a pair of radii [m].
+    /// Normal stiffness `kn = (kn/D) 4 R1 R2 / (R1 + R2)` [N/m] of a pair of radii \[m\].
     #[inline(always)]
     pub fn kn(&self, r1: f64, r2: f64) -> f64 {
         self.kn_over_d * 4.0 * r1 * r2 / (r1 + r2)

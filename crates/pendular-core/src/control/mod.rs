@@ -5,7 +5,7 @@
 //! The controller reads a stress the engine supplies: the sum of all stress parts (the
 //! contact part and the capillary part when a suction is set), so it targets the *total* stress.
 //! Strain rates are `d ln(L_k) / dt` [1/s], positive in extension; stresses are
-//! compression positive [Pa].
+//! compression positive \[Pa\].
 use crate::geometry::{Mat3, Vec3};
 use crate::InvalidInput;
 
@@ -14,15 +14,15 @@ use crate::InvalidInput;
 pub enum AxisControl {
     /// Imposed strain rate `d ln(L)/dt` [1/s] (negative: compression).
     StrainRate(f64),
-    /// Target normal stress `sigma_kk` [Pa] (compression positive).
+    /// Target normal stress `sigma_kk` \[Pa\] (compression positive).
     Stress(f64),
 }
 
 /// Proportional-integral servo of the cell's strain rates on the supplied stress.
 ///
-/// For a stress-controlled axis k, with the error `err = sigma_kk - target` [Pa]:
+/// For a stress-controlled axis k, with the error `err = sigma_kk - target` \[Pa\]:
 /// `eps_dot_k = err / (K_k tau) + i_k`, `i_k <- i_k + err dt / (K_k tau tau_i)`, the
-/// sum clamped to `±max_strain_rate`. `K_k = (1/V) sum_pairs kn l_k^4 / |l|^2` [Pa] is the
+/// sum clamped to `±max_strain_rate`. `K_k = (1/V) sum_pairs kn l_k^4 / |l|^2` \[Pa\] is the
 /// affine stiffness of the packing along k (the stress change per unit strain if every
 /// particle followed the cell), `tau = relaxation_steps dt` and `tau_i = 10 tau`.
 /// The proportional part alone would leave a steady error `K tau eps_dot` whenever the
@@ -82,8 +82,8 @@ impl CellController {
         }
     }
 
-    /// New strain rates from the total stress [Pa] and the packing's affine stiffness
-    /// per axis [Pa] (see the type's doc).
+    /// New strain rates from the total stress \[Pa\] and the packing's affine stiffness
+    /// per axis \[Pa\] (see the type's doc).
     pub fn update(&mut self, stress: &Mat3, stiffness: Vec3, dt: f64) -> Vec3 {
         for k in 0..3 {
             self.rates[k] = match self.axes[k] {

@@ -87,15 +87,15 @@ pub fn mat_scale(a: &Mat3, k: f64) -> Mat3 {
     m
 }
 
-/// The orthorhombic periodic cell: a box from 0 to `lengths[k]` along each axis [m].
+/// The orthorhombic periodic cell: a box from 0 to `lengths[k]` along each axis \[m\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PeriodicCell {
-    /// Edge lengths `Lx, Ly, Lz` [m].
+    /// Edge lengths `Lx, Ly, Lz` \[m\].
     pub lengths: Vec3,
 }
 
 impl PeriodicCell {
-    /// A cell with edge lengths `lengths` [m]; each must be finite and positive.
+    /// A cell with edge lengths `lengths` \[m\]; each must be finite and positive.
     ///
     /// ```
     /// let c = pendular_core::geometry::PeriodicCell::new([1e-3, 2e-3, 1e-3]).unwrap();
@@ -113,12 +113,12 @@ impl PeriodicCell {
         Ok(Self { lengths })
     }
 
-    /// Cell volume `Lx Ly Lz` [m³].
+    /// Cell volume `Lx Ly Lz` \[m³\].
     pub fn volume(&self) -> f64 {
         self.lengths[0] * self.lengths[1] * self.lengths[2]
     }
 
-    /// Reduced coordinates of a real position `x` [m], wrapped into `[0, 1)`.
+    /// Reduced coordinates of a real position `x` \[m\], wrapped into `[0, 1)`.
     pub fn to_reduced(&self, x: Vec3) -> Vec3 {
         let mut s = [0.0; 3];
         for k in 0..3 {
@@ -127,13 +127,13 @@ impl PeriodicCell {
         s
     }
 
-    /// Real position [m] of reduced coordinates `s`.
+    /// Real position \[m\] of reduced coordinates `s`.
     #[inline(always)]
     pub fn to_real(&self, s: Vec3) -> Vec3 {
         hadamard(s, self.lengths)
     }
 
-    /// Branch vector `l` [m] from particle 1 (reduced `s1`) to the image `shift` of
+    /// Branch vector `l` \[m\] from particle 1 (reduced `s1`) to the image `shift` of
     /// particle 2 (reduced `s2`): `l = (s2 + shift - s1) ⊙ L`.
     #[inline(always)]
     pub fn branch(&self, s1: Vec3, s2: Vec3, shift: Shift) -> Vec3 {

@@ -15,7 +15,7 @@ pub const DEFAULT_DAMPING: f64 = 0.2;
 /// about `sqrt(m/kn)`. 0.3 of `sqrt(m_min / kn_max)` keeps a margin of about 3.
 pub const DEFAULT_DT_SAFETY: f64 = 0.3;
 
-/// Time step `dt = safety sqrt(m_min / kn_max)` [s] from the smallest mass [kg] and
+/// Time step `dt = safety sqrt(m_min / kn_max)` \[s\] from the smallest mass \[kg\] and
 /// the largest pair normal stiffness [N/m].
 ///
 /// ```
@@ -49,7 +49,7 @@ pub fn cundall_damp(a: Vec3, v: Vec3, dt: f64, lambda: f64) -> Vec3 {
 }
 
 /// One kick-drift of one particle: `v += a dt` (damped), `s += v dt / L` with `L` the
-/// cell edges after this step's deformation [m]; likewise `w += alpha dt`.
+/// cell edges after this step's deformation \[m\]; likewise `w += alpha dt`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn leapfrog(

@@ -57,13 +57,13 @@ pub struct NeighborList {
     pub pairs: Vec<Pair>,
     /// CSR offsets: the pairs with `i == p` are `pairs[i_offsets[p]..i_offsets[p+1]]`.
     pub i_offsets: Vec<u32>,
-    /// Verlet skin [m].
+    /// Verlet skin \[m\].
     pub skin: f64,
-    /// Largest pair cutoff `R_i + R_j + range + skin` [m] over the packing.
+    /// Largest pair cutoff `R_i + R_j + range + skin` \[m\] over the packing.
     pub max_cutoff: f64,
     /// Reduced positions when the list was built.
     pub ref_positions: Vec<Vec3>,
-    /// Cell edges when the list was built [m].
+    /// Cell edges when the list was built \[m\].
     pub ref_lengths: Vec3,
     /// Number of builds so far.
     pub builds: u64,
@@ -113,7 +113,7 @@ impl SlabSchedule {
 
     /// The schedule for `pairs` (sorted by `i`, CSR offsets `i_offsets`) of particles at
     /// reduced positions `reduced` (wrapped, in the sorted order of the build) in a cell
-    /// of edges `lengths` [m], searched with cells of at least `max_cutoff` [m]: one slab
+    /// of edges `lengths` \[m\], searched with cells of at least `max_cutoff` \[m\]: one slab
     /// per z-layer of the sort grid ([`sort_dims`]), when that is a multiple of 6. Falls
     /// back to a single slab when it is not, when the particles are not in z-layer order
     /// or when some pair breaks the invariant (never wrong, only serial). A pure function
@@ -152,11 +152,11 @@ impl SlabSchedule {
         }
         let mut particle_offsets = vec![0u32; ns + 1];
         let mut q = 0usize;
-        for s in 0..ns {
+        for (s, offset) in particle_offsets.iter_mut().enumerate().take(ns) {
             while q < n && (slab[q] as usize) < s {
                 q += 1;
             }
-            particle_offsets[s] = q as u32;
+            *offset = q as u32;
         }
         particle_offsets[ns] = n as u32;
         let pair_offsets = particle_offsets
@@ -170,7 +170,7 @@ impl SlabSchedule {
     }
 }
 
-/// Cells per axis for a grid of cells at least `size` [m] wide, or `None` when some axis
+/// Cells per axis for a grid of cells at least `size` \[m\] wide, or `None` when some axis
 /// would have fewer than 3 cells (then the search is all-pairs).
 pub fn grid_dims(lengths: Vec3, size: f64) -> Option<[usize; 3]> {
     let mut n = [0usize; 3];
@@ -236,7 +236,7 @@ pub fn cell_order(reduced: &[Vec3], n: [usize; 3]) -> Vec<u32> {
 }
 
 /// Build the half pair list. `reduced` must be wrapped into `[0, 1)`; `range(R1, R2)`
-/// is the interaction range beyond contact [m] (non-decreasing in the radii). Pairs of a
+/// is the interaction range beyond contact \[m\] (non-decreasing in the radii). Pairs of a
 /// particle with its own image are not listed (they need a cell edge under the cutoff,
 /// which packing validation excludes).
 pub fn build_pairs(
@@ -378,7 +378,7 @@ impl NeighborList {
 
     /// Whether some pair may have come closer than its listed cutoff minus the skin:
     /// `2 max|u| + max_cutoff (1 - min_k L_k / L_ref_k) >= skin`, with `u` the
-    /// displacements since the build (in the current cell) [m].
+    /// displacements since the build (in the current cell) \[m\].
     pub fn needs_rebuild(&self, reduced: &[Vec3], cell: &PeriodicCell) -> bool {
         if self.ref_positions.len() != reduced.len() {
             return true;
@@ -401,7 +401,7 @@ impl NeighborList {
     }
 
     /// The rebuild test of [`Self::needs_rebuild`] given the largest displacement since
-    /// the build `max_u` [m] (computed by the caller during integration).
+    /// the build `max_u` \[m\] (computed by the caller during integration).
     pub fn exhausted(&self, max_u: f64, cell: &PeriodicCell) -> bool {
         let mut shrink = 0.0f64;
         for k in 0..3 {

@@ -5,14 +5,14 @@
 use crate::geometry::{norm, PeriodicCell, Vec3};
 use crate::InvalidInput;
 
-/// A packing: sphere centres [m], radii [m] and the periodic box [m] (0 to L per axis).
+/// A packing: sphere centres \[m\], radii \[m\] and the periodic box \[m\] (0 to L per axis).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Packing {
-    /// Sphere centres [m], wrapped into the box.
+    /// Sphere centres \[m\], wrapped into the box.
     pub centers: Vec<Vec3>,
-    /// Sphere radii [m].
+    /// Sphere radii \[m\].
     pub radii: Vec<f64>,
-    /// Periodic box edge lengths [m].
+    /// Periodic box edge lengths \[m\].
     pub cell: Vec3,
 }
 
@@ -155,7 +155,7 @@ impl Packing {
         self.radii.is_empty()
     }
 
-    /// The largest overlap `R1 + R2 - |x2 - x1|` [m] over all pairs (minimum image), with
+    /// The largest overlap `R1 + R2 - |x2 - x1|` \[m\] over all pairs (minimum image), with
     /// the pair, or `None` when no two spheres overlap. Uses a cell grid: O(N).
     pub fn worst_overlap(&self) -> Option<(usize, usize, f64)> {
         let cell = PeriodicCell { lengths: self.cell };
@@ -185,7 +185,7 @@ impl Packing {
         worst
     }
 
-    /// Total solid volume `sum 4/3 pi R^3` [m³].
+    /// Total solid volume `sum 4/3 pi R^3` \[m³\].
     pub fn solid_volume(&self) -> f64 {
         self.radii
             .iter()
@@ -194,7 +194,7 @@ impl Packing {
     }
 
     /// A seeded random loose packing: `n` spheres with diameters uniform in number in
-    /// `[d_min, d_max]` [m], placed without overlap by random sequential addition in a
+    /// `[d_min, d_max]` \[m\], placed without overlap by random sequential addition in a
     /// cubic periodic cell sized for the solid fraction `solid_fraction` (0 < value <= 0.35;
     /// random sequential addition jams near 0.38, so the default 0.3 places quickly).
     ///

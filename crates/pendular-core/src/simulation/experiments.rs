@@ -13,13 +13,13 @@ pub struct Progress<'a> {
     pub stage: &'a str,
     /// Step count.
     pub step: u64,
-    /// Mean total stress [Pa].
+    /// Mean total stress \[Pa\].
     pub mean_stress: f64,
     /// Void ratio.
     pub void_ratio: f64,
     /// Unbalanced force ratio.
     pub unbalanced: f64,
-    /// Current contact friction angle [deg].
+    /// Current contact friction angle \[deg\].
     pub friction_deg: f64,
     /// Fraction of the experiment done, in [0, 1] where known (triaxial), else NaN-free -1.
     pub fraction: f64,
@@ -35,12 +35,12 @@ pub const MAX_FRICTION_REFINEMENTS: u32 = 4;
 /// Options of [`Simulation::compress_isotropic`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IsotropicOptions {
-    /// Target normal stress on every axis [Pa] (> 0).
+    /// Target normal stress on every axis \[Pa\] (> 0).
     pub stress: f64,
     /// Target void ratio: friction is lowered during compaction until the void ratio is
     /// at or below it (YADE's triaxial-test recipe), then restored.
     pub void_ratio: Option<f64>,
-    /// Friction angle during compaction [deg]; `None`: the working friction (decreased
+    /// Friction angle during compaction \[deg\]; `None`: the working friction (decreased
     /// toward `void_ratio` when that is given).
     pub compaction_friction_deg: Option<f64>,
     /// Equilibrium: unbalanced force ratio below this (default 0.01).
@@ -64,7 +64,7 @@ pub struct IsotropicOptions {
 }
 
 impl IsotropicOptions {
-    /// Defaults for a target stress [Pa].
+    /// Defaults for a target stress \[Pa\].
     pub fn new(stress: f64) -> Self {
         Self {
             stress,
@@ -90,11 +90,11 @@ pub struct IsotropicReport {
     pub void_ratio: f64,
     /// Final coordination number.
     pub coordination: f64,
-    /// Final total stress [Pa].
+    /// Final total stress \[Pa\].
     pub stress: Mat3,
     /// Final unbalanced force ratio.
     pub unbalanced: f64,
-    /// Friction angle at the end of compaction [deg].
+    /// Friction angle at the end of compaction \[deg\].
     pub compaction_friction_deg: f64,
     /// Whether equilibrium was reached within `max_steps`.
     pub converged: bool,
@@ -107,7 +107,7 @@ pub struct IsotropicReport {
 pub struct TriaxialOptions {
     /// Axial strain to reach, `1 - L_y / L_y0`, in (0, 0.9] (the paper: 0.45).
     pub axial_strain: f64,
-    /// Lateral (x and z) stress held [Pa] (> 0).
+    /// Lateral (x and z) stress held \[Pa\] (> 0).
     pub lateral_stress: f64,
     /// Axial strain rate [1/s]; `None`: from the inertial number.
     pub strain_rate: Option<f64>,
@@ -126,7 +126,7 @@ impl Default for TriaxialOptions {
 }
 
 impl TriaxialOptions {
-    /// Defaults for a final axial strain and a lateral stress [Pa].
+    /// Defaults for a final axial strain and a lateral stress \[Pa\].
     pub fn new(axial_strain: f64, lateral_stress: f64) -> Self {
         Self {
             axial_strain,
@@ -143,15 +143,15 @@ impl TriaxialOptions {
 pub struct TimeSeries {
     /// Step count.
     pub step: Vec<u64>,
-    /// Time [s].
+    /// Time \[s\].
     pub time: Vec<f64>,
     /// Axial strain `1 - L_y / L_y0` (compression positive).
     pub axial_strain: Vec<f64>,
     /// Volumetric strain `1 - V / V0` (compression positive).
     pub volumetric_strain: Vec<f64>,
-    /// Total stress [Pa].
+    /// Total stress \[Pa\].
     pub stress: Vec<Mat3>,
-    /// Contact stress [Pa].
+    /// Contact stress \[Pa\].
     pub contact_stress: Vec<Mat3>,
     /// Void ratio.
     pub void_ratio: Vec<f64>,
@@ -161,7 +161,7 @@ pub struct TimeSeries {
     pub fabric: Vec<Mat3>,
     /// Unbalanced force ratio.
     pub unbalanced: Vec<f64>,
-    /// Cell edges [m].
+    /// Cell edges \[m\].
     pub cell: Vec<Vec3>,
     /// The strain rate used [1/s].
     pub strain_rate: f64,

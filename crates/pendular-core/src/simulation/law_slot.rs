@@ -30,15 +30,15 @@ pub struct PassContext<'a> {
     pub velocities: &'a [Vec3],
     /// Angular velocities [rad/s].
     pub angvels: &'a [Vec3],
-    /// Radii [m].
+    /// Radii \[m\].
     pub radii: &'a [f64],
-    /// Cell edges [m].
+    /// Cell edges \[m\].
     pub lengths: Vec3,
     /// Cell strain rates `d ln L / dt` [1/s].
     pub strain_rate: Vec3,
-    /// Cell volume [m³].
+    /// Cell volume \[m³\].
     pub volume: f64,
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt: f64,
 }
 
@@ -55,7 +55,7 @@ pub fn pair_geometry(c: &PassContext<'_>, p: &Pair) -> PairGeometry {
     geometry_from_branch(c, p, b)
 }
 
-/// Geometry of pair `p` whose branch vector `b` [m] is already known.
+/// Geometry of pair `p` whose branch vector `b` \[m\] is already known.
 #[inline(always)]
 pub fn geometry_from_branch(c: &PassContext<'_>, p: &Pair, b: Vec3) -> PairGeometry {
     let (i, j) = (p.i as usize, p.j as usize);
@@ -87,12 +87,12 @@ pub fn geometry_from_branch(c: &PassContext<'_>, p: &Pair, b: Vec3) -> PairGeome
 pub trait PairPart: Send + Sync {
     /// Name of the law and of its stress part.
     fn name(&self) -> &'static str;
-    /// Interaction range beyond contact [m] for radii `r1`, `r2` [m].
+    /// Interaction range beyond contact \[m\] for radii `r1`, `r2` \[m\].
     fn range(&self, r1: f64, r2: f64) -> f64;
     /// One coloured pass of the contact law and this law together, pair by pair (the
     /// pair geometry is computed once for both): forces, histories, stress parts and
     /// stiffness of both, and each pair's forces and torques added into `force`,
-    /// `torque` (per particle [N], [N m]) in the schedule's fixed order.
+    /// `torque` (per particle \[N\], [N m]) in the schedule's fixed order.
     fn pass_with_contact(
         &mut self,
         contact: &mut LawSlot<LinearCoulomb>,
@@ -127,11 +127,11 @@ pub trait PairPart: Send + Sync {
             .map(|(k, p)| self.pair_force(k, &pair_geometry(c, p)))
             .collect()
     }
-    /// Heap memory of the per-pair arrays (histories, results) [bytes] (capacities).
+    /// Heap memory of the per-pair arrays (histories, results) \[bytes\] (capacities).
     fn heap_bytes(&self) -> usize;
-    /// This part's Love-Weber stress `(1/V) sum f ⊗ l` from the last pass [Pa].
+    /// This part's Love-Weber stress `(1/V) sum f ⊗ l` from the last pass \[Pa\].
     fn stress(&self) -> Mat3;
-    /// This part's affine stiffness per axis `(1/V) sum k l_a^4 / |l|^2` [Pa].
+    /// This part's affine stiffness per axis `(1/V) sum k l_a^4 / |l|^2` \[Pa\].
     fn stiffness(&self) -> Vec3;
     /// Carry histories over a neighbour-list rebuild: `mapping[new] = Some((old, flipped))`.
     fn remap(&mut self, mapping: &[Option<(u32, bool)>]);

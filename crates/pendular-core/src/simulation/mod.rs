@@ -40,9 +40,9 @@ use std::time::Instant;
 pub struct Particles {
     /// Index of each particle in the packing it came from.
     pub ids: Vec<u32>,
-    /// Radius [m].
+    /// Radius \[m\].
     pub radius: Vec<f64>,
-    /// Mass used in the dynamics [kg] (density scaling included).
+    /// Mass used in the dynamics \[kg\] (density scaling included).
     pub mass: Vec<f64>,
     /// Moment of inertia used in the dynamics `2/5 m R^2` [kg m²].
     pub inertia: Vec<f64>,
@@ -52,7 +52,7 @@ pub struct Particles {
     pub vel: Vec<Vec3>,
     /// Angular velocity [rad/s].
     pub angvel: Vec<Vec3>,
-    /// Total force of the last pass [N].
+    /// Total force of the last pass \[N\].
     pub force: Vec<Vec3>,
     /// Total torque of the last pass [N m].
     pub torque: Vec<Vec3>,
@@ -65,13 +65,13 @@ pub struct SimOptions {
     pub damping: f64,
     /// Safety factor on `sqrt(m_min / kn_max)` in (0, 1] (default 0.3).
     pub dt_safety: f64,
-    /// Imposed time step [s], overriding the safety factor.
+    /// Imposed time step \[s\], overriding the safety factor.
     pub dt: Option<f64>,
     /// Density scaling factor >= 1 applied to masses and inertias (1: off).
     pub density_scaling: f64,
-    /// Verlet skin [m]; default 0.1 of the mean diameter.
+    /// Verlet skin \[m\]; default 0.1 of the mean diameter.
     pub skin: Option<f64>,
-    /// Extra search range beyond contact, as a gap [m] (default 0).
+    /// Extra search range beyond contact, as a gap \[m\] (default 0).
     pub search_gap: f64,
     /// Extra search range beyond contact, as a fraction of `R1 + R2` (default 0).
     pub search_fraction: f64,
@@ -164,28 +164,28 @@ pub struct InteractionRecord {
     pub j: u32,
     /// Image shift of particle 2 (in cell edges, for the user's wrapped positions).
     pub shift: Shift,
-    /// Branch vector from centre 1 to centre 2 [m].
+    /// Branch vector from centre 1 to centre 2 \[m\].
     pub branch: Vec3,
-    /// Surface gap [m].
+    /// Surface gap \[m\].
     pub gap: f64,
-    /// Force on particle 2 [N] and whether the pair is active, for this law.
+    /// Force on particle 2 \[N\] and whether the pair is active, for this law.
     pub force: PairForce,
 }
 
 /// Wall-clock time spent in each stage of the step loop since the simulation was made
-/// (or since [`Simulation::reset_stage_times`]) [s]. Measured on the calling thread
+/// (or since [`Simulation::reset_stage_times`]) \[s\]. Measured on the calling thread
 /// around each stage (parallel stages included), so the parts add up to the run's wall
 /// time; a cost split for benchmarks (two clock reads per stage, ~50 ns per step).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StageTimes {
-    /// Cell control and leapfrog integration, with the displacement check [s].
+    /// Cell control and leapfrog integration, with the displacement check \[s\].
     pub integrate: f64,
-    /// Neighbour-list rebuilds: wrap, spatial sort, cell lists, history matching [s].
+    /// Neighbour-list rebuilds: wrap, spatial sort, cell lists, history matching \[s\].
     pub neighbor: f64,
     /// The coloured pair pass: the contact law and the first extra law (the capillary
-    /// bridges) fused, forces added straight into the particles [s].
+    /// bridges) fused, forces added straight into the particles \[s\].
     pub pairs: f64,
-    /// Passes of further extra laws (a third law and beyond) [s].
+    /// Passes of further extra laws (a third law and beyond) \[s\].
     pub extra: f64,
 }
 
@@ -453,7 +453,7 @@ impl Simulation {
             .map(|p| law_slot::pair_geometry(&ctx, p))
             .collect()
     }
-    /// Cell volume [m³].
+    /// Cell volume \[m³\].
     pub fn volume(&self) -> f64 {
         self.cell.volume()
     }
@@ -467,7 +467,7 @@ impl Simulation {
         &mut self.extras
     }
 
-    /// Interaction range beyond contact [m] for a pair of radii: the largest over the
+    /// Interaction range beyond contact \[m\] for a pair of radii: the largest over the
     /// laws and the configured search range.
     pub fn search_range(&self, r1: f64, r2: f64) -> f64 {
         let mut r = self
@@ -756,14 +756,14 @@ impl Simulation {
         Ok(())
     }
 
-    /// Change the contact friction angle [deg] in [0, 90). Existing shear forces above the
+    /// Change the contact friction angle \[deg\] in [0, 90). Existing shear forces above the
     /// new Coulomb limit are brought back to it at the next step.
     pub fn set_friction(&mut self, friction_deg: f64) -> Result<(), InvalidInput> {
         check_friction("friction_deg", friction_deg)?;
         self.contact.law.tan_phi = friction_deg.to_radians().tan();
         Ok(())
     }
-    /// Current contact friction angle [deg].
+    /// Current contact friction angle \[deg\].
     pub fn friction_deg(&self) -> f64 {
         self.contact.law.tan_phi.atan().to_degrees()
     }
@@ -788,7 +788,7 @@ impl Simulation {
     pub fn is_empty(&self) -> bool {
         self.p.radius.is_empty()
     }
-    /// Time step [s].
+    /// Time step \[s\].
     pub fn dt(&self) -> f64 {
         self.dt
     }
@@ -796,11 +796,11 @@ impl Simulation {
     pub fn step_count(&self) -> u64 {
         self.step
     }
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub fn time(&self) -> f64 {
         self.time
     }
-    /// Cell edges [m].
+    /// Cell edges \[m\].
     pub fn cell(&self) -> Vec3 {
         self.cell.lengths
     }
@@ -833,7 +833,7 @@ impl Simulation {
         out
     }
 
-    /// Positions [m], wrapped into the cell, user order.
+    /// Positions \[m\], wrapped into the cell, user order.
     pub fn positions(&self) -> Vec<Vec3> {
         let c = self.cell;
         self.user_order(
@@ -845,7 +845,7 @@ impl Simulation {
                 .collect::<Vec<_>>(),
         )
     }
-    /// Radii [m], user order.
+    /// Radii \[m\], user order.
     pub fn radii(&self) -> Vec<f64> {
         self.user_order(&self.p.radius)
     }
@@ -857,7 +857,7 @@ impl Simulation {
     pub fn angular_velocities(&self) -> Vec<Vec3> {
         self.user_order(&self.p.angvel)
     }
-    /// Total force on each particle from the last pass [N], user order.
+    /// Total force on each particle from the last pass \[N\], user order.
     pub fn forces(&self) -> Vec<Vec3> {
         self.user_order(&self.p.force)
     }
@@ -883,11 +883,11 @@ impl Simulation {
         }
     }
 
-    /// Contact stress (Love-Weber over contacts) [Pa].
+    /// Contact stress (Love-Weber over contacts) \[Pa\].
     pub fn contact_stress(&self) -> Mat3 {
         self.contact.stress()
     }
-    /// Stress part of the law `name` (`"contact"` or an extra law's name) [Pa].
+    /// Stress part of the law `name` (`"contact"` or an extra law's name) \[Pa\].
     pub fn stress_part(&self, name: &str) -> Result<Mat3, InvalidInput> {
         if name == LinearCoulomb::NAME_STR {
             return Ok(self.contact.stress());
@@ -911,7 +911,7 @@ impl Simulation {
             .chain(self.extras.iter().map(|e| e.name()))
             .collect()
     }
-    /// Total stress: the sum of all parts [Pa]. This is what the cell controller servoes on.
+    /// Total stress: the sum of all parts \[Pa\]. This is what the cell controller servoes on.
     pub fn stress(&self) -> Mat3 {
         let mut s = self.contact.stress();
         for e in &self.extras {
@@ -929,7 +929,7 @@ impl Simulation {
         }
         k
     }
-    /// Solid volume [m³].
+    /// Solid volume \[m³\].
     pub fn solid_volume(&self) -> f64 {
         self.p
             .radius
@@ -1010,7 +1010,7 @@ impl Simulation {
         }
         (fsum / n) / (isum / ni as f64)
     }
-    /// Kinetic energy of the fluctuating motion `sum m v²/2 + I w²/2` [J], physical masses
+    /// Kinetic energy of the fluctuating motion `sum m v²/2 + I w²/2` \[J\], physical masses
     /// (density scaling divided out).
     pub fn kinetic_energy(&self) -> f64 {
         let mut e = 0.0;
@@ -1070,7 +1070,7 @@ impl Simulation {
         Ok(out)
     }
 
-    /// Heap memory held by the particle, pair and per-law arrays [bytes] (capacities;
+    /// Heap memory held by the particle, pair and per-law arrays \[bytes\] (capacities;
     /// excludes the thread pool and allocator overhead).
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
