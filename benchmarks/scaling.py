@@ -38,7 +38,11 @@ def fit_exponent(ns, ys):
     ls = [math.log(y) for y in ys]
     mx, my = sum(xs) / len(xs), sum(ls) / len(ls)
     sxx = sum((x - mx) ** 2 for x in xs)
-    return sum((x - mx) * (y - my) for x, y in zip(xs, ls)) / sxx if sxx > 0 else float("nan")
+    return (
+        sum((x - mx) * (y - my) for x, y in zip(xs, ls, strict=False)) / sxx
+        if sxx > 0
+        else float("nan")
+    )
 
 
 def run(exe, case, tile, threads, steps, cache, warmup):

@@ -250,7 +250,7 @@ def _table1(runs: dict) -> list[str]:
         ("time step / critical", ("equilibrium", "dt_safety"), 1, ""),
         ("unbalanced-force tolerance", ("equilibrium", "unbalanced_tol"), 1, ""),
     ]
-    for name, (sec, key), f, unit in extra:
+    for name, (sec, key), _f, unit in extra:
         v = cfg.get(sec, {}).get(key) if cfg else None
         rows.append(f"| {name} (not in the paper) | — | {_num(v, '{:.4g}')} {unit} |")
     return rows
@@ -374,7 +374,7 @@ def _numbers(runs: dict) -> list[str]:
             f"| {name} |"
         )
     paper_sr = {4000: (0.028, 0.036), 40000: (0.0006, 0.0009)}
-    for key, r in sorted(wt.items(), key=lambda kv: float(kv[0])):
+    for _key, r in sorted(wt.items(), key=lambda kv: float(kv[0])):
         uc = round(r["suction_Pa"])
         p = paper_sr.get(uc)
         ptxt = f"[{_pct(p[0])}, {_pct(p[1])}]" if p else "—"

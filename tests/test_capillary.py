@@ -29,7 +29,10 @@ def test_reference_bridges_from_an_independent_solver():
     the bound. Dimensionless case: R1 = 1 m, gamma = 1 N/m."""
     rows = _reference_rows()
     assert len(rows) == 108
-    col = lambda k: np.array([r[k] for r in rows])
+
+    def col(k: str) -> np.ndarray:
+        return np.array([r[k] for r in rows])
+
     b = capillary.solve(
         1.0, col("ratio"), col("distance_star"), col("suction_star"), 1.0, col("theta_rad")
     )

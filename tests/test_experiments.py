@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pendular = pytest.importorskip("pendular._core")  # the compiled engine is required here
+pytest.importorskip("pendular._core")  # the compiled engine is required here
 
 import pendular  # noqa: E402
 from pendular import capillary  # noqa: E402
@@ -80,7 +80,7 @@ def test_single_bridge_quick(tmp_path):
     # Higher suction, shorter rupture distance (the bridge is smaller).
     s = json.loads((tmp_path / "summary.json").read_text())["curves"]
     d_rupt = [c["d_star_rupture"] for c in sorted(s, key=lambda c: c["uc_star"])]
-    assert all(a > b for a, b in zip(d_rupt, d_rupt[1:]))
+    assert all(a > b for a, b in zip(d_rupt, d_rupt[1:], strict=False))
 
 
 def test_bridge_curve_matches_direct_solve():

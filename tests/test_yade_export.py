@@ -147,7 +147,7 @@ def test_table_does_not_depend_on_the_physical_scale():
         1.5, THETA, U, solver=FAKE, n_distances=15, reference_radius=1.37e-4, surface_tension=0.05
     )
     assert len(a) == len(b)
-    for x, y in zip(a, b):
+    for x, y in zip(a, b, strict=False):
         np.testing.assert_allclose(x, y, rtol=1e-12, atol=1e-15)  # rounding only
 
 

@@ -117,7 +117,7 @@ def write_packing(path, packing):
                 continue
             f.write("# %s %s\n" % (k, v))
         f.write(COLUMNS + "\n")
-        for (x, y, z), r in zip(packing.centres, packing.radii):
+        for (x, y, z), r in zip(packing.centres, packing.radii, strict=False):
             f.write("%.17g,%.17g,%.17g,%.17g\n" % (x, y, z, r))
     os.replace(tmp, path)
 
@@ -136,7 +136,7 @@ def tile(packing, nx, ny, nz):
     for c in range(nz):
         for b in range(ny):
             for a in range(nx):
-                for (x, y, z), r in zip(packing.centres, packing.radii):
+                for (x, y, z), r in zip(packing.centres, packing.radii, strict=False):
                     centres.append((x + a * Lx, y + b * Ly, z + c * Lz))
                     radii.append(r)
     meta = dict(packing.meta)

@@ -70,10 +70,12 @@ def write_data(path, pk, n_types):
             "LIGGGHTS data file from %s\n\n%d atoms\n%d atom types\n\n"
             % (pk.meta.get("generator", "pendular packing"), len(pk), n_types)
         )
-        for axis, L in zip("xyz", pk.cell):
+        for axis, L in zip("xyz", pk.cell, strict=False):
             f.write("0 %.17g %slo %shi\n" % (L, axis, axis))
         f.write("\nAtoms\n\n")
-        for i, ((x, y, z), r, t) in enumerate(zip(pk.centres, pk.radii, types), start=1):
+        for i, ((x, y, z), r, t) in enumerate(
+            zip(pk.centres, pk.radii, types, strict=False), start=1
+        ):
             # atom_style granular: id type diameter density x y z
             f.write("%d %d %.17g %.17g %.17g %.17g %.17g\n" % (i, t, 2 * r, DENSITY, x, y, z))
     os.replace(tmp, path)

@@ -42,7 +42,9 @@ O.cell.hSize = Matrix3(pk.cell[0], 0, 0, 0, pk.cell[1], 0, 0, 0, pk.cell[2])
 mat = O.materials.append(
     FrictMat(young=20e6, poisson=0.21, density=2500.0, frictionAngle=math.radians(20.0))
 )
-O.bodies.append([sphere(Vector3(*c), r, material=mat) for c, r in zip(pk.centres, pk.radii)])
+O.bodies.append(
+    [sphere(Vector3(*c), r, material=mat) for c, r in zip(pk.centres, pk.radii, strict=False)]
+)
 
 detect = 1.0
 d_star_max = 0.0

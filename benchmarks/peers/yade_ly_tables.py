@@ -115,7 +115,7 @@ def main(argv=None):
         d_grid = np.linspace(0.0, max(d_rupt), a.n_dist)
         blocks = []
         for d in d_grid:
-            rows = [interp_at(b, d) for b, dr in zip(branches, d_rupt) if d <= dr]
+            rows = [interp_at(b, d) for b, dr in zip(branches, d_rupt, strict=False) if d <= dr]
             if len(rows) < 2:
                 break  # YADE needs 2 rows to interpolate in suction; beyond: no bridge
             blocks.append(np.array(rows))

@@ -163,7 +163,7 @@ def parse_unit(text: str) -> tuple[float, tuple[int, ...]]:
             f, d = _symbol(m.group(1))
             e = sign * int(m.group(2) or 1)
             factor *= f**e
-            dims = [a + e * b for a, b in zip(dims, d)]
+            dims = [a + e * b for a, b in zip(dims, d, strict=False)]
     if "/" in den:
         raise ValueError(f"unit {text!r}: at most one '/'")
     return factor, tuple(dims)

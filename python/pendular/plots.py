@@ -131,7 +131,7 @@ def _micro_grid(table, path, fig_name: str, title: str, x: str) -> Path:
     xs = _col(table, x, fig_name)
     xscale, xlabel = _x_axis(x)
     order = np.argsort(xs)
-    for ax, (k, sym, unit, scale, suf) in zip(axes.ravel(), _MICRO):
+    for ax, (k, sym, unit, scale, suf) in zip(axes.ravel(), _MICRO, strict=False):
         m = _col(table, f"m_{k}{suf}", fig_name)
         t = _col(table, f"t_{k}{suf}", fig_name)
         ax.plot(xs[order] * xscale, m[order] * scale, "o-", label=f"m ({sym})")

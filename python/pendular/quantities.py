@@ -365,7 +365,7 @@ def _spec(prefix: str) -> TensorSpec:
 for _q in _SCALARS:
     register(_q)
 for _s in TENSORS.values():
-    for _c, _col in zip(COMPONENTS, tensor_columns(_s.prefix)):
+    for _c, _col in zip(COMPONENTS, tensor_columns(_s.prefix), strict=False):
         register(Quantity(_col, _s.unit, f"{_c} component of the {_s.description}"))
     register(Quantity(_s.m_name, _s.unit, f"mean part tr/3 of the {_s.description}", _s.m_symbol))
     register(

@@ -62,7 +62,6 @@ def shoot(r, u, theta, d1, dense=False):
 def quantities(r, u, theta, d1):
     sh = shoot(r, u, theta, d1, dense=True)
     sol = sh["sol"].sol
-    z = lambda s: sol(s)[0]
     y = lambda s: sol(s)[1]
     psi = lambda s: sol(s)[2]
     opts = dict(epsabs=1e-15, epsrel=1e-13, limit=400)

@@ -119,8 +119,11 @@ def summary(table, lateral_stress: float | None = None) -> dict:
     0.09 %] at 40 kPa), peak and final q, q_cap extremes, p_cap range, the final t/m of
     the fabric and of each microstructure tensor, and the lateral stress error."""
     out = {}
-    for lbl, t in _triaxial_rows(table).items():
-        r = lambda a, b: float(t[a][-1] / t[b][-1]) if t[b][-1] else None  # noqa: E731
+    for t in _triaxial_rows(table).values():
+
+        def r(a: str, b: str, t: dict = t) -> float | None:
+            return float(t[a][-1] / t[b][-1]) if t[b][-1] else None
+
         qcap = t["q_cap_Pa"]
         out[f"{float(t['suction_Pa'][0]):g}"] = {
             "suction_Pa": float(t["suction_Pa"][0]),

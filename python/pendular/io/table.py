@@ -177,7 +177,7 @@ class TimeSeries:
         columns, raw, meta = _read_raw(Path(path))
         ts = cls(path, meta, strict=strict)
         ts.columns = columns
-        ts.rows = [{c: v for c, v in zip(columns, r) if v != ""} for r in raw]
+        ts.rows = [{c: v for c, v in zip(columns, r, strict=False) if v != ""} for r in raw]
         return ts
 
 
@@ -256,6 +256,11 @@ def write_table(
         raise ValueError(f"write_table: columns have different lengths {sorted(n)}")
     ts = TimeSeries(path, meta, strict=strict)
     for i in range(n.pop() if n else 0):
-        ts.append({c: a[i].item() if hasattr(a[i], "item") else a[i] for c, a in zip(cols, arrays)})
+        ts.append(
+            {
+                c: a[i].item() if hasattr(a[i], "item") else a[i]
+                for c, a in zip(cols, arrays, strict=False)
+            }
+        )
     ts.columns = cols
     ts.flush()
