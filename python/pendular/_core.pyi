@@ -1,31 +1,120 @@
-"""Type stub of the compiled extension ``pendular._core``.
+"""Type stub of the compiled extension ``pendular._core`` (checked against the built
+module by ``stubtest`` in ``scripts/test.sh``).
 
 Users should prefer the Python classes ``pendular.Material``, ``pendular.Packing`` and
-``pendular.Simulation``, which wrap these. SI units everywhere, compression positive.
+``pendular.Simulation`` and the modules ``pendular.capillary`` and ``pendular.wet``,
+which wrap these. SI units everywhere, angles in radians (``_deg`` names in degrees),
+compression positive. ``None`` arguments take the engine's default (``DEFAULTS``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from os import PathLike
+from typing import Any, final
 
 import numpy as np
 import numpy.typing as npt
 
+__all__ = [
+    "__version__",
+    "solve_exact",
+    "rupture_distance_exact",
+    "profile_exact",
+    "BridgeTable",
+    "BridgeArrays",
+    "DEFAULTS",
+    "Defaults",
+    "Progress",
+    "IsotropicReport",
+    "TriaxialSeries",
+    "Interactions",
+    "Material",
+    "Packing",
+    "Simulation",
+    "CapillarySettings",
+    "CapillaryState",
+    "BridgeColumns",
+    "capillary_state",
+]
+
 __version__: str
 
-F64 = npt.NDArray[np.float64]
+_F64 = npt.NDArray[np.float64]
+_I64 = npt.NDArray[np.int64]
+_U64 = npt.NDArray[np.uint64]
+_Bools = npt.NDArray[np.bool_]
+_StrPath = str | PathLike[str]
+
+# ---- defaults ----
+
+@final
+class Defaults:
+    """The engine's defaults (SI units, angles in rad)."""
+    @property
+    def kn_over_d(self) -> float: ...  # [Pa]
+    @property
+    def kt_over_kn(self) -> float: ...
+    @property
+    def friction_angle(self) -> float: ...  # [rad]
+    @property
+    def density(self) -> float: ...  # [kg/m^3]
+    @property
+    def damping(self) -> float: ...
+    @property
+    def dt_safety(self) -> float: ...
+    @property
+    def density_scaling(self) -> float: ...
+    @property
+    def search_gap(self) -> float: ...  # [m]
+    @property
+    def search_fraction(self) -> float: ...
+    @property
+    def solid_fraction(self) -> float: ...
+    @property
+    def overlap_tolerance(self) -> float: ...
+    @property
+    def surface_tension(self) -> float: ...  # [N/m]
+    @property
+    def contact_angle(self) -> float: ...  # [rad]
+    @property
+    def rule(self) -> str: ...
+    @property
+    def overlap(self) -> str: ...
+    @property
+    def unbalanced_tol(self) -> float: ...
+    @property
+    def stress_tol(self) -> float: ...
+    @property
+    def friction_factor(self) -> float: ...
+    @property
+    def void_ratio_tol(self) -> float: ...
+    @property
+    def compaction_inertial_number(self) -> float: ...
+    @property
+    def check_every(self) -> int: ...
+    @property
+    def max_steps(self) -> int: ...
+    @property
+    def axial_strain(self) -> float: ...
+    @property
+    def lateral_stress(self) -> float: ...  # [Pa]
+    @property
+    def inertial_number(self) -> float: ...
+
+DEFAULTS: Defaults
 
 # ---- DEM engine ----
 
+@final
 class Material:
-    def __init__(
-        self,
-        kn_over_d: float = 10e6,
-        kt_over_kn: float = 0.21,
-        friction_deg: float = 20.0,
-        density: float = 2500.0,
-    ) -> None: ...
+    def __new__(
+        cls,
+        kn_over_d: float | None = None,
+        kt_over_kn: float | None = None,
+        friction_deg: float | None = None,
+        density: float | None = None,
+    ) -> Material: ...
     @property
     def kn_over_d(self) -> float: ...  # [Pa]
     @property
@@ -33,68 +122,168 @@ class Material:
     @property
     def friction_deg(self) -> float: ...  # [deg]
     @property
-    def density(self) -> float: ...  # [kg/m3]
+    def density(self) -> float: ...  # [kg/m^3]
 
+@final
 class Packing:
     @staticmethod
     def random(
-        n: int, d_min: float, d_max: float, seed: int, solid_fraction: float = 0.3
+        n: int, d_min: float, d_max: float, seed: int, solid_fraction: float | None = None
     ) -> Packing: ...
     @staticmethod
     def from_arrays(
-        centers: F64, radii: F64, cell: F64, overlap_tolerance: float = 0.02
+        centers: _F64, radii: _F64, cell: _F64, overlap_tolerance: float | None = None
     ) -> Packing: ...
     @staticmethod
-    def load(path: str, overlap_tolerance: float = 0.02) -> Packing: ...
-    def save(self, path: str) -> None: ...
+    def load(path: _StrPath, overlap_tolerance: float | None = None) -> Packing: ...
+    def save(self, path: _StrPath) -> None: ...
     @property
-    def centers(self) -> F64: ...  # (N, 3) [m]
+    def centers(self) -> _F64: ...  # (N, 3) [m]
     @property
-    def radii(self) -> F64: ...  # (N,) [m]
+    def radii(self) -> _F64: ...  # (N,) [m]
     @property
-    def cell(self) -> F64: ...  # (3,) [m]
-    def solid_volume(self) -> float: ...  # [m3]
+    def cell(self) -> _F64: ...  # (3,) [m]
+    def solid_volume(self) -> float: ...  # [m^3]
     def __len__(self) -> int: ...
 
+@final
+class Progress:
+    @property
+    def stage(self) -> str: ...
+    @property
+    def step(self) -> int: ...
+    @property
+    def mean_stress(self) -> float: ...  # [Pa]
+    @property
+    def void_ratio(self) -> float: ...
+    @property
+    def unbalanced_force(self) -> float: ...
+    @property
+    def friction_angle(self) -> float: ...  # [rad]
+    @property
+    def fraction(self) -> float | None: ...
+    def __getitem__(self, key: str, /) -> Any: ...  # deprecated dict access
+
+@final
+class IsotropicReport:
+    @property
+    def steps(self) -> int: ...
+    @property
+    def void_ratio(self) -> float: ...
+    @property
+    def coordination(self) -> float: ...
+    @property
+    def stress(self) -> _F64: ...  # (3, 3) [Pa]
+    @property
+    def unbalanced_force(self) -> float: ...
+    @property
+    def compaction_friction_angle(self) -> float: ...  # [rad]
+    @property
+    def converged(self) -> bool: ...
+    @property
+    def interrupted(self) -> bool: ...
+    @property
+    def density_scaling(self) -> float: ...
+    def __getitem__(self, key: str, /) -> Any: ...  # deprecated dict access
+
+@final
+class TriaxialSeries:
+    @property
+    def step(self) -> _U64: ...
+    @property
+    def time(self) -> _F64: ...  # [s]
+    @property
+    def axial_strain(self) -> _F64: ...
+    @property
+    def volumetric_strain(self) -> _F64: ...
+    @property
+    def stress(self) -> _F64: ...  # (n, 3, 3) [Pa]
+    @property
+    def contact_stress(self) -> _F64: ...  # (n, 3, 3) [Pa]
+    @property
+    def void_ratio(self) -> _F64: ...
+    @property
+    def coordination(self) -> _F64: ...
+    @property
+    def fabric(self) -> _F64: ...  # (n, 3, 3)
+    @property
+    def unbalanced_force(self) -> _F64: ...
+    @property
+    def cell(self) -> _F64: ...  # (n, 3) [m]
+    @property
+    def strain_rate(self) -> float: ...  # [1/s]
+    @property
+    def interrupted(self) -> bool: ...
+    @property
+    def density_scaling(self) -> float: ...
+    def __getitem__(self, key: str, /) -> Any: ...  # deprecated dict access
+    def __len__(self) -> int: ...
+
+@final
+class Interactions:
+    @property
+    def i(self) -> _I64: ...
+    @property
+    def j(self) -> _I64: ...
+    @property
+    def shift(self) -> _I64: ...  # (n, 3)
+    @property
+    def branch(self) -> _F64: ...  # (n, 3) [m]
+    @property
+    def gap(self) -> _F64: ...  # [m]
+    @property
+    def force(self) -> _F64: ...  # (n, 3) [N]
+    @property
+    def normal_force(self) -> _F64: ...  # [N]
+    @property
+    def tangential_force(self) -> _F64: ...  # (n, 3) [N]
+    @property
+    def active(self) -> _Bools: ...
+    def __getitem__(self, key: str, /) -> Any: ...  # deprecated dict access
+    def __len__(self) -> int: ...
+
+@final
 class Simulation:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         packing: Packing,
         material: Material,
         *,
-        damping: float = 0.2,
-        dt_safety: float = 0.3,
+        damping: float | None = None,
+        dt_safety: float | None = None,
         dt: float | None = None,
-        density_scaling: float = 1.0,
+        density_scaling: float | None = None,
         skin: float | None = None,
-        search_gap: float = 0.0,
-        search_fraction: float = 0.0,
+        search_gap: float | None = None,
+        search_fraction: float | None = None,
         threads: int | None = None,
-    ) -> None: ...
+    ) -> Simulation: ...
     def run(self, steps: int) -> None: ...
     def compress_isotropic(
         self,
         stress: float,
         void_ratio: float | None = None,
+        *,
         compaction_friction_deg: float | None = None,
-        unbalanced_tol: float = 0.01,
-        stress_tol: float = 0.005,
-        friction_factor: float = 0.9,
-        void_ratio_tol: float = 0.002,
-        inertial_number: float = 0.01,
-        check_every: int = 200,
-        max_steps: int = 3_000_000,
-        callback: Callable[[dict], Any] | None = None,
-    ) -> dict[str, Any]: ...
+        unbalanced_tol: float | None = None,
+        stress_tol: float | None = None,
+        friction_factor: float | None = None,
+        void_ratio_tol: float | None = None,
+        inertial_number: float | None = None,
+        check_every: int | None = None,
+        max_steps: int | None = None,
+        callback: Callable[[Progress], object] | None = None,
+    ) -> IsotropicReport: ...
     def triaxial(
         self,
-        axial_strain: float = 0.45,
-        lateral_stress: float = 10e3,
+        axial_strain: float | None = None,
+        lateral_stress: float | None = None,
+        *,
         strain_rate: float | None = None,
-        inertial_number: float = 1e-3,
+        inertial_number: float | None = None,
         record_every: int | None = None,
-        callback: Callable[[dict], Any] | None = None,
-    ) -> dict[str, Any]: ...
+        callback: Callable[[Progress], object] | None = None,
+    ) -> TriaxialSeries: ...
     def set_axis_control(
         self, axis: int, *, stress: float | None = None, strain_rate: float | None = None
     ) -> None: ...
@@ -103,7 +292,7 @@ class Simulation:
     @property
     def max_strain_rate(self) -> float: ...  # [1/s]
     @property
-    def strain_rate(self) -> F64: ...  # (3,) [1/s]
+    def strain_rate(self) -> _F64: ...  # (3,) [1/s]
     friction_deg: float  # [deg]
     damping: float
     threads: int | None
@@ -111,24 +300,22 @@ class Simulation:
     def density_scaling(self) -> float: ...
     @property
     def material(self) -> Material: ...
-    def stress(self, part: str = "total") -> F64: ...  # (3, 3) [Pa]
+    def stress(self, part: str = "total") -> _F64: ...  # (3, 3) [Pa]
     def part_names(self) -> list[str]: ...
     def void_ratio(self) -> float: ...
     def coordination(self) -> float: ...
     def contact_count(self) -> int: ...
-    def fabric(self) -> F64: ...  # (3, 3)
+    def fabric(self) -> _F64: ...  # (3, 3)
     def unbalanced_force(self) -> float: ...
     def kinetic_energy(self) -> float: ...  # [J]
     def packing(self) -> Packing: ...
-    def positions(self) -> F64: ...  # (N, 3) [m]
-    def velocities(self) -> F64: ...  # (N, 3) [m/s]
-    def angular_velocities(self) -> F64: ...  # (N, 3) [rad/s]
-    def forces(self) -> F64: ...  # (N, 3) [N]
-    def radii(self) -> F64: ...  # (N,) [m]
-    def set_velocities(self, v: F64) -> None: ...
-    def interactions(
-        self, part: str = "contact", active_only: bool = True
-    ) -> dict[str, np.ndarray]: ...
+    def positions(self) -> _F64: ...  # (N, 3) [m]
+    def velocities(self) -> _F64: ...  # (N, 3) [m/s]
+    def angular_velocities(self) -> _F64: ...  # (N, 3) [rad/s]
+    def forces(self) -> _F64: ...  # (N, 3) [N]
+    def radii(self) -> _F64: ...  # (N,) [m]
+    def set_velocities(self, v: _F64) -> None: ...
+    def interactions(self, part: str = "contact", active_only: bool = True) -> Interactions: ...
     @property
     def step_count(self) -> int: ...
     @property
@@ -136,41 +323,251 @@ class Simulation:
     @property
     def dt(self) -> float: ...  # [s]
     @property
-    def cell(self) -> F64: ...  # (3,) [m]
+    def cell(self) -> _F64: ...  # (3,) [m]
     @property
     def n_particles(self) -> int: ...
     @property
     def neighbor_builds(self) -> int: ...
     @property
     def pair_count(self) -> int: ...
-    def save(self, path: str) -> None: ...
+    def save(self, path: _StrPath) -> None: ...
     @staticmethod
-    def load(path: str, threads: int | None = None) -> Simulation: ...
+    def load(path: _StrPath, threads: int | None = None) -> Simulation: ...
     def copy(self) -> Simulation: ...
+    # wet engine
+    def set_suction(
+        self,
+        suction: float,
+        *,
+        surface_tension: float | None = None,
+        contact_angle: float | None = None,
+        rule: str | None = None,
+        overlap: str | None = None,
+        cache_dir: _StrPath | None = None,
+    ) -> None: ...
+    def remove_suction(self) -> bool: ...
+    @property
+    def capillary_settings(self) -> CapillarySettings | None: ...
+    def capillary_state(self, exact: bool = True) -> CapillaryState: ...
 
-# ---- capillary bridges (capillary work) ----
+# ---- capillary bridges ----
 
-# ---- wet engine and capillary analysis (wet work; wrapped by pendular.wet and
-# pendular.Simulation) ----
+@final
+class BridgeArrays:
+    @property
+    def exists(self) -> _Bools: ...
+    @property
+    def delta1(self) -> _F64: ...  # [rad]
+    @property
+    def delta2(self) -> _F64: ...  # [rad]
+    @property
+    def volume(self) -> _F64: ...  # [m^3]
+    @property
+    def area(self) -> _F64: ...  # [m^2]
+    @property
+    def neck_radius(self) -> _F64: ...  # [m]
+    @property
+    def force(self) -> _F64: ...  # [N]
+    @property
+    def force2(self) -> _F64: ...  # [N]
+    @property
+    def wetted_area1(self) -> _F64: ...  # [m^2]
+    @property
+    def wetted_area2(self) -> _F64: ...  # [m^2]
+    @property
+    def contact_line1(self) -> _F64: ...  # [m]
+    @property
+    def contact_line2(self) -> _F64: ...  # [m]
+    @property
+    def nn11(self) -> _F64: ...  # [m^2]
+    @property
+    def nn33(self) -> _F64: ...  # [m^2]
+
+def solve_exact(
+    r1: _F64,
+    r2: _F64,
+    distance: _F64,
+    contact_angle: _F64,
+    suction: _F64,
+    surface_tension: _F64,
+    stable: bool = True,
+    tol: float | None = None,
+) -> BridgeArrays: ...
+def rupture_distance_exact(
+    r1: _F64, r2: _F64, contact_angle: _F64, suction: _F64, surface_tension: _F64
+) -> _F64: ...
+def profile_exact(
+    r1: float,
+    r2: float,
+    distance: float,
+    contact_angle: float,
+    suction: float,
+    surface_tension: float,
+) -> tuple[_F64, _F64]: ...
+
+@final
+class BridgeTable:
+    def __new__(
+        cls,
+        contact_angle: float,
+        ratio: tuple[float, float],
+        suction_star: tuple[float, float],
+        cache_dir: _StrPath | None = None,
+        use_cache: bool = True,
+    ) -> BridgeTable: ...
+    @property
+    def contact_angle(self) -> float: ...  # [rad]
+    @property
+    def ratio(self) -> tuple[float, float]: ...
+    @property
+    def suction_star(self) -> tuple[float, float]: ...
+    @property
+    def nodes(self) -> tuple[int, int, int]: ...
+    @property
+    def build_seconds(self) -> float: ...  # [s]
+    @property
+    def from_cache(self) -> bool: ...
+    @property
+    def errors(self) -> dict[str, float]: ...
+    @property
+    def max_relative_error(self) -> float: ...
+    def solve(
+        self, r1: _F64, r2: _F64, distance: _F64, suction: _F64, surface_tension: _F64
+    ) -> BridgeArrays: ...
+    def rupture_distance(
+        self, r1: _F64, r2: _F64, suction: _F64, surface_tension: _F64
+    ) -> _F64: ...
+
+# ---- capillary analysis ----
+
+@final
+class CapillarySettings:
+    @property
+    def suction(self) -> float: ...  # [Pa]
+    @property
+    def surface_tension(self) -> float: ...  # [N/m]
+    @property
+    def contact_angle(self) -> float: ...  # [rad]
+    @property
+    def rule(self) -> str: ...
+    @property
+    def overlap(self) -> str: ...
+    @property
+    def max_rupture_distance(self) -> float: ...  # [m]
+    @property
+    def table_force_error(self) -> float: ...
+    @property
+    def table_volume_error(self) -> float: ...
+    @property
+    def n_bridges(self) -> int: ...
+    def __getitem__(self, key: str, /) -> Any: ...  # deprecated dict access
+
+@final
+class BridgeColumns:
+    @property
+    def i(self) -> _I64: ...
+    @property
+    def j(self) -> _I64: ...
+    @property
+    def shift(self) -> _I64: ...  # (n, 3)
+    @property
+    def branch(self) -> _F64: ...  # (n, 3) [m]
+    @property
+    def gap(self) -> _F64: ...  # [m]
+    @property
+    def distance(self) -> _F64: ...  # [m]
+    @property
+    def delta1(self) -> _F64: ...  # [rad]
+    @property
+    def delta2(self) -> _F64: ...  # [rad]
+    @property
+    def volume(self) -> _F64: ...  # [m^3]
+    @property
+    def force(self) -> _F64: ...  # [N]
+    @property
+    def area(self) -> _F64: ...  # [m^2]
+    @property
+    def wetted_area1(self) -> _F64: ...  # [m^2]
+    @property
+    def wetted_area2(self) -> _F64: ...  # [m^2]
+    @property
+    def contact_line1(self) -> _F64: ...  # [m]
+    @property
+    def contact_line2(self) -> _F64: ...  # [m]
+    @property
+    def nn11(self) -> _F64: ...  # [m^2]
+    @property
+    def nn33(self) -> _F64: ...  # [m^2]
+    @property
+    def neck_radius(self) -> _F64: ...  # [m]
+    @property
+    def at_contact(self) -> _Bools: ...
+    def __getitem__(self, key: str, /) -> Any: ...  # deprecated dict access
+    def __len__(self) -> int: ...
+
+@final
+class CapillaryState:
+    @property
+    def suction(self) -> float: ...  # [Pa]
+    @property
+    def surface_tension(self) -> float: ...  # [N/m]
+    @property
+    def contact_angle(self) -> float: ...  # [rad]
+    @property
+    def rule(self) -> str: ...
+    @property
+    def overlap(self) -> str: ...
+    @property
+    def exact(self) -> bool: ...
+    @property
+    def n_bridges(self) -> int: ...
+    @property
+    def n_contact_bridges(self) -> int: ...
+    @property
+    def n_distant_bridges(self) -> int: ...
+    @property
+    def n_contacts(self) -> int: ...
+    @property
+    def volume(self) -> float: ...  # [m^3]
+    @property
+    def solid_volume(self) -> float: ...  # [m^3]
+    @property
+    def overlap_volume(self) -> float: ...  # [m^3]
+    @property
+    def void_volume(self) -> float: ...  # [m^3]
+    @property
+    def liquid_volume(self) -> float: ...  # [m^3]
+    @property
+    def saturation(self) -> float: ...
+    @property
+    def max_overlap_ratio(self) -> float: ...
+    @property
+    def mu_vw(self) -> _F64: ...  # (3, 3) [m^3]
+    @property
+    def mu_ssw(self) -> _F64: ...  # (3, 3) [m^3]
+    @property
+    def mu_snw(self) -> _F64: ...  # (3, 3) [m^2]
+    @property
+    def mu_gamma(self) -> _F64: ...  # (3, 3) [m^2]
+    @property
+    def sigma_cap(self) -> _F64: ...  # (3, 3) [Pa]
+    @property
+    def sigma_cap_dem(self) -> _F64: ...  # (3, 3) [Pa]
+    @property
+    def fabric(self) -> _F64: ...  # (3, 3)
+    @property
+    def sigma_cont(self) -> _F64 | None: ...  # (3, 3) [Pa]
+    @property
+    def bridges(self) -> BridgeColumns: ...
+
 def capillary_state(
     packing: Packing,
     suction: float,
-    surface_tension: float,
-    contact_angle: float,
-    rule: str,
-    overlap: str,
-    exact: bool,
-    cache_dir: str | None = None,
-) -> dict: ...
-def sim_set_suction(
-    sim: Simulation,
-    suction: float,
-    surface_tension: float,
-    contact_angle: float,
-    rule: str,
-    overlap: str,
-    cache_dir: str | None = None,
-) -> None: ...
-def sim_remove_suction(sim: Simulation) -> bool: ...
-def sim_capillary_settings(sim: Simulation) -> dict | None: ...
-def sim_capillary_state(sim: Simulation, exact: bool = True) -> dict: ...
+    *,
+    surface_tension: float | None = None,
+    contact_angle: float | None = None,
+    rule: str | None = None,
+    overlap: str | None = None,
+    exact: bool = True,
+    cache_dir: _StrPath | None = None,
+) -> CapillaryState: ...

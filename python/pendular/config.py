@@ -518,7 +518,7 @@ def load_config(path: str | os.PathLike, quick: bool = False) -> Config:
     }
     explicit: set = set()
     _read_sections(schema, data, path, values, explicit)
-    quick_values = {sec: {} for sec in schema.sections}
+    quick_values: dict[str, dict[str, Any]] = {sec: {} for sec in schema.sections}
     _read_sections(schema, quick_data, path, quick_values, set(), prefix="quick.")
     if quick:
         for sec, kv in quick_values.items():

@@ -11,7 +11,9 @@ from . import _core
 from ._args import Quantity, optional, quantity
 
 
-def _float_array(name: str, value, shape_tail: tuple[int, ...], ndim: int) -> np.ndarray:
+def _float_array(
+    name: str, value: npt.ArrayLike, shape_tail: tuple[int, ...], ndim: int
+) -> np.ndarray:
     try:
         a = np.ascontiguousarray(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -95,7 +97,7 @@ class Packing:
         tol = optional("overlap_tolerance", overlap_tolerance, "dimensionless")
         return cls(_core.Packing.load(os.fspath(path), tol))
 
-    def save(self, path: str | os.PathLike) -> None:
+    def save(self, path: str | os.PathLike[str]) -> None:
         """Write a ``pendular-packing v1`` file (atomically)."""
         self._inner.save(os.fspath(path))
 

@@ -40,6 +40,7 @@ import difflib
 import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -618,20 +619,38 @@ ENGINE_TENSORS = {
 }
 
 
+#: ``Simulation.triaxial``'s ``TriaxialSeries`` attributes -> record keys.
+_SERIES_KEYS = {
+    "step": "step",
+    "time": "time_s",
+    "axial_strain": "axial_strain",
+    "volumetric_strain": "volumetric_strain",
+    "stress": "stress_Pa",
+    "contact_stress": "contact_stress_Pa",
+    "void_ratio": "void_ratio",
+    "coordination": "coordination",
+    "fabric": "fabric",
+    "unbalanced_force": "unbalanced_force",
+    "cell": "cell_m",
+}
+
+
 def from_engine_record(
-    record: Mapping[str, object],
+    record: Mapping[str, Any] | Any,
     strict: bool = True,
     ignore: Iterable[str] = ("interrupted", "strain_rate_per_s"),
-) -> dict:
-    """Table columns from a record dict of the engine (``Simulation.triaxial`` returns
-    one: ``step``, ``time_s``, ``axial_strain``, ``stress_Pa`` (n, 3, 3), ``fabric``
-    (n, 3, 3), ``cell_m`` (n, 3), ...): tensors flattened (``ENGINE_TENSORS``) with their
+) -> dict[str, Any]:
+    """Table columns from the engine's record (``Simulation.triaxial``'s
+    ``TriaxialSeries``, or a dict with the keys ``step``, ``time_s``, ``axial_strain``,
+    ``stress_Pa`` (n, 3, 3), ``fabric`` (n, 3, 3), ``cell_m`` (n, 3), ...): tensors flattened (``ENGINE_TENSORS``) with their
     scalars, ``cell_m`` split into ``cell_x_m``..., registered names passed through.
 
     strict: a key that is neither mapped, registered nor in ``ignore`` raises ValueError
     (so a new engine output is noticed rather than silently dropped).
     """
-    out: dict = {}
+    if not isinstance(record, Mapping):
+        record = {key: getattr(record, attr) for attr, key in _SERIES_KEYS.items()}
+    out: dict[str, Any] = {}
     skip = set(ignore)
     for k, v in record.items():
         if k in skip:

@@ -333,7 +333,7 @@ class Simulation:
         """Velocities relative to the cell's affine deformation (N, 3) [m/s]."""
         return self._inner.velocities()
 
-    def set_velocities(self, v) -> None:
+    def set_velocities(self, v: npt.ArrayLike) -> None:
         """Set velocities relative to the affine field (N, 3) [m/s]."""
         self._inner.set_velocities(_float_array("velocities", v, (3,), 2))
 
@@ -389,7 +389,10 @@ class Simulation:
 
     @friction_angle.setter
     def friction_angle(self, value: Quantity) -> None:
-        self._inner.friction_deg = friction_degrees("friction_angle", value)
+        deg = friction_degrees("friction_angle", value)
+        if deg is None:
+            raise TypeError("friction_angle: expected an angle, got None")
+        self._inner.friction_deg = deg
 
     @property
     def friction_deg(self) -> float:
@@ -432,13 +435,13 @@ class Simulation:
     def __len__(self) -> int:
         return self._inner.n_particles
 
-    def save(self, path: str | os.PathLike) -> None:
+    def save(self, path: str | os.PathLike[str]) -> None:
         """Save the whole state (versioned binary, atomic write); resuming it is
         bit-identical to an uninterrupted run."""
         self._inner.save(os.fspath(path))
 
     @classmethod
-    def load(cls, path: str | os.PathLike, threads: int | None = None) -> Simulation:
+    def load(cls, path: str | os.PathLike[str], threads: int | None = None) -> Simulation:
         """Load a state saved by ``save``."""
         return cls._wrap(_core.Simulation.load(os.fspath(path), _threads(threads)))
 

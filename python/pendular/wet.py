@@ -201,12 +201,13 @@ class CapillaryState:
     def contributions(self) -> dict[str, F64]:
         """The four terms of Eq. 25 (Fig. 5) [Pa]: ``vw`` = -(uc/V) mu_vw, ``ssw`` =
         -(uc/V) mu_ssw, ``snw`` = -(gamma/V) mu_snw, ``gamma`` = -(gamma/V) mu_gamma."""
-        return Q.capillary_contributions(
+        c: dict[str, F64] = Q.capillary_contributions(
             self.suction,
             self.surface_tension,
             self.volume,
             {"vw": self.mu_vw, "ssw": self.mu_ssw, "snw": self.mu_snw, "gamma": self.mu_gamma},
         )
+        return c
 
     @property
     def p_cap(self) -> float:

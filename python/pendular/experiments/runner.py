@@ -244,7 +244,7 @@ class Runner:
                 "config_sha256": cfg.sha256,
             },
         )
-        self.vtk = None
+        self.vtk: VtkSeries | None = None
         self.seq = 0
         self.last_ckpt_step = 0
         self.last_vtk_step = 0

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -74,7 +75,7 @@ def bridge_curve(
         )
     axis = np.tile([0.0, 1.0, 0.0], (n, 1))
     mu = Q.bridge_mu_snw(b.area, b.nn11, b.nn33, axis)
-    cols = {
+    cols: dict[str, Any] = {
         "uc_star": np.full(n, uc_star),
         "radius_ratio": np.full(n, r_big / r_small),
         "suction_Pa": np.full(n, uc),

@@ -36,6 +36,7 @@ import os
 from collections.abc import Iterable, Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 #: The radius ratios R2/R1 [-] whose file names YADE 2023 hard-codes, in its reading order.
 YADE_RADIUS_RATIOS = (1.0, 1.1, 1.25, 1.5, 1.75, 2.0, 3.0, 4.0, 5.0, 10.0)
@@ -129,7 +130,7 @@ def _default_solver():
 def yade_table(
     radius_ratio: float,
     contact_angle: float,
-    suctions_star: Sequence[float],
+    suctions_star: Sequence[float] | npt.NDArray[np.float64],
     *,
     n_distances: int = 80,
     distances_star: Sequence[float] | None = None,
@@ -288,7 +289,7 @@ def write_yade_table(
 def write_yade_tables(
     directory: str | os.PathLike,
     contact_angle: float,
-    suctions_star: Sequence[float] | None = None,
+    suctions_star: Sequence[float] | npt.NDArray[np.float64] | None = None,
     *,
     radius_ratios: Sequence[float] = YADE_RADIUS_RATIOS,
     suffix: str = "",

@@ -342,7 +342,7 @@ class PvdIndex:
         if self.path.exists():
             root = ET.parse(self.path).getroot()
             for ds in root.iter("DataSet"):
-                self.entries.append((float(ds.get("timestep")), ds.get("file")))
+                self.entries.append((float(ds.attrib["timestep"]), ds.attrib["file"]))
 
     def add(self, time: float, file) -> None:
         """Add (or replace, for the same file) one entry, then rewrite the index."""
