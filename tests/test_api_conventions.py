@@ -28,13 +28,15 @@ def test_engine_defaults_are_table_1():
 
 
 def test_config_defaults_come_from_the_engine():
-    for name, schema in SCHEMAS.items():
+    # The package's experiments (other tests add toy schemas to SCHEMAS).
+    for name in ("isotropic_hydraulic", "critical_state", "wet_triaxial", "single_bridge"):
+        schema = SCHEMAS[name]
         mat = schema.sections.get("material")
         if mat:
             assert mat["friction_angle"].default == D.friction_angle, name
             assert mat["damping"].default == D.damping, name
             assert mat["kn_over_d"].default == D.kn_over_d, name
-        cap = schema.sections.get("capillary")
+        cap = schema.sections.get("capillary") or schema.sections.get("bridge")
         if cap:
             assert cap["contact_angle"].default == D.contact_angle, name
             assert cap["surface_tension"].default == D.surface_tension, name
@@ -144,6 +146,9 @@ def test_old_positional_and_keyword_forms_warn_and_agree(tmp_path):
     assert st_old.saturation == st_new.saturation and st_old.rule == "contact"
     with pytest.raises(TypeError, match="not both"):
         Material(friction_deg=20.0, friction_angle=0.3)
+    with pytest.warns(DeprecationWarning):
+        old_m = Material(10e6, 0.21, 20.0, 2500.0)  # 0.1.0's positional form, in degrees
+    assert old_m.friction_deg == 20.0 and old_m.density == 2500.0
 
 
 def test_results_are_typed_and_old_keys_warn(tmp_path):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from . import _core
-from ._args import Quantity, friction_degrees, optional, renamed
+from ._args import Quantity, friction_degrees, keyword_only, optional, renamed
 
 
 class Material:
@@ -29,6 +29,7 @@ class Material:
 
     __slots__ = ("_inner",)
 
+    @keyword_only(1, ("kn_over_d", "kt_over_kn", "friction_deg", "density"))
     @renamed("friction_deg", "friction_angle", degrees=True)
     def __init__(
         self,
