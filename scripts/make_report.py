@@ -121,6 +121,10 @@ YADE_1000 = {
 }
 
 
+#: Config keys renamed to the API's keywords (pendular.config.RENAMED_KEYS), new -> old.
+OLD_KEYS = {"dt_safety": "timestep_safety", "unbalanced_tol": "unbalanced_force"}
+
+
 def _load(run: Path, name: str) -> dict:
     """What a run folder holds: config, status, wall times, table, summary."""
     info: dict = {"path": run, "exists": run.exists()}
@@ -242,7 +246,9 @@ def _table1(runs: dict) -> list[str]:
         ("contact angle", "10 deg", ("capillary", "contact_angle"), 180 / math.pi, "deg"),
     ]
     for name, pv, (sec, key), f, unit in paper:
-        v = cfg.get(sec, {}).get(key) if cfg else None
+        section = cfg.get(sec, {}) if cfg else {}
+        # Runs made before the keys were renamed keep their old names.
+        v = section.get(key, section.get(OLD_KEYS.get(key, ""), None))
         rows.append(f"| {name} | {pv} | {_num(None if v is None else v * f, '{:.4g}')} {unit} |")
     extra = [
         ("density", ("material", "density"), 1, "kg/m^3"),
@@ -251,7 +257,9 @@ def _table1(runs: dict) -> list[str]:
         ("unbalanced-force tolerance", ("equilibrium", "unbalanced_tol"), 1, ""),
     ]
     for name, (sec, key), _f, unit in extra:
-        v = cfg.get(sec, {}).get(key) if cfg else None
+        section = cfg.get(sec, {}) if cfg else {}
+        # Runs made before the keys were renamed keep their old names.
+        v = section.get(key, section.get(OLD_KEYS.get(key, ""), None))
         rows.append(f"| {name} (not in the paper) | — | {_num(v, '{:.4g}')} {unit} |")
     return rows
 
