@@ -34,33 +34,51 @@ def test_reference_bridges_from_an_independent_solver():
         return np.array([r[k] for r in rows])
 
     b = capillary.solve(
-        1.0, col("ratio"), col("distance_star"), col("suction_star"), 1.0, col("theta_rad")
+        1.0,
+        col("ratio"),
+        col("distance_star"),
+        suction=col("suction_star"),
+        surface_tension=1.0,
+        contact_angle=col("theta_rad"),
     )
     assert b.exists.all()
     for name in ("delta1", "delta2", "volume", "area", "nn33", "force"):
         rel = np.abs(getattr(b, name) / col(name) - 1.0)
         assert rel.max() < 1e-6, (name, rel.max(), int(rel.argmax()))
-    d = capillary.rupture_distance(1.0, col("ratio"), col("suction_star"), 1.0, col("theta_rad"))
+    d = capillary.rupture_distance(
+        1.0,
+        col("ratio"),
+        suction=col("suction_star"),
+        surface_tension=1.0,
+        contact_angle=col("theta_rad"),
+    )
     assert np.abs(d / col("rupture_distance_star") - 1.0).max() < 1e-6
 
 
 def test_broadcasting_shapes_and_dtypes():
     d = np.linspace(0.0, 1e-5, 4).reshape(4, 1)
     uc = np.array([1000.0, 3000.0, 9000.0])
-    b = capillary.solve(1e-4, 1.3e-4, d, uc, contact_angle=0.1)
+    b = capillary.solve(1e-4, 1.3e-4, d, suction=uc, contact_angle=0.1)
     assert b.force.shape == (4, 3) and b.exists.shape == (4, 3)
     assert b.exists.dtype == bool and b.force.dtype == np.float64
-    s = capillary.solve(1e-4, 1.3e-4, 1e-6, 3000.0)
+    s = capillary.solve(1e-4, 1.3e-4, 1e-6, suction=3000.0)
     assert np.ndim(s.force) == 0 and bool(s.exists)
     # Elementwise equal to scalar solves.
-    one = capillary.solve(1e-4, 1.3e-4, d[2, 0], uc[1], contact_angle=0.1)
+    one = capillary.solve(1e-4, 1.3e-4, d[2, 0], suction=uc[1], contact_angle=0.1)
     assert b.force[2, 1] == one.force
 
 
 def test_force_symmetry_and_eq36_identity():
     """Eq. 30 from both spheres and Eq. 36 hold to the solver's accuracy (~1e-9): 1e-7."""
     theta = np.radians([0.0, 15.0, 45.0])[:, None]
-    b = capillary.solve(1e-4, 2.5e-4, 1e-6, np.array([500.0, 5000.0, 50000.0]), GAMMA, theta)
+    b = capillary.solve(
+        1e-4,
+        2.5e-4,
+        1e-6,
+        suction=np.array([500.0, 5000.0, 50000.0]),
+        surface_tension=GAMMA,
+        contact_angle=theta,
+    )
     assert b.exists.all()
     np.testing.assert_allclose(b.force, b.force2, rtol=1e-7)
     r1, r2, d, uc = 1e-4, 2.5e-4, 1e-6, np.array([500.0, 5000.0, 50000.0])
@@ -76,17 +94,19 @@ def test_force_symmetry_and_eq36_identity():
 
 
 def test_beyond_rupture_is_false_and_zero_for_that_element_only():
-    dr = capillary.rupture_distance(1e-4, 1.2e-4, 3000.0, contact_angle=0.2)
-    b = capillary.solve(1e-4, 1.2e-4, np.array([0.5 * dr, 1.01 * dr]), 3000.0, contact_angle=0.2)
+    dr = capillary.rupture_distance(1e-4, 1.2e-4, suction=3000.0, contact_angle=0.2)
+    b = capillary.solve(
+        1e-4, 1.2e-4, np.array([0.5 * dr, 1.01 * dr]), suction=3000.0, contact_angle=0.2
+    )
     assert b.exists.tolist() == [True, False]
     for name in ("force", "volume", "delta1", "area", "nn33", "neck_radius"):
         assert getattr(b, name)[1] == 0.0 and getattr(b, name)[0] > 0.0
 
 
 def test_stable_branch_is_the_larger_volume_one():
-    dr = capillary.rupture_distance(1e-4, 1e-4, 2000.0)
-    s = capillary.solve(1e-4, 1e-4, 0.5 * dr, 2000.0)
-    u = capillary.solve(1e-4, 1e-4, 0.5 * dr, 2000.0, stable=False)
+    dr = capillary.rupture_distance(1e-4, 1e-4, suction=2000.0)
+    s = capillary.solve(1e-4, 1e-4, 0.5 * dr, suction=2000.0)
+    u = capillary.solve(1e-4, 1e-4, 0.5 * dr, suction=2000.0, stable=False)
     assert s.volume > u.volume and s.delta1 > u.delta1
 
 
@@ -113,10 +133,14 @@ def test_invalid_input_raises_value_error_naming_the_parameter(kwargs, name):
 
 
 def test_profile_spans_the_gap():
-    z, y = capillary.profile(1e-4, 2e-4, 5e-6, 2000.0, GAMMA, 0.2)
+    z, y = capillary.profile(
+        1e-4, 2e-4, 5e-6, suction=2000.0, surface_tension=GAMMA, contact_angle=0.2
+    )
     assert len(z) > 20 and z.shape == y.shape
     assert (y > 0).all() and z.min() > 0 and z.max() < 1e-4 + 2e-4 + 5e-6
-    z0, y0 = capillary.profile(1e-4, 2e-4, 1.0, 2000.0, GAMMA, 0.2)
+    z0, y0 = capillary.profile(
+        1e-4, 2e-4, 1.0, suction=2000.0, surface_tension=GAMMA, contact_angle=0.2
+    )
     assert len(z0) == 0
 
 
@@ -141,10 +165,14 @@ def test_table_error_and_lookups_within_it(table):
     r2 = r1 * rng.uniform(1.0, 1.25, n)
     ustar = np.exp(rng.uniform(np.log(0.5), np.log(200.0), n))
     uc = ustar * GAMMA / r1
-    dr = capillary.rupture_distance(r1, r2, uc, GAMMA, table.contact_angle)
+    dr = capillary.rupture_distance(
+        r1, r2, suction=uc, surface_tension=GAMMA, contact_angle=table.contact_angle
+    )
     d = dr * (1 - rng.uniform(0, 1, n) ** 2)
-    exact = capillary.solve(r1, r2, d, uc, GAMMA, table.contact_angle)
-    tab = table.solve(r1, r2, d, uc, GAMMA)
+    exact = capillary.solve(
+        r1, r2, d, suction=uc, surface_tension=GAMMA, contact_angle=table.contact_angle
+    )
+    tab = table.solve(r1, r2, d, suction=uc, surface_tension=GAMMA)
     ok = tab.exists & exact.exists
     assert ok.sum() >= n - 2  # only points within the rupture-distance error may differ
     for name in ("force", "volume"):
@@ -168,10 +196,10 @@ def test_table_cache_and_fallback(table, tmp_path):
     assert not t2.from_cache and t3.from_cache and t3.build_seconds == 0.0
     assert t2.errors == t3.errors
     # Outside the domain (ratio 3): exact fallback, not a zero.
-    b = t3.solve(1e-4, 3e-4, 1e-6, 2000.0)
-    e = capillary.solve(1e-4, 3e-4, 1e-6, 2000.0, contact_angle=t3.contact_angle)
+    b = t3.solve(1e-4, 3e-4, 1e-6, suction=2000.0)
+    e = capillary.solve(1e-4, 3e-4, 1e-6, suction=2000.0, contact_angle=t3.contact_angle)
     assert b.exists and b.force == e.force
-    assert np.isnan(t3.rupture_distance(1e-4, 3e-4, 2000.0))
+    assert np.isnan(t3.rupture_distance(1e-4, 3e-4, suction=2000.0))
 
 
 def test_table_bad_parameters():
@@ -205,7 +233,9 @@ def test_cli_json_and_plot(tmp_path):
     )
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
-    b = capillary.solve(1.25e-4, 1.5e-4, 2e-6, 4000.0, GAMMA, math.radians(10))
+    b = capillary.solve(
+        1.25e-4, 1.5e-4, 2e-6, suction=4000.0, surface_tension=GAMMA, contact_angle=math.radians(10)
+    )
     assert data["exists"] is True and data["force_N"] == pytest.approx(float(b.force), rel=1e-12)
     png = tmp_path / "bridge.png"
     out = _cli(
@@ -242,9 +272,11 @@ def test_wide_random_sweep_exists_below_rupture_and_balances():
     ratio = np.exp(rng.uniform(0, np.log(20), n))
     theta = np.radians(rng.uniform(0, 85, n))
     u = np.exp(rng.uniform(np.log(0.01), np.log(1e4), n))
-    dr = capillary.rupture_distance(1.0, ratio, u, 1.0, theta)
+    dr = capillary.rupture_distance(1.0, ratio, suction=u, surface_tension=1.0, contact_angle=theta)
     assert not np.isnan(dr).any()
-    b = capillary.solve(1.0, ratio, dr * rng.uniform(0, 1, n), u, 1.0, theta)
+    b = capillary.solve(
+        1.0, ratio, dr * rng.uniform(0, 1, n), suction=u, surface_tension=1.0, contact_angle=theta
+    )
     assert b.exists.all()
     assert np.abs(b.force / b.force2 - 1).max() < 1e-6
     assert (b.volume > 0).all() and (b.neck_radius > 0).all()
@@ -258,11 +290,15 @@ def test_near_rupture_precision(r2, ustar, theta):
     distance residual; at eps = 1e-6 the default solve must still be within the 1e-6
     requirement of a 1e-13 solve (measured 4e-7 at worst)."""
     uc = ustar * GAMMA / 1e-4
-    dr = capillary.rupture_distance(1e-4, r2, uc, GAMMA, theta)
+    dr = capillary.rupture_distance(
+        1e-4, r2, suction=uc, surface_tension=GAMMA, contact_angle=theta
+    )
     for eps in (1e-2, 1e-4, 1e-6):
         d = dr * (1 - eps)
-        a = capillary.solve(1e-4, r2, d, uc, GAMMA, theta)
-        b = capillary.solve(1e-4, r2, d, uc, GAMMA, theta, tol=1e-13)
+        a = capillary.solve(1e-4, r2, d, suction=uc, surface_tension=GAMMA, contact_angle=theta)
+        b = capillary.solve(
+            1e-4, r2, d, suction=uc, surface_tension=GAMMA, contact_angle=theta, tol=1e-13
+        )
         assert a.exists and b.exists
         for name in ("force", "volume", "delta1", "delta2", "area", "nn33"):
             assert abs(getattr(a, name) / getattr(b, name) - 1) < 1e-6, (eps, name)

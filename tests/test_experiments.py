@@ -73,7 +73,11 @@ def test_single_bridge_quick(tmp_path):
         m = t["uc_star"] == ucs
         uc = ucs * cfg.bridge.surface_tension / r2
         d_r = capillary.rupture_distance(
-            r1, r2, uc, cfg.bridge.surface_tension, cfg.bridge.contact_angle
+            r1,
+            r2,
+            suction=uc,
+            surface_tension=cfg.bridge.surface_tension,
+            contact_angle=cfg.bridge.contact_angle,
         )
         assert t["d_star"][m].min() == 0.0
         assert t["d_star"][m].max() == pytest.approx(d_r / r2 * (1 - 1e-4), rel=1e-9)
@@ -88,7 +92,14 @@ def test_bridge_curve_matches_direct_solve():
 
     c = bridge_curve(1e-4, 1.1e-4, 20.0, 0.073, math.radians(10), 5)
     uc = 20.0 * 0.073 / 1.1e-4
-    b = capillary.solve(1e-4, 1.1e-4, c["distance_m"], uc, 0.073, math.radians(10))
+    b = capillary.solve(
+        1e-4,
+        1.1e-4,
+        c["distance_m"],
+        suction=uc,
+        surface_tension=0.073,
+        contact_angle=math.radians(10),
+    )
     # With e = y, t = nn11 - nn33 and m = 2 Sm / 3 exactly (an axisymmetric bridge along y), so the two
     # routes agree to rounding.
     np.testing.assert_allclose(c["t_snw_m2"], b.nn11 - b.nn33, rtol=1e-12, atol=1e-24)
@@ -268,7 +279,7 @@ def test_vtk_particle_stresses_sum_to_the_sample_stress():
     pk = pendular.Packing.random(n=200, d_min=0.25e-3, d_max=0.30e-3, seed=3)
     sim = pendular.Simulation(pk, pendular.Material())
     sim.compress_isotropic(10e3, unbalanced_tol=0.05, stress_tol=0.05)
-    sim.set_suction(10e3, 0.073, math.radians(10), "equilibrium")
+    sim.set_suction(10e3, surface_tension=0.073, contact_angle=math.radians(10), rule="equilibrium")
     sim.run(10)
     d = W.vtk_frame(sim)
     V = float(np.prod(sim.cell))

@@ -45,7 +45,7 @@ def test_contract_names_shapes_and_units(loose):
         st_.mu_vw, st_.liquid_volume * np.eye(3), rtol=0, atol=1e-14 * st_.liquid_volume
     )
     assert st_.saturation == pytest.approx(st_.liquid_volume / st_.void_volume, rel=1e-15)
-    assert st_.liquid_volume == pytest.approx(st_.bridges["volume"].sum(), rel=1e-12)
+    assert st_.liquid_volume == pytest.approx(st_.bridges.volume.sum(), rel=1e-12)
     assert st_.void_volume == pytest.approx(np.prod(loose.cell) - loose.solid_volume(), rel=1e-12)
     b = st_.bridges
     n = st_.n_bridges
@@ -68,20 +68,20 @@ def test_contract_names_shapes_and_units(loose):
         "neck_radius",
         "at_contact",
     ):
-        assert b[k].shape == (n,), k
-    assert b["shift"].shape == (n, 3) and b["branch"].shape == (n, 3)
-    assert np.all(b["i"] < b["j"]) and np.all(b["force"] > 0) and np.all(b["gap"] > 0)
+        assert getattr(b, k).shape == (n,), k
+    assert b.shift.shape == (n, 3) and b.branch.shape == (n, 3)
+    assert np.all(b.i < b.j) and np.all(b.force > 0) and np.all(b.gap > 0)
     # Branch vectors are the periodic images of the packing's centres.
     c = loose.centers
-    lvec = c[b["j"]] + b["shift"] * loose.cell - c[b["i"]]
-    assert np.allclose(lvec, b["branch"], rtol=0, atol=1e-15)
+    lvec = c[b.j] + b.shift * loose.cell - c[b.i]
+    assert np.allclose(lvec, b.branch, rtol=0, atol=1e-15)
 
 
 def test_trace_and_full_tensor_identity_hundreds_of_bridges(loose):
     # No overlaps: bridge by bridge the microstructure sum equals F |l| e e, so the sample
     # tensors agree in full to the solver's precision (1e-8 relative; measured ~1e-11).
     for uc in (1e3, 2e3, 10e3):
-        s = pendular.capillary_state(loose, uc, 0.073, THETA)
+        s = pendular.capillary_state(loose, uc, surface_tension=0.073, contact_angle=THETA)
         assert s.n_bridges > 200
         scale = abs(np.trace(s.sigma_cap_dem))
         assert abs(np.trace(s.sigma_cap) - np.trace(s.sigma_cap_dem)) < 1e-8 * scale
@@ -94,7 +94,7 @@ def test_trace_and_full_tensor_identity_hundreds_of_bridges(loose):
 
 
 def test_row_uses_registered_names(loose):
-    s = pendular.capillary_state(loose, 4e3, 0.073, THETA)
+    s = pendular.capillary_state(loose, 4e3, surface_tension=0.073, contact_angle=THETA)
     row = s.row()
     Q.check_names(row)
     for k in (
@@ -143,15 +143,24 @@ def test_rules_and_overlap_conventions():
     # Inflate radii of a loose packing: many overlaps, i.e. contact bridges.
     pk = Packing.random(n=400, d_min=D_MIN, d_max=D_MAX, seed=4)
     pk = Packing.from_arrays(pk.centers, pk.radii * 1.12, pk.cell, overlap_tolerance=0.5)
-    eq = pendular.capillary_state(pk, 10e3, 0.073, THETA, "equilibrium")
-    co = pendular.capillary_state(pk, 10e3, 0.073, THETA, "contact")
-    geo = pendular.capillary_state(pk, 10e3, 0.073, THETA, "equilibrium", overlap="geometric")
+    eq = pendular.capillary_state(
+        pk, 10e3, surface_tension=0.073, contact_angle=THETA, rule="equilibrium"
+    )
+    co = pendular.capillary_state(
+        pk, 10e3, surface_tension=0.073, contact_angle=THETA, rule="contact"
+    )
+    geo = pendular.capillary_state(
+        pk,
+        10e3,
+        surface_tension=0.073,
+        contact_angle=THETA,
+        rule="equilibrium",
+        overlap="geometric",
+    )
     assert co.n_bridges == co.n_contact_bridges == eq.n_contact_bridges == eq.n_contacts > 0
     assert eq.n_distant_bridges > 0 and co.n_distant_bridges == 0
-    assert np.all(co.bridges["distance"] == 0.0) and np.all(co.bridges["gap"] <= 0)
-    assert geo.overlap == "geometric" and np.all(
-        geo.bridges["distance"][geo.bridges["at_contact"]] < 0
-    )
+    assert np.all(co.bridges.distance == 0.0) and np.all(co.bridges.gap <= 0)
+    assert geo.overlap == "geometric" and np.all(geo.bridges.distance[geo.bridges.at_contact] < 0)
     # Lenses counted in the void volume.
     assert eq.overlap_volume > 0
     assert eq.void_volume == pytest.approx(
@@ -163,8 +172,10 @@ def test_rules_and_overlap_conventions():
 
 
 def test_table_option_agrees_with_exact(loose, cache):
-    a = pendular.capillary_state(loose, 4e3, 0.073, THETA)
-    b = pendular.capillary_state(loose, 4e3, 0.073, THETA, exact=False, cache_dir=cache)
+    a = pendular.capillary_state(loose, 4e3, surface_tension=0.073, contact_angle=THETA)
+    b = pendular.capillary_state(
+        loose, 4e3, surface_tension=0.073, contact_angle=THETA, exact=False, cache_dir=cache
+    )
     assert not b.exact and a.n_bridges == b.n_bridges
     # Table force and volume within 5e-4 relative (measured at build).
     assert b.saturation == pytest.approx(a.saturation, rel=5e-4)
@@ -177,10 +188,10 @@ def test_table_option_agrees_with_exact(loose, cache):
 @given(seed=st.integers(0, 10_000), shift=st.tuples(*[st.floats(-1, 1)] * 3))
 def test_invariant_under_periodic_shift_and_reordering(seed, shift):
     pk = Packing.random(n=300, d_min=D_MIN, d_max=D_MAX, seed=seed)
-    a = pendular.capillary_state(pk, 2e3, 0.073, THETA)
+    a = pendular.capillary_state(pk, 2e3, surface_tension=0.073, contact_angle=THETA)
     perm = np.random.default_rng(seed).permutation(len(pk))
     pk2 = Packing.from_arrays(pk.centers[perm] + np.array(shift) * pk.cell, pk.radii[perm], pk.cell)
-    b = pendular.capillary_state(pk2, 2e3, 0.073, THETA)
+    b = pendular.capillary_state(pk2, 2e3, surface_tension=0.073, contact_angle=THETA)
     assert a.n_bridges == b.n_bridges
     # Each solve stops within its distance tolerance; shifted centres round distances
     # differently, so agreement is to solver precision (1e-9), not to the last bit.
@@ -205,7 +216,7 @@ def test_simulation_suction_api(cache, tmp_path):
     assert cs["rule"] == "equilibrium" and cs["overlap"] == "zero" and cs["suction"] == 4e3
     assert cs["table_force_error"] < 5e-4 and cs["max_rupture_distance"] > 0
     assert "capillary" in sim.part_names()
-    static = pendular.capillary_state(pk, 4e3, 0.073, THETA)
+    static = pendular.capillary_state(pk, 4e3, surface_tension=0.073, contact_angle=THETA)
     assert cs["n_bridges"] == static.n_bridges
     cap = sim.stress(part="capillary")
     assert np.allclose(cap, static.sigma_cap_dem, rtol=0, atol=1e-3 * np.abs(cap).max())
@@ -237,7 +248,7 @@ def test_reference_point_yade_table1_packing():
     pk = Packing.load(path)
     ref = {1e3: 0.208, 2e3: 0.101, 4e3: 0.041, 10e3: 0.0099, 40e3: 0.0009}
     for uc, sr in ref.items():
-        s = pendular.capillary_state(pk, uc, 0.073, THETA)
+        s = pendular.capillary_state(pk, uc, surface_tension=0.073, contact_angle=THETA)
         tol = 0.06 if uc < 40e3 else 0.12  # 0.0009 is given to one digit
         assert s.saturation == pytest.approx(sr, rel=tol), uc
         assert -1.0e3 <= s.p_cap <= -0.92e3, (uc, s.p_cap)
@@ -266,7 +277,7 @@ def test_capillary_state_command(tmp_path, capsys):
     )
     assert rc == 0 and "Sr =" in capsys.readouterr().out
     t = read_table(out)
-    ref = pendular.capillary_state(pk, 2000.0, 0.073, THETA)
+    ref = pendular.capillary_state(pk, 2000.0, surface_tension=0.073, contact_angle=THETA)
     assert t["saturation"][0] == ref.saturation and list(t["overlap_rule"]) == ["zero", "zero"]
     assert t["saturation"][1] < t["saturation"][0]
     assert cli.main(["capillary-state", str(f), "--suction", "-1"]) == 2
@@ -291,7 +302,9 @@ def test_merged_menisci_when_caps_meet_on_a_shared_sphere():
     """Two contact bridges on one sphere: their caps (half-angle delta each, from the
     solver at d = 0) meet when the angle between the axes is below 2 delta. At 1 kPa,
     delta = 0.676 rad for equal 0.1 mm spheres (theta = 10 deg): 70 deg < 2 delta, 100 deg > it."""
-    delta = capillary.solve(1e-4, 1e-4, 0.0, 1e3, 0.073, np.radians(10)).delta1
+    delta = capillary.solve(
+        1e-4, 1e-4, 0.0, suction=1e3, surface_tension=0.073, contact_angle=np.radians(10)
+    ).delta1
     for deg, merged in ((70, 1), (100, 0), (180, 0)):
         assert (np.radians(deg) < 2 * delta) == bool(merged)
         st = pendular.capillary_state(
@@ -307,10 +320,10 @@ def test_merged_menisci_count_matches_a_pair_loop():
     st = pendular.capillary_state(sim.packing(), suction=1e3, contact_angle=np.radians(10))
     b = st.bridges
     ends = []  # (sphere, unit axis, cap half-angle) for both ends of every bridge
-    for k in range(len(b["i"])):
-        e = np.asarray(b["branch"][k]) / np.linalg.norm(b["branch"][k])
-        ends.append((int(b["i"][k]), e, b["delta1"][k]))
-        ends.append((int(b["j"][k]), -e, b["delta2"][k]))
+    for k in range(len(b.i)):
+        e = np.asarray(b.branch[k]) / np.linalg.norm(b.branch[k])
+        ends.append((int(b.i[k]), e, b.delta1[k]))
+        ends.append((int(b.j[k]), -e, b.delta2[k]))
     count = sum(
         1
         for x in range(len(ends))
