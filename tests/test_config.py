@@ -175,9 +175,9 @@ def test_wrong_type_and_range(tmp_path):
     )
     check_error(
         tmp_path,
-        'experiment = "wet_triaxial"\n[capillary]\noverlap_as_touching = 1\n',
-        "overlap_as_touching",
-        "true or false",
+        'experiment = "wet_triaxial"\n[capillary]\noverlap = "touching"\n',
+        "[capillary] overlap",
+        "is not one of 'zero', 'geometric'",
     )
 
 

@@ -158,7 +158,7 @@ def test_love_weber_from_interactions_matches_engine(compressed):
     assert sim.coordination() == pytest.approx(2 * len(n) / len(sim))
     # The shift refers to the wrapped positions sim.positions(): l = x_j + shift L - x_i.
     x = sim.positions()
-    branch = x[it["j"]] + it["shift"] * sim.cell - x[it["i"]]
+    branch = x[it.j] + it.shift * sim.cell - x[it.i]
     assert np.allclose(branch, it.branch, rtol=0, atol=1e-15)
 
 
@@ -230,20 +230,20 @@ def test_triaxial_returns_time_series(compressed):
         lateral_stress=10e3,
         inertial_number=1e-2,
         record_every=100,
-        callback=lambda info: seen.append(info["fraction"]),
+        callback=lambda info: seen.append(info.fraction),
     )
     n = len(ts.step)
     assert n >= 3 and len(seen) == n - 1
     assert ts.stress.shape == (n, 3, 3) and ts.fabric.shape == (n, 3, 3)
     for key in [
-        "time_s",
+        "time",
         "axial_strain",
         "volumetric_strain",
         "void_ratio",
         "coordination",
         "unbalanced_force",
     ]:
-        assert ts[key].shape == (n,)
+        assert getattr(ts, key).shape == (n,)
     assert ts.axial_strain[0] == 0.0 and ts.axial_strain[-1] >= 0.01 - 1e-12
     assert np.all(np.diff(ts.axial_strain) > 0)
     # Axial loading makes sigma_yy the largest stress.
@@ -275,7 +275,7 @@ def test_impact_restitution_with_damping():
         touched = False
         for _ in range(1000):
             sim.run(10)
-            c = len(sim.interactions()["i"])
+            c = len(sim.interactions())
             touched |= c > 0
             if touched and c == 0:
                 break

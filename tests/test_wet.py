@@ -213,11 +213,11 @@ def test_simulation_suction_api(cache, tmp_path):
         4e3, surface_tension=0.073, contact_angle=THETA, rule="equilibrium", cache_dir=cache
     )
     cs = sim.capillary_settings
-    assert cs["rule"] == "equilibrium" and cs["overlap"] == "zero" and cs["suction"] == 4e3
-    assert cs["table_force_error"] < 5e-4 and cs["max_rupture_distance"] > 0
+    assert cs.rule == "equilibrium" and cs.overlap == "zero" and cs.suction == 4e3
+    assert cs.table_force_error < 5e-4 and cs.max_rupture_distance > 0
     assert "capillary" in sim.part_names()
     static = pendular.capillary_state(pk, 4e3, surface_tension=0.073, contact_angle=THETA)
-    assert cs["n_bridges"] == static.n_bridges
+    assert cs.n_bridges == static.n_bridges
     cap = sim.stress(part="capillary")
     assert np.allclose(cap, static.sigma_cap_dem, rtol=0, atol=1e-3 * np.abs(cap).max())
     assert np.allclose(sim.stress(), sim.stress("contact") + cap, rtol=0, atol=1e-12)
@@ -230,7 +230,7 @@ def test_simulation_suction_api(cache, tmp_path):
     p = tmp_path / "wet.state"
     sim.save(p)
     back = Simulation.load(p)
-    assert back.capillary_settings["rule"] == "contact"
+    assert back.capillary_settings.rule == "contact"
     sim.run(20)
     back.run(20)
     assert np.array_equal(sim.positions(), back.positions())

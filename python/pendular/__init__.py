@@ -6,7 +6,7 @@ J. Mech. Phys. Solids (2017), doi:10.1016/j.jmps.2017.03.006. SI units everywher
 compression positive.
 
 >>> import pendular
->>> mat = pendular.Material(kn_over_d=10e6, kt_over_kn=0.21, friction_deg=20.0, density=2500.0)
+>>> mat = pendular.Material(kn_over_d=10e6, kt_over_kn=0.21, friction_angle="20 deg")
 >>> pk = pendular.Packing.random(n=100, d_min=0.25e-3, d_max=0.30e-3, seed=1)
 >>> sim = pendular.Simulation(pk, mat)
 """
