@@ -71,10 +71,10 @@ def bench_steps(pk, steps, threads, suctions, theta):
         wet = _cpu_per_step(w, steps)
         builds = w._inner.neighbor_builds - b0
         cs = w.capillary_settings
-        rows.append((uc, wet, wet / dry, cs["n_bridges"], w._inner.pair_count, setup))
+        rows.append((uc, wet, wet / dry, cs.n_bridges, w._inner.pair_count, setup))
         print(
             f"  uc={uc:8.0f} Pa: wet {wet * 1e3:.3f} ms CPU/step = {wet / dry:.2f} x dry, "
-            f"{cs['n_bridges']} bridges, {w._inner.pair_count} listed pairs, {builds} rebuilds, "
+            f"{cs.n_bridges} bridges, {w._inner.pair_count} listed pairs, {builds} rebuilds, "
             f"set_suction {setup:.2f} s"
         )
     return dry, rows

@@ -21,8 +21,8 @@ t0 = time.time()
 r = sim.compress_isotropic(stress=10e3, unbalanced_tol=1e-3, stress_tol=1e-3)
 print(
     "dry",
-    r["steps"],
-    r["converged"],
+    r.steps,
+    r.converged,
     sim.void_ratio(),
     np.diag(sim.stress()),
     f"{time.time() - t0:.1f}s",
@@ -33,7 +33,7 @@ for uc in [1e3, 4e3, 40e3]:
     r = sim.compress_isotropic(stress=10e3, unbalanced_tol=1e-3, stress_tol=1e-3)
     st = sim.capillary_state()
     print(
-        f"uc {uc:g}: steps {r['steps']} conv {r['converged']} e {sim.void_ratio():.4f} total {np.trace(sim.stress()) / 3:.1f} "
+        f"uc {uc:g}: steps {r.steps} conv {r.converged} e {sim.void_ratio():.4f} total {np.trace(sim.stress()) / 3:.1f} "
         f"contact {np.trace(sim.stress('contact')) / 3:.1f} cap(engine) {np.trace(sim.stress('capillary')) / 3:.2f} "
         f"p_cap {st.p_cap:.2f} p_cap_dem {np.trace(st.sigma_cap_dem) / 3:.2f} Sr {st.saturation:.4f} n {st.n_bridges} "
         f"ovl {st.max_overlap_ratio:.1e} {time.time() - t0:.1f}s"
