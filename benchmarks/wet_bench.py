@@ -63,7 +63,7 @@ def bench_steps(pk, steps, threads, suctions, theta):
     for uc in suctions:
         w = sim.copy()
         t = time.perf_counter()
-        w.set_suction(uc, 0.073, theta, "equilibrium")
+        w.set_suction(uc, surface_tension=0.073, contact_angle=theta, rule="equilibrium")
         setup = time.perf_counter() - t
         w.compress_isotropic(stress=10e3, unbalanced_tol=1e-3, stress_tol=1e-3)
         w.run(20)
@@ -71,10 +71,10 @@ def bench_steps(pk, steps, threads, suctions, theta):
         wet = _cpu_per_step(w, steps)
         builds = w._inner.neighbor_builds - b0
         cs = w.capillary_settings
-        rows.append((uc, wet, wet / dry, cs["n_bridges"], w._inner.pair_count, setup))
+        rows.append((uc, wet, wet / dry, cs.n_bridges, w._inner.pair_count, setup))
         print(
             f"  uc={uc:8.0f} Pa: wet {wet * 1e3:.3f} ms CPU/step = {wet / dry:.2f} x dry, "
-            f"{cs['n_bridges']} bridges, {w._inner.pair_count} listed pairs, {builds} rebuilds, "
+            f"{cs.n_bridges} bridges, {w._inner.pair_count} listed pairs, {builds} rebuilds, "
             f"set_suction {setup:.2f} s"
         )
     return dry, rows
@@ -85,9 +85,13 @@ def bench_state(pk, theta, suctions):
 
     for uc in suctions:
         for exact in (True, False):
-            pendular.capillary_state(pk, uc, 0.073, theta, exact=False) if not exact else None
+            pendular.capillary_state(
+                pk, uc, surface_tension=0.073, contact_angle=theta, exact=False
+            ) if not exact else None
             t = time.perf_counter()
-            s = pendular.capillary_state(pk, uc, 0.073, theta, exact=exact)
+            s = pendular.capillary_state(
+                pk, uc, surface_tension=0.073, contact_angle=theta, exact=exact
+            )
             dt = time.perf_counter() - t
             print(
                 f"N={len(pk)} uc={uc:.0f} Pa exact={exact}: {dt:.2f} s, {s.n_bridges} bridges, "

@@ -18,6 +18,7 @@ validation tier (``pytest validation --run-validation``) checks the others.
 from __future__ import annotations
 
 import argparse
+import math
 import re
 import sys
 import time
@@ -50,7 +51,9 @@ class Group:
 def _material():
     import pendular
 
-    return pendular.Material(kn_over_d=10e6, kt_over_kn=0.21, friction_deg=20.0, density=2500.0)
+    return pendular.Material(
+        kn_over_d=10e6, kt_over_kn=0.21, friction_angle="20 deg", density=2500.0
+    )
 
 
 def _demo_sim(seed: int):
@@ -60,19 +63,19 @@ def _demo_sim(seed: int):
     pk = pendular.Packing.random(n=1000, d_min=0.25e-3, d_max=0.30e-3, seed=seed)
     sim = pendular.Simulation(pk, _material())
     rep = sim.compress_isotropic(stress=10e3, void_ratio=0.61)
-    if not rep["converged"]:
-        raise RuntimeError(f"demo seed {seed}: {rep['stop_reason']}")
+    if not rep.converged:
+        raise RuntimeError(f"demo seed {seed}: {rep.stop_reason}")
     return sim, rep
 
 
 def demo() -> dict[str, str]:
     reps = [_demo_sim(seed)[1] for seed in (1, 2, 3)]
-    z = [r["coordination"] for r in reps]
+    z = [r.coordination for r in reps]
     return {
-        "e1": f"{reps[0]['void_ratio']:.4f}",
-        "e2": f"{reps[1]['void_ratio']:.4f}",
-        "e3": f"{reps[2]['void_ratio']:.4f}",
-        "phi": f"{np.mean([r['compaction_friction_deg'] for r in reps]):.1f}",
+        "e1": f"{reps[0].void_ratio:.4f}",
+        "e2": f"{reps[1].void_ratio:.4f}",
+        "e3": f"{reps[2].void_ratio:.4f}",
+        "phi": f"{np.mean([math.degrees(r.compaction_friction_angle) for r in reps]):.1f}",
         "zlo": f"{min(z):.1f}",
         "zhi": f"{max(z):.1f}",
     }
@@ -83,25 +86,25 @@ def triaxial() -> dict[str, str]:
     t0 = time.perf_counter()
     ts = sim.triaxial(axial_strain=0.45, lateral_stress=10e3)
     wall = time.perf_counter() - t0
-    s = ts["stress_Pa"]
+    s = ts.stress
     sx, sy, sz = s[:, 0, 0], s[:, 1, 1], s[:, 2, 2]
     p = (sx + sy + sz) / 3
     q = sy - 0.5 * (sx + sz)
     eta = q / p
-    strain = ts["axial_strain"]
+    strain = ts.axial_strain
     k = int(np.argmax(eta))
     late = strain >= 0.35  # the critical state: the last 10 % of strain
     held = strain > 0.01  # once the servo has caught the shear
     lateral = np.concatenate([sx[held], sz[held]])
     return {
-        "e0": f"{rep['void_ratio']:.3f}",
+        "e0": f"{rep.void_ratio:.3f}",
         "peak": f"{eta[k]:.2f}",
         "peak_at": f"{100 * strain[k]:.0f}",
         "eta_cs": f"{np.mean(eta[late]):.2f}",
-        "e_cs": f"{np.mean(ts['void_ratio'][late]):.2f}",
-        "z_cs": f"{np.mean(ts['coordination'][late]):.1f}",
+        "e_cs": f"{np.mean(ts.void_ratio[late]):.2f}",
+        "z_cs": f"{np.mean(ts.coordination[late]):.1f}",
         "lateral": f"{100 * np.max(np.abs(lateral / 10e3 - 1)):.1f}",
-        "steps": f"{int(round(int(ts['step'][-1] - ts['step'][0]), -3)):,}".replace(",", " "),
+        "steps": f"{int(round(int(ts.step[-1] - ts.step[0]), -3)):,}".replace(",", " "),
         "wall": f"{wall:.0f}",
     }
 
@@ -113,7 +116,12 @@ def capillary() -> dict[str, str]:
     sr, pcap = [], []
     for uc in SUCTIONS_KPA:
         st = pendular.capillary_state(
-            pk, uc * 1e3, 0.073, np.radians(10), "equilibrium", overlap="zero"
+            pk,
+            suction=uc * 1e3,
+            surface_tension=0.073,
+            contact_angle=np.radians(10),
+            rule="equilibrium",
+            overlap="zero",
         )
         sr.append(st.saturation)
         pcap.append(st.p_cap)

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pendular = pytest.importorskip("pendular._core")  # the compiled engine is required here
+pytest.importorskip("pendular._core")  # the compiled engine is required here
 
 import pendular  # noqa: E402
 from pendular import capillary  # noqa: E402
@@ -73,14 +73,18 @@ def test_single_bridge_quick(tmp_path):
         m = t["uc_star"] == ucs
         uc = ucs * cfg.bridge.surface_tension / r2
         d_r = capillary.rupture_distance(
-            r1, r2, uc, cfg.bridge.surface_tension, cfg.bridge.contact_angle
+            r1,
+            r2,
+            suction=uc,
+            surface_tension=cfg.bridge.surface_tension,
+            contact_angle=cfg.bridge.contact_angle,
         )
         assert t["d_star"][m].min() == 0.0
         assert t["d_star"][m].max() == pytest.approx(d_r / r2 * (1 - 1e-4), rel=1e-9)
     # Higher suction, shorter rupture distance (the bridge is smaller).
     s = json.loads((tmp_path / "summary.json").read_text())["curves"]
     d_rupt = [c["d_star_rupture"] for c in sorted(s, key=lambda c: c["uc_star"])]
-    assert all(a > b for a, b in zip(d_rupt, d_rupt[1:]))
+    assert all(a > b for a, b in zip(d_rupt, d_rupt[1:], strict=False))
 
 
 def test_bridge_curve_matches_direct_solve():
@@ -88,8 +92,15 @@ def test_bridge_curve_matches_direct_solve():
 
     c = bridge_curve(1e-4, 1.1e-4, 20.0, 0.073, math.radians(10), 5)
     uc = 20.0 * 0.073 / 1.1e-4
-    b = capillary.solve(1e-4, 1.1e-4, c["distance_m"], uc, 0.073, math.radians(10))
-    # With e = y, t = nn11 - nn33 and m = 2 Sm / 3 exactly (physics.md), so the two
+    b = capillary.solve(
+        1e-4,
+        1.1e-4,
+        c["distance_m"],
+        suction=uc,
+        surface_tension=0.073,
+        contact_angle=math.radians(10),
+    )
+    # With e = y, t = nn11 - nn33 and m = 2 Sm / 3 exactly (an axisymmetric bridge along y), so the two
     # routes agree to rounding.
     np.testing.assert_allclose(c["t_snw_m2"], b.nn11 - b.nn33, rtol=1e-12, atol=1e-24)
     np.testing.assert_allclose(c["m_snw_m2"], 2 * b.area / 3, rtol=1e-12)
@@ -114,7 +125,7 @@ def test_critical_state_dry_triaxial(critical_quick):
     # compaction stops once e <= target, the friction decrements near the end being
     # small, so 0.02 below is generous for 400 spheres.
     assert t["p_Pa"][prep][-1] == pytest.approx(
-        cfg.loading.lateral_stress, rel=2 * cfg.equilibrium.stress_tolerance
+        cfg.loading.lateral_stress, rel=2 * cfg.equilibrium.stress_tol
     )
     assert cfg.packing.void_ratio - 0.02 < t["void_ratio"][prep][-1] <= cfg.packing.void_ratio
     # The triaxial reaches its strain; lateral stresses held at 10 kPa past the start-up
@@ -191,7 +202,7 @@ def test_isotropic_hydraulic_quick(tmp_path):
     # Total stress held at its target on every axis at each equilibrium.
     for a in ("xx", "yy", "zz"):
         np.testing.assert_allclose(
-            t[f"sigma_{a}_Pa"][eq], cfg.loading.stress, rtol=cfg.equilibrium.stress_tolerance
+            t[f"sigma_{a}_Pa"][eq], cfg.loading.stress, rtol=cfg.equilibrium.stress_tol
         )
     # Sr increases as suction decreases.
     o = np.argsort(uc)
@@ -281,7 +292,7 @@ def test_vtk_particle_stresses_sum_to_the_sample_stress():
     pk = pendular.Packing.random(n=200, d_min=0.25e-3, d_max=0.30e-3, seed=3)
     sim = pendular.Simulation(pk, pendular.Material())
     sim.compress_isotropic(10e3, unbalanced_tol=0.05, stress_tol=0.05)
-    sim.set_suction(10e3, 0.073, math.radians(10), "equilibrium")
+    sim.set_suction(10e3, surface_tension=0.073, contact_angle=math.radians(10), rule="equilibrium")
     sim.run(10)
     d = W.vtk_frame(sim)
     V = float(np.prod(sim.cell))

@@ -84,7 +84,13 @@ def _saved(tmp_path, wet: bool) -> Path:
     sim = pendular.Simulation(small_packing(), MAT)
     sim.compress_isotropic(10e3, max_steps=600, check_every=200)
     if wet:
-        sim.set_suction(4e3, 0.073, np.radians(10), "equilibrium", cache_dir=tmp_path / "cache")
+        sim.set_suction(
+            4e3,
+            surface_tension=0.073,
+            contact_angle=np.radians(10),
+            rule="equilibrium",
+            cache_dir=tmp_path / "cache",
+        )
         sim.run(20)
     path = tmp_path / ("wet.sim" if wet else "dry.sim")
     sim.save(path)
@@ -165,11 +171,11 @@ def test_stability_limits_are_parameters():
 def test_an_impossible_void_ratio_is_not_converged_and_max_steps_holds():
     sim = pendular.Simulation(small_packing(150, 2), MAT)
     rep = sim.compress_isotropic(10e3, void_ratio=0.05, max_steps=400_000)
-    assert rep["converged"] is False and "out of reach" in rep["stop_reason"]
-    assert rep["void_ratio"] > 0.3
+    assert rep.converged is False and "out of reach" in rep.stop_reason
+    assert rep.void_ratio > 0.3
     sim = pendular.Simulation(small_packing(150, 2), MAT)
     rep = sim.compress_isotropic(10e3, max_steps=1000, check_every=300)
-    assert rep["steps"] == 1000 and not rep["converged"]
+    assert rep.steps == 1000 and not rep.converged
 
 
 # ----------------------------------------------------------------- 4. packing files

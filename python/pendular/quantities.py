@@ -29,7 +29,8 @@ the ``t``, so ``q_cap`` is exactly the sum of its four contributions, as ``p_cap
 Sign convention: compression positive (stresses and strains), so capillary stresses are
 negative. Stress columns ``sigma_*`` are the net stress ``Sigma - un I`` (Eq. 31).
 
-Registering a driver-specific column: ``register(Quantity(...))``; the table writer
+Every column of the package is declared here; a user's own column:
+``register(Quantity(...))``; the table writer
 refuses names that are not registered (a typo would otherwise create a silent column).
 """
 
@@ -39,6 +40,7 @@ import difflib
 import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -266,6 +268,75 @@ _SCALARS = [
     Quantity("bridge_force_N", "N", "capillary force norm of one bridge (Eq. 30)", r"$F$"),
     Quantity("delta1_rad", "rad", "filling angle on sphere 1", r"$\delta_1$"),
     Quantity("delta2_rad", "rad", "filling angle on sphere 2", r"$\delta_2$"),
+    # Capillary analysis (pendular.wet.CapillaryState.row).
+    Quantity(
+        "n_contact_bridges",
+        "",
+        "number of bridges between touching or overlapping spheres",
+        r"$n_b^{c}$",
+        "int",
+    ),
+    Quantity(
+        "n_distant_bridges", "", "number of bridges between separated spheres", r"$n_b^{d}$", "int"
+    ),
+    Quantity(
+        "void_volume_m3",
+        "m^3",
+        "void volume V - sum V_sphere + sum V_lens (pairwise overlap lenses)",
+        r"$V_v$",
+    ),
+    Quantity(
+        "overlap_rule",
+        "",
+        "how bridges of overlapping spheres are solved: 'zero' (at d = 0, as YADE) or 'geometric'",
+        "overlap",
+        "str",
+    ),
+    Quantity("bridge_rule", "", "bridge rule: 'equilibrium' or 'contact'", "rule", "str"),
+    Quantity("contact_angle_rad", "rad", "contact angle theta", r"$\theta$"),
+    # Experiment tables (pendular.experiments.common.state_row).
+    Quantity(
+        "equilibrium",
+        "",
+        "1 for a row recorded at equilibrium at the end "
+        "of a loading step (a suction, the isotropic preparation), else 0",
+        "equilibrium",
+        "int",
+    ),
+    Quantity(
+        "max_overlap_ratio",
+        "",
+        "largest overlap / (R1 + R2) among the "
+        "bridges: the bound on |sigma_cap - sigma_cap_dem| / |sigma_cap| under "
+        "the 'zero' overlap convention",
+        "max overlap ratio",
+    ),
+    Quantity(
+        "stress_error",
+        "",
+        "largest |Sigma_kk / target - 1| over the stress-controlled axes",
+        "stress error",
+    ),
+    Quantity(
+        "strain_rate_per_s",
+        "1/s",
+        "imposed axial strain rate (compression positive)",
+        r"$\dot\varepsilon_{yy}$",
+    ),
+    Quantity("dt_s", "s", "DEM time step", r"$\Delta t$"),
+    # Bridge tables (bridges.csv): the pair and its periodic image.
+    Quantity("i", "", "index of a pair's first particle (0-based)", "i", "int"),
+    Quantity("j", "", "index of a pair's second particle (0-based)", "j", "int"),
+    *(
+        Quantity(
+            f"shift_{a}",
+            "",
+            f"periodic image of j along {a}: l = x_j + L shift - x_i (integer)",
+            f"$s_{a}$",
+            "int",
+        )
+        for a in "xyz"
+    ),
 ]
 
 QUANTITIES: dict[str, Quantity] = {}
@@ -308,7 +379,7 @@ def _spec(prefix: str) -> TensorSpec:
 for _q in _SCALARS:
     register(_q)
 for _s in TENSORS.values():
-    for _c, _col in zip(COMPONENTS, tensor_columns(_s.prefix)):
+    for _c, _col in zip(COMPONENTS, tensor_columns(_s.prefix), strict=False):
         register(Quantity(_col, _s.unit, f"{_c} component of the {_s.description}"))
     register(Quantity(_s.m_name, _s.unit, f"mean part tr/3 of the {_s.description}", _s.m_symbol))
     register(
@@ -561,20 +632,38 @@ ENGINE_TENSORS = {
 }
 
 
+#: ``Simulation.triaxial``'s ``TriaxialSeries`` attributes -> record keys.
+_SERIES_KEYS = {
+    "step": "step",
+    "time": "time_s",
+    "axial_strain": "axial_strain",
+    "volumetric_strain": "volumetric_strain",
+    "stress": "stress_Pa",
+    "contact_stress": "contact_stress_Pa",
+    "void_ratio": "void_ratio",
+    "coordination": "coordination",
+    "fabric": "fabric",
+    "unbalanced_force": "unbalanced_force",
+    "cell": "cell_m",
+}
+
+
 def from_engine_record(
-    record: Mapping[str, object],
+    record: Mapping[str, Any] | Any,
     strict: bool = True,
     ignore: Iterable[str] = ("interrupted", "strain_rate_per_s"),
-) -> dict:
-    """Table columns from a record dict of the engine (``Simulation.triaxial`` returns
-    one: ``step``, ``time_s``, ``axial_strain``, ``stress_Pa`` (n, 3, 3), ``fabric``
-    (n, 3, 3), ``cell_m`` (n, 3), ...): tensors flattened (``ENGINE_TENSORS``) with their
+) -> dict[str, Any]:
+    """Table columns from the engine's record (``Simulation.triaxial``'s
+    ``TriaxialSeries``, or a dict with the keys ``step``, ``time_s``, ``axial_strain``,
+    ``stress_Pa`` (n, 3, 3), ``fabric`` (n, 3, 3), ``cell_m`` (n, 3), ...): tensors flattened (``ENGINE_TENSORS``) with their
     scalars, ``cell_m`` split into ``cell_x_m``..., registered names passed through.
 
     strict: a key that is neither mapped, registered nor in ``ignore`` raises ValueError
     (so a new engine output is noticed rather than silently dropped).
     """
-    out: dict = {}
+    if not isinstance(record, Mapping):
+        record = {key: getattr(record, attr) for attr, key in _SERIES_KEYS.items()}
+    out: dict[str, Any] = {}
     skip = set(ignore)
     for k, v in record.items():
         if k in skip:
@@ -597,8 +686,8 @@ def from_engine_record(
 
 
 def bridge_mu_snw(area, nn11, nn33, axis) -> np.ndarray:
-    """mu_Snw of single bridges, ``Sm I - [nn33 e(x)e + nn11 (I - e(x)e)]`` (physics.md),
-    shape (..., 3, 3) [m^2].
+    """mu_Snw of single bridges, ``Sm I - [nn33 e(x)e + nn11 (I - e(x)e)]`` (the integral
+    of ``I - n (x) n`` over the meniscus), shape (..., 3, 3) [m^2].
 
     area: meniscus area Sm [m^2]; nn11, nn33: the transverse and axial moments of the
     meniscus normal [m^2] (``pendular.capillary`` gives all three); axis: the unit bridge

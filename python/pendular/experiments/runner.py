@@ -310,7 +310,7 @@ class Runner:
                 "config_sha256": cfg.sha256,
             },
         )
-        self.vtk = None
+        self.vtk: VtkSeries | None = None
         self.gsd = None
         if o.get("gsd", False):
             try:
@@ -555,7 +555,6 @@ class Runner:
             self.experiment.finish(sim, self.ctx)
         if self.experiment.config.values["output"].get("parquet", False):
             from ..io.dataframe import write_parquet
-
             from ..io.table import sidecar_path
 
             for csv in sorted(self.out.glob("*.csv")):

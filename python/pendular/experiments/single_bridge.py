@@ -3,7 +3,8 @@ capillary bridge.
 
 One bridge between spheres of radii R1 <= R2 (R2/R1 = 1.1 in the paper), its axis along
 y, solved exactly (``pendular.capillary.solve``) from contact (d = 0) to rupture at each
-dimensionless suction. For each bridge the fluid-fluid interface tensor is (physics.md)
+dimensionless suction. For each bridge the fluid-fluid interface tensor (the integral of
+I - n (x) n over the meniscus) is
 
     mu_Snw = Sm I - [nn33 e(x)e + nn11 (I - e(x)e)]          [m^2]
 
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -54,11 +56,17 @@ def bridge_curve(
     below the rupture distance; a failure means a solver problem, not data)."""
     r_small, r_big = min(r1, r2), max(r1, r2)
     uc = uc_star * surface_tension / r_big
-    d_rupt = float(capillary.rupture_distance(r_small, r_big, uc, surface_tension, contact_angle))
+    d_rupt = float(
+        capillary.rupture_distance(
+            r_small, r_big, suction=uc, surface_tension=surface_tension, contact_angle=contact_angle
+        )
+    )
     if not np.isfinite(d_rupt) or d_rupt <= 0:
         raise ValueError(f"uc_star = {uc_star:g}: no rupture distance (got {d_rupt})")
     d = distances(d_rupt, n)
-    b = capillary.solve(r_small, r_big, d, uc, surface_tension, contact_angle)
+    b = capillary.solve(
+        r_small, r_big, d, suction=uc, surface_tension=surface_tension, contact_angle=contact_angle
+    )
     if not np.all(b.exists):
         bad = d[~np.asarray(b.exists)]
         raise ValueError(
@@ -67,7 +75,7 @@ def bridge_curve(
         )
     axis = np.tile([0.0, 1.0, 0.0], (n, 1))
     mu = Q.bridge_mu_snw(b.area, b.nn11, b.nn33, axis)
-    cols = {
+    cols: dict[str, Any] = {
         "uc_star": np.full(n, uc_star),
         "radius_ratio": np.full(n, r_big / r_small),
         "suction_Pa": np.full(n, uc),

@@ -30,7 +30,7 @@
 //! 90 ns); [`BridgeTable::rupture_distance`] gives the interaction range. The table is
 //! immutable after the build (`Send + Sync`): share one `&BridgeTable` across threads.
 //! DEM overlaps (`d < 0`) are outside the domain: the paper's convention is to evaluate
-//! them at `d = 0` (physics.md), which the caller does by clamping.
+//! them at `d = 0` (Duriez et al. 2017, as YADE), which the caller does by clamping.
 
 use super::laplace_young::{
     nondimensionalise, to_si, Branch, Bridge, Dimensionless, LaplaceYoung, Rupture, Shot,
@@ -63,7 +63,7 @@ const RUPT_REFINE: usize = 4;
 /// Parameters of a table: its key in the disk cache.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TableSpec {
-    /// Contact angle [rad], in `[0, pi/2)`.
+    /// Contact angle \[rad\], in `[0, pi/2)`.
     pub theta: f64,
     /// Radius ratio range `R2/R1` [-], `1 <= lo < hi`.
     pub ratio: (f64, f64),
@@ -239,19 +239,6 @@ impl Axis {
                 fm * ff1 * (1.0 / 6.0),
             ],
         )
-    }
-}
-
-/// splitmix64: a small, seeded generator for the error-measurement points.
-struct SplitMix(u64);
-impl SplitMix {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
     }
 }
 
@@ -487,8 +474,8 @@ impl BridgeTable {
         Ok((r, lu, (1.0 - d / dr).sqrt(), dr))
     }
 
-    /// Table lookup of the stable bridge for radii `r1`, `r2` [m] (any order), surface
-    /// distance `distance` [m], suction `uc` [Pa] and surface tension `gamma` [N/m]. The
+    /// Table lookup of the stable bridge for radii `r1`, `r2` \[m\] (any order), surface
+    /// distance `distance` \[m\], suction `uc` \[Pa\] and surface tension `gamma` [N/m]. The
     /// contact angle is the table's. Inputs are not validated (hot loop): non-finite or
     /// non-positive values give `OutOfDomain`.
     ///
@@ -542,7 +529,7 @@ impl BridgeTable {
         }
     }
 
-    /// Fast path for the force norm alone [N]: `Ok(Some(F))`, `Ok(None)` beyond rupture,
+    /// Fast path for the force norm alone \[N\]: `Ok(Some(F))`, `Ok(None)` beyond rupture,
     /// `Err(())` outside the domain. Same arguments as [`BridgeTable::lookup`].
     #[inline]
     #[allow(clippy::result_unit_err)]
@@ -620,7 +607,7 @@ impl BridgeTable {
         ))
     }
 
-    /// Interpolated rupture distance [m] at the table's contact angle, `None` outside the
+    /// Interpolated rupture distance \[m\] at the table's contact angle, `None` outside the
     /// ratio or suction range.
     pub fn rupture_distance(&self, r1: f64, r2: f64, uc: f64, gamma: f64) -> Option<f64> {
         let rs = r1.min(r2);
@@ -668,7 +655,7 @@ impl BridgeTable {
     pub fn measure_error(&self, n: usize, seed: u64) -> ErrorReport {
         let solver = LaplaceYoung::default();
         let ((ra, rb), (la, lb)) = self.axes();
-        let mut rng = SplitMix(seed);
+        let mut rng = crate::packing::SplitMix64::new(seed);
         let pts: Vec<[f64; 3]> = (0..n)
             .map(|_| [rng.next_f64(), rng.next_f64(), rng.next_f64()])
             .collect();
@@ -705,8 +692,8 @@ impl BridgeTable {
             .collect();
         let mut rep = ErrorReport::default();
         for (errs, dr) in per_point.into_iter().flatten() {
-            for i in 0..NQ {
-                rep.max[i] = rep.max[i].max(errs[i]);
+            for (m, e) in rep.max.iter_mut().zip(errs) {
+                *m = m.max(e);
             }
             rep.rupture_distance = rep.rupture_distance.max(dr);
             rep.points += 1;
