@@ -8,7 +8,7 @@ import importlib
 import sys
 
 # Subcommands, in the order ``pendular --help`` lists them.
-COMMANDS = ["demo", "bridge", "capillary-state", "run"]
+COMMANDS = ["demo", "bridge", "capillary-state", "run", "campaign"]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -445,8 +445,27 @@ def _read_sections(schema: Schema, data: Mapping, path, values, explicit, prefix
             explicit.add((sec, k))
 
 
-def load_config(path: str | os.PathLike, quick: bool = False) -> Config:
+def _nest(overrides: Mapping[str, Any], path) -> dict:
+    """``{"section.key": v}`` as ``{section: {key: v}}``."""
+    nested: dict = {}
+    for dotted, v in overrides.items():
+        sec, dot, key = str(dotted).partition(".")
+        if not dot or not sec or not key or "." in key:
+            raise ConfigError(
+                f"{path}: override {dotted!r}: expected a dotted key 'section.key' "
+                "(e.g. 'capillary.contact_angle')"
+            )
+        nested.setdefault(sec, {})[key] = v
+    return nested
+
+
+def load_config(
+    path: str | os.PathLike, quick: bool = False, overrides: Mapping[str, Any] | None = None
+) -> Config:
     """Read and check a config file; ``quick`` applies its ``[quick.*]`` overrides.
+
+    overrides: ``{"section.key": value}`` applied last (after ``[quick]``), each value
+    read and checked exactly as if the file gave it (a campaign's varied parameters).
 
     Raises ConfigError (naming the file and the key) for a TOML syntax error, an unknown
     experiment, section or key, a missing required value, a wrong type or unit, a value
@@ -491,6 +510,8 @@ def load_config(path: str | os.PathLike, quick: bool = False) -> Config:
         for sec, kv in quick_values.items():
             values[sec].update(kv)
             explicit.update((sec, k) for k in kv)
+    if overrides:
+        _read_sections(schema, _nest(overrides, path), path, values, explicit, prefix="")
     for sec, keys in values.items():
         for k, v in keys.items():
             if v is REQUIRED:
