@@ -132,9 +132,12 @@ def slurm_cluster(
     check_budget(1, threads_per_run, cores=threads_per_run)
     prologue = list(kwargs.pop("job_script_prologue", []))
     prologue.append(f"export RAYON_NUM_THREADS={int(threads_per_run)}")
+    # One Dask thread per worker process (one run at a time: Dask gives each worker
+    # cores // processes threads), while SLURM reserves every run's engine threads.
     return SLURMCluster(
-        cores=int(runs_per_job) * int(threads_per_run),
+        cores=int(runs_per_job),
         processes=int(runs_per_job),
+        job_cpu=int(runs_per_job) * int(threads_per_run),
         memory=memory,
         walltime=walltime,
         queue=queue,

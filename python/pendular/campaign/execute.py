@@ -18,6 +18,8 @@ import concurrent.futures as cf
 import contextlib
 import os
 import socket
+import sys
+import threading
 import time
 import traceback
 from dataclasses import dataclass
@@ -108,6 +110,54 @@ def run_state(folder: Path) -> str:
     return "interrupted" if started else "new"
 
 
+class _ThreadRouted:
+    """A stand-in for sys.stdout/stderr that writes to this thread's target, else to
+    the stream it replaced: runs in the threads of one process (a thread pool executor,
+    a Dask worker with several threads) each keep their own log."""
+
+    def __init__(self, fallback):
+        self._fallback = fallback
+        self._local = threading.local()
+
+    def _target(self):
+        return getattr(self._local, "target", None) or self._fallback
+
+    def write(self, text):
+        return self._target().write(text)
+
+    def flush(self):
+        return self._target().flush()
+
+    def isatty(self):
+        return False
+
+    def __getattr__(self, name):
+        return getattr(self._target(), name)
+
+
+_ROUTE_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def _output_to(stream):
+    """Send this thread's sys.stdout and sys.stderr writes to ``stream``."""
+    routers = []
+    with _ROUTE_LOCK:
+        for name in ("stdout", "stderr"):
+            current = getattr(sys, name)
+            if not isinstance(current, _ThreadRouted):
+                current = _ThreadRouted(current)
+                setattr(sys, name, current)
+            routers.append(current)
+    for r in routers:
+        r._local.target = stream
+    try:
+        yield
+    finally:
+        for r in routers:
+            r._local.target = None
+
+
 def run_task(task: RunTask) -> RunResult:
     """Do (or resume) one run in its folder; never raises for a failed run: the
     exception and its traceback are recorded in ``status.json`` and ``error.txt`` and
@@ -143,11 +193,7 @@ def run_task(task: RunTask) -> RunResult:
                 "base file on the worker?)"
             )
         # The drivers' progress lines go to the run's own log, not the worker's output.
-        with (
-            open(folder / "run.log", "a", encoding="utf-8") as logf,
-            contextlib.redirect_stderr(logf),
-            contextlib.redirect_stdout(logf),
-        ):
+        with open(folder / "run.log", "a", encoding="utf-8") as logf, _output_to(logf):
             Runner(get_experiment(cfg.experiment)(cfg), folder, resume=True, quiet=True).run()
     except Exception as exc:
         wall = time.monotonic() - t0

@@ -259,19 +259,21 @@ def parse_campaign(
     points = [
         {k: v for part in combo for k, v in part.items()} for combo in itertools.product(*axes)
     ]
-    specs: list[RunSpec] = []
-    seen: dict[str, int] = {}
+    configs = []
     for i, overrides in enumerate(points):
         label = ", ".join(f"{k} = {v!r}" for k, v in overrides.items()) or "no overrides"
         try:
-            cfg = C.load_config(base, quick=use_quick, overrides=overrides)
+            configs.append(C.load_config(base, quick=use_quick, overrides=overrides))
         except C.ConfigError as exc:
             raise C.ConfigError(f"{where}: run {i + 1} of {len(points)} ({label}): {exc}") from None
+    specs: list[RunSpec] = []
+    seen: dict[str, int] = {}
+    for i, (overrides, cfg) in enumerate(zip(points, configs, strict=True)):
         sha = cfg.sha256
         if sha in seen:
             raise C.ConfigError(
                 f"{where}: runs {seen[sha] + 1} and {i + 1} resolve to the same "
-                f"configuration ({label}); remove the duplicate"
+                f"configuration ({overrides}); remove the duplicate"
             )
         seen[sha] = i
         # Every varied key, also where a [[runs]] entry leaves it at the base's value.
