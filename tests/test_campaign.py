@@ -7,6 +7,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import json
 import math
+import multiprocessing
 import os
 import signal
 import subprocess
@@ -170,7 +171,7 @@ def test_slurm_cluster_job_script():
         walltime="02:00:00",
         queue="compute",
         account="granular",
-        scheduler_options={"dashboard_address": None},
+        scheduler_options={"dashboard_address": ":0"},
     )
     try:
         script = cluster.job_script()
@@ -193,7 +194,7 @@ def cluster():
     """A 2-worker LocalCluster (one run at a time per worker), shared by the tests."""
     from distributed import Client
 
-    with pc.local_cluster(2, 1, dashboard_address=None) as lc, Client(lc) as client:
+    with pc.local_cluster(2, 1, dashboard_address=":0") as lc, Client(lc) as client:
         yield client
 
 
@@ -253,9 +254,12 @@ def test_rerun_without_resume_is_refused(retention, capsys):
 
 def test_failed_runs_are_recorded_and_the_others_go_on(tmp_path):
     """One run exceeds its step budget; it is recorded with its exception and traceback
-    (through a plain concurrent.futures executor) and the other finishes."""
-    spec = _spec(runs=[{"equilibrium.max_steps": 50}, {"packing.n": 60}])
-    with cf.ThreadPoolExecutor(2) as ex:
+    (through a plain concurrent.futures executor) and the other finishes; a list-valued
+    key (the suctions) is a parameter too."""
+    spec = _spec(
+        runs=[{"equilibrium.max_steps": 50}, {"packing.n": 60, "capillary.suctions": ["4 kPa"]}]
+    )
+    with cf.ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as ex:
         table = pc.run(spec, tmp_path, ex, quiet=True, figures=False)
     failed = table[table["status"] == "failed"]
     ok = table[table["status"] == "ok"]
@@ -269,6 +273,8 @@ def test_failed_runs_are_recorded_and_the_others_go_on(tmp_path):
     assert json.loads((folder / "status.json").read_text())["status"] == "failed"
     assert pc.failures(table) == 1
     assert not np.isnan(ok["isotropic.void_ratio"].item())
+    assert list(ok["capillary.suctions_Pa"].item()) == [4e3]
+    assert list(failed["capillary.suctions_Pa"].item()) == [2e3, 10e3, 40e3]  # the quick base
 
 
 def test_the_command_exit_code_counts_the_failures(tmp_path):
@@ -395,3 +401,24 @@ def test_killed_worker_run_is_retried_and_resumes_from_its_checkpoint(tmp_path, 
         np.testing.assert_array_equal(mine[k], theirs[k], err_msg=k)
     ref_row = ref[ref["run"] == run_id].drop(columns=list(MACHINERY)).reset_index(drop=True)
     assert_frame_equal(table.drop(columns=list(MACHINERY)), ref_row)
+
+
+def test_scheduler_address_runs_on_that_cluster(tmp_path, cluster, capsys):
+    """--scheduler sends the runs to a running scheduler (here the shared LocalCluster's)."""
+    f = tmp_path / "c.toml"
+    f.write_text(f'base = "{BASE}"\nquick = true\nseeds = [4]\n[grid]\npacking.n = [60]\n')
+    address = cluster.scheduler.address
+    assert cli.main(["campaign", str(f), "--scheduler", address, "--workers", "2"]) == 2
+    assert "--workers: sets the local cluster's size" in capsys.readouterr().err
+    before = set(cluster.scheduler_info()["workers"])
+    rc = cli.main(["campaign", str(f), "--out", str(tmp_path / "o"), "--scheduler", address])
+    assert rc == 0
+    err = capsys.readouterr().err
+    assert "1 runs of isotropic_hydraulic" in err
+    assert f"Dask dashboard at {cluster.dashboard_link}" in err
+    status = json.loads(next((tmp_path / "o" / "runs").glob("*/status.json")).read_text())
+    assert status["status"] == "ok"
+    # it ran in one of that cluster's worker processes
+    pids = set(cluster.run(os.getpid).values())
+    assert int(status["attempts"][0]["worker"].rsplit(":", 1)[1]) in pids
+    assert set(cluster.scheduler_info()["workers"]) == before

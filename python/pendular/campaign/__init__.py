@@ -56,6 +56,13 @@ __all__ = [
     "local_cluster",
     "slurm_cluster",
     "check_budget",
+    "available_cores",
+    "default_workers",
+    "failures",
+    "prepare",
+    "plan",
+    "finish",
+    "run_state",
     "run_task",
 ]
 
@@ -89,12 +96,13 @@ def check_budget(workers: int, threads_per_run: int, cores: int | None = None) -
 
 
 def local_cluster(
-    workers: int | None = None, threads_per_run: int = 1, dashboard_address: str | None = ":8787"
+    workers: int | None = None, threads_per_run: int = 1, dashboard_address: str = ":8787"
 ):
     """A ``dask.distributed.LocalCluster`` for campaigns: ``workers`` processes (default:
     as many as fit the cores at ``threads_per_run`` each) of one Dask thread each (one
     run at a time), with ``RAYON_NUM_THREADS = threads_per_run`` in their environment.
-    dashboard_address: where the dashboard listens (None: no dashboard)."""
+    dashboard_address: where the dashboard listens (``":0"``: any free port; if the
+    port asked for is taken, Dask picks another and says so)."""
     from distributed import LocalCluster
 
     workers = default_workers(threads_per_run) if workers is None else workers
@@ -173,6 +181,7 @@ def run(
     (default stderr).
     """
     log = log or (lambda msg: print(msg, file=sys.stderr, flush=True))
+    check_budget(1, threads_per_run, cores=threads_per_run)  # an integer >= 1
     camp = _campaign(file_or_spec, quick)
     folder = prepare(camp, out, resume=resume)
     tasks, done = plan(camp, folder, threads_per_run)
@@ -187,8 +196,8 @@ def run(
         own = local_cluster(workers, threads_per_run)
         client = Client(own)
     try:
-        if client is not None and hasattr(client, "dashboard_link"):
-            log(f"campaign: Dask dashboard at {client.dashboard_link}")
+        if _is_client(client):
+            log(f"campaign: Dask dashboard {_dashboard(client)}")
         results = submit_all(client, tasks, quiet=quiet) if tasks else {}
     finally:
         if own is not None:
@@ -202,6 +211,21 @@ def run(
         + f"; tables in {folder}"
     )
     return tables.summary
+
+
+def _is_client(obj) -> bool:
+    return hasattr(obj, "dashboard_link") and hasattr(obj, "scheduler_info")
+
+
+def _dashboard(client) -> str:
+    """``at <address>``, or why there is none (a scheduler started without one, or
+    without bokeh installed)."""
+    try:
+        if "dashboard" not in client.scheduler_info().get("services", {}):
+            return "not served by this scheduler (no dashboard address, or bokeh missing)"
+    except Exception as exc:  # an old or unusual scheduler: the link is still worth a try
+        return f"at {client.dashboard_link} (unverified: {exc})"
+    return f"at {client.dashboard_link}"
 
 
 def _manifest(camp: Campaign) -> dict:
