@@ -2,11 +2,16 @@
 
 The ideal is the sum of the same runs' wall times done one after the other in this
 process (``run_task``, the code a worker runs, without Dask), divided by W. The
-campaign's time counts from ``pendular.campaign.run`` being called to the tables and
-figures being written, cluster start included, and again without the start. The
-overhead per run is ``(W * T_campaign - sum of single-run times) / N``; the machinery's
-own share, ``(W * T_campaign - sum of the runs' wall times inside the workers) / N``,
-leaves out the slow-down of runs sharing the cores with each other and other work.
+campaign's time counts from starting the LocalCluster to the tables and figures being
+written (and again without the cluster's start). Reported per run:
+
+- overhead: ``(W * T_campaign - sum of single-run times) / N``, everything the
+  campaign adds, including the slow-down of W runs sharing the machine;
+- contention: the same tasks' times inside the workers over their times alone;
+- machinery: ``(W * (T_campaign - T_start) - sum of task times in the workers) / N``,
+  worker time outside the tasks, without the contention; split into Dask's dispatch
+  (idle time before each task), the wait for the slowest worker at the end (the runs'
+  lengths differ), and the tables, figures and client close after the last task.
 
     python benchmarks/campaign_bench.py [--runs 8] [--workers 2] [--repeat 2] [--json]
 
@@ -47,18 +52,51 @@ def serial(camp, out: Path) -> list[float]:
     return times
 
 
-def campaign(camp, out: Path, workers: int) -> tuple[float, float, float]:
-    """(wall time with cluster start, cluster start alone, sum of the runs' own wall
-    times inside the workers) of the whole campaign."""
+def campaign(camp, out: Path, workers: int) -> dict:
+    """Times of the whole campaign [s]: ``total`` (cluster start included), ``start``
+    (the cluster's), ``tasks`` (sum of the run tasks' times inside the workers) and
+    ``gather`` (writing the tables and figures once more, as the campaign's end did)."""
+    import json
+
     from distributed import Client
 
     t0 = time.perf_counter()
     with pc.local_cluster(workers, 1, dashboard_address=":0") as lc, Client(lc) as client:
         t_start = time.perf_counter() - t0
+        t_submit = time.time()
         table = pc.run(camp, out, client, quiet=True, log=lambda m: None)
+        t_end = time.time()
     total = time.perf_counter() - t0
     assert (table["status"] == "ok").all()
-    return total, t_start, float(table["wall_s"].sum())
+    by_worker: dict[str, list[tuple[float, float]]] = {}
+    for f in table["folder"]:
+        st = json.loads((out / f / "status.json").read_text())
+        a = st["attempts"][-1]
+        by_worker.setdefault(a["worker"], []).append(
+            (a["started_unix_s"], a["started_unix_s"] + st["task_s"])
+        )
+    # Idle worker time before each task (from the submission, or the worker's previous
+    # task's end): Dask's dispatch; and after each worker's last task: the wait for the
+    # slowest worker (the runs' lengths differ), then the tables and figures.
+    dispatch = tail = 0.0
+    last_end = max(e for spans in by_worker.values() for _, e in spans)
+    for spans in by_worker.values():
+        spans.sort()
+        prev = t_submit
+        for start, end in spans:
+            dispatch += max(0.0, start - prev)
+            prev = end
+        tail += last_end - prev
+    tasks = sum(e - s for spans in by_worker.values() for s, e in spans)
+    return {
+        "total": total,
+        "start": t_start,
+        "tasks": tasks,
+        "dispatch": dispatch,
+        "tail": tail,
+        "after_last_task": t_end - last_end,
+        "workers_used": len(by_worker),
+    }
 
 
 def main() -> None:
@@ -79,44 +117,53 @@ def main() -> None:
             load0 = os.getloadavg()[0]
             t_serial = serial(camp, work / f"serial{rep}")
             load1 = os.getloadavg()[0]
-            t_camp, t_start, in_runs = campaign(camp, work / f"campaign{rep}", args.workers)
+            c = campaign(camp, work / f"campaign{rep}", args.workers)
             load2 = os.getloadavg()[0]
             ideal = sum(t_serial) / args.workers
+            w, n = args.workers, args.runs
             result = {
-                "runs": args.runs,
-                "workers": args.workers,
+                "runs": n,
+                "workers": w,
                 "single_run_s": [round(t, 3) for t in t_serial],
                 "ideal_s": round(ideal, 3),
-                "campaign_s": round(t_camp, 3),
-                "cluster_start_s": round(t_start, 3),
-                "ratio": round(t_camp / ideal, 3),
-                "ratio_without_start": round((t_camp - t_start) / ideal, 3),
-                "overhead_per_run_s": round((args.workers * t_camp - sum(t_serial)) / args.runs, 3),
-                "overhead_per_run_without_start_s": round(
-                    (args.workers * (t_camp - t_start) - sum(t_serial)) / args.runs, 3
-                ),
-                # Time the workers spent outside the experiment runs themselves (Dask,
-                # config checks, the tables and figures), per run: the machinery alone,
-                # without the slow-down of two runs sharing a loaded machine.
-                "runs_inside_workers_s": round(in_runs, 3),
-                "machinery_per_run_s": round(
-                    (args.workers * (t_camp - t_start) - in_runs) / args.runs, 3
-                ),
+                "campaign_s": round(c["total"], 3),
+                "cluster_start_s": round(c["start"], 3),
+                "ratio": round(c["total"] / ideal, 3),
+                "ratio_without_start": round((c["total"] - c["start"]) / ideal, 3),
+                # everything the campaign adds to the single runs, contention included
+                "overhead_per_run_s": round((w * c["total"] - sum(t_serial)) / n, 3),
+                # the same tasks inside the workers, against the same tasks alone: how much
+                # two runs at once slow each other down on this machine (not machinery)
+                "tasks_in_workers_s": round(c["tasks"], 3),
+                "contention": round(c["tasks"] / sum(t_serial), 3),
+                # the worker time outside the tasks (Dask scheduling, transfers) plus the
+                # tables and figures at the end, per run: the machinery alone
+                "machinery_per_run_s": round((w * (c["total"] - c["start"]) - c["tasks"]) / n, 3),
+                # its parts: Dask's dispatch (idle worker time before tasks), the wait for
+                # the slowest worker at the end, and what follows the last task (gathering
+                # the tables, drawing the figures, closing the client)
+                "dispatch_per_run_s": round(c["dispatch"] / n, 3),
+                "tail_per_run_s": round(c["tail"] / n, 3),
+                "after_last_task_s": round(c["after_last_task"], 3),
+                "workers_used": c["workers_used"],
                 "load_1min": [load0, load1, load2],
             }
             if args.json:
                 print(json.dumps(result))
             else:
+                r = result
                 print(
-                    f"[{rep + 1}/{args.repeat}] {args.runs} runs on {args.workers} workers: "
-                    f"campaign {t_camp:.1f} s (cluster start {t_start:.1f} s), ideal "
-                    f"{ideal:.1f} s (single runs {sum(t_serial):.1f} s / {args.workers}): "
-                    f"ratio {result['ratio']:.2f} ({result['ratio_without_start']:.2f} "
-                    f"without the start); overhead per run {result['overhead_per_run_s']:.2f}"
-                    f" s ({result['overhead_per_run_without_start_s']:.2f} s without the "
-                    f"start); outside the runs {result['machinery_per_run_s']:.2f} s per run "
-                    f"(runs inside the workers {in_runs:.1f} s); load "
-                    f"{load0:.1f} / {load1:.1f} / {load2:.1f}"
+                    f"[{rep + 1}/{args.repeat}] {n} runs on {w} workers: campaign "
+                    f"{r['campaign_s']:.1f} s (cluster start {r['cluster_start_s']:.1f} s), ideal "
+                    f"{ideal:.1f} s (single runs {sum(t_serial):.1f} s / {w}): ratio "
+                    f"{r['ratio']:.2f} ({r['ratio_without_start']:.2f} without the start); "
+                    f"overhead per run {r['overhead_per_run_s']:.2f} s; tasks in the workers "
+                    f"{r['tasks_in_workers_s']:.1f} s (contention x{r['contention']:.2f}); "
+                    f"machinery per run {r['machinery_per_run_s']:.2f} s = dispatch "
+                    f"{r['dispatch_per_run_s']:.3f} + waiting for the slowest worker "
+                    f"{r['tail_per_run_s']:.2f} + tables, figures, close "
+                    f"{r['after_last_task_s']:.1f} s / {n} x {w} (+ rest); load {load0:.1f} / "
+                    f"{load1:.1f} / {load2:.1f}"
                 )
     finally:
         shutil.rmtree(work, ignore_errors=True)

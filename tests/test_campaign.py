@@ -161,6 +161,27 @@ def test_flatten_summary():
     assert flat == {"a.b": 1.5, "a.c": flat["a.c"], "h.0.x": 1, "h.0.v.0": 2, "h.0.v.1": 3}
 
 
+def test_figures_of_per_suction_records_at_the_top_level(tmp_path):
+    """The wet triaxial's summary keys its records by suction at the top level; the
+    figure code finds them there too (a synthetic table: no runs)."""
+    from pendular.campaign.results import CampaignTables, draw_figures
+
+    rows = []
+    for seed in (1, 2):
+        for angle in (0.0, 0.2):
+            s = {
+                f"{uc:g}": {"suction_Pa": uc, "q_peak_Pa": 5e3 + seed + uc / 10}
+                for uc in (4e3, 4e4)
+            }
+            rows.append(
+                {"capillary.contact_angle_rad": angle, "packing.seed": seed, "status": "ok"}
+                | flatten_summary(s)
+            )
+    params = ["capillary.contact_angle_rad", "packing.seed"]
+    tables = CampaignTables(pd.DataFrame(rows), None, params, "wet_triaxial", tmp_path)
+    assert draw_figures(tables) == [tmp_path / "figures" / "summary_vs_suction.png"]
+
+
 def test_slurm_cluster_job_script():
     """The job script of the documented SLURM set-up: one job = 4 runs of 2 threads."""
     pytest.importorskip("dask_jobqueue")

@@ -9,7 +9,8 @@ after a kill, and an uninterrupted campaign give the same results.
 Files the campaign adds to a run folder: ``statepoint.json`` (the run's parameters,
 before it starts), ``run.log`` (what the experiment printed), ``status.json``
 (``running``/``ok``/``failed``, the attempts with the worker and the checkpoint step
-each resumed from, the wall time), ``error.txt`` (the traceback of a failed run).
+each resumed from, the run's wall time, the last attempt's time in the worker),
+``error.txt`` (the traceback of a failed run).
 """
 
 from __future__ import annotations
@@ -171,6 +172,7 @@ def run_task(task: RunTask) -> RunResult:
         {
             "worker": f"{socket.gethostname()}:{os.getpid()}",
             "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+            "started_unix_s": time.time(),
             "resumed_from_step": None if marker is None else int(marker["step"]),
         }
     )
@@ -207,7 +209,12 @@ def run_task(task: RunTask) -> RunResult:
         return RunResult(task.run_id, "failed", wall, error, tb, len(attempts))
     run = _read_json(folder / "run.json") or {}
     wall = float(run.get("wall_s", {}).get("total", time.monotonic() - t0))
-    write_json(folder / "status.json", {"status": "ok", "attempts": attempts, "wall_s": wall})
+    # task_s: this attempt's whole time in the worker (config check, imports, run), for
+    # telling the campaign machinery's overhead from the runs' own time.
+    write_json(
+        folder / "status.json",
+        {"status": "ok", "attempts": attempts, "wall_s": wall, "task_s": time.monotonic() - t0},
+    )
     return RunResult(task.run_id, "ok", wall, attempts=len(attempts))
 
 

@@ -198,6 +198,12 @@ def _curve_groups(columns) -> dict[str, list[str]]:
     return out
 
 
+def _record_column(group: str, index: str, name: str) -> str:
+    """The summary column of field ``name`` of record ``index`` in ``group`` (records at
+    the top level of summary.json, as the wet triaxial's per-suction ones, have none)."""
+    return f"{group}.{index}.{name}" if group else f"{index}.{name}"
+
+
 def draw_figures(tables: CampaignTables) -> list[Path]:
     """The campaign's figures in ``DIR/figures``: each key number against each varied
     parameter, and each per-suction number against the suction, as the mean over the
@@ -247,15 +253,15 @@ def draw_figures(tables: CampaignTables) -> list[Path]:
         written.append(path)
 
     for group, indices in _curve_groups(df.columns).items():
-        fields = [f for f in CURVE_FIELDS if f"{group}.{indices[0]}.{f}" in df]
+        fields = [f for f in CURVE_FIELDS if _record_column(group, indices[0], f) in df]
         if not fields:
             continue
         long = []
         for i in indices:
             part = df[scalar + ["packing.seed"] if "packing.seed" in df else scalar].copy()
-            part["suction_Pa"] = df[f"{group}.{i}.suction_Pa"].values
+            part["suction_Pa"] = df[_record_column(group, i, "suction_Pa")].values
             for f in fields:
-                part[f] = df[f"{group}.{i}.{f}"].values
+                part[f] = df[_record_column(group, i, f)].values
             long.append(part)
         long_df = pd.concat(long, ignore_index=True)
         fig, axes = plt.subplots(1, len(fields), figsize=(4.2 * len(fields), 3.4), squeeze=False)
@@ -270,9 +276,9 @@ def draw_figures(tables: CampaignTables) -> list[Path]:
             ax.set_ylabel(_label(f)[0])
             if scalar:
                 ax.legend(fontsize=7)
-        fig.suptitle(f"{tables.experiment} ({group}): {note}", fontsize=9)
+        fig.suptitle(f"{tables.experiment} ({group or 'per suction'}): {note}", fontsize=9)
         fig.tight_layout()
-        path = out_dir / f"{group}_vs_suction.png"
+        path = out_dir / f"{group or 'summary'}_vs_suction.png"
         savefig(fig, path, dpi=120)
         plt.close(fig)
         written.append(path)
