@@ -460,7 +460,7 @@ def _nest(overrides: Mapping[str, Any], path) -> dict:
 
 
 def load_config(
-    path: str | os.PathLike, quick: bool = False, overrides: Mapping[str, Any] | None = None
+    path: str | os.PathLike, quick: bool = False, *, overrides: Mapping[str, Any] | None = None
 ) -> Config:
     """Read and check a config file; ``quick`` applies its ``[quick.*]`` overrides.
 
