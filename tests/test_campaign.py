@@ -333,11 +333,18 @@ def _marker(folder: Path):
 def test_killed_campaign_resumes_to_the_same_tables(tmp_path, retention):
     """Kill `pendular campaign` (its whole process group: command, scheduler, workers)
     while one run is done and another is between checkpoints; --resume ends with the
-    tables of the uninterrupted campaign."""
+    tables of the uninterrupted campaign (the retention campaign's three runs at 0 deg:
+    the same configurations, so the same folders and tables)."""
     ref_out, ref = retention
+    f = tmp_path / "part.toml"
+    f.write_text(
+        f'base = "{BASE}"\nquick = true\nrepeats = 3\n[grid]\ncapillary.contact_angle = ["0 deg"]\n'
+    )
+    ids = [r.run_id for r in pc.load_campaign(f).runs]
+    assert set(ids) <= set(ref["run"])
     out = tmp_path / "killed"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "pendular.cli", "campaign", str(RETENTION), "--quick"]
+        [sys.executable, "-m", "pendular.cli", "campaign", str(f)]
         + ["--out", str(out), "--workers", "2", "--quiet"],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
@@ -363,11 +370,12 @@ def test_killed_campaign_resumes_to_the_same_tables(tmp_path, retention):
         proc.wait(30)
     before = {f.name: pc.run_state(f) for f in runs.iterdir()}
     assert "ok" in before.values() and "interrupted" in before.values()
-    table = pc.run(RETENTION, out, resume=True, quick=True, workers=2, quiet=True)
-    assert (table["status"] == "ok").all()
-    assert_frame_equal(_results(table), _results(ref))
-    res, ref_res = pc.load(out), pc.load(ref_out)
-    assert_frame_equal(res.timeseries, ref_res.timeseries)
+    table = pc.run(f, out, resume=True, workers=2, quiet=True)
+    assert (table["status"] == "ok").all() and len(table) == 3
+    assert_frame_equal(_results(table), _results(ref[ref["run"].isin(ids)]))
+    res, ref_ts = pc.load(out), pc.load(ref_out).timeseries
+    ref_ts = ref_ts[ref_ts["run"].isin(ids)].reset_index(drop=True)
+    assert_frame_equal(res.timeseries, ref_ts)
     # the finished runs were not run again, the interrupted ones resumed from a checkpoint
     for f in runs.iterdir():
         attempts = json.loads((f / "status.json").read_text())["attempts"]
