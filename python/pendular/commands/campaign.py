@@ -15,16 +15,22 @@ def add_parser(sub):
         "them on Dask (a LocalCluster, or the scheduler at --scheduler). Exit code: the "
         "number of failed runs.",
     )
-    p.add_argument("file", help="campaign file (TOML), e.g. campaigns/retention.toml")
-    p.add_argument("--out", help="campaign folder (default: runs/<campaign file name>)")
+    p.add_argument(
+        "file", metavar="FILE", help="campaign file (TOML), e.g. campaigns/retention.toml"
+    )
+    p.add_argument(
+        "--out", metavar="DIR", help="campaign folder (default: runs/<campaign file name>)"
+    )
     p.add_argument(
         "--workers",
         type=int,
+        metavar="N",
         help="worker processes of the local cluster (default: cores // threads-per-run)",
     )
     p.add_argument(
         "--threads-per-run",
         type=int,
+        metavar="T",
         default=1,
         help="engine threads of each run (RAYON_NUM_THREADS; default 1); workers x "
         "threads-per-run must not exceed the cores",
