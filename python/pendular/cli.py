@@ -15,7 +15,7 @@ import re
 import sys
 
 # Subcommands, in the order ``pendular --help`` lists them.
-COMMANDS = ["demo", "bridge", "capillary-state", "run", "convert"]
+COMMANDS = ["demo", "bridge", "capillary-state", "run", "convert", "campaign"]
 
 # A negative number, exponent and inf/nan included: an option's value, never an option
 # (argparse's own test accepts only -1 and -1.5, so `--distance -1e-6` failed).

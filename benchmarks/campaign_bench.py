@@ -1,0 +1,173 @@
+"""Campaign overhead: N quick runs on a W-worker LocalCluster against the ideal.
+
+The ideal is the sum of the same runs' wall times done one after the other in this
+process (``run_task``, the code a worker runs, without Dask), divided by W. The
+campaign's time counts from starting the LocalCluster to the tables and figures being
+written (and again without the cluster's start). Reported per run:
+
+- overhead: ``(W * T_campaign - sum of single-run times) / N``, everything the
+  campaign adds, including the slow-down of W runs sharing the machine;
+- contention: the same tasks' times inside the workers over their times alone;
+- machinery: ``(W * (T_campaign - T_start) - sum of task times in the workers) / N``,
+  worker time outside the tasks, without the contention; split into Dask's dispatch
+  (idle time before each task), the wait for the slowest worker at the end (the runs'
+  lengths differ), and the tables, figures and client close after the last task.
+
+    python benchmarks/campaign_bench.py [--runs 8] [--workers 2] [--repeat 2] [--json]
+
+Prints the load average (1 min) before and after each measurement: on a shared
+machine the parallel part competes with other work, the serial part much less.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+import pendular.campaign as pc
+
+ROOT = Path(__file__).resolve().parent.parent
+BASE = ROOT / "experiments" / "isotropic_hydraulic.toml"
+
+
+def _spec(n_runs: int) -> dict:
+    return {"base": str(BASE), "quick": True, "seeds": list(range(1, n_runs + 1))}
+
+
+def serial(camp, out: Path) -> list[float]:
+    """Each run's wall time, one after the other, in this process."""
+    pc.prepare(camp, out)
+    tasks, _ = pc.plan(camp, out, threads_per_run=1)
+    times = []
+    for t in tasks:
+        t0 = time.perf_counter()
+        res = pc.run_task(t)
+        times.append(time.perf_counter() - t0)
+        assert res.status == "ok", res.error
+    return times
+
+
+def campaign(camp, out: Path, workers: int) -> dict:
+    """Times of the whole campaign [s]: ``total`` (cluster start included), ``start``
+    (the cluster's), ``tasks`` (sum of the run tasks' times inside the workers) and
+    ``gather`` (writing the tables and figures once more, as the campaign's end did)."""
+    import json
+
+    from distributed import Client
+
+    t0 = time.perf_counter()
+    with pc.local_cluster(workers, 1, dashboard_address=":0") as lc, Client(lc) as client:
+        t_start = time.perf_counter() - t0
+        t_submit = time.time()
+        table = pc.run(camp, out, client, quiet=True, log=lambda m: None)
+        t_end = time.time()
+    total = time.perf_counter() - t0
+    assert (table["status"] == "ok").all()
+    by_worker: dict[str, list[tuple[float, float]]] = {}
+    for f in table["folder"]:
+        st = json.loads((out / f / "status.json").read_text())
+        a = st["attempts"][-1]
+        by_worker.setdefault(a["worker"], []).append(
+            (a["started_unix_s"], a["started_unix_s"] + st["task_s"])
+        )
+    # Idle worker time before each task (from the submission, or the worker's previous
+    # task's end): Dask's dispatch; and after each worker's last task: the wait for the
+    # slowest worker (the runs' lengths differ), then the tables and figures.
+    dispatch = tail = 0.0
+    last_end = max(e for spans in by_worker.values() for _, e in spans)
+    for spans in by_worker.values():
+        spans.sort()
+        prev = t_submit
+        for start, end in spans:
+            dispatch += max(0.0, start - prev)
+            prev = end
+        tail += last_end - prev
+    tasks = sum(e - s for spans in by_worker.values() for s, e in spans)
+    return {
+        "total": total,
+        "start": t_start,
+        "tasks": tasks,
+        "dispatch": dispatch,
+        "tail": tail,
+        "after_last_task": t_end - last_end,
+        "workers_used": len(by_worker),
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--runs", type=int, default=8)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    os.environ["RAYON_NUM_THREADS"] = "1"
+    camp = pc.parse_campaign(_spec(args.runs))
+    work = Path(tempfile.mkdtemp(prefix="campaign-bench-"))
+    try:
+        # Warm-up: imports and the capillary table cache, outside every measurement.
+        warm = pc.parse_campaign({"base": str(BASE), "quick": True, "seeds": [999]})
+        serial(warm, work / "warm")
+        for rep in range(args.repeat):
+            load0 = os.getloadavg()[0]
+            t_serial = serial(camp, work / f"serial{rep}")
+            load1 = os.getloadavg()[0]
+            c = campaign(camp, work / f"campaign{rep}", args.workers)
+            load2 = os.getloadavg()[0]
+            ideal = sum(t_serial) / args.workers
+            w, n = args.workers, args.runs
+            result = {
+                "runs": n,
+                "workers": w,
+                "single_run_s": [round(t, 3) for t in t_serial],
+                "ideal_s": round(ideal, 3),
+                "campaign_s": round(c["total"], 3),
+                "cluster_start_s": round(c["start"], 3),
+                "ratio": round(c["total"] / ideal, 3),
+                "ratio_without_start": round((c["total"] - c["start"]) / ideal, 3),
+                # everything the campaign adds to the single runs, contention included
+                "overhead_per_run_s": round((w * c["total"] - sum(t_serial)) / n, 3),
+                # the same tasks inside the workers, against the same tasks alone: how much
+                # two runs at once slow each other down on this machine (not machinery)
+                "tasks_in_workers_s": round(c["tasks"], 3),
+                "contention": round(c["tasks"] / sum(t_serial), 3),
+                # the worker time outside the tasks (Dask scheduling, transfers) plus the
+                # tables and figures at the end, per run: the machinery alone
+                "machinery_per_run_s": round((w * (c["total"] - c["start"]) - c["tasks"]) / n, 3),
+                # its parts: Dask's dispatch (idle worker time before tasks), the wait for
+                # the slowest worker at the end, and what follows the last task (gathering
+                # the tables, drawing the figures, closing the client)
+                "dispatch_per_run_s": round(c["dispatch"] / n, 3),
+                "tail_per_run_s": round(c["tail"] / n, 3),
+                "after_last_task_s": round(c["after_last_task"], 3),
+                "workers_used": c["workers_used"],
+                "load_1min": [load0, load1, load2],
+            }
+            if args.json:
+                print(json.dumps(result))
+            else:
+                r = result
+                print(
+                    f"[{rep + 1}/{args.repeat}] {n} runs on {w} workers: campaign "
+                    f"{r['campaign_s']:.1f} s (cluster start {r['cluster_start_s']:.1f} s), ideal "
+                    f"{ideal:.1f} s (single runs {sum(t_serial):.1f} s / {w}): ratio "
+                    f"{r['ratio']:.2f} ({r['ratio_without_start']:.2f} without the start); "
+                    f"overhead per run {r['overhead_per_run_s']:.2f} s; tasks in the workers "
+                    f"{r['tasks_in_workers_s']:.1f} s (contention x{r['contention']:.2f}); "
+                    f"machinery per run {r['machinery_per_run_s']:.2f} s = dispatch "
+                    f"{r['dispatch_per_run_s']:.3f} + waiting for the slowest worker "
+                    f"{r['tail_per_run_s']:.2f} + tables, figures, close "
+                    f"{r['after_last_task_s']:.1f} s / {n} x {w} (+ rest); load {load0:.1f} / "
+                    f"{load1:.1f} / {load2:.1f}"
+                )
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
