@@ -31,7 +31,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> object:
     # Looked up on use: the pure-Python parts (config, runner, progress) import this
     # package without the compiled extension.
     if name == "StabilityLimits":

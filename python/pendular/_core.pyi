@@ -36,6 +36,8 @@ __all__ = [
     "CapillaryState",
     "BridgeColumns",
     "capillary_state",
+    "StabilityLimits",
+    "_panic_for_tests",
 ]
 
 __version__: str
@@ -148,17 +150,18 @@ class Packing:
 
 def _panic_for_tests(message: str) -> None: ...  # raises SimulationError (test hook)
 
+@final
 class StabilityLimits:
     """Limits of the instability checks of ``Simulation.run`` (frozen)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         max_step_displacement: float | None = None,  # |v| dt / R [-], default 0.05
         max_overlap: float | None = None,  # (R1 + R2 - |l|) / (R1 + R2) [-], default 0.25
         max_kinetic_growth: float | None = None,  # factor between checks [-], default 1e6
         check_every: int | None = None,  # steps, default 10; 0: off
-    ) -> None: ...
+    ) -> StabilityLimits: ...
     max_step_displacement: float
     max_overlap: float
     max_kinetic_growth: float

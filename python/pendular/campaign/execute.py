@@ -23,8 +23,10 @@ import sys
 import threading
 import time
 import traceback
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from .. import config as C
 from ..io.atomic import write_json, write_text
@@ -261,6 +263,7 @@ def submit_all(executor, tasks: list[RunTask], quiet: bool = False) -> dict[str,
     if not tasks:
         return results
     bar = Progress(len(tasks), "campaign", unit="run", quiet=quiet)
+    completed: Iterable[Any]
     try:
         if _is_dask_client(executor):
             from distributed import as_completed

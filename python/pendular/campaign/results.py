@@ -22,6 +22,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from ..io.atomic import atomic_open, savefig
 
@@ -55,8 +56,8 @@ class CampaignTables:
     the varied parameters' column names. experiment: the experiment name. folder: DIR.
     """
 
-    summary: object
-    timeseries: object
+    summary: Any
+    timeseries: Any
     parameters: list[str]
     experiment: str
     folder: Path

@@ -316,6 +316,7 @@ def _seeds(data: Mapping, where: str, owner: Mapping[str, str]) -> list[int] | N
                 f"{where}: repeats = {repeats} but seeds lists {len(seeds)}; give one of them"
             )
         return list(seeds)
+    assert repeats is not None  # both None returned above
     return list(range(1, repeats + 1))
 
 

@@ -136,7 +136,7 @@ def read_data(path, **_) -> Spheres:
         )
 
     sections: dict[str, tuple[int, list[tuple[int, list[str]]]]] = {}
-    name = None
+    name: str | None = None
     for k in range(k, len(lines)):  # noqa: B020 (the body goes on from the header's end)
         raw = lines[k]
         line = raw.split("#", 1)[0].strip()
@@ -154,6 +154,8 @@ def read_data(path, **_) -> Spheres:
                         path, k + 1, f"Atoms section of style {style!r}; need atom_style sphere"
                     )
             continue
+        if name is None:
+            raise FormatError(path, k + 1, "data line before any section header")
         sections[name][1].append((k + 1, line.split()))
     if "Atoms" not in sections:
         raise FormatError(path, None, "no Atoms section")
@@ -377,7 +379,7 @@ def read_dump(path, frame: int = -1, **_) -> Spheres:
     order = np.argsort(ids, kind="stable")
     get = lambda c: data[order, col[c]] if c in col else None  # noqa: E731
     vel = (
-        data[np.ix_(order, [col["vx"], col["vy"], col["vz"]])]
+        data[np.ix_(order, np.array([col["vx"], col["vy"], col["vz"]]))]
         if all(c in col for c in ("vx", "vy", "vz"))
         else None
     )

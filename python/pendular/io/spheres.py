@@ -171,8 +171,7 @@ def _vtu_write(path: Path, sph: Spheres, **_):
     from .vtk import write_spheres_vtu
 
     cell = sph.require_cell(path)
-    point_data = {} if sph.velocity is None else {"velocity": sph.velocity}
-    write_spheres_vtu(path, sph.centers, sph.radii, cell=cell, **point_data)
+    write_spheres_vtu(path, sph.centers, sph.radii, cell=cell, velocity=sph.velocity)
 
 
 def _registry():

@@ -343,10 +343,10 @@ class PvdIndex:
             try:
                 root = ET.parse(self.path).getroot()
                 for ds in root.iter("DataSet"):
-                    t, f = float(ds.get("timestep")), ds.get("file")
-                    if f is None:
-                        raise ValueError("a DataSet without a file")
-                    self.entries.append((t, f))
+                    t, f = ds.get("timestep"), ds.get("file")
+                    if t is None or f is None:
+                        raise ValueError("a DataSet without a timestep or a file")
+                    self.entries.append((float(t), f))
             except (ET.ParseError, TypeError, ValueError) as exc:
                 from ..errors import CorruptFileError
 
