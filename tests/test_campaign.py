@@ -215,6 +215,8 @@ def cluster():
     """A 2-worker LocalCluster (one run at a time per worker), shared by the tests."""
     from distributed import Client
 
+    if pc.available_cores() < 2:
+        pytest.skip("a 2-worker cluster of one thread each needs 2 cores (the thread budget)")
     with pc.local_cluster(2, 1, dashboard_address=":0") as lc, Client(lc) as client:
         yield client
 
