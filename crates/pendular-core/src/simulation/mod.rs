@@ -197,6 +197,9 @@ const MIN_TEAM_WORK: u64 = 200_000;
 /// threads were measured slower than one at 1000 spheres (benchmarks/RESULTS.md).
 const MIN_TEAM_PARTICLES: usize = 4000;
 
+/// Particles per chunk of the integration, handed to the team's members one at a time.
+const INTEGRATION_CHUNK: usize = 1024;
+
 /// A raw pointer to a per-particle array shared by the members of a team, each touching
 /// only its own share of the particles.
 #[derive(Clone, Copy)]
@@ -624,11 +627,11 @@ impl Simulation {
         // pass of this step (one sweep over the particles instead of two); the result is
         // the largest squared displacement since the last build (NaN when a position is
         // not finite).
-        let max_u2 = team.run_max(&|m, size| {
-            let (a, b) = team::share(n, m, size);
+        let max_u2 = team.chunks_max(n.div_ceil(INTEGRATION_CHUNK), &|c| {
+            let (a, b) = (c * INTEGRATION_CHUNK, ((c + 1) * INTEGRATION_CHUNK).min(n));
             let mut mx = 0.0f64;
             for q in a..b {
-                // SAFETY: member `m` alone touches particles `a..b`.
+                // SAFETY: the member that took chunk `c` alone touches particles `a..b`.
                 let (s, v, w, f, t) = unsafe { (sp.at(q), vp.at(q), wp.at(q), fp.at(q), tp.at(q)) };
                 integrate::leapfrog(
                     s,
@@ -681,8 +684,9 @@ impl Simulation {
     /// the run went unstable (time step too large for the stiffness, say); the state is
     /// then that of the failing step.
     pub fn run(&mut self, steps: u64) -> Result<(), InvalidInput> {
-        // A team of spinning threads for the step's parallel regions, as many as the
-        // pool has (results do not depend on it); a short run is not worth starting one.
+        // A team of threads for the step's parallel regions, as many as the pool has
+        // (results do not depend on it; they park while they wait, see `team`); a short
+        // run is not worth starting one.
         let ok = self.in_pool(|s| {
             let work = steps.saturating_mul(s.len() as u64);
             let size = if work < MIN_TEAM_WORK || s.len() < MIN_TEAM_PARTICLES {

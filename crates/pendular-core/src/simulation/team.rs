@@ -1,23 +1,89 @@
-//! A team of spinning worker threads for the parallel regions of the step loop.
+//! A team of worker threads for the parallel regions of the step loop.
 //!
 //! A step has four short parallel regions (integration, three colours of the pair
 //! pass), each a fraction of a millisecond. Rayon's workers go to sleep between them,
 //! and waking a sleeping thread (and, on a virtual machine, its halted virtual CPU) costs
 //! tens of microseconds per region: measured here, 2 threads ran a 1000-sphere step
-//! slower than 1. The team instead keeps `n - 1` threads spinning (then yielding) on a
-//! job counter for the duration of one [`crate::simulation::Simulation::run`] call; the
-//! calling thread is member 0. A region costs about a microsecond.
+//! slower than 1. The team instead keeps `n - 1` threads for the duration of one
+//! [`crate::simulation::Simulation::run`] call, the calling thread being member 0. A
+//! waiting member spins for [`SPIN`] (the gap between two regions of a step is a few
+//! microseconds, so on an idle machine a region starts in about a microsecond), then
+//! parks on a condition variable: during a neighbour-list rebuild or analysis, and on a
+//! machine whose other processes take cores, no member holds a core it does not use.
+//! Parking matters beyond saving CPU: a member descheduled behind another process while
+//! it holds work is moved by the kernel to a core that went idle, which only happens if
+//! the members waiting for it do go idle.
 //!
-//! Work is split statically by member index ([`Team::run`] gives each member its index
-//! and the team size); what a region computes never depends on the split, so results are
-//! the same bits with or without a team and for any team size.
-use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+//! Work is handed out in chunks (an atomic counter, [`Team::for_each_chunk`]) or split by
+//! member index ([`Team::run`]); what a region computes never depends on who runs which
+//! part, so results are the same bits with or without a team and for any team size.
+use std::sync::atomic::{fence, AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Condvar, Mutex, PoisonError};
+use std::time::{Duration, Instant};
 
-/// Spins before a waiting member starts yielding its CPU to other threads (rebuilds and
-/// analysis run on rayon's pool meanwhile).
-const SPINS_BEFORE_YIELD: u32 = 1 << 14;
+/// How long a waiting member spins before it parks.
+pub const SPIN: Duration = Duration::from_micros(50);
 
 type Job<'a> = &'a (dyn Fn(usize, usize) + Sync);
+
+/// A condition waited for by spinning, then parking (see the module documentation).
+/// The waited-for state lives in atomics outside; whoever changes it calls
+/// [`Event::notify`] afterwards.
+struct Event {
+    sleepers: AtomicUsize,
+    lock: Mutex<()>,
+    cv: Condvar,
+}
+
+impl Event {
+    fn new() -> Self {
+        Self {
+            sleepers: AtomicUsize::new(0),
+            lock: Mutex::new(()),
+            cv: Condvar::new(),
+        }
+    }
+
+    /// Return once `ready()` holds: spin for [`SPIN`], then sleep until notified.
+    fn wait_until(&self, ready: impl Fn() -> bool) {
+        let mut start = None;
+        let mut spins = 0u32;
+        while !ready() {
+            std::hint::spin_loop();
+            spins += 1;
+            // The clock is read every 64 spins only (a read costs tens of spins).
+            if spins % 64 == 0 && start.get_or_insert_with(Instant::now).elapsed() > SPIN {
+                self.park(&ready);
+                return;
+            }
+        }
+    }
+
+    #[cold]
+    fn park(&self, ready: &impl Fn() -> bool) {
+        let mut g = self.lock.lock().unwrap_or_else(PoisonError::into_inner);
+        self.sleepers.fetch_add(1, Ordering::SeqCst);
+        // Pairs with the fence in `notify`: either this load sees the new state, or the
+        // notifier sees this sleeper (and takes the lock, so it cannot notify before
+        // this thread waits).
+        fence(Ordering::SeqCst);
+        while !ready() {
+            g = self.cv.wait(g).unwrap_or_else(PoisonError::into_inner);
+        }
+        self.sleepers.fetch_sub(1, Ordering::SeqCst);
+    }
+
+    /// Wake the sleepers, if any, after the waited-for state changed (a store before
+    /// this call).
+    #[inline]
+    fn notify(&self) {
+        fence(Ordering::SeqCst);
+        if self.sleepers.load(Ordering::SeqCst) > 0 {
+            drop(self.lock.lock().unwrap_or_else(PoisonError::into_inner));
+            self.cv.notify_all();
+        }
+    }
+}
 
 /// The shared state of a team (see the module documentation).
 pub struct Team {
@@ -27,6 +93,10 @@ pub struct Team {
     stop: AtomicBool,
     /// Some member's share of the current job panicked.
     panicked: AtomicBool,
+    /// Members wait here for a new generation (or the stop).
+    work: Event,
+    /// Member 0 waits here for the other members to finish the job.
+    finished: Event,
     /// One reduction slot per member ([`Team::run_max`]), allocated once.
     maxes: Vec<AtomicU64>,
     /// The current job, as a type-erased pointer; valid while `run` waits for the members.
@@ -52,6 +122,8 @@ impl Team {
             done: AtomicUsize::new(0),
             stop: AtomicBool::new(false),
             panicked: AtomicBool::new(false),
+            work: Event::new(),
+            finished: Event::new(),
             maxes: (0..size).map(|_| AtomicU64::new(0)).collect(),
             job_ptr: std::cell::UnsafeCell::new(None),
         }
@@ -76,13 +148,12 @@ impl Team {
         unsafe { *self.job_ptr.get() = Some(erased) };
         self.done.store(0, Ordering::Relaxed);
         self.generation.fetch_add(1, Ordering::Release);
+        self.work.notify();
         // A panic in member 0's share must not unwind this frame while the other members
         // still use the job (it borrows this caller's stack): catch it, wait, then resume.
         let mine = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| job(0, self.size)));
-        let mut spins = 0u32;
-        while self.done.load(Ordering::Acquire) != self.size - 1 {
-            wait(&mut spins);
-        }
+        self.finished
+            .wait_until(|| self.done.load(Ordering::Acquire) == self.size - 1);
         if let Err(p) = mine {
             std::panic::resume_unwind(p);
         }
@@ -103,21 +174,34 @@ impl Team {
             .fold(0.0, nan_max)
     }
 
+    /// Run `chunk(k)` for every `k` in `0..count`, each member taking the next free chunk
+    /// (a member slowed by the host holds up the others by one chunk at most), and return
+    /// the largest result, NaN if any is NaN (exact in any order: the same for any team).
+    pub fn chunks_max(&self, count: usize, chunk: &(dyn Fn(usize) -> f64 + Sync)) -> f64 {
+        let next = AtomicUsize::new(0);
+        self.run_max(&|_, _| {
+            let mut mx = 0.0f64;
+            loop {
+                let k = next.fetch_add(1, Ordering::Relaxed);
+                if k >= count {
+                    return mx;
+                }
+                mx = nan_max(mx, chunk(k));
+            }
+        })
+    }
+
     /// The loop of member `m > 0`: run each new job until the team stops.
     fn member(&self, m: usize) {
         let mut seen = 0u64;
         loop {
-            let mut spins = 0u32;
-            let g = loop {
-                let g = self.generation.load(Ordering::Acquire);
-                if g != seen {
-                    break g;
-                }
-                if self.stop.load(Ordering::Acquire) {
-                    return;
-                }
-                wait(&mut spins);
-            };
+            self.work.wait_until(|| {
+                self.generation.load(Ordering::Acquire) != seen || self.stop.load(Ordering::Acquire)
+            });
+            let g = self.generation.load(Ordering::Acquire);
+            if g == seen {
+                return; // stopped, and no job left unseen
+            }
             seen = g;
             // SAFETY: published before the generation was bumped (Release/Acquire), and
             // kept alive by `run` until this member reports done.
@@ -131,7 +215,9 @@ impl Team {
             {
                 self.panicked.store(true, Ordering::Release);
             }
-            self.done.fetch_add(1, Ordering::Release);
+            if self.done.fetch_add(1, Ordering::Release) + 1 == self.size - 1 {
+                self.finished.notify();
+            }
         }
     }
 }
@@ -143,16 +229,6 @@ pub fn nan_max(a: f64, b: f64) -> f64 {
         f64::NAN
     } else {
         a.max(b)
-    }
-}
-
-#[inline(always)]
-fn wait(spins: &mut u32) {
-    if *spins < SPINS_BEFORE_YIELD {
-        *spins += 1;
-        std::hint::spin_loop();
-    } else {
-        std::thread::yield_now();
     }
 }
 
@@ -173,6 +249,7 @@ pub fn with_team<R>(size: usize, body: impl FnOnce(&Team) -> R) -> R {
         impl Drop for Stop<'_> {
             fn drop(&mut self) {
                 self.0.stop.store(true, Ordering::Release);
+                self.0.work.notify();
             }
         }
         let _stop = Stop(&team);
@@ -180,15 +257,14 @@ pub fn with_team<R>(size: usize, body: impl FnOnce(&Team) -> R) -> R {
     })
 }
 
-/// The contiguous share `[a, b)` of `0..n` of member `m` of a team of `size`.
-#[inline]
-pub fn share(n: usize, m: usize, size: usize) -> (usize, usize) {
-    (n * m / size, n * (m + 1) / size)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The contiguous share `[a, b)` of `0..n` of member `m` of a team of `size`.
+    fn share(n: usize, m: usize, size: usize) -> (usize, usize) {
+        (n * m / size, n * (m + 1) / size)
+    }
 
     #[test]
     fn every_member_runs_every_job_once() {
@@ -234,6 +310,88 @@ mod tests {
                     .is_nan());
             });
         }
+    }
+
+    #[test]
+    fn members_parked_between_jobs_wake_for_every_job() {
+        // Gaps longer than the spin make the members park; a lost wake-up would hang here.
+        let hits = AtomicUsize::new(0);
+        with_team(3, |team| {
+            for k in 0..200 {
+                if k % 2 == 0 {
+                    std::thread::sleep(SPIN * 3);
+                }
+                team.run(&|_, _| {
+                    hits.fetch_add(1, Ordering::Relaxed);
+                });
+            }
+        });
+        assert_eq!(hits.load(Ordering::Relaxed), 600);
+    }
+
+    #[test]
+    fn the_caller_parks_while_a_member_is_slow() {
+        with_team(2, |team| {
+            for _ in 0..20 {
+                team.run(&|m, _| {
+                    if m == 1 {
+                        std::thread::sleep(SPIN * 4);
+                    }
+                });
+            }
+        });
+    }
+
+    /// CPU time of the calling thread [s] (user + system; 10 ms ticks), Linux only.
+    fn thread_cpu_seconds() -> Option<f64> {
+        let s = std::fs::read_to_string("/proc/thread-self/stat").ok()?;
+        let f: Vec<&str> = s[s.rfind(')')? + 2..].split_whitespace().collect();
+        let t = |k: usize| f.get(k)?.parse::<f64>().ok();
+        Some((t(11)? + t(12)?) / 100.0)
+    }
+
+    #[test]
+    fn waiting_members_hold_no_core_between_jobs() {
+        // Member 0 sleeps between two jobs (as during a rebuild or analysis): a spinning
+        // member would burn up to 0.4 s of CPU meanwhile; a parked one burns none. Each
+        // member reads its own thread's CPU time (other tests share the process).
+        let cpu: Vec<Mutex<Option<f64>>> = (0..3).map(|_| Mutex::new(None)).collect();
+        let read = |m: usize, _| *cpu[m].lock().unwrap() = thread_cpu_seconds();
+        with_team(3, |team| {
+            team.run(&read);
+            let before: Vec<Option<f64>> = cpu.iter().map(|c| *c.lock().unwrap()).collect();
+            std::thread::sleep(Duration::from_millis(400));
+            team.run(&read);
+            for m in 1..3 {
+                let (Some(b), Some(a)) = (before[m], *cpu[m].lock().unwrap()) else {
+                    return; // no /proc/thread-self here
+                };
+                assert!(
+                    a - b < 0.05,
+                    "member {m} used {} s of CPU while waiting",
+                    a - b
+                );
+            }
+        });
+    }
+
+    #[test]
+    fn chunks_max_takes_every_chunk_once() {
+        let hits: Vec<AtomicUsize> = (0..37).map(|_| AtomicUsize::new(0)).collect();
+        for size in 1..4 {
+            with_team(size, |team| {
+                let mx = team.chunks_max(hits.len(), &|k| {
+                    hits[k].fetch_add(1, Ordering::Relaxed);
+                    k as f64
+                });
+                assert_eq!(mx, 36.0);
+                assert!(team
+                    .chunks_max(5, &|k| if k == 3 { f64::NAN } else { 1.0 })
+                    .is_nan());
+                assert_eq!(team.chunks_max(0, &|_| 1.0), 0.0);
+            });
+        }
+        assert!(hits.iter().all(|h| h.load(Ordering::Relaxed) == 3));
     }
 
     #[test]
