@@ -22,7 +22,7 @@ use std::sync::{Condvar, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
 /// How long a waiting member spins before it parks.
-pub const SPIN: Duration = Duration::from_micros(50);
+pub const SPIN: Duration = Duration::from_micros(20);
 
 type Job<'a> = &'a (dyn Fn(usize, usize) + Sync);
 
