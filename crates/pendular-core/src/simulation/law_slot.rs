@@ -10,7 +10,8 @@
 //! loop, [`PairPart::pass_with_contact`], monomorphised for the extra law's type. The
 //! accumulation order is fixed by the pair list and the schedule, never by the threads.
 use super::team::Team;
-use crate::contact::{LinearCoulomb, PairForce, PairGeometry, PairLaw};
+use crate::contact::lanes::{self, ContactLanesIn, Lanes};
+use crate::contact::{ContactHistory, LinearCoulomb, PairForce, PairGeometry, PairLaw};
 use crate::geometry::{add_outer, dot, Mat3, Vec3, ZERO_MAT};
 use crate::neighbor::Pair;
 use crate::neighbor::SlabSchedule;
@@ -574,4 +575,225 @@ fn record<L: PairLaw>(
             acc[9 + p] += w * b[p] * b[p] * b[p] * b[p];
         }
     }
+}
+
+/// The kernel of the contact-only pair pass: the scalar loop of [`coloured_pass`], or
+/// [`LinearCoulomb`] evaluated several pairs at a time with vector instructions
+/// ([`crate::contact::lanes`]). Every kernel gives the same bits (each lane repeats the
+/// scalar arithmetic); they differ in speed only.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PairKernel {
+    /// One pair at a time (any CPU).
+    Scalar,
+    /// 4 pairs at a time in 256-bit registers (x86-64 with AVX2).
+    Avx2,
+    /// 8 pairs at a time in 512-bit registers (x86-64 with AVX-512F).
+    Avx512,
+}
+
+impl PairKernel {
+    /// Whether this CPU runs the kernel (detected at run time).
+    pub fn available(self) -> bool {
+        match self {
+            PairKernel::Scalar => true,
+            #[cfg(target_arch = "x86_64")]
+            PairKernel::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(target_arch = "x86_64")]
+            PairKernel::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The kernel the engine uses: `PENDULAR_PAIR_KERNEL` (`scalar`, `avx2`, `avx512`)
+    /// when set and available here, else the widest this CPU has. Read once.
+    pub fn selected() -> Self {
+        static K: std::sync::OnceLock<PairKernel> = std::sync::OnceLock::new();
+        *K.get_or_init(|| {
+            let asked = match std::env::var("PENDULAR_PAIR_KERNEL").as_deref() {
+                Ok("scalar") => Some(PairKernel::Scalar),
+                Ok("avx2") => Some(PairKernel::Avx2),
+                Ok("avx512") => Some(PairKernel::Avx512),
+                _ => None,
+            };
+            match asked {
+                Some(k) if k.available() => k,
+                _ => [PairKernel::Avx512, PairKernel::Avx2]
+                    .into_iter()
+                    .find(|k| k.available())
+                    .unwrap_or(PairKernel::Scalar),
+            }
+        })
+    }
+}
+
+/// The coloured pass of the contact law alone (a dry simulation) with kernel `kernel`
+/// (the scalar one where the CPU lacks it): the same bits as [`coloured_pass`].
+pub(crate) fn contact_pass(
+    kernel: PairKernel,
+    a: &mut LawSlot<LinearCoulomb>,
+    c: &PassContext<'_>,
+    sched: &SlabSchedule,
+    team: &Team,
+    force: &mut [Vec3],
+    torque: &mut [Vec3],
+) {
+    if kernel == PairKernel::Scalar || !kernel.available() {
+        let mut none = LawSlot::new(a.law);
+        coloured_pass::<LinearCoulomb, LinearCoulomb, false>(
+            a, &mut none, c, sched, team, force, torque,
+        );
+        return;
+    }
+    let n = c.pairs.len();
+    assert!(
+        sched.pair_offsets.last().is_some_and(|&e| e as usize == n),
+        "slab schedule out of date with the pair list"
+    );
+    assert!(force.len() == c.radii.len() && torque.len() == c.radii.len());
+    let ns = sched.slabs();
+    a.resize(n);
+    a.partials.clear();
+    a.partials.resize(ns, [0.0; 12]);
+    let (ha, pa) = (Shared::of(&mut a.history), Shared::of(&mut a.partials));
+    let (pf, pt) = (Shared::of(force), Shared::of(torque));
+    let law = &a.law;
+    for_each_slab(sched, team, |s| {
+        let (k0, k1) = (
+            sched.pair_offsets[s] as usize,
+            sched.pair_offsets[s + 1] as usize,
+        );
+        // SAFETY: the kernel's CPU feature was detected above; the slab owns pairs
+        // `k0..k1`, partial `s` and, within this colour, the particles its pairs touch.
+        unsafe {
+            *pa.at(s) = match kernel {
+                #[cfg(target_arch = "x86_64")]
+                PairKernel::Avx2 => contact_slab_avx2(law, c, k0, k1, ha, pf, pt),
+                #[cfg(target_arch = "x86_64")]
+                PairKernel::Avx512 => contact_slab_avx512(law, c, k0, k1, ha, pf, pt),
+                _ => unreachable!("scalar kernel handled above"),
+            };
+        }
+    });
+    a.finish(c.volume);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn contact_slab_avx2(
+    law: &LinearCoulomb,
+    c: &PassContext<'_>,
+    k0: usize,
+    k1: usize,
+    ha: Shared<ContactHistory>,
+    pf: Shared<Vec3>,
+    pt: Shared<Vec3>,
+) -> [f64; 12] {
+    contact_slab::<4>(law, c, k0, k1, ha, pf, pt)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn contact_slab_avx512(
+    law: &LinearCoulomb,
+    c: &PassContext<'_>,
+    k0: usize,
+    k1: usize,
+    ha: Shared<ContactHistory>,
+    pf: Shared<Vec3>,
+    pt: Shared<Vec3>,
+) -> [f64; 12] {
+    contact_slab::<8>(law, c, k0, k1, ha, pf, pt)
+}
+
+/// Pairs `k0..k1` (one slab) `W` at a time: gather, evaluate the lanes, then add each
+/// pair's results in pair order exactly as [`coloured_pass`] does; returns the slab's
+/// stress and stiffness sums. Safety: as for the slab of a [`coloured_pass`].
+#[inline(always)]
+unsafe fn contact_slab<const W: usize>(
+    law: &LinearCoulomb,
+    c: &PassContext<'_>,
+    k0: usize,
+    k1: usize,
+    ha: Shared<ContactHistory>,
+    pf: Shared<Vec3>,
+    pt: Shared<Vec3>,
+) -> [f64; 12] {
+    let mut acc = [0.0f64; 12];
+    let mut k = k0;
+    while k < k1 {
+        let m = (k1 - k).min(W);
+        // Lanes past the slab's end repeat its last pair; their results are dropped.
+        // Each input is built as a whole vector from scalar loads (storing lanes one by
+        // one and loading the vector back would stall on store forwarding).
+        let kk: [usize; W] = std::array::from_fn(|l| k + l.min(m - 1));
+        let (pi, pj): ([usize; W], [usize; W]) = (
+            std::array::from_fn(|l| c.pairs[kk[l]].i as usize),
+            std::array::from_fn(|l| c.pairs[kk[l]].j as usize),
+        );
+        let v = |a: &[Vec3], idx: &[usize; W]| -> [Lanes<W>; 3] {
+            std::array::from_fn(|d| Lanes(std::array::from_fn(|l| a[idx[l]][d])))
+        };
+        let hs: [&ContactHistory; W] = std::array::from_fn(|l| &*ha.at(kk[l]));
+        let x = ContactLanesIn {
+            r1: Lanes(std::array::from_fn(|l| c.radii[pi[l]])),
+            r2: Lanes(std::array::from_fn(|l| c.radii[pj[l]])),
+            branch: std::array::from_fn(|d| {
+                Lanes(std::array::from_fn(|l| {
+                    let sh = c.pairs[kk[l]].shift[d] as f64;
+                    (c.positions[pj[l]][d] - c.positions[pi[l]][d] + sh) * c.lengths[d]
+                }))
+            }),
+            vel1: v(c.velocities, &pi),
+            vel2: v(c.velocities, &pj),
+            angvel1: v(c.angvels, &pi),
+            angvel2: v(c.angvels, &pj),
+            shear: std::array::from_fn(|d| Lanes(std::array::from_fn(|l| hs[l].shear[d]))),
+            normal_old: std::array::from_fn(|d| Lanes(std::array::from_fn(|l| hs[l].normal[d]))),
+        };
+        let o = lanes::linear_coulomb(law, c.strain_rate, c.dt, &x);
+        for l in 0..m {
+            let kk = k + l;
+            let pr = &c.pairs[kk];
+            let h = ha.at(kk);
+            if !o.in_range[l] {
+                reset(law, h);
+                continue;
+            }
+            let mut f = [0.0f64; 3];
+            let (mut t1, mut t2) = ([0.0f64; 3], [0.0f64; 3]);
+            if o.touching[l] {
+                *h = lanes::history(&o, l);
+                for p in 0..3 {
+                    f[p] += o.force[p].0[l];
+                    for q in 0..3 {
+                        acc[3 * p + q] += o.moment[p][q].0[l];
+                    }
+                }
+                for d in 0..3 {
+                    t1[d] += o.torque1[d].0[l];
+                    t2[d] += o.torque2[d].0[l];
+                }
+                if o.stiffness.0[l] != 0.0 {
+                    for p in 0..3 {
+                        acc[9 + p] += o.servo[p].0[l];
+                    }
+                }
+            } else {
+                *h = ContactHistory::default();
+            }
+            let (fi, fj) = (pf.at(pr.i as usize), pf.at(pr.j as usize));
+            for d in 0..3 {
+                fi[d] -= f[d];
+                fj[d] += f[d];
+            }
+            let (ti, tj) = (pt.at(pr.i as usize), pt.at(pr.j as usize));
+            for d in 0..3 {
+                ti[d] += t1[d];
+                tj[d] += t2[d];
+            }
+        }
+        k += W;
+    }
+    acc
 }
