@@ -11,8 +11,6 @@
 use crate::geometry::{cross, dot, scale, sub, Vec3};
 use crate::InvalidInput;
 
-pub(crate) mod lanes;
-
 /// Geometry and kinematics of one pair, as the generic pair loop hands it to a law.
 /// Particle 1 is the pair's `i`, particle 2 its `j` (seen through its periodic image).
 #[derive(Debug, Clone, Copy)]

@@ -569,9 +569,10 @@ impl Simulation {
         // the extra law's type); further laws add their own passes, in slot order.
         match self.extras.split_first_mut() {
             None => {
-                law_slot::contact_pass(
-                    law_slot::PairKernel::selected(),
+                let mut none = LawSlot::new(self.contact.law);
+                law_slot::coloured_pass::<LinearCoulomb, LinearCoulomb, false>(
                     &mut self.contact,
+                    &mut none,
                     &ctx,
                     sched,
                     team,

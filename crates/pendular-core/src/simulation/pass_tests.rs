@@ -4,7 +4,6 @@ use super::*;
 use crate::contact::{PairGeometry, PairLaw};
 use crate::geometry::{norm, scale};
 use crate::neighbor::SlabSchedule;
-use law_slot::PairKernel;
 
 /// A central attraction within 10 % of the radii sum, no torques (like a bridge).
 /// `K` tells the laws apart (a simulation takes each law name once).
@@ -274,73 +273,4 @@ fn a_team_of_two_or_three_runs_the_step_loop_with_the_bits_of_one_thread() {
         assert_eq!(one.stress(), other.stress());
         assert_eq!(one.contact.history, other.contact.history);
     }
-}
-
-/// The dry pass with each vector kernel this CPU has against the scalar one, with 1 and 2
-/// threads, on a compacted packing sheared between comparisons (contacts made, kept,
-/// sliding and broken): the same bits in forces, torques, histories, stress and servo
-/// stiffness.
-#[test]
-fn every_pair_kernel_gives_the_bits_of_the_scalar_pass() {
-    let mut sim = state(0);
-    sim.set_axis_control(0, AxisControl::StrainRate(-50.0))
-        .unwrap();
-    sim.set_axis_control(1, AxisControl::StrainRate(50.0))
-        .unwrap();
-    let kernels: Vec<PairKernel> = [PairKernel::Avx2, PairKernel::Avx512]
-        .into_iter()
-        .filter(|k| k.available())
-        .collect();
-    let pass_with = |sim: &Simulation, kernel: PairKernel, threads: usize| {
-        let mut s = sim.clone();
-        let mut f = vec![[0.0; 3]; s.len()];
-        let mut t = vec![[0.0; 3]; s.len()];
-        let ctx = pass_context(&s.p, &s.nl, &s.cell, &s.control, s.dt);
-        team::with_team(threads, |team| {
-            law_slot::contact_pass(
-                kernel,
-                &mut s.contact,
-                &ctx,
-                &s.nl.schedule,
-                team,
-                &mut f,
-                &mut t,
-            )
-        });
-        (
-            f,
-            t,
-            s.contact.history.clone(),
-            s.contact.stress(),
-            s.contact.stiffness(),
-        )
-    };
-    let (mut contacts, mut at_cone) = (0, 0);
-    for _ in 0..5 {
-        sim.run(40).unwrap();
-        let scalar = pass_with(&sim, PairKernel::Scalar, 1);
-        // Contacts, and those at the Coulomb limit (sliding), among the compared pairs.
-        let ctx = sim.context();
-        for (k, h) in scalar.2.iter().enumerate() {
-            if h.normal == [0.0; 3] {
-                continue;
-            }
-            contacts += 1;
-            let g = law_slot::pair_geometry(&ctx, &sim.nl.pairs[k]);
-            let fn_ = sim.contact.law.kn(g.r1, g.r2) * -g.gap;
-            if norm(h.shear) >= (1.0 - 1e-9) * sim.contact.law.tan_phi * fn_ {
-                at_cone += 1;
-            }
-        }
-        for &k in &kernels {
-            for threads in [1, 2] {
-                let other = pass_with(&sim, k, threads);
-                assert!(scalar == other, "{k:?}, {threads} threads: bits differ");
-            }
-        }
-    }
-    assert!(
-        contacts > 5000 && at_cone > 10,
-        "{contacts} contacts, {at_cone} sliding"
-    );
 }
