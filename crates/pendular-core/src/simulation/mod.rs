@@ -254,9 +254,12 @@ const MIN_TEAM_WORK: u64 = 200_000;
 /// threads were measured slower than one at 1000 spheres (benchmarks/RESULTS.md).
 const MIN_TEAM_PARTICLES: usize = 4000;
 
+/// Particles per chunk of the integration, handed to the team's members one at a time.
+const INTEGRATION_CHUNK: usize = 1024;
+
 /// A raw pointer to the start of an array shared by the members of a team (the
 /// integration's per-particle arrays, a colour's slabs in the pair pass), each member
-/// touching only the indices its share owns: its block of particles, or the particles and
+/// touching only the indices its share owns: its chunks of particles, or the particles and
 /// pairs of its slabs (no two slabs of one colour touch the same ones, see
 /// [`crate::neighbor::SlabSchedule`]).
 #[derive(Clone, Copy)]
@@ -711,11 +714,11 @@ impl Simulation {
         // pass of this step (one sweep over the particles instead of two); the result is
         // the largest squared displacement since the last build (NaN when a position is
         // not finite).
-        let max_u2 = team.run_max(&|m, size| {
-            let (a, b) = team::share(n, m, size);
+        let max_u2 = team.chunks_max(n.div_ceil(INTEGRATION_CHUNK), &|c| {
+            let (a, b) = (c * INTEGRATION_CHUNK, ((c + 1) * INTEGRATION_CHUNK).min(n));
             let mut mx = 0.0f64;
             for q in a..b {
-                // SAFETY: member `m` alone touches particles `a..b`.
+                // SAFETY: the member that took chunk `c` alone touches particles `a..b`.
                 let (s, v, w, f, t) = unsafe { (sp.at(q), vp.at(q), wp.at(q), fp.at(q), tp.at(q)) };
                 integrate::leapfrog(
                     s,
@@ -769,8 +772,9 @@ impl Simulation {
     /// `check_every` steps and after the last step); the state is then that of the
     /// failing step.
     pub fn run(&mut self, steps: u64) -> Result<(), Error> {
-        // A team of spinning threads for the step's parallel regions, as many as the
-        // pool has (results do not depend on it); a short run is not worth starting one.
+        // A team of threads for the step's parallel regions, as many as the pool has
+        // (results do not depend on it; they park while they wait, see `team`); a short
+        // run is not worth starting one.
         let res = self.in_pool(|s| {
             let work = steps.saturating_mul(s.len() as u64);
             let size = if work < MIN_TEAM_WORK || s.len() < MIN_TEAM_PARTICLES {
