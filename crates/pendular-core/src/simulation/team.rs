@@ -14,7 +14,7 @@
 //! it holds work is moved by the kernel to a core that went idle, which only happens if
 //! the members waiting for it do go idle.
 //!
-//! Work is handed out in chunks (an atomic counter, [`Team::for_each_chunk`]) or split by
+//! Work is handed out in chunks (an atomic counter, [`Team::chunks_max`]) or split by
 //! member index ([`Team::run`]); what a region computes never depends on who runs which
 //! part, so results are the same bits with or without a team and for any team size.
 use std::sync::atomic::{fence, AtomicBool, AtomicU64, AtomicUsize, Ordering};
