@@ -651,7 +651,7 @@ impl LaplaceYoung {
     /// Loose tolerance for the first iterations of root finds: they only need to get
     /// close, and a 1000 times looser tolerance takes about 4 times fewer steps. Every
     /// returned shot is integrated at `self.tol`.
-    fn coarse_tol(&self) -> f64 {
+    pub(crate) fn coarse_tol(&self) -> f64 {
         (self.tol * 1e3).min(1e-5).max(self.tol)
     }
 

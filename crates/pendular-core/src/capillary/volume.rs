@@ -1,0 +1,470 @@
+//! Constant-volume Laplace-Young bridges: the bridge of a given liquid volume between two
+//! spheres at a given distance, its suction, and its rupture distance.
+//!
+//! # Formulation
+//! A shot from sphere 1 ([`shoot`]) is a function of two unknowns, the filling angle
+//! `delta1` and the dimensionless suction `u = uc R1 / gamma`, and returns the distance
+//! `d*(delta1, u)` and the volume `v*(delta1, u) = V / R1^3`. At imposed volume both are
+//! unknown: the bridge solves `d* = target, v* = volume`, by Newton's method in
+//! `(delta1, u)`. `dd*/ddelta1` comes from the variational equations; the three other
+//! Jacobian entries from one-sided differences (two extra shots per iteration, step `1e-6`
+//! relative: their error, about `1e-5` relative, only slows the quadratic convergence to a
+//! linear one with rate `1e-5`, never moves the root, which is set by the residuals).
+//!
+//! # The stable solution
+//! At fixed distance the solutions form a curve in `(delta1, u)` along which the volume
+//! has one minimum `v_min(d)`; each volume above it is held by two bridges, a thick-necked
+//! one (larger `delta1`) connected continuously to the touching configuration and a
+//! thin-necked one. The constant-volume rupture distance `d_rV(V)` is where the two meet
+//! (`v_min(d_rV) = V`): the maximum of `d*` along the constant-volume curve. The solver
+//! returns the thick-necked bridge, recognised by `dv*/ddelta1 > 0` along the fixed-distance
+//! curve; between the imposed-suction rupture and `d_rV` it lies on what is the unstable
+//! branch at imposed suction ([`VolumeBridge::suction_stable`]), because a closed bridge
+//! cannot drain into a reservoir: stretched at constant volume, bridges last longer than
+//! at constant suction (Lian et al. 1993; Pitois et al. 2000).
+//!
+//! # Precision
+//! Newton stops when `|d* - target| <= 1e-11` (as [`LaplaceYoung::solve`]) and
+//! `|v* / volume - 1| <= 1e-11`; every output is that of the final shot, so it equals the
+//! imposed-suction solve at the returned suction up to that solve's own root tolerance
+//! (away from the imposed-suction fold, where the filling angle is ill-conditioned in `u`).
+use super::laplace_young::{
+    nondimensionalise, shoot, to_si, Bridge, Dimensionless, LaplaceYoung, Shot,
+};
+use crate::InvalidInput;
+
+/// A constant-volume bridge (SI units, caller's sphere order).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct VolumeBridge {
+    /// The bridge; `exists` is false (and everything 0) beyond the constant-volume rupture.
+    pub bridge: Bridge,
+    /// Suction `uc = un - uw` [Pa]: positive for concave menisci, zero or negative for
+    /// convex ones (large volumes near contact). 0 when the bridge does not exist.
+    pub suction: f64,
+    /// Whether this bridge is the stable one at imposed suction ([`Branch::Stable`] of
+    /// [`LaplaceYoung::solve_branch`] at `suction`): false between the imposed-suction and
+    /// the constant-volume rupture distances, where it is the other branch.
+    pub suction_stable: bool,
+}
+
+/// Relative residual tolerance on the volume, and the absolute one on `d/R1`.
+const VOLUME_TOL: f64 = 1e-11;
+
+fn check_volume(v: f64) -> Result<f64, InvalidInput> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(InvalidInput::new(
+            "volume",
+            format!("must be finite and > 0 m^3, got {v}"),
+        ))
+    }
+}
+
+/// One shot with the Jacobian of `(d*, v*)` in `(delta1, u)`.
+#[derive(Clone, Copy)]
+struct Probe {
+    shot: Shot,
+    u: f64,
+    /// `[[dd/ddelta1, dd/du], [dv/ddelta1, dv/du]]`.
+    jac: [[f64; 2]; 2],
+}
+
+impl Probe {
+    /// `dd*/du` along the curve of fixed volume, times `dv*/ddelta1 > 0`: negative on
+    /// the thick-necked side (there the distance grows as the suction falls), zero at
+    /// the constant-volume rupture.
+    pub(crate) fn fold(&self) -> f64 {
+        let [[dd, du], [vd, vu]] = self.jac;
+        du * vd - dd * vu
+    }
+    fn dv_along_fixed_distance(&self) -> f64 {
+        -self.fold()
+    }
+}
+
+fn probe(p: &Dimensionless, delta1: f64, u: f64, tol: f64) -> Option<Probe> {
+    let at = |u: f64| Dimensionless { suction: u, ..*p };
+    let s = shoot(&at(u), delta1, tol)?;
+    let hd = 1e-6 * delta1.max(1e-3);
+    let hu = 1e-6 * u.abs().max(1.0);
+    let sd = shoot(&at(u), delta1 + hd, tol)?;
+    let su = shoot(&at(u + hu), delta1, tol)?;
+    Some(Probe {
+        shot: s,
+        u,
+        jac: [
+            [s.ddistance_ddelta1, (su.distance - s.distance) / hu],
+            [(sd.volume - s.volume) / hd, (su.volume - s.volume) / hu],
+        ],
+    })
+}
+
+/// Starting point from the thin-gap (toroidal) picture of a small bridge: the gap at
+/// radius `y` between the spheres is `h = d + y^2 / R*` (`R* = 2r / (1 + r)`, in units of
+/// `R1`), the liquid fills about 3/4 of `pi y^2 (d + y^2 / (2 R*))`, and the meniscus has
+/// meridian curvature `2 cos(theta) / h` and hoop curvature `-1 / y`.
+fn guess(p: &Dimensionless, d: f64, v: f64) -> (f64, f64) {
+    let rs = 2.0 * p.ratio / (1.0 + p.ratio);
+    let dd = d.max(0.0);
+    // pi (0.75) (d y^2 + y^4 / (2 R*)) = v, quadratic in y^2.
+    let a = 0.75 * std::f64::consts::PI / (2.0 * rs);
+    let b = 0.75 * std::f64::consts::PI * dd;
+    let y2 = (-b + (b * b + 4.0 * a * v).sqrt()) / (2.0 * a);
+    let y = y2.sqrt().min(0.95);
+    let delta1 = y.asin().max(1e-3);
+    let h = d + y * y / rs;
+    let u = if h > 0.0 {
+        2.0 * p.theta.cos() / h - 1.0 / y
+    } else {
+        1.0 / y
+    };
+    (delta1, u)
+}
+
+impl LaplaceYoung {
+    /// Newton in `(delta1, u)` from `start` for `d* = target`, `v* = volume`, with step
+    /// halving whenever a shot fails or the residual does not decrease.
+    fn newton_volume(
+        &self,
+        p: &Dimensionless,
+        target: f64,
+        volume: f64,
+        start: (f64, f64),
+    ) -> Option<Probe> {
+        let lscale = volume.cbrt().max(1e-6);
+        let norm = |s: &Shot| {
+            ((s.distance - target) / lscale)
+                .abs()
+                .max((s.volume / volume - 1.0).abs())
+        };
+        let mut tol = self.coarse_tol();
+        let (mut delta1, mut u) = start;
+        let mut cur = probe(p, delta1, u, tol)?;
+        let mut res = norm(&cur.shot);
+        for _ in 0..60 {
+            let s = &cur.shot;
+            let rd = s.distance - target;
+            let rv = s.volume - volume;
+            if tol == self.tol && rd.abs() <= self.distance_tol && rv.abs() <= VOLUME_TOL * volume {
+                return Some(cur);
+            }
+            if tol > self.tol && res < 1e-6 {
+                tol = self.tol;
+                cur = probe(p, delta1, u, tol)?;
+                res = norm(&cur.shot);
+                continue;
+            }
+            let [[a, b], [c, e]] = cur.jac;
+            let det = a * e - b * c;
+            if !(det.is_finite() && det != 0.0) {
+                return None;
+            }
+            let mut sd = -(e * rd - b * rv) / det;
+            let mut su = -(-c * rd + a * rv) / det;
+            // Keep the filling angle in (0, pi - theta) and a move within a factor of 2.
+            let cap = 0.5 * delta1;
+            if sd.abs() > cap {
+                let k = cap / sd.abs();
+                sd *= k;
+                su *= k;
+            }
+            let mut accepted = None;
+            for _ in 0..30 {
+                let (nd, nu) = (delta1 + sd, u + su);
+                if let Some(pr) = probe(p, nd, nu, tol) {
+                    let nr = norm(&pr.shot);
+                    if nr < res || nr < 1e-9 {
+                        accepted = Some((nd, nu, pr, nr));
+                        break;
+                    }
+                }
+                sd *= 0.5;
+                su *= 0.5;
+            }
+            let (nd, nu, pr, nr) = accepted?;
+            if nr >= res && tol == self.tol {
+                // Stalled at round-off of the integration: the last iterate is the answer.
+                return (rd.abs() <= 1e3 * self.distance_tol
+                    && rv.abs() <= 1e2 * VOLUME_TOL * volume)
+                    .then_some(cur);
+            }
+            delta1 = nd;
+            u = nu;
+            cur = pr;
+            res = nr;
+        }
+        None
+    }
+
+    /// The thick-necked bridge at the touching distance (or at `d0` if overlapped).
+    fn contact_probe(&self, p: &Dimensionless, d0: f64, volume: f64) -> Option<Probe> {
+        let (g_delta, g_u) = guess(p, d0, volume);
+        (0..8).find_map(|k| {
+            let start = (
+                (g_delta * 1.2f64.powi(k)).min(0.9 * (std::f64::consts::PI - p.theta)),
+                g_u / 1.2f64.powi(2 * k),
+            );
+            self.newton_volume(p, d0, volume, start)
+                .filter(|pr| pr.dv_along_fixed_distance() > 0.0)
+        })
+    }
+
+    /// Back onto the constant-volume curve from a nearby point `(delta1, u)`: Newton along
+    /// the gradient of `v*` in the metric `(delta1, u / su)`, to `|v* / volume - 1| <= 1e-12`.
+    fn correct(&self, p: &Dimensionless, x: (f64, f64), su: f64, volume: f64) -> Option<Probe> {
+        let (mut d1, mut u) = x;
+        for _ in 0..12 {
+            let pr = probe(p, d1, u, self.tol)?;
+            let rv = pr.shot.volume - volume;
+            if rv.abs() <= 1e-12 * volume {
+                return Some(pr);
+            }
+            let [vd, vu] = pr.jac[1];
+            let k = rv / (vd * vd + (vu * su).powi(2));
+            if !k.is_finite() {
+                return None;
+            }
+            d1 -= k * vd;
+            u -= k * vu * su * su;
+        }
+        None
+    }
+
+    /// Follow the constant-volume curve from the bridge at `d0` (touching, or the given
+    /// overlap) in the direction of growing distance, by predictor (tangent) and
+    /// corrector ([`Self::correct`]) steps, until `stop(point)` is no longer negative;
+    /// then the root of `stop` between the last two points by the Illinois method on the
+    /// chord between them (each trial corrected onto the curve), until `done(a, b)`.
+    /// Returns the point where `stop` reached its root, `None` if the curve ends first.
+    fn walk(
+        &self,
+        p: &Dimensionless,
+        volume: f64,
+        d0: f64,
+        stop: &dyn Fn(&Probe) -> f64,
+        done: &dyn Fn(&Probe, &Probe, f64) -> bool,
+    ) -> Option<Probe> {
+        let mut cur = self.contact_probe(p, d0, volume)?;
+        if stop(&cur) >= 0.0 {
+            return Some(cur);
+        }
+        // Metric: filling angles in rad, suctions relative to the touching bridge's size.
+        let su = cur.u.abs().max(1.0);
+        let tangent = |pr: &Probe, prev: Option<(f64, f64)>| {
+            let [vd, vu] = pr.jac[1];
+            let (mut t0, mut t1) = (vu, -vd / su);
+            let n = (t0 * t0 + t1 * t1).sqrt();
+            (t0, t1) = (t0 / n, t1 / n);
+            let flip = match prev {
+                Some((a, b)) => t0 * a + t1 * b < 0.0,
+                // Initially the distance must grow: dd along t > 0.
+                None => pr.jac[0][0] * t0 + pr.jac[0][1] * t1 * su < 0.0,
+            };
+            if flip {
+                (-t0, -t1)
+            } else {
+                (t0, t1)
+            }
+        };
+        let fold0 = cur.fold();
+        let mut t = tangent(&cur, None);
+        let mut h = 0.05 * cur.shot.delta1.max(0.05);
+        let mut next = None;
+        for _ in 0..400 {
+            let x = (cur.shot.delta1 + h * t.0, cur.u + h * t.1 * su);
+            match self.correct(p, x, su, volume) {
+                Some(n)
+                    if ((n.shot.delta1 - x.0).powi(2) + ((n.u - x.1) / su).powi(2)).sqrt()
+                        < 0.5 * h =>
+                {
+                    if stop(&n) >= 0.0 {
+                        next = Some(n);
+                        break;
+                    }
+                    t = tangent(&n, Some(t));
+                    cur = n;
+                    // Steps beyond 0.1 (rad, or 10 % of the suction scale) can skip
+                    // over the fold of a thin bridge.
+                    h = (h * 1.5).min(0.1 * cur.shot.delta1.max(0.1));
+                }
+                _ => {
+                    h *= 0.5;
+                    if h < 1e-9 {
+                        // The pendular family can end at its fold, where shots jump to
+                        // another family: there the walk stalls with a vanishing fold,
+                        // and its last point is the fold to round-off of d (quadratic).
+                        return (cur.fold().abs() < 1e-3 * fold0.abs()).then_some(cur);
+                    }
+                }
+            }
+        }
+        let (mut a, mut b) = (cur, next?);
+        let (mut fa, mut fb) = (stop(&a), stop(&b));
+        if done(&a, &b, fb) {
+            return Some(b);
+        }
+        let mut side = 0i32;
+        for _ in 0..100 {
+            // An infinite stop value (past a fold) gives no secant: bisect.
+            let lam = if fb.is_finite() {
+                (fa / (fa - fb)).clamp(1e-3, 1.0 - 1e-3)
+            } else {
+                0.5
+            };
+            let x = (
+                a.shot.delta1 + lam * (b.shot.delta1 - a.shot.delta1),
+                a.u + lam * (b.u - a.u),
+            );
+            let m = self.correct(p, x, su, volume)?;
+            let fm = stop(&m);
+            if fm < 0.0 {
+                a = m;
+                fa = fm;
+                if side == -1 {
+                    fb *= 0.5;
+                }
+                side = -1;
+            } else {
+                b = m;
+                fb = fm;
+                if side == 1 {
+                    fa *= 0.5;
+                }
+                side = 1;
+            }
+            if done(&a, &b, fm) {
+                return Some(m);
+            }
+        }
+        None
+    }
+
+    /// Constant-volume rupture (dimensionless): the largest `d*` along the curve of fixed
+    /// volume, with the bridge there and its suction. `p.suction` is ignored.
+    ///
+    /// The curve is followed from the touching bridge ([`Self::walk`]) until the distance
+    /// stops growing (`dd*` along the curve changes sign); that fold is refined until the
+    /// bracket is shorter than `1e-9` rad (the distance is quadratic there, so `d_rV` is
+    /// then exact to about `1e-16` of the curve's curvature).
+    pub fn rupture_volume_dimensionless(
+        &self,
+        p: &Dimensionless,
+        volume: f64,
+    ) -> Option<(Shot, f64)> {
+        let r = self.walk(p, volume, 0.0, &|pr| pr.fold(), &|a, b, _| {
+            (a.shot.delta1 - b.shot.delta1).abs() < 1e-9
+                && (a.u - b.u).abs() < 1e-9 * a.u.abs().max(1.0)
+        })?;
+        // The fold's distance is quadratic in the bracket: either end is d_rV.
+        Some((r.shot, r.u))
+    }
+
+    /// The thick-necked (stable) constant-volume bridge at dimensionless distance `target`
+    /// and volume `volume = V / R1^3`, with its dimensionless suction; `None` beyond the
+    /// constant-volume rupture. `p.suction` is ignored.
+    ///
+    /// With `start` (a nearby solution, e.g. the same bridge a moment ago) Newton in
+    /// `(delta1, u)` from it is tried first and kept if it stays on the thick-necked side.
+    /// Otherwise, and always without `start`, the constant-volume curve is followed from
+    /// the touching bridge ([`Self::walk`]) until the distance reaches `target` (or the
+    /// fold is passed: no bridge), so the result is the bridge continuously connected to
+    /// contact.
+    pub fn solve_volume_dimensionless(
+        &self,
+        p: &Dimensionless,
+        target: f64,
+        volume: f64,
+        start: Option<(f64, f64)>,
+    ) -> Option<(Shot, f64)> {
+        if let Some(x) = start {
+            if let Some(pr) = self
+                .newton_volume(p, target, volume, x)
+                .filter(|pr| pr.fold() < 0.0)
+            {
+                return Some((pr.shot, pr.u));
+            }
+        }
+        let dtol = self.distance_tol;
+        let stop = |pr: &Probe| {
+            if pr.fold() >= 0.0 {
+                f64::INFINITY
+            } else {
+                pr.shot.distance - target
+            }
+        };
+        let r = self.walk(p, volume, target.min(0.0), &stop, &|_, _, fm| {
+            fm.abs() <= dtol
+        })?;
+        // A bracket ended by the fold rather than by the distance: beyond rupture, unless
+        // the refinement found the target on the near side.
+        if r.fold() >= 0.0 || (r.shot.distance - target).abs() > dtol {
+            return None;
+        }
+        Some((r.shot, r.u))
+    }
+
+    /// The stable constant-volume bridge of liquid volume `volume` [m^3] between spheres
+    /// of radii `r1`, `r2` [m] at surface distance `distance` [m] (negative: overlap),
+    /// contact angle `theta` [rad] in `[0, pi/2)`, surface tension `gamma` [N/m]. Of the
+    /// two solutions it returns the thick-necked one, continuously connected to the
+    /// touching configuration. Beyond the constant-volume rupture distance `exists` is
+    /// false.
+    ///
+    /// ```
+    /// use pendular_core::capillary::laplace_young::LaplaceYoung;
+    /// let ly = LaplaceYoung::default();
+    /// let vb = ly.solve_volume(1e-4, 1.2e-4, 1e-6, 0.1745, 1e-14, 0.073).unwrap();
+    /// let b = ly.solve(1e-4, 1.2e-4, 1e-6, 0.1745, vb.suction, 0.073).unwrap();
+    /// assert!((b.volume / 1e-14 - 1.0).abs() < 1e-8 && (b.force / vb.bridge.force - 1.0).abs() < 1e-8);
+    /// ```
+    pub fn solve_volume(
+        &self,
+        r1: f64,
+        r2: f64,
+        distance: f64,
+        theta: f64,
+        volume: f64,
+        gamma: f64,
+    ) -> Result<VolumeBridge, InvalidInput> {
+        let (p, rs, swapped) = nondimensionalise(r1, r2, theta, 0.0, gamma)?;
+        if !distance.is_finite() {
+            return Err(InvalidInput::new(
+                "distance",
+                format!("must be finite, got {distance}"),
+            ));
+        }
+        check_volume(volume)?;
+        let v = volume / (rs * rs * rs);
+        let Some((shot, u)) = self.solve_volume_dimensionless(&p, distance / rs, v, None) else {
+            return Ok(VolumeBridge::default());
+        };
+        let pu = Dimensionless { suction: u, ..p };
+        let suction_stable = !matches!(self.rupture_dimensionless(&pu),
+            Some(r) if shot.delta1 < r.delta1);
+        Ok(VolumeBridge {
+            bridge: to_si(&pu, &shot, rs, gamma, swapped),
+            suction: u * gamma / rs,
+            suction_stable,
+        })
+    }
+
+    /// Constant-volume rupture distance [m]: the largest distance at which a bridge of
+    /// liquid volume `volume` [m^3] exists between spheres of radii `r1`, `r2` [m]
+    /// (contact angle `theta` [rad], surface tension `gamma` [N/m]).
+    pub fn rupture_distance_volume(
+        &self,
+        r1: f64,
+        r2: f64,
+        theta: f64,
+        volume: f64,
+        gamma: f64,
+    ) -> Result<Option<f64>, InvalidInput> {
+        let (p, rs, _) = nondimensionalise(r1, r2, theta, 0.0, gamma)?;
+        check_volume(volume)?;
+        let v = volume / (rs * rs * rs);
+        Ok(self
+            .rupture_volume_dimensionless(&p, v)
+            .map(|(s, _)| s.distance * rs))
+    }
+}

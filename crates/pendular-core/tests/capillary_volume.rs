@@ -1,0 +1,169 @@
+//! Constant-volume bridges: the volume held, agreement with the imposed-suction solver at
+//! the returned suction, rupture (against Lian et al. 1993), the small-volume contact
+//! limit.
+use pendular_core::capillary::laplace_young::*;
+use std::f64::consts::PI;
+
+const GAMMA: f64 = 0.073;
+const R1: f64 = 1e-4;
+
+/// Every bridge holds its volume to 1e-9 and is, output by output, the imposed-suction
+/// bridge at its suction (on the branch it reports). That agreement is bounded by the
+/// imposed-suction solve's own root tolerance (`|d - target| <= 1e-11 R1`), which moves
+/// the force of the smallest bridges (V/R1^3 = 1e-4, steep F(d)) by about 1e-9: measured
+/// at most 1.9e-9 over this grid (printed), 5e-9 asserted.
+#[test]
+fn volume_held_and_equal_to_suction_solve() {
+    let ly = LaplaceYoung::default();
+    let mut n = 0;
+    let mut worst: f64 = 0.0;
+    for ratio in [1.0, 1.5, 2.0] {
+        for theta in [0.0f64, 10f64.to_radians(), 20f64.to_radians()] {
+            for v in [1e-4, 1e-3, 1e-2, 0.1] {
+                let vol = v * R1.powi(3);
+                let r2 = ratio * R1;
+                let d_rv = ly
+                    .rupture_distance_volume(R1, r2, theta, vol, GAMMA)
+                    .unwrap()
+                    .unwrap_or_else(|| panic!("no rupture: ratio {ratio} theta {theta} v {v}"));
+                for f in [-0.01, 0.0, 0.3, 0.6, 0.9] {
+                    let d = f * d_rv;
+                    let vb = ly.solve_volume(R1, r2, d, theta, vol, GAMMA).unwrap();
+                    let b = vb.bridge;
+                    assert!(b.exists, "ratio {ratio} theta {theta} v {v} f {f}");
+                    assert!((b.volume / vol - 1.0).abs() < 1e-9, "{vb:?}");
+                    let branch = if vb.suction_stable {
+                        Branch::Stable
+                    } else {
+                        Branch::Unstable
+                    };
+                    let s = ly
+                        .solve_branch(R1, r2, d, theta, vb.suction, GAMMA, branch)
+                        .unwrap();
+                    let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-300);
+                    for (a, e, what) in [
+                        (s.force, b.force, "force"),
+                        (s.volume, b.volume, "volume"),
+                        (s.delta1, b.delta1, "delta1"),
+                        (s.delta2, b.delta2, "delta2"),
+                        (s.area, b.area, "area"),
+                    ] {
+                        worst = worst.max(rel(a, e));
+                        assert!(
+                            rel(a, e) < 5e-9,
+                            "{what}: ratio {ratio} theta {theta} v {v} f {f}: {a} vs {e}"
+                        );
+                    }
+                    n += 1;
+                }
+                // Beyond the constant-volume rupture: no bridge.
+                let out = ly
+                    .solve_volume(R1, r2, 1.001 * d_rv, theta, vol, GAMMA)
+                    .unwrap();
+                assert!(!out.bridge.exists && out.suction == 0.0);
+            }
+        }
+    }
+    assert_eq!(n, 180);
+    eprintln!("largest relative deviation from solve at the returned suction: {worst:.2e}");
+}
+
+/// Lian, Thornton & Adams (1993), J. Colloid Interface Sci. 161, 138: the rupture
+/// distance of a bridge of volume V between equal spheres is about `(1 + theta/2) V^(1/3)`
+/// (theta in rad), an empirical fit to their numerical solutions. Measured deviations over
+/// V/R^3 in [1e-4, 0.1] and theta in [0, 20 deg]: 0.5 % at 1e-4 rising to 4.9 % at 0.1
+/// (theta = 0), printed by this test; 8 % is asserted (it checks the exact solver lands
+/// on Lian's curve, not Lian's accuracy).
+#[test]
+fn rupture_distance_close_to_lian() {
+    let ly = LaplaceYoung::default();
+    let mut worst: f64 = 0.0;
+    for theta in [0.0f64, 10f64.to_radians(), 20f64.to_radians()] {
+        for v in [1e-4, 1e-3, 1e-2, 0.1] {
+            let vol = v * R1.powi(3);
+            let d = ly
+                .rupture_distance_volume(R1, R1, theta, vol, GAMMA)
+                .unwrap()
+                .unwrap();
+            let lian = (1.0 + theta / 2.0) * vol.cbrt();
+            let rel = (d / lian - 1.0).abs();
+            worst = worst.max(rel);
+            eprintln!(
+                "theta {theta:.3} V/R^3 {v:e}: exact {:.5e} Lian {:.5e} ({:+.2} %)",
+                d / R1,
+                lian / R1,
+                100.0 * (lian / d - 1.0)
+            );
+            assert!(rel < 0.08, "theta {theta} v {v}: exact {d} Lian {lian}");
+        }
+    }
+    eprintln!("largest deviation from Lian: {worst}");
+}
+
+/// The rupture distance is the largest distance with a bridge: just inside it a bridge
+/// exists, and the walk's fold is a maximum of the distance (1e-7 relative margin).
+#[test]
+fn rupture_is_the_existence_limit() {
+    let ly = LaplaceYoung::default();
+    for (ratio, theta, v) in [(1.0, 0.0, 1e-2), (2.0, 0.5, 0.1), (1.0, 0.3, 1e-4)] {
+        let vol = v * R1.powi(3);
+        let d = ly
+            .rupture_distance_volume(R1, ratio * R1, theta, vol, GAMMA)
+            .unwrap()
+            .unwrap();
+        let inside = ly
+            .solve_volume(R1, ratio * R1, d * (1.0 - 1e-7), theta, vol, GAMMA)
+            .unwrap();
+        assert!(inside.bridge.exists, "ratio {ratio} theta {theta} v {v}");
+        let outside = ly
+            .solve_volume(R1, ratio * R1, d * (1.0 + 1e-7), theta, vol, GAMMA)
+            .unwrap();
+        assert!(!outside.bridge.exists, "ratio {ratio} theta {theta} v {v}");
+    }
+}
+
+/// Small volumes at contact: the force tends to `2 pi R* gamma cos(theta)`,
+/// `R* = 2 R1 R2 / (R1 + R2)` (the Derjaguin limit). The deviation falls with the volume
+/// (roughly as the filling angle, i.e. as `V^(1/4)`): asserted below 6 % at
+/// `V/R1^3 = 1e-6`, 2 % at `1e-8`, and decreasing.
+#[test]
+fn small_volume_contact_limit() {
+    let ly = LaplaceYoung::default();
+    for (ratio, theta) in [(1.0, 0.0), (2.0, 0.0), (1.0, 30f64.to_radians())] {
+        let r2 = ratio * R1;
+        let rs = 2.0 * R1 * r2 / (R1 + r2);
+        let limit = 2.0 * PI * rs * GAMMA * theta.cos();
+        let mut last = f64::INFINITY;
+        for (v, bound) in [(1e-4, 0.2), (1e-6, 0.06), (1e-8, 0.02)] {
+            let vb = ly
+                .solve_volume(R1, r2, 0.0, theta, v * R1.powi(3), GAMMA)
+                .unwrap();
+            let dev = (vb.bridge.force / limit - 1.0).abs();
+            assert!(
+                dev < bound && dev < last,
+                "ratio {ratio} theta {theta} v {v}: {dev}"
+            );
+            last = dev;
+        }
+    }
+}
+
+/// Large volumes at contact have convex menisci: zero and negative suction are returned.
+#[test]
+fn negative_suction_at_large_volume() {
+    let ly = LaplaceYoung::default();
+    let vb = ly
+        .solve_volume(R1, R1, 0.0, 0.0, 0.5 * R1.powi(3), GAMMA)
+        .unwrap();
+    assert!(vb.bridge.exists && vb.suction < 0.0, "{vb:?}");
+    assert!((vb.bridge.volume / (0.5 * R1.powi(3)) - 1.0).abs() < 1e-9);
+}
+
+#[test]
+fn bad_volume_is_named() {
+    let ly = LaplaceYoung::default();
+    for v in [0.0, -1e-15, f64::NAN] {
+        let e = ly.solve_volume(R1, R1, 0.0, 0.0, v, GAMMA).unwrap_err();
+        assert_eq!(e.parameter, "volume", "{e}");
+    }
+}
