@@ -149,6 +149,22 @@ class Simulation:
     def copy(self) -> Simulation: ...
 
 # ---- capillary bridges (capillary work) ----
+def solve_volume_exact(
+    r1: F64,
+    r2: F64,
+    distance: F64,
+    contact_angle: F64,
+    volume: F64,
+    surface_tension: F64,
+    tol: float | None = None,
+) -> dict[str, np.ndarray]:
+    """Constant-volume bridges of broadcast 1-D arrays [SI, rad]: the fields of
+    ``pendular.capillary.Bridge`` plus ``suction`` [Pa] and ``suction_stable`` (bool)."""
+
+def rupture_distance_volume_exact(
+    r1: F64, r2: F64, contact_angle: F64, volume: F64, surface_tension: F64
+) -> F64:
+    """Constant-volume rupture distance [m]; NaN where none is found."""
 
 # ---- wet engine and capillary analysis (wet work; wrapped by pendular.wet and
 # pendular.Simulation) ----

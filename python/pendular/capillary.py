@@ -24,7 +24,16 @@ import numpy as np
 
 from . import _core
 
-__all__ = ["Bridge", "BridgeTable", "solve", "rupture_distance", "profile"]
+__all__ = [
+    "Bridge",
+    "BridgeTable",
+    "VolumeBridge",
+    "solve",
+    "solve_volume",
+    "rupture_distance",
+    "rupture_distance_volume",
+    "profile",
+]
 
 #: Surface tension of air-water at 20 C [N/m].
 WATER_SURFACE_TENSION = 0.073
@@ -75,6 +84,39 @@ class Bridge:
 
 
 Bridge.__doc__ += "".join(f"\n    - ``{k}``: {v}" for k, v in _FIELDS.items())
+
+
+class VolumeBridge(Bridge):
+    """Constant-volume bridges: the fields of :class:`Bridge` plus
+
+    - ``suction``: the bridge's suction uc = u_gas - u_liquid [Pa]; > 0 concave, 0 or < 0
+      convex (large volumes near contact, thin threads near rupture); 0 where
+      ``exists`` is False.
+    - ``suction_stable``: whether the bridge is the stable one of :func:`solve` at that
+      suction (bool); False between the imposed-suction and the constant-volume rupture
+      distances, where it is the other solution (``solve(..., stable=False)``).
+    """
+
+    __slots__ = ("suction", "suction_stable")
+
+    def __init__(self, columns: dict, shape: tuple[int, ...]):
+        super().__init__(columns, shape)
+        for name in ("suction", "suction_stable"):
+            value = np.asarray(columns[name]).reshape(shape)
+            object.__setattr__(self, name, value[()] if shape == () else value)
+
+    def as_dict(self) -> dict:
+        """The fields as a dict of arrays (or scalars)."""
+        d = super().as_dict()
+        d["suction"] = self.suction
+        d["suction_stable"] = self.suction_stable
+        return d
+
+    def __repr__(self) -> str:
+        parts = ", ".join(
+            f"{k}={getattr(self, k)!r}" for k in ("exists", "suction", "force", "volume")
+        )
+        return f"VolumeBridge({parts}, ...)"
 
 
 def _check_finite_float(name: str, value) -> np.ndarray:
@@ -144,10 +186,86 @@ def rupture_distance(r1, r2, suction, surface_tension=WATER_SURFACE_TENSION, con
     return out[()] if shape == () else out
 
 
-def profile(r1, r2, distance, suction, surface_tension=WATER_SURFACE_TENSION, contact_angle=0.0):
-    """Meridian profile ``(z, y)`` of the stable bridge [m]: ``z`` along the axis from the
-    centre of sphere 1 towards sphere 2, ``y`` the distance to the axis. Scalars only.
-    Empty arrays if the bridge does not exist."""
+def _check_volume(volume: np.ndarray) -> None:
+    bad = ~(np.isfinite(volume) & (volume > 0))
+    if bad.any():
+        raise ValueError(
+            f"volume: must be finite and > 0 m^3, got {float(volume[bad].ravel()[0])!r}"
+        )
+
+
+def solve_volume(
+    r1,
+    r2,
+    distance,
+    volume,
+    *,
+    surface_tension=WATER_SURFACE_TENSION,
+    contact_angle=0.0,
+    tol: float | None = None,
+) -> VolumeBridge:
+    """Solve the capillary bridge of a given liquid volume exactly.
+
+    Parameters (broadcast together):
+      r1, r2: sphere radii [m], > 0, any order and ratio.
+      distance: surface-to-surface distance [m]; 0 touching, < 0 overlap.
+      volume: liquid volume of the bridge [m^3], > 0.
+      surface_tension: gamma [N/m], > 0.
+      contact_angle: theta [rad] in [0, pi/2).
+      tol: integration tolerance (default 1e-8).
+
+    Of the two bridges of that volume at that distance, the one returned is the stable,
+    thick-necked one, continuously connected to the touching configuration (found by
+    following the constant-volume curve from contact). The returned bridge holds the
+    volume to 1e-9 relative and equals :func:`solve` at the returned ``suction`` (on the
+    branch ``suction_stable`` names) to about 2e-9. Beyond the constant-volume rupture
+    distance (:func:`rupture_distance_volume`) ``exists`` is False.
+
+    Returns a :class:`VolumeBridge`. Raises ValueError naming the first invalid parameter.
+    """
+    shape, (a, b, d, th, v, g) = _broadcast(
+        r1=r1,
+        r2=r2,
+        distance=distance,
+        contact_angle=contact_angle,
+        volume=volume,
+        surface_tension=surface_tension,
+    )
+    _check_volume(v)
+    cols = _core.solve_volume_exact(a, b, d, th, v, g, tol)
+    return VolumeBridge(cols, shape)
+
+
+def rupture_distance_volume(
+    r1, r2, volume, *, surface_tension=WATER_SURFACE_TENSION, contact_angle=0.0
+):
+    """Constant-volume rupture distance [m]: the largest surface distance at which a
+    bridge of liquid volume ``volume`` [m^3] exists between spheres of radii ``r1``,
+    ``r2`` [m] (contact angle [rad], surface tension [N/m]). Broadcasts; NaN where the
+    solver finds none (see the docs' limits: contact angles above about 25 deg at
+    V/R1^3 >= 1e-2)."""
+    shape, (a, b, th, v, g) = _broadcast(
+        r1=r1, r2=r2, contact_angle=contact_angle, volume=volume, surface_tension=surface_tension
+    )
+    _check_volume(v)
+    out = np.asarray(_core.rupture_distance_volume_exact(a, b, th, v, g)).reshape(shape)
+    return out[()] if shape == () else out
+
+
+def profile(
+    r1,
+    r2,
+    distance,
+    suction,
+    surface_tension=WATER_SURFACE_TENSION,
+    contact_angle=0.0,
+    *,
+    stable: bool = True,
+):
+    """Meridian profile ``(z, y)`` of the bridge [m] (the stable one, or with
+    ``stable=False`` the other): ``z`` along the axis from the centre of sphere 1 towards
+    sphere 2, ``y`` the distance to the axis. Scalars only. Empty arrays if the bridge
+    does not exist."""
     vals = {}
     for name, v in dict(
         r1=r1,
@@ -168,6 +286,7 @@ def profile(r1, r2, distance, suction, surface_tension=WATER_SURFACE_TENSION, co
         vals["contact_angle"],
         vals["suction"],
         vals["surface_tension"],
+        bool(stable),
     )
     return np.asarray(z), np.asarray(y)
 

@@ -152,8 +152,71 @@ fn rupture_distance_exact<'py>(
     Ok(out.into_pyarray(py))
 }
 
+/// Constant-volume solve of broadcast 1-D arrays (SI units, angles in rad): the dict of
+/// `solve_exact` plus `suction` [Pa] and `suction_stable` (bool).
+#[pyfunction]
+#[pyo3(signature = (r1, r2, distance, contact_angle, volume, surface_tension, tol=None))]
+#[allow(clippy::too_many_arguments)]
+fn solve_volume_exact<'py>(
+    py: Python<'py>,
+    r1: PyReadonlyArray1<'py, f64>,
+    r2: PyReadonlyArray1<'py, f64>,
+    distance: PyReadonlyArray1<'py, f64>,
+    contact_angle: PyReadonlyArray1<'py, f64>,
+    volume: PyReadonlyArray1<'py, f64>,
+    surface_tension: PyReadonlyArray1<'py, f64>,
+    tol: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let ly = match tol {
+        Some(t) => LaplaceYoung::with_tolerance(t).map_err(invalid)?,
+        None => LaplaceYoung::default(),
+    };
+    let arrs = [
+        &r1,
+        &r2,
+        &distance,
+        &contact_angle,
+        &volume,
+        &surface_tension,
+    ];
+    let s = slices(&arrs)?;
+    let out = par_map(py, s[0].len(), |i| {
+        ly.solve_volume(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i])
+    })?;
+    let bridges: Vec<Bridge> = out.iter().map(|v| v.bridge).collect();
+    let d = bridges_to_dict(py, &bridges)?;
+    let suction: Vec<f64> = out.iter().map(|v| v.suction).collect();
+    let stable: Vec<bool> = out.iter().map(|v| v.suction_stable).collect();
+    d.set_item("suction", suction.into_pyarray(py))?;
+    d.set_item("suction_stable", stable.into_pyarray(py))?;
+    Ok(d)
+}
+
+/// Constant-volume rupture distance [m] of broadcast 1-D arrays; NaN where the solver
+/// finds none.
+#[pyfunction]
+fn rupture_distance_volume_exact<'py>(
+    py: Python<'py>,
+    r1: PyReadonlyArray1<'py, f64>,
+    r2: PyReadonlyArray1<'py, f64>,
+    contact_angle: PyReadonlyArray1<'py, f64>,
+    volume: PyReadonlyArray1<'py, f64>,
+    surface_tension: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+    let ly = LaplaceYoung::default();
+    let arrs = [&r1, &r2, &contact_angle, &volume, &surface_tension];
+    let s = slices(&arrs)?;
+    let out = par_map(py, s[0].len(), |i| {
+        ly.rupture_distance_volume(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i])
+            .map(|d| d.unwrap_or(f64::NAN))
+    })?;
+    Ok(out.into_pyarray(py))
+}
+
 /// Meridian profile of one stable bridge: `(z, y)` arrays [m], empty if none exists.
 #[pyfunction]
+#[pyo3(signature = (r1, r2, distance, contact_angle, suction, surface_tension, stable=true))]
+#[allow(clippy::too_many_arguments)]
 fn profile_exact<'py>(
     py: Python<'py>,
     r1: f64,
@@ -162,12 +225,25 @@ fn profile_exact<'py>(
     contact_angle: f64,
     suction: f64,
     surface_tension: f64,
+    stable: bool,
 ) -> PyResult<(
     Bound<'py, numpy::PyArray1<f64>>,
     Bound<'py, numpy::PyArray1<f64>>,
 )> {
     let pts = LaplaceYoung::default()
-        .profile(r1, r2, distance, contact_angle, suction, surface_tension)
+        .profile_branch(
+            r1,
+            r2,
+            distance,
+            contact_angle,
+            suction,
+            surface_tension,
+            if stable {
+                Branch::Stable
+            } else {
+                Branch::Unstable
+            },
+        )
         .map_err(invalid)?;
     let z: Vec<f64> = pts.iter().map(|p| p[0]).collect();
     let y: Vec<f64> = pts.iter().map(|p| p[1]).collect();
@@ -300,6 +376,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve_exact, m)?)?;
     m.add_function(wrap_pyfunction!(rupture_distance_exact, m)?)?;
     m.add_function(wrap_pyfunction!(profile_exact, m)?)?;
+    m.add_function(wrap_pyfunction!(solve_volume_exact, m)?)?;
+    m.add_function(wrap_pyfunction!(rupture_distance_volume_exact, m)?)?;
     m.add_class::<PyBridgeTable>()?;
     Ok(())
 }

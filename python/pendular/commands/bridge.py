@@ -5,6 +5,7 @@ Example::
     pendular bridge --r1 1.25e-4 --r2 1.5e-4 --distance 2e-6 --suction 4000 --theta-deg 10
     pendular bridge --r1 1e-4 --r2 1e-4 --distance 0 --suction 2000 --json
     pendular bridge --r1 1e-4 --r2 2e-4 --distance 5e-6 --suction 1000 --plot bridge.png
+    pendular bridge --r1 1e-4 --r2 1e-4 --distance 1e-5 --volume 1e-14 --theta-deg 10
 """
 
 from __future__ import annotations
@@ -29,8 +30,13 @@ def add_parser(sub):
         required=True,
         help="surface-to-surface distance [m] (0 touching, < 0 overlap)",
     )
-    p.add_argument(
-        "--suction", type=float, required=True, help="suction uc = u_gas - u_liquid [Pa]"
+    liquid = p.add_mutually_exclusive_group(required=True)
+    liquid.add_argument("--suction", type=float, help="imposed suction uc = u_gas - u_liquid [Pa]")
+    liquid.add_argument(
+        "--volume",
+        type=float,
+        help="imposed liquid volume of the bridge [m^3] (constant-volume bridge: its "
+        "suction is solved for; the stable, contact-connected solution)",
     )
     p.add_argument(
         "--surface-tension", type=float, default=0.073, help="surface tension [N/m] (default 0.073)"
@@ -39,7 +45,9 @@ def add_parser(sub):
         "--theta-deg", type=float, default=0.0, help="contact angle [deg] in [0, 90) (default 0)"
     )
     p.add_argument(
-        "--unstable", action="store_true", help="return the unstable (smaller-volume) solution"
+        "--unstable",
+        action="store_true",
+        help="with --suction: return the unstable (smaller-volume) solution",
     )
     p.add_argument("--json", action="store_true", help="print the bridge as JSON")
     p.add_argument(
@@ -52,27 +60,70 @@ def _bridge_dict(args):
     from pendular import capillary
 
     theta = math.radians(args.theta_deg)
-    b = capillary.solve(
-        args.r1,
-        args.r2,
-        args.distance,
-        args.suction,
-        args.surface_tension,
-        theta,
-        stable=not args.unstable,
-    )
-    out = {
-        "r1_m": args.r1,
-        "r2_m": args.r2,
-        "distance_m": args.distance,
-        "suction_pa": args.suction,
-        "surface_tension_n_per_m": args.surface_tension,
-        "contact_angle_rad": theta,
-        "branch": "unstable" if args.unstable else "stable",
-        "rupture_distance_m": float(
-            capillary.rupture_distance(args.r1, args.r2, args.suction, args.surface_tension, theta)
-        ),
-    }
+    if args.volume is not None:
+        if args.unstable:
+            raise ValueError(
+                "--unstable: applies to --suction only (at imposed volume the stable, "
+                "contact-connected bridge is returned)"
+            )
+        b = capillary.solve_volume(
+            args.r1,
+            args.r2,
+            args.distance,
+            args.volume,
+            surface_tension=args.surface_tension,
+            contact_angle=theta,
+        )
+        out = {
+            "r1_m": args.r1,
+            "r2_m": args.r2,
+            "distance_m": args.distance,
+            "imposed_volume_m3": args.volume,
+            "surface_tension_n_per_m": args.surface_tension,
+            "contact_angle_rad": theta,
+            "suction_pa": float(b.suction),
+            # Which imposed-suction solution this bridge is ("none" beyond rupture).
+            "branch": ("stable" if bool(b.suction_stable) else "unstable")
+            if bool(b.exists)
+            else "none",
+            "rupture_distance_m": float(
+                capillary.rupture_distance_volume(
+                    args.r1,
+                    args.r2,
+                    args.volume,
+                    surface_tension=args.surface_tension,
+                    contact_angle=theta,
+                )
+            ),
+        }
+        # The profile is drawn at the solved suction on the branch the bridge lies on
+        # (none beyond the constant-volume rupture).
+        args.suction = float(b.suction) if bool(b.exists) else None
+        args.unstable = not bool(b.suction_stable)
+    else:
+        b = capillary.solve(
+            args.r1,
+            args.r2,
+            args.distance,
+            args.suction,
+            args.surface_tension,
+            theta,
+            stable=not args.unstable,
+        )
+        out = {
+            "r1_m": args.r1,
+            "r2_m": args.r2,
+            "distance_m": args.distance,
+            "suction_pa": args.suction,
+            "surface_tension_n_per_m": args.surface_tension,
+            "contact_angle_rad": theta,
+            "branch": "unstable" if args.unstable else "stable",
+            "rupture_distance_m": float(
+                capillary.rupture_distance(
+                    args.r1, args.r2, args.suction, args.surface_tension, theta
+                )
+            ),
+        }
     units = {
         "exists": "",
         "delta1": "rad",
@@ -104,9 +155,18 @@ def _plot(args, theta, path):
 
     from pendular import capillary
 
-    z, y = capillary.profile(
-        args.r1, args.r2, args.distance, args.suction, args.surface_tension, theta
-    )
+    if args.suction is None:
+        z = y = np.zeros(0)
+    else:
+        z, y = capillary.profile(
+            args.r1,
+            args.r2,
+            args.distance,
+            args.suction,
+            args.surface_tension,
+            theta,
+            stable=not args.unstable,
+        )
     fig, ax = plt.subplots(figsize=(6, 4))
     c2 = args.r1 + args.r2 + args.distance
     for c, r in ((0.0, args.r1), (c2, args.r2)):
@@ -125,8 +185,11 @@ def _plot(args, theta, path):
     ax.set_ylim(-h, h)
     ax.set_xlabel("z [m]")
     ax.set_ylabel("y [m]")
+    imposed = f"V = {args.volume:g} m^3, " if args.volume is not None else ""
+    uc = "" if args.suction is None else f"uc = {args.suction:g} Pa, "
     ax.set_title(
-        f"{title}: uc = {args.suction:g} Pa, theta = {args.theta_deg:g} deg, d = {args.distance:g} m"
+        f"{title}: {imposed}{uc}\ntheta = {args.theta_deg:g} deg, d = {args.distance:g} m",
+        fontsize=10,
     )
     fig.tight_layout()
     # Atomic write: a temporary file in the target folder, then rename.

@@ -1070,9 +1070,24 @@ impl LaplaceYoung {
         uc: f64,
         gamma: f64,
     ) -> Result<Vec<[f64; 2]>, InvalidInput> {
+        self.profile_branch(r1, r2, distance, theta, uc, gamma, Branch::Stable)
+    }
+
+    /// The meridian profile of the bridge on the given branch, as [`Self::profile`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn profile_branch(
+        &self,
+        r1: f64,
+        r2: f64,
+        distance: f64,
+        theta: f64,
+        uc: f64,
+        gamma: f64,
+        branch: Branch,
+    ) -> Result<Vec<[f64; 2]>, InvalidInput> {
         let (p, rs, swapped) = nondimensionalise(r1, r2, theta, uc, gamma)?;
         finite("distance", distance)?;
-        let Some(shot) = self.solve_dimensionless(&p, distance / rs, Branch::Stable) else {
+        let Some(shot) = self.solve_dimensionless(&p, distance / rs, branch) else {
             return Ok(vec![]);
         };
         let mut pts = Vec::new();
