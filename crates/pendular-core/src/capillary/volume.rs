@@ -244,6 +244,7 @@ impl LaplaceYoung {
         d0: f64,
         stop: &dyn Fn(&Probe) -> f64,
         done: &dyn Fn(&Probe, &Probe, f64) -> bool,
+        target: Option<f64>,
     ) -> Option<Probe> {
         let mut cur = self.contact_probe(p, d0, volume)?;
         if stop(&cur) >= 0.0 {
@@ -284,9 +285,7 @@ impl LaplaceYoung {
                     }
                     t = tangent(&n, Some(t));
                     cur = n;
-                    // Steps beyond 0.1 (rad, or 10 % of the suction scale) can skip
-                    // over the fold of a thin bridge.
-                    h = (h * 1.5).min(0.1 * cur.shot.delta1.max(0.1));
+                    h = (h * 1.5).min(0.25);
                 }
                 _ => {
                     h *= 0.5;
@@ -303,6 +302,27 @@ impl LaplaceYoung {
         let (mut fa, mut fb) = (stop(&a), stop(&b));
         if done(&a, &b, fb) {
             return Some(b);
+        }
+        // With a target distance inside the bracket, Newton in (delta1, u) from the chord
+        // usually finishes in a few iterations; its root counts if it lies on the walked
+        // stretch of the curve (inside the bracket's box) on the thick-necked side.
+        if let Some(t) = target.filter(|_| fb.is_finite()) {
+            let lam = fa / (fa - fb);
+            let x = (
+                a.shot.delta1 + lam * (b.shot.delta1 - a.shot.delta1),
+                a.u + lam * (b.u - a.u),
+            );
+            let inside = |v: f64, e0: f64, e1: f64| {
+                let m = 1e-9 * e0.abs().max(e1.abs()).max(1.0);
+                v >= e0.min(e1) - m && v <= e0.max(e1) + m
+            };
+            if let Some(n) = self.newton_volume(p, t, volume, x).filter(|n| {
+                n.fold() < 0.0
+                    && inside(n.shot.delta1, a.shot.delta1, b.shot.delta1)
+                    && inside(n.u, a.u, b.u)
+            }) {
+                return Some(n);
+            }
         }
         let mut side = 0i32;
         for _ in 0..100 {
@@ -352,10 +372,17 @@ impl LaplaceYoung {
         p: &Dimensionless,
         volume: f64,
     ) -> Option<(Shot, f64)> {
-        let r = self.walk(p, volume, 0.0, &|pr| pr.fold(), &|a, b, _| {
-            (a.shot.delta1 - b.shot.delta1).abs() < 1e-9
-                && (a.u - b.u).abs() < 1e-9 * a.u.abs().max(1.0)
-        })?;
+        let r = self.walk(
+            p,
+            volume,
+            0.0,
+            &|pr| pr.fold(),
+            &|a, b, _| {
+                (a.shot.delta1 - b.shot.delta1).abs() < 1e-9
+                    && (a.u - b.u).abs() < 1e-9 * a.u.abs().max(1.0)
+            },
+            None,
+        )?;
         // The fold's distance is quadratic in the bracket: either end is d_rV.
         Some((r.shot, r.u))
     }
@@ -393,9 +420,14 @@ impl LaplaceYoung {
                 pr.shot.distance - target
             }
         };
-        let r = self.walk(p, volume, target.min(0.0), &stop, &|_, _, fm| {
-            fm.abs() <= dtol
-        })?;
+        let r = self.walk(
+            p,
+            volume,
+            target.min(0.0),
+            &stop,
+            &|_, _, fm| fm.abs() <= dtol,
+            Some(target),
+        )?;
         // A bracket ended by the fold rather than by the distance: beyond rupture, unless
         // the refinement found the target on the near side.
         if r.fold() >= 0.0 || (r.shot.distance - target).abs() > dtol {
