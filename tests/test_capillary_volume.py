@@ -27,11 +27,11 @@ def _rows():
 def test_against_an_independent_scipy_solution():
     """tests/reference/generate_volume_reference.py: scipy DOP853 (rtol 1e-13) shooting,
     quadrature volumes and scipy.optimize.root on (delta1, u), started off pendular's
-    solution; 36 bridges over radius ratios 1-2, contact angles 0-20 deg, V/R1^3 from 1e-4
+    solution; 54 bridges over radius ratios 1-2, contact angles 0-45 deg, V/R1^3 from 1e-4
     to 0.1 and distances 0, 0.45 and 0.9 of the constant-volume rupture distance. Bound:
     1e-6 relative (the issue's), both solvers being accurate to about 1e-8."""
     rows = _rows()
-    assert len(rows) == 36
+    assert len(rows) == 54
     col = lambda k: np.array([r[k] for r in rows])  # noqa: E731
     b = capillary.solve_volume(
         1.0,

@@ -2,8 +2,8 @@
 code path independent of the Rust solver: the meridian by scipy DOP853 at rtol 1e-13 and the
 volume by adaptive quadrature (both from generate_capillary_reference.py), the two equations
 d(delta1, u) = d and V(delta1, u) = V by scipy.optimize.root (hybr, finite differences)
-from a start 3 % off in delta1 and 10 % off in u of the Rust solution (so the values are
-checked, not copied); the branch is checked independently: dV/ddelta1 at fixed distance > 0
+from a start 3 % off in delta1 and 10 % off in u of the Rust solution (1 % / 3 %, then
+0.3 % / 1 % where hybr fails from there; so the values are checked, not copied); the branch is checked independently: dV/ddelta1 at fixed distance > 0
 (the thick-necked side), by central differences on the scipy solver.
 
 Dimensionless: R1 = 1, gamma = 1, so uc = u, lengths in units of R1, volumes in R1^3.
@@ -43,10 +43,13 @@ def solve(r, theta, target, v, start):
             return [1e3, 1e3]
         return [out[0] - target, out[1] / v - 1.0]
 
-    sol = root(f, start, method="hybr", options=dict(xtol=1e-14))
-    res = np.abs(f(sol.x))
-    assert res[0] < 1e-11 and res[1] < 1e-11, (r, theta, target, v, res)
-    return sol.x
+    for k in (1.0, 0.3, 0.1):
+        x0 = [start[0][0] * (1 + k * start[1][0]), start[0][1] * (1 + k * start[1][1]) + k * 0.01]
+        sol = root(f, x0, method="hybr", options=dict(xtol=1e-14))
+        res = np.abs(f(sol.x))
+        if res[0] < 1e-11 and res[1] < 1e-11:
+            return sol.x
+    raise AssertionError((r, theta, target, v, res))
 
 
 def dv_ddelta1_at_fixed_distance(r, theta, target, d1, u, h=1e-5):
@@ -73,7 +76,7 @@ def dv_ddelta1_at_fixed_distance(r, theta, target, d1, u, h=1e-5):
 def main():
     rows = []
     for r in (1.0, 2.0):
-        for theta_deg in (0.0, 20.0):
+        for theta_deg in (0.0, 20.0, 45.0):
             for v in (1e-4, 1e-2, 0.1):
                 theta = math.radians(theta_deg)
                 d_rv = float(
@@ -86,7 +89,8 @@ def main():
                     ours = capillary.solve_volume(
                         1.0, r, target, v, surface_tension=1.0, contact_angle=theta
                     )
-                    start = [float(ours.delta1) * 1.03, float(ours.suction) * 1.1 + 0.01]
+                    # 3 % off in delta1, 10 % in u; closer (x0.3, x0.1) if hybr fails.
+                    start = ((float(ours.delta1), float(ours.suction)), (0.03, 0.1))
                     d1, u = solve(r, theta, target, v, start)
                     slope = dv_ddelta1_at_fixed_distance(r, theta, target, d1, u)
                     assert slope > 0, (r, theta_deg, v, frac, slope)

@@ -1,11 +1,13 @@
 //! Constant-volume bridge benchmark (one core, CPU time): a cold exact solve (constant-
 //! volume curve followed from contact), a warm one (Newton from the same bridge one DEM
-//! step earlier, as an engine bridge would be solved), and the constant-volume rupture.
+//! step earlier, as an engine bridge would be solved), the constant-volume rupture, and
+//! the volume table: its build, measured error and force lookup.
 //!
 //! `cargo bench -p pendular-core --bench volume_bench`. Seeded DEM-like inputs:
 //! R = 0.125-0.150 mm (dimensionless: only R2/R1 matters), theta = 10 deg, V/R1^3 = 1e-4-1e-2 (log-uniform),
 //! d from 0 to 90 % of the constant-volume rupture distance.
 use pendular_core::capillary::laplace_young::*;
+use pendular_core::capillary::volume_table::{VolumeTable, VolumeTableSpec};
 use std::hint::black_box;
 
 fn cpu_seconds() -> f64 {
@@ -70,6 +72,25 @@ fn main() {
         black_box(w);
     }
     let per_warm = (cpu_seconds() - t) / n as f64;
+    // Table over the same domain; lookups in SI units as an engine calls them.
+    let table = VolumeTable::build(VolumeTableSpec::new(theta, (1.0, 1.2), (1e-4, 1e-2))).unwrap();
+    let r1 = 1.25e-4;
+    let queries: Vec<(f64, f64, f64)> = cases
+        .iter()
+        .map(|(p, v, dr, f)| (p.ratio * r1, f * dr * r1, v * r1.powi(3)))
+        .collect();
+    let reps = 2000;
+    let t = cpu_seconds();
+    let mut acc = 0.0;
+    for _ in 0..reps {
+        for &(r2, d, vol) in &queries {
+            if let Ok(Some((f, _))) = table.force_suction(r1, black_box(r2), d, vol, 0.073) {
+                acc += f;
+            }
+        }
+    }
+    black_box(acc);
+    let per_lookup = (cpu_seconds() - t) / (reps * n) as f64;
     println!(
         "constant-volume rupture distance: {:.0} us",
         per_rupture * 1e6
@@ -81,5 +102,19 @@ fn main() {
     println!(
         "warm exact solve (Newton from the bridge 1e-4 d_rV closer): {:.1} us (volume error {worst:.1e})",
         per_warm * 1e6
+    );
+    let e = table.max_relative_error;
+    println!(
+        "volume table {:?}: build {:.1} s wall (rayon), force error {:.1e}, suction {:.1e}, rupture {:.1e} ({} points)",
+        table.spec.nodes,
+        table.build_seconds,
+        e.force,
+        e.suction,
+        e.rupture_distance,
+        e.points
+    );
+    println!(
+        "volume table force + suction lookup: {:.0} ns",
+        per_lookup * 1e9
     );
 }

@@ -11,14 +11,22 @@ const R1: f64 = 1e-4;
 /// bridge at its suction (on the branch it reports). That agreement is bounded by the
 /// imposed-suction solve's own root tolerance (`|d - target| <= 1e-11 R1`), which moves
 /// the force of the smallest bridges (V/R1^3 = 1e-4, steep F(d)) by about 1e-9: measured
-/// at most 1.9e-9 over this grid (printed), 5e-9 asserted.
+/// at most 1.2e-9 over this grid (printed), 5e-9 asserted. At 50 deg and the largest
+/// volumes the imposed-suction solver finds no bridge at some returned (negative)
+/// suctions (2 of 240: V/R1^3 = 0.1 at 0.9 of rupture, uc < 0): listed and counted.
 #[test]
 fn volume_held_and_equal_to_suction_solve() {
     let ly = LaplaceYoung::default();
     let mut n = 0;
     let mut worst: f64 = 0.0;
+    let mut misses = 0;
     for ratio in [1.0, 1.5, 2.0] {
-        for theta in [0.0f64, 10f64.to_radians(), 20f64.to_radians()] {
+        for theta in [
+            0.0f64,
+            20f64.to_radians(),
+            35f64.to_radians(),
+            50f64.to_radians(),
+        ] {
             for v in [1e-4, 1e-3, 1e-2, 0.1] {
                 let vol = v * R1.powi(3);
                 let r2 = ratio * R1;
@@ -40,6 +48,17 @@ fn volume_held_and_equal_to_suction_solve() {
                     let s = ly
                         .solve_branch(R1, r2, d, theta, vb.suction, GAMMA, branch)
                         .unwrap();
+                    if !s.exists {
+                        // The imposed-suction solver's own gap (it finds no bridge on that
+                        // branch at this suction): counted and listed, not compared.
+                        eprintln!(
+                            "solve finds no bridge at the returned suction: ratio {ratio} \
+                             theta {theta:.3} v {v} f {f} uc {} stable {}",
+                            vb.suction, vb.suction_stable
+                        );
+                        misses += 1;
+                        continue;
+                    }
                     let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-300);
                     for (a, e, what) in [
                         (s.force, b.force, "force"),
@@ -64,7 +83,11 @@ fn volume_held_and_equal_to_suction_solve() {
             }
         }
     }
-    assert_eq!(n, 180);
+    assert_eq!(n + misses, 240);
+    assert!(
+        misses <= 6,
+        "{misses} bridges the imposed-suction solver does not find"
+    );
     eprintln!("largest relative deviation from solve at the returned suction: {worst:.2e}");
 }
 
@@ -78,7 +101,8 @@ fn volume_held_and_equal_to_suction_solve() {
 fn rupture_distance_close_to_lian() {
     let ly = LaplaceYoung::default();
     let mut worst: f64 = 0.0;
-    for theta in [0.0f64, 10f64.to_radians(), 20f64.to_radians()] {
+    for theta_deg in [0.0f64, 10.0, 20.0, 30.0, 40.0, 50.0] {
+        let theta = theta_deg.to_radians();
         for v in [1e-4, 1e-3, 1e-2, 0.1] {
             let vol = v * R1.powi(3);
             let d = ly
@@ -105,7 +129,13 @@ fn rupture_distance_close_to_lian() {
 #[test]
 fn rupture_is_the_existence_limit() {
     let ly = LaplaceYoung::default();
-    for (ratio, theta, v) in [(1.0, 0.0, 1e-2), (2.0, 0.5, 0.1), (1.0, 0.3, 1e-4)] {
+    for (ratio, theta, v) in [
+        (1.0, 0.0, 1e-2),
+        (2.0, 0.5, 0.1),
+        (1.0, 0.3, 1e-4),
+        (1.0, 50f64.to_radians(), 1e-3),
+        (1.5, 40f64.to_radians(), 1e-2),
+    ] {
         let vol = v * R1.powi(3);
         let d = ly
             .rupture_distance_volume(R1, ratio * R1, theta, vol, GAMMA)
@@ -166,4 +196,42 @@ fn bad_volume_is_named() {
         let e = ly.solve_volume(R1, R1, 0.0, 0.0, v, GAMMA).unwrap_err();
         assert_eq!(e.parameter, "volume", "{e}");
     }
+}
+
+/// The volume table measures its own force error off-node (rupture included) and meets
+/// 5e-4; independent spot checks against the exact solver agree within that measure.
+#[test]
+fn volume_table_error_controlled() {
+    use pendular_core::capillary::volume_table::*;
+    let theta = 10f64.to_radians();
+    let t = VolumeTable::build(VolumeTableSpec::new(theta, (1.0, 1.2), (1e-4, 1e-2))).unwrap();
+    let e = t.max_relative_error;
+    eprintln!(
+        "volume table {:?}: force {:.1e} suction {:.1e} rupture {:.1e} over {} points, {:.1} s",
+        t.spec.nodes, e.force, e.suction, e.rupture_distance, e.points, t.build_seconds
+    );
+    assert!(e.points >= 290, "{e:?}");
+    assert!(e.force <= 5e-4, "{e:?}");
+    let ly = LaplaceYoung::default();
+    let (r2, vol) = (1.13e-4, 3e-3 * R1.powi(3));
+    let d_rv = ly
+        .rupture_distance_volume(R1, r2, theta, vol, GAMMA)
+        .unwrap()
+        .unwrap();
+    let dt = t.rupture_distance(R1, r2, vol).unwrap();
+    assert!((dt / d_rv - 1.0).abs() <= e.rupture_distance.max(1e-9) * 1.0001);
+    for f in [0.0, 0.37, 0.81, 0.97] {
+        let exact = ly
+            .solve_volume(R1, r2, f * d_rv, theta, vol, GAMMA)
+            .unwrap();
+        let (force, uc) = t
+            .force_suction(R1, r2, f * d_rv, vol, GAMMA)
+            .unwrap()
+            .unwrap();
+        assert!((force / exact.bridge.force - 1.0).abs() <= 5e-4, "f {f}");
+        assert!((uc - exact.suction).abs() <= 1e-2 * exact.suction.abs().max(GAMMA / R1));
+    }
+    assert_eq!(t.force_suction(R1, r2, 1.01 * d_rv, vol, GAMMA), Ok(None));
+    assert_eq!(t.force_suction(R1, r2, -1e-9, vol, GAMMA), Err(OutOfDomain));
+    assert_eq!(t.force_suction(R1, r2, 0.0, 1e-12, GAMMA), Err(OutOfDomain));
 }

@@ -206,14 +206,14 @@ pub struct BridgeTable {
 
 /// A uniform grid axis: origin, inverse spacing, node count.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Axis {
+pub(crate) struct Axis {
     a: f64,
     inv_h: f64,
     n: usize,
 }
 
 impl Axis {
-    fn new(a: f64, b: f64, n: usize) -> Self {
+    pub(crate) fn new(a: f64, b: f64, n: usize) -> Self {
         Self {
             a,
             inv_h: (n - 1) as f64 / (b - a),
@@ -221,10 +221,15 @@ impl Axis {
         }
     }
 
+    /// Number of nodes.
+    pub(crate) fn n_nodes(&self) -> usize {
+        self.n
+    }
+
     /// Cubic Lagrange stencil: first index and 4 weights. Clamped at the edges (one-sided,
     /// still cubic).
     #[inline(always)]
-    fn stencil(&self, x: f64) -> (usize, [f64; 4]) {
+    pub(crate) fn stencil(&self, x: f64) -> (usize, [f64; 4]) {
         let s = (x - self.a) * self.inv_h;
         let i = (s as isize).clamp(1, self.n as isize - 3) as usize;
         let f = s - i as f64;
@@ -243,9 +248,9 @@ impl Axis {
 }
 
 /// splitmix64: a small, seeded generator for the error-measurement points.
-struct SplitMix(u64);
+pub(crate) struct SplitMix(pub(crate) u64);
 impl SplitMix {
-    fn next_f64(&mut self) -> f64 {
+    pub(crate) fn next_f64(&mut self) -> f64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);

@@ -268,7 +268,6 @@ impl LaplaceYoung {
                 (t0, t1)
             }
         };
-        let fold0 = cur.fold();
         let mut t = tangent(&cur, None);
         let mut h = 0.05 * cur.shot.delta1.max(0.05);
         let mut next = None;
@@ -290,10 +289,10 @@ impl LaplaceYoung {
                 _ => {
                     h *= 0.5;
                     if h < 1e-9 {
-                        // The pendular family can end at its fold, where shots jump to
-                        // another family: there the walk stalls with a vanishing fold,
-                        // and its last point is the fold to round-off of d (quadratic).
-                        return (cur.fold().abs() < 1e-3 * fold0.abs()).then_some(cur);
+                        // The curve ends here (beyond, shots jump to another family or
+                        // find no end point): for the rupture search this is where
+                        // bridges cease to exist; a target distance was not reached.
+                        return target.is_none().then_some(cur);
                     }
                 }
             }
@@ -327,16 +326,28 @@ impl LaplaceYoung {
         let mut side = 0i32;
         for _ in 0..100 {
             // An infinite stop value (past a fold) gives no secant: bisect.
-            let lam = if fb.is_finite() {
+            let mut lam = if fb.is_finite() {
                 (fa / (fa - fb)).clamp(1e-3, 1.0 - 1e-3)
             } else {
                 0.5
             };
-            let x = (
-                a.shot.delta1 + lam * (b.shot.delta1 - a.shot.delta1),
-                a.u + lam * (b.u - a.u),
-            );
-            let m = self.correct(p, x, su, volume)?;
+            // Near a fold where the family ends the corrector can fail from the chord:
+            // retry closer to the inner end `a`, which is on the curve.
+            let mut m = None;
+            for _ in 0..20 {
+                let x = (
+                    a.shot.delta1 + lam * (b.shot.delta1 - a.shot.delta1),
+                    a.u + lam * (b.u - a.u),
+                );
+                m = self.correct(p, x, su, volume);
+                if m.is_some() {
+                    break;
+                }
+                lam *= 0.5;
+            }
+            let Some(m) = m else {
+                return target.is_none().then_some(a);
+            };
             let fm = stop(&m);
             if fm < 0.0 {
                 a = m;
@@ -357,7 +368,9 @@ impl LaplaceYoung {
                 return Some(m);
             }
         }
-        None
+        // The bracket did not close: the curve ends (shots jump to another family) before
+        // the fold, so the farthest point reached, `a`, is where bridges cease to exist.
+        target.is_none().then_some(a)
     }
 
     /// Constant-volume rupture (dimensionless): the largest `d*` along the curve of fixed
