@@ -162,3 +162,24 @@ def test_cli_volume(tmp_path):
         "1",
     )
     assert r.returncode != 0
+
+
+def test_volume_table_in_python():
+    theta = math.radians(10)
+    t = capillary.VolumeTable(contact_angle=theta, ratio=(1.0, 1.2), volume_star=(1e-4, 1e-2))
+    assert t.max_relative_error <= 5e-4 and t.errors["points"] >= 290
+    r1, r2 = 1.25e-4, 1.4e-4
+    vol = np.array([2e-4, 5e-3]) * r1**3
+    d_rv = capillary.rupture_distance_volume(
+        r1, r2, vol, surface_tension=GAMMA, contact_angle=theta
+    )
+    assert np.abs(t.rupture_distance(r1, r2, vol) / d_rv - 1.0).max() < 1e-6
+    d = np.array([0.0, 0.5, 0.95, 1.01])[:, None] * d_rv
+    q = t.lookup(r1, r2, d, vol, surface_tension=GAMMA)
+    assert q["in_domain"].all() and q["exists"].tolist() == [[True] * 2] * 3 + [[False] * 2]
+    exact = capillary.solve_volume(r1, r2, d[:3], vol, surface_tension=GAMMA, contact_angle=theta)
+    assert np.abs(q["force"][:3] / exact.force - 1.0).max() <= 5e-4
+    out = t.lookup(r1, r2, -1e-8, vol[0], surface_tension=GAMMA)
+    assert not out["in_domain"] and not out["exists"]
+    with pytest.raises(ValueError, match="volume_star"):
+        capillary.VolumeTable(volume_star=(1e-2, 1e-4))

@@ -161,6 +161,23 @@ def solve_volume_exact(
     """Constant-volume bridges of broadcast 1-D arrays [SI, rad]: the fields of
     ``pendular.capillary.Bridge`` plus ``suction`` [Pa] and ``suction_stable`` (bool)."""
 
+class VolumeTable:
+    """Constant-volume bridge table (wrapped by ``pendular.capillary.VolumeTable``)."""
+
+    def __init__(
+        self, contact_angle: float, ratio: tuple[float, float], volume_star: tuple[float, float]
+    ) -> None: ...
+    contact_angle: float
+    ratio: tuple[float, float]
+    volume_star: tuple[float, float]
+    nodes: tuple[int, int, int]
+    build_seconds: float
+    errors: dict[str, float]
+    def lookup(
+        self, r1: F64, r2: F64, distance: F64, volume: F64, surface_tension: F64
+    ) -> dict[str, np.ndarray]: ...
+    def rupture_distance(self, r1: F64, r2: F64, volume: F64) -> F64: ...
+
 def rupture_distance_volume_exact(
     r1: F64, r2: F64, contact_angle: F64, volume: F64, surface_tension: F64
 ) -> F64:

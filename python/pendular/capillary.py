@@ -28,6 +28,7 @@ __all__ = [
     "Bridge",
     "BridgeTable",
     "VolumeBridge",
+    "VolumeTable",
     "solve",
     "solve_volume",
     "rupture_distance",
@@ -375,5 +376,68 @@ class BridgeTable:
         return (
             f"BridgeTable(contact_angle={self.contact_angle!r} rad = {math.degrees(self.contact_angle):.3g} deg, "
             f"ratio={self.ratio}, suction_star={self.suction_star}, nodes={self.nodes}, "
+            f"max_relative_error={self.max_relative_error:.2e})"
+        )
+
+
+class VolumeTable:
+    """An error-controlled table of constant-volume bridges for one contact angle (built
+    by the exact constant-volume solver in parallel; not cached on disk).
+
+    Parameters:
+      contact_angle: theta [rad] in [0, pi/2).
+      ratio: (lo, hi) range of R2/R1, R1 the smaller radius, 1 <= lo < hi <= 10.
+      volume_star: (lo, hi) range of V/R1^3, 0 < lo < hi <= 0.5.
+
+    Distances run from 0 (touching) to the constant-volume rupture distance; the grid is
+    uniform in (ratio, ln V/R1^3, tau), tau = (2/pi) asin(sqrt(d/d_rupt)).
+
+    Attributes: ``errors`` (measured maximum relative errors of force, suction and rupture
+    distance against the exact solver at seeded off-node points, touching and rupture
+    included, and the number of points), ``max_relative_error`` (the force's, at most
+    5e-4 after the build's refinements), ``nodes``, ``build_seconds``.
+    """
+
+    def __init__(self, contact_angle=0.0, ratio=(1.0, 1.2), volume_star=(1e-4, 1e-2)):
+        theta = float(_check_finite_float("contact_angle", contact_angle))
+        ratio = tuple(float(x) for x in ratio)
+        volume_star = tuple(float(x) for x in volume_star)
+        if len(ratio) != 2:
+            raise ValueError(f"ratio: must be a (lo, hi) pair, got {ratio!r}")
+        if len(volume_star) != 2:
+            raise ValueError(f"volume_star: must be a (lo, hi) pair, got {volume_star!r}")
+        self._t = _core.VolumeTable(theta, ratio, volume_star)
+
+    contact_angle = property(lambda self: self._t.contact_angle, doc="contact angle [rad]")
+    ratio = property(lambda self: self._t.ratio, doc="R2/R1 range")
+    volume_star = property(lambda self: self._t.volume_star, doc="V/R1^3 range")
+    nodes = property(lambda self: self._t.nodes, doc="grid nodes (ratio, ln V/R1^3, tau)")
+    build_seconds = property(lambda self: self._t.build_seconds, doc="build time [s]")
+    errors = property(lambda self: self._t.errors, doc="measured max relative errors")
+    max_relative_error = property(
+        lambda self: self._t.errors["force"], doc="measured max relative force error"
+    )
+
+    def lookup(self, r1, r2, distance, volume, *, surface_tension=WATER_SURFACE_TENSION):
+        """Force [N] and suction [Pa] of constant-volume bridges by table lookup.
+        Broadcasts. Returns a dict of arrays ``exists`` (False beyond rupture or outside
+        the box), ``in_domain`` (False outside the ratio/volume box or for overlaps
+        d < 0: use :func:`solve_volume` there), ``force``, ``suction``."""
+        shape, (a, b, d, v, g) = _broadcast(
+            r1=r1, r2=r2, distance=distance, volume=volume, surface_tension=surface_tension
+        )
+        out = self._t.lookup(a, b, d, v, g)
+        return {k: (np.asarray(x).reshape(shape)[()]) for k, x in out.items()}
+
+    def rupture_distance(self, r1, r2, volume):
+        """Interpolated constant-volume rupture distance [m]; NaN outside the box."""
+        shape, (a, b, v) = _broadcast(r1=r1, r2=r2, volume=volume)
+        out = np.asarray(self._t.rupture_distance(a, b, v)).reshape(shape)
+        return out[()] if shape == () else out
+
+    def __repr__(self) -> str:
+        return (
+            f"VolumeTable(contact_angle={self.contact_angle!r} rad, ratio={self.ratio}, "
+            f"volume_star={self.volume_star}, nodes={self.nodes}, "
             f"max_relative_error={self.max_relative_error:.2e})"
         )

@@ -4,6 +4,7 @@ use crate::errors::invalid;
 use numpy::{IntoPyArray, PyReadonlyArray1};
 use pendular_core::capillary::laplace_young::{Branch, Bridge, LaplaceYoung};
 use pendular_core::capillary::table::{BridgeTable as CoreTable, TableSpec, QUANTITY_NAMES};
+use pendular_core::capillary::volume_table::{VolumeTable, VolumeTableSpec};
 use pendular_core::io::table_cache;
 use pendular_core::InvalidInput;
 use pyo3::exceptions::PyValueError;
@@ -372,6 +373,120 @@ impl PyBridgeTable {
     }
 }
 
+/// A constant-volume bridge table (see `pendular.capillary.VolumeTable`).
+#[pyclass(name = "VolumeTable", module = "pendular._core", frozen)]
+struct PyVolumeTable {
+    table: VolumeTable,
+}
+
+#[pymethods]
+impl PyVolumeTable {
+    #[new]
+    fn new(
+        py: Python<'_>,
+        contact_angle: f64,
+        ratio: (f64, f64),
+        volume_star: (f64, f64),
+    ) -> PyResult<Self> {
+        let spec = VolumeTableSpec::new(contact_angle, ratio, volume_star);
+        let table = py.detach(|| VolumeTable::build(spec)).map_err(invalid)?;
+        Ok(Self { table })
+    }
+    /// Contact angle [rad].
+    #[getter]
+    fn contact_angle(&self) -> f64 {
+        self.table.spec.theta
+    }
+    /// Radius ratio range R2/R1.
+    #[getter]
+    fn ratio(&self) -> (f64, f64) {
+        self.table.spec.ratio
+    }
+    /// Dimensionless volume range V/R1^3.
+    #[getter]
+    fn volume_star(&self) -> (f64, f64) {
+        self.table.spec.volume_star
+    }
+    /// Grid nodes (ratio, ln volume, tau).
+    #[getter]
+    fn nodes(&self) -> (usize, usize, usize) {
+        self.table.spec.nodes
+    }
+    /// Seconds the build took.
+    #[getter]
+    fn build_seconds(&self) -> f64 {
+        self.table.build_seconds
+    }
+    /// Measured max relative errors: force, suction, rupture_distance, points.
+    #[getter]
+    fn errors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let e = &self.table.max_relative_error;
+        d.set_item("force", e.force)?;
+        d.set_item("suction", e.suction)?;
+        d.set_item("rupture_distance", e.rupture_distance)?;
+        d.set_item("points", e.points)?;
+        Ok(d)
+    }
+
+    /// Table lookup of broadcast 1-D arrays: dict of `exists`, `force` [N], `suction`
+    /// [Pa] and `in_domain` (False outside the table's box, overlaps included).
+    fn lookup<'py>(
+        &self,
+        py: Python<'py>,
+        r1: PyReadonlyArray1<'py, f64>,
+        r2: PyReadonlyArray1<'py, f64>,
+        distance: PyReadonlyArray1<'py, f64>,
+        volume: PyReadonlyArray1<'py, f64>,
+        surface_tension: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let arrs = [&r1, &r2, &distance, &volume, &surface_tension];
+        let s = slices(&arrs)?;
+        let n = s[0].len();
+        let (mut exists, mut inside) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        let (mut force, mut suction) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        for i in 0..n {
+            let q = self
+                .table
+                .force_suction(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i]);
+            let (e, f, u) = match q {
+                Ok(Some((f, u))) => (true, f, u),
+                _ => (false, 0.0, 0.0),
+            };
+            exists.push(e);
+            inside.push(q.is_ok());
+            force.push(f);
+            suction.push(u);
+        }
+        let d = PyDict::new(py);
+        d.set_item("exists", exists.into_pyarray(py))?;
+        d.set_item("in_domain", inside.into_pyarray(py))?;
+        d.set_item("force", force.into_pyarray(py))?;
+        d.set_item("suction", suction.into_pyarray(py))?;
+        Ok(d)
+    }
+
+    /// Interpolated constant-volume rupture distance [m]; NaN outside the box.
+    fn rupture_distance<'py>(
+        &self,
+        py: Python<'py>,
+        r1: PyReadonlyArray1<'py, f64>,
+        r2: PyReadonlyArray1<'py, f64>,
+        volume: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        let arrs = [&r1, &r2, &volume];
+        let s = slices(&arrs)?;
+        let out: Vec<f64> = (0..s[0].len())
+            .map(|i| {
+                self.table
+                    .rupture_distance(s[0][i], s[1][i], s[2][i])
+                    .unwrap_or(f64::NAN)
+            })
+            .collect();
+        Ok(out.into_pyarray(py))
+    }
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve_exact, m)?)?;
     m.add_function(wrap_pyfunction!(rupture_distance_exact, m)?)?;
@@ -379,5 +494,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve_volume_exact, m)?)?;
     m.add_function(wrap_pyfunction!(rupture_distance_volume_exact, m)?)?;
     m.add_class::<PyBridgeTable>()?;
+    m.add_class::<PyVolumeTable>()?;
     Ok(())
 }
