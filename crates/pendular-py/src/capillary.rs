@@ -442,22 +442,22 @@ impl PyVolumeTable {
     ) -> PyResult<Bound<'py, PyDict>> {
         let arrs = [&r1, &r2, &distance, &volume, &surface_tension];
         let s = slices(&arrs)?;
-        let n = s[0].len();
-        let (mut exists, mut inside) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        let (mut force, mut suction) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        for i in 0..n {
-            let q = self
-                .table
-                .force_suction(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i]);
-            let (e, f, u) = match q {
-                Ok(Some((f, u))) => (true, f, u),
-                _ => (false, 0.0, 0.0),
-            };
-            exists.push(e);
-            inside.push(q.is_ok());
-            force.push(f);
-            suction.push(u);
-        }
+        let t = &self.table;
+        let q: Vec<_> = (0..s[0].len())
+            .map(|i| t.force_suction(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i]))
+            .collect();
+        let found = |i: usize| match q[i] {
+            Ok(Some(fu)) => Some(fu),
+            _ => None,
+        };
+        let exists: Vec<bool> = (0..q.len()).map(|i| found(i).is_some()).collect();
+        let inside: Vec<bool> = q.iter().map(|x| x.is_ok()).collect();
+        let force: Vec<f64> = (0..q.len())
+            .map(|i| found(i).map_or(0.0, |x| x.0))
+            .collect();
+        let suction: Vec<f64> = (0..q.len())
+            .map(|i| found(i).map_or(0.0, |x| x.1))
+            .collect();
         let d = PyDict::new(py);
         d.set_item("exists", exists.into_pyarray(py))?;
         d.set_item("in_domain", inside.into_pyarray(py))?;
