@@ -16,18 +16,25 @@
 //! has one minimum `v_min(d)`; each volume above it is held by two bridges, a thick-necked
 //! one (larger `delta1`) connected continuously to the touching configuration and a
 //! thin-necked one. The constant-volume rupture distance `d_rV(V)` is where the two meet
-//! (`v_min(d_rV) = V`): the maximum of `d*` along the constant-volume curve. The solver
-//! returns the thick-necked bridge, recognised by `dv*/ddelta1 > 0` along the fixed-distance
-//! curve; between the imposed-suction rupture and `d_rV` it lies on what is the unstable
-//! branch at imposed suction ([`VolumeBridge::suction_stable`]), because a closed bridge
-//! cannot drain into a reservoir: stretched at constant volume, bridges last longer than
-//! at constant suction (Lian et al. 1993; Pitois et al. 2000).
+//! (`v_min(d_rV) = V`): the maximum of `d*` along the constant-volume curve. Between the
+//! imposed-suction rupture and `d_rV` the thick-necked bridge lies on what is the unstable
+//! branch at imposed suction ([`VolumeBridge::suction_stable`]): a closed bridge cannot
+//! drain into a reservoir, so stretched at constant volume it lasts longer than at
+//! constant suction (Lian et al. 1993; Pitois et al. 2000).
+//!
+//! Local tests (`dv*/ddelta1 > 0` at fixed distance) do not single it out: other solution
+//! families exist at the same `(d, V)`. So the solver follows the constant-volume curve
+//! from the touching bridge in the direction of growing distance (pseudo-arclength
+//! continuation, [`LaplaceYoung::solve_volume_dimensionless`]) until it reaches the target
+//! distance, and the rupture search follows it to its fold (or to where the pendular
+//! family ends, at larger contact angles). Theory, tests and measured precision:
+//! `docs/theory/constant_volume.md`.
 //!
 //! # Precision
 //! Newton stops when `|d* - target| <= 1e-11` (as [`LaplaceYoung::solve`]) and
 //! `|v* / volume - 1| <= 1e-11`; every output is that of the final shot, so it equals the
 //! imposed-suction solve at the returned suction up to that solve's own root tolerance
-//! (away from the imposed-suction fold, where the filling angle is ill-conditioned in `u`).
+//! (measured at most 1.2e-9 relative over ratios 1-2, 0-50 deg, `V/R1^3` 1e-4-0.1).
 use super::laplace_young::{
     nondimensionalise, shoot, to_si, Bridge, Dimensionless, LaplaceYoung, Shot,
 };
@@ -47,7 +54,7 @@ pub struct VolumeBridge {
     pub suction_stable: bool,
 }
 
-/// Relative residual tolerance on the volume, and the absolute one on `d/R1`.
+/// Relative residual tolerance on the volume (the distance's is `distance_tol`).
 const VOLUME_TOL: f64 = 1e-11;
 
 fn check_volume(v: f64) -> Result<f64, InvalidInput> {
@@ -74,7 +81,7 @@ impl Probe {
     /// `dd*/du` along the curve of fixed volume, times `dv*/ddelta1 > 0`: negative on
     /// the thick-necked side (there the distance grows as the suction falls), zero at
     /// the constant-volume rupture.
-    pub(crate) fn fold(&self) -> f64 {
+    fn fold(&self) -> f64 {
         let [[dd, du], [vd, vu]] = self.jac;
         du * vd - dd * vu
     }
