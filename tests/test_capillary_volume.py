@@ -183,3 +183,26 @@ def test_volume_table_in_python():
     assert not out["in_domain"] and not out["exists"]
     with pytest.raises(ValueError, match="volume_star"):
         capillary.VolumeTable(volume_star=(1e-2, 1e-4))
+
+
+def test_random_sweep_rupture_is_the_existence_limit():
+    """Seeded sweep over ratios 1-3, contact angles 0-50 deg and V/R1^3 from 1e-5 to 0.2:
+    every rupture distance is found, no bridge exists at (1 + 1e-6) d_rupt, one exists at
+    (1 - 1e-3) d_rupt, and at (1 - 1e-6) d_rupt for all but at most 2 of the 40 (where the
+    pendular family ends before its fold, at larger contact angles, the end found by the
+    walk is fuzzy at about 1e-4: measured one case, ratio 3, 41 deg, V/R1^3 = 1.3e-5);
+    bridges at random distances (small overlaps to rupture) hold their volume to 1e-9."""
+    rng = np.random.default_rng(7)
+    n = 40
+    r2 = rng.uniform(1.0, 3.0, n)
+    theta = rng.uniform(0.0, math.radians(50), n)
+    vol = np.exp(rng.uniform(math.log(1e-5), math.log(0.2), n))
+    kw = dict(surface_tension=1.0, contact_angle=theta)
+    d_rv = capillary.rupture_distance_volume(1.0, r2, vol, **kw)
+    assert np.isfinite(d_rv).all() and (d_rv > 0).all()
+    assert capillary.solve_volume(1.0, r2, (1 - 1e-3) * d_rv, vol, **kw).exists.all()
+    near = capillary.solve_volume(1.0, r2, (1 - 1e-6) * d_rv, vol, **kw).exists
+    assert (~near).sum() <= 2, np.flatnonzero(~near)
+    assert not capillary.solve_volume(1.0, r2, (1 + 1e-6) * d_rv, vol, **kw).exists.any()
+    b = capillary.solve_volume(1.0, r2, rng.uniform(-0.02, 1.0, n) * d_rv, vol, **kw)
+    assert b.exists.all() and np.abs(b.volume / vol - 1.0).max() < 1e-9

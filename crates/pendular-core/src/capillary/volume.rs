@@ -304,7 +304,12 @@ impl LaplaceYoung {
                 }
             }
         }
-        let (mut a, mut b) = (cur, next?);
+        let Some(next) = next else {
+            // Steps kept failing and succeeding in turn without reaching the fold: the
+            // end of the curve, as for a stall.
+            return target.is_none().then_some(cur);
+        };
+        let (mut a, mut b) = (cur, next);
         let (mut fa, mut fb) = (stop(&a), stop(&b));
         if done(&a, &b, fb) {
             return Some(b);
