@@ -17,7 +17,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
 from pendular import capillary
 
 
@@ -72,7 +71,8 @@ def main():
                 1.0, 1.0, fr * d_r, v, surface_tension=1.0, contact_angle=theta
             )
             w = [2 * math.pi * willett_force(v, s, theta) for s in fr * d_r]
-            diffs = ", ".join(f"{100 * (wi / fi - 1):+.1f} %" for wi, fi in zip(w, b.force))
+            pairs = zip(w, b.force, strict=True)
+            diffs = ", ".join(f"{100 * (wi / fi - 1):+.1f} %" for wi, fi in pairs)
             print(
                 f"| {theta_deg:g} | {v:g} | {d_r:.5f} | {lian:.5f} | "
                 f"{100 * (lian / d_r - 1):+.1f} % | {diffs} |"

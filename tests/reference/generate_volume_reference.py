@@ -3,8 +3,9 @@ code path independent of the Rust solver: the meridian by scipy DOP853 at rtol 1
 volume by adaptive quadrature (both from generate_capillary_reference.py), the two equations
 d(delta1, u) = d and V(delta1, u) = V by scipy.optimize.root (hybr, finite differences)
 from a start 3 % off in delta1 and 10 % off in u of the Rust solution (1 % / 3 %, then
-0.3 % / 1 % where hybr fails from there; so the values are checked, not copied); the branch is checked independently: dV/ddelta1 at fixed distance > 0
-(the thick-necked side), by central differences on the scipy solver.
+0.3 % / 1 % where hybr fails from there; so the values are checked, not copied); the
+branch is checked independently: dV/ddelta1 at fixed distance > 0 (the thick-necked
+side), by central differences on the scipy solver.
 
 Dimensionless: R1 = 1, gamma = 1, so uc = u, lengths in units of R1, volumes in R1^3.
 The distances are fractions (0, 0.45, 0.9) of pendular's constant-volume rupture distance:
