@@ -23,6 +23,12 @@ __all__ = [
     "profile_exact",
     "BridgeTable",
     "BridgeArrays",
+    "solve_volume_exact",
+    "rupture_distance_volume_exact",
+    "VolumeBridgeArrays",
+    "VolumeTable",
+    "VolumeTableErrors",
+    "VolumeLookupArrays",
     "DEFAULTS",
     "Defaults",
     "Progress",
@@ -424,7 +430,30 @@ def profile_exact(
     contact_angle: float,
     suction: float,
     surface_tension: float,
+    stable: bool = True,
 ) -> tuple[_F64, _F64]: ...
+
+@final
+class VolumeBridgeArrays:
+    @property
+    def bridge(self) -> BridgeArrays: ...
+    @property
+    def suction(self) -> _F64: ...  # [Pa]
+    @property
+    def suction_stable(self) -> _Bools: ...
+
+def solve_volume_exact(
+    r1: _F64,
+    r2: _F64,
+    distance: _F64,
+    contact_angle: _F64,
+    volume: _F64,
+    surface_tension: _F64,
+    tol: float | None = None,
+) -> VolumeBridgeArrays: ...
+def rupture_distance_volume_exact(
+    r1: _F64, r2: _F64, contact_angle: _F64, volume: _F64, surface_tension: _F64
+) -> _F64: ...
 
 @final
 class BridgeTable:
@@ -458,6 +487,50 @@ class BridgeTable:
     def rupture_distance(
         self, r1: _F64, r2: _F64, suction: _F64, surface_tension: _F64
     ) -> _F64: ...
+
+@final
+class VolumeTableErrors:
+    @property
+    def force(self) -> float: ...
+    @property
+    def suction(self) -> float: ...
+    @property
+    def rupture_distance(self) -> float: ...
+    @property
+    def points(self) -> int: ...
+
+@final
+class VolumeLookupArrays:
+    @property
+    def exists(self) -> _Bools: ...
+    @property
+    def in_domain(self) -> _Bools: ...
+    @property
+    def force(self) -> _F64: ...  # [N]
+    @property
+    def suction(self) -> _F64: ...  # [Pa]
+
+@final
+class VolumeTable:
+    def __new__(
+        cls, contact_angle: float, ratio: tuple[float, float], volume_star: tuple[float, float]
+    ) -> VolumeTable: ...
+    @property
+    def contact_angle(self) -> float: ...  # [rad]
+    @property
+    def ratio(self) -> tuple[float, float]: ...
+    @property
+    def volume_star(self) -> tuple[float, float]: ...
+    @property
+    def nodes(self) -> tuple[int, int, int]: ...
+    @property
+    def build_seconds(self) -> float: ...  # [s]
+    @property
+    def errors(self) -> VolumeTableErrors: ...
+    def lookup(
+        self, r1: _F64, r2: _F64, distance: _F64, volume: _F64, surface_tension: _F64
+    ) -> VolumeLookupArrays: ...
+    def rupture_distance(self, r1: _F64, r2: _F64, volume: _F64) -> _F64: ...
 
 # ---- capillary analysis ----
 

@@ -4,7 +4,9 @@ The meniscus between spheres of radii ``r1``, ``r2`` [m] at surface-to-surface d
 ``distance`` [m] (negative: overlap) has constant total curvature ``suction /
 surface_tension`` (Laplace-Young; Duriez et al. 2017, doi:10.1016/j.jmps.2017.03.006).
 Its meridian is integrated exactly (Rust core, arc-length form, tolerance 1e-8); of the
-two solutions at imposed suction the stable, larger-volume one is returned.
+two solutions at imposed suction the stable, larger-volume one is returned. At imposed
+liquid volume ``volume`` [m^3] (:func:`solve_volume`, no reservoir) the suction is an
+output.
 
 All functions broadcast over their array arguments like numpy ufuncs. The geometric
 arguments (radii, distance) come first; the physical ones (suction, surface tension,
@@ -32,7 +34,18 @@ import numpy.typing as npt
 from . import _core
 from ._args import Quantity, keyword_only, quantities, quantity
 
-__all__ = ["Bridge", "BridgeTable", "solve", "rupture_distance", "profile"]
+__all__ = [
+    "Bridge",
+    "BridgeTable",
+    "VolumeBridge",
+    "VolumeLookup",
+    "VolumeTable",
+    "solve",
+    "solve_volume",
+    "rupture_distance",
+    "rupture_distance_volume",
+    "profile",
+]
 
 #: Surface tension of air-water at 20 C [N/m]: the engine's default.
 WATER_SURFACE_TENSION: float = _core.DEFAULTS.surface_tension
@@ -95,6 +108,35 @@ class Bridge:
             f"{k}={getattr(self, k)!r}" for k in ("exists", "force", "volume", "delta1", "delta2")
         )
         return f"Bridge({parts}, ...)"
+
+
+@dataclass(frozen=True, repr=False)
+class VolumeBridge(Bridge):
+    """Constant-volume bridges: the fields of :class:`Bridge` (at the solved suction)
+    plus the suction. Where ``exists`` is False all quantities are 0."""
+
+    suction: Any
+    """suction uc = u_gas - u_liquid of each bridge [Pa]; > 0 concave, 0 or < 0 convex
+    (large volumes near contact, thin threads near rupture)"""
+    suction_stable: Any
+    """whether the bridge is the stable one of :func:`solve` at that suction (bool);
+    False between the imposed-suction and the constant-volume rupture distances, where
+    it is the other solution (``solve(..., stable=False)``)"""
+
+    @classmethod
+    def _from_volume_core(cls, c: _core.VolumeBridgeArrays, shape: tuple[int, ...]) -> VolumeBridge:
+        values = {}
+        for f in fields(cls):
+            source = c if f.name in ("suction", "suction_stable") else c.bridge
+            v = np.asarray(getattr(source, f.name)).reshape(shape)
+            values[f.name] = v[()] if shape == () else v
+        return cls(**values)
+
+    def __repr__(self) -> str:
+        parts = ", ".join(
+            f"{k}={getattr(self, k)!r}" for k in ("exists", "suction", "force", "volume")
+        )
+        return f"VolumeBridge({parts}, ...)"
 
 
 def _broadcast(**named: Any) -> tuple[tuple[int, ...], list[F64]]:
@@ -181,6 +223,80 @@ def rupture_distance(
     return out[()] if shape == () else out
 
 
+def _check_volume(volume: F64) -> None:
+    bad = ~(np.isfinite(volume) & (volume > 0))
+    if bad.any():
+        raise ValueError(
+            f"volume: must be finite and > 0 m^3, got {float(volume[bad].ravel()[0])!r}"
+        )
+
+
+def solve_volume(
+    r1: ArrayQuantity,
+    r2: ArrayQuantity,
+    distance: ArrayQuantity,
+    volume: ArrayQuantity,
+    *,
+    surface_tension: ArrayQuantity | None = None,
+    contact_angle: ArrayQuantity | None = None,
+    tol: float | None = None,
+) -> VolumeBridge:
+    """Solve the capillary bridge of a given liquid volume exactly.
+
+    Parameters (broadcast together; numbers in SI or a string with a unit):
+
+    - r1, r2: sphere radii [m], > 0, any order and ratio.
+    - distance: surface-to-surface distance [m]; 0 touching, < 0 overlap.
+    - volume: liquid volume of the bridge [m^3], > 0 (``"1e4 um^3"``).
+    - surface_tension: gamma [N/m], > 0 (default 0.073).
+    - contact_angle: theta [rad] in [0, pi/2) (default 10 deg).
+    - tol: integration tolerance (default 1e-8).
+
+    Of the two bridges of that volume at that distance, the one returned is the stable,
+    thick-necked one, continuously connected to the touching configuration (found by
+    following the constant-volume curve from contact). The returned bridge holds the
+    volume to 1e-9 relative and equals :func:`solve` at the returned ``suction`` (on the
+    branch ``suction_stable`` names) to about 2e-9. Beyond the constant-volume rupture
+    distance (:func:`rupture_distance_volume`) ``exists`` is False.
+
+    Returns a :class:`VolumeBridge`. Raises ValueError naming the first invalid parameter.
+    """
+    shape, (a, b, d, th, v, g) = _broadcast(
+        r1=(r1, "length"),
+        r2=(r2, "length"),
+        distance=(distance, "length"),
+        contact_angle=(_theta(contact_angle), "angle"),
+        volume=(volume, "volume"),
+        surface_tension=(_gamma(surface_tension), "surface_tension"),
+    )
+    _check_volume(v)
+    return VolumeBridge._from_volume_core(_core.solve_volume_exact(a, b, d, th, v, g, tol), shape)
+
+
+def rupture_distance_volume(
+    r1: ArrayQuantity,
+    r2: ArrayQuantity,
+    volume: ArrayQuantity,
+    *,
+    surface_tension: ArrayQuantity | None = None,
+    contact_angle: ArrayQuantity | None = None,
+) -> Any:
+    """Constant-volume rupture distance [m]: the largest surface distance at which a
+    bridge of liquid volume ``volume`` [m^3] exists between spheres of radii ``r1``,
+    ``r2`` [m]. Broadcasts; NaN where the solver finds none (see the docs' limits:
+    contact angles above about 25 deg at V/R1^3 >= 1e-2). Defaults as :func:`solve`."""
+    shape, (a, b, th, v, g) = _broadcast(
+        r1=(r1, "length"),
+        r2=(r2, "length"),
+        contact_angle=(_theta(contact_angle), "angle"),
+        volume=(volume, "volume"),
+        surface_tension=(_gamma(surface_tension), "surface_tension"),
+    )
+    _check_volume(v)
+    out = np.asarray(_core.rupture_distance_volume_exact(a, b, th, v, g)).reshape(shape)
+    return out[()] if shape == () else out
+
+
 @keyword_only(3, ("suction", "surface_tension", "contact_angle"))
 def profile(
     r1: Quantity,
@@ -190,10 +306,12 @@ def profile(
     suction: Quantity,
     surface_tension: Quantity | None = None,
     contact_angle: Quantity | None = None,
+    stable: bool = True,
 ) -> tuple[F64, F64]:
-    """Meridian profile ``(z, y)`` of the stable bridge [m]: ``z`` along the axis from the
-    centre of sphere 1 towards sphere 2, ``y`` the distance to the axis. Scalars only.
-    Empty arrays if the bridge does not exist. Defaults as :func:`solve`."""
+    """Meridian profile ``(z, y)`` of the bridge [m] (the stable one, or with
+    ``stable=False`` the other): ``z`` along the axis from the centre of sphere 1 towards
+    sphere 2, ``y`` the distance to the axis. Scalars only. Empty arrays if the bridge
+    does not exist. Defaults as :func:`solve`."""
     vals = {}
     for name, v, dim in (
         ("r1", r1, "length"),
@@ -214,6 +332,7 @@ def profile(
         vals["contact_angle"],
         vals["suction"],
         vals["surface_tension"],
+        bool(stable),
     )
     return np.asarray(z), np.asarray(y)
 
@@ -349,5 +468,136 @@ class BridgeTable:
             f"BridgeTable(contact_angle={self.contact_angle!r} rad = "
             f"{math.degrees(self.contact_angle):.3g} deg, "
             f"ratio={self.ratio}, suction_star={self.suction_star}, nodes={self.nodes}, "
+            f"max_relative_error={self.max_relative_error:.2e})"
+        )
+
+
+@dataclass(frozen=True)
+class VolumeLookup:
+    """Constant-volume bridges by table lookup: numpy arrays of the broadcast input shape
+    (0-d for scalars). Where ``exists`` is False force and suction are 0."""
+
+    exists: Any
+    """whether a bridge exists (bool): False beyond rupture or outside the table's box"""
+    in_domain: Any
+    """False outside the ratio/volume box or for overlaps d < 0 (bool): use
+    :func:`solve_volume` there"""
+    force: Any
+    """attractive force norm [N]"""
+    suction: Any
+    """suction uc = u_gas - u_liquid [Pa]"""
+
+    @classmethod
+    def _from_core(cls, c: _core.VolumeLookupArrays, shape: tuple[int, ...]) -> VolumeLookup:
+        values = {}
+        for f in fields(cls):
+            v = np.asarray(getattr(c, f.name)).reshape(shape)
+            values[f.name] = v[()] if shape == () else v
+        return cls(**values)
+
+
+class VolumeTable:
+    """An error-controlled table of constant-volume bridges for one contact angle (built
+    by the exact constant-volume solver in parallel; not cached on disk).
+
+    Parameters:
+      contact_angle: theta [rad] in [0, pi/2), or a string with a unit (default: the
+        engine's, 10 deg).
+      ratio: (lo, hi) range of R2/R1, R1 the smaller radius, 1 <= lo < hi <= 10.
+      volume_star: (lo, hi) range of V/R1^3, 0 < lo < hi <= 0.5.
+
+    Distances run from 0 (touching) to the constant-volume rupture distance; the grid is
+    uniform in (ratio, ln V/R1^3, tau), tau = (2/pi) asin(sqrt(d/d_rupt)).
+
+    Attributes: ``errors`` (measured maximum relative errors of force, suction and rupture
+    distance against the exact solver at seeded off-node points, touching and rupture
+    included, and the number of points), ``max_relative_error`` (the force's, at most
+    5e-4 after the build's refinements), ``nodes``, ``build_seconds``.
+    """
+
+    def __init__(
+        self,
+        contact_angle: Quantity | None = None,
+        ratio: tuple[float, float] = (1.0, 1.2),
+        volume_star: tuple[float, float] = (1e-4, 1e-2),
+    ) -> None:
+        theta = quantity("contact_angle", _theta(contact_angle), "angle")
+        r = tuple(float(x) for x in ratio)
+        v = tuple(float(x) for x in volume_star)
+        if len(r) != 2:
+            raise ValueError(f"ratio: must be a (lo, hi) pair, got {ratio!r}")
+        if len(v) != 2:
+            raise ValueError(f"volume_star: must be a (lo, hi) pair, got {volume_star!r}")
+        self._t = _core.VolumeTable(theta, (r[0], r[1]), (v[0], v[1]))
+
+    @property
+    def contact_angle(self) -> float:
+        """Contact angle [rad]."""
+        return self._t.contact_angle
+
+    @property
+    def ratio(self) -> tuple[float, float]:
+        """R2/R1 range."""
+        return self._t.ratio
+
+    @property
+    def volume_star(self) -> tuple[float, float]:
+        """V/R1^3 range."""
+        return self._t.volume_star
+
+    @property
+    def nodes(self) -> tuple[int, int, int]:
+        """Grid nodes (ratio, ln V/R1^3, tau)."""
+        return self._t.nodes
+
+    @property
+    def build_seconds(self) -> float:
+        """Build time [s]."""
+        return self._t.build_seconds
+
+    @property
+    def errors(self) -> _core.VolumeTableErrors:
+        """Measured maximum relative errors: ``force``, ``suction``, ``rupture_distance``,
+        and the number of test ``points``."""
+        return self._t.errors
+
+    @property
+    def max_relative_error(self) -> float:
+        """Measured maximum relative force error."""
+        return self._t.errors.force
+
+    def lookup(
+        self,
+        r1: ArrayQuantity,
+        r2: ArrayQuantity,
+        distance: ArrayQuantity,
+        volume: ArrayQuantity,
+        *,
+        surface_tension: ArrayQuantity | None = None,
+    ) -> VolumeLookup:
+        """Force [N] and suction [Pa] of constant-volume bridges by table lookup (the
+        table's contact angle; surface tension [N/m], default 0.073). Broadcasts."""
+        shape, (a, b, d, v, g) = _broadcast(
+            r1=(r1, "length"),
+            r2=(r2, "length"),
+            distance=(distance, "length"),
+            volume=(volume, "volume"),
+            surface_tension=(_gamma(surface_tension), "surface_tension"),
+        )
+        return VolumeLookup._from_core(self._t.lookup(a, b, d, v, g), shape)
+
+    def rupture_distance(self, r1: ArrayQuantity, r2: ArrayQuantity, volume: ArrayQuantity) -> Any:
+        """Interpolated constant-volume rupture distance [m]; NaN outside the box."""
+        shape, (a, b, v) = _broadcast(
+            r1=(r1, "length"), r2=(r2, "length"), volume=(volume, "volume")
+        )
+        out = np.asarray(self._t.rupture_distance(a, b, v)).reshape(shape)
+        return out[()] if shape == () else out
+
+    def __repr__(self) -> str:
+        return (
+            f"VolumeTable(contact_angle={self.contact_angle!r} rad = "
+            f"{math.degrees(self.contact_angle):.3g} deg, ratio={self.ratio}, "
+            f"volume_star={self.volume_star}, nodes={self.nodes}, "
             f"max_relative_error={self.max_relative_error:.2e})"
         )

@@ -18,9 +18,10 @@ when asked, checks everything and returns a ``Config``; any problem raises
 ``ConfigError`` (a ``ValueError``) naming the file, the section and the key, with the
 closest valid key for a typo.
 
-Units: ``m mm um nm cm``, ``Pa kPa MPa GPa bar``, ``N mN``, ``N/m mN/m``, ``kg/m^3 g/cm^3``
-(also ``kg/m3``), ``s ms min h``, ``1/s /s s^-1``, ``rad deg``, ``%`` (dimensionless,
-``"45 %"`` is 0.45), and products/quotients of SI symbols with prefixes n u µ m c k M G.
+Units: ``m mm um nm cm``, ``m^3 mm^3 um^3``, ``Pa kPa MPa GPa bar``, ``N mN``,
+``N/m mN/m``, ``kg/m^3 g/cm^3`` (also ``kg/m3``), ``s ms min h``, ``1/s /s s^-1``,
+``rad deg``, ``%`` (dimensionless, ``"45 %"`` is 0.45), and products/quotients of SI
+symbols with prefixes n u µ m c k M G.
 A plain number is read as SI; an angle given as a plain number is in radians, which is
 why the angle keys' ranges stop short of 20 (a ``friction_angle = 20`` meant in degrees
 fails its range check with a hint to write ``"20 deg"``).
@@ -110,6 +111,7 @@ _PREFIX = {
 DIMENSIONS: dict[str, tuple[tuple[int, ...], str]] = {
     "dimensionless": ((0, 0, 0, 0), "a plain number or '%'"),
     "length": ((1, 0, 0, 0), "m, mm, um"),
+    "volume": ((3, 0, 0, 0), "m^3, mm^3, um^3"),
     "pressure": ((-1, 1, -2, 0), "Pa, kPa, MPa"),
     "angle": ((0, 0, 0, 1), "deg, rad"),
     "surface_tension": ((0, 1, -2, 0), "N/m, mN/m"),
@@ -121,6 +123,7 @@ DIMENSIONS: dict[str, tuple[tuple[int, ...], str]] = {
 _SI_UNIT = {
     "dimensionless": "",
     "length": "m",
+    "volume": "m^3",
     "pressure": "Pa",
     "angle": "rad",
     "surface_tension": "N/m",

@@ -206,14 +206,14 @@ pub struct BridgeTable {
 
 /// A uniform grid axis: origin, inverse spacing, node count.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Axis {
+pub(crate) struct Axis {
     a: f64,
     inv_h: f64,
     n: usize,
 }
 
 impl Axis {
-    fn new(a: f64, b: f64, n: usize) -> Self {
+    pub(crate) fn new(a: f64, b: f64, n: usize) -> Self {
         Self {
             a,
             inv_h: (n - 1) as f64 / (b - a),
@@ -221,10 +221,15 @@ impl Axis {
         }
     }
 
+    /// Number of nodes.
+    pub(crate) fn n_nodes(&self) -> usize {
+        self.n
+    }
+
     /// Cubic Lagrange stencil: first index and 4 weights. Clamped at the edges (one-sided,
     /// still cubic).
     #[inline(always)]
-    fn stencil(&self, x: f64) -> (usize, [f64; 4]) {
+    pub(crate) fn stencil(&self, x: f64) -> (usize, [f64; 4]) {
         let s = (x - self.a) * self.inv_h;
         let i = (s as isize).clamp(1, self.n as isize - 3) as usize;
         let f = s - i as f64;
