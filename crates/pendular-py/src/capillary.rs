@@ -4,6 +4,7 @@ use crate::errors::invalid;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pendular_core::capillary::laplace_young::{Branch, Bridge, LaplaceYoung};
 use pendular_core::capillary::table::{BridgeTable as CoreTable, TableSpec, QUANTITY_NAMES};
+use pendular_core::capillary::volume_table::{VolumeTable, VolumeTableSpec};
 use pendular_core::io::table_cache;
 use pendular_core::InvalidInput;
 use pyo3::exceptions::PyValueError;
@@ -154,11 +155,91 @@ fn rupture_distance_exact<'py>(
     Ok(out.into_pyarray(py))
 }
 
+/// Constant-volume bridges as flat numpy arrays, one entry per input element (reshaped
+/// by `pendular.capillary.VolumeBridge`). Where `bridge.exists` is False every quantity
+/// is 0.
+#[pyclass(
+    name = "VolumeBridgeArrays",
+    module = "pendular._core",
+    frozen,
+    get_all
+)]
+pub struct PyVolumeBridgeArrays {
+    /// The bridges (at the solved suction).
+    bridge: Py<PyBridgeArrays>,
+    /// Suction uc = u_gas - u_liquid [Pa]: > 0 concave, 0 or < 0 convex.
+    suction: Py<PyArray1<f64>>,
+    /// Whether each bridge is the stable solution at imposed suction.
+    suction_stable: Py<PyArray1<bool>>,
+}
+
+/// Constant-volume solve of broadcast 1-D arrays (SI units, angles in rad).
+#[pyfunction]
+#[pyo3(signature = (r1, r2, distance, contact_angle, volume, surface_tension, tol=None))]
+#[allow(clippy::too_many_arguments)]
+fn solve_volume_exact<'py>(
+    py: Python<'py>,
+    r1: PyReadonlyArray1<'py, f64>,
+    r2: PyReadonlyArray1<'py, f64>,
+    distance: PyReadonlyArray1<'py, f64>,
+    contact_angle: PyReadonlyArray1<'py, f64>,
+    volume: PyReadonlyArray1<'py, f64>,
+    surface_tension: PyReadonlyArray1<'py, f64>,
+    tol: Option<f64>,
+) -> PyResult<PyVolumeBridgeArrays> {
+    let ly = match tol {
+        Some(t) => LaplaceYoung::with_tolerance(t).map_err(invalid)?,
+        None => LaplaceYoung::default(),
+    };
+    let arrs = [
+        &r1,
+        &r2,
+        &distance,
+        &contact_angle,
+        &volume,
+        &surface_tension,
+    ];
+    let s = slices(&arrs)?;
+    let out = par_map(py, s[0].len(), |i| {
+        ly.solve_volume(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i])
+    })?;
+    let bridges: Vec<Bridge> = out.iter().map(|v| v.bridge).collect();
+    Ok(PyVolumeBridgeArrays {
+        bridge: Py::new(py, bridge_arrays(py, &bridges))?,
+        suction: PyArray1::from_iter(py, out.iter().map(|v| v.suction)).unbind(),
+        suction_stable: PyArray1::from_iter(py, out.iter().map(|v| v.suction_stable)).unbind(),
+    })
+}
+
+/// Constant-volume rupture distance [m] of broadcast 1-D arrays; NaN where the solver
+/// finds none.
+#[pyfunction]
+fn rupture_distance_volume_exact<'py>(
+    py: Python<'py>,
+    r1: PyReadonlyArray1<'py, f64>,
+    r2: PyReadonlyArray1<'py, f64>,
+    contact_angle: PyReadonlyArray1<'py, f64>,
+    volume: PyReadonlyArray1<'py, f64>,
+    surface_tension: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let ly = LaplaceYoung::default();
+    let arrs = [&r1, &r2, &contact_angle, &volume, &surface_tension];
+    let s = slices(&arrs)?;
+    let out = par_map(py, s[0].len(), |i| {
+        ly.rupture_distance_volume(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i])
+            .map(|d| d.unwrap_or(f64::NAN))
+    })?;
+    Ok(out.into_pyarray(py))
+}
+
 /// A meridian profile: axial and radial coordinates [m].
 type Profile<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
-/// Meridian profile of one stable bridge: `(z, y)` arrays [m], empty if none exists.
+/// Meridian profile of one bridge (the stable one, or the other with `stable=false`):
+/// `(z, y)` arrays [m], empty if none exists.
 #[pyfunction]
+#[pyo3(signature = (r1, r2, distance, contact_angle, suction, surface_tension, stable=true))]
+#[allow(clippy::too_many_arguments)]
 fn profile_exact<'py>(
     py: Python<'py>,
     r1: f64,
@@ -167,9 +248,22 @@ fn profile_exact<'py>(
     contact_angle: f64,
     suction: f64,
     surface_tension: f64,
+    stable: bool,
 ) -> PyResult<Profile<'py>> {
     let pts = LaplaceYoung::default()
-        .profile(r1, r2, distance, contact_angle, suction, surface_tension)
+        .profile_branch(
+            r1,
+            r2,
+            distance,
+            contact_angle,
+            suction,
+            surface_tension,
+            if stable {
+                Branch::Stable
+            } else {
+                Branch::Unstable
+            },
+        )
         .map_err(invalid)?;
     let z: Vec<f64> = pts.iter().map(|p| p[0]).collect();
     let y: Vec<f64> = pts.iter().map(|p| p[1]).collect();
@@ -299,11 +393,157 @@ impl PyBridgeTable {
     }
 }
 
+/// The measured maximum relative errors of a `VolumeTable` against the exact solver at
+/// seeded off-node points (touching and rupture included).
+#[pyclass(name = "VolumeTableErrors", module = "pendular._core", frozen, get_all)]
+pub struct PyVolumeTableErrors {
+    /// Of the force [-].
+    force: f64,
+    /// Of the suction [-].
+    suction: f64,
+    /// Of the constant-volume rupture distance [-].
+    rupture_distance: f64,
+    /// Number of test points.
+    points: usize,
+}
+
+/// `VolumeTable` lookups as flat numpy arrays (reshaped by
+/// `pendular.capillary.VolumeLookup`); force and suction are 0 where `exists` is False.
+#[pyclass(
+    name = "VolumeLookupArrays",
+    module = "pendular._core",
+    frozen,
+    get_all
+)]
+pub struct PyVolumeLookupArrays {
+    /// Whether a bridge exists (False beyond rupture or outside the table's box).
+    exists: Py<PyArray1<bool>>,
+    /// False outside the table's ratio/volume box or for overlaps (d < 0).
+    in_domain: Py<PyArray1<bool>>,
+    /// Attractive force [N].
+    force: Py<PyArray1<f64>>,
+    /// Suction [Pa].
+    suction: Py<PyArray1<f64>>,
+}
+
+/// A constant-volume bridge table (see `pendular.capillary.VolumeTable`).
+#[pyclass(name = "VolumeTable", module = "pendular._core", frozen)]
+struct PyVolumeTable {
+    table: VolumeTable,
+}
+
+#[pymethods]
+impl PyVolumeTable {
+    #[new]
+    fn new(
+        py: Python<'_>,
+        contact_angle: f64,
+        ratio: (f64, f64),
+        volume_star: (f64, f64),
+    ) -> PyResult<Self> {
+        let spec = VolumeTableSpec::new(contact_angle, ratio, volume_star);
+        let table = py.detach(|| VolumeTable::build(spec)).map_err(invalid)?;
+        Ok(Self { table })
+    }
+    /// Contact angle [rad].
+    #[getter]
+    fn contact_angle(&self) -> f64 {
+        self.table.spec.theta
+    }
+    /// Radius ratio range R2/R1.
+    #[getter]
+    fn ratio(&self) -> (f64, f64) {
+        self.table.spec.ratio
+    }
+    /// Dimensionless volume range V/R1^3.
+    #[getter]
+    fn volume_star(&self) -> (f64, f64) {
+        self.table.spec.volume_star
+    }
+    /// Grid nodes (ratio, ln volume, tau).
+    #[getter]
+    fn nodes(&self) -> (usize, usize, usize) {
+        self.table.spec.nodes
+    }
+    /// Seconds the build took.
+    #[getter]
+    fn build_seconds(&self) -> f64 {
+        self.table.build_seconds
+    }
+    /// Measured max relative errors of force, suction and rupture distance.
+    #[getter]
+    fn errors(&self) -> PyVolumeTableErrors {
+        let e = &self.table.max_relative_error;
+        PyVolumeTableErrors {
+            force: e.force,
+            suction: e.suction,
+            rupture_distance: e.rupture_distance,
+            points: e.points,
+        }
+    }
+
+    /// Table lookup of broadcast 1-D arrays: force [N] and suction [Pa]; `in_domain`
+    /// False outside the table's box (overlaps included).
+    fn lookup<'py>(
+        &self,
+        py: Python<'py>,
+        r1: PyReadonlyArray1<'py, f64>,
+        r2: PyReadonlyArray1<'py, f64>,
+        distance: PyReadonlyArray1<'py, f64>,
+        volume: PyReadonlyArray1<'py, f64>,
+        surface_tension: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<PyVolumeLookupArrays> {
+        let arrs = [&r1, &r2, &distance, &volume, &surface_tension];
+        let s = slices(&arrs)?;
+        let t = &self.table;
+        let q: Vec<_> = (0..s[0].len())
+            .map(|i| t.force_suction(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i]))
+            .collect();
+        let inside: Vec<bool> = q.iter().map(|x| x.is_ok()).collect();
+        let found: Vec<Option<(f64, f64)>> = q.into_iter().map(|x| x.ok().flatten()).collect();
+        let col = |g: fn(&Option<(f64, f64)>) -> f64| {
+            PyArray1::from_iter(py, found.iter().map(g)).unbind()
+        };
+        Ok(PyVolumeLookupArrays {
+            exists: PyArray1::from_iter(py, found.iter().map(|x| x.is_some())).unbind(),
+            in_domain: PyArray1::from_iter(py, inside).unbind(),
+            force: col(|x| x.map_or(0.0, |f| f.0)),
+            suction: col(|x| x.map_or(0.0, |f| f.1)),
+        })
+    }
+
+    /// Interpolated constant-volume rupture distance [m]; NaN outside the box.
+    fn rupture_distance<'py>(
+        &self,
+        py: Python<'py>,
+        r1: PyReadonlyArray1<'py, f64>,
+        r2: PyReadonlyArray1<'py, f64>,
+        volume: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let arrs = [&r1, &r2, &volume];
+        let s = slices(&arrs)?;
+        let out: Vec<f64> = (0..s[0].len())
+            .map(|i| {
+                self.table
+                    .rupture_distance(s[0][i], s[1][i], s[2][i])
+                    .unwrap_or(f64::NAN)
+            })
+            .collect();
+        Ok(out.into_pyarray(py))
+    }
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve_exact, m)?)?;
     m.add_function(wrap_pyfunction!(rupture_distance_exact, m)?)?;
     m.add_function(wrap_pyfunction!(profile_exact, m)?)?;
+    m.add_function(wrap_pyfunction!(solve_volume_exact, m)?)?;
+    m.add_function(wrap_pyfunction!(rupture_distance_volume_exact, m)?)?;
     m.add_class::<PyBridgeTable>()?;
     m.add_class::<PyBridgeArrays>()?;
+    m.add_class::<PyVolumeBridgeArrays>()?;
+    m.add_class::<PyVolumeTable>()?;
+    m.add_class::<PyVolumeTableErrors>()?;
+    m.add_class::<PyVolumeLookupArrays>()?;
     Ok(())
 }

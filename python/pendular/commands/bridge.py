@@ -5,6 +5,7 @@ Example::
     pendular bridge --r1 1.25e-4 --r2 1.5e-4 --distance 2e-6 --suction 4000 --theta-deg 10
     pendular bridge --r1 1e-4 --r2 1e-4 --distance 0 --suction 2000 --json
     pendular bridge --r1 1e-4 --r2 2e-4 --distance 5e-6 --suction 1000 --plot bridge.png
+    pendular bridge --r1 1e-4 --r2 1e-4 --distance 1e-5 --volume 1e-14 --theta-deg 10
 """
 
 from __future__ import annotations
@@ -34,11 +35,17 @@ def add_parser(sub):
         required=True,
         help="surface-to-surface distance [m] (0 touching, < 0 overlap)",
     )
-    p.add_argument(
+    liquid = p.add_mutually_exclusive_group(required=True)
+    liquid.add_argument(
         "--suction",
         type=cli_type("pressure"),
-        required=True,
-        help="suction uc = u_gas - u_liquid [Pa] or '4 kPa'",
+        help="imposed suction uc = u_gas - u_liquid [Pa] or '4 kPa'",
+    )
+    liquid.add_argument(
+        "--volume",
+        type=cli_type("volume"),
+        help="imposed liquid volume of the bridge [m^3] or '1e4 um^3' (constant-volume "
+        "bridge: its suction is solved for; the stable, contact-connected solution)",
     )
     p.add_argument(
         "--surface-tension",
@@ -55,7 +62,9 @@ def add_parser(sub):
     )
     p.add_argument("--theta-deg", type=float, default=None, help="the contact angle in degrees")
     p.add_argument(
-        "--unstable", action="store_true", help="return the unstable (smaller-volume) solution"
+        "--unstable",
+        action="store_true",
+        help="with --suction: return the unstable (smaller-volume) solution",
     )
     p.add_argument("--json", action="store_true", help="print the bridge as JSON")
     p.add_argument(
@@ -69,33 +78,75 @@ def _bridge_dict(args):
 
     a = cli_angle(args)
     theta = _core.DEFAULTS.contact_angle if a is None else a
-    b = capillary.solve(
-        args.r1,
-        args.r2,
-        args.distance,
-        suction=args.suction,
-        surface_tension=args.surface_tension,
-        contact_angle=theta,
-        stable=not args.unstable,
-    )
-    out = {
-        "r1_m": args.r1,
-        "r2_m": args.r2,
-        "distance_m": args.distance,
-        "suction_pa": args.suction,
-        "surface_tension_n_per_m": args.surface_tension,
-        "contact_angle_rad": theta,
-        "branch": "unstable" if args.unstable else "stable",
-        "rupture_distance_m": float(
-            capillary.rupture_distance(
-                args.r1,
-                args.r2,
-                suction=args.suction,
-                surface_tension=args.surface_tension,
-                contact_angle=theta,
+    b: capillary.Bridge
+    if args.volume is not None:
+        if args.unstable:
+            raise ValueError(
+                "--unstable: applies to --suction only (at imposed volume the stable, "
+                "contact-connected bridge is returned)"
             )
-        ),
-    }
+        b = vb = capillary.solve_volume(
+            args.r1,
+            args.r2,
+            args.distance,
+            args.volume,
+            surface_tension=args.surface_tension,
+            contact_angle=theta,
+        )
+        out = {
+            "r1_m": args.r1,
+            "r2_m": args.r2,
+            "distance_m": args.distance,
+            "imposed_volume_m3": args.volume,
+            "surface_tension_n_per_m": args.surface_tension,
+            "contact_angle_rad": theta,
+            "suction_pa": float(vb.suction),
+            # Which imposed-suction solution this bridge is ("none" beyond rupture).
+            "branch": ("stable" if bool(vb.suction_stable) else "unstable")
+            if bool(vb.exists)
+            else "none",
+            "rupture_distance_m": float(
+                capillary.rupture_distance_volume(
+                    args.r1,
+                    args.r2,
+                    args.volume,
+                    surface_tension=args.surface_tension,
+                    contact_angle=theta,
+                )
+            ),
+        }
+        # The profile is drawn at the solved suction on the branch the bridge lies on
+        # (none beyond the constant-volume rupture).
+        args.suction = float(vb.suction) if bool(vb.exists) else None
+        args.unstable = not bool(vb.suction_stable)
+    else:
+        b = capillary.solve(
+            args.r1,
+            args.r2,
+            args.distance,
+            suction=args.suction,
+            surface_tension=args.surface_tension,
+            contact_angle=theta,
+            stable=not args.unstable,
+        )
+        out = {
+            "r1_m": args.r1,
+            "r2_m": args.r2,
+            "distance_m": args.distance,
+            "suction_pa": args.suction,
+            "surface_tension_n_per_m": args.surface_tension,
+            "contact_angle_rad": theta,
+            "branch": "unstable" if args.unstable else "stable",
+            "rupture_distance_m": float(
+                capillary.rupture_distance(
+                    args.r1,
+                    args.r2,
+                    suction=args.suction,
+                    surface_tension=args.surface_tension,
+                    contact_angle=theta,
+                )
+            ),
+        }
     units = {
         "exists": "",
         "delta1": "rad",
@@ -127,14 +178,18 @@ def _plot(args, theta, path):
 
     from pendular import capillary
 
-    z, y = capillary.profile(
-        args.r1,
-        args.r2,
-        args.distance,
-        suction=args.suction,
-        surface_tension=args.surface_tension,
-        contact_angle=theta,
-    )
+    if args.suction is None:
+        z = y = np.zeros(0)
+    else:
+        z, y = capillary.profile(
+            args.r1,
+            args.r2,
+            args.distance,
+            suction=args.suction,
+            surface_tension=args.surface_tension,
+            contact_angle=theta,
+            stable=not args.unstable,
+        )
     fig, ax = plt.subplots(figsize=(6, 4))
     c2 = args.r1 + args.r2 + args.distance
     for c, r in ((0.0, args.r1), (c2, args.r2)):
@@ -153,8 +208,11 @@ def _plot(args, theta, path):
     ax.set_ylim(-h, h)
     ax.set_xlabel("z [m]")
     ax.set_ylabel("y [m]")
+    imposed = f"V = {args.volume:g} m^3, " if args.volume is not None else ""
+    uc = "" if args.suction is None else f"uc = {args.suction:g} Pa, "
     ax.set_title(
-        f"{title}: uc = {args.suction:g} Pa, theta = {math.degrees(theta):g} deg, d = {args.distance:g} m"
+        f"{title}: {imposed}{uc}\ntheta = {math.degrees(theta):g} deg, d = {args.distance:g} m",
+        fontsize=10,
     )
     fig.tight_layout()
     try:

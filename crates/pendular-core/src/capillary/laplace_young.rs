@@ -651,7 +651,7 @@ impl LaplaceYoung {
     /// Loose tolerance for the first iterations of root finds: they only need to get
     /// close, and a 1000 times looser tolerance takes about 4 times fewer steps. Every
     /// returned shot is integrated at `self.tol`.
-    fn coarse_tol(&self) -> f64 {
+    pub(crate) fn coarse_tol(&self) -> f64 {
         (self.tol * 1e3).min(1e-5).max(self.tol)
     }
 
@@ -1066,9 +1066,24 @@ impl LaplaceYoung {
         uc: f64,
         gamma: f64,
     ) -> Result<Vec<[f64; 2]>, InvalidInput> {
+        self.profile_branch(r1, r2, distance, theta, uc, gamma, Branch::Stable)
+    }
+
+    /// The meridian profile of the bridge on the given branch, as [`Self::profile`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn profile_branch(
+        &self,
+        r1: f64,
+        r2: f64,
+        distance: f64,
+        theta: f64,
+        uc: f64,
+        gamma: f64,
+        branch: Branch,
+    ) -> Result<Vec<[f64; 2]>, InvalidInput> {
         let (p, rs, swapped) = nondimensionalise(r1, r2, theta, uc, gamma)?;
         finite("distance", distance)?;
-        let Some(shot) = self.solve_dimensionless(&p, distance / rs, Branch::Stable) else {
+        let Some(shot) = self.solve_dimensionless(&p, distance / rs, branch) else {
             return Ok(vec![]);
         };
         let mut pts = Vec::new();

@@ -1,0 +1,135 @@
+"""Generate tests/reference/volume_bridges.csv: constant-volume capillary bridges solved by a
+code path independent of the Rust solver: the meridian by scipy DOP853 at rtol 1e-13 and the
+volume by adaptive quadrature (both from generate_capillary_reference.py), the two equations
+d(delta1, u) = d and V(delta1, u) = V by scipy.optimize.root (hybr, finite differences)
+from a start 3 % off in delta1 and 10 % off in u of the Rust solution (1 % / 3 %, then
+0.3 % / 1 % where hybr fails from there; so the values are checked, not copied); the
+branch is checked independently: dV/ddelta1 at fixed distance > 0 (the thick-necked
+side), by central differences on the scipy solver.
+
+Dimensionless: R1 = 1, gamma = 1, so uc = u, lengths in units of R1, volumes in R1^3.
+The distances are fractions (0, 0.45, 0.9) of pendular's constant-volume rupture distance:
+only where to look comes from pendular.
+
+Run:  python tests/reference/generate_volume_reference.py   (a few minutes)
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import sys
+import tempfile
+
+import numpy as np
+from scipy.optimize import brentq, root
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from generate_capillary_reference import quantities, shoot  # noqa: E402
+from pendular import capillary  # noqa: E402
+
+
+def d_and_v(r, theta, d1, u):
+    sh = shoot(r, u, theta, d1)
+    if sh is None:
+        return None
+    return sh["distance"], quantities(r, u, theta, d1)["volume"]
+
+
+def solve(r, theta, target, v, start):
+    def f(x):
+        out = d_and_v(r, theta, x[0], x[1])
+        if out is None:
+            return [1e3, 1e3]
+        return [out[0] - target, out[1] / v - 1.0]
+
+    for k in (1.0, 0.3, 0.1):
+        x0 = [start[0][0] * (1 + k * start[1][0]), start[0][1] * (1 + k * start[1][1]) + k * 0.01]
+        sol = root(f, x0, method="hybr", options=dict(xtol=1e-14))
+        res = np.abs(f(sol.x))
+        if res[0] < 1e-11 and res[1] < 1e-11:
+            return sol.x
+    raise AssertionError((r, theta, target, v, res))
+
+
+def dv_ddelta1_at_fixed_distance(r, theta, target, d1, u, h=1e-5):
+    """Central difference of V along the curve d = target, each point's u by brentq."""
+    vals = []
+    for dd in (-h, h):
+        a = d1 + dd
+        g = lambda uu, a=a: shoot(r, uu, theta, a)["distance"] - target  # noqa: E731
+        du = 1e-3 * max(abs(u), 1.0)
+        lo, hi = u - du, u + du
+        for _ in range(40):
+            try:
+                if g(lo) * g(hi) < 0:
+                    break
+            except TypeError:
+                pass
+            du *= 1.5
+            lo, hi = u - du, u + du
+        uu = brentq(g, lo, hi, xtol=1e-15, rtol=1e-15)
+        vals.append(quantities(r, uu, theta, a)["volume"])
+    return (vals[1] - vals[0]) / (2 * h)
+
+
+def main():
+    rows = []
+    for r in (1.0, 2.0):
+        for theta_deg in (0.0, 20.0, 45.0):
+            for v in (1e-4, 1e-2, 0.1):
+                theta = math.radians(theta_deg)
+                d_rv = float(
+                    capillary.rupture_distance_volume(
+                        1.0, r, v, surface_tension=1.0, contact_angle=theta
+                    )
+                )
+                for frac in (0.0, 0.45, 0.9):
+                    target = frac * d_rv
+                    ours = capillary.solve_volume(
+                        1.0, r, target, v, surface_tension=1.0, contact_angle=theta
+                    )
+                    # 3 % off in delta1, 10 % in u; closer (x0.3, x0.1) if hybr fails.
+                    start = ((float(ours.delta1), float(ours.suction)), (0.03, 0.1))
+                    d1, u = solve(r, theta, target, v, start)
+                    slope = dv_ddelta1_at_fixed_distance(r, theta, target, d1, u)
+                    assert slope > 0, (r, theta_deg, v, frac, slope)
+                    q = quantities(r, u, theta, d1)
+                    rows.append(
+                        dict(
+                            ratio=r,
+                            theta_rad=theta,
+                            volume_star=v,
+                            distance_star=target,
+                            suction_star=u,
+                            delta1=q["delta1"],
+                            delta2=q["delta2"],
+                            volume=q["volume"],
+                            area=q["area"],
+                            force=q["force"],
+                        )
+                    )
+                    print(rows[-1], flush=True)
+    here = os.path.dirname(os.path.abspath(__file__))
+    path = os.path.join(here, "volume_bridges.csv")
+    fd, tmp = tempfile.mkstemp(dir=here, suffix=".csv")
+    with os.fdopen(fd, "w", newline="") as fh:
+        fh.write(
+            "# Constant-volume bridges, R1 = 1, gamma = 1 (lengths / R1, volume / R1^3, "
+            "suction* = uc R1/gamma, force / (gamma R1)).\n"
+        )
+        fh.write(
+            "# Generated by tests/reference/generate_volume_reference.py (scipy DOP853 rtol "
+            "1e-13, scipy.optimize.root).\n"
+        )
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        for row in rows:
+            w.writerow({k: f"{v:.17g}" for k, v in row.items()})
+    os.replace(tmp, path)
+    print(f"wrote {len(rows)} bridges to {path}")
+
+
+if __name__ == "__main__":
+    main()
