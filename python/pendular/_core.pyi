@@ -166,6 +166,21 @@ def rupture_distance_volume_exact(
 ) -> F64:
     """Constant-volume rupture distance [m]; NaN where none is found."""
 
+def quasi_static_path_exact(
+    r1: float,
+    r2: float,
+    distances: F64,
+    volume: float | None,
+    suction: float | None,
+    surface_tension: float,
+    receding_angle: float,
+    advancing_angle: float,
+    initial_angle: float,
+    tol: float | None = None,
+) -> dict[str, np.ndarray]:
+    """Quasi-static path of one bridge with contact-angle hysteresis [SI, rad]: the
+    fields of ``pendular.hysteresis.QuasiStaticPath`` at the requested distances."""
+
 # ---- wet engine and capillary analysis (wet work; wrapped by pendular.wet and
 # pendular.Simulation) ----
 def capillary_state(

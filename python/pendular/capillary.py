@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
+from .hysteresis import QuasiStaticPath, quasi_static_path  # noqa: F401 (re-exported)
 
 __all__ = [
     "Bridge",

@@ -3,6 +3,7 @@
 use crate::errors::invalid;
 use numpy::{IntoPyArray, PyReadonlyArray1};
 use pendular_core::capillary::laplace_young::{Branch, Bridge, LaplaceYoung};
+use pendular_core::capillary::pinned::{Control, PathPoint};
 use pendular_core::capillary::table::{BridgeTable as CoreTable, TableSpec, QUANTITY_NAMES};
 use pendular_core::io::table_cache;
 use pendular_core::InvalidInput;
@@ -372,7 +373,82 @@ impl PyBridgeTable {
     }
 }
 
+/// Quasi-static path of one bridge with contact-angle hysteresis (SI units, angles in
+/// rad): a dict of arrays at the requested distances (switch points left out): `distance`,
+/// `exists`, `force`, `suction`, `volume`, `area`, `delta1`, `delta2`, `contact_angle1`,
+/// `contact_angle2`, `pinned1`, `pinned2`, `work`.
+#[pyfunction]
+#[pyo3(signature = (r1, r2, distances, volume, suction, surface_tension, receding_angle, advancing_angle, initial_angle, tol=None))]
+#[allow(clippy::too_many_arguments)]
+fn quasi_static_path_exact<'py>(
+    py: Python<'py>,
+    r1: f64,
+    r2: f64,
+    distances: PyReadonlyArray1<'py, f64>,
+    volume: Option<f64>,
+    suction: Option<f64>,
+    surface_tension: f64,
+    receding_angle: f64,
+    advancing_angle: f64,
+    initial_angle: f64,
+    tol: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let ly = match tol {
+        Some(t) => LaplaceYoung::with_tolerance(t).map_err(invalid)?,
+        None => LaplaceYoung::default(),
+    };
+    let control = match (volume, suction) {
+        (Some(v), None) => Control::Volume(v),
+        (None, Some(u)) => Control::Suction(u),
+        _ => {
+            return Err(PyValueError::new_err(
+                "volume, suction: give exactly one of them",
+            ))
+        }
+    };
+    let ds = distances.as_slice()?.to_vec();
+    let pts = py
+        .detach(|| {
+            ly.quasi_static_path(
+                r1,
+                r2,
+                &ds,
+                control,
+                surface_tension,
+                receding_angle,
+                advancing_angle,
+                initial_angle,
+            )
+        })
+        .map_err(invalid)?;
+    let pts: Vec<PathPoint> = pts.into_iter().filter(|p| p.requested).collect();
+    let d = PyDict::new(py);
+    let col = |f: &dyn Fn(&PathPoint) -> f64| pts.iter().map(f).collect::<Vec<f64>>();
+    let flag = |f: &dyn Fn(&PathPoint) -> bool| pts.iter().map(f).collect::<Vec<bool>>();
+    d.set_item("distance", col(&|p| p.distance).into_pyarray(py))?;
+    d.set_item("exists", flag(&|p| p.bridge.exists).into_pyarray(py))?;
+    d.set_item("force", col(&|p| p.bridge.force).into_pyarray(py))?;
+    d.set_item("suction", col(&|p| p.suction).into_pyarray(py))?;
+    d.set_item("volume", col(&|p| p.bridge.volume).into_pyarray(py))?;
+    d.set_item("area", col(&|p| p.bridge.area).into_pyarray(py))?;
+    d.set_item("delta1", col(&|p| p.bridge.delta1).into_pyarray(py))?;
+    d.set_item("delta2", col(&|p| p.bridge.delta2).into_pyarray(py))?;
+    d.set_item(
+        "contact_angle1",
+        col(&|p| p.contact_angle1).into_pyarray(py),
+    )?;
+    d.set_item(
+        "contact_angle2",
+        col(&|p| p.contact_angle2).into_pyarray(py),
+    )?;
+    d.set_item("pinned1", flag(&|p| p.pinned1).into_pyarray(py))?;
+    d.set_item("pinned2", flag(&|p| p.pinned2).into_pyarray(py))?;
+    d.set_item("work", col(&|p| p.work).into_pyarray(py))?;
+    Ok(d)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(quasi_static_path_exact, m)?)?;
     m.add_function(wrap_pyfunction!(solve_exact, m)?)?;
     m.add_function(wrap_pyfunction!(rupture_distance_exact, m)?)?;
     m.add_function(wrap_pyfunction!(profile_exact, m)?)?;

@@ -6,6 +6,8 @@ Example::
     pendular bridge --r1 1e-4 --r2 1e-4 --distance 0 --suction 2000 --json
     pendular bridge --r1 1e-4 --r2 2e-4 --distance 5e-6 --suction 1000 --plot bridge.png
     pendular bridge --r1 1e-4 --r2 1e-4 --distance 1e-5 --volume 1e-14 --theta-deg 10
+    pendular bridge --r1 1e-4 --r2 1e-4 --volume 1e-14 --receding-deg 5 --advancing-deg 35 \
+        --path 0,3e-5,0 --plot loop.png
 """
 
 from __future__ import annotations
@@ -14,6 +16,8 @@ import json
 import math
 import os
 import tempfile
+
+import numpy as np
 
 
 def add_parser(sub):
@@ -27,8 +31,8 @@ def add_parser(sub):
     p.add_argument(
         "--distance",
         type=float,
-        required=True,
-        help="surface-to-surface distance [m] (0 touching, < 0 overlap)",
+        help="surface-to-surface distance [m] (0 touching, < 0 overlap); required "
+        "unless --path is given",
     )
     liquid = p.add_mutually_exclusive_group(required=True)
     liquid.add_argument("--suction", type=float, help="imposed suction uc = u_gas - u_liquid [Pa]")
@@ -53,7 +57,125 @@ def add_parser(sub):
     p.add_argument(
         "--plot", metavar="PNG", help="draw the meniscus between the two spheres into this file"
     )
+    # Contact-angle hysteresis: a quasi-static path of the bridge (pendular.hysteresis).
+    h = p.add_argument_group("contact-angle hysteresis (with --path)")
+    h.add_argument("--receding-deg", type=float, help="receding contact angle [deg] in [0, 90)")
+    h.add_argument("--advancing-deg", type=float, help="advancing contact angle [deg] in [0, 90)")
+    h.add_argument(
+        "--path",
+        help="comma-separated distances [m] the bridge is taken through in turn "
+        "(e.g. 0,3e-5,0: separation then approach); prints and with --plot draws the "
+        "force-distance loop",
+    )
+    h.add_argument(
+        "--steps",
+        type=int,
+        default=20,
+        help="points on each leg of --path, its end included (default 20)",
+    )
     return p
+
+
+def _path_distances(args):
+    try:
+        corners = [float(x) for x in args.path.split(",")]
+    except ValueError as exc:
+        raise ValueError(
+            f"--path: must be comma-separated distances in m, got {args.path!r}"
+        ) from exc
+    if args.steps < 1:
+        raise ValueError(f"--steps: must be an integer >= 1, got {args.steps}")
+    legs = [np.array(corners[:1])]
+    for a, b in zip(corners, corners[1:]):
+        legs.append(np.linspace(a, b, args.steps + 1)[1:])
+    return np.concatenate(legs)
+
+
+def _loop(args) -> int:
+    from pendular import capillary
+
+    if args.receding_deg is None or args.advancing_deg is None:
+        raise ValueError("--path: needs --receding-deg and --advancing-deg")
+    if args.unstable:
+        raise ValueError("--unstable: does not apply to --path")
+    d = _path_distances(args)
+    p = capillary.quasi_static_path(
+        args.r1,
+        args.r2,
+        d,
+        volume=args.volume,
+        suction=args.suction,
+        surface_tension=args.surface_tension,
+        receding_angle=math.radians(args.receding_deg),
+        advancing_angle=math.radians(args.advancing_deg),
+    )
+    cols = {
+        "distance_m": p.distance,
+        "force_n": p.force,
+        "suction_pa": p.suction,
+        "volume_m3": p.volume,
+        "delta1_deg": np.degrees(p.delta1),
+        "delta2_deg": np.degrees(p.delta2),
+        "angle1_deg": np.degrees(p.contact_angle1),
+        "angle2_deg": np.degrees(p.contact_angle2),
+        "pinned1": p.pinned1,
+        "pinned2": p.pinned2,
+        "exists": p.exists,
+        "work_j": p.work,
+    }
+    if args.json:
+        print(json.dumps({k: v.tolist() for k, v in cols.items()}, indent=2))
+    else:
+        print("  ".join(f"{k:>12}" for k in cols))
+        for i in range(len(d)):
+            print("  ".join(f"{v[i]!s:>12}" if v.dtype == bool else f"{v[i]:12.6g}" for v in cols.values()))
+        alive = p.work[p.exists]
+        last = float(alive[-1]) if len(alive) else 0.0
+        print(f"work done on the bridge over the path (dissipated on a closed cycle): {last:.6g} J")
+    if args.plot:
+        _plot_loop(args, p, args.plot)
+        if not args.json:
+            print(f"plot written to {args.plot}")
+    return 0
+
+
+def _plot_loop(args, p, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(9, 3.8))
+    e = p.exists
+    ax.plot(p.distance[e], p.force[e], "o-", ms=3)
+    ax.set_xlabel("distance [m]")
+    ax.set_ylabel("force [N]")
+    ax.set_title(
+        f"theta_r = {args.receding_deg:g} deg, theta_a = {args.advancing_deg:g} deg",
+        fontsize=10,
+    )
+    bx.plot(p.distance[e], np.degrees(p.contact_angle1[e]), "o-", ms=3, label="sphere 1")
+    bx.plot(p.distance[e], np.degrees(p.contact_angle2[e]), "s--", ms=3, label="sphere 2")
+    bx.set_xlabel("distance [m]")
+    bx.set_ylabel("contact angle [deg]")
+    bx.legend()
+    fig.tight_layout()
+    _save_atomic(fig, path)
+
+
+def _save_atomic(fig, path):
+    import matplotlib.pyplot as plt
+
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(suffix=".png", dir=folder)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=150)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        plt.close(fig)
 
 
 def _bridge_dict(args):
@@ -206,6 +328,10 @@ def _plot(args, theta, path):
 
 
 def main(args) -> int:
+    if args.path is not None:
+        return _loop(args)
+    if args.distance is None:
+        raise ValueError("--distance: required (or give --path)")
     out, theta = _bridge_dict(args)
     if args.json:
         print(json.dumps(out, indent=2))

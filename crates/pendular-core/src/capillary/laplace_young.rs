@@ -389,25 +389,42 @@ type Recorder<'a> = Option<&'a mut Vec<[f64; 2]>>;
 /// contact line falls inside the other sphere.
 pub fn shoot(p: &Dimensionless, delta1: f64, tol: f64) -> Option<Shot> {
     SHOTS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    shoot_impl(p, delta1, tol, None, f64::INFINITY)
+    shoot_impl(p, delta1, p.theta, p.theta, tol, None, f64::INFINITY)
+}
+
+/// [`shoot`] with a contact angle of its own on each sphere, `theta1` at the start on
+/// sphere 1 and `theta2` at the end on sphere 2 (`p.theta` is ignored): the shot of a
+/// bridge whose contact lines do not sit at one equilibrium angle (contact-angle
+/// hysteresis, [`super::pinned`]).
+pub(crate) fn shoot_angles(
+    p: &Dimensionless,
+    delta1: f64,
+    theta1: f64,
+    theta2: f64,
+    tol: f64,
+) -> Option<Shot> {
+    SHOTS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    shoot_impl(p, delta1, theta1, theta2, tol, None, f64::INFINITY)
 }
 
 fn shoot_impl(
     p: &Dimensionless,
     delta1: f64,
+    theta1: f64,
+    theta2: f64,
     tol: f64,
     mut rec: Recorder<'_>,
     h_max: f64,
 ) -> Option<Shot> {
-    let (r, u, theta) = (p.ratio, p.suction, p.theta);
-    if !(delta1 > 0.0 && delta1 + theta < PI) {
+    let (r, u) = (p.ratio, p.suction);
+    if !(delta1 > 0.0 && delta1 + theta1 < PI) {
         return None;
     }
     let (s1, c1) = delta1.sin_cos();
     let mut x: State = [
         c1,
         s1,
-        delta1 + theta - PI / 2.0,
+        delta1 + theta1 - PI / 2.0,
         -s1,
         c1,
         1.0,
@@ -420,7 +437,7 @@ fn shoot_impl(
     // Bridge size: the contact-line radius, floored for the vanishing bridge.
     let tols = error_scales(tol, s1.max(1e-3));
     let tol = &tols;
-    let mut g = event(&x, r, theta);
+    let mut g = event(&x, r, theta2);
     // A profile that starts with g > 0 must first dip below zero: the start point itself is
     // the degenerate zero-length bridge, not the physical end point.
     let mut armed = g < 0.0;
@@ -451,7 +468,7 @@ fn shoot_impl(
             }
             continue;
         }
-        let gn = event(&xn, r, theta);
+        let gn = event(&xn, r, theta2);
         if armed && gn >= 0.0 {
             // Locate the end point by regula falsi (Illinois) on the step length, each trial
             // a full 5th-order step from the saved state, so the end point has the accuracy
@@ -462,7 +479,7 @@ fn shoot_impl(
             for _ in 0..60 {
                 let m = (a * gb - b * ga) / (gb - ga);
                 let (xm, _, _) = dp_step(&x, &k, m, u, tol);
-                let gm = event(&xm, r, theta);
+                let gm = event(&xm, r, theta2);
                 xe = xm;
                 if gm.abs() < 1e-15 || (b - a).abs() < 1e-16 {
                     break;
@@ -487,7 +504,7 @@ fn shoot_impl(
             if let Some(v) = rec.as_deref_mut() {
                 v.push([xe[0], xe[1]]);
             }
-            return finish(p, delta1, &xe, steps + 1, y_min);
+            return finish(p, delta1, theta1, theta2, &xe, steps + 1, y_min);
         }
         if gn < 0.0 {
             armed = true;
@@ -516,10 +533,18 @@ fn shoot_impl(
     }
 }
 
-fn finish(p: &Dimensionless, delta1: f64, x: &State, steps: usize, y_min: f64) -> Option<Shot> {
-    let (r, u, theta) = (p.ratio, p.suction, p.theta);
+fn finish(
+    p: &Dimensionless,
+    delta1: f64,
+    theta1: f64,
+    theta2: f64,
+    x: &State,
+    steps: usize,
+    y_min: f64,
+) -> Option<Shot> {
+    let (r, u) = (p.ratio, p.suction);
     let psi = x[2];
-    let delta2 = PI / 2.0 - theta - psi;
+    let delta2 = PI / 2.0 - theta2 - psi;
     if !(delta2 > 0.0 && delta2 < PI) {
         return None;
     }
@@ -536,14 +561,14 @@ fn finish(p: &Dimensionless, delta1: f64, x: &State, steps: usize, y_min: f64) -
     }
     // Sensitivity of the end point: the event moves by ds/ddelta1 = -(grad g · X) / (grad g · f).
     let f = rhs(x, u);
-    let st = (theta + psi).sin();
+    let st = (theta2 + psi).sin();
     let gx = [0.0, 1.0, r * st];
     let num = gx[1] * x[4] + gx[2] * x[5];
     let den = gx[1] * f[1] + gx[2] * f[2];
     let ds = -num / den;
     let dz = x[3] + f[0] * ds;
     let dpsi = x[5] + f[2] * ds;
-    let ddist = dz + r * (theta + psi).cos() * dpsi;
+    let ddist = dz + r * (theta2 + psi).cos() * dpsi;
 
     // Overlap lens: intersection of the two spheres, to count its volume once.
     let dc = 1.0 + r + distance;
@@ -565,11 +590,11 @@ fn finish(p: &Dimensionless, delta1: f64, x: &State, steps: usize, y_min: f64) -
     let s_cap2 = 2.0 * PI * r * r * (1.0 - c2) - 2.0 * PI * r * r * (1.0 - lens_cap2.cos());
     let nz2 = PI * r * r * (s2 * s2 - lens_cap2.sin().powi(2));
     let volume_div = x[9] + (-s_cap1 - r * s_cap2 + zc2 * nz2) / 3.0;
-    let force1 = PI * s1 * (u * s1 + 2.0 * (theta + delta1).sin());
-    let force2 = PI * r * s2 * (u * r * s2 + 2.0 * (theta + delta2).sin());
+    let force1 = PI * s1 * (u * s1 + 2.0 * (theta1 + delta1).sin());
+    let force2 = PI * r * s2 * (u * r * s2 + 2.0 * (theta2 + delta2).sin());
     // Interior neck: where psi = 0 with y minimal, from the first integral
     // pi u y^2 + 2 pi y = F (the smaller root, written without cancellation).
-    let neck = if psi > 0.0 && delta1 + theta < PI / 2.0 {
+    let neck = if psi > 0.0 && delta1 + theta1 < PI / 2.0 {
         let disc = 1.0 + u * force1 / PI;
         if disc >= 0.0 {
             force1 / (PI * (1.0 + disc.sqrt()))
@@ -1095,6 +1120,8 @@ impl LaplaceYoung {
         shoot_impl(
             &p,
             shot.delta1,
+            p.theta,
+            p.theta,
             self.tol,
             Some(&mut pts),
             0.01 * shot.delta1.sin().max(0.01),

@@ -3,8 +3,10 @@
 //! - [`laplace_young`]: the exact axisymmetric Laplace-Young solver.
 //! - [`table`]: an error-controlled bridge table built from the exact solver.
 //! - [`volume`]: constant-volume bridges (suction from volume and distance, rupture).
+//! - [`pinned`]: contact-angle hysteresis: pinned contact lines, quasi-static paths.
 //! - [`law`]: the bridge as a pair law of the DEM engine (rules, overlap convention).
 pub mod laplace_young;
 pub mod law;
+pub mod pinned;
 pub mod table;
 pub mod volume;
