@@ -33,8 +33,10 @@ def test_equal_angles_equal_solve_volume():
     ref = capillary.solve_volume(R1, R2, d, V, surface_tension=G, contact_angle=theta)
     assert p.exists.all() and ref.exists.all()
     # Both solve the same equations on the same shots, to the root tolerances (1e-11).
-    for a, b in ((p.force, ref.force), (p.suction, ref.suction), (p.volume, ref.volume)):
+    for a, b in ((p.force, ref.force), (p.volume, ref.volume)):
         np.testing.assert_allclose(a, b, rtol=1e-9, atol=0)
+    # The suction passes through 0 near contact: compared on its natural scale gamma/R1.
+    np.testing.assert_allclose(p.suction, ref.suction, rtol=1e-9, atol=1e-9 * G / R1)
     np.testing.assert_allclose(p.delta1, ref.delta1, rtol=0, atol=1e-9)
     np.testing.assert_allclose(p.delta2, ref.delta2, rtol=0, atol=1e-9)
     assert (p.contact_angle1 == theta).all() and (p.contact_angle2 == theta).all()
@@ -78,24 +80,28 @@ def test_work_matches_refined_quadrature():
     # falls like h^2 (the exact segment-by-segment check is the Rust test).
     dm = 0.9 * _rupture(TR)
     errs = []
-    for n in (20, 40):
+    for n in (20, 40, 80):
         d = np.linspace(0.0, dm, n + 1)
         p = capillary.quasi_static_path(
             R1, R2, d, volume=V, surface_tension=G, receding_angle=TR, advancing_angle=TA
         )
         errs.append(abs(np.trapezoid(p.force, p.distance) - p.work[-1]) / p.work[-1])
-    assert errs[1] < 0.4 * errs[0] and errs[1] < 1e-3, errs
+    # Second order (ratio 1/4 per halving, measured 0.27), slowed a little by the kinks of
+    # the force where a line starts to slide.
+    assert errs[1] < 0.4 * errs[0] and errs[2] < 0.4 * errs[1] and errs[2] < 1e-3, errs
 
 
 def test_imposed_suction():
+    dm = 0.9 * float(capillary.rupture_distance(R1, R1, 2000.0, G, TR))
     p = capillary.quasi_static_path(
-        R1, R1, [0.0, 2e-6, 4e-6, 2e-6, 0.0], suction=2000.0, receding_angle=TR,
-        advancing_angle=TA,
+        R1, R1, _cycle(dm), suction=2000.0, receding_angle=TR, advancing_angle=TA
     )
     assert p.exists.all()
     assert (p.suction == 2000.0).all()
-    assert p.work[-1] > 0
-    assert not np.allclose(p.volume, p.volume[0])
+    # The reservoir gives and takes liquid; the lines slide on part of the loop.
+    assert p.volume.max() > 1.1 * p.volume.min()
+    assert (~p.pinned1).sum() > 2
+    assert p.work[-1] > 1e-3 * np.abs(np.diff(p.work)).sum()
 
 
 def test_rupture_is_final_and_order_of_spheres():
@@ -107,7 +113,9 @@ def test_rupture_is_final_and_order_of_spheres():
     q = capillary.quasi_static_path(2 * R1, R1, d, volume=V, receding_angle=0.0, advancing_angle=TA)
     np.testing.assert_array_equal(p.delta1, q.delta2)
     np.testing.assert_array_equal(p.contact_angle2, q.contact_angle1)
-    np.testing.assert_array_equal(p.force, q.force)
+    # force is that of the caller's sphere 1: the other contact line's (Eq. 30), equal at
+    # equilibrium to the integration accuracy (1e-7).
+    np.testing.assert_allclose(p.force, q.force, rtol=1e-7, atol=0)
 
 
 @pytest.mark.parametrize(
@@ -127,7 +135,7 @@ def test_bad_angles(kwargs, name):
 
 def test_bad_path_and_liquid():
     ok = dict(receding_angle=0.1, advancing_angle=0.3)
-    with pytest.raises(ValueError, match=r"distances.*nan.*index 1"):
+    with pytest.raises(ValueError, match=r"distances.*NaN.*index 1"):
         capillary.quasi_static_path(R1, R2, [0.0, float("nan")], volume=V, **ok)
     with pytest.raises(ValueError, match="distances.*>= 0"):
         capillary.quasi_static_path(R1, R2, [-1e-6], volume=V, **ok)
@@ -143,13 +151,32 @@ def test_cli_bridge_loop(tmp_path):
     png = tmp_path / "loop.png"
     out = subprocess.run(
         [
-            sys.executable, "-m", "pendular.cli", "bridge", "--r1", "1e-4", "--r2", "1.3e-4",
-            "--volume", "1e-14", "--receding-deg", "5", "--advancing-deg", "35",
-            "--path", "0,3e-5,0", "--steps", "6", "--plot", str(png),
+            sys.executable,
+            "-m",
+            "pendular.cli",
+            "bridge",
+            "--r1",
+            "1e-4",
+            "--r2",
+            "1.3e-4",
+            "--volume",
+            "1e-14",
+            "--receding-deg",
+            "5",
+            "--advancing-deg",
+            "35",
+            "--path",
+            "0,3e-5,0",
+            "--steps",
+            "6",
+            "--plot",
+            str(png),
         ],
-        capture_output=True, text=True, check=True,
+        capture_output=True,
+        text=True,
+        check=True,
     )
-    lines = [ln for ln in out.stdout.splitlines() if ln and ln[0].isdigit()]
+    lines = [ln for ln in out.stdout.splitlines() if ln.strip()[:1].isdigit()]
     assert len(lines) == 13
     assert "dissipated" in out.stdout
     assert png.stat().st_size > 1000

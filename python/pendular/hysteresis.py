@@ -112,8 +112,7 @@ def quasi_static_path(
     """
     if (volume is None) == (suction is None):
         raise ValueError(
-            f"volume, suction: give exactly one of them, got volume={volume!r}, "
-            f"suction={suction!r}"
+            f"volume, suction: give exactly one of them, got volume={volume!r}, suction={suction!r}"
         )
     try:
         d = np.ascontiguousarray(np.asarray(distances, dtype=np.float64).ravel())

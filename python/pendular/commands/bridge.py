@@ -128,7 +128,11 @@ def _loop(args) -> int:
     else:
         print("  ".join(f"{k:>12}" for k in cols))
         for i in range(len(d)):
-            print("  ".join(f"{v[i]!s:>12}" if v.dtype == bool else f"{v[i]:12.6g}" for v in cols.values()))
+            print(
+                "  ".join(
+                    f"{v[i]!s:>12}" if v.dtype == bool else f"{v[i]:12.6g}" for v in cols.values()
+                )
+            )
         alive = p.work[p.exists]
         last = float(alive[-1]) if len(alive) else 0.0
         print(f"work done on the bridge over the path (dissipated on a closed cycle): {last:.6g} J")
