@@ -6,7 +6,6 @@ import sys
 
 import numpy as np
 import pytest
-
 from pendular import capillary
 
 R1, R2, V, G = 1e-4, 1.3e-4, 1e-14, 0.073

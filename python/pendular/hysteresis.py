@@ -31,7 +31,8 @@ WATER_SURFACE_TENSION = 0.073
 class QuasiStaticPath:
     """A bridge followed along distances: one array element per requested distance.
 
-    Where ``exists`` is False (from rupture on) every other quantity is 0.
+    Where ``exists`` is False (from rupture on) every other quantity is 0 (False), except
+    ``distance`` and ``work`` (the work done up to rupture).
 
     - ``distance``: surface-to-surface distance [m].
     - ``exists``: whether the bridge exists (bool); False from rupture on.

@@ -86,7 +86,7 @@ def _path_distances(args):
     if args.steps < 1:
         raise ValueError(f"--steps: must be an integer >= 1, got {args.steps}")
     legs = [np.array(corners[:1])]
-    for a, b in zip(corners, corners[1:]):
+    for a, b in zip(corners[:-1], corners[1:], strict=True):
         legs.append(np.linspace(a, b, args.steps + 1)[1:])
     return np.concatenate(legs)
 

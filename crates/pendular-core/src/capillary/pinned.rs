@@ -343,12 +343,14 @@ pub struct PathPoint {
     pub contact_angle1: f64,
     /// Contact angle on sphere 2 [rad].
     pub contact_angle2: f64,
-    /// Whether the contact line on sphere 1 was pinned on the way to this point.
+    /// Whether the contact line on sphere 1 was pinned on the way to this point (false
+    /// from rupture on).
     pub pinned1: bool,
     /// Whether the contact line on sphere 2 was pinned on the way to this point.
     pub pinned2: bool,
     /// Work done on the bridge separating the spheres since the first point,
-    /// `integral of F dd` [J], from the energy balance of each stretch.
+    /// `integral of F dd` [J], from the energy balance of each stretch; from rupture on,
+    /// the work done up to rupture.
     pub work: f64,
 }
 
@@ -735,9 +737,10 @@ impl LaplaceYoung {
         Ok(states
             .iter()
             .map(|s| {
+                let alive = s.bridge.is_some();
                 let (pinned1, pinned2) = (
-                    matches!(s.lines[0], Line::Pinned(_)),
-                    matches!(s.lines[1], Line::Pinned(_)),
+                    alive && matches!(s.lines[0], Line::Pinned(_)),
+                    alive && matches!(s.lines[1], Line::Pinned(_)),
                 );
                 let mut pt = PathPoint {
                     distance: s.distance * rs,
