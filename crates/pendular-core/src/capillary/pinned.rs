@@ -105,10 +105,11 @@ fn solve_linear(mut a: [[f64; 3]; 3], mut b: [f64; 3], n: usize) -> Option<([f64
             det = -det;
         }
         det *= a[c][c];
+        let pivot_row = a[c];
         for i in c + 1..n {
-            let f = a[i][c] / a[c][c];
-            for j in c..n {
-                a[i][j] -= f * a[c][j];
+            let f = a[i][c] / pivot_row[c];
+            for (aij, acj) in a[i][c..n].iter_mut().zip(&pivot_row[c..n]) {
+                *aij -= f * acj;
             }
             b[i] -= f * b[c];
         }
@@ -438,8 +439,8 @@ impl LaplaceYoung {
             };
             let mut changed = false;
             let mut crossings = Vec::new();
-            for i in 0..2 {
-                match lines[i] {
+            for (i, line) in lines.iter_mut().enumerate() {
+                match *line {
                     Line::Pinned(_) => {
                         let t = angle_of(&b, i);
                         let (lim, side) = if t < h.receding - RANGE_TOL {
@@ -452,7 +453,7 @@ impl LaplaceYoung {
                         // Already at (or, by round-off, past) the limit: it slides from
                         // here; otherwise it reaches the limit inside the step.
                         if (angle_of(st, i) - lim) * side >= -1e-12 {
-                            lines[i] = Line::Sliding(lim);
+                            *line = Line::Sliding(lim);
                             changed = true;
                         } else {
                             crossings.push((i, lim));
