@@ -179,3 +179,29 @@ def test_cli_bridge_loop(tmp_path):
     assert len(lines) == 13
     assert "dissipated" in out.stdout
     assert png.stat().st_size > 1000
+
+
+def test_solve_pinned_matches_the_path():
+    d = np.linspace(0.0, 0.8 * _rupture(TR), 9)
+    p = capillary.quasi_static_path(
+        R1, R2, d, volume=V, surface_tension=G, receding_angle=TR, advancing_angle=TA
+    )
+    k = int(np.flatnonzero(p.pinned1 & p.pinned2)[0])
+    b = capillary.solve_pinned(
+        R1, R2, d[k], volume=V, surface_tension=G, delta1=p.delta1[k], delta2=p.delta2[k]
+    )
+    assert b.exists and b.pinned1 and b.pinned2
+    assert b.delta1 == p.delta1[k] and abs(b.delta2 - p.delta2[k]) <= 1e-12
+    assert b.force == pytest.approx(p.force[k], rel=1e-9)
+    assert b.contact_angle1 == pytest.approx(p.contact_angle1[k], abs=1e-9)
+    # Sliding on sphere 1 at the angle the path found: the same bridge.
+    c = capillary.solve_pinned(
+        R1, R2, d[k], volume=V, contact_angle1=p.contact_angle1[k], delta2=p.delta2[k]
+    )
+    assert c.delta1 == pytest.approx(p.delta1[k], abs=1e-9) and not c.pinned1
+    with pytest.raises(ValueError, match="delta1, contact_angle1"):
+        capillary.solve_pinned(R1, R2, 0.0, volume=V, delta2=0.2)
+    with pytest.raises(ValueError, match=r"delta1.*\(0, pi\)"):
+        capillary.solve_pinned(R1, R2, 0.0, volume=V, delta1=4.0, delta2=0.2)
+    with pytest.raises(ValueError, match="distance"):
+        capillary.solve_pinned(R1, R2, -1e-6, volume=V, delta1=0.2, delta2=0.2)

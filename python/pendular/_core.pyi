@@ -181,6 +181,21 @@ def quasi_static_path_exact(
     """Quasi-static path of one bridge with contact-angle hysteresis [SI, rad]: the
     fields of ``pendular.hysteresis.QuasiStaticPath`` at the requested distances."""
 
+def solve_pinned_exact(
+    r1: float,
+    r2: float,
+    distance: float,
+    volume: float | None,
+    suction: float | None,
+    surface_tension: float,
+    delta1: float | None,
+    contact_angle1: float | None,
+    delta2: float | None,
+    contact_angle2: float | None,
+) -> dict[str, float | bool]:
+    """One bridge with pinned or sliding contact lines [SI, rad]: the fields of
+    ``pendular.hysteresis.PinnedBridge``."""
+
 # ---- wet engine and capillary analysis (wet work; wrapped by pendular.wet and
 # pendular.Simulation) ----
 def capillary_state(

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
-from .hysteresis import QuasiStaticPath, quasi_static_path  # noqa: F401 (re-exported)
+from .hysteresis import PinnedBridge, QuasiStaticPath, quasi_static_path, solve_pinned  # noqa: F401
 
 __all__ = [
     "Bridge",

@@ -21,7 +21,7 @@ import numpy as np
 
 from . import _core
 
-__all__ = ["QuasiStaticPath", "quasi_static_path"]
+__all__ = ["PinnedBridge", "QuasiStaticPath", "quasi_static_path", "solve_pinned"]
 
 #: Surface tension of air-water at 20 C [N/m].
 WATER_SURFACE_TENSION = 0.073
@@ -64,6 +64,35 @@ class QuasiStaticPath:
     pinned1: np.ndarray
     pinned2: np.ndarray
     work: np.ndarray
+
+
+@dataclass(frozen=True)
+class PinnedBridge:
+    """One bridge with given contact lines (scalars; where ``exists`` is False all are 0).
+
+    - ``distance``: surface-to-surface distance [m].
+    - ``exists``: whether a bridge was found (bool).
+    - ``force``: attractive force (Eq. 30, from sphere 1's contact line) [N].
+    - ``suction``: suction [Pa]; ``volume``: liquid volume [m^3]; ``area``: meniscus
+      area [m^2].
+    - ``delta1``, ``delta2``: filling angles [rad] (the given ones where pinned).
+    - ``contact_angle1``, ``contact_angle2``: contact angles [rad] (the given ones where
+      sliding).
+    - ``pinned1``, ``pinned2``: whether that line was pinned (bool).
+    """
+
+    distance: float
+    exists: bool
+    force: float
+    suction: float
+    volume: float
+    area: float
+    delta1: float
+    delta2: float
+    contact_angle1: float
+    contact_angle2: float
+    pinned1: bool
+    pinned2: bool
 
 
 def _scalar(name: str, value) -> float:
@@ -136,3 +165,57 @@ def quasi_static_path(
         tol,
     )
     return QuasiStaticPath(**{k: np.asarray(v) for k, v in cols.items()})
+
+
+def _optional(name: str, value) -> float | None:
+    return None if value is None else _scalar(name, value)
+
+
+def solve_pinned(
+    r1,
+    r2,
+    distance,
+    *,
+    volume=None,
+    suction=None,
+    surface_tension=WATER_SURFACE_TENSION,
+    delta1=None,
+    contact_angle1=None,
+    delta2=None,
+    contact_angle2=None,
+) -> PinnedBridge:
+    """One exact bridge whose contact lines are each pinned or sliding.
+
+    Parameters (scalars):
+      r1, r2: sphere radii [m], > 0; distance: surface-to-surface distance [m], >= 0.
+      volume: liquid volume [m^3], > 0; or suction: imposed suction [Pa]; exactly one.
+      surface_tension: gamma [N/m], > 0.
+      On each sphere i exactly one of ``delta{i}`` (the line pinned at that filling angle
+      [rad], in (0, pi); its contact angle is an output) and ``contact_angle{i}`` (the
+      line sliding at that contact angle [rad], in [0, pi/2); its filling angle is an
+      output).
+
+    The bridge is found by continuation from the stable bridge whose two contact angles
+    are the mean of the sliding ones (0.3 rad if both lines are pinned), moving the
+    angles linearly to the requested ones: it is the bridge connected to that one
+    (``exists`` False if the continuation finds none, e.g. beyond rupture). Pinned
+    filling angles hold exactly on the smaller sphere and to 1e-13 rad on the other.
+    Raises ValueError naming the first invalid parameter.
+    """
+    if (volume is None) == (suction is None):
+        raise ValueError(
+            f"volume, suction: give exactly one of them, got volume={volume!r}, suction={suction!r}"
+        )
+    cols = _core.solve_pinned_exact(
+        _scalar("r1", r1),
+        _scalar("r2", r2),
+        _scalar("distance", distance),
+        _optional("volume", volume),
+        _optional("suction", suction),
+        _scalar("surface_tension", surface_tension),
+        _optional("delta1", delta1),
+        _optional("contact_angle1", contact_angle1),
+        _optional("delta2", delta2),
+        _optional("contact_angle2", contact_angle2),
+    )
+    return PinnedBridge(**cols)

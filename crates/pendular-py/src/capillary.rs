@@ -3,7 +3,7 @@
 use crate::errors::invalid;
 use numpy::{IntoPyArray, PyReadonlyArray1};
 use pendular_core::capillary::laplace_young::{Branch, Bridge, LaplaceYoung};
-use pendular_core::capillary::pinned::{Control, PathPoint};
+use pendular_core::capillary::pinned::{Control, Line, PathPoint};
 use pendular_core::capillary::table::{BridgeTable as CoreTable, TableSpec, QUANTITY_NAMES};
 use pendular_core::io::table_cache;
 use pendular_core::InvalidInput;
@@ -447,7 +447,73 @@ fn quasi_static_path_exact<'py>(
     Ok(d)
 }
 
+/// One bridge with each contact line pinned at a filling angle or sliding at a contact
+/// angle (SI units, rad): a dict of scalars (the fields of `quasi_static_path_exact`
+/// without `work`), `exists` false where the continuation finds no bridge.
+#[pyfunction]
+#[pyo3(signature = (r1, r2, distance, volume, suction, surface_tension, delta1, contact_angle1, delta2, contact_angle2))]
+#[allow(clippy::too_many_arguments)]
+fn solve_pinned_exact<'py>(
+    py: Python<'py>,
+    r1: f64,
+    r2: f64,
+    distance: f64,
+    volume: Option<f64>,
+    suction: Option<f64>,
+    surface_tension: f64,
+    delta1: Option<f64>,
+    contact_angle1: Option<f64>,
+    delta2: Option<f64>,
+    contact_angle2: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let control = match (volume, suction) {
+        (Some(v), None) => Control::Volume(v),
+        (None, Some(u)) => Control::Suction(u),
+        _ => {
+            return Err(PyValueError::new_err(
+                "volume, suction: give exactly one of them",
+            ))
+        }
+    };
+    let line = |k: u8, d: Option<f64>, t: Option<f64>| match (d, t) {
+        (Some(d), None) => Ok(Line::Pinned(d)),
+        (None, Some(t)) => Ok(Line::Sliding(t)),
+        _ => Err(PyValueError::new_err(format!(
+            "delta{k}, contact_angle{k}: give exactly one of them (pinned at a filling angle, \
+             or sliding at a contact angle)"
+        ))),
+    };
+    let (l1, l2) = (
+        line(1, delta1, contact_angle1)?,
+        line(2, delta2, contact_angle2)?,
+    );
+    let pt = py
+        .detach(|| {
+            LaplaceYoung::default().solve_pinned(r1, r2, distance, control, surface_tension, l1, l2)
+        })
+        .map_err(invalid)?
+        .unwrap_or(PathPoint {
+            distance,
+            ..PathPoint::default()
+        });
+    let d = PyDict::new(py);
+    d.set_item("distance", pt.distance)?;
+    d.set_item("exists", pt.bridge.exists)?;
+    d.set_item("force", pt.bridge.force)?;
+    d.set_item("suction", pt.suction)?;
+    d.set_item("volume", pt.bridge.volume)?;
+    d.set_item("area", pt.bridge.area)?;
+    d.set_item("delta1", pt.bridge.delta1)?;
+    d.set_item("delta2", pt.bridge.delta2)?;
+    d.set_item("contact_angle1", pt.contact_angle1)?;
+    d.set_item("contact_angle2", pt.contact_angle2)?;
+    d.set_item("pinned1", pt.bridge.exists && pt.pinned1)?;
+    d.set_item("pinned2", pt.bridge.exists && pt.pinned2)?;
+    Ok(d)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(solve_pinned_exact, m)?)?;
     m.add_function(wrap_pyfunction!(quasi_static_path_exact, m)?)?;
     m.add_function(wrap_pyfunction!(solve_exact, m)?)?;
     m.add_function(wrap_pyfunction!(rupture_distance_exact, m)?)?;

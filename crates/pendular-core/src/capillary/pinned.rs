@@ -767,6 +767,134 @@ impl LaplaceYoung {
             .collect())
     }
 
+    /// One bridge between spheres of radii `r1`, `r2` [m] at surface distance `distance`
+    /// [m] (>= 0) with the liquid volume [m^3] or suction [Pa] of `control` (SI), surface
+    /// tension `gamma` [N/m], and the contact line on each sphere (caller's order)
+    /// pinned at a filling angle [rad] in `(0, pi)` or sliding at a contact angle [rad] in
+    /// `[0, pi/2)`. Found by continuation from the stable bridge whose two contact angles
+    /// are the mean of the sliding ones (0.3 rad where both lines are pinned), moving the
+    /// lines' angles linearly to the requested ones; `None` where that continuation finds
+    /// no bridge (e.g. beyond rupture). The result has `requested` true and `work` 0.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve_pinned(
+        &self,
+        r1: f64,
+        r2: f64,
+        distance: f64,
+        control: Control,
+        gamma: f64,
+        line1: Line,
+        line2: Line,
+    ) -> Result<Option<PathPoint>, InvalidInput> {
+        if !(distance.is_finite() && distance >= 0.0) {
+            return Err(InvalidInput::new(
+                "distance",
+                format!("must be finite and >= 0 m, got {distance}"),
+            ));
+        }
+        for (k, line) in [(1, line1), (2, line2)] {
+            match line {
+                Line::Pinned(d) if !(d > 0.0 && d < PI) => {
+                    return Err(InvalidInput::new(
+                        format!("delta{k}"),
+                        format!("pinned filling angle must be in (0, pi) rad, got {d} rad"),
+                    ))
+                }
+                Line::Sliding(t) => {
+                    check_angle(&format!("contact_angle{k}"), t)?;
+                }
+                _ => {}
+            }
+        }
+        let sliding: Vec<f64> = [line1, line2]
+            .iter()
+            .filter_map(|l| match l {
+                Line::Sliding(t) => Some(*t),
+                Line::Pinned(_) => None,
+            })
+            .collect();
+        let theta0 = if sliding.is_empty() {
+            0.3
+        } else {
+            sliding.iter().sum::<f64>() / sliding.len() as f64
+        };
+        let uc = match control {
+            Control::Suction(u) => u,
+            Control::Volume(_) => 0.0,
+        };
+        let (p, rs, swapped) = nondimensionalise(r1, r2, theta0, uc, gamma)?;
+        let ctl = match control {
+            Control::Volume(v) => {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(InvalidInput::new(
+                        "volume",
+                        format!("must be finite and > 0 m^3, got {v}"),
+                    ));
+                }
+                Control::Volume(v / (rs * rs * rs))
+            }
+            Control::Suction(_) => Control::Suction(p.suction),
+        };
+        let target = if swapped {
+            [line2, line1]
+        } else {
+            [line1, line2]
+        };
+        let d = distance / rs;
+        let Some(mut cur) = self.start_bridge(&p, ctl, d) else {
+            return Ok(None);
+        };
+        let from = [cur.shot.delta1, cur.shot.delta2];
+        let at = |lam: f64| -> [Line; 2] {
+            let mut l = target;
+            for (i, line) in l.iter_mut().enumerate() {
+                *line = match *line {
+                    Line::Pinned(dt) => Line::Pinned(from[i] + lam * (dt - from[i])),
+                    Line::Sliding(t) => Line::Sliding(theta0 + lam * (t - theta0)),
+                };
+            }
+            l
+        };
+        let (mut lam, mut h) = (0.0f64, 0.05f64);
+        while lam < 1.0 {
+            let next = (lam + h).min(1.0);
+            match self.solve_lines_dimensionless(&p, at(next), ctl, d, &cur) {
+                Some(b) => {
+                    cur = b;
+                    lam = next;
+                    h = (h * 1.5).min(0.2);
+                }
+                None => {
+                    h *= 0.5;
+                    if h < 1e-6 {
+                        return Ok(None);
+                    }
+                }
+            }
+        }
+        // The last solve used the requested lines exactly (lam = 1).
+        let q = Dimensionless {
+            suction: cur.u,
+            ..p
+        };
+        let mut pt = PathPoint {
+            distance,
+            requested: true,
+            bridge: to_si(&q, &cur.shot, rs, gamma, swapped),
+            suction: cur.u * gamma / rs,
+            contact_angle1: cur.theta1,
+            contact_angle2: cur.theta2,
+            pinned1: matches!(target[0], Line::Pinned(_)),
+            pinned2: matches!(target[1], Line::Pinned(_)),
+            work: 0.0,
+        };
+        if swapped {
+            std::mem::swap(&mut pt.contact_angle1, &mut pt.contact_angle2);
+            std::mem::swap(&mut pt.pinned1, &mut pt.pinned2);
+        }
+        Ok(Some(pt))
+    }
+
     /// The stable bridge with both contact angles `p.theta` at distance `d`.
     fn start_bridge(&self, p: &Dimensionless, control: Control, d: f64) -> Option<LineBridge> {
         let (shot, u) = match control {
@@ -1101,5 +1229,75 @@ mod tests {
             )
             .unwrap_err();
         assert_eq!(e.parameter, "volume");
+    }
+
+    #[test]
+    fn solve_pinned_reproduces_path_states() {
+        // A state of a hysteresis path, solved on its own from its contact lines.
+        let ly = LaplaceYoung::default();
+        let (r1, r2, v, g) = (1.3e-4, 1e-4, 1e-14, 0.073);
+        let ds = [0.0, 1e-5, 2e-5, 1e-5];
+        let pts = ly
+            .quasi_static_path(
+                r1,
+                r2,
+                &ds,
+                Control::Volume(v),
+                g,
+                5.0 * DEG,
+                35.0 * DEG,
+                35.0 * DEG,
+            )
+            .unwrap();
+        let mut checked = 0;
+        for pt in pts
+            .iter()
+            .filter(|p| p.requested && p.bridge.exists)
+            .skip(1)
+        {
+            let line = |pinned: bool, delta: f64, theta: f64| {
+                if pinned {
+                    Line::Pinned(delta)
+                } else {
+                    Line::Sliding(theta)
+                }
+            };
+            let l1 = line(pt.pinned1, pt.bridge.delta1, pt.contact_angle1);
+            let l2 = line(pt.pinned2, pt.bridge.delta2, pt.contact_angle2);
+            let s = ly
+                .solve_pinned(r1, r2, pt.distance, Control::Volume(v), g, l1, l2)
+                .unwrap()
+                .expect("bridge exists");
+            let rel = (s.bridge.force - pt.bridge.force).abs() / pt.bridge.force;
+            assert!(
+                rel < 1e-9,
+                "force {} vs {}",
+                s.bridge.force,
+                pt.bridge.force
+            );
+            assert!((s.contact_angle1 - pt.contact_angle1).abs() < 1e-9);
+            assert!((s.contact_angle2 - pt.contact_angle2).abs() < 1e-9);
+            assert!((s.bridge.volume / v - 1.0).abs() < 1e-10);
+            if let Line::Pinned(d) = l1 {
+                assert!((s.bridge.delta1 - d).abs() <= 1e-12);
+            }
+            if let Line::Pinned(d) = l2 {
+                assert!((s.bridge.delta2 - d).abs() <= 1e-12);
+            }
+            checked += 1;
+        }
+        assert_eq!(checked, 3);
+        let e = ly
+            .solve_pinned(
+                r1,
+                r2,
+                0.0,
+                Control::Volume(v),
+                g,
+                Line::Pinned(4.0),
+                Line::Sliding(0.1),
+            )
+            .unwrap_err();
+        assert_eq!(e.parameter, "delta1");
     }
 }
