@@ -33,6 +33,7 @@ import numpy.typing as npt
 
 from . import _core
 from ._args import Quantity, keyword_only, quantities, quantity
+from .hysteresis import PinnedBridge, QuasiStaticPath, quasi_static_path, solve_pinned  # noqa: F401
 
 __all__ = [
     "Bridge",
@@ -45,6 +46,10 @@ __all__ = [
     "rupture_distance",
     "rupture_distance_volume",
     "profile",
+    "PinnedBridge",
+    "QuasiStaticPath",
+    "quasi_static_path",
+    "solve_pinned",
 ]
 
 #: Surface tension of air-water at 20 C [N/m]: the engine's default.

@@ -3,6 +3,7 @@
 use crate::errors::invalid;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pendular_core::capillary::laplace_young::{Branch, Bridge, LaplaceYoung};
+use pendular_core::capillary::pinned::{Control, Line, PathPoint};
 use pendular_core::capillary::table::{BridgeTable as CoreTable, TableSpec, QUANTITY_NAMES};
 use pendular_core::capillary::volume_table::{VolumeTable, VolumeTableSpec};
 use pendular_core::io::table_cache;
@@ -533,7 +534,148 @@ impl PyVolumeTable {
     }
 }
 
+/// Quasi-static path of one bridge with contact-angle hysteresis (SI units, angles in
+/// rad): a dict of arrays at the requested distances (switch points left out): `distance`,
+/// `exists`, `force`, `suction`, `volume`, `area`, `delta1`, `delta2`, `contact_angle1`,
+/// `contact_angle2`, `pinned1`, `pinned2`, `work`.
+#[pyfunction]
+#[pyo3(signature = (r1, r2, distances, volume, suction, surface_tension, receding_angle, advancing_angle, initial_angle, tol=None))]
+#[allow(clippy::too_many_arguments)]
+fn quasi_static_path_exact<'py>(
+    py: Python<'py>,
+    r1: f64,
+    r2: f64,
+    distances: PyReadonlyArray1<'py, f64>,
+    volume: Option<f64>,
+    suction: Option<f64>,
+    surface_tension: f64,
+    receding_angle: f64,
+    advancing_angle: f64,
+    initial_angle: f64,
+    tol: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let ly = match tol {
+        Some(t) => LaplaceYoung::with_tolerance(t).map_err(invalid)?,
+        None => LaplaceYoung::default(),
+    };
+    let control = match (volume, suction) {
+        (Some(v), None) => Control::Volume(v),
+        (None, Some(u)) => Control::Suction(u),
+        _ => {
+            return Err(PyValueError::new_err(
+                "volume, suction: give exactly one of them",
+            ))
+        }
+    };
+    let ds = distances.as_slice()?.to_vec();
+    let pts = py
+        .detach(|| {
+            ly.quasi_static_path(
+                r1,
+                r2,
+                &ds,
+                control,
+                surface_tension,
+                receding_angle,
+                advancing_angle,
+                initial_angle,
+            )
+        })
+        .map_err(invalid)?;
+    let pts: Vec<PathPoint> = pts.into_iter().filter(|p| p.requested).collect();
+    let d = PyDict::new(py);
+    let col = |f: &dyn Fn(&PathPoint) -> f64| pts.iter().map(f).collect::<Vec<f64>>();
+    let flag = |f: &dyn Fn(&PathPoint) -> bool| pts.iter().map(f).collect::<Vec<bool>>();
+    d.set_item("distance", col(&|p| p.distance).into_pyarray(py))?;
+    d.set_item("exists", flag(&|p| p.bridge.exists).into_pyarray(py))?;
+    d.set_item("force", col(&|p| p.bridge.force).into_pyarray(py))?;
+    d.set_item("suction", col(&|p| p.suction).into_pyarray(py))?;
+    d.set_item("volume", col(&|p| p.bridge.volume).into_pyarray(py))?;
+    d.set_item("area", col(&|p| p.bridge.area).into_pyarray(py))?;
+    d.set_item("delta1", col(&|p| p.bridge.delta1).into_pyarray(py))?;
+    d.set_item("delta2", col(&|p| p.bridge.delta2).into_pyarray(py))?;
+    d.set_item(
+        "contact_angle1",
+        col(&|p| p.contact_angle1).into_pyarray(py),
+    )?;
+    d.set_item(
+        "contact_angle2",
+        col(&|p| p.contact_angle2).into_pyarray(py),
+    )?;
+    d.set_item("pinned1", flag(&|p| p.pinned1).into_pyarray(py))?;
+    d.set_item("pinned2", flag(&|p| p.pinned2).into_pyarray(py))?;
+    d.set_item("work", col(&|p| p.work).into_pyarray(py))?;
+    Ok(d)
+}
+
+/// One bridge with each contact line pinned at a filling angle or sliding at a contact
+/// angle (SI units, rad): a dict of scalars (the fields of `quasi_static_path_exact`
+/// without `work`), `exists` false where the continuation finds no bridge.
+#[pyfunction]
+#[pyo3(signature = (r1, r2, distance, volume, suction, surface_tension, delta1, contact_angle1, delta2, contact_angle2))]
+#[allow(clippy::too_many_arguments)]
+fn solve_pinned_exact<'py>(
+    py: Python<'py>,
+    r1: f64,
+    r2: f64,
+    distance: f64,
+    volume: Option<f64>,
+    suction: Option<f64>,
+    surface_tension: f64,
+    delta1: Option<f64>,
+    contact_angle1: Option<f64>,
+    delta2: Option<f64>,
+    contact_angle2: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let control = match (volume, suction) {
+        (Some(v), None) => Control::Volume(v),
+        (None, Some(u)) => Control::Suction(u),
+        _ => {
+            return Err(PyValueError::new_err(
+                "volume, suction: give exactly one of them",
+            ))
+        }
+    };
+    let line = |k: u8, d: Option<f64>, t: Option<f64>| match (d, t) {
+        (Some(d), None) => Ok(Line::Pinned(d)),
+        (None, Some(t)) => Ok(Line::Sliding(t)),
+        _ => Err(PyValueError::new_err(format!(
+            "delta{k}, contact_angle{k}: give exactly one of them (pinned at a filling angle, \
+             or sliding at a contact angle)"
+        ))),
+    };
+    let (l1, l2) = (
+        line(1, delta1, contact_angle1)?,
+        line(2, delta2, contact_angle2)?,
+    );
+    let pt = py
+        .detach(|| {
+            LaplaceYoung::default().solve_pinned(r1, r2, distance, control, surface_tension, l1, l2)
+        })
+        .map_err(invalid)?
+        .unwrap_or(PathPoint {
+            distance,
+            ..PathPoint::default()
+        });
+    let d = PyDict::new(py);
+    d.set_item("distance", pt.distance)?;
+    d.set_item("exists", pt.bridge.exists)?;
+    d.set_item("force", pt.bridge.force)?;
+    d.set_item("suction", pt.suction)?;
+    d.set_item("volume", pt.bridge.volume)?;
+    d.set_item("area", pt.bridge.area)?;
+    d.set_item("delta1", pt.bridge.delta1)?;
+    d.set_item("delta2", pt.bridge.delta2)?;
+    d.set_item("contact_angle1", pt.contact_angle1)?;
+    d.set_item("contact_angle2", pt.contact_angle2)?;
+    d.set_item("pinned1", pt.bridge.exists && pt.pinned1)?;
+    d.set_item("pinned2", pt.bridge.exists && pt.pinned2)?;
+    Ok(d)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(solve_pinned_exact, m)?)?;
+    m.add_function(wrap_pyfunction!(quasi_static_path_exact, m)?)?;
     m.add_function(wrap_pyfunction!(solve_exact, m)?)?;
     m.add_function(wrap_pyfunction!(rupture_distance_exact, m)?)?;
     m.add_function(wrap_pyfunction!(profile_exact, m)?)?;
