@@ -2,7 +2,7 @@
 //! path of one bridge between a receding angle `theta_r` and an advancing angle `theta_a`.
 //!
 //! # Formulation
-//! A shot from sphere 1 ([`shoot_angles`]) is a function of the filling angle `delta1`, the
+//! A shot from sphere 1 (`shoot_angles`) is a function of the filling angle `delta1`, the
 //! contact angle `theta1` it starts with, the contact angle `theta2` it must meet sphere 2
 //! with, and the dimensionless suction `u`; it returns the distance `d*`, the filling angle
 //! `delta2` and the volume `v*`. Each contact line is either [`Line::Pinned`] at its
@@ -50,9 +50,9 @@ use std::f64::consts::PI;
 /// One contact line (dimensionless problem: sphere 1 is the smaller one).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Line {
-    /// Pinned at this filling angle [rad]; the contact angle is an output.
+    /// Pinned at this filling angle \[rad\]; the contact angle is an output.
     Pinned(f64),
-    /// Sliding at this contact angle [rad]; the filling angle is an output.
+    /// Sliding at this contact angle \[rad\]; the filling angle is an output.
     Sliding(f64),
 }
 
@@ -70,9 +70,9 @@ pub enum Control {
 pub struct LineBridge {
     /// The shot (distance, filling angles, volume, area, forces).
     pub shot: Shot,
-    /// Contact angle on sphere 1 [rad].
+    /// Contact angle on sphere 1 \[rad\].
     pub theta1: f64,
-    /// Contact angle on sphere 2 [rad].
+    /// Contact angle on sphere 2 \[rad\].
     pub theta2: f64,
     /// Suction `uc R1 / gamma`.
     pub u: f64,
@@ -81,7 +81,7 @@ pub struct LineBridge {
     pub det_sign: f64,
 }
 
-/// Angle tolerance on the pinned filling angle of sphere 2 [rad].
+/// Angle tolerance on the pinned filling angle of sphere 2 \[rad\].
 const DELTA2_TOL: f64 = 1e-13;
 /// Tolerance on the distance `d/R1`: a pinned contact angle varies with the distance at
 /// rates up to about 50 rad per `R1`, so this keeps it to a few `1e-12` rad.
@@ -89,7 +89,7 @@ const DISTANCE_TOL: f64 = 5e-14;
 /// Relative tolerance on the volume.
 const VOLUME_TOL: f64 = 1e-11;
 /// A pinned contact angle may exceed the range by this much before its line slides
-/// (round-off of the located switch points) [rad].
+/// (round-off of the located switch points) \[rad\].
 const RANGE_TOL: f64 = 1e-13;
 
 fn solve_linear(mut a: [[f64; 3]; 3], mut b: [f64; 3], n: usize) -> Option<([f64; 3], f64)> {
@@ -331,18 +331,18 @@ impl LaplaceYoung {
 /// One point of a quasi-static path (SI units, caller's sphere order).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PathPoint {
-    /// Surface distance [m].
+    /// Surface distance \[m\].
     pub distance: f64,
     /// Whether the caller asked for this distance (false: a point where a contact line
     /// started to slide, inserted by the path).
     pub requested: bool,
     /// The bridge (`exists` false, all 0, from rupture on).
     pub bridge: Bridge,
-    /// Suction [Pa].
+    /// Suction \[Pa\].
     pub suction: f64,
-    /// Contact angle on sphere 1 [rad].
+    /// Contact angle on sphere 1 \[rad\].
     pub contact_angle1: f64,
-    /// Contact angle on sphere 2 [rad].
+    /// Contact angle on sphere 2 \[rad\].
     pub contact_angle2: f64,
     /// Whether the contact line on sphere 1 was pinned on the way to this point (false
     /// from rupture on).
@@ -350,7 +350,7 @@ pub struct PathPoint {
     /// Whether the contact line on sphere 2 was pinned on the way to this point.
     pub pinned2: bool,
     /// Work done on the bridge separating the spheres since the first point,
-    /// `integral of F dd` [J], from the energy balance of each stretch; from rupture on,
+    /// `integral of F dd` \[J\], from the energy balance of each stretch; from rupture on,
     /// the work done up to rupture.
     pub work: f64,
 }
@@ -373,9 +373,9 @@ pub struct PathState {
 /// Receding and advancing angles.
 #[derive(Debug, Clone, Copy)]
 pub struct Hysteresis {
-    /// Receding angle [rad].
+    /// Receding angle \[rad\].
     pub receding: f64,
-    /// Advancing angle [rad].
+    /// Advancing angle \[rad\].
     pub advancing: f64,
 }
 
@@ -654,12 +654,12 @@ impl LaplaceYoung {
         out
     }
 
-    /// The quasi-static path of one bridge between spheres of radii `r1`, `r2` [m] along
-    /// the surface distances `distances` [m] (each >= 0), with the liquid volume [m^3]
-    /// or the suction [Pa] of `control` (SI: `Control::Volume(V)` or
-    /// `Control::Suction(uc)`), surface tension `gamma` [N/m], receding and advancing
-    /// angles [rad] (`0 <= theta_r <= theta_a < pi/2`). The bridge starts at
-    /// `distances[0]` with both contact angles `theta_init` [rad] (in `[theta_r,
+    /// The quasi-static path of one bridge between spheres of radii `r1`, `r2` \[m\] along
+    /// the surface distances `distances` \[m\] (each >= 0), with the liquid volume \[m^3\]
+    /// or the suction \[Pa\] of `control` (SI: `Control::Volume(V)` or
+    /// `Control::Suction(uc)`), surface tension `gamma` \[N/m\], receding and advancing
+    /// angles \[rad\] (`0 <= theta_r <= theta_a < pi/2`). The bridge starts at
+    /// `distances[0]` with both contact angles `theta_init` \[rad\] (in `[theta_r,
     /// theta_a]`): the stable bridge of that angle (constant volume: see
     /// [`LaplaceYoung::solve_volume`]). Returns the points at every requested distance
     /// and at every distance where a contact line starts to slide.
@@ -767,10 +767,10 @@ impl LaplaceYoung {
             .collect())
     }
 
-    /// One bridge between spheres of radii `r1`, `r2` [m] at surface distance `distance`
-    /// [m] (>= 0) with the liquid volume [m^3] or suction [Pa] of `control` (SI), surface
-    /// tension `gamma` [N/m], and the contact line on each sphere (caller's order)
-    /// pinned at a filling angle [rad] in `(0, pi)` or sliding at a contact angle [rad] in
+    /// One bridge between spheres of radii `r1`, `r2` \[m\] at surface distance `distance`
+    /// \[m\] (>= 0) with the liquid volume \[m^3\] or suction \[Pa\] of `control` (SI), surface
+    /// tension `gamma` \[N/m\], and the contact line on each sphere (caller's order)
+    /// pinned at a filling angle \[rad\] in `(0, pi)` or sliding at a contact angle \[rad\] in
     /// `[0, pi/2)`. Found by continuation from the stable bridge whose two contact angles
     /// are the mean of the sliding ones (0.3 rad where both lines are pinned), moving the
     /// lines' angles linearly to the requested ones; `None` where that continuation finds
