@@ -12,24 +12,25 @@
 //! - Microstructure tensors (Eqs. 21-24), sums of [`bridge_tensors`]: `mu_vw = Vw I`,
 //!   `mu_ssw = sum R_p ∫ n⊗n dS` over wetted caps, `mu_snw = ∫ (I - n⊗n) dS` over the
 //!   menisci, `mu_gamma = sum R_p ∫ nu⊗n dl` over contact lines.
-//! - `sigma_cap = -(1/V) [uc (mu_vw + mu_ssw) + gamma (mu_snw + mu_gamma)]` (Eq. 25) and
+//! - `sigma_cap = -(1/V) sum_b [uc_b (Vm I + mu_ssw_b) + gamma (mu_snw_b + mu_gamma_b)]`
+//!   (Eq. 25 summed bridge by bridge, each bridge `b` with its own suction `uc_b`: the
+//!   paper's uniform `uc` is the special case; [`BridgeRecord::suction`]) and
 //!   `sigma_cap_dem = (1/V) sum f_cap ⊗ l` (Eq. 32), `f_cap = -F e` the force on particle
 //!   2 and `l` the actual branch vector (periodic image included). Both are negative
 //!   (compression positive). Bridge by bridge the microstructure form equals
-//!   `F (R1 + R2 + d) e⊗e` with `d` the distance the bridge was solved at, so the two
-//!   tensors agree in full, to solver precision, when every bridge has `|l| = R1 + R2 + d`:
-//!   separated pairs always. For overlapping pairs they differ: under the default `Zero`
-//!   a contact bridge solved at `d = 0` contributes `F |l|` to `sigma_cap_dem` but
+//!   `F (R1 + R2 + d) e⊗e` with `d` the distance the bridge was solved at (for overlaps
+//!   the wetted zones exclude the lens caps: [`bridge_tensors_at`]), so the two tensors
+//!   agree in full, to solver precision, when every bridge has `|l| = R1 + R2 + d`:
+//!   separated pairs always, overlapping pairs under `Geometric`. Under the default
+//!   `Zero` a contact bridge solved at `d = 0` contributes `F |l|` to `sigma_cap_dem` but
 //!   `F (R1 + R2)` to `sigma_cap`, a relative difference `|d| / (R1 + R2)` (about `1e-3`
-//!   at 10 kPa with Table 1 stiffness; [`CapillaryState::max_overlap_ratio`] reports it);
-//!   under `Geometric` the two full caps overlap and the identity would need the lens
-//!   removed from the wetted surfaces.
+//!   at 10 kPa with Table 1 stiffness; [`CapillaryState::max_overlap_ratio`] reports it).
 //! - Void volume `V - sum V_sphere + sum V_lens` over overlapping pairs (pairwise lens
 //!   volumes; triple overlaps neglected, which at DEM overlaps of `1e-3 (R1 + R2)` are
 //!   smaller still by orders of magnitude), liquid volume `Vw = sum Vm` (contact bridges
 //!   at the overlap convention's distance) and saturation `Sr = Vw / V_void`.
 //! - Fabric `(1/nc) sum n⊗n` over overlapping pairs (gap `< 0`, the engine's contacts).
-use crate::analysis::microstructure::{bridge_tensors, Tensor};
+use crate::analysis::microstructure::{bridge_tensors_at, overlapped_bridge, Tensor};
 use crate::capillary::laplace_young::{Bridge, LaplaceYoung};
 use crate::capillary::law::{BridgeRule, CapillarySettings};
 use crate::capillary::table::BridgeTable;
@@ -114,9 +115,20 @@ pub struct BridgeRecord {
     pub gap: f64,
     /// Distance the bridge was solved at [m] (the gap, or 0 for overlaps under `Zero`).
     pub distance: f64,
-    /// The solved bridge (sphere 1 = `i`).
+    /// The solved bridge (sphere 1 = `i`); for overlapping spheres under `Geometric`, as
+    /// it acts on the two balls' union (force less the lens disc's suction, wetted areas
+    /// less the lens caps: [`overlapped_bridge`]).
     pub bridge: Bridge,
+    /// Suction of this bridge [Pa] (the uniform one, unless the pairs were solved by a
+    /// per-bridge [`PairSolve`]).
+    pub suction: f64,
 }
+
+/// How [`analyse_pairs_by`] solves candidate `k` (index into its `pairs`) with radii
+/// `r1`, `r2` [m] at the distance `d` [m] of the overlap convention: the bridge and its
+/// suction [Pa], or `None` for no bridge.
+pub type PairSolve<'a> =
+    dyn Fn(usize, f64, f64, f64) -> Result<Option<(Bridge, f64)>, InvalidInput> + Sync + 'a;
 
 impl BridgeRecord {
     /// Whether the spheres touch or overlap (gap `<= 0`): a contact bridge.
@@ -164,6 +176,11 @@ pub struct CapillaryState {
     pub mu_snw: Tensor,
     /// `mu_Gamma` [m²].
     pub mu_gamma: Tensor,
+    /// `sum_b uc_b Vm_b I` [J]: the suction-weighted volume term (`uc mu_vw` when the
+    /// suction is uniform).
+    pub uc_mu_vw: Tensor,
+    /// `sum_b uc_b mu_ssw_b` [J] (`uc mu_ssw` when the suction is uniform).
+    pub uc_mu_ssw: Tensor,
     /// Capillary stress from the microstructure, Eq. 25 [Pa].
     pub sigma_cap: Tensor,
     /// Capillary stress from bridge forces, Eq. 32 [Pa].
@@ -309,7 +326,27 @@ pub fn analyse(
             })
             .collect(),
     };
-    analyse_candidates(packing, &reduced, &cell, settings, &candidates, solver)
+    let uniform = uniform_solve(settings, solver);
+    analyse_candidates(
+        packing,
+        &reduced,
+        &cell,
+        settings,
+        &candidates,
+        &uniform,
+        solver.is_exact(),
+    )
+}
+
+/// The bridge of every candidate at the uniform suction of `settings`.
+fn uniform_solve<'a>(
+    settings: &'a CapillarySettings,
+    solver: &'a Solver,
+) -> impl Fn(usize, f64, f64, f64) -> Result<Option<(Bridge, f64)>, InvalidInput> + Sync + 'a {
+    move |_, r1, r2, d| {
+        let b = solver.solve(r1, r2, d, settings)?;
+        Ok(b.exists.then_some((b, settings.suction)))
+    }
 }
 
 /// Analysis of `packing` with the bridge candidates `pairs` (a DEM state's bridge list):
@@ -320,6 +357,21 @@ pub fn analyse_pairs(
     settings: &CapillarySettings,
     pairs: &[PairSpec],
     solver: &Solver,
+) -> Result<CapillaryState, InvalidInput> {
+    let uniform = uniform_solve(settings, solver);
+    analyse_pairs_by(packing, settings, pairs, &uniform, solver.is_exact())
+}
+
+/// [`analyse_pairs`] with each pair's bridge and suction from `solve` (non-uniform
+/// suction: bridges of given volume, each with its own suction); `exact` records
+/// whether `solve` is exact. Eq. 25 is summed bridge by bridge with each suction; the
+/// state's `settings.suction` is kept as given (a representative value for `p_bishop`).
+pub fn analyse_pairs_by(
+    packing: &Packing,
+    settings: &CapillarySettings,
+    pairs: &[PairSpec],
+    solve: &PairSolve<'_>,
+    exact: bool,
 ) -> Result<CapillaryState, InvalidInput> {
     let cell = PeriodicCell::new(packing.cell)?;
     let n = packing.radii.len() as u32;
@@ -337,7 +389,7 @@ pub fn analyse_pairs(
         .iter()
         .map(|c| cell.to_reduced(*c))
         .collect();
-    analyse_candidates(packing, &reduced, &cell, settings, pairs, solver)
+    analyse_candidates(packing, &reduced, &cell, settings, pairs, solve, exact)
 }
 
 fn analyse_candidates(
@@ -346,7 +398,8 @@ fn analyse_candidates(
     cell: &PeriodicCell,
     settings: &CapillarySettings,
     candidates: &[PairSpec],
-    solver: &Solver,
+    solve: &PairSolve<'_>,
+    exact: bool,
 ) -> Result<CapillaryState, InvalidInput> {
     let radii = &packing.radii;
     // The user's centres may differ from `reduced ⊙ L` by whole cell edges (wrapping);
@@ -354,22 +407,25 @@ fn analyse_candidates(
     // the pair search and the engine produce.
     let solved: Vec<Result<Option<BridgeRecord>, InvalidInput>> = candidates
         .par_iter()
+        .enumerate()
         .with_min_len(16)
-        .map(|p| {
+        .map(|(k, p)| {
             let (i, j) = (p.i as usize, p.j as usize);
             let branch = cell.branch(reduced[i], reduced[j], p.shift);
             let gap = dot(branch, branch).sqrt() - radii[i] - radii[j];
             let distance = settings.overlap.solve_distance(gap);
-            let b = solver.solve(radii[i], radii[j], distance, settings)?;
-            Ok(b.exists.then_some(BridgeRecord {
-                i: p.i,
-                j: p.j,
-                shift: p.shift,
-                branch,
-                gap,
-                distance,
-                bridge: b,
-            }))
+            Ok(solve(k, radii[i], radii[j], distance)?
+                .filter(|(b, _)| b.exists)
+                .map(|(b, suction)| BridgeRecord {
+                    i: p.i,
+                    j: p.j,
+                    shift: p.shift,
+                    branch,
+                    gap,
+                    distance,
+                    bridge: overlapped_bridge(radii[i], radii[j], distance, suction, &b),
+                    suction,
+                }))
         })
         .collect();
     let mut bridges = Vec::new();
@@ -378,13 +434,10 @@ fn analyse_candidates(
             bridges.push(b);
         }
     }
-    let (uc, gamma, theta) = (
-        settings.suction,
-        settings.surface_tension,
-        settings.contact_angle,
-    );
+    let (gamma, theta) = (settings.surface_tension, settings.contact_angle);
     let volume = cell.volume();
     let mut mu = [ZERO_MAT; 4];
+    let mut uc_mu = [ZERO_MAT; 2];
     let mut dem = ZERO_MAT;
     let mut vw = 0.0;
     let mut n_contact = 0;
@@ -393,7 +446,7 @@ fn analyse_candidates(
         let (r1, r2) = (radii[b.i as usize], radii[b.j as usize]);
         let len = dot(b.branch, b.branch).sqrt();
         let e = [b.branch[0] / len, b.branch[1] / len, b.branch[2] / len];
-        let t = bridge_tensors(r1, r2, theta, &b.bridge, e);
+        let t = bridge_tensors_at(r1, r2, b.distance, theta, &b.bridge, e);
         for (acc, part) in mu
             .iter_mut()
             .zip([t.volume, t.wetted, t.meniscus, t.contact_line])
@@ -401,6 +454,13 @@ fn analyse_candidates(
             for p in 0..3 {
                 for q in 0..3 {
                     acc[p][q] += part[p][q];
+                }
+            }
+        }
+        for (acc, part) in uc_mu.iter_mut().zip([t.volume, t.wetted]) {
+            for p in 0..3 {
+                for q in 0..3 {
+                    acc[p][q] += b.suction * part[p][q];
                 }
             }
         }
@@ -420,13 +480,14 @@ fn analyse_candidates(
         }
     }
     let [mu_vw, mu_ssw, mu_snw, mu_gamma] = mu;
+    let [uc_mu_vw, uc_mu_ssw] = uc_mu;
     let mut sigma_cap = ZERO_MAT;
     let mut sigma_cap_dem = ZERO_MAT;
     for p in 0..3 {
         for q in 0..3 {
-            sigma_cap[p][q] = -(uc * (mu_vw[p][q] + mu_ssw[p][q])
-                + gamma * (mu_snw[p][q] + mu_gamma[p][q]))
-                / volume;
+            sigma_cap[p][q] =
+                -(uc_mu_vw[p][q] + uc_mu_ssw[p][q] + gamma * (mu_snw[p][q] + mu_gamma[p][q]))
+                    / volume;
             sigma_cap_dem[p][q] = dem[p][q] / volume;
         }
     }
@@ -454,7 +515,7 @@ fn analyse_candidates(
     let n_bridges = bridges.len();
     Ok(CapillaryState {
         settings: *settings,
-        exact: solver.is_exact(),
+        exact,
         bridges,
         n_contact_bridges: n_contact,
         n_distant_bridges: n_bridges - n_contact,
@@ -470,6 +531,8 @@ fn analyse_candidates(
         mu_ssw,
         mu_snw,
         mu_gamma,
+        uc_mu_vw,
+        uc_mu_ssw,
         sigma_cap,
         sigma_cap_dem,
         fabric,

@@ -11,9 +11,19 @@
 //! The capillary stress of Eq. 25 sums `-(1/V) [uc (volume + wetted) + gamma (meniscus +
 //! contact_line)]` over bridges. By the equilibrium of each bridge (liquid and interface as
 //! one free body) this per-bridge sum equals `F (R1 + R2 + d) e⊗e` as a full tensor
-//! ([`BridgeTensors::capillary_sum`]); the tests check it to solver precision. For
-//! overlapping spheres (`d < 0`) the two full caps overlap and the identity needs the lens
-//! volume removed from `Vm`; these functions take the bridge as given.
+//! ([`BridgeTensors::capillary_sum`]); the tests check it to solver precision.
+//!
+//! Overlapping spheres (`d < 0`, [`bridge_tensors_at`]): the solid is the union of the
+//! two balls, so the liquid wets on sphere `p` only the zone between the lens circle
+//! (polar angle `alpha_p` about the axis, law of cosines; radius `a = R_p sin alpha_p`,
+//! the same circle seen from both spheres) and the contact line: the cap integral
+//! becomes `C_p(delta_p) - C_p(alpha_p)`. The solver's `Vm` is already the true liquid
+//! volume (lens counted once), and the contact lines and meniscus are unchanged. The
+//! liquid's pressure acts on the zone, not on the lens disc, so the force on each sphere
+//! is Eq. 30's `F` (pressure over the whole contact-line disc) less `uc pi a^2`
+//! ([`overlapped_bridge`]). With both, the identity `F (R1 + R2 + d) e⊗e` holds for any
+//! overlap with both contact lines outside the lens (2e-11 measured; derivation:
+//! `docs/theory/water_content.md`).
 
 use crate::capillary::laplace_young::Bridge;
 
@@ -112,10 +122,57 @@ impl BridgeTensors {
     }
 }
 
-/// Microstructure contributions of a solved bridge between spheres of radii `r1`, `r2`
-/// [m] (the bridge's sphere order), contact angle `theta` [rad], axis `e` from centre 1 to
-/// centre 2 (normalised here). A bridge with `exists == false` gives zero tensors.
+/// Microstructure contributions of a solved bridge between separated or touching spheres
+/// (`d >= 0`) of radii `r1`, `r2` [m] (the bridge's sphere order), contact angle `theta`
+/// [rad], axis `e` from centre 1 to centre 2 (normalised here): [`bridge_tensors_at`] at
+/// `d = 0`. A bridge with `exists == false` gives zero tensors.
 pub fn bridge_tensors(r1: f64, r2: f64, theta: f64, bridge: &Bridge, e: [f64; 3]) -> BridgeTensors {
+    bridge_tensors_at(r1, r2, 0.0, theta, bridge, e)
+}
+
+/// Polar half-angles [rad] of the lens circle on spheres of radii `r1`, `r2` [m] whose
+/// surfaces overlap by `-distance` (`distance < 0`); `(0, 0)` when they do not overlap.
+pub fn lens_half_angles(r1: f64, r2: f64, distance: f64) -> (f64, f64) {
+    if !(distance < 0.0) {
+        return (0.0, 0.0);
+    }
+    let dc = r1 + r2 + distance;
+    let c1 = ((dc * dc + r1 * r1 - r2 * r2) / (2.0 * dc * r1)).clamp(-1.0, 1.0);
+    let c2 = ((dc * dc + r2 * r2 - r1 * r1) / (2.0 * dc * r2)).clamp(-1.0, 1.0);
+    (c1.acos(), c2.acos())
+}
+
+/// The bridge of overlapping spheres (`distance < 0` [m]) as it acts on the union of the
+/// two balls, at suction `uc` [Pa]: `force` and `force2` [N] less `uc pi a^2` (the lens
+/// disc of radius `a` carries no liquid pressure) and the wetted areas [m^2] less the
+/// lens caps `2 pi R_p^2 (1 - cos alpha_p)`. Unchanged for `distance >= 0` or no bridge.
+pub fn overlapped_bridge(r1: f64, r2: f64, distance: f64, uc: f64, bridge: &Bridge) -> Bridge {
+    let mut b = *bridge;
+    if !(distance < 0.0 && b.exists) {
+        return b;
+    }
+    let (a1, a2) = lens_half_angles(r1, r2, distance);
+    let a = r1 * a1.sin();
+    let disc = uc * std::f64::consts::PI * a * a;
+    b.force -= disc;
+    b.force2 -= disc;
+    let tau = 2.0 * std::f64::consts::PI;
+    b.wetted_area1 -= tau * r1 * r1 * (1.0 - a1.cos());
+    b.wetted_area2 -= tau * r2 * r2 * (1.0 - a2.cos());
+    b
+}
+
+/// [`bridge_tensors`] for a bridge solved at surface distance `distance` [m], overlaps
+/// (`distance < 0`) included: the wetted zones exclude the lens caps (module
+/// documentation), so the capillary sum is `F (R1 + R2 + d) e⊗e` for any `d`.
+pub fn bridge_tensors_at(
+    r1: f64,
+    r2: f64,
+    distance: f64,
+    theta: f64,
+    bridge: &Bridge,
+    e: [f64; 3],
+) -> BridgeTensors {
     if !bridge.exists {
         let z = [[0.0; 3]; 3];
         return BridgeTensors {
@@ -126,11 +183,16 @@ pub fn bridge_tensors(r1: f64, r2: f64, theta: f64, bridge: &Bridge, e: [f64; 3]
         };
     }
     let e = unit(e);
-    let wetted = add(
+    let mut wetted = add(
         &cap_nn(r1, bridge.delta1, e),
         &cap_nn(r2, bridge.delta2, e),
         r2 / r1,
     );
+    if distance < 0.0 {
+        let (a1, a2) = lens_half_angles(r1, r2, distance);
+        wetted = add(&wetted, &cap_nn(r1, a1, e), -1.0);
+        wetted = add(&wetted, &cap_nn(r2, a2, e), -r2 / r1);
+    }
     let wetted = wetted.map(|row| row.map(|v| v * r1));
     let cl = add(
         &contact_line_nu_n(r1, bridge.delta1, theta, e),

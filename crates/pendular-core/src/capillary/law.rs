@@ -20,9 +20,20 @@
 //! DEM contacts overlap (`d < 0`). `Zero` (the default, as YADE and the paper) computes
 //! their bridges at `d = 0`; `Geometric` uses the overlapped geometry (the exact solver
 //! handles `d < 0`; the table does not, so each overlapped bridge falls back to an exact
-//! solve, about 40 us per contact per step: some 0.1 s a step for the ~3000 contacts of a
+//! solve, its force the one on the two balls' union: Eq. 30 less the suction over the
+//! lens disc, [`crate::analysis::microstructure::overlapped_bridge`]; about 40 us per contact per step: some 0.1 s a step for the ~3000 contacts of a
 //! 1000-sphere packing, an option for analysis and short runs). At high suction
 //! the choice changes contact-bridge volumes by several per cent.
+//!
+//! # Fixed water content ([`WaterContent`])
+//! With [`CapillaryLaw::water`] set, the sample's total liquid volume is fixed instead of
+//! the suction: before the force pass of every `every`-th step the engine solves the one
+//! uniform suction at which the bridges hold exactly the target volume
+//! ([`crate::simulation::Simulation::solve_water_content`]), and the rule only decides
+//! where bridges form (`Equilibrium`: below the rupture distance at the suction of the
+//! previous solve; `Contact`: at contacts); they break beyond the rupture distance at the
+//! solved suction. The force pass then bridges exactly the pairs the solve kept (and
+//! contacts), so the forces belong to bridges that hold the target liquid.
 //!
 //! # Cost
 //! The hot loop uses the error-controlled [`BridgeTable`] (force relative error below
@@ -207,6 +218,138 @@ pub fn table_spec(
     Ok(spec)
 }
 
+/// Fixed total liquid volume (the `water_content` mode; module documentation): the target,
+/// how often and how precisely the suction is solved, and what the last solve found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WaterContent {
+    /// Liquid volume the bridges must hold [m^3], > 0.
+    pub target: f64,
+    /// Solve every `every` steps (>= 1); in between the suction stays and bridge
+    /// volumes follow the distances.
+    pub every: u32,
+    /// Relative tolerance of the solve on `|held - target| / target`.
+    pub rel_tol: f64,
+    /// Admissible suctions `(min, max)` [Pa]: the table covers them and the neighbour
+    /// range is the rupture distance at `min`.
+    pub suction_range: (f64, f64),
+    /// Liquid the bridges held at the last solve [m^3].
+    pub held: f64,
+    /// Liquid the bridges could not hold at the last solve, the suction at its minimum
+    /// [m^3] (0 while the target is held): the `films` of the liquid balance.
+    pub unheld: f64,
+    /// `d held / d uc` at the last solve [m^3/Pa] (secant memory: the next solve's first
+    /// step; 0 when unknown).
+    pub slope: f64,
+    /// Bridges formed at solves, cumulated.
+    pub formed: u64,
+    /// Bridges ruptured at solves, cumulated.
+    pub ruptured: u64,
+    /// Solves done, cumulated.
+    pub solves: u64,
+    /// Volume evaluations (passes over the bridges) of the last solve.
+    pub evaluations: u32,
+}
+
+impl WaterContent {
+    /// Validated control: `target` [m^3] > 0 finite, `every` >= 1, `rel_tol` in
+    /// `[1e-14, 1e-3]`, `0 < suction_range.0 < suction_range.1` finite [Pa]; errors name
+    /// the parameter, its value and the valid range.
+    pub fn new(
+        target: f64,
+        every: u32,
+        rel_tol: f64,
+        suction_range: (f64, f64),
+    ) -> Result<Self, InvalidInput> {
+        if !(target.is_finite() && target > 0.0) {
+            return Err(InvalidInput::new(
+                "volume",
+                format!("is {target} m^3; valid range > 0, finite"),
+            ));
+        }
+        if every == 0 {
+            return Err(InvalidInput::new(
+                "solve_every",
+                "is 0; valid range: integer >= 1",
+            ));
+        }
+        if !(rel_tol >= 1e-14 && rel_tol <= 1e-3) {
+            return Err(InvalidInput::new(
+                "tolerance",
+                format!("is {rel_tol}; valid range [1e-14, 1e-3]"),
+            ));
+        }
+        let (a, b) = suction_range;
+        if !(a.is_finite() && b.is_finite() && a > 0.0 && b > a) {
+            return Err(InvalidInput::new(
+                "suction_range",
+                format!("is ({a}, {b}) Pa; valid: 0 < min < max, finite"),
+            ));
+        }
+        Ok(Self {
+            target,
+            every,
+            rel_tol,
+            suction_range,
+            held: 0.0,
+            unheld: 0.0,
+            slope: 0.0,
+            formed: 0,
+            ruptured: 0,
+            solves: 0,
+            evaluations: 0,
+        })
+    }
+
+    const PARAMS: usize = 12;
+
+    fn to_f64(self, out: &mut Vec<f64>) {
+        out.extend_from_slice(&[
+            self.target,
+            self.every as f64,
+            self.rel_tol,
+            self.suction_range.0,
+            self.suction_range.1,
+            self.held,
+            self.unheld,
+            self.slope,
+            self.formed as f64,
+            self.ruptured as f64,
+            self.solves as f64,
+            self.evaluations as f64,
+        ]);
+    }
+
+    fn from_f64(p: &[f64]) -> Result<Self, InvalidInput> {
+        let mut w = Self::new(p[0], p[1] as u32, p[2], (p[3], p[4]))?;
+        w.held = p[5];
+        w.unheld = p[6];
+        w.slope = p[7];
+        w.formed = p[8] as u64;
+        w.ruptured = p[9] as u64;
+        w.solves = p[10] as u64;
+        w.evaluations = p[11] as u32;
+        Ok(w)
+    }
+}
+
+/// The table spec of the `water_content` mode: as [`table_spec`], over the whole
+/// admissible suction range `suction_range` [Pa].
+pub fn water_table_spec(
+    settings: &CapillarySettings,
+    suction_range: (f64, f64),
+    r_min: f64,
+    r_max: f64,
+) -> Result<TableSpec, InvalidInput> {
+    let lo = CapillarySettings {
+        suction: suction_range.0,
+        ..*settings
+    };
+    let mut spec = table_spec(&lo, r_min, r_max)?;
+    spec.suction_star.1 = suction_range.1 / settings.surface_tension * r_max * 1.01;
+    spec.validate()?;
+    Ok(spec)
+}
+
 /// The capillary bridge law (see the module documentation).
 #[derive(Debug, Clone)]
 pub struct CapillaryLaw {
@@ -218,6 +361,8 @@ pub struct CapillaryLaw {
     pub radius_range: (f64, f64),
     /// Upper bound of the rupture distance over the radius range [m]: the law's range.
     pub max_rupture_distance: f64,
+    /// Fixed total liquid volume (the `water_content` mode), `None` at imposed suction.
+    pub water: Option<WaterContent>,
 }
 
 impl CapillaryLaw {
@@ -233,6 +378,36 @@ impl CapillaryLaw {
         let spec = table_spec(&settings, r_min, r_max)?;
         let (table, _) = crate::io::table_cache::load_or_build(spec, cache_dir)?;
         Self::with_table(settings, Arc::new(table), r_min, r_max)
+    }
+
+    /// The `water_content` law for radii in `[r_min, r_max]` [m]: a table over the whole
+    /// `water.suction_range` (disk cache as [`CapillaryLaw::new`]) and the neighbour range
+    /// of its lowest suction. `settings.suction` is the starting suction of the first
+    /// solve (clamped into the range).
+    pub fn with_water_content(
+        settings: CapillarySettings,
+        water: WaterContent,
+        r_min: f64,
+        r_max: f64,
+        cache_dir: Option<&Path>,
+    ) -> Result<Self, InvalidInput> {
+        if settings.overlap != OverlapRule::Zero {
+            return Err(InvalidInput::new(
+                "overlap",
+                "is 'geometric'; the water_content mode needs 'zero' (its suction solve reads the table, which has no overlapped bridges)",
+            ));
+        }
+        let (lo, hi) = water.suction_range;
+        let spec = water_table_spec(&settings, water.suction_range, r_min, r_max)?;
+        let (table, _) = crate::io::table_cache::load_or_build(spec, cache_dir)?;
+        let at_min = CapillarySettings {
+            suction: lo,
+            ..settings
+        };
+        let mut law = Self::with_table(at_min, Arc::new(table), r_min, r_max)?;
+        law.settings.suction = settings.suction.clamp(lo, hi);
+        law.water = Some(water);
+        Ok(law)
     }
 
     /// The law with a given table; checks it has the settings' contact angle and covers
@@ -290,6 +465,7 @@ impl CapillaryLaw {
             table,
             radius_range: (r_min, r_max),
             max_rupture_distance: 1.01 * dmax,
+            water: None,
         })
     }
 
@@ -323,11 +499,14 @@ impl CapillaryLaw {
     #[inline(never)]
     fn exact_force(&self, r1: f64, r2: f64, d: f64) -> Option<f64> {
         let s = &self.settings;
+        // Overlaps (`Geometric`): the force on the balls' union, lens disc excluded.
         LaplaceYoung::default()
             .solve(r1, r2, d, s.contact_angle, s.suction, s.surface_tension)
             .ok()
             .filter(|b| b.exists)
-            .map(|b| b.force)
+            .map(|b| {
+                crate::analysis::microstructure::overlapped_bridge(r1, r2, d, s.suction, &b).force
+            })
     }
 }
 
@@ -345,7 +524,9 @@ impl PairLaw for CapillaryLaw {
     #[inline(always)]
     fn evaluate(&self, g: &PairGeometry, h: &mut BridgeState) -> PairForce {
         let s = &self.settings;
-        if s.rule == BridgeRule::Contact && !h.bridged && g.gap > 0.0 {
+        // At fixed water content the suction solve decided which separated pairs carry
+        // a bridge (`bridged`), whatever the rule.
+        if (s.rule == BridgeRule::Contact || self.water.is_some()) && !h.bridged && g.gap > 0.0 {
             return PairForce::default();
         }
         let d = s.overlap.solve_distance(g.gap);
@@ -400,10 +581,12 @@ impl PairLaw for CapillaryLaw {
     }
 
     /// `[uc, gamma, theta, rule (0 equilibrium, 1 contact), overlap (0 zero, 1 geometric),
-    /// r_min, r_max]`: enough for [`part_factory`] to rebuild the law (table from the cache).
+    /// r_min, r_max]`, then at fixed water content the 12 values of [`WaterContent`]
+    /// (target, every, tolerance, suction range, last solve, counters): enough for
+    /// [`part_factory`] to rebuild the law (table from the cache).
     fn params_to_f64(&self) -> Vec<f64> {
         let s = &self.settings;
-        vec![
+        let mut p = vec![
             s.suction,
             s.surface_tension,
             s.contact_angle,
@@ -411,16 +594,24 @@ impl PairLaw for CapillaryLaw {
             (s.overlap == OverlapRule::Geometric) as u8 as f64,
             self.radius_range.0,
             self.radius_range.1,
-        ]
+        ];
+        if let Some(w) = self.water {
+            w.to_f64(&mut p);
+        }
+        p
     }
 }
 
 /// Rebuild a capillary law from its recorded parameters ([`PairLaw::params_to_f64`]).
 pub fn law_from_params(p: &[f64], cache_dir: Option<&Path>) -> Result<CapillaryLaw, InvalidInput> {
-    if p.len() != 7 {
+    if p.len() != 7 && p.len() != 7 + WaterContent::PARAMS {
         return Err(InvalidInput::new(
             "state",
-            format!("capillary law: {} parameters, expected 7", p.len()),
+            format!(
+                "capillary law: {} parameters, expected 7 (imposed suction) or {} (water content)",
+                p.len(),
+                7 + WaterContent::PARAMS
+            ),
         ));
     }
     let rule = if p[3] != 0.0 {
@@ -434,7 +625,14 @@ pub fn law_from_params(p: &[f64], cache_dir: Option<&Path>) -> Result<CapillaryL
         OverlapRule::Zero
     };
     let settings = CapillarySettings::new(p[0], p[1], p[2], rule, overlap)?;
-    CapillaryLaw::new(settings, p[5], p[6], cache_dir)
+    if p.len() == 7 {
+        return CapillaryLaw::new(settings, p[5], p[6], cache_dir);
+    }
+    let water = WaterContent::from_f64(&p[7..])?;
+    let mut law = CapillaryLaw::with_water_content(settings, water, p[5], p[6], cache_dir)?;
+    // The saved suction exactly (not clamped again), so a resumed run is the same bits.
+    law.settings.suction = p[0];
+    Ok(law)
 }
 
 /// A state-file factory ([`crate::io::PartFactory`]) that knows the capillary law

@@ -566,6 +566,56 @@ impl BridgeTable {
         }
     }
 
+    /// Fast path for the liquid volume alone [m^3] (the suction solve of the
+    /// `water_content` mode): `Ok(Some(Vm))`, `Ok(None)` beyond rupture, `Err(())` outside
+    /// the domain. Same arguments as [`BridgeTable::lookup`], and the same value as its
+    /// `volume`.
+    #[inline]
+    #[allow(clippy::result_unit_err)]
+    pub fn volume(
+        &self,
+        r1: f64,
+        r2: f64,
+        distance: f64,
+        uc: f64,
+        gamma: f64,
+    ) -> Result<Option<f64>, ()> {
+        let rs = r1.min(r2);
+        if !(rs > 0.0 && gamma > 0.0) {
+            return Err(());
+        }
+        // The arithmetic of `force`, so both see rupture at the same distance.
+        let inv = 1.0 / rs;
+        match self.locate(r1.max(r2) * inv, uc * rs / gamma, distance * inv) {
+            Err(true) => Ok(None),
+            Err(false) => Err(()),
+            Ok((r, lu, t, _)) => Ok(Some(
+                self.interp_one(r, lu, t, Q_VOLUME).exp() * rs * rs * rs,
+            )),
+        }
+    }
+
+    /// Interpolate the stored quantity `q` alone at `(r, ln u, t)` (all in range), in
+    /// the order [`Self::interp`] sums it.
+    #[inline(always)]
+    fn interp_one(&self, r: f64, lu: f64, t: f64, q: usize) -> f64 {
+        let (nu, nt) = (self.axes[1].n, self.axes[2].n);
+        let (i0, wi) = self.axes[0].stencil(r);
+        let (j0, wj) = self.axes[1].stencil(lu);
+        let (k0, wk) = self.axes[2].stencil(t);
+        let mut out = 0.0;
+        for (a, wa) in wi.iter().enumerate() {
+            for (b, wb) in wj.iter().enumerate() {
+                let wab = wa * wb;
+                let base = (((i0 + a) * nu + j0 + b) * nt + k0) * NQ;
+                for (c, wc) in wk.iter().enumerate() {
+                    out += wab * wc * self.data[base + c * NQ + q];
+                }
+            }
+        }
+        out
+    }
+
     /// [`BridgeTable::force`] with the pair's distance-independent work cached in `key`:
     /// the clamped `ln u` and the interpolated `d_rupt/R1` depend only on the radii and
     /// the suction, so a pair computes them (one `ln` and one 16-node interpolation) once

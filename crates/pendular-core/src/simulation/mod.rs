@@ -187,6 +187,8 @@ pub struct StageTimes {
     pub pairs: f64,
     /// Passes of further extra laws (a third law and beyond) [s].
     pub extra: f64,
+    /// Suction solves of the `water_content` mode [s].
+    pub liquid: f64,
 }
 
 /// Particle-steps below which [`Simulation::run`] stays on the calling thread (starting
@@ -668,6 +670,11 @@ impl Simulation {
         if self.nl.exhausted(max_u2.sqrt(), &self.cell) {
             self.rebuild();
             self.timers.neighbor += t1.elapsed().as_secs_f64();
+        }
+        if self.water_content_due() {
+            let t2 = Instant::now();
+            self.solve_water_content(team);
+            self.timers.liquid += t2.elapsed().as_secs_f64();
         }
         self.pair_pass(team);
         self.step += 1;

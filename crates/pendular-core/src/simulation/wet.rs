@@ -4,9 +4,14 @@
 //! The capillary law's stress part `(1/V) sum f_cap ⊗ l` (Eq. 32) enters the total the
 //! cell controller servoes on, so stress control acts on the total net stress
 //! `sigma_cont + sigma_cap` (a wet sample held at 10 kPa total, not 10 kPa contact stress).
+use super::law_slot::{pair_geometry, PassContext};
+use super::team::Team;
 use super::{LawSlot, Simulation};
 use crate::analysis::capillary_state::{self, CapillaryState, PairSpec, Solver};
-use crate::capillary::law::{CapillaryLaw, CapillarySettings};
+use crate::capillary::laplace_young::LaplaceYoung;
+use crate::capillary::law::{
+    BridgeRule, BridgeState, CapillaryLaw, CapillarySettings, WaterContent,
+};
 use crate::contact::PairLaw;
 use crate::InvalidInput;
 use std::path::Path;
@@ -118,4 +123,342 @@ impl Simulation {
         st.sigma_cont = Some(self.contact_stress());
         Ok(st)
     }
+}
+
+/// A bridge candidate of the suction solve: pair index, radii [m], solve distance [m].
+#[derive(Clone, Copy)]
+struct Member {
+    k: u32,
+    r1: f64,
+    r2: f64,
+    d: f64,
+}
+
+/// Members per partial sum of [`held_volume`]: the sums are added chunk by chunk in a
+/// fixed order, so the total is the same bits for any team size.
+const CHUNK: usize = 256;
+
+/// What one suction solve of the `water_content` mode found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SuctionSolve {
+    /// Solved suction [Pa].
+    pub suction: f64,
+    /// Liquid in the bridges at that suction [m^3].
+    pub held: f64,
+    /// Target the bridges cannot hold at the lowest admissible suction [m^3] (0 while
+    /// the target is held).
+    pub unheld: f64,
+    /// Bridges after the solve.
+    pub bridges: usize,
+    /// Bridges formed by the solve.
+    pub formed: usize,
+    /// Bridges ruptured by the solve.
+    pub ruptured: usize,
+    /// Volume evaluations (passes over the bridges).
+    pub evaluations: u32,
+}
+
+/// Liquid volume [m^3] the `members` hold at suction `uc` [Pa], and how many of them have
+/// no bridge there (ruptured). Table volumes; an out-of-domain query (rare: rounding at
+/// the table's edges) takes the exact solver.
+fn held_volume(
+    team: &Team,
+    law: &CapillaryLaw,
+    members: &[Member],
+    uc: f64,
+    partial: &mut [(f64, u32)],
+) -> (f64, usize) {
+    let gamma = law.settings.surface_tension;
+    let n_chunks = partial.len();
+    let out = super::SharedArr(partial.as_mut_ptr());
+    team.run(&|m, size| {
+        let mut c = m;
+        while c < n_chunks {
+            let mut v = 0.0;
+            let mut gone = 0u32;
+            for b in &members[c * CHUNK..((c + 1) * CHUNK).min(members.len())] {
+                let vb = match law.table.volume(b.r1, b.r2, b.d, uc, gamma) {
+                    Ok(x) => x,
+                    Err(()) => LaplaceYoung::default()
+                        .solve(b.r1, b.r2, b.d, law.settings.contact_angle, uc, gamma)
+                        .ok()
+                        .filter(|x| x.exists)
+                        .map(|x| x.volume),
+                };
+                match vb {
+                    Some(x) => v += x,
+                    None => gone += 1,
+                }
+            }
+            // SAFETY: chunk `c` belongs to member `m` alone.
+            unsafe { *out.at(c) = (v, gone) };
+            c += size;
+        }
+    });
+    partial
+        .iter()
+        .fold((0.0, 0), |(v, g), &(pv, pg)| (v + pv, g + pg as usize))
+}
+
+impl Simulation {
+    /// Fix the sample's total liquid volume (the `water_content` mode): the capillary law
+    /// with `settings` (`settings.suction`: the first solve's starting point; `rule`:
+    /// where bridges form; `overlap` must be `Zero`) and the control `water`, then a first
+    /// suction solve. Error (state unchanged) when the bridges this state can form cannot
+    /// hold `water.target` at any suction of `water.suction_range`: the message gives the
+    /// range they can hold.
+    pub fn set_water_content(
+        &mut self,
+        settings: CapillarySettings,
+        water: WaterContent,
+        cache_dir: Option<&Path>,
+    ) -> Result<SuctionSolve, InvalidInput> {
+        let (lo, hi) = self.water_capacity(settings, water, cache_dir)?;
+        if !(water.target >= lo && water.target <= hi) {
+            return Err(InvalidInput::new(
+                "volume",
+                format!(
+                    "is {} m^3; the bridges of this state hold between {lo} m^3 (suction {} Pa) and {hi} m^3 (suction {} Pa): valid range [{lo}, {hi}] m^3",
+                    water.target, water.suction_range.1, water.suction_range.0
+                ),
+            ));
+        }
+        let (r_min, r_max) = self.radius_range();
+        let law = CapillaryLaw::with_water_content(settings, water, r_min, r_max, cache_dir)?;
+        self.set_capillary_law(law)?;
+        // The starting set forms at the starting suction; under `Equilibrium` a few more
+        // solves let it form at the solved one (until no bridge forms, at most 10).
+        let mut out = self.in_pool(|s| s.solve_water_content(&Team::serial()));
+        for _ in 0..10 {
+            if out.formed == 0 {
+                break;
+            }
+            out = self.in_pool(|s| s.solve_water_content(&Team::serial()));
+        }
+        self.in_pool(|s| s.compute_forces(&Team::serial()));
+        Ok(out)
+    }
+
+    /// The liquid volumes [m^3] the bridges of this state can hold at fixed water content
+    /// with `settings` and `water`: at the largest admissible suction (contacts and the
+    /// bridges the rule keeps) and at the smallest (every pair the rule bridges there).
+    /// Computed on a copy: the state is unchanged.
+    pub fn water_capacity(
+        &self,
+        settings: CapillarySettings,
+        water: WaterContent,
+        cache_dir: Option<&Path>,
+    ) -> Result<(f64, f64), InvalidInput> {
+        let (r_min, r_max) = self.radius_range();
+        let law = CapillaryLaw::with_water_content(settings, water, r_min, r_max, cache_dir)?;
+        let mut trial = self.clone();
+        trial.set_capillary_law(law)?;
+        let (u_lo, u_hi) = water.suction_range;
+        let ctx = super::pass_context(&trial.p, &trial.nl, &trial.cell, &trial.control, trial.dt);
+        let slot = trial
+            .extras
+            .iter()
+            .find_map(|e| e.as_any().downcast_ref::<LawSlot<CapillaryLaw>>())
+            .expect("capillary law installed");
+        let team = Team::serial();
+        let at = |u_form: f64, u: f64| {
+            let members = water_members(&ctx, &slot.history, &slot.law, u_form);
+            let mut partial = vec![(0.0, 0u32); members.len().div_ceil(CHUNK)];
+            held_volume(&team, &slot.law, &members, u, &mut partial).0
+        };
+        Ok((at(u_hi, u_hi), at(u_lo, u_lo)))
+    }
+
+    fn radius_range(&self) -> (f64, f64) {
+        self.p
+            .radius
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)))
+    }
+
+    /// Solve every `every`-th step (called by the step loop before the force pass).
+    pub(crate) fn water_content_due(&self) -> bool {
+        self.capillary_law()
+            .and_then(|l| l.water)
+            .is_some_and(|w| self.step % w.every as u64 == 0)
+    }
+
+    /// One suction solve of the `water_content` mode at the current positions (no-op
+    /// without it): the bridge set by the rule at the previous suction, then the suction
+    /// at which the set holds the target, by a safeguarded secant on
+    /// `f(uc) = held(uc) - target` (decreasing in `uc`; started from the previous
+    /// suction with the previous slope; a step leaving the bracket is replaced by its
+    /// geometric midpoint) to `|f| <= rel_tol target`. A bridge beyond its rupture
+    /// distance at the suction tried holds nothing, so `f` jumps down where a bridge
+    /// ruptures; a bracket that closes on such a jump ruptures those bridges and the
+    /// solve goes on without them. The bridge flags, the law's suction and its record
+    /// ([`WaterContent`]) are updated; the forces are not (the step's pass follows).
+    pub fn solve_water_content(&mut self, team: &Team) -> SuctionSolve {
+        let ctx = super::pass_context(&self.p, &self.nl, &self.cell, &self.control, self.dt);
+        let Some(slot) = self
+            .extras
+            .iter_mut()
+            .find_map(|e| e.as_any_mut().downcast_mut::<LawSlot<CapillaryLaw>>())
+        else {
+            return SuctionSolve {
+                suction: 0.0,
+                held: 0.0,
+                unheld: 0.0,
+                bridges: 0,
+                formed: 0,
+                ruptured: 0,
+                evaluations: 0,
+            };
+        };
+        let Some(mut w) = slot.law.water else {
+            let s = slot.law.settings.suction;
+            return SuctionSolve {
+                suction: s,
+                held: 0.0,
+                unheld: 0.0,
+                bridges: 0,
+                formed: 0,
+                ruptured: 0,
+                evaluations: 0,
+            };
+        };
+        let law = &slot.law;
+        let (u_min, u_max) = w.suction_range;
+        let target = w.target;
+        let tol = w.rel_tol * target;
+        let u_prev = law.settings.suction.clamp(u_min, u_max);
+        let mut members = water_members(&ctx, &slot.history, law, u_prev);
+        let mut partial = vec![(0.0, 0u32); members.len().div_ceil(CHUNK)];
+        let mut evals = 0u32;
+        let mut eval = |members: &[Member], u: f64, partial: &mut [(f64, u32)]| {
+            evals += 1;
+            held_volume(team, law, members, u, partial).0 - target
+        };
+        let (mut lo, mut hi) = (u_min, u_max);
+        let mut u = u_prev;
+        let mut f = eval(&members, u, &mut partial);
+        let mut slope = w.slope;
+        for _ in 0..200 {
+            if f.abs() <= tol {
+                break;
+            }
+            if f > 0.0 {
+                lo = u;
+            } else {
+                hi = u;
+            }
+            if hi <= lo * (1.0 + 1e-13) {
+                if hi >= u_max || lo <= u_min {
+                    // The target is outside what the set holds over the admissible range.
+                    break;
+                }
+                // A jump: the bridges that rupture between lo and hi rupture now.
+                let gamma = law.settings.surface_tension;
+                members.retain(|b| law.table.volume(b.r1, b.r2, b.d, hi, gamma) != Ok(None));
+                partial.truncate(members.len().div_ceil(CHUNK));
+                lo = u_min;
+                u = hi;
+                f = eval(&members, u, &mut partial);
+                continue;
+            }
+            let mut next = if slope < 0.0 && slope.is_finite() {
+                u - f / slope
+            } else {
+                f64::NAN
+            };
+            if !(next > lo && next < hi) {
+                next = (lo * hi).sqrt();
+            }
+            let fn_ = eval(&members, next, &mut partial);
+            let s = (fn_ - f) / (next - u);
+            if s < 0.0 && s.is_finite() {
+                slope = s;
+            }
+            u = next;
+            f = fn_;
+        }
+        let held = f + target;
+        // Final flags: the members with a bridge at `u` (contacts always have one).
+        let gamma = law.settings.surface_tension;
+        let mut in_set = vec![false; ctx.pairs.len()];
+        for b in &members {
+            if law.table.volume(b.r1, b.r2, b.d, u, gamma) != Ok(None) {
+                in_set[b.k as usize] = true;
+            }
+        }
+        let (mut formed, mut ruptured, mut count) = (0usize, 0usize, 0usize);
+        for (h, &now) in slot.history.iter_mut().zip(&in_set) {
+            match (h.bridged, now) {
+                (false, true) => formed += 1,
+                (true, false) => ruptured += 1,
+                _ => {}
+            }
+            count += now as usize;
+            h.bridged = now;
+            // The cached contact force and lookup key belong to the old suction.
+            if u != law.settings.suction {
+                h.force_at_contact = 0.0;
+                h.key = Default::default();
+            }
+        }
+        let unheld = if u <= u_min && held < target {
+            target - held
+        } else {
+            0.0
+        };
+        w.held = held;
+        w.unheld = unheld;
+        w.slope = slope;
+        w.formed += formed as u64;
+        w.ruptured += ruptured as u64;
+        w.solves += 1;
+        w.evaluations = evals;
+        slot.law.water = Some(w);
+        slot.law.settings.suction = u;
+        SuctionSolve {
+            suction: u,
+            held,
+            unheld,
+            bridges: count,
+            formed,
+            ruptured,
+            evaluations: evals,
+        }
+    }
+}
+
+/// The bridge candidates of a solve: every listed pair that carries a bridge, touches,
+/// or (rule `Equilibrium`) lies within the rupture distance at suction `u_form` [Pa].
+fn water_members(
+    ctx: &PassContext<'_>,
+    history: &[BridgeState],
+    law: &CapillaryLaw,
+    u_form: f64,
+) -> Vec<Member> {
+    let gamma = law.settings.surface_tension;
+    let eq = law.settings.rule == BridgeRule::Equilibrium;
+    ctx.pairs
+        .iter()
+        .zip(history)
+        .enumerate()
+        .filter_map(|(k, (p, h))| {
+            let g = pair_geometry(ctx, p);
+            if g.gap > law.max_rupture_distance {
+                return None;
+            }
+            let forms = h.bridged
+                || g.gap <= 0.0
+                || (eq
+                    && law
+                        .table
+                        .rupture_distance(g.r1, g.r2, u_form, gamma)
+                        .is_some_and(|dr| g.gap <= dr));
+            forms.then(|| Member {
+                k: k as u32,
+                r1: g.r1,
+                r2: g.r2,
+                d: law.settings.overlap.solve_distance(g.gap),
+            })
+        })
+        .collect()
 }
