@@ -13,6 +13,11 @@ from .packing import Packing, _float_array
 
 ProgressCallback = Callable[[dict], "bool | None"]
 
+#: Liquid modes of :meth:`Simulation.set_liquid`.
+LIQUID_MODES = ("suction", "water_content", "bridge_volume")
+#: Default steps between two suction solves of the ``"water_content"`` mode.
+WATER_SOLVE_EVERY = 10
+
 
 def _progress_bar(total: float | None, desc: str):
     from tqdm.auto import tqdm
@@ -253,6 +258,228 @@ class Simulation:
 
         return CapillaryState(_core.sim_capillary_state(self._inner, bool(exact)))
 
+    # ---- liquid modes ----
+    def set_liquid(
+        self,
+        mode: str,
+        *,
+        surface_tension: float,
+        contact_angle: float,
+        rule: str = "equilibrium",
+        overlap: str = "zero",
+        suction: float | None = None,
+        saturation: float | None = None,
+        volume: float | None = None,
+        water_content: float | None = None,
+        solid_density: float | None = None,
+        liquid_density: float = 1000.0,
+        solve_every: int = WATER_SOLVE_EVERY,
+        tolerance: float = 1e-10,
+        suction_range: tuple[float, float] = (1e3, 1e6),
+        suction_start: float | None = None,
+        cache_dir: str | os.PathLike | None = None,
+        **bridge_volume_options,
+    ) -> dict | None:
+        """Choose how the liquid behaves. Every input is checked before any work (a
+        ``ValueError`` names the parameter, its value and the valid range).
+
+        - ``"suction"``: the drained mode, ``suction`` [Pa] imposed and uniform: exactly
+          :meth:`set_suction` (same bits). Returns None.
+        - ``"water_content"``: the sample's total liquid volume is fixed, given by one of
+          ``saturation`` (Sr = V_liquid / V_void, V_void the cell less the spheres plus
+          their pairwise overlap lenses), ``volume`` [m^3], or ``water_content`` w
+          (liquid mass over solid mass) with ``solid_density`` [kg/m^3] and
+          ``liquid_density`` [kg/m^3] (default 1000): ``V = w rho_s V_solid / rho_l``.
+          One uniform suction is solved, in the Rust core, so that the bridges hold that
+          volume: a safeguarded secant on ``held(uc) - V`` (started from the previous
+          suction and slope) to ``|held - V| <= tolerance V`` (default 1e-10), every
+          ``solve_every`` steps (default 10; in between the suction stays and the bridges'
+          volumes follow their distances: see ``docs/theory/water_content.md`` for the
+          measured drift). ``rule`` says where bridges form (``"equilibrium"``: below the
+          rupture distance at the current suction; ``"contact"``: at contacts); they
+          break beyond the rupture distance at the solved suction. ``suction_range``
+          (min, max) [Pa] bounds the suction (the neighbour range is the rupture
+          distance at its minimum, the bridge table covers it); ``suction_start`` [Pa]
+          starts the first solve (default: the geometric mean of the range).
+          ``overlap`` must be ``"zero"``. The target must lie between what this state's
+          bridges hold at the range's largest and smallest suction. Returns the first
+          solve: ``suction`` [Pa], ``held`` [m^3], ``bridges``, ``n_merged_menisci``
+          (pairs of bridges whose caps meet: > 0 means the liquid is leaving the
+          pendular regime), ``evaluations``.
+        - ``"bridge_volume"``: each bridge keeps its own volume (liquid migration through
+          per-particle films): ``saturation`` or ``volume`` and the options of that mode,
+          handled by ``_set_liquid_bridge_volume``.
+
+        ``surface_tension`` gamma [N/m] > 0; ``contact_angle`` theta [rad] in [0, pi/2).
+        """
+        from .wet import OVERLAPS, RULES, _check_choice
+
+        _check_choice("mode", mode, LIQUID_MODES)
+        _check_choice("rule", rule, RULES)
+        _check_choice("overlap", overlap, OVERLAPS)
+        gamma = _positive("surface_tension", surface_tension, "N/m")
+        theta = float(contact_angle)
+        if not (np.isfinite(theta) and 0.0 <= theta < np.pi / 2):
+            raise ValueError(f"contact_angle: is {contact_angle} rad; valid range [0, pi/2)")
+        given = {
+            k: v
+            for k, v in (
+                ("saturation", saturation),
+                ("volume", volume),
+                ("water_content", water_content),
+            )
+            if v is not None
+        }
+        if mode == "suction":
+            if suction is None:
+                raise ValueError("suction: is None; mode 'suction' needs it (> 0 Pa)")
+            _unused(mode, given)
+            _unused(mode, {"solid_density": solid_density, "suction_start": suction_start})
+            _unused(mode, bridge_volume_options)
+            self.set_suction(
+                suction,
+                surface_tension=gamma,
+                contact_angle=theta,
+                rule=rule,
+                overlap=overlap,
+                cache_dir=cache_dir,
+            )
+            return None
+        if suction is not None:
+            raise ValueError(
+                f"suction: is {suction} Pa; not an input of mode {mode!r} (the suction follows "
+                "from the liquid volume; 'suction_start' starts the water_content solve)"
+            )
+        if mode == "bridge_volume":
+            if water_content is not None:
+                raise ValueError(
+                    "water_content: not an input of mode 'bridge_volume' (give saturation or volume)"
+                )
+            _check_liquid_amount(given, saturation, volume)
+            # Part of the bridge_volume work: until it is merged this raises AttributeError.
+            return self._set_liquid_bridge_volume(
+                surface_tension=gamma,
+                contact_angle=theta,
+                saturation=saturation,
+                volume=volume,
+                rule=rule,
+                **bridge_volume_options,
+            )
+        _unused(mode, bridge_volume_options)
+        if overlap != "zero":
+            raise ValueError(
+                f"overlap: is {overlap!r}; mode 'water_content' needs 'zero' (its suction solve "
+                "reads the bridge table, which has no overlapped bridges)"
+            )
+        _check_liquid_amount(given, saturation, volume)
+        if water_content is not None:
+            w = _positive("water_content", water_content, "(mass ratio)")
+            if solid_density is None:
+                raise ValueError(
+                    f"solid_density: is None; water_content = {w} needs the solid density "
+                    "(> 0 kg/m^3) to give the liquid volume"
+                )
+            rho_s = _positive("solid_density", solid_density, "kg/m^3")
+            rho_l = _positive("liquid_density", liquid_density, "kg/m^3")
+        elif solid_density is not None:
+            raise ValueError(
+                f"solid_density: is {solid_density} kg/m^3; used only with water_content"
+            )
+        every = _count("solve_every", solve_every)
+        tol = float(tolerance)
+        if not (1e-14 <= tol <= 1e-3):
+            raise ValueError(f"tolerance: is {tolerance}; valid range [1e-14, 1e-3]")
+        lo, hi = (float(x) for x in suction_range)
+        if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 < lo < hi):
+            raise ValueError(
+                f"suction_range: is {tuple(suction_range)} Pa; valid: 0 < min < max, finite"
+            )
+        start = np.sqrt(lo * hi) if suction_start is None else float(suction_start)
+        if not (np.isfinite(start) and lo <= start <= hi):
+            raise ValueError(
+                f"suction_start: is {suction_start} Pa; valid range [{lo}, {hi}] (suction_range)"
+            )
+        cache = None if cache_dir is None else os.fspath(cache_dir)
+        # What this state's bridges can hold over the suction range (state unchanged).
+        v_min, v_max = _core.sim_water_capacity(self._inner, gamma, theta, rule, (lo, hi), cache)
+        void = _void_volume(self)
+        solid = float(np.sum(4.0 / 3.0 * np.pi * np.asarray(self.radii()) ** 3))
+        if saturation is not None:
+            target = float(saturation) * void
+            name, value, scale, unit = "saturation", saturation, void, ""
+        elif volume is not None:
+            target = float(volume)
+            name, value, scale, unit = "volume", volume, 1.0, " m^3"
+        else:
+            target = w * rho_s * solid / rho_l
+            name, value, scale, unit = "water_content", water_content, rho_s * solid / rho_l, ""
+        if not (v_min <= target <= v_max):
+            raise ValueError(
+                f"{name}: is {value}{unit}; the pendular bridges of this state hold "
+                f"{v_min / scale:.6g} to {v_max / scale:.6g}{unit} over suction_range "
+                f"({lo:g}, {hi:g}) Pa (at the lowest suction the liquid fills every bridge "
+                f"the rule allows): valid range [{v_min / scale:.6g}, {v_max / scale:.6g}]"
+            )
+        out = _core.sim_set_water_content(
+            self._inner, target, gamma, theta, rule, start, every, tol, (lo, hi), cache
+        )
+        out["n_merged_menisci"] = self.capillary_state(exact=False).n_merged_menisci
+        return out
+
+    def suction(self) -> float:
+        """The current suction [Pa]: the imposed one (mode ``"suction"``), the solved
+        uniform one (``"water_content"``), or the volume-weighted mean over bridges
+        (``"bridge_volume"``). ValueError when dry."""
+        s = self.capillary_settings
+        if s is None:
+            raise ValueError("suction: no liquid is set on this simulation (call set_liquid)")
+        if s.get("mode") == "bridge_volume":
+            return self._bridge_volume_mean_suction()
+        return float(s["suction"])
+
+    def liquid_balance(self) -> dict:
+        """The liquid audit [m^3]: ``total`` (the liquid the sample holds by its mode),
+        ``bridges`` (in bridges), ``films`` (not in bridges) and ``error`` (``bridges +
+        films - total``).
+
+        - ``"water_content"``: ``total`` is the fixed target; ``bridges`` what the
+          bridges held at the last suction solve; ``films`` the part of the target they
+          could not hold even at the lowest admissible suction (0 while the target is
+          held: then ``|error| <= tolerance * total``, the solve's residual).
+        - ``"suction"`` (drained: liquid exchanged with a reservoir at the imposed
+          suction): ``total = bridges`` = the liquid in the engine's bridges now, films 0,
+          error 0.
+        - ``"bridge_volume"``: the balance of that mode (``_liquid_balance_bridge_volume``).
+        """
+        s = self.capillary_settings
+        if s is None:
+            raise ValueError(
+                "liquid_balance: no liquid is set on this simulation (call set_liquid)"
+            )
+        mode = s.get("mode")
+        if mode == "bridge_volume":
+            return self._liquid_balance_bridge_volume()
+        if mode == "water_content":
+            total, bridges, films = float(s["target"]), float(s["held"]), float(s["unheld"])
+        else:
+            bridges = float(self.capillary_state(exact=False).liquid_volume)
+            total, films = bridges, 0.0
+        return {
+            "total": total,
+            "bridges": bridges,
+            "films": films,
+            "error": bridges + films - total,
+        }
+
+    def bridge_events(self) -> dict:
+        """Bridges ``formed`` and ``ruptured`` by the suction solves of the
+        ``"water_content"`` mode since it was set (cumulative counts), and ``solves``.
+        Empty dict in other modes."""
+        s = self.capillary_settings
+        if s is None or s.get("mode") != "water_content":
+            return {}
+        return {k: int(s[k]) for k in ("formed", "ruptured", "solves")}
+
     def part_names(self) -> list[str]:
         """Names of the stress parts present."""
         return self._inner.part_names()
@@ -397,6 +624,51 @@ class Simulation:
             f"Simulation(n={len(self)}, step={self.step_count}, e={self.void_ratio():.4f}, "
             f"p={np.trace(self.stress()) / 3:.4g} Pa{ds})"
         )
+
+
+def _positive(name: str, v, unit: str) -> float:
+    x = float(v)
+    if not (np.isfinite(x) and x > 0.0):
+        raise ValueError(f"{name}: is {v} {unit}; valid range > 0, finite")
+    return x
+
+
+def _unused(mode: str, given: dict) -> None:
+    for k, v in given.items():
+        if v is not None:
+            raise ValueError(f"{k}: is {v!r}; not an input of mode {mode!r}")
+
+
+def _check_liquid_amount(given: dict, saturation, volume) -> None:
+    """Exactly one liquid amount; saturation in (0, 1], volume > 0 (finite)."""
+    if len(given) != 1:
+        raise ValueError(
+            f"saturation/volume/water_content: {len(given)} given ({', '.join(given) or 'none'}); "
+            "give exactly one"
+        )
+    if saturation is not None:
+        x = float(saturation)
+        if not (np.isfinite(x) and 0.0 < x <= 1.0):
+            raise ValueError(f"saturation: is {saturation}; valid range (0, 1]")
+    if volume is not None:
+        x = float(volume)
+        if not (np.isfinite(x) and x > 0.0):
+            raise ValueError(f"volume: is {volume} m^3; valid range > 0, finite")
+
+
+def _void_volume(sim) -> float:
+    """Void volume [m^3]: the cell less the spheres plus the pairwise overlap lenses
+    (as ``CapillaryState.void_volume``)."""
+    r = np.asarray(sim.radii(), dtype=float)
+    c = sim.interactions("contact")
+    i, j = np.asarray(c["i"], dtype=np.int64), np.asarray(c["j"], dtype=np.int64)
+    dc = np.linalg.norm(np.asarray(c["branch_m"], dtype=float).reshape(-1, 3), axis=1)
+    a, b = r[i], r[j]
+    ov = dc < a + b
+    a, b, dc = a[ov], b[ov], dc[ov]
+    h = a + b - dc
+    lens = np.pi * h**2 * (dc**2 + 2.0 * dc * (a + b) - 3.0 * (a - b) ** 2) / (12.0 * dc)
+    return float(np.prod(sim.cell) - np.sum(4.0 / 3.0 * np.pi * r**3) + np.sum(lens))
 
 
 def _threads(t):

@@ -84,7 +84,8 @@ _BRIDGE_FIELDS = {
     "delta1": "filling angle on sphere i [rad]",
     "delta2": "filling angle on sphere j [rad]",
     "volume": "liquid volume Vm [m^3]",
-    "force": "attractive force norm (Eq. 30) [N]",
+    "suction": "suction of this bridge [Pa] (the uniform one at imposed suction or fixed water content)",
+    "force": "attractive force norm (Eq. 30; overlapping spheres under 'geometric': on the balls' union, less the suction over the lens disc) [N]",
     "area": "meniscus (fluid-fluid) area Sm [m^2]",
     "wetted_area1": "wetted area of sphere i [m^2]",
     "wetted_area2": "wetted area of sphere j [m^2]",
@@ -113,8 +114,11 @@ class CapillaryState:
       (overlapping pairs), ``sigma_cont`` [Pa] (a simulation's contact stress; None for a
       bare packing), ``sigma`` (``sigma_cont + sigma_cap_dem``, the DEM total net stress,
       Eq. 31; None for a bare packing);
-    - ``contributions``: the four terms of Eq. 25 (Fig. 5), ``{"vw": -(uc/V) mu_vw,
-      "ssw": -(uc/V) mu_ssw, "snw": -(gamma/V) mu_snw, "gamma": -(gamma/V) mu_gamma}`` [Pa];
+    - ``uc_mu_vw``, ``uc_mu_ssw`` [J]: ``sum_b uc_b mu_b`` over bridges, each with its own
+      suction (``suction * mu_vw`` and ``suction * mu_ssw`` when it is uniform);
+    - ``contributions``: the four terms of Eq. 25 (Fig. 5), summed bridge by bridge,
+      ``{"vw": -(1/V) uc_mu_vw, "ssw": -(1/V) uc_mu_ssw, "snw": -(gamma/V) mu_snw,
+      "gamma": -(gamma/V) mu_gamma}`` [Pa];
     - ``p_cap``, ``q_cap`` [Pa] (of sigma_cap), ``p_bishop = -uc Sr`` [Pa];
     - ``bridges``: per-bridge columns, a dict of numpy arrays (keys below).
     """
@@ -123,11 +127,18 @@ class CapillaryState:
         b = d.pop("bridges")
         self.__dict__.update(d)
         self.bridges = dict(b)
+        # Eq. 25 bridge by bridge, each with its own suction: the suction terms come
+        # from the suction-weighted sums (uc mu_vw, uc mu_ssw when it is uniform).
         self.contributions = Q.capillary_contributions(
-            self.suction,
+            1.0,
             self.surface_tension,
             self.volume,
-            {"vw": self.mu_vw, "ssw": self.mu_ssw, "snw": self.mu_snw, "gamma": self.mu_gamma},
+            {
+                "vw": self.uc_mu_vw,
+                "ssw": self.uc_mu_ssw,
+                "snw": self.mu_snw,
+                "gamma": self.mu_gamma,
+            },
         )
         self.sigma = None if self.sigma_cont is None else self.sigma_cont + self.sigma_cap_dem
 

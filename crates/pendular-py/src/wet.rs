@@ -6,7 +6,7 @@ use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray2};
 use pendular_core::analysis::capillary_state as cs;
 use pendular_core::analysis::capillary_state::{CapillaryState, Solver};
-use pendular_core::capillary::law::{BridgeRule, CapillarySettings, OverlapRule};
+use pendular_core::capillary::law::{BridgeRule, CapillarySettings, OverlapRule, WaterContent};
 use pendular_core::geometry::Mat3;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -62,6 +62,8 @@ fn state_dict<'py>(py: Python<'py>, st: &CapillaryState) -> PyResult<Bound<'py, 
     d.set_item("mu_ssw", mat3(py, &st.mu_ssw))?;
     d.set_item("mu_snw", mat3(py, &st.mu_snw))?;
     d.set_item("mu_gamma", mat3(py, &st.mu_gamma))?;
+    d.set_item("uc_mu_vw", mat3(py, &st.uc_mu_vw))?;
+    d.set_item("uc_mu_ssw", mat3(py, &st.uc_mu_ssw))?;
     d.set_item("sigma_cap", mat3(py, &st.sigma_cap))?;
     d.set_item("sigma_cap_dem", mat3(py, &st.sigma_cap_dem))?;
     d.set_item("fabric", mat3(py, &st.fabric))?;
@@ -101,6 +103,7 @@ fn state_dict<'py>(py: Python<'py>, st: &CapillaryState) -> PyResult<Bound<'py, 
     cols.set_item("delta1", f(&|r| r.bridge.delta1))?;
     cols.set_item("delta2", f(&|r| r.bridge.delta2))?;
     cols.set_item("volume", f(&|r| r.bridge.volume))?;
+    cols.set_item("suction", f(&|r| r.suction))?;
     cols.set_item("force", f(&|r| r.bridge.force))?;
     cols.set_item("area", f(&|r| r.bridge.area))?;
     cols.set_item("wetted_area1", f(&|r| r.bridge.wetted_area1))?;
@@ -191,7 +194,106 @@ fn sim_capillary_settings<'py>(
     d.set_item("table_force_error", law.table.max_relative_error.force())?;
     d.set_item("table_volume_error", law.table.max_relative_error.volume())?;
     d.set_item("n_bridges", sim.inner.bridge_count())?;
+    d.set_item(
+        "mode",
+        if law.water.is_some() {
+            "water_content"
+        } else {
+            "suction"
+        },
+    )?;
+    if let Some(w) = &law.water {
+        water_items(&d, w)?;
+    }
     Ok(Some(d))
+}
+
+/// The water-content control and its last solve into `d` (`target` [m^3], `solve_every`,
+/// `tolerance`, `suction_range` [Pa], `held`, `unheld` [m^3], counters).
+fn water_items(d: &Bound<'_, PyDict>, w: &WaterContent) -> PyResult<()> {
+    d.set_item("target", w.target)?;
+    d.set_item("solve_every", w.every)?;
+    d.set_item("tolerance", w.rel_tol)?;
+    d.set_item("suction_range", (w.suction_range.0, w.suction_range.1))?;
+    d.set_item("held", w.held)?;
+    d.set_item("unheld", w.unheld)?;
+    d.set_item("formed", w.formed)?;
+    d.set_item("ruptured", w.ruptured)?;
+    d.set_item("solves", w.solves)?;
+    d.set_item("evaluations", w.evaluations)?;
+    Ok(())
+}
+
+fn water(
+    volume: f64,
+    solve_every: u32,
+    tolerance: f64,
+    suction_range: (f64, f64),
+) -> PyResult<WaterContent> {
+    WaterContent::new(volume, solve_every, tolerance, suction_range).map_err(invalid)
+}
+
+/// Fix the total liquid volume of a simulation (see `Simulation.set_liquid`); returns the
+/// first solve as a dict (`suction` [Pa], `held`, `unheld` [m^3], `bridges`, `formed`,
+/// `ruptured`, `evaluations`).
+#[pyfunction]
+#[pyo3(signature = (sim, volume, surface_tension, contact_angle, rule, suction_start, solve_every, tolerance, suction_range, cache_dir=None))]
+#[allow(clippy::too_many_arguments)]
+fn sim_set_water_content<'py>(
+    py: Python<'py>,
+    mut sim: PyRefMut<'_, PySimulation>,
+    volume: f64,
+    surface_tension: f64,
+    contact_angle: f64,
+    rule: &str,
+    suction_start: f64,
+    solve_every: u32,
+    tolerance: f64,
+    suction_range: (f64, f64),
+    cache_dir: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = settings(suction_start, surface_tension, contact_angle, rule, "zero")?;
+    let w = water(volume, solve_every, tolerance, suction_range)?;
+    let inner = &mut sim.inner;
+    let out = py
+        .detach(move || inner.set_water_content(s, w, cache_dir.as_deref()))
+        .map_err(invalid)?;
+    let d = PyDict::new(py);
+    d.set_item("suction", out.suction)?;
+    d.set_item("held", out.held)?;
+    d.set_item("unheld", out.unheld)?;
+    d.set_item("bridges", out.bridges)?;
+    d.set_item("formed", out.formed)?;
+    d.set_item("ruptured", out.ruptured)?;
+    d.set_item("evaluations", out.evaluations)?;
+    Ok(d)
+}
+
+/// The liquid volumes [m^3] the bridges of the current state can hold at fixed water
+/// content: `(at the largest suction of the range, at the smallest)`. State unchanged.
+#[pyfunction]
+#[pyo3(signature = (sim, surface_tension, contact_angle, rule, suction_range, cache_dir=None))]
+fn sim_water_capacity(
+    py: Python<'_>,
+    sim: PyRef<'_, PySimulation>,
+    surface_tension: f64,
+    contact_angle: f64,
+    rule: &str,
+    suction_range: (f64, f64),
+    cache_dir: Option<PathBuf>,
+) -> PyResult<(f64, f64)> {
+    let s = settings(
+        suction_range.0,
+        surface_tension,
+        contact_angle,
+        rule,
+        "zero",
+    )?;
+    // Any admissible target: the capacity does not depend on it.
+    let w = water(1.0, 1, 1e-10, suction_range)?;
+    let inner = &sim.inner;
+    py.detach(move || inner.water_capacity(s, w, cache_dir.as_deref()))
+        .map_err(invalid)
 }
 
 /// Capillary analysis of a simulation's current bridges (see `Simulation.capillary_state`).
@@ -227,5 +329,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim_remove_suction, m)?)?;
     m.add_function(wrap_pyfunction!(sim_capillary_settings, m)?)?;
     m.add_function(wrap_pyfunction!(sim_capillary_state, m)?)?;
+    m.add_function(wrap_pyfunction!(sim_set_water_content, m)?)?;
+    m.add_function(wrap_pyfunction!(sim_water_capacity, m)?)?;
     Ok(())
 }
