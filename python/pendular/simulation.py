@@ -45,7 +45,7 @@ class Simulation:
     10
     """
 
-    __slots__ = ("_inner",)
+    __slots__ = ("_inner", "_events_seen")
 
     def __init__(
         self,
@@ -353,7 +353,8 @@ class Simulation:
         if mode == "bridge_volume":
             if water_content is not None:
                 raise ValueError(
-                    "water_content: not an input of mode 'bridge_volume' (give saturation or volume)"
+                    "water_content: not an input of mode 'bridge_volume' "
+                    "(give saturation or volume)"
                 )
             _check_liquid_amount(given, saturation, volume)
             # Part of the bridge_volume work: until it is merged this raises AttributeError.
@@ -479,6 +480,22 @@ class Simulation:
         if s is None or s.get("mode") != "water_content":
             return {}
         return {k: int(s[k]) for k in ("formed", "ruptured", "solves")}
+
+    def take_bridge_events(self) -> dict:
+        """``n_formed`` and ``n_ruptured``: bridges formed and ruptured by the suction
+        solves since the previous call on this object (the first call counts from the
+        mode's start); empty dict outside the ``"water_content"`` mode."""
+        ev = self.bridge_events()
+        if not ev:
+            return {}
+        seen = getattr(self, "_events_seen", None) or {"formed": 0, "ruptured": 0}
+        if ev["formed"] < seen["formed"] or ev["ruptured"] < seen["ruptured"]:
+            seen = {"formed": 0, "ruptured": 0}
+        self._events_seen = {"formed": ev["formed"], "ruptured": ev["ruptured"]}
+        return {
+            "n_formed": ev["formed"] - seen["formed"],
+            "n_ruptured": ev["ruptured"] - seen["ruptured"],
+        }
 
     def part_names(self) -> list[str]:
         """Names of the stress parts present."""

@@ -71,6 +71,41 @@ for _q in (
     ),
     Q.Quantity("bridge_rule", "", "bridge rule: 'equilibrium' or 'contact'", "rule", "str"),
     Q.Quantity("contact_angle_rad", "rad", "contact angle theta", r"$\theta$"),
+    Q.Quantity(
+        "liquid_mode",
+        "",
+        "liquid mode: 'suction', 'water_content' or 'bridge_volume'",
+        "mode",
+        "str",
+    ),
+    Q.Quantity(
+        "liquid_total_m3",
+        "m^3",
+        "liquid the sample holds by its mode (fixed target at fixed water content)",
+        r"$V_l$",
+    ),
+    Q.Quantity("liquid_bridges_m3", "m^3", "liquid in bridges (liquid_balance)", r"$V_l^b$"),
+    Q.Quantity("liquid_films_m3", "m^3", "liquid not in bridges (liquid_balance)", r"$V_l^f$"),
+    Q.Quantity(
+        "liquid_error_m3", "m^3", "liquid balance error bridges + films - total", r"$\delta V_l$"
+    ),
+    Q.Quantity(
+        "n_formed", "", "bridges formed since the previous record (suction solves)", r"$n_f$", "int"
+    ),
+    Q.Quantity(
+        "n_ruptured",
+        "",
+        "bridges ruptured since the previous record (suction solves)",
+        r"$n_r$",
+        "int",
+    ),
+    Q.Quantity(
+        "n_merged_menisci",
+        "",
+        "pairs of bridges whose wetted caps meet on a shared sphere (> 0: funicular onset)",
+        r"$n_{merged}$",
+        "int",
+    ),
 ):
     Q.register(_q)
 
@@ -84,8 +119,9 @@ _BRIDGE_FIELDS = {
     "delta1": "filling angle on sphere i [rad]",
     "delta2": "filling angle on sphere j [rad]",
     "volume": "liquid volume Vm [m^3]",
-    "suction": "suction of this bridge [Pa] (the uniform one at imposed suction or fixed water content)",
-    "force": "attractive force norm (Eq. 30; overlapping spheres under 'geometric': on the balls' union, less the suction over the lens disc) [N]",
+    "suction": "suction of this bridge [Pa] (uniform at imposed suction or fixed water content)",
+    "force": "attractive force norm (Eq. 30; overlapping spheres under 'geometric': on the "
+    "balls' union, less the suction over the lens disc) [N]",
     "area": "meniscus (fluid-fluid) area Sm [m^2]",
     "wetted_area1": "wetted area of sphere i [m^2]",
     "wetted_area2": "wetted area of sphere j [m^2]",

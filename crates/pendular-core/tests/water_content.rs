@@ -275,3 +275,22 @@ fn water_content_rejects_what_the_bridges_cannot_hold() {
         "solve_every"
     );
 }
+
+#[test]
+fn the_touching_paths_are_the_full_stencil_bit_for_bit() {
+    use pendular_core::capillary::table::{BridgeTable, TableSpec};
+    let t = BridgeTable::build(TableSpec::new(THETA, (1.0, 1.25), (1.0, 300.0))).unwrap();
+    for (r1, r2, uc) in [
+        (1.25e-4, 1.5e-4, 4e3),
+        (1.4e-4, 1.3e-4, 37e3),
+        (1.2e-4, 1.2e-4, 900.0),
+    ] {
+        // d = 1e-300 takes the full path with t = sqrt(1 - 1e-300 / d_rupt) = 1 exactly.
+        let a = t.volume(r1, r2, 0.0, uc, GAMMA).unwrap().unwrap();
+        let b = t.volume(r1, r2, 1e-300, uc, GAMMA).unwrap().unwrap();
+        assert_eq!(a.to_bits(), b.to_bits(), "{r1} {r2} {uc}");
+        let f = t.force_touching(r1, r2, uc, GAMMA).unwrap();
+        let g = t.force(r1, r2, 0.0, uc, GAMMA).unwrap().unwrap();
+        assert_eq!(f.to_bits(), g.to_bits(), "force {r1} {r2} {uc}");
+    }
+}

@@ -126,7 +126,14 @@ fn law_follows_the_exact_solver_and_the_contact_rule() {
             ..Default::default()
         },
     );
-    let exact = ly.solve(r1, r2, -1e-6, THETA, uc, GAMMA).unwrap();
+    // The force on the two balls' union: Eq. 30 less the suction over the lens disc.
+    let exact = pendular_core::analysis::microstructure::overlapped_bridge(
+        r1,
+        r2,
+        -1e-6,
+        uc,
+        &ly.solve(r1, r2, -1e-6, THETA, uc, GAMMA).unwrap(),
+    );
     assert!(f.active && (-f.force[2] - exact.force).abs() < 1e-12 * exact.force);
 }
 

@@ -377,6 +377,9 @@ impl PySimulation {
         d.set_item("fabric", mat3s(py, &ts.fabric))?;
         d.set_item("unbalanced_force", PyArray1::from_slice(py, &ts.unbalanced))?;
         d.set_item("cell_m", vec3s(py, &ts.cell))?;
+        if !ts.liquid.is_empty() {
+            crate::wet::liquid_series(&d, &ts.liquid)?;
+        }
         d.set_item("strain_rate_per_s", ts.strain_rate)?;
         d.set_item("interrupted", ts.interrupted)?;
         d.set_item("density_scaling", self.inner.options().density_scaling)?;

@@ -321,6 +321,36 @@ fn sim_capillary_state<'py>(
     state_dict(py, &st)
 }
 
+/// The liquid columns of a time series into `d`: `suction_Pa`, `liquid_total_m3`,
+/// `liquid_bridges_m3`, `liquid_films_m3`, and `n_formed` / `n_ruptured` since the
+/// previous record (suction solves; 0 at the first record and at imposed suction).
+pub fn liquid_series(
+    d: &Bound<'_, PyDict>,
+    rec: &[pendular_core::simulation::LiquidRecord],
+) -> PyResult<()> {
+    let py = d.py();
+    let col = |f: &dyn Fn(&pendular_core::simulation::LiquidRecord) -> f64| {
+        Array1::from_iter(rec.iter().map(f)).into_pyarray(py)
+    };
+    d.set_item("suction_Pa", col(&|r| r.suction))?;
+    d.set_item("liquid_total_m3", col(&|r| r.total))?;
+    d.set_item("liquid_bridges_m3", col(&|r| r.bridges))?;
+    d.set_item("liquid_films_m3", col(&|r| r.films))?;
+    let diff = |f: &dyn Fn(&pendular_core::simulation::LiquidRecord) -> u64| {
+        let mut prev = rec.first().map_or(0, f);
+        Array1::from_iter(rec.iter().map(|r| {
+            let v = f(r);
+            let out = v.saturating_sub(prev) as i64;
+            prev = v;
+            out
+        }))
+        .into_pyarray(py)
+    };
+    d.set_item("n_formed", diff(&|r| r.formed))?;
+    d.set_item("n_ruptured", diff(&|r| r.ruptured))?;
+    Ok(())
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // Wet state files reload with their capillary law.
     crate::engine::register_part_factory(pendular_core::capillary::law::part_factory);

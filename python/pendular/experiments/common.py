@@ -411,6 +411,31 @@ def capillary_columns(state) -> tuple[dict, dict]:
     return scalars, tensors
 
 
+def liquid_columns(sim, state=None) -> dict:
+    """The liquid columns of a wet state (any mode): ``liquid_mode``, ``suction_Pa`` (the
+    mode's current suction), ``liquid_total_m3``, ``liquid_bridges_m3``,
+    ``liquid_films_m3``, ``liquid_error_m3`` (``Simulation.liquid_balance``),
+    ``n_merged_menisci`` (of ``state``, a ``capillary_state()``, when given) and, at fixed
+    water content, ``n_formed`` / ``n_ruptured`` since the previous call for this
+    simulation (the suction solves' counts). Empty dict when dry or without that API."""
+    settings = getattr(sim, "capillary_settings", None)
+    if settings is None or not hasattr(sim, "liquid_balance"):
+        return {}
+    bal = sim.liquid_balance()
+    out = {
+        "liquid_mode": str(settings.get("mode", "suction")),
+        "suction_Pa": float(sim.suction()),
+        "liquid_total_m3": float(bal["total"]),
+        "liquid_bridges_m3": float(bal["bridges"]),
+        "liquid_films_m3": float(bal["films"]),
+        "liquid_error_m3": float(bal["error"]),
+    }
+    if state is not None:
+        out["n_merged_menisci"] = int(state.n_merged_menisci)
+    out.update({k: int(v) for k, v in sim.take_bridge_events().items()})
+    return out
+
+
 def state_row(
     sim,
     cfg=None,
@@ -456,10 +481,12 @@ def state_row(
     }
     gamma = None
     if suction is not None:
-        sc, tc = capillary_columns(sim.capillary_state())
+        state = sim.capillary_state()
+        sc, tc = capillary_columns(state)
         vals.update(sc)
         tensors.update(tc)
         vals["suction_Pa"] = float(suction)
+        vals.update(liquid_columns(sim, state))
         gamma = cfg.capillary.surface_tension
         vals["surface_tension_N_per_m"] = gamma
     vals.update(extra or {})
@@ -529,7 +556,8 @@ def vtk_frame(sim) -> dict:
     share split evenly between its two spheres, so the sum over spheres of V_p times it
     is V times the stress); when wet, also its ``contact_stress`` and
     ``capillary_stress`` parts. Contacts and bridges as line cells (bridges: volume,
-    force, filling angles)."""
+    force, suction, filling angles); the per-particle ``film_volume`` [m^3] where the
+    liquid mode keeps films per particle (``Simulation.film_volumes``)."""
     x = np.asarray(sim.positions())
     r = np.asarray(sim.radii())
     n = len(r)
@@ -569,7 +597,7 @@ def vtk_frame(sim) -> dict:
         b = _get(sim.capillary_state(exact=False), "bridges")
         if b is not None and len(np.atleast_1d(_get(b, "i", []))):
             cd = {}
-            for name in ("volume", "force", "delta1", "delta2"):
+            for name in ("volume", "suction", "force", "delta1", "delta2"):
                 for key in (name, f"{name}_m3", f"{name}_N", f"{name}_rad"):
                     v = _get(b, key)
                     if v is not None:
@@ -610,4 +638,11 @@ def vtk_frame(sim) -> dict:
                 "shift": np.asarray(_get(b, "shift"), dtype=float),
                 "cell_data": cd,
             }
+    films = getattr(sim, "film_volumes", None)
+    if films is not None and sim.capillary_settings is not None:
+        try:
+            out.setdefault("point_data", {})["film_volume"] = np.asarray(films(), dtype=float)
+        except ValueError:
+            # Modes without per-particle films (suction, water_content) say so by raising.
+            pass
     return out

@@ -32,8 +32,11 @@
 //! ([`crate::simulation::Simulation::solve_water_content`]), and the rule only decides
 //! where bridges form (`Equilibrium`: below the rupture distance at the suction of the
 //! previous solve; `Contact`: at contacts); they break beyond the rupture distance at the
-//! solved suction. The force pass then bridges exactly the pairs the solve kept (and
-//! contacts), so the forces belong to bridges that hold the target liquid.
+//! solved suction. The force pass bridges exactly the pairs the solve kept: it forms
+//! nothing, and a bridge that passes its rupture distance between two solves pulls no
+//! more but keeps its flag (it counts as a bridge) until the next solve ruptures it. So
+//! between solves (`every > 1`) the bridges' liquid changes only with the distances of
+//! the separated bridges and these pending ruptures.
 //!
 //! # Cost
 //! The hot loop uses the error-controlled [`BridgeTable`] (force relative error below
@@ -524,9 +527,11 @@ impl PairLaw for CapillaryLaw {
     #[inline(always)]
     fn evaluate(&self, g: &PairGeometry, h: &mut BridgeState) -> PairForce {
         let s = &self.settings;
-        // At fixed water content the suction solve decided which separated pairs carry
-        // a bridge (`bridged`), whatever the rule.
-        if (s.rule == BridgeRule::Contact || self.water.is_some()) && !h.bridged && g.gap > 0.0 {
+        let water = self.water.is_some();
+        // At fixed water content only the suction solve forms and ruptures bridges
+        // (`bridged`), whatever the rule, so the liquid between two solves stays in the
+        // bridges the last one counted.
+        if (water || s.rule == BridgeRule::Contact) && !h.bridged && (water || g.gap > 0.0) {
             return PairForce::default();
         }
         let d = s.overlap.solve_distance(g.gap);
@@ -552,7 +557,9 @@ impl PairLaw for CapillaryLaw {
                 }
             }
             None => {
-                h.bridged = false;
+                // At fixed water content a bridge beyond rupture pulls no more but keeps
+                // its flag until the next solve ruptures it (and counts it).
+                h.bridged = water;
                 PairForce::default()
             }
         }

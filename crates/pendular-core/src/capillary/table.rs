@@ -202,6 +202,9 @@ pub struct BridgeTable {
     /// The force column alone, contiguous along t, so the force lookup reads 16 short
     /// rows of 4 adjacent values instead of 16 rows strided by all quantities.
     force_data: Vec<f64>,
+    /// The stored log-volume on the touching plane (`t = 1`), contiguous along ln u:
+    /// the suction solve's lookup of a contact bridge reads 4 short rows.
+    contact_volume: Vec<f64>,
 }
 
 /// A uniform grid axis: origin, inverse spacing, node count.
@@ -307,6 +310,9 @@ impl BridgeTable {
             Axis::new(ln_u.0, ln_u.1, nuf),
         ];
         let force_data = data.iter().skip(Q_FORCE).step_by(NQ).copied().collect();
+        let contact_volume = (0..nr * nu)
+            .map(|ij| data[(ij * nt + nt - 1) * NQ + Q_VOLUME])
+            .collect();
         Ok(Self {
             spec,
             max_relative_error,
@@ -316,6 +322,7 @@ impl BridgeTable {
             ln_u,
             axes,
             force_data,
+            contact_volume,
         })
     }
 
@@ -586,6 +593,14 @@ impl BridgeTable {
         }
         // The arithmetic of `force`, so both see rupture at the same distance.
         let inv = 1.0 / rs;
+        if distance == 0.0 {
+            // Touching (most bridges of a dense packing): t = 1 is the last node, where
+            // the cubic weights in t are exactly (0, 0, 0, 1), so the 16 nodes of that
+            // plane give the same bits as the full stencil, without the rupture lookup.
+            let (r, lu) = self.touching(r1.max(r2) * inv, uc * rs / gamma)?;
+            let v = self.interp_volume_at_contact(r, lu);
+            return Ok(Some(v.exp() * rs * rs * rs));
+        }
         match self.locate(r1.max(r2) * inv, uc * rs / gamma, distance * inv) {
             Err(true) => Ok(None),
             Err(false) => Err(()),
@@ -593,6 +608,66 @@ impl BridgeTable {
                 self.interp_one(r, lu, t, Q_VOLUME).exp() * rs * rs * rs,
             )),
         }
+    }
+
+    /// The clamped `(r, ln u)` of a touching query, `Err(())` outside the domain (the
+    /// checks of `locate`).
+    #[inline(always)]
+    fn touching(&self, r: f64, u: f64) -> Result<(f64, f64), ()> {
+        let (ra, rb) = self.spec.ratio;
+        let (ua, ub) = self.spec.suction_star;
+        if !(r >= ra * (1.0 - 1e-12)
+            && r <= rb * (1.0 + 1e-12)
+            && u >= ua * (1.0 - 1e-12)
+            && u <= ub * (1.0 + 1e-12))
+        {
+            return Err(());
+        }
+        Ok((r.clamp(ra, rb), u.ln().clamp(self.ln_u.0, self.ln_u.1)))
+    }
+
+    /// The force norm [N] of touching spheres (`d = 0`), the same bits as
+    /// [`BridgeTable::force`] at `distance = 0` (the plane `t = 1`, whose weights in `t`
+    /// are exactly `(0, 0, 0, 1)`); `Err(())` outside the domain.
+    #[inline]
+    #[allow(clippy::result_unit_err)]
+    pub fn force_touching(&self, r1: f64, r2: f64, uc: f64, gamma: f64) -> Result<f64, ()> {
+        let rs = r1.min(r2);
+        if !(rs > 0.0 && gamma > 0.0) {
+            return Err(());
+        }
+        let inv = 1.0 / rs;
+        let (r, lu) = self.touching(r1.max(r2) * inv, uc * rs / gamma)?;
+        let nt = self.axes[2].n;
+        let (nu, k) = (self.axes[1].n, nt - 1);
+        let (i0, wi) = self.axes[0].stencil(r);
+        let (j0, wj) = self.axes[1].stencil(lu);
+        let mut out = 0.0;
+        for (a, wa) in wi.iter().enumerate() {
+            let mut row_sum = 0.0;
+            for (b, wb) in wj.iter().enumerate() {
+                row_sum += wb * self.force_data[((i0 + a) * nu + j0 + b) * nt + k];
+            }
+            out += wa * row_sum;
+        }
+        Ok(out * gamma * rs)
+    }
+
+    /// The log-volume of [`Self::interp_one`] at `t = 1` (touching), from the plane of
+    /// the last t node (same terms, same order).
+    #[inline(always)]
+    fn interp_volume_at_contact(&self, r: f64, lu: f64) -> f64 {
+        let nu = self.axes[1].n;
+        let (i0, wi) = self.axes[0].stencil(r);
+        let (j0, wj) = self.axes[1].stencil(lu);
+        let mut out = 0.0;
+        for (a, wa) in wi.iter().enumerate() {
+            let row = &self.contact_volume[(i0 + a) * nu + j0..(i0 + a) * nu + j0 + 4];
+            for (wb, v) in wj.iter().zip(row) {
+                out += wa * wb * v;
+            }
+        }
+        out
     }
 
     /// Interpolate the stored quantity `q` alone at `(r, ln u, t)` (all in range), in

@@ -156,6 +156,8 @@ pub struct TimeSeries {
     pub unbalanced: Vec<f64>,
     /// Cell edges [m].
     pub cell: Vec<Vec3>,
+    /// The liquid at each record ([`Simulation::liquid_record`]); empty when dry.
+    pub liquid: Vec<super::wet::LiquidRecord>,
     /// The strain rate used [1/s].
     pub strain_rate: f64,
     /// Whether the callback stopped it.
@@ -354,6 +356,9 @@ impl Simulation {
         ts.fabric.push(self.fabric());
         ts.unbalanced.push(self.unbalanced_force());
         ts.cell.push(l);
+        if let Some(r) = self.liquid_record() {
+            ts.liquid.push(r);
+        }
     }
 
     /// Triaxial compression along y at a constant strain rate while x and z are servoed to

@@ -21,6 +21,7 @@ pub mod team;
 mod wet;
 
 pub use law_slot::{LawSlot, PairPart, PassContext};
+pub use wet::{LiquidRecord, SuctionSolve};
 
 use crate::analysis::stress as st;
 use crate::contact::{check_friction, LinearCoulomb, Material, PairForce, PairLaw};

@@ -125,6 +125,27 @@ impl Simulation {
     }
 }
 
+/// The liquid of a wet state, as a time series records it.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LiquidRecord {
+    /// Current suction [Pa] (imposed, or solved at fixed water content).
+    pub suction: f64,
+    /// Liquid in the bridges of the last force pass, by the table at their current
+    /// distances [m^3] (between two solves at fixed water content it drifts from the
+    /// target as the distances change).
+    pub bridges: f64,
+    /// The liquid the sample holds by its mode [m^3]: the target at fixed water content,
+    /// `bridges` at imposed suction (drained).
+    pub total: f64,
+    /// Liquid not in bridges [m^3] (fixed water content: the target the bridges could not
+    /// hold at the last solve; 0 at imposed suction).
+    pub films: f64,
+    /// Bridges formed by suction solves so far (cumulative; 0 at imposed suction).
+    pub formed: u64,
+    /// Bridges ruptured by suction solves so far (cumulative; 0 at imposed suction).
+    pub ruptured: u64,
+}
+
 /// A bridge candidate of the suction solve: pair index, radii [m], solve distance [m].
 #[derive(Clone, Copy)]
 struct Member {
@@ -269,6 +290,56 @@ impl Simulation {
         Ok((at(u_hi, u_hi), at(u_lo, u_lo)))
     }
 
+    /// The liquid of the current state ([`LiquidRecord`]); `None` when dry.
+    pub fn liquid_record(&self) -> Option<LiquidRecord> {
+        let slot = self.part::<CapillaryLaw>()?;
+        let law = &slot.law;
+        let ctx = self.context();
+        let members: Vec<Member> = ctx
+            .pairs
+            .iter()
+            .zip(&slot.history)
+            .enumerate()
+            .filter(|(_, (_, h))| h.bridged)
+            .map(|(k, (p, _))| {
+                let g = pair_geometry(&ctx, p);
+                Member {
+                    k: k as u32,
+                    r1: g.r1,
+                    r2: g.r2,
+                    d: law.settings.overlap.solve_distance(g.gap),
+                }
+            })
+            .collect();
+        let mut partial = vec![(0.0, 0u32); members.len().div_ceil(CHUNK)];
+        let bridges = held_volume(
+            &Team::serial(),
+            law,
+            &members,
+            law.settings.suction,
+            &mut partial,
+        )
+        .0;
+        Some(match law.water {
+            Some(w) => LiquidRecord {
+                suction: law.settings.suction,
+                bridges,
+                total: w.target,
+                films: w.unheld,
+                formed: w.formed,
+                ruptured: w.ruptured,
+            },
+            None => LiquidRecord {
+                suction: law.settings.suction,
+                bridges,
+                total: bridges,
+                films: 0.0,
+                formed: 0,
+                ruptured: 0,
+            },
+        })
+    }
+
     fn radius_range(&self) -> (f64, f64) {
         self.p
             .radius
@@ -378,26 +449,35 @@ impl Simulation {
             f = fn_;
         }
         let held = f + target;
-        // Final flags: the members with a bridge at `u` (contacts always have one).
+        // Final flags: the members with a bridge at `u` (touching ones always have one).
+        // A touching member's force at `u` is cached here (the bits the pass would look
+        // up), sparing the pass a lookup per contact after each solve.
         let gamma = law.settings.surface_tension;
-        let mut in_set = vec![false; ctx.pairs.len()];
+        let mut now = vec![None; ctx.pairs.len()];
         for b in &members {
-            if law.table.volume(b.r1, b.r2, b.d, u, gamma) != Ok(None) {
-                in_set[b.k as usize] = true;
-            }
+            now[b.k as usize] = if b.d == 0.0 {
+                Some(
+                    law.table
+                        .force_touching(b.r1, b.r2, u, gamma)
+                        .unwrap_or(0.0),
+                )
+            } else {
+                (law.table.volume(b.r1, b.r2, b.d, u, gamma) != Ok(None)).then_some(0.0)
+            };
         }
+        let changed = u != law.settings.suction;
         let (mut formed, mut ruptured, mut count) = (0usize, 0usize, 0usize);
-        for (h, &now) in slot.history.iter_mut().zip(&in_set) {
-            match (h.bridged, now) {
+        for (h, now) in slot.history.iter_mut().zip(&now) {
+            match (h.bridged, now.is_some()) {
                 (false, true) => formed += 1,
                 (true, false) => ruptured += 1,
                 _ => {}
             }
-            count += now as usize;
-            h.bridged = now;
+            count += now.is_some() as usize;
+            h.bridged = now.is_some();
             // The cached contact force and lookup key belong to the old suction.
-            if u != law.settings.suction {
-                h.force_at_contact = 0.0;
+            if changed {
+                h.force_at_contact = now.unwrap_or(0.0);
                 h.key = Default::default();
             }
         }

@@ -1,0 +1,189 @@
+"""Liquid modes of a Simulation (``set_liquid``): the drained ``suction`` mode as
+``set_suction``, the fixed ``water_content`` mode (uniform suction solved so that the
+bridges hold the target liquid), the liquid balance, the per-bridge suction column, the
+liquid columns of time series, VTK and table rows, and the input checks."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pendular
+import pytest
+from pendular import Material, Packing, Simulation
+from pendular.experiments.common import liquid_columns, vtk_frame
+
+THETA = np.radians(10)
+GAMMA = 0.073
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def packing():
+    """The YADE Table 1 packing at 10 kPa (1000 spheres, ~2900 contacts)."""
+    return Packing.load(REPO / "benchmarks" / "packings" / "table1_N1000.csv")
+
+
+@pytest.fixture(scope="module")
+def drained_liquid(packing):
+    """Liquid [m^3] of the drained contact-rule state at 4 kPa (engine table)."""
+    sim = Simulation(packing, Material())
+    sim.set_liquid(
+        "suction", suction=4e3, surface_tension=GAMMA, contact_angle=THETA, rule="contact"
+    )
+    return sim.capillary_state(exact=False).liquid_volume
+
+
+def _water(packing, volume, **kw):
+    sim = Simulation(packing, Material())
+    out = sim.set_liquid(
+        "water_content",
+        volume=volume,
+        surface_tension=GAMMA,
+        contact_angle=THETA,
+        rule=kw.pop("rule", "contact"),
+        **kw,
+    )
+    return sim, out
+
+
+def test_suction_mode_is_set_suction_bit_for_bit(packing):
+    a, b = Simulation(packing, Material()), Simulation(packing, Material())
+    a.set_suction(4e3, surface_tension=GAMMA, contact_angle=THETA, rule="contact")
+    b.set_liquid("suction", suction=4e3, surface_tension=GAMMA, contact_angle=THETA, rule="contact")
+    for s in (a, b):
+        s.set_axis_control(1, strain_rate=-20.0)
+        s.run(50)
+    assert np.array_equal(a.positions(), b.positions())
+    assert np.array_equal(a.stress(), b.stress())
+    assert b.suction() == 4e3
+    bal = b.liquid_balance()
+    assert bal["total"] == bal["bridges"] > 0 and bal["films"] == 0.0 and bal["error"] == 0.0
+
+
+def test_water_content_recovers_the_drained_suction_and_holds_the_target(packing, drained_liquid):
+    sim, out = _water(packing, drained_liquid, solve_every=1)
+    # The drained 4 kPa state holds this liquid: the solve finds 4 kPa back. Tolerance
+    # 1e-3 relative: table volume error (~1e-4 measured) times |d ln V / d ln uc| (~2).
+    assert out["suction"] == pytest.approx(4e3, rel=1e-3)
+    assert sim.suction() == out["suction"]
+    assert out["n_merged_menisci"] == 0
+    bal = sim.liquid_balance()
+    assert bal["total"] == drained_liquid
+    assert abs(bal["error"]) <= 1e-10 * bal["total"] and bal["films"] == 0.0
+    # Per-bridge suction column: the uniform solved suction on every bridge.
+    st = sim.capillary_state(exact=False)
+    assert np.all(st.bridges["suction"] == sim.suction())
+    assert st.liquid_volume == pytest.approx(drained_liquid, rel=1e-9)
+
+
+def test_water_content_holds_the_liquid_at_every_record_while_shearing(packing, drained_liquid):
+    sim, _ = _water(packing, drained_liquid, solve_every=1)
+    ts = sim.triaxial(axial_strain=0.002, lateral_stress=10e3, record_every=25)
+    total = ts["liquid_total_m3"]
+    assert np.all(total == drained_liquid)
+    # Solved every step: the bridges of every record hold the target (tolerance 1e-10).
+    assert np.max(np.abs(ts["liquid_bridges_m3"] / total - 1.0)) <= 1e-10
+    assert np.all(ts["liquid_films_m3"] == 0.0)
+    assert np.ptp(ts["suction_Pa"]) > 0.0, "the suction follows the deformation"
+    assert ts["n_formed"][0] == 0 and np.all(ts["n_formed"] >= 0)
+    assert ts["n_formed"].sum() + ts["n_ruptured"].sum() > 0, "contacts open and close"
+    ev = sim.bridge_events()
+    assert ev["formed"] >= ts["n_formed"].sum() and ev["solves"] > 100
+
+
+def test_solve_every_k_bounds_the_drift_between_solves(packing, drained_liquid):
+    # Between solves the suction stays and the bridges' liquid follows the distances.
+    drift = {}
+    for k in (1, 10):
+        sim, _ = _water(packing, drained_liquid, solve_every=k)
+        ts = sim.triaxial(axial_strain=0.002, lateral_stress=10e3, record_every=7)
+        drift[k] = np.max(np.abs(ts["liquid_bridges_m3"] / ts["liquid_total_m3"] - 1.0))
+    assert drift[1] <= 1e-10
+    # Measured 1e-6-order at k = 10 in this quasi-static shear; 1e-4 leaves margin.
+    assert 1e-10 < drift[10] < 1e-4, drift
+
+
+def test_saturation_and_water_content_give_the_same_target(packing, drained_liquid):
+    sim, _ = _water(packing, drained_liquid)
+    void = sim.capillary_state(exact=False).void_volume
+    by_sr = Simulation(packing, Material())
+    by_sr.set_liquid(
+        "water_content",
+        saturation=drained_liquid / void,
+        surface_tension=GAMMA,
+        contact_angle=THETA,
+        rule="contact",
+    )
+    assert by_sr.liquid_balance()["total"] == pytest.approx(drained_liquid, rel=1e-12)
+    solid = float(np.sum(4 / 3 * np.pi * np.asarray(sim.radii()) ** 3))
+    w = drained_liquid * 1000.0 / (2650.0 * solid)
+    by_w = Simulation(packing, Material())
+    by_w.set_liquid(
+        "water_content",
+        water_content=w,
+        solid_density=2650.0,
+        surface_tension=GAMMA,
+        contact_angle=THETA,
+        rule="contact",
+    )
+    assert by_w.liquid_balance()["total"] == pytest.approx(drained_liquid, rel=1e-12)
+
+
+def test_outputs_carry_the_liquid(packing, drained_liquid):
+    sim, _ = _water(packing, drained_liquid, solve_every=1)
+    sim.run(5)
+    cols = liquid_columns(sim, sim.capillary_state(exact=False))
+    assert cols["liquid_mode"] == "water_content"
+    assert cols["suction_Pa"] == sim.suction() and cols["n_merged_menisci"] == 0
+    assert cols["liquid_total_m3"] == drained_liquid and "n_formed" in cols
+    again = liquid_columns(sim)
+    assert again["n_formed"] == 0 and again["n_ruptured"] == 0, "counts since the last row"
+    frame = vtk_frame(sim)
+    cd = frame["bridges"]["cell_data"]
+    assert np.all(cd["suction"] == sim.suction()) and np.all(cd["volume"] > 0)
+    assert np.all(cd["force"] > 0)
+
+
+def test_bad_input_is_named_before_any_work(packing, drained_liquid):
+    sim = Simulation(packing, Material())
+    kw = dict(surface_tension=GAMMA, contact_angle=THETA)
+    cases = [
+        (dict(mode="wet"), "^mode: is 'wet'"),
+        (dict(mode="water_content", volume=-1e-10), "^volume: is -1e-10 m\\^3; valid range > 0"),
+        (dict(mode="water_content", volume=float("nan")), "^volume: is nan"),
+        (dict(mode="water_content", saturation=1.2), "^saturation: is 1.2; valid range \\(0, 1\\]"),
+        # Above what the pendular bridges hold over the suction range (message gives it).
+        (dict(mode="water_content", saturation=0.5), "^saturation: is 0.5; the pendular bridges"),
+        (dict(mode="water_content", water_content=0.01), "^solid_density: is None"),
+        (dict(mode="water_content"), "give exactly one"),
+        (dict(mode="water_content", volume=1e-10, saturation=0.01), "give exactly one"),
+        (dict(mode="water_content", volume=1e-10, overlap="geometric"), "^overlap: is 'geometric'"),
+        (dict(mode="water_content", volume=1e-10, rule="sometimes"), "^rule: is 'sometimes'"),
+        (dict(mode="water_content", volume=1e-10, suction=4e3), "^suction: is 4000.0 Pa; not an"),
+        (dict(mode="water_content", volume=1e-10, solve_every=0), "^solve_every: is 0"),
+        (dict(mode="water_content", volume=1e-10, suction_range=(5e3, 1e3)), "^suction_range"),
+        (dict(mode="suction"), "^suction: is None"),
+        (dict(mode="suction", suction=4e3, volume=1e-10), "^volume: is 1e-10; not an input"),
+        (dict(mode="bridge_volume", water_content=0.01), "^water_content: not an input"),
+    ]
+    for args, match in cases:
+        mode = args.pop("mode")
+        with pytest.raises(ValueError, match=match):
+            sim.set_liquid(mode, **kw, **args)
+    assert sim.capillary_settings is None, "nothing was set"
+    with pytest.raises(ValueError, match="^suction: no liquid"):
+        sim.suction()
+
+
+def test_state_file_keeps_the_water_content_mode(packing, drained_liquid, tmp_path):
+    sim, _ = _water(packing, drained_liquid, solve_every=3)
+    sim.set_axis_control(1, strain_rate=-20.0)
+    sim.run(20)
+    sim.save(tmp_path / "w.sim")
+    back = pendular.Simulation.load(tmp_path / "w.sim")
+    assert back.capillary_settings == sim.capillary_settings
+    sim.run(20)
+    back.run(20)
+    assert np.array_equal(sim.positions(), back.positions())
+    assert back.liquid_balance() == sim.liquid_balance()
