@@ -174,3 +174,34 @@ def sim_set_suction(
 def sim_remove_suction(sim: Simulation) -> bool: ...
 def sim_capillary_settings(sim: Simulation) -> dict | None: ...
 def sim_capillary_state(sim: Simulation, exact: bool = True) -> dict: ...
+def sim_set_water_content(
+    sim: Simulation,
+    volume: float,
+    surface_tension: float,
+    contact_angle: float,
+    rule: str,
+    suction_start: float,
+    solve_every: int,
+    tolerance: float,
+    suction_range: tuple[float, float],
+    cache_dir: str | None = None,
+) -> dict:
+    """Fix the total liquid volume [m^3]; returns the first solve: ``suction`` [Pa],
+    ``held``, ``unheld`` [m^3], ``bridges``, ``formed``, ``ruptured``, ``evaluations``."""
+    ...
+
+def sim_stage_times(sim: Simulation, reset: bool = False) -> dict:
+    """Wall time [s] per stage of the step: integrate, neighbor, pairs, extra, liquid."""
+    ...
+
+def sim_water_capacity(
+    sim: Simulation,
+    surface_tension: float,
+    contact_angle: float,
+    rule: str,
+    suction_range: tuple[float, float],
+    cache_dir: str | None = None,
+) -> tuple[float, float]:
+    """Liquid [m^3] this state's bridges hold at the largest and the smallest suction of
+    ``suction_range`` [Pa]; the state is unchanged."""
+    ...

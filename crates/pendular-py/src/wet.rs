@@ -351,6 +351,28 @@ pub fn liquid_series(
     Ok(())
 }
 
+/// Wall time [s] per stage of the step since the last reset (`integrate`, `neighbor`,
+/// `pairs`, `extra`, `liquid`: the suction solves); `reset=True` zeroes them after.
+#[pyfunction]
+#[pyo3(signature = (sim, reset=false))]
+fn sim_stage_times<'py>(
+    py: Python<'py>,
+    mut sim: PyRefMut<'_, PySimulation>,
+    reset: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let t = sim.inner.stage_times();
+    if reset {
+        sim.inner.reset_stage_times();
+    }
+    let d = PyDict::new(py);
+    d.set_item("integrate", t.integrate)?;
+    d.set_item("neighbor", t.neighbor)?;
+    d.set_item("pairs", t.pairs)?;
+    d.set_item("extra", t.extra)?;
+    d.set_item("liquid", t.liquid)?;
+    Ok(d)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // Wet state files reload with their capillary law.
     crate::engine::register_part_factory(pendular_core::capillary::law::part_factory);
@@ -361,5 +383,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim_capillary_state, m)?)?;
     m.add_function(wrap_pyfunction!(sim_set_water_content, m)?)?;
     m.add_function(wrap_pyfunction!(sim_water_capacity, m)?)?;
+    m.add_function(wrap_pyfunction!(sim_stage_times, m)?)?;
     Ok(())
 }

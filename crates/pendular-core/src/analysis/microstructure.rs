@@ -133,7 +133,7 @@ pub fn bridge_tensors(r1: f64, r2: f64, theta: f64, bridge: &Bridge, e: [f64; 3]
 /// Polar half-angles [rad] of the lens circle on spheres of radii `r1`, `r2` [m] whose
 /// surfaces overlap by `-distance` (`distance < 0`); `(0, 0)` when they do not overlap.
 pub fn lens_half_angles(r1: f64, r2: f64, distance: f64) -> (f64, f64) {
-    if !(distance < 0.0) {
+    if distance.is_nan() || distance >= 0.0 {
         return (0.0, 0.0);
     }
     let dc = r1 + r2 + distance;

@@ -275,7 +275,7 @@ impl WaterContent {
                 "is 0; valid range: integer >= 1",
             ));
         }
-        if !(rel_tol >= 1e-14 && rel_tol <= 1e-3) {
+        if !(1e-14..=1e-3).contains(&rel_tol) {
             return Err(InvalidInput::new(
                 "tolerance",
                 format!("is {rel_tol}; valid range [1e-14, 1e-3]"),

@@ -1,0 +1,92 @@
+"""Step cost of the fixed-water-content mode against the drained mode, one run.
+
+The same packing (default: the 8000-sphere Table 1 packing), the same material and
+loading (triaxial-like: y shortened at a constant strain rate, x and z fixed), one
+thread: a drained simulation at ``--suction`` (contact rule) and ``water_content``
+simulations holding the drained state's liquid, solved every k steps for each
+``--every``. Interleaved repeats; process CPU time per step (best of the repeats) and
+the ratio to the drained step; the wall time of the suction solves per step from the
+engine's stage timers. One JSON line per case, then a summary table.
+
+    python3 benchmarks/water_content_bench.py [--packing P] [--steps 200] [--repeats 3]
+        [--every 1 10 20] [--suction 4000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+import pendular
+from pendular import _core
+
+HERE = Path(__file__).resolve().parent
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--packing", default=str(HERE / "packings" / "table1_N8000.csv"))
+    ap.add_argument("--steps", type=int, default=200)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--every", type=int, nargs="+", default=[1, 10, 20])
+    ap.add_argument("--suction", type=float, default=4e3)
+    ap.add_argument("--rate", type=float, default=-5.0, help="strain rate along y [1/s]")
+    a = ap.parse_args()
+    pk = pendular.Packing.load(a.packing)
+    th = np.radians(10)
+    common = dict(surface_tension=0.073, contact_angle=th, rule="contact")
+    drained = pendular.Simulation(pk, pendular.Material(), threads=1)
+    drained.set_liquid("suction", suction=a.suction, **common)
+    volume = drained.capillary_state(exact=False).liquid_volume
+    sims = {"drained": drained}
+    for k in a.every:
+        s = pendular.Simulation(pk, pendular.Material(), threads=1)
+        s.set_liquid("water_content", volume=volume, solve_every=k, **common)
+        sims[f"water_content k={k}"] = s
+    for s in sims.values():
+        s.set_axis_control(1, strain_rate=a.rate)
+        s.run(20)
+    cpu = {name: [] for name in sims}
+    solve = {name: [] for name in sims}
+    for _ in range(a.repeats):
+        for name, s in sims.items():
+            _core.sim_stage_times(s._inner, reset=True)
+            t = time.process_time()
+            s.run(a.steps)
+            cpu[name].append((time.process_time() - t) / a.steps)
+            solve[name].append(_core.sim_stage_times(s._inner)["liquid"] / a.steps)
+    base = min(cpu["drained"])
+    load = os.getloadavg()
+    rows = []
+    for name, s in sims.items():
+        st = s.capillary_settings
+        row = {
+            "case": name,
+            "n": len(s),
+            "steps": a.steps,
+            "repeats": a.repeats,
+            "cpu_ms_per_step": 1e3 * min(cpu[name]),
+            "ratio_to_drained": min(cpu[name]) / base,
+            "solve_ms_per_step": 1e3 * min(solve[name]),
+            "n_bridges": st["n_bridges"],
+            "listed_pairs": len(s.interactions("capillary", False)["i"]),
+            "evaluations_last_solve": st.get("evaluations"),
+            "loadavg": load,
+        }
+        rows.append(row)
+        print(json.dumps(row))
+    print("\n| case | CPU ms/step | ratio | suction solve ms/step | bridges | listed pairs |")
+    print("|---|---|---|---|---|---|")
+    for r in rows:
+        print(
+            f"| {r['case']} | {r['cpu_ms_per_step']:.3f} | {r['ratio_to_drained']:.3f} | "
+            f"{r['solve_ms_per_step']:.3f} | {r['n_bridges']} | {r['listed_pairs']} |"
+        )
+
+
+if __name__ == "__main__":
+    main()
