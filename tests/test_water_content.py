@@ -187,3 +187,31 @@ def test_state_file_keeps_the_water_content_mode(packing, drained_liquid, tmp_pa
     back.run(20)
     assert np.array_equal(sim.positions(), back.positions())
     assert back.liquid_balance() == sim.liquid_balance()
+
+
+def test_undrained_triaxial_quick(tmp_path):
+    from pendular import config as C
+    from pendular.experiments.runner import Runner, get_experiment
+    from pendular.io.table import read_table
+
+    cfg = C.load_config(REPO / "experiments" / "undrained_triaxial.toml", quick=True)
+    Runner(get_experiment(cfg.experiment)(cfg), tmp_path, quiet=True).run()
+    for f in ("undrained_triaxial.png", "summary.json", "timeseries.csv"):
+        assert (tmp_path / f).stat().st_size > 0, f
+    import json
+
+    s = json.loads((tmp_path / "summary.json").read_text())
+    drained, fixed = s["suction 4000"], s["water_content 4000"]
+    # Same start: the fixed-liquid run starts at the drained state's suction.
+    assert drained["suction_start_Pa"] == drained["suction_end_Pa"] == 4000.0
+    assert fixed["suction_start_Pa"] == pytest.approx(4000.0, rel=1e-6)
+    # Drained, Sr follows the pores; at fixed liquid the suction moves instead, and the
+    # liquid stays at its total (the balance error: the solve's residual, 1e-10, plus the
+    # drift between solves, measured ~1e-5 at solve_every = 10).
+    assert fixed["suction_end_Pa"] != fixed["suction_start_Pa"]
+    assert fixed["liquid_balance_max_rel_error"] <= 1e-9
+    t = read_table(tmp_path / "timeseries.csv")
+    st = t["stage"].astype(str)
+    wc = st == "triaxial_water_content_uc4000Pa"
+    assert np.all(t["liquid_total_m3"][wc] == t["liquid_total_m3"][wc][0])
+    assert np.max(np.abs(t["liquid_bridges_m3"][wc] / t["liquid_total_m3"][wc] - 1)) < 1e-4

@@ -216,7 +216,8 @@ def _fmt(x: float, dimension: str) -> str:
 class Key:
     """One configuration key.
 
-    kind: ``"float"``, ``"floats"`` (a non-empty list), ``"int"``, ``"bool"``, ``"str"``.
+    kind: ``"float"``, ``"floats"`` (a non-empty list), ``"int"``, ``"bool"``, ``"str"``,
+    ``"strs"`` (a non-empty list of distinct strings, each one of ``choices``).
     dim: physical dimension of a float/floats key (a ``DIMENSIONS`` name).
     default: the value (SI) when the file omits the key; ``REQUIRED`` if it must be
     given; ``None`` for an optional key with no value. lo/hi: SI bounds, ``lo_open``/
@@ -389,6 +390,15 @@ def _convert(key: Key, raw, path, section) -> Any:
                 hint = f"; did you mean {close[0]!r}?" if close else ""
                 raise ValueError(f"{raw!r} is not one of {', '.join(map(repr, key.choices))}{hint}")
             return raw
+        if key.kind == "strs":
+            if not (isinstance(raw, list) and raw and all(isinstance(x, str) for x in raw)):
+                raise ValueError(f"expected a non-empty list of strings, got {raw!r}")
+            for x in raw:
+                if key.choices is not None and x not in key.choices:
+                    raise ValueError(f"{x!r} is not one of {', '.join(map(repr, key.choices))}")
+            if len(set(raw)) != len(raw):
+                raise ValueError(f"repeated entries in {raw!r}")
+            return list(raw)
         if key.kind == "float":
             x = parse_quantity(raw, key.dim)
             if not math.isfinite(x):
@@ -904,6 +914,46 @@ _add(
             "loading": _triaxial_loading(0.45),
             "equilibrium": _equilibrium(),
             "output": _output("wet_triaxial"),
+        },
+        [_psd_check, _shear_rate_check],
+    )
+)
+
+
+def _undrained_capillary() -> dict[str, Key]:
+    keys = _capillary("contact", [4e3, 40e3])
+    keys["modes"] = Key(
+        "modes",
+        "strs",
+        "liquid modes sheared from each wet equilibrium state, one curve each: 'suction' "
+        "(drained, the paper's Section 4.3), 'water_content' (total liquid fixed, uniform "
+        "suction solved), 'bridge_volume' (each bridge keeps its liquid)",
+        ["suction", "water_content", "bridge_volume"],
+        choices=("suction", "water_content", "bridge_volume"),
+    )
+    keys["solve_every"] = Key(
+        "solve_every",
+        "int",
+        "steps between two suction solves of the water_content mode",
+        10,
+        lo=1,
+        hi=10_000,
+    )
+    return keys
+
+
+_add(
+    Schema(
+        "undrained_triaxial",
+        "Undrained triaxial compressions (issue 10): from the wet equilibrium states of "
+        "Section 4.3 (4 and 40 kPa, contact rule), sheared drained and at fixed liquid.",
+        {
+            "packing": _packing(1000),
+            "material": _material(),
+            "capillary": _undrained_capillary(),
+            "loading": _triaxial_loading(0.45),
+            "equilibrium": _equilibrium(),
+            "output": _output("undrained_triaxial"),
         },
         [_psd_check, _shear_rate_check],
     )
