@@ -63,7 +63,13 @@ def test_parse_quantity_rejects_wrong_units(text, dim):
 
 def test_committed_configs_load_plain_and_quick():
     files = sorted(EXPERIMENTS.glob("*.toml"))
-    experiments = {"isotropic_hydraulic", "critical_state", "single_bridge", "wet_triaxial"}
+    experiments = {
+        "isotropic_hydraulic",
+        "critical_state",
+        "single_bridge",
+        "wet_triaxial",
+        "undrained_triaxial",
+    }
     assert {f.stem for f in files} == experiments and experiments <= set(SCHEMAS)
     for f in files:
         full, quick = load_config(f), load_config(f, quick=True)

@@ -294,3 +294,29 @@ fn the_touching_paths_are_the_full_stencil_bit_for_bit() {
         assert_eq!(f.to_bits(), g.to_bits(), "force {r1} {r2} {uc}");
     }
 }
+
+#[test]
+fn liquid_the_bridges_cannot_hold_goes_to_films() {
+    // Near the capacity of a narrow suction range, then dilated: the stretched bridges
+    // hold less at the lowest suction, which stops there; the rest is `unheld` (films).
+    let pk = table1_n1000();
+    let mut sim = wet_sim(&pk);
+    let s = settings(4e3, BridgeRule::Contact, OverlapRule::Zero);
+    let range = (3e3, 1e5);
+    let (_, hi) = sim
+        .water_capacity(s, WaterContent::new(1.0, 1, 1e-10, range).unwrap(), None)
+        .unwrap();
+    let target = 0.999 * hi;
+    sim.set_water_content(s, WaterContent::new(target, 1, 1e-10, range).unwrap(), None)
+        .unwrap();
+    for k in 0..3 {
+        sim.set_axis_control(k, AxisControl::StrainRate(50.0))
+            .unwrap();
+    }
+    sim.run(600).unwrap();
+    let law = sim.capillary_law().unwrap();
+    let w = law.water.unwrap();
+    assert_eq!(law.settings.suction, range.0);
+    assert!(w.unheld > 1e-3 * target, "unheld {}", w.unheld);
+    assert!(((w.held + w.unheld) - target).abs() <= 1e-14 * target);
+}

@@ -448,6 +448,18 @@ impl Simulation {
             u = next;
             f = fn_;
         }
+        if f.abs() > tol {
+            // The set cannot hold the target inside the range: the suction stops at the
+            // bound (below it the remainder is `unheld`; above it the excess shows as the
+            // balance error).
+            if f < 0.0 && lo <= u_min {
+                u = u_min;
+                f = eval(&members, u, &mut partial);
+            } else if f > 0.0 && hi >= u_max {
+                u = u_max;
+                f = eval(&members, u, &mut partial);
+            }
+        }
         let held = f + target;
         // Final flags: the members with a bridge at `u` (touching ones always have one).
         // A touching member's force at `u` is cached here (the bits the pass would look
