@@ -244,8 +244,11 @@ class Simulation:
     def capillary_settings(self) -> dict | None:
         """``suction`` [Pa], ``surface_tension`` [N/m], ``contact_angle`` [rad], ``rule``,
         ``overlap``, ``max_rupture_distance`` [m] (the neighbour range), the table's
-        measured ``table_force_error`` / ``table_volume_error``, and ``n_bridges`` of the
-        last force pass; None when dry."""
+        measured ``table_force_error`` / ``table_volume_error``, ``n_bridges`` of the
+        last force pass, and ``mode`` (``"suction"`` or ``"water_content"``); at fixed
+        water content also ``target``, ``held``, ``unheld`` [m^3], ``solve_every``,
+        ``tolerance``, ``suction_range`` [Pa], the cumulative ``formed``, ``ruptured``,
+        ``solves`` and the last solve's ``evaluations``. None when dry."""
         return _core.sim_capillary_settings(self._inner)
 
     def capillary_state(self, exact: bool = True):
