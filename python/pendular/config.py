@@ -935,7 +935,7 @@ def _undrained_capillary() -> dict[str, Key]:
         "solve_every",
         "int",
         "steps between two suction solves of the water_content mode",
-        10,
+        20,
         lo=1,
         hi=10_000,
     )

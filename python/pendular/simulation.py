@@ -16,7 +16,7 @@ ProgressCallback = Callable[[dict], "bool | None"]
 #: Liquid modes of :meth:`Simulation.set_liquid`.
 LIQUID_MODES = ("suction", "water_content", "bridge_volume")
 #: Default steps between two suction solves of the ``"water_content"`` mode.
-WATER_SOLVE_EVERY = 10
+WATER_SOLVE_EVERY = 20
 
 
 def _progress_bar(total: float | None, desc: str):
@@ -296,9 +296,10 @@ class Simulation:
           One uniform suction is solved, in the Rust core, so that the bridges hold that
           volume: a safeguarded secant on ``held(uc) - V`` (started from the previous
           suction and slope) to ``|held - V| <= tolerance V`` (default 1e-10), every
-          ``solve_every`` steps (default 10; in between the suction stays and the bridges'
-          volumes follow their distances: see ``docs/theory/water_content.md`` for the
-          measured drift). ``rule`` says where bridges form (``"equilibrium"``: below the
+          ``solve_every`` steps (default 20: 1.15-1.2x the cost of a drained step on 8000
+          spheres, against 3.8-4x solving every step; in between the suction stays and
+          the bridges' volumes follow their distances, within 2e-5 of the target in a
+          quasi-static shear: ``docs/theory/water_content.md``). ``rule`` says where bridges form (``"equilibrium"``: below the
           rupture distance at the current suction; ``"contact"``: at contacts); they
           break beyond the rupture distance at the solved suction. ``suction_range``
           (min, max) [Pa] bounds the suction (the neighbour range is the rupture
