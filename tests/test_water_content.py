@@ -215,3 +215,18 @@ def test_undrained_triaxial_quick(tmp_path):
     wc = st == "triaxial_water_content_uc4000Pa"
     assert np.all(t["liquid_total_m3"][wc] == t["liquid_total_m3"][wc][0])
     assert np.max(np.abs(t["liquid_bridges_m3"][wc] / t["liquid_total_m3"][wc] - 1)) < 1e-4
+
+
+def test_merged_menisci_are_reported_not_silently_pendular(packing):
+    # Sr = 0.19 on this packing needs ~1 kPa: the caps of neighbouring bridges overlap.
+    sim = Simulation(packing, Material())
+    with pytest.warns(UserWarning, match="^n_merged_menisci = [1-9]"):
+        out = sim.set_liquid(
+            "water_content",
+            saturation=0.19,
+            surface_tension=GAMMA,
+            contact_angle=THETA,
+            rule="equilibrium",
+        )
+    assert out["n_merged_menisci"] > 0
+    assert abs(sim.liquid_balance()["error"]) <= 1e-10 * sim.liquid_balance()["total"]

@@ -428,7 +428,16 @@ class Simulation:
         out = _core.sim_set_water_content(
             self._inner, target, gamma, theta, rule, start, every, tol, (lo, hi), cache
         )
-        out["n_merged_menisci"] = self.capillary_state(exact=False).n_merged_menisci
+        out["n_merged_menisci"] = n = self.capillary_state(exact=False).n_merged_menisci
+        if n > 0:
+            import warnings
+
+            warnings.warn(
+                f"n_merged_menisci = {n}: that many pairs of menisci meet on a shared sphere "
+                "at the solved suction (funicular onset); they are still solved as separate "
+                "pendular bridges",
+                stacklevel=2,
+            )
         return out
 
     def suction(self) -> float:
