@@ -83,9 +83,11 @@ def main() -> None:
     ]
     wall = info.get("wall_s") or {}
     if wall:
+        stages = {k: v for k, v in wall.items() if k != "total"}
+        total = wall.get("total", sum(stages.values()))
         lines.append(
-            f"- Wall time {sum(wall.values()):.0f} s on a shared 2-vCPU machine; by stage: "
-            + ", ".join(f"{k} {v:.0f} s" for k, v in wall.items())
+            f"- Wall time {total:.0f} s on a shared 2-vCPU machine; by stage: "
+            + ", ".join(f"{k} {v:.0f} s" for k, v in stages.items())
             + "."
         )
     lines += ["", "![undrained triaxial](figures/undrained_triaxial.png)", ""]

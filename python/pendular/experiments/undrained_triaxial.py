@@ -127,7 +127,8 @@ def set_mode(sim, cfg, mode: str, suction: float) -> None:
 
 
 def _curves(table) -> dict:
-    """``{(mode, suction): sub-table}`` of the triaxial stages, in stage order."""
+    """``{(mode, suction): sub-table}`` of the triaxial stages, in stage order; the
+    suction [Pa] is the stage's nominal one (the wet state's)."""
     st = np.asarray(table["stage"]).astype(str)
     out = {}
     for s in dict.fromkeys(st.tolist()):
@@ -135,8 +136,8 @@ def _curves(table) -> dict:
             continue
         m = st == s
         sub = {k: np.asarray(v)[m] for k, v in table.items()}
-        mode = s[len("triaxial_") :].split("_uc", 1)[0]
-        out[(mode, float(sub["suction_Pa"][0]))] = sub
+        mode, tag = s[len("triaxial_") :].split("_uc", 1)
+        out[(mode, float(tag.removesuffix("Pa").replace("p", ".")))] = sub
     return out
 
 
@@ -176,8 +177,8 @@ def figure(curves: dict, path) -> None:
 
     style = {"suction": "-", "water_content": "--", "bridge_volume": ":"}
     panels = [
-        ("suction_Pa", r"$u_c$ [kPa]", 1e-3),
-        ("saturation", r"$S_r$ [%]", 100.0),
+        ("suction_Pa", r"$u_c$ [kPa] (log)", 1e-3),
+        ("saturation", r"$S_r$ [%] (log)", 100.0),
         ("q_Pa", r"$q$ [kPa]", 1e-3),
         ("p_cap_Pa", r"$p^{cap}$ [kPa]", 1e-3),
         ("q_cap_Pa", r"$q^{cap}$ [kPa]", 1e-3),
@@ -197,6 +198,8 @@ def figure(curves: dict, path) -> None:
             )
             ax.set_xlabel(r"axial strain $\varepsilon_a$ [%]")
             ax.set_ylabel(label)
+            if "(log)" in label:
+                ax.set_yscale("log")
     axes[0].legend(fontsize=7)
     fig.tight_layout()
     savefig(fig, path, dpi=120)
