@@ -65,9 +65,10 @@ def test_water_content_recovers_the_drained_suction_and_holds_the_target(packing
     sim, out = _water(packing, drained_liquid, solve_every=1)
     # The drained 4 kPa state holds this liquid: the solve finds 4 kPa back. Tolerance
     # 1e-3 relative: table volume error (~1e-4 measured) times |d ln V / d ln uc| (~2).
-    assert out["suction"] == pytest.approx(4e3, rel=1e-3)
-    assert sim.suction() == out["suction"]
-    assert out["n_merged_menisci"] == 0
+    assert isinstance(out, pendular.simulation.SuctionSolve)
+    assert out.suction == pytest.approx(4e3, rel=1e-3)
+    assert sim.suction() == out.suction
+    assert out.n_merged_menisci == 0 and out.bridges > 2000
     bal = sim.liquid_balance()
     assert bal["total"] == drained_liquid
     assert abs(bal["error"]) <= 1e-10 * bal["total"] and bal["films"] == 0.0
@@ -228,5 +229,5 @@ def test_merged_menisci_are_reported_not_silently_pendular(packing):
             contact_angle=THETA,
             rule="equilibrium",
         )
-    assert out["n_merged_menisci"] > 0
+    assert out.n_merged_menisci > 0
     assert abs(sim.liquid_balance()["error"]) <= 1e-10 * sim.liquid_balance()["total"]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -17,6 +18,28 @@ ProgressCallback = Callable[[dict], "bool | None"]
 LIQUID_MODES = ("suction", "water_content", "bridge_volume")
 #: Default steps between two suction solves of the ``"water_content"`` mode.
 WATER_SOLVE_EVERY = 20
+
+
+@dataclass(frozen=True)
+class SuctionSolve:
+    """A suction solve of the ``"water_content"`` mode (what ``set_liquid`` returns)."""
+
+    #: Solved uniform suction [Pa].
+    suction: float
+    #: Liquid in the bridges at that suction [m^3].
+    held: float
+    #: Target the bridges cannot hold at the lowest admissible suction [m^3] (0: held).
+    unheld: float
+    #: Bridges after the solve.
+    bridges: int
+    #: Bridges formed by the solve.
+    formed: int
+    #: Bridges ruptured by the solve.
+    ruptured: int
+    #: Volume evaluations (passes over the bridges) of the solve.
+    evaluations: int
+    #: Pairs of bridges whose menisci meet on a shared sphere (> 0: funicular onset).
+    n_merged_menisci: int
 
 
 def _progress_bar(total: float | None, desc: str):
@@ -282,7 +305,7 @@ class Simulation:
         suction_start: float | None = None,
         cache_dir: str | os.PathLike | None = None,
         **bridge_volume_options,
-    ) -> dict | None:
+    ) -> SuctionSolve | None:
         """Choose how the liquid behaves. Every input is checked before any work (a
         ``ValueError`` names the parameter, its value and the valid range).
 
@@ -299,17 +322,17 @@ class Simulation:
           ``solve_every`` steps (default 20: 1.15-1.2x the cost of a drained step on 8000
           spheres, against 3.8-4x solving every step; in between the suction stays and
           the bridges' volumes follow their distances, within 2e-5 of the target in a
-          quasi-static shear: ``docs/theory/water_content.md``). ``rule`` says where bridges form (``"equilibrium"``: below the
-          rupture distance at the current suction; ``"contact"``: at contacts); they
-          break beyond the rupture distance at the solved suction. ``suction_range``
+          quasi-static shear: ``docs/theory/water_content.md``). ``rule`` says where
+          bridges form (``"equilibrium"``: below the rupture distance at the current
+          suction; ``"contact"``: at contacts); they break beyond the rupture distance at
+          the solved suction. ``suction_range``
           (min, max) [Pa] bounds the suction (the neighbour range is the rupture
           distance at its minimum, the bridge table covers it); ``suction_start`` [Pa]
           starts the first solve (default: the geometric mean of the range).
           ``overlap`` must be ``"zero"``. The target must lie between what this state's
           bridges hold at the range's largest and smallest suction. Returns the first
-          solve: ``suction`` [Pa], ``held`` [m^3], ``bridges``, ``n_merged_menisci``
-          (pairs of bridges whose caps meet: > 0 means the liquid is leaving the
-          pendular regime), ``evaluations``.
+          solve, a :class:`SuctionSolve` (``n_merged_menisci > 0``, pairs of bridges
+          whose caps meet, also warns: the liquid is leaving the pendular regime).
         - ``"bridge_volume"``: each bridge keeps its own volume (liquid migration through
           per-particle films): ``saturation`` or ``volume`` and the options of that mode,
           handled by ``_set_liquid_bridge_volume``.
@@ -428,7 +451,7 @@ class Simulation:
         out = _core.sim_set_water_content(
             self._inner, target, gamma, theta, rule, start, every, tol, (lo, hi), cache
         )
-        out["n_merged_menisci"] = n = self.capillary_state(exact=False).n_merged_menisci
+        n = int(self.capillary_state(exact=False).n_merged_menisci)
         if n > 0:
             import warnings
 
@@ -438,7 +461,7 @@ class Simulation:
                 "pendular bridges",
                 stacklevel=2,
             )
-        return out
+        return SuctionSolve(**out, n_merged_menisci=n)
 
     def suction(self) -> float:
         """The current suction [Pa]: the imposed one (mode ``"suction"``), the solved
