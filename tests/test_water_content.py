@@ -181,6 +181,8 @@ def test_state_file_keeps_the_water_content_mode(packing, drained_liquid, tmp_pa
     sim, _ = _water(packing, drained_liquid, solve_every=3)
     sim.set_axis_control(1, strain_rate=-20.0)
     sim.run(20)
+    sim.take_bridge_events()  # a record: the per-record counts restart here
+    sim.run(200)
     sim.save(tmp_path / "w.sim")
     back = pendular.Simulation.load(tmp_path / "w.sim")
     assert back.capillary_settings == sim.capillary_settings
@@ -188,6 +190,10 @@ def test_state_file_keeps_the_water_content_mode(packing, drained_liquid, tmp_pa
     back.run(20)
     assert np.array_equal(sim.positions(), back.positions())
     assert back.liquid_balance() == sim.liquid_balance()
+    # The mark travels with the state: a resumed series counts the same events.
+    ev = sim.take_bridge_events()
+    assert back.take_bridge_events() == ev and ev["n_formed"] > 0
+    assert sim.take_bridge_events() == {"n_formed": 0, "n_ruptured": 0}
 
 
 def test_undrained_triaxial_quick(tmp_path):

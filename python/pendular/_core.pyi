@@ -190,6 +190,10 @@ def sim_set_water_content(
     ``held``, ``unheld`` [m^3], ``bridges``, ``formed``, ``ruptured``, ``evaluations``."""
     ...
 
+def sim_take_bridge_events(sim: Simulation) -> tuple[int, int] | None:
+    """Bridges (formed, ruptured) by the suction solves since the previous call."""
+    ...
+
 def sim_stage_times(sim: Simulation, reset: bool = False) -> dict:
     """Wall time [s] per stage of the step: integrate, neighbor, pairs, extra, liquid."""
     ...

@@ -68,7 +68,7 @@ class Simulation:
     10
     """
 
-    __slots__ = ("_inner", "_events_seen")
+    __slots__ = ("_inner",)
 
     def __init__(
         self,
@@ -519,19 +519,11 @@ class Simulation:
 
     def take_bridge_events(self) -> dict:
         """``n_formed`` and ``n_ruptured``: bridges formed and ruptured by the suction
-        solves since the previous call on this object (the first call counts from the
-        mode's start); empty dict outside the ``"water_content"`` mode."""
-        ev = self.bridge_events()
-        if not ev:
-            return {}
-        seen = getattr(self, "_events_seen", None) or {"formed": 0, "ruptured": 0}
-        if ev["formed"] < seen["formed"] or ev["ruptured"] < seen["ruptured"]:
-            seen = {"formed": 0, "ruptured": 0}
-        self._events_seen = {"formed": ev["formed"], "ruptured": ev["ruptured"]}
-        return {
-            "n_formed": ev["formed"] - seen["formed"],
-            "n_ruptured": ev["ruptured"] - seen["ruptured"],
-        }
+        solves since the previous call (the first: since the mode was set); the mark is
+        part of the state (state files keep it, so a resumed time series counts the
+        same). Empty dict outside the ``"water_content"`` mode."""
+        ev = _core.sim_take_bridge_events(self._inner)
+        return {} if ev is None else {"n_formed": ev[0], "n_ruptured": ev[1]}
 
     def part_names(self) -> list[str]:
         """Names of the stress parts present."""

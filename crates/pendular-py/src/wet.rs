@@ -351,6 +351,13 @@ pub fn liquid_series(
     Ok(())
 }
 
+/// Bridges `(formed, ruptured)` by the suction solves since the previous call, or None
+/// outside the water_content mode (see `Simulation.take_bridge_events`).
+#[pyfunction]
+fn sim_take_bridge_events(mut sim: PyRefMut<'_, PySimulation>) -> Option<(u64, u64)> {
+    sim.inner.take_bridge_events()
+}
+
 /// Wall time [s] per stage of the step since the last reset (`integrate`, `neighbor`,
 /// `pairs`, `extra`, `liquid`: the suction solves); `reset=True` zeroes them after.
 #[pyfunction]
@@ -384,5 +391,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim_set_water_content, m)?)?;
     m.add_function(wrap_pyfunction!(sim_water_capacity, m)?)?;
     m.add_function(wrap_pyfunction!(sim_stage_times, m)?)?;
+    m.add_function(wrap_pyfunction!(sim_take_bridge_events, m)?)?;
     Ok(())
 }

@@ -251,6 +251,10 @@ pub struct WaterContent {
     pub solves: u64,
     /// Volume evaluations (passes over the bridges) of the last solve.
     pub evaluations: u32,
+    /// `(formed, ruptured)` at the last
+    /// [`crate::simulation::Simulation::take_bridge_events`] (a time series' previous
+    /// record), kept in state files so a resumed series counts the same.
+    pub events_mark: (u64, u64),
 }
 
 impl WaterContent {
@@ -300,10 +304,11 @@ impl WaterContent {
             ruptured: 0,
             solves: 0,
             evaluations: 0,
+            events_mark: (0, 0),
         })
     }
 
-    const PARAMS: usize = 12;
+    const PARAMS: usize = 14;
 
     fn to_f64(self, out: &mut Vec<f64>) {
         out.extend_from_slice(&[
@@ -319,6 +324,8 @@ impl WaterContent {
             self.ruptured as f64,
             self.solves as f64,
             self.evaluations as f64,
+            self.events_mark.0 as f64,
+            self.events_mark.1 as f64,
         ]);
     }
 
@@ -331,6 +338,7 @@ impl WaterContent {
         w.ruptured = p[9] as u64;
         w.solves = p[10] as u64;
         w.evaluations = p[11] as u32;
+        w.events_mark = (p[12] as u64, p[13] as u64);
         Ok(w)
     }
 }
@@ -588,8 +596,9 @@ impl PairLaw for CapillaryLaw {
     }
 
     /// `[uc, gamma, theta, rule (0 equilibrium, 1 contact), overlap (0 zero, 1 geometric),
-    /// r_min, r_max]`, then at fixed water content the 12 values of [`WaterContent`]
-    /// (target, every, tolerance, suction range, last solve, counters): enough for
+    /// r_min, r_max]`, then at fixed water content the 14 values of [`WaterContent`]
+    /// (target, every, tolerance, suction range, last solve, counters, their mark):
+    /// enough for
     /// [`part_factory`] to rebuild the law (table from the cache).
     fn params_to_f64(&self) -> Vec<f64> {
         let s = &self.settings;

@@ -340,6 +340,17 @@ impl Simulation {
         })
     }
 
+    /// Bridges `(formed, ruptured)` by the suction solves since the previous call (the
+    /// first call: since the mode was set), for per-record counts; `None` outside the
+    /// `water_content` mode. The mark lives in the law, so state files keep it.
+    pub fn take_bridge_events(&mut self) -> Option<(u64, u64)> {
+        let slot = self.part_mut::<CapillaryLaw>()?;
+        let w = slot.law.water.as_mut()?;
+        let out = (w.formed - w.events_mark.0, w.ruptured - w.events_mark.1);
+        w.events_mark = (w.formed, w.ruptured);
+        Some(out)
+    }
+
     fn radius_range(&self) -> (f64, f64) {
         self.p
             .radius
