@@ -294,6 +294,42 @@ _SCALARS = [
     ),
     Quantity("bridge_rule", "", "bridge rule: 'equilibrium' or 'contact'", "rule", "str"),
     Quantity("contact_angle_rad", "rad", "contact angle theta", r"$\theta$"),
+    # Liquid modes (Simulation.set_liquid, liquid_balance; time series of the water-content mode).
+    Quantity(
+        "liquid_mode",
+        "",
+        "liquid mode: 'suction', 'water_content' or 'bridge_volume'",
+        "mode",
+        "str",
+    ),
+    Quantity(
+        "liquid_total_m3",
+        "m^3",
+        "liquid the sample holds by its mode (fixed target at fixed water content)",
+        r"$V_l$",
+    ),
+    Quantity("liquid_bridges_m3", "m^3", "liquid in bridges (liquid_balance)", r"$V_l^b$"),
+    Quantity("liquid_films_m3", "m^3", "liquid not in bridges (liquid_balance)", r"$V_l^f$"),
+    Quantity(
+        "liquid_error_m3", "m^3", "liquid balance error bridges + films - total", r"$\delta V_l$"
+    ),
+    Quantity(
+        "n_formed", "", "bridges formed since the previous record (suction solves)", r"$n_f$", "int"
+    ),
+    Quantity(
+        "n_ruptured",
+        "",
+        "bridges ruptured since the previous record (suction solves)",
+        r"$n_r$",
+        "int",
+    ),
+    Quantity(
+        "n_merged_menisci",
+        "",
+        "pairs of bridges whose wetted caps meet on a shared sphere (> 0: funicular onset)",
+        r"$n_{merged}$",
+        "int",
+    ),
     # Experiment tables (pendular.experiments.common.state_row).
     Quantity(
         "equilibrium",

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -31,6 +32,69 @@ if TYPE_CHECKING:
 ProgressCallback = Callable[[_core.Progress], "bool | None"]
 
 F64 = npt.NDArray[np.float64]
+
+#: Liquid modes of :meth:`Simulation.set_liquid`.
+LIQUID_MODES = ("suction", "water_content", "bridge_volume")
+
+
+@dataclass(frozen=True)
+class SuctionSolve:
+    """A suction solve of the ``"water_content"`` mode (what ``set_liquid`` returns)."""
+
+    suction: float
+    """solved uniform suction [Pa]"""
+    held: float
+    """liquid in the bridges at that suction [m^3]"""
+    unheld: float
+    """target the bridges cannot hold at the lowest admissible suction [m^3] (0: held)"""
+    bridges: int
+    """bridges after the solve"""
+    formed: int
+    """bridges formed by the solve"""
+    ruptured: int
+    """bridges ruptured by the solve"""
+    evaluations: int
+    """volume evaluations (passes over the bridges) of the solve"""
+    n_merged_menisci: int
+    """pairs of bridges whose menisci meet on a shared sphere (> 0: funicular onset)"""
+
+    @classmethod
+    def from_core(cls, c: _core.SuctionSolve, n_merged_menisci: int) -> SuctionSolve:
+        return cls(
+            c.suction,
+            c.held,
+            c.unheld,
+            c.bridges,
+            c.formed,
+            c.ruptured,
+            c.evaluations,
+            n_merged_menisci,
+        )
+
+
+@dataclass(frozen=True)
+class LiquidBalance:
+    """The liquid audit of :meth:`Simulation.liquid_balance` [m^3]."""
+
+    total: float
+    """the liquid the sample holds by its mode [m^3]"""
+    bridges: float
+    """liquid in bridges [m^3]"""
+    films: float
+    """liquid not in bridges [m^3]"""
+    error: float
+    """``bridges + films - total`` [m^3]"""
+
+
+@dataclass(frozen=True)
+class BridgeEvents:
+    """Bridges formed and ruptured by the suction solves of the ``"water_content"`` mode
+    (:meth:`Simulation.bridge_events`, :meth:`Simulation.take_bridge_events`)."""
+
+    formed: int
+    """bridges formed"""
+    ruptured: int
+    """bridges ruptured"""
 
 
 def _progress_bar(total: float | None, desc: str) -> Any:
@@ -307,8 +371,11 @@ class Simulation:
         """The capillary law (a ``pendular._core.CapillarySettings``: ``suction`` [Pa],
         ``surface_tension`` [N/m], ``contact_angle`` [rad], ``rule``, ``overlap``,
         ``max_rupture_distance`` [m] (the neighbour range), the table's measured
-        ``table_force_error`` / ``table_volume_error``, and ``n_bridges`` of the last
-        force pass); None when dry."""
+        ``table_force_error`` / ``table_volume_error``, ``n_bridges`` of the last force
+        pass, and ``mode`` (``"suction"`` or ``"water_content"``); at fixed water content
+        also ``target``, ``held``, ``unheld`` [m^3], ``solve_every``, ``tolerance``,
+        ``suction_range`` [Pa], the cumulative ``formed``, ``ruptured``, ``solves`` and
+        the last solve's ``evaluations``, each None at imposed suction); None when dry."""
         return self._inner.capillary_settings
 
     def capillary_state(self, exact: bool = True) -> CapillaryState:
@@ -320,6 +387,278 @@ class Simulation:
         from .wet import CapillaryState
 
         return CapillaryState.from_core(self._inner.capillary_state(bool(exact)))
+
+    # ---- liquid modes ----
+    def set_liquid(
+        self,
+        mode: str,
+        *,
+        surface_tension: Quantity | None = None,
+        contact_angle: Quantity | None = None,
+        rule: str | None = None,
+        overlap: str | None = None,
+        suction: Quantity | None = None,
+        saturation: float | None = None,
+        volume: Quantity | None = None,
+        water_content: float | None = None,
+        solid_density: Quantity | None = None,
+        liquid_density: Quantity | None = None,
+        solve_every: int | None = None,
+        tolerance: float | None = None,
+        suction_range: tuple[Quantity, Quantity] | None = None,
+        suction_start: Quantity | None = None,
+        cache_dir: str | os.PathLike[str] | None = None,
+        **bridge_volume_options: Any,
+    ) -> SuctionSolve | None:
+        """Choose how the liquid behaves. Every input is checked before any work (a
+        ``ValueError`` names the parameter, its value and the valid range). Physical
+        arguments take numbers in SI units or strings with a unit (``"4 kPa"``,
+        ``"10 deg"``, ``"2 mm^3"``); ``None`` takes the engine's default
+        (``pendular._core.DEFAULTS``).
+
+        - ``"suction"``: the drained mode, ``suction`` [Pa] imposed and uniform: exactly
+          :meth:`set_suction` (same bits). Returns None.
+        - ``"water_content"``: the sample's total liquid volume is fixed, given by one of
+          ``saturation`` (Sr = V_liquid / V_void, V_void the cell less the spheres plus
+          their pairwise overlap lenses), ``volume`` [m^3], or ``water_content`` w
+          (liquid mass over solid mass) with ``solid_density`` [kg/m^3] and
+          ``liquid_density`` [kg/m^3] (default 1000): ``V = w rho_s V_solid / rho_l``.
+          One uniform suction is solved, in the Rust core, so that the bridges hold that
+          volume: a safeguarded secant on ``held(uc) - V`` (started from the previous
+          suction and slope) to ``|held - V| <= tolerance V`` (default 1e-10), every
+          ``solve_every`` steps (default 20: 1.15-1.2x the cost of a drained step on 8000
+          spheres, against 3.8-4x solving every step; in between the suction stays and
+          the bridges' volumes follow their distances, within 2e-5 of the target in a
+          quasi-static shear: ``docs/theory/water_content.md``). ``rule`` says where
+          bridges form (``"equilibrium"``: below the rupture distance at the current
+          suction; ``"contact"``: at contacts); they break beyond the rupture distance at
+          the solved suction. ``suction_range`` (min, max) [Pa] (default (1 kPa, 1 MPa))
+          bounds the suction (the neighbour range is the rupture distance at its minimum,
+          the bridge table covers it); ``suction_start`` [Pa] starts the first solve
+          (default: the geometric mean of the range). ``overlap`` must be ``"zero"``
+          (the default). The target must lie between what this state's bridges hold at
+          the range's largest and smallest suction. Returns the first solve, a
+          :class:`SuctionSolve` (``n_merged_menisci > 0``, pairs of bridges whose caps
+          meet, also warns: the liquid is leaving the pendular regime).
+        - ``"bridge_volume"``: each bridge keeps its own volume (liquid migration through
+          per-particle films): ``saturation`` or ``volume`` and the options of that mode,
+          handled by ``_set_liquid_bridge_volume``.
+
+        ``surface_tension`` gamma [N/m] > 0 (default 0.073); ``contact_angle`` theta
+        [rad] in [0, pi/2) (default 10 deg).
+        """
+        from .wet import OVERLAPS, RULES, _check_choice
+
+        d = _core.DEFAULTS
+        _check_choice("mode", mode, LIQUID_MODES)
+        _check_choice("rule", rule, RULES)
+        _check_choice("overlap", overlap, OVERLAPS)
+        gamma = _positive("surface_tension", surface_tension, "surface_tension", d.surface_tension)
+        theta = quantity(
+            "contact_angle", d.contact_angle if contact_angle is None else contact_angle, "angle"
+        )
+        if not (np.isfinite(theta) and 0.0 <= theta < np.pi / 2):
+            raise ValueError(f"contact_angle: is {contact_angle} rad; valid range [0, pi/2)")
+        given = {
+            k: v
+            for k, v in (
+                ("saturation", saturation),
+                ("volume", volume),
+                ("water_content", water_content),
+            )
+            if v is not None
+        }
+        if mode == "suction":
+            if suction is None:
+                raise ValueError("suction: is None; mode 'suction' needs it (> 0 Pa)")
+            _unused(mode, given)
+            _unused(mode, {"solid_density": solid_density, "suction_start": suction_start})
+            _unused(mode, bridge_volume_options)
+            self.set_suction(
+                suction,
+                surface_tension=gamma,
+                contact_angle=theta,
+                rule=rule,
+                overlap=overlap,
+                cache_dir=cache_dir,
+            )
+            return None
+        if suction is not None:
+            raise ValueError(
+                f"suction: is {suction} Pa; not an input of mode {mode!r} (the suction follows "
+                "from the liquid volume; 'suction_start' starts the water_content solve)"
+            )
+        vol = optional("volume", volume, "volume")
+        sat = optional("saturation", saturation, "dimensionless")
+        if mode == "bridge_volume":
+            if water_content is not None:
+                raise ValueError(
+                    "water_content: not an input of mode 'bridge_volume' "
+                    "(give saturation or volume)"
+                )
+            _check_liquid_amount(given, sat, vol)
+            # Part of the bridge_volume work: until it is merged this raises AttributeError.
+            return self._set_liquid_bridge_volume(  # type: ignore[attr-defined, no-any-return]
+                surface_tension=gamma,
+                contact_angle=theta,
+                saturation=sat,
+                volume=vol,
+                rule=rule,
+                **bridge_volume_options,
+            )
+        _unused(mode, bridge_volume_options)
+        if overlap not in (None, "zero"):
+            raise ValueError(
+                f"overlap: is {overlap!r}; mode 'water_content' needs 'zero' (its suction solve "
+                "reads the bridge table, which has no overlapped bridges)"
+            )
+        _check_liquid_amount(given, sat, vol)
+        if water_content is not None:
+            w = _positive("water_content", water_content, "dimensionless", None)
+            if solid_density is None:
+                raise ValueError(
+                    f"solid_density: is None; water_content = {w} needs the solid density "
+                    "(> 0 kg/m^3) to give the liquid volume"
+                )
+            rho_s = _positive("solid_density", solid_density, "density", None)
+            rho_l = _positive("liquid_density", liquid_density, "density", d.liquid_density)
+        elif solid_density is not None:
+            raise ValueError(
+                f"solid_density: is {solid_density} kg/m^3; used only with water_content"
+            )
+        every = d.solve_every if solve_every is None else _count("solve_every", solve_every)
+        tol = d.water_tolerance if tolerance is None else float(tolerance)
+        if not (1e-14 <= tol <= 1e-3):
+            raise ValueError(f"tolerance: is {tolerance}; valid range [1e-14, 1e-3]")
+        rng = d.suction_range if suction_range is None else suction_range
+        if len(rng) != 2:
+            raise ValueError(f"suction_range: is {suction_range!r}; expected (min, max) [Pa]")
+        lo, hi = (quantity("suction_range", x, "pressure") for x in rng)
+        if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 < lo < hi):
+            raise ValueError(f"suction_range: is {tuple(rng)} Pa; valid: 0 < min < max, finite")
+        start = (
+            float(np.sqrt(lo * hi))
+            if suction_start is None
+            else quantity("suction_start", suction_start, "pressure")
+        )
+        if not (np.isfinite(start) and lo <= start <= hi):
+            raise ValueError(
+                f"suction_start: is {suction_start} Pa; valid range [{lo}, {hi}] (suction_range)"
+            )
+        cache = None if cache_dir is None else os.fspath(cache_dir)
+        # What this state's bridges can hold over the suction range (state unchanged).
+        v_min, v_max = self._inner.water_capacity(
+            suction_range=(lo, hi),
+            surface_tension=gamma,
+            contact_angle=theta,
+            rule=rule,
+            cache_dir=cache,
+        )
+        void = _void_volume(self)
+        solid = float(np.sum(4.0 / 3.0 * np.pi * np.asarray(self.radii()) ** 3))
+        value: object
+        if sat is not None:
+            target = sat * void
+            name, value, scale, unit = "saturation", saturation, void, ""
+        elif vol is not None:
+            target = vol
+            name, value, scale, unit = "volume", volume, 1.0, " m^3"
+        else:
+            target = w * rho_s * solid / rho_l
+            name, value, scale, unit = "water_content", water_content, rho_s * solid / rho_l, ""
+        if not (v_min <= target <= v_max):
+            raise ValueError(
+                f"{name}: is {value}{unit}; the pendular bridges of this state hold "
+                f"{v_min / scale:.6g} to {v_max / scale:.6g}{unit} over suction_range "
+                f"({lo:g}, {hi:g}) Pa (at the lowest suction the liquid fills every bridge "
+                f"the rule allows): valid range [{v_min / scale:.6g}, {v_max / scale:.6g}]"
+            )
+        out = self._inner.set_water_content(
+            target,
+            suction_start=start,
+            solve_every=every,
+            tolerance=tol,
+            suction_range=(lo, hi),
+            surface_tension=gamma,
+            contact_angle=theta,
+            rule=rule,
+            cache_dir=cache,
+        )
+        n = int(self.capillary_state(exact=False).n_merged_menisci)
+        if n > 0:
+            import warnings
+
+            warnings.warn(
+                f"n_merged_menisci = {n}: that many pairs of menisci meet on a shared sphere "
+                "at the solved suction (funicular onset); they are still solved as separate "
+                "pendular bridges",
+                stacklevel=2,
+            )
+        return SuctionSolve.from_core(out, n)
+
+    def suction(self) -> float:
+        """The current suction [Pa]: the imposed one (mode ``"suction"``), the solved
+        uniform one (``"water_content"``), or the volume-weighted mean over bridges
+        (``"bridge_volume"``). ValueError when dry."""
+        s = self.capillary_settings
+        if s is None:
+            raise ValueError("suction: no liquid is set on this simulation (call set_liquid)")
+        if s.mode == "bridge_volume":
+            return self._bridge_volume_mean_suction()  # type: ignore[attr-defined, no-any-return]
+        return float(s.suction)
+
+    def liquid_balance(self) -> LiquidBalance:
+        """The liquid audit, a :class:`LiquidBalance` [m^3]: ``total`` (the liquid the
+        sample holds by its mode), ``bridges`` (in bridges), ``films`` (not in bridges)
+        and ``error`` (``bridges + films - total``).
+
+        - ``"water_content"``: ``total`` is the fixed target; ``bridges`` what the
+          bridges held at the last suction solve; ``films`` the part of the target they
+          could not hold even at the lowest admissible suction (0 while the target is
+          held: then ``|error| <= tolerance * total``, the solve's residual).
+        - ``"suction"`` (drained: liquid exchanged with a reservoir at the imposed
+          suction): ``total = bridges`` = the liquid in the engine's bridges now, films 0,
+          error 0.
+        - ``"bridge_volume"``: the balance of that mode (``_liquid_balance_bridge_volume``).
+        """
+        s = self.capillary_settings
+        if s is None:
+            raise ValueError(
+                "liquid_balance: no liquid is set on this simulation (call set_liquid)"
+            )
+        if s.mode == "bridge_volume":
+            return self._liquid_balance_bridge_volume()  # type: ignore[attr-defined, no-any-return]
+        if s.mode == "water_content":
+            assert s.target is not None and s.held is not None and s.unheld is not None
+            total, bridges, films = s.target, s.held, s.unheld
+        else:
+            bridges = float(self.capillary_state(exact=False).liquid_volume)
+            total, films = bridges, 0.0
+        return LiquidBalance(total, bridges, films, bridges + films - total)
+
+    def bridge_events(self) -> BridgeEvents | None:
+        """Bridges ``formed`` and ``ruptured`` by the suction solves of the
+        ``"water_content"`` mode since it was set (cumulative counts; the number of
+        solves is ``capillary_settings.solves``). None in other modes."""
+        s = self.capillary_settings
+        if s is None or s.mode != "water_content":
+            return None
+        assert s.formed is not None and s.ruptured is not None
+        return BridgeEvents(int(s.formed), int(s.ruptured))
+
+    def take_bridge_events(self) -> BridgeEvents | None:
+        """Bridges ``formed`` and ``ruptured`` by the suction solves since the previous
+        call (the first: since the mode was set); the mark is part of the state (state
+        files keep it, so a resumed time series counts the same). None outside the
+        ``"water_content"`` mode."""
+        ev = self._inner.take_bridge_events()
+        return None if ev is None else BridgeEvents(int(ev[0]), int(ev[1]))
+
+    def stage_times(self, reset: bool = False) -> _core.StageTimes:
+        """Wall time [s] per stage of the step since the last reset (a
+        ``pendular._core.StageTimes``: ``integrate``, ``neighbor``, ``pairs``, ``extra``,
+        ``liquid``: the suction solves); ``reset=True`` zeroes the timers after."""
+        return self._inner.stage_times(bool(reset))
 
     def part_names(self) -> list[str]:
         """Names of the stress parts present."""
@@ -479,6 +818,54 @@ class Simulation:
             f"Simulation(n={len(self)}, step={self.step_count}, e={self.void_ratio():.4f}, "
             f"p={np.trace(self.stress()) / 3:.4g} Pa{ds})"
         )
+
+
+def _positive(name: str, v: object, dimension: str, default: float | None) -> float:
+    """``v`` (or ``default`` for None) in SI units, > 0 and finite."""
+    x = default if v is None else quantity(name, v, dimension)
+    if x is None or not (np.isfinite(x) and x > 0.0):
+        raise ValueError(f"{name}: is {v}; valid range > 0, finite")
+    return float(x)
+
+
+def _unused(mode: str, given: dict[str, Any]) -> None:
+    for k, v in given.items():
+        if v is not None:
+            raise ValueError(f"{k}: is {v!r}; not an input of mode {mode!r}")
+
+
+def _check_liquid_amount(
+    given: dict[str, Any], saturation: float | None, volume: float | None
+) -> None:
+    """Exactly one liquid amount; saturation in (0, 1], volume > 0 (finite)."""
+    if len(given) != 1:
+        raise ValueError(
+            f"saturation/volume/water_content: {len(given)} given ({', '.join(given) or 'none'}); "
+            "give exactly one"
+        )
+    if saturation is not None:
+        x = float(saturation)
+        if not (np.isfinite(x) and 0.0 < x <= 1.0):
+            raise ValueError(f"saturation: is {saturation}; valid range (0, 1]")
+    if volume is not None:
+        x = float(volume)
+        if not (np.isfinite(x) and x > 0.0):
+            raise ValueError(f"volume: is {volume} m^3; valid range > 0, finite")
+
+
+def _void_volume(sim: Simulation) -> float:
+    """Void volume [m^3]: the cell less the spheres plus the pairwise overlap lenses
+    (as ``CapillaryState.void_volume``)."""
+    r = np.asarray(sim.radii(), dtype=float)
+    c = sim.interactions("contact")
+    i, j = np.asarray(c.i, dtype=np.int64), np.asarray(c.j, dtype=np.int64)
+    dc = np.linalg.norm(np.asarray(c.branch, dtype=float).reshape(-1, 3), axis=1)
+    a, b = r[i], r[j]
+    ov = dc < a + b
+    a, b, dc = a[ov], b[ov], dc[ov]
+    h = a + b - dc
+    lens = np.pi * h**2 * (dc**2 + 2.0 * dc * (a + b) - 3.0 * (a - b) ** 2) / (12.0 * dc)
+    return float(np.prod(sim.cell) - np.sum(4.0 / 3.0 * np.pi * r**3) + np.sum(lens))
 
 
 def _threads(t: int | None) -> int | None:

@@ -57,6 +57,14 @@ pub struct PyDefaults {
     rule: &'static str,
     /// Overlap convention.
     overlap: &'static str,
+    /// Water-content mode: steps between two suction solves.
+    solve_every: u32,
+    /// Water-content mode: relative tolerance of a suction solve [-].
+    water_tolerance: f64,
+    /// Water-content mode: admissible suctions `(min, max)` [Pa].
+    suction_range: (f64, f64),
+    /// Liquid density [kg/m^3] (a water content by mass into a volume).
+    liquid_density: f64,
     /// Isotropic compression: unbalanced force ratio at equilibrium [-].
     unbalanced_tol: f64,
     /// Isotropic compression: relative stress tolerance at equilibrium [-].
@@ -101,6 +109,10 @@ impl PyDefaults {
             contact_angle: cap::DEFAULT_CONTACT_ANGLE,
             rule: cap::BridgeRule::default().name(),
             overlap: cap::OverlapRule::default().name(),
+            solve_every: cap::DEFAULT_SOLVE_EVERY,
+            water_tolerance: cap::DEFAULT_WATER_TOLERANCE,
+            suction_range: cap::DEFAULT_SUCTION_RANGE,
+            liquid_density: cap::DEFAULT_LIQUID_DENSITY,
             unbalanced_tol: iso.unbalanced_tol,
             stress_tol: iso.stress_tol,
             friction_factor: iso.friction_factor,
@@ -445,6 +457,20 @@ pub struct PyTriaxialSeries {
     unbalanced_force: Py<PyArray1<f64>>,
     /// Cell edges (n, 3) [m].
     cell: Py<PyArray2<f64>>,
+    /// Suction (n,) [Pa] (imposed, or solved at fixed water content); None when dry.
+    suction: Option<Py<PyArray1<f64>>>,
+    /// Liquid the sample holds by its mode (n,) [m^3] (the target at fixed water content,
+    /// the bridges' liquid at imposed suction); None when dry.
+    liquid_total: Option<Py<PyArray1<f64>>>,
+    /// Liquid in the bridges of the last force pass, by the table (n,) [m^3]; None when dry.
+    liquid_bridges: Option<Py<PyArray1<f64>>>,
+    /// Liquid not in bridges (n,) [m^3] (fixed water content: the target the bridges could
+    /// not hold at the last solve; 0 at imposed suction); None when dry.
+    liquid_films: Option<Py<PyArray1<f64>>>,
+    /// Bridges formed by the suction solves since the previous record (n,); None when dry.
+    n_formed: Option<Py<PyArray1<i64>>>,
+    /// Bridges ruptured by the suction solves since the previous record (n,); None when dry.
+    n_ruptured: Option<Py<PyArray1<i64>>>,
     /// The axial strain rate used [1/s].
     strain_rate: f64,
     /// Whether the callback stopped it.
@@ -698,6 +724,7 @@ impl PySimulation {
             return Err(e);
         }
         let f = |v: &[f64]| PyArray1::from_slice(py, v).unbind();
+        let liquid = crate::wet::liquid_series(py, &ts.liquid);
         Ok(PyTriaxialSeries {
             step: PyArray1::from_slice(py, &ts.step).unbind(),
             time: f(&ts.time),
@@ -710,6 +737,12 @@ impl PySimulation {
             fabric: mat3s(py, &ts.fabric).unbind(),
             unbalanced_force: f(&ts.unbalanced),
             cell: vec3s(py, &ts.cell).unbind(),
+            suction: liquid.suction,
+            liquid_total: liquid.liquid_total,
+            liquid_bridges: liquid.liquid_bridges,
+            liquid_films: liquid.liquid_films,
+            n_formed: liquid.n_formed,
+            n_ruptured: liquid.n_ruptured,
             strain_rate: ts.strain_rate,
             interrupted: ts.interrupted,
             density_scaling: self.inner.options().density_scaling,
@@ -988,6 +1021,77 @@ impl PySimulation {
         exact: bool,
     ) -> PyResult<crate::wet::PyCapillaryState> {
         crate::wet::sim_capillary_state(py, &self.inner, exact)
+    }
+    /// Fix the total liquid volume `volume` [m^3] (see `pendular.Simulation.set_liquid`):
+    /// one uniform suction solved so that the bridges hold it, every `solve_every` steps,
+    /// within `suction_range` [Pa], started at `suction_start` [Pa] (default: the geometric
+    /// mean of the range); the overlap convention is `"zero"`. Returns the first solve;
+    /// `None` takes the engine's default.
+    #[pyo3(signature = (volume, *, suction_start=None, solve_every=None, tolerance=None, suction_range=None, surface_tension=None, contact_angle=None, rule=None, cache_dir=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn set_water_content(
+        &mut self,
+        py: Python<'_>,
+        volume: f64,
+        suction_start: Option<f64>,
+        solve_every: Option<u32>,
+        tolerance: Option<f64>,
+        suction_range: Option<(f64, f64)>,
+        surface_tension: Option<f64>,
+        contact_angle: Option<f64>,
+        rule: Option<&str>,
+        cache_dir: Option<PathBuf>,
+    ) -> PyResult<crate::wet::PySuctionSolve> {
+        let range = suction_range.unwrap_or(cap::DEFAULT_SUCTION_RANGE);
+        let start = suction_start.unwrap_or_else(|| (range.0 * range.1).sqrt());
+        let s = crate::wet::settings(start, surface_tension, contact_angle, rule, Some("zero"))?;
+        let w = crate::wet::water(
+            volume,
+            solve_every.unwrap_or(cap::DEFAULT_SOLVE_EVERY),
+            tolerance.unwrap_or(cap::DEFAULT_WATER_TOLERANCE),
+            range,
+        )?;
+        crate::wet::set_water_content(py, &mut self.inner, s, w, cache_dir)
+    }
+    /// The liquid volumes [m^3] the bridges of the current state can hold at fixed water
+    /// content: `(at the largest suction of suction_range [Pa], at the smallest)`. The
+    /// state is unchanged.
+    #[pyo3(signature = (*, suction_range=None, surface_tension=None, contact_angle=None, rule=None, cache_dir=None))]
+    fn water_capacity(
+        &self,
+        py: Python<'_>,
+        suction_range: Option<(f64, f64)>,
+        surface_tension: Option<f64>,
+        contact_angle: Option<f64>,
+        rule: Option<&str>,
+        cache_dir: Option<PathBuf>,
+    ) -> PyResult<(f64, f64)> {
+        let suction_range = suction_range.unwrap_or(cap::DEFAULT_SUCTION_RANGE);
+        let s = crate::wet::settings(
+            suction_range.0,
+            surface_tension,
+            contact_angle,
+            rule,
+            Some("zero"),
+        )?;
+        // Any admissible target: the capacity does not depend on it.
+        let w = crate::wet::water(1.0, 1, 1e-10, suction_range)?;
+        crate::wet::water_capacity(py, &self.inner, s, w, cache_dir)
+    }
+    /// Bridges `(formed, ruptured)` by the suction solves since the previous call, or None
+    /// outside the water-content mode (the mark is part of the state).
+    fn take_bridge_events(&mut self) -> Option<(u64, u64)> {
+        self.inner.take_bridge_events()
+    }
+    /// Wall time [s] per stage of the step since the last reset; `reset=True` zeroes the
+    /// timers after reading them.
+    #[pyo3(signature = (reset=false))]
+    fn stage_times(&mut self, reset: bool) -> crate::wet::PyStageTimes {
+        let t = self.inner.stage_times();
+        if reset {
+            self.inner.reset_stage_times();
+        }
+        t.into()
     }
 }
 

@@ -140,7 +140,7 @@ pub struct TriaxialOptions {
     pub axial_strain: f64,
     /// Lateral (x and z) stress held \[Pa\] (> 0).
     pub lateral_stress: f64,
-    /// Axial strain rate [1/s]; `None`: from the inertial number.
+    /// Axial strain rate \[1/s\]; `None`: from the inertial number.
     pub strain_rate: Option<f64>,
     /// Inertial number `I = eps_dot d_mean sqrt(rho / sigma_lateral)` setting the default
     /// rate (default 1e-3: quasi-static, GDR MiDi 2004, doi:10.1140/epje/i2003-10153-0).
@@ -194,7 +194,9 @@ pub struct TimeSeries {
     pub unbalanced: Vec<f64>,
     /// Cell edges \[m\].
     pub cell: Vec<Vec3>,
-    /// The strain rate used [1/s].
+    /// The liquid at each record ([`Simulation::liquid_record`]); empty when dry.
+    pub liquid: Vec<super::wet::LiquidRecord>,
+    /// The strain rate used \[1/s\].
     pub strain_rate: f64,
     /// Whether the callback stopped it.
     pub interrupted: bool,
@@ -407,6 +409,9 @@ impl Simulation {
         ts.fabric.push(self.fabric());
         ts.unbalanced.push(self.unbalanced_force());
         ts.cell.push(l);
+        if let Some(r) = self.liquid_record() {
+            ts.liquid.push(r);
+        }
     }
 
     /// Triaxial compression along y at a constant strain rate while x and z are servoed to
