@@ -237,3 +237,35 @@ def test_merged_menisci_are_reported_not_silently_pendular(packing):
         )
     assert out.n_merged_menisci > 0
     assert abs(sim.liquid_balance().error) <= 1e-10 * sim.liquid_balance().total
+
+
+def test_set_liquid_takes_unit_strings_and_the_engine_defaults(packing, drained_liquid):
+    a, _ = _water(packing, drained_liquid)
+    b = Simulation(packing, Material())
+    b.set_liquid(
+        "water_content",
+        volume=f"{drained_liquid * 1e9!r} mm^3",
+        surface_tension="73 mN/m",
+        contact_angle="10 deg",
+        rule="contact",
+        suction_range=("1 kPa", "1 MPa"),
+    )
+    s, d = b.capillary_settings, pendular._core.DEFAULTS
+    assert s.mode == "water_content" and a.capillary_settings.mode == "water_content"
+    # mm^3 to m^3 and mN/m to N/m are one multiplication each: rounding only.
+    assert s.target == pytest.approx(drained_liquid, rel=1e-15)
+    assert s.surface_tension == pytest.approx(GAMMA, rel=1e-15)
+    assert s.contact_angle == pytest.approx(THETA, rel=1e-15)
+    assert (s.solve_every, s.tolerance, s.suction_range) == (
+        d.solve_every,
+        d.water_tolerance,
+        d.suction_range,
+    )
+    # Both solves hold the target to 1e-10 relative; |d ln V / d ln uc| ~ 2 turns that
+    # into ~1e-10 on the suction, 1e-8 leaves margin for the rounding of the target.
+    assert b.suction() == pytest.approx(a.suction(), rel=1e-8)
+    dry = Simulation(packing, Material())
+    assert dry.capillary_settings is None and dry.bridge_events() is None
+    assert a.bridge_events() == pendular.simulation.BridgeEvents(
+        a.capillary_settings.formed, a.capillary_settings.ruptured
+    )
