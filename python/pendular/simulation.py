@@ -105,25 +105,25 @@ def _progress_bar(total: float | None, desc: str) -> Any:
 
 class Simulation:
     """A DEM simulation (linear contact with Coulomb friction, Cundall damping,
-        leapfrog time stepping; capillary bridges once ``set_suction`` is called) of a
-        packing in a periodic cell whose axes are each stress- or
+    leapfrog time stepping; capillary bridges once ``set_suction`` is called) of a
+    packing in a periodic cell whose axes are each stress- or
     strain-rate-controlled. SI units everywhere, compression positive.
 
-        Engine options (keyword-only; ``None`` takes the engine's default, in
-        ``pendular._core.DEFAULTS``; physical ones accept strings with units):
-        ``damping`` (Cundall local damping, [0, 1), default 0.2), ``dt_safety``
-        (dt = dt_safety * sqrt(m_min / kn_max), (0, 1], default 0.3), ``dt`` [s]
-        (overrides), ``density_scaling`` (>= 1, default 1 = off; reported in ``repr``),
-        ``skin`` [m] (Verlet skin, default 0.1 mean diameter), ``search_gap`` [m] and
-        ``search_fraction`` (extra neighbour range beyond contact, as a gap or a fraction of
-        R1+R2; default 0), ``threads`` (default: ``RAYON_NUM_THREADS``; results do not depend on it;
-        runs of fewer than 4000 spheres use one thread, where a second one was measured to
-        cost more than it gives).
+    Engine options (keyword-only; ``None`` takes the engine's default, in
+    ``pendular._core.DEFAULTS``; physical ones accept strings with units):
+    ``damping`` (Cundall local damping, [0, 1), default 0.2), ``dt_safety``
+    (dt = dt_safety * sqrt(m_min / kn_max), (0, 1], default 0.3), ``dt`` [s]
+    (overrides), ``density_scaling`` (>= 1, default 1 = off; reported in ``repr``),
+    ``skin`` [m] (Verlet skin, default 0.1 mean diameter), ``search_gap`` [m] and
+    ``search_fraction`` (extra neighbour range beyond contact, as a gap or a fraction of
+    R1+R2; default 0), ``threads`` (default: ``RAYON_NUM_THREADS``; results do not depend on it;
+    runs of fewer than 4000 spheres use one thread, where a second one was measured to
+    cost more than it gives).
 
-        >>> pk = Packing.random(n=100, d_min=0.25e-3, d_max=0.30e-3, seed=1)
-        >>> sim = Simulation(pk, Material())
-        >>> sim.run(10); sim.step_count
-        10
+    >>> pk = Packing.random(n=100, d_min=0.25e-3, d_max=0.30e-3, seed=1)
+    >>> sim = Simulation(pk, Material())
+    >>> sim.run(10); sim.step_count
+    10
     """
 
     __slots__ = ("_inner",)
