@@ -41,6 +41,10 @@ __all__ = [
     "CapillarySettings",
     "CapillaryState",
     "BridgeColumns",
+    "SuctionSolve",
+    "StageTimes",
+    "StabilityLimits",
+    "_panic_for_tests",
     "capillary_state",
     "StabilityLimits",
     "_panic_for_tests",
@@ -91,6 +95,14 @@ class Defaults:
     def rule(self) -> str: ...
     @property
     def overlap(self) -> str: ...
+    @property
+    def solve_every(self) -> int: ...
+    @property
+    def water_tolerance(self) -> float: ...
+    @property
+    def suction_range(self) -> tuple[float, float]: ...  # [Pa]
+    @property
+    def liquid_density(self) -> float: ...  # [kg/m^3]
     @property
     def unbalanced_tol(self) -> float: ...
     @property
@@ -170,10 +182,14 @@ class StabilityLimits:
         max_kinetic_growth: float | None = None,  # factor between checks [-], default 1e6
         check_every: int | None = None,  # steps, default 10; 0: off
     ) -> StabilityLimits: ...
-    max_step_displacement: float
-    max_overlap: float
-    max_kinetic_growth: float
-    check_every: int
+    @property
+    def max_step_displacement(self) -> float: ...
+    @property
+    def max_overlap(self) -> float: ...
+    @property
+    def max_kinetic_growth(self) -> float: ...
+    @property
+    def check_every(self) -> int: ...
 
 @final
 class Progress:
@@ -241,6 +257,18 @@ class TriaxialSeries:
     def unbalanced_force(self) -> _F64: ...
     @property
     def cell(self) -> _F64: ...  # (n, 3) [m]
+    @property
+    def suction(self) -> _F64 | None: ...  # [Pa]
+    @property
+    def liquid_total(self) -> _F64 | None: ...  # [m^3]
+    @property
+    def liquid_bridges(self) -> _F64 | None: ...  # [m^3]
+    @property
+    def liquid_films(self) -> _F64 | None: ...  # [m^3]
+    @property
+    def n_formed(self) -> _I64 | None: ...
+    @property
+    def n_ruptured(self) -> _I64 | None: ...
     @property
     def strain_rate(self) -> float: ...  # [1/s]
     @property
@@ -381,6 +409,60 @@ class Simulation:
     @property
     def capillary_settings(self) -> CapillarySettings | None: ...
     def capillary_state(self, exact: bool = True) -> CapillaryState: ...
+    def set_water_content(
+        self,
+        volume: float,
+        *,
+        suction_start: float | None = None,
+        solve_every: int | None = None,
+        tolerance: float | None = None,
+        suction_range: tuple[float, float] | None = None,
+        surface_tension: float | None = None,
+        contact_angle: float | None = None,
+        rule: str | None = None,
+        cache_dir: _StrPath | None = None,
+    ) -> SuctionSolve: ...
+    def water_capacity(
+        self,
+        *,
+        suction_range: tuple[float, float] | None = None,
+        surface_tension: float | None = None,
+        contact_angle: float | None = None,
+        rule: str | None = None,
+        cache_dir: _StrPath | None = None,
+    ) -> tuple[float, float]: ...  # [m^3]
+    def take_bridge_events(self) -> tuple[int, int] | None: ...
+    def stage_times(self, reset: bool = False) -> StageTimes: ...
+
+@final
+class SuctionSolve:
+    @property
+    def suction(self) -> float: ...  # [Pa]
+    @property
+    def held(self) -> float: ...  # [m^3]
+    @property
+    def unheld(self) -> float: ...  # [m^3]
+    @property
+    def bridges(self) -> int: ...
+    @property
+    def formed(self) -> int: ...
+    @property
+    def ruptured(self) -> int: ...
+    @property
+    def evaluations(self) -> int: ...
+
+@final
+class StageTimes:
+    @property
+    def integrate(self) -> float: ...  # [s]
+    @property
+    def neighbor(self) -> float: ...  # [s]
+    @property
+    def pairs(self) -> float: ...  # [s]
+    @property
+    def extra(self) -> float: ...  # [s]
+    @property
+    def liquid(self) -> float: ...  # [s]
 
 # ---- capillary bridges ----
 
@@ -559,6 +641,28 @@ class CapillarySettings:
     def table_volume_error(self) -> float: ...
     @property
     def n_bridges(self) -> int: ...
+    @property
+    def mode(self) -> str: ...
+    @property
+    def target(self) -> float | None: ...  # [m^3]
+    @property
+    def solve_every(self) -> int | None: ...
+    @property
+    def tolerance(self) -> float | None: ...
+    @property
+    def suction_range(self) -> tuple[float, float] | None: ...  # [Pa]
+    @property
+    def held(self) -> float | None: ...  # [m^3]
+    @property
+    def unheld(self) -> float | None: ...  # [m^3]
+    @property
+    def formed(self) -> int | None: ...
+    @property
+    def ruptured(self) -> int | None: ...
+    @property
+    def solves(self) -> int | None: ...
+    @property
+    def evaluations(self) -> int | None: ...
     def __getitem__(self, key: str, /) -> Any: ...  # deprecated dict access
 
 @final
@@ -581,6 +685,8 @@ class BridgeColumns:
     def delta2(self) -> _F64: ...  # [rad]
     @property
     def volume(self) -> _F64: ...  # [m^3]
+    @property
+    def suction(self) -> _F64: ...  # [Pa]
     @property
     def force(self) -> _F64: ...  # [N]
     @property
@@ -648,6 +754,10 @@ class CapillaryState:
     def mu_snw(self) -> _F64: ...  # (3, 3) [m^2]
     @property
     def mu_gamma(self) -> _F64: ...  # (3, 3) [m^2]
+    @property
+    def uc_mu_vw(self) -> _F64: ...  # (3, 3) [J]
+    @property
+    def uc_mu_ssw(self) -> _F64: ...  # (3, 3) [J]
     @property
     def sigma_cap(self) -> _F64: ...  # (3, 3) [Pa]
     @property

@@ -90,8 +90,11 @@ class BridgeColumns:
     """filling angle on sphere j [rad]"""
     volume: F64
     """liquid volume Vm [m^3]"""
+    suction: F64
+    """suction of this bridge [Pa] (uniform at imposed suction or fixed water content)"""
     force: F64
-    """attractive force norm (Eq. 30) [N]"""
+    """attractive force norm (Eq. 30; overlapping spheres under 'geometric': on the balls'
+    union, less the suction over the lens disc) [N]"""
     area: F64
     """meniscus (fluid-fluid) area Sm [m^2]"""
     wetted_area1: F64
@@ -171,6 +174,11 @@ class CapillaryState:
     """(3, 3) mu_Snw [m^2]"""
     mu_gamma: F64
     """(3, 3) mu_Gamma [m^2]"""
+    uc_mu_vw: F64
+    """(3, 3) ``sum_b uc_b Vm_b I`` over bridges, each with its own suction [J]
+    (``suction * mu_vw`` when it is uniform)"""
+    uc_mu_ssw: F64
+    """(3, 3) ``sum_b uc_b mu_ssw_b`` [J] (``suction * mu_ssw`` when it is uniform)"""
     sigma_cap: F64
     """(3, 3) capillary stress from the microstructure, Eq. 25 [Pa]"""
     sigma_cap_dem: F64
@@ -199,13 +207,21 @@ class CapillaryState:
 
     @property
     def contributions(self) -> dict[str, F64]:
-        """The four terms of Eq. 25 (Fig. 5) [Pa]: ``vw`` = -(uc/V) mu_vw, ``ssw`` =
-        -(uc/V) mu_ssw, ``snw`` = -(gamma/V) mu_snw, ``gamma`` = -(gamma/V) mu_gamma."""
+        """The four terms of Eq. 25 (Fig. 5) summed bridge by bridge, each with its own
+        suction [Pa]: ``vw`` = -(1/V) uc_mu_vw, ``ssw`` = -(1/V) uc_mu_ssw, ``snw`` =
+        -(gamma/V) mu_snw, ``gamma`` = -(gamma/V) mu_gamma."""
+        # The suction terms come from the suction-weighted sums (uc mu_vw, uc mu_ssw when
+        # the suction is uniform), hence the unit suction here.
         c: dict[str, F64] = Q.capillary_contributions(
-            self.suction,
+            1.0,
             self.surface_tension,
             self.volume,
-            {"vw": self.mu_vw, "ssw": self.mu_ssw, "snw": self.mu_snw, "gamma": self.mu_gamma},
+            {
+                "vw": self.uc_mu_vw,
+                "ssw": self.uc_mu_ssw,
+                "snw": self.mu_snw,
+                "gamma": self.mu_gamma,
+            },
         )
         return c
 

@@ -8,10 +8,10 @@ use numpy::{PyArray1, PyArray2};
 use pendular_core::analysis::capillary_state as cs;
 use pendular_core::analysis::capillary_state::{CapillaryState, Solver};
 use pendular_core::capillary::law::{
-    BridgeRule, CapillaryLaw, CapillarySettings, OverlapRule, DEFAULT_CONTACT_ANGLE,
+    BridgeRule, CapillaryLaw, CapillarySettings, OverlapRule, WaterContent, DEFAULT_CONTACT_ANGLE,
     DEFAULT_SURFACE_TENSION,
 };
-use pendular_core::simulation::Simulation;
+use pendular_core::simulation::{LiquidRecord, Simulation, StageTimes, SuctionSolve};
 use pyo3::prelude::*;
 use std::path::PathBuf;
 
@@ -35,8 +35,16 @@ pub fn settings(
     .map_err(invalid)
 }
 
-/// The capillary law of a wet simulation (`Simulation.capillary_settings`).
-#[pyclass(name = "CapillarySettings", module = "pendular._core", frozen, get_all)]
+/// The capillary law of a wet simulation (`Simulation.capillary_settings`); equal when
+/// every field is (a reloaded state compares equal to the one saved).
+#[pyclass(
+    name = "CapillarySettings",
+    module = "pendular._core",
+    frozen,
+    get_all,
+    eq
+)]
+#[derive(PartialEq)]
 pub struct PyCapillarySettings {
     /// Suction `uc = un - uw` [Pa].
     suction: f64,
@@ -56,6 +64,29 @@ pub struct PyCapillarySettings {
     table_volume_error: f64,
     /// Bridges of the last force pass.
     n_bridges: usize,
+    /// Liquid mode: `"suction"` (imposed) or `"water_content"` (total liquid fixed).
+    mode: &'static str,
+    /// Water content: the liquid volume the bridges must hold [m^3]; None at imposed suction.
+    target: Option<f64>,
+    /// Water content: steps between two suction solves; None at imposed suction.
+    solve_every: Option<u32>,
+    /// Water content: relative tolerance of a solve on `|held - target| / target` [-].
+    tolerance: Option<f64>,
+    /// Water content: admissible suctions `(min, max)` [Pa].
+    suction_range: Option<(f64, f64)>,
+    /// Water content: liquid the bridges held at the last solve [m^3].
+    held: Option<f64>,
+    /// Water content: liquid the bridges could not hold at the last solve (the films of
+    /// the liquid balance; 0 while the target is held) [m^3].
+    unheld: Option<f64>,
+    /// Water content: bridges formed by the solves, cumulated.
+    formed: Option<u64>,
+    /// Water content: bridges ruptured by the solves, cumulated.
+    ruptured: Option<u64>,
+    /// Water content: solves done, cumulated.
+    solves: Option<u64>,
+    /// Water content: volume evaluations (passes over the bridges) of the last solve.
+    evaluations: Option<u32>,
 }
 
 #[pymethods]
@@ -65,8 +96,8 @@ impl PyCapillarySettings {
     }
     fn __repr__(&self) -> String {
         format!(
-            "CapillarySettings(suction={} Pa, surface_tension={} N/m, contact_angle={} rad, rule={:?}, overlap={:?}, n_bridges={})",
-            self.suction, self.surface_tension, self.contact_angle, self.rule, self.overlap, self.n_bridges
+            "CapillarySettings(mode={:?}, suction={} Pa, surface_tension={} N/m, contact_angle={} rad, rule={:?}, overlap={:?}, n_bridges={})",
+            self.mode, self.suction, self.surface_tension, self.contact_angle, self.rule, self.overlap, self.n_bridges
         )
     }
 }
@@ -74,6 +105,7 @@ impl PyCapillarySettings {
 impl PyCapillarySettings {
     pub fn of(law: &CapillaryLaw, n_bridges: usize) -> Self {
         let s = &law.settings;
+        let w = law.water.as_ref();
         Self {
             suction: s.suction,
             surface_tension: s.surface_tension,
@@ -84,6 +116,21 @@ impl PyCapillarySettings {
             table_force_error: law.table.max_relative_error.force(),
             table_volume_error: law.table.max_relative_error.volume(),
             n_bridges,
+            mode: if w.is_some() {
+                "water_content"
+            } else {
+                "suction"
+            },
+            target: w.map(|w| w.target),
+            solve_every: w.map(|w| w.every),
+            tolerance: w.map(|w| w.rel_tol),
+            suction_range: w.map(|w| w.suction_range),
+            held: w.map(|w| w.held),
+            unheld: w.map(|w| w.unheld),
+            formed: w.map(|w| w.formed),
+            ruptured: w.map(|w| w.ruptured),
+            solves: w.map(|w| w.solves),
+            evaluations: w.map(|w| w.evaluations),
         }
     }
 }
@@ -109,7 +156,10 @@ pub struct PyBridgeColumns {
     delta2: Py<PyArray1<f64>>,
     /// Liquid volume [m^3].
     volume: Py<PyArray1<f64>>,
-    /// Attractive force norm (Eq. 30) [N].
+    /// Suction of this bridge [Pa] (uniform at imposed suction or fixed water content).
+    suction: Py<PyArray1<f64>>,
+    /// Attractive force norm (Eq. 30; overlapping spheres under `"geometric"`: on the
+    /// balls' union, less the suction over the lens disc) [N].
     force: Py<PyArray1<f64>>,
     /// Meniscus (fluid-fluid) area [m^2].
     area: Py<PyArray1<f64>>,
@@ -187,6 +237,10 @@ pub struct PyCapillaryState {
     mu_snw: Py<PyArray2<f64>>,
     /// mu_Gamma (3, 3) [m^2].
     mu_gamma: Py<PyArray2<f64>>,
+    /// `sum_b uc_b Vm_b I` over the bridges, each with its own suction (3, 3) [J].
+    uc_mu_vw: Py<PyArray2<f64>>,
+    /// `sum_b uc_b mu_ssw_b` (3, 3) [J].
+    uc_mu_ssw: Py<PyArray2<f64>>,
     /// Capillary stress from the microstructure, Eq. 25 (3, 3) [Pa].
     sigma_cap: Py<PyArray2<f64>>,
     /// Capillary stress from the bridge forces, Eq. 32 (3, 3) [Pa].
@@ -217,6 +271,7 @@ fn bridge_columns(py: Python<'_>, b: &[cs::BridgeRecord]) -> PyResult<Py<PyBridg
             delta1: f(&|r| r.bridge.delta1),
             delta2: f(&|r| r.bridge.delta2),
             volume: f(&|r| r.bridge.volume),
+            suction: f(&|r| r.suction),
             force: f(&|r| r.bridge.force),
             area: f(&|r| r.bridge.area),
             wetted_area1: f(&|r| r.bridge.wetted_area1),
@@ -256,6 +311,8 @@ fn state(py: Python<'_>, st: &CapillaryState) -> PyResult<PyCapillaryState> {
         mu_ssw: m(&st.mu_ssw),
         mu_snw: m(&st.mu_snw),
         mu_gamma: m(&st.mu_gamma),
+        uc_mu_vw: m(&st.uc_mu_vw),
+        uc_mu_ssw: m(&st.uc_mu_ssw),
         sigma_cap: m(&st.sigma_cap),
         sigma_cap_dem: m(&st.sigma_cap_dem),
         fabric: m(&st.fabric),
@@ -333,7 +390,160 @@ pub fn sim_capillary_state(
     state(py, &st)
 }
 
+/// A suction solve of the water-content mode (`Simulation.set_water_content`).
+#[pyclass(name = "SuctionSolve", module = "pendular._core", frozen, get_all)]
+pub struct PySuctionSolve {
+    /// Solved uniform suction [Pa].
+    suction: f64,
+    /// Liquid in the bridges at that suction [m^3].
+    held: f64,
+    /// Target the bridges cannot hold at the lowest admissible suction [m^3] (0: held).
+    unheld: f64,
+    /// Bridges after the solve.
+    bridges: usize,
+    /// Bridges formed by the solve.
+    formed: usize,
+    /// Bridges ruptured by the solve.
+    ruptured: usize,
+    /// Volume evaluations (passes over the bridges) of the solve.
+    evaluations: u32,
+}
+
+#[pymethods]
+impl PySuctionSolve {
+    fn __repr__(&self) -> String {
+        format!(
+            "SuctionSolve(suction={} Pa, held={} m^3, unheld={} m^3, bridges={}, formed={}, ruptured={}, evaluations={})",
+            self.suction, self.held, self.unheld, self.bridges, self.formed, self.ruptured, self.evaluations
+        )
+    }
+}
+
+/// Wall time per stage of the step since the last reset (`Simulation.stage_times`).
+#[pyclass(name = "StageTimes", module = "pendular._core", frozen, get_all)]
+pub struct PyStageTimes {
+    /// Cell control and leapfrog integration [s].
+    integrate: f64,
+    /// Neighbour-list rebuilds [s].
+    neighbor: f64,
+    /// The coloured pair pass (contacts and the capillary bridges) [s].
+    pairs: f64,
+    /// Passes of further extra laws [s].
+    extra: f64,
+    /// Suction solves of the water-content mode [s].
+    liquid: f64,
+}
+
+impl From<StageTimes> for PyStageTimes {
+    fn from(t: StageTimes) -> Self {
+        Self {
+            integrate: t.integrate,
+            neighbor: t.neighbor,
+            pairs: t.pairs,
+            extra: t.extra,
+            liquid: t.liquid,
+        }
+    }
+}
+
+/// Validated water-content control (`volume` [m^3], `suction_range` [Pa]).
+pub fn water(
+    volume: f64,
+    solve_every: u32,
+    tolerance: f64,
+    suction_range: (f64, f64),
+) -> PyResult<WaterContent> {
+    WaterContent::new(volume, solve_every, tolerance, suction_range).map_err(invalid)
+}
+
+/// `Simulation.set_water_content`: the first solve.
+pub fn set_water_content(
+    py: Python<'_>,
+    sim: &mut Simulation,
+    s: CapillarySettings,
+    w: WaterContent,
+    cache_dir: Option<PathBuf>,
+) -> PyResult<PySuctionSolve> {
+    let out: SuctionSolve = py
+        .detach(move || catch(|| sim.set_water_content(s, w, cache_dir.as_deref())))
+        .map_err(failed("Simulation.set_water_content"))?;
+    Ok(PySuctionSolve {
+        suction: out.suction,
+        held: out.held,
+        unheld: out.unheld,
+        bridges: out.bridges,
+        formed: out.formed,
+        ruptured: out.ruptured,
+        evaluations: out.evaluations,
+    })
+}
+
+/// `Simulation.water_capacity`: liquid [m^3] this state's bridges hold at the largest and
+/// the smallest suction of the range; the state is unchanged.
+pub fn water_capacity(
+    py: Python<'_>,
+    sim: &Simulation,
+    s: CapillarySettings,
+    w: WaterContent,
+    cache_dir: Option<PathBuf>,
+) -> PyResult<(f64, f64)> {
+    py.detach(move || catch(|| sim.water_capacity(s, w, cache_dir.as_deref())))
+        .map_err(failed("Simulation.water_capacity"))
+}
+
+/// The liquid series of a triaxial test (each None when the test recorded none).
+pub struct LiquidSeries {
+    pub suction: Option<Py<PyArray1<f64>>>,
+    pub liquid_total: Option<Py<PyArray1<f64>>>,
+    pub liquid_bridges: Option<Py<PyArray1<f64>>>,
+    pub liquid_films: Option<Py<PyArray1<f64>>>,
+    pub n_formed: Option<Py<PyArray1<i64>>>,
+    pub n_ruptured: Option<Py<PyArray1<i64>>>,
+}
+
+/// The liquid columns of a time series: suction [Pa], liquid total, in bridges and in
+/// films [m^3], and bridges formed / ruptured since the previous record (by the suction
+/// solves; 0 at the first record and at imposed suction).
+pub fn liquid_series(py: Python<'_>, rec: &[LiquidRecord]) -> LiquidSeries {
+    if rec.is_empty() {
+        return LiquidSeries {
+            suction: None,
+            liquid_total: None,
+            liquid_bridges: None,
+            liquid_films: None,
+            n_formed: None,
+            n_ruptured: None,
+        };
+    }
+    let col = |f: &dyn Fn(&LiquidRecord) -> f64| {
+        Some(PyArray1::from_iter(py, rec.iter().map(f)).unbind())
+    };
+    let diff = |f: &dyn Fn(&LiquidRecord) -> u64| {
+        let mut prev = rec.first().map_or(0, f);
+        let v: Vec<i64> = rec
+            .iter()
+            .map(|r| {
+                let v = f(r);
+                let out = i64::try_from(v.saturating_sub(prev)).unwrap_or(i64::MAX);
+                prev = v;
+                out
+            })
+            .collect();
+        Some(PyArray1::from_vec(py, v).unbind())
+    };
+    LiquidSeries {
+        suction: col(&|r| r.suction),
+        liquid_total: col(&|r| r.total),
+        liquid_bridges: col(&|r| r.bridges),
+        liquid_films: col(&|r| r.films),
+        n_formed: diff(&|r| r.formed),
+        n_ruptured: diff(&|r| r.ruptured),
+    }
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PySuctionSolve>()?;
+    m.add_class::<PyStageTimes>()?;
     m.add_class::<PyCapillarySettings>()?;
     m.add_class::<PyCapillaryState>()?;
     m.add_class::<PyBridgeColumns>()?;

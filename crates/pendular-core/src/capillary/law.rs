@@ -20,9 +20,23 @@
 //! DEM contacts overlap (`d < 0`). `Zero` (the default, as YADE and the paper) computes
 //! their bridges at `d = 0`; `Geometric` uses the overlapped geometry (the exact solver
 //! handles `d < 0`; the table does not, so each overlapped bridge falls back to an exact
-//! solve, about 40 us per contact per step: some 0.1 s a step for the ~3000 contacts of a
+//! solve, its force the one on the two balls' union: Eq. 30 less the suction over the
+//! lens disc, [`crate::analysis::microstructure::overlapped_bridge`]; about 40 us per contact per step: some 0.1 s a step for the ~3000 contacts of a
 //! 1000-sphere packing, an option for analysis and short runs). At high suction
 //! the choice changes contact-bridge volumes by several per cent.
+//!
+//! # Fixed water content ([`WaterContent`])
+//! With [`CapillaryLaw::water`] set, the sample's total liquid volume is fixed instead of
+//! the suction: before the force pass of every `every`-th step the engine solves the one
+//! uniform suction at which the bridges hold exactly the target volume
+//! ([`crate::simulation::Simulation::solve_water_content`]), and the rule only decides
+//! where bridges form (`Equilibrium`: below the rupture distance at the suction of the
+//! previous solve; `Contact`: at contacts); they break beyond the rupture distance at the
+//! solved suction. The force pass bridges exactly the pairs the solve kept: it forms
+//! nothing, and a bridge that passes its rupture distance between two solves pulls no
+//! more but keeps its flag (it counts as a bridge) until the next solve ruptures it. So
+//! between solves (`every > 1`) the bridges' liquid changes only with the distances of
+//! the separated bridges and these pending ruptures.
 //!
 //! # Cost
 //! The hot loop uses the error-controlled [`BridgeTable`] (force relative error below
@@ -104,7 +118,7 @@ impl OverlapRule {
     }
 }
 
-/// Surface tension of air-water at 20 °C [N/m] (Table 1 of Duriez et al. 2017): the
+/// Surface tension of air-water at 20 °C \[N/m\] (Table 1 of Duriez et al. 2017): the
 /// default of every API taking a surface tension.
 pub const DEFAULT_SURFACE_TENSION: f64 = 0.073;
 
@@ -113,12 +127,26 @@ pub const DEFAULT_SURFACE_TENSION: f64 = 0.073;
 /// reproduces the paper (0, perfect wetting, was the default of a few functions only).
 pub const DEFAULT_CONTACT_ANGLE: f64 = 10.0 * (std::f64::consts::PI / 180.0);
 
+/// Water-content mode: steps between two suction solves (1.15-1.2x the cost of a drained
+/// step on 8000 spheres, the liquid within 2e-5 of the target in between:
+/// docs/theory/water_content.md).
+pub const DEFAULT_SOLVE_EVERY: u32 = 20;
+
+/// Water-content mode: relative tolerance of a suction solve on `|held - target| / target`.
+pub const DEFAULT_WATER_TOLERANCE: f64 = 1e-10;
+
+/// Water-content mode: admissible suctions `(min, max)` \[Pa\].
+pub const DEFAULT_SUCTION_RANGE: (f64, f64) = (1e3, 1e6);
+
+/// Density of the liquid (water) \[kg/m^3\], to turn a water content by mass into a volume.
+pub const DEFAULT_LIQUID_DENSITY: f64 = 1000.0;
+
 /// Capillary settings: suction, surface tension, contact angle, rule, overlap convention.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CapillarySettings {
     /// Suction `uc = un - uw` \[Pa\], > 0 (pendular regime).
     pub suction: f64,
-    /// Surface tension `gamma` [N/m], > 0.
+    /// Surface tension `gamma` \[N/m\], > 0.
     pub surface_tension: f64,
     /// Contact angle `theta` \[rad\], in `[0, pi/2)`.
     pub contact_angle: f64,
@@ -218,6 +246,146 @@ pub fn table_spec(
     Ok(spec)
 }
 
+/// Fixed total liquid volume (the `water_content` mode; module documentation): the target,
+/// how often and how precisely the suction is solved, and what the last solve found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WaterContent {
+    /// Liquid volume the bridges must hold [m^3], > 0.
+    pub target: f64,
+    /// Solve every `every` steps (>= 1); in between the suction stays and bridge
+    /// volumes follow the distances.
+    pub every: u32,
+    /// Relative tolerance of the solve on `|held - target| / target`.
+    pub rel_tol: f64,
+    /// Admissible suctions `(min, max)` \[Pa\]: the table covers them and the neighbour
+    /// range is the rupture distance at `min`.
+    pub suction_range: (f64, f64),
+    /// Liquid the bridges held at the last solve [m^3].
+    pub held: f64,
+    /// Liquid the bridges could not hold at the last solve, the suction at its minimum
+    /// [m^3] (0 while the target is held): the `films` of the liquid balance.
+    pub unheld: f64,
+    /// `d held / d uc` at the last solve [m^3/Pa] (secant memory: the next solve's first
+    /// step; 0 when unknown).
+    pub slope: f64,
+    /// Bridges formed at solves, cumulated.
+    pub formed: u64,
+    /// Bridges ruptured at solves, cumulated.
+    pub ruptured: u64,
+    /// Solves done, cumulated.
+    pub solves: u64,
+    /// Volume evaluations (passes over the bridges) of the last solve.
+    pub evaluations: u32,
+    /// `(formed, ruptured)` at the last
+    /// [`crate::simulation::Simulation::take_bridge_events`] (a time series' previous
+    /// record), kept in state files so a resumed series counts the same.
+    pub events_mark: (u64, u64),
+}
+
+impl WaterContent {
+    /// Validated control: `target` [m^3] > 0 finite, `every` >= 1, `rel_tol` in
+    /// `[1e-14, 1e-3]`, `0 < suction_range.0 < suction_range.1` finite \[Pa\]; errors name
+    /// the parameter, its value and the valid range.
+    pub fn new(
+        target: f64,
+        every: u32,
+        rel_tol: f64,
+        suction_range: (f64, f64),
+    ) -> Result<Self, InvalidInput> {
+        if !(target.is_finite() && target > 0.0) {
+            return Err(InvalidInput::new(
+                "volume",
+                format!("is {target} m^3; valid range > 0, finite"),
+            ));
+        }
+        if every == 0 {
+            return Err(InvalidInput::new(
+                "solve_every",
+                "is 0; valid range: integer >= 1",
+            ));
+        }
+        if !(1e-14..=1e-3).contains(&rel_tol) {
+            return Err(InvalidInput::new(
+                "tolerance",
+                format!("is {rel_tol}; valid range [1e-14, 1e-3]"),
+            ));
+        }
+        let (a, b) = suction_range;
+        if !(a.is_finite() && b.is_finite() && a > 0.0 && b > a) {
+            return Err(InvalidInput::new(
+                "suction_range",
+                format!("is ({a}, {b}) Pa; valid: 0 < min < max, finite"),
+            ));
+        }
+        Ok(Self {
+            target,
+            every,
+            rel_tol,
+            suction_range,
+            held: 0.0,
+            unheld: 0.0,
+            slope: 0.0,
+            formed: 0,
+            ruptured: 0,
+            solves: 0,
+            evaluations: 0,
+            events_mark: (0, 0),
+        })
+    }
+
+    const PARAMS: usize = 14;
+
+    fn to_f64(self, out: &mut Vec<f64>) {
+        out.extend_from_slice(&[
+            self.target,
+            self.every as f64,
+            self.rel_tol,
+            self.suction_range.0,
+            self.suction_range.1,
+            self.held,
+            self.unheld,
+            self.slope,
+            self.formed as f64,
+            self.ruptured as f64,
+            self.solves as f64,
+            self.evaluations as f64,
+            self.events_mark.0 as f64,
+            self.events_mark.1 as f64,
+        ]);
+    }
+
+    fn from_f64(p: &[f64]) -> Result<Self, InvalidInput> {
+        let mut w = Self::new(p[0], p[1] as u32, p[2], (p[3], p[4]))?;
+        w.held = p[5];
+        w.unheld = p[6];
+        w.slope = p[7];
+        w.formed = p[8] as u64;
+        w.ruptured = p[9] as u64;
+        w.solves = p[10] as u64;
+        w.evaluations = p[11] as u32;
+        w.events_mark = (p[12] as u64, p[13] as u64);
+        Ok(w)
+    }
+}
+
+/// The table spec of the `water_content` mode: as [`table_spec`], over the whole
+/// admissible suction range `suction_range` \[Pa\].
+pub fn water_table_spec(
+    settings: &CapillarySettings,
+    suction_range: (f64, f64),
+    r_min: f64,
+    r_max: f64,
+) -> Result<TableSpec, InvalidInput> {
+    let lo = CapillarySettings {
+        suction: suction_range.0,
+        ..*settings
+    };
+    let mut spec = table_spec(&lo, r_min, r_max)?;
+    spec.suction_star.1 = suction_range.1 / settings.surface_tension * r_max * 1.01;
+    spec.validate()?;
+    Ok(spec)
+}
+
 /// The capillary bridge law (see the module documentation).
 #[derive(Debug, Clone)]
 pub struct CapillaryLaw {
@@ -229,6 +397,8 @@ pub struct CapillaryLaw {
     pub radius_range: (f64, f64),
     /// Upper bound of the rupture distance over the radius range \[m\]: the law's range.
     pub max_rupture_distance: f64,
+    /// Fixed total liquid volume (the `water_content` mode), `None` at imposed suction.
+    pub water: Option<WaterContent>,
 }
 
 impl CapillaryLaw {
@@ -244,6 +414,36 @@ impl CapillaryLaw {
         let spec = table_spec(&settings, r_min, r_max)?;
         let (table, _) = crate::io::table_cache::load_or_build(spec, cache_dir)?;
         Self::with_table(settings, Arc::new(table), r_min, r_max)
+    }
+
+    /// The `water_content` law for radii in `[r_min, r_max]` \[m\]: a table over the whole
+    /// `water.suction_range` (disk cache as [`CapillaryLaw::new`]) and the neighbour range
+    /// of its lowest suction. `settings.suction` is the starting suction of the first
+    /// solve (clamped into the range).
+    pub fn with_water_content(
+        settings: CapillarySettings,
+        water: WaterContent,
+        r_min: f64,
+        r_max: f64,
+        cache_dir: Option<&Path>,
+    ) -> Result<Self, InvalidInput> {
+        if settings.overlap != OverlapRule::Zero {
+            return Err(InvalidInput::new(
+                "overlap",
+                "is 'geometric'; the water_content mode needs 'zero' (its suction solve reads the table, which has no overlapped bridges)",
+            ));
+        }
+        let (lo, hi) = water.suction_range;
+        let spec = water_table_spec(&settings, water.suction_range, r_min, r_max)?;
+        let (table, _) = crate::io::table_cache::load_or_build(spec, cache_dir)?;
+        let at_min = CapillarySettings {
+            suction: lo,
+            ..settings
+        };
+        let mut law = Self::with_table(at_min, Arc::new(table), r_min, r_max)?;
+        law.settings.suction = settings.suction.clamp(lo, hi);
+        law.water = Some(water);
+        Ok(law)
     }
 
     /// The law with a given table; checks it has the settings' contact angle and covers
@@ -301,6 +501,7 @@ impl CapillaryLaw {
             table,
             radius_range: (r_min, r_max),
             max_rupture_distance: 1.01 * dmax,
+            water: None,
         })
     }
 
@@ -334,11 +535,14 @@ impl CapillaryLaw {
     #[inline(never)]
     fn exact_force(&self, r1: f64, r2: f64, d: f64) -> Option<f64> {
         let s = &self.settings;
+        // Overlaps (`Geometric`): the force on the balls' union, lens disc excluded.
         LaplaceYoung::default()
             .solve(r1, r2, d, s.contact_angle, s.suction, s.surface_tension)
             .ok()
             .filter(|b| b.exists)
-            .map(|b| b.force)
+            .map(|b| {
+                crate::analysis::microstructure::overlapped_bridge(r1, r2, d, s.suction, &b).force
+            })
     }
 }
 
@@ -356,7 +560,11 @@ impl PairLaw for CapillaryLaw {
     #[inline(always)]
     fn evaluate(&self, g: &PairGeometry, h: &mut BridgeState) -> PairForce {
         let s = &self.settings;
-        if s.rule == BridgeRule::Contact && !h.bridged && g.gap > 0.0 {
+        let water = self.water.is_some();
+        // At fixed water content only the suction solve forms and ruptures bridges
+        // (`bridged`), whatever the rule, so the liquid between two solves stays in the
+        // bridges the last one counted.
+        if (water || s.rule == BridgeRule::Contact) && !h.bridged && (water || g.gap > 0.0) {
             return PairForce::default();
         }
         let d = s.overlap.solve_distance(g.gap);
@@ -382,7 +590,9 @@ impl PairLaw for CapillaryLaw {
                 }
             }
             None => {
-                h.bridged = false;
+                // At fixed water content a bridge beyond rupture pulls no more but keeps
+                // its flag until the next solve ruptures it (and counts it).
+                h.bridged = water;
                 PairForce::default()
             }
         }
@@ -411,10 +621,13 @@ impl PairLaw for CapillaryLaw {
     }
 
     /// `[uc, gamma, theta, rule (0 equilibrium, 1 contact), overlap (0 zero, 1 geometric),
-    /// r_min, r_max]`: enough for [`part_factory`] to rebuild the law (table from the cache).
+    /// r_min, r_max]`, then at fixed water content the 14 values of [`WaterContent`]
+    /// (target, every, tolerance, suction range, last solve, counters, their mark):
+    /// enough for
+    /// [`part_factory`] to rebuild the law (table from the cache).
     fn params_to_f64(&self) -> Vec<f64> {
         let s = &self.settings;
-        vec![
+        let mut p = vec![
             s.suction,
             s.surface_tension,
             s.contact_angle,
@@ -422,16 +635,24 @@ impl PairLaw for CapillaryLaw {
             (s.overlap == OverlapRule::Geometric) as u8 as f64,
             self.radius_range.0,
             self.radius_range.1,
-        ]
+        ];
+        if let Some(w) = self.water {
+            w.to_f64(&mut p);
+        }
+        p
     }
 }
 
 /// Rebuild a capillary law from its recorded parameters ([`PairLaw::params_to_f64`]).
 pub fn law_from_params(p: &[f64], cache_dir: Option<&Path>) -> Result<CapillaryLaw, InvalidInput> {
-    if p.len() != 7 {
+    if p.len() != 7 && p.len() != 7 + WaterContent::PARAMS {
         return Err(InvalidInput::new(
             "state",
-            format!("capillary law: {} parameters, expected 7", p.len()),
+            format!(
+                "capillary law: {} parameters, expected 7 (imposed suction) or {} (water content)",
+                p.len(),
+                7 + WaterContent::PARAMS
+            ),
         ));
     }
     let rule = if p[3] != 0.0 {
@@ -445,7 +666,14 @@ pub fn law_from_params(p: &[f64], cache_dir: Option<&Path>) -> Result<CapillaryL
         OverlapRule::Zero
     };
     let settings = CapillarySettings::new(p[0], p[1], p[2], rule, overlap)?;
-    CapillaryLaw::new(settings, p[5], p[6], cache_dir)
+    if p.len() == 7 {
+        return CapillaryLaw::new(settings, p[5], p[6], cache_dir);
+    }
+    let water = WaterContent::from_f64(&p[7..])?;
+    let mut law = CapillaryLaw::with_water_content(settings, water, p[5], p[6], cache_dir)?;
+    // The saved suction exactly (not clamped again), so a resumed run is the same bits.
+    law.settings.suction = p[0];
+    Ok(law)
 }
 
 /// A state-file factory ([`crate::io::PartFactory`]) that knows the capillary law

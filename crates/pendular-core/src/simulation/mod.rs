@@ -21,6 +21,7 @@ pub mod team;
 mod wet;
 
 pub use law_slot::{LawSlot, PairPart, PassContext};
+pub use wet::{LiquidRecord, SuctionSolve};
 
 use crate::analysis::stress as st;
 use crate::contact::{check_friction, LinearCoulomb, Material, PairForce, PairLaw};
@@ -48,7 +49,7 @@ pub struct Particles {
     pub inertia: Vec<f64>,
     /// Reduced positions (fractions of the cell edges; wrapped at rebuilds only).
     pub pos: Vec<Vec3>,
-    /// Fluctuating velocity [m/s].
+    /// Fluctuating velocity \[m/s\].
     pub vel: Vec<Vec3>,
     /// Angular velocity [rad/s].
     pub angvel: Vec<Vec3>,
@@ -244,6 +245,8 @@ pub struct StageTimes {
     pub pairs: f64,
     /// Passes of further extra laws (a third law and beyond) \[s\].
     pub extra: f64,
+    /// Suction solves of the `water_content` mode \[s\].
+    pub liquid: f64,
 }
 
 /// Particle-steps below which [`Simulation::run`] stays on the calling thread (starting
@@ -316,7 +319,7 @@ pub struct Simulation {
     pool: Option<Arc<rayon::ThreadPool>>,
     timers: StageTimes,
     stability: StabilityLimits,
-    /// Kinetic energy at the last stability check [J] (0: none yet).
+    /// Kinetic energy at the last stability check \[J\] (0: none yet).
     last_kinetic: f64,
 }
 
@@ -358,7 +361,7 @@ fn make_pool(threads: Option<usize>) -> Result<Option<Arc<rayon::ThreadPool>>, I
     }
 }
 
-/// Default maximum strain rate of stress-controlled axes [1/s]: the inertial-number bound
+/// Default maximum strain rate of stress-controlled axes \[1/s\]: the inertial-number bound
 /// `I = eps_dot d sqrt(rho / p) <= 1e-3` (quasi-static, GDR MiDi 2004) at a reference
 /// stress of 10 kPa and the mean diameter. Experiments set their own.
 pub fn quasi_static_strain_rate(
@@ -759,6 +762,11 @@ impl Simulation {
             self.rebuild();
             self.timers.neighbor += t1.elapsed().as_secs_f64();
         }
+        if self.water_content_due() {
+            let t2 = Instant::now();
+            self.solve_water_content(team);
+            self.timers.liquid += t2.elapsed().as_secs_f64();
+        }
         self.pair_pass(team);
         self.step += 1;
         self.time += dt;
@@ -961,7 +969,7 @@ impl Simulation {
     pub fn controller(&self) -> &CellController {
         &self.control
     }
-    /// Set the largest strain rate of stress-controlled axes [1/s] (> 0).
+    /// Set the largest strain rate of stress-controlled axes \[1/s\] (> 0).
     pub fn set_max_strain_rate(&mut self, rate: f64) -> Result<(), InvalidInput> {
         if !(rate.is_finite() && rate > 0.0) {
             return Err(InvalidInput::new(
@@ -1077,7 +1085,7 @@ impl Simulation {
     pub fn radii(&self) -> Vec<f64> {
         self.user_order(&self.p.radius)
     }
-    /// Fluctuating velocities [m/s], user order.
+    /// Fluctuating velocities \[m/s\], user order.
     pub fn velocities(&self) -> Vec<Vec3> {
         self.user_order(&self.p.vel)
     }
@@ -1089,7 +1097,7 @@ impl Simulation {
     pub fn forces(&self) -> Vec<Vec3> {
         self.user_order(&self.p.force)
     }
-    /// Set fluctuating velocities [m/s] (user order), e.g. for impact tests.
+    /// Set fluctuating velocities \[m/s\] (user order), e.g. for impact tests.
     pub fn set_velocities(&mut self, v: &[Vec3]) -> Result<(), InvalidInput> {
         if v.len() != self.len() || !v.iter().flatten().all(|x| x.is_finite()) {
             return Err(InvalidInput::new(
