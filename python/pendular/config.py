@@ -119,7 +119,6 @@ DIMENSIONS: dict[str, tuple[tuple[int, ...], str]] = {
     "time": ((0, 0, 1, 0), "s, ms"),
     "rate": ((0, 0, -1, 0), "1/s"),
     "force": ((1, 1, -2, 0), "N, mN"),
-    "volume": ((3, 0, 0, 0), "m^3, mm^3"),
 }
 _SI_UNIT = {
     "dimensionless": "",
@@ -132,7 +131,6 @@ _SI_UNIT = {
     "time": "s",
     "rate": "1/s",
     "force": "N",
-    "volume": "m^3",
 }
 
 _TOKEN = re.compile(r"^([A-Za-zµμ%°]+)(?:\^?([-+]?\d+))?$")
