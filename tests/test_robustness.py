@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import subprocess
 import sys
 import time
@@ -72,6 +73,126 @@ def test_a_panic_in_rust_is_a_simulation_error_and_the_process_lives():
     with pytest.raises(SimulationError, match="_panic_for_tests failed inside the engine: boom"):
         _core._panic_for_tests("boom")
     assert pendular.Simulation(small_packing(), MAT).step_count == 0
+
+
+BINDINGS = HERE.parent / "crates" / "pendular-py" / "src"
+
+
+def _skip_string(s: str, i: int) -> int:
+    i += 1
+    while s[i] != '"':
+        i += 2 if s[i] == "\\" else 1
+    return i + 1
+
+
+def _after_bracket(s: str, i: int, open_: str, close: str) -> int:
+    """Index after the bracket that closes the one at ``s[i]`` (strings and comments skipped)."""
+    depth = 0
+    while True:
+        if s[i] == '"':
+            i = _skip_string(s, i)
+            continue
+        if s.startswith("//", i):
+            i = s.index("\n", i)
+            continue
+        depth += (s[i] == open_) - (s[i] == close)
+        i += 1
+        if depth == 0 and s[i - 1] == close:
+            return i
+
+
+def _binding_at(src: str, i: int, owner: str | None, out: list) -> int:
+    """Append the fn that starts after ``src[i]`` (``owner``: its class's Python name,
+    None for a function); returns the index after its body."""
+    m = re.compile(r"fn (\w+)").search(src, i)
+    close = _after_bracket(src, src.index("(", m.end()), "(", ")")
+    body = src.index("{", close)
+    end = _after_bracket(src, body, "{", "}")
+    name = m.group(1)
+    if owner is None:
+        py = name
+    elif "#[new]" in src[i : m.start()]:
+        py = f"{owner}()"
+    else:
+        py = f"{owner}.{name}"
+    out.append((py, src[body + 1 : end - 1].strip()))
+    return end
+
+
+def pyo3_bindings() -> list[tuple[str, str, str]]:
+    """(file, Python name as the guard names it, body) of every ``#[pyfunction]`` and
+    every fn of a ``#[pymethods]`` block of the extension's sources."""
+    out = []
+    for path in sorted(BINDINGS.glob("*.rs")):
+        src = path.read_text()
+        found: list[tuple[str, str]] = []
+        classes = {
+            m.group(2): m.group(1)
+            for m in re.finditer(
+                r'#\[pyclass\(name = "(\w+)"[^\n]*\n(?:\s*#\[[^\n]*\n|\s*///[^\n]*\n)*'
+                r"\s*(?:pub )?struct (\w+)",
+                src,
+            )
+        }
+        for m in re.finditer(r"^#\[pyfunction\]", src, re.M):
+            _binding_at(src, m.end(), None, found)
+        for m in re.finditer(r"^#\[pymethods\]\s*impl(?:<[^>]*>)? (\w+) \{", src, re.M):
+            owner = classes.get(m.group(1), m.group(1))
+            end = _after_bracket(src, m.end() - 1, "{", "}")
+            i = m.end()
+            while re.compile(r"\n    (?:pub )?fn \w+").search(src, i, end):
+                i = _binding_at(src, i, owner, found)
+        out += [(path.name, py, body) for py, body in found]
+    return out
+
+
+def test_every_binding_runs_inside_the_panic_guard():
+    """Every entry of the extension (functions, methods, getters, constructors) has its
+    body inside ``entry("<its name>", ...)``, so a Rust panic anywhere in it becomes a
+    SimulationError naming it. A binding added without the guard fails here."""
+    found = pyo3_bindings()
+    assert len(found) > 70, len(found)  # the scan sees the bindings (76 when written)
+    unguarded = [f"{f}: {py}" for f, py, body in found if not body.startswith(f'entry("{py}",')]
+    assert not unguarded, "bindings without entry(...) or with another name: " + ", ".join(
+        unguarded
+    )
+
+
+def test_a_panic_in_sampled_bindings_is_a_simulation_error_naming_it(tmp_path):
+    """The guard at work: each sampled binding is armed to panic once on entry (the test
+    hook ``_panic_on_entry``); the panic reaches Python as SimulationError naming the
+    call, and the next call works (the process and the object live on)."""
+    from pendular import _core
+
+    sim = pendular.Simulation(small_packing(), MAT)
+    inner = sim._inner
+    a = np.array([1e-4])
+    table = _core.BridgeTable(np.radians(10), (1.0, 1.2), (1.0, 2.0), use_cache=False)
+    calls = {
+        "Simulation.void_ratio": lambda: inner.void_ratio(),
+        "Simulation.step_count": lambda: inner.step_count,
+        "Simulation.interactions": lambda: inner.interactions(),
+        "Simulation.stress": lambda: inner.stress(),
+        "Simulation.save": lambda: inner.save(str(tmp_path / "s.sim")),
+        "Packing.centers": lambda: small_packing()._inner.centers,
+        "Material()": lambda: _core.Material(),
+        "StabilityLimits.__repr__": lambda: repr(inner.stability_limits),
+        "solve_exact": lambda: _core.solve_exact(a, a, a * 0.01, a * 0, a * 1e3, a * 0.073),
+        "profile_exact": lambda: _core.profile_exact(1e-4, 1e-4, 1e-6, 0.0, 1e3, 0.073),
+        "BridgeTable.errors": lambda: table.errors,
+        "sim_capillary_settings": lambda: _core.sim_capillary_settings(inner),
+    }
+    try:
+        for name, call in calls.items():
+            _core._panic_on_entry(name)
+            with pytest.raises(
+                SimulationError, match=rf"^{re.escape(name)} failed inside the engine: panic"
+            ):
+                call()
+            call()  # disarmed after one panic
+    finally:
+        _core._panic_on_entry(None)
+    assert inner.step_count == 0
 
 
 def test_non_finite_reduced_coordinates_are_refused():
@@ -160,6 +281,30 @@ def test_stability_limits_are_parameters():
         sim.compress_isotropic(10e3, max_steps=2000)
     with pytest.raises(ValueError, match="max_overlap"):
         pendular.StabilityLimits(max_overlap=-1)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    theta=st.one_of(
+        st.floats(0.0, np.pi / 2, exclude_max=True),
+        st.floats(1e-12, 1e-2).map(lambda e: np.pi / 2 - e),  # within 0.6 deg of 90 deg
+    ),
+    u=st.one_of(st.floats(-0.1, 1e3), st.floats(1e3, 1e9)),  # uc R1 / gamma
+    ratio=st.floats(1.0, 10.0),
+)
+def test_rupture_distance_is_finite_or_a_clear_error(theta, u, ratio):
+    """Over the documented domain (contact angle in [0, 90) deg, any suction, any radii)
+    a finite rupture distance, a ValueError naming its parameter, or NaN only at negative
+    suction (no maximum): at 89.9-89.99 deg and at uc R1/gamma ~ 1e4 this was NaN."""
+    r1, gamma = 1e-4, 0.073
+    try:
+        d = pendular.capillary.rupture_distance(r1, ratio * r1, u * gamma / r1, gamma, theta)
+    except ValueError as e:
+        assert str(e).split(":")[0] in {"contact_angle", "suction", "r1", "r2"}, e
+        return
+    assert np.isfinite(d) or u < 0, (theta, u, ratio, d)
+    if np.isfinite(d):
+        assert d >= 0.0
 
 
 def test_an_impossible_void_ratio_is_not_converged_and_max_steps_holds():

@@ -57,6 +57,9 @@ class Packing:
     def __len__(self) -> int: ...
 
 def _panic_for_tests(message: str) -> None: ...  # raises SimulationError (test hook)
+def _panic_on_entry(
+    what: str | None = None,
+) -> None: ...  # arms the binding `what` to panic once (test hook)
 
 class StabilityLimits:
     """Limits of the instability checks of ``Simulation.run`` (frozen)."""

@@ -494,3 +494,43 @@ fn a_corrupt_table_cache_is_rebuilt_not_trusted() {
     assert!(table_cache::load_or_build(spec, Some(&dir)).unwrap().1);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Rupture distances near 90 deg and at very large suction used to be `None` (NaN in
+/// Python): the scan for the maximum started at a filling angle of 1e-4 rad, above the
+/// maximum there. Each must be finite, positive and (where it is well above round-off)
+/// converged: the default tolerance against 1e-12 to 1e-6 relative.
+#[test]
+fn rupture_distance_is_finite_near_90_deg_and_at_large_suction() {
+    use pendular_core::capillary::laplace_young::LaplaceYoung;
+    let ly = LaplaceYoung::default();
+    let fine = LaplaceYoung::with_tolerance(1e-12).unwrap();
+    let r1 = 1e-4;
+    let gamma = 0.073;
+    let mut resolved = 0;
+    for theta_deg in [0.0, 45.0, 89.0, 89.9, 89.93, 89.97, 89.99, 89.999, 89.9999] {
+        for u in [0.0, 1e-3, 1.0, 1e4, 1e6, 1e8] {
+            for ratio in [1.0, 2.0, 5.0] {
+                let th = f64::to_radians(theta_deg);
+                let uc = u * gamma / r1;
+                let d = ly
+                    .rupture_distance(r1, ratio * r1, th, uc, gamma)
+                    .unwrap()
+                    .unwrap_or_else(|| panic!("no rupture at {theta_deg} deg, u = {u}"));
+                assert!(d.is_finite() && d > 0.0, "{theta_deg} deg u={u}: {d}");
+                let f = fine
+                    .rupture_distance(r1, ratio * r1, th, uc, gamma)
+                    .unwrap()
+                    .unwrap();
+                // Round-off in the centre distance is ~1e-15 (R1 + R2); 1e-9 R1 is far above it.
+                if d > 1e-9 * r1 {
+                    assert!(
+                        (d / f - 1.0).abs() < 1e-6,
+                        "{theta_deg} deg u={u}: {d} vs {f}"
+                    );
+                    resolved += 1;
+                }
+            }
+        }
+    }
+    assert!(resolved > 100, "{resolved}");
+}

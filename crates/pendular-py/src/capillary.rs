@@ -1,6 +1,6 @@
 //! Bindings of the capillary bridge solver and table: conversions only, no physics.
 //! Arrays arrive flattened and already broadcast by `pendular.capillary`.
-use crate::errors::invalid;
+use crate::errors::{entry, invalid};
 use numpy::{IntoPyArray, PyReadonlyArray1};
 use pendular_core::capillary::laplace_young::{Branch, Bridge, LaplaceYoung};
 use pendular_core::capillary::table::{BridgeTable as CoreTable, TableSpec, QUANTITY_NAMES};
@@ -107,28 +107,30 @@ fn solve_exact<'py>(
     stable: bool,
     tol: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let ly = match tol {
-        Some(t) => LaplaceYoung::with_tolerance(t).map_err(invalid)?,
-        None => LaplaceYoung::default(),
-    };
-    let arrs = [
-        &r1,
-        &r2,
-        &distance,
-        &contact_angle,
-        &suction,
-        &surface_tension,
-    ];
-    let s = slices(&arrs)?;
-    let branch = if stable {
-        Branch::Stable
-    } else {
-        Branch::Unstable
-    };
-    let out = par_map(py, s[0].len(), |i| {
-        ly.solve_branch(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i], branch)
-    })?;
-    bridges_to_dict(py, &out)
+    entry("solve_exact", || {
+        let ly = match tol {
+            Some(t) => LaplaceYoung::with_tolerance(t).map_err(invalid)?,
+            None => LaplaceYoung::default(),
+        };
+        let arrs = [
+            &r1,
+            &r2,
+            &distance,
+            &contact_angle,
+            &suction,
+            &surface_tension,
+        ];
+        let s = slices(&arrs)?;
+        let branch = if stable {
+            Branch::Stable
+        } else {
+            Branch::Unstable
+        };
+        let out = par_map(py, s[0].len(), |i| {
+            ly.solve_branch(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i], branch)
+        })?;
+        bridges_to_dict(py, &out)
+    })
 }
 
 /// Rupture distance [m] of broadcast 1-D arrays; NaN where no rupture maximum exists
@@ -142,14 +144,16 @@ fn rupture_distance_exact<'py>(
     suction: PyReadonlyArray1<'py, f64>,
     surface_tension: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
-    let ly = LaplaceYoung::default();
-    let arrs = [&r1, &r2, &contact_angle, &suction, &surface_tension];
-    let s = slices(&arrs)?;
-    let out = par_map(py, s[0].len(), |i| {
-        ly.rupture_distance(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i])
-            .map(|d| d.unwrap_or(f64::NAN))
-    })?;
-    Ok(out.into_pyarray(py))
+    entry("rupture_distance_exact", || {
+        let ly = LaplaceYoung::default();
+        let arrs = [&r1, &r2, &contact_angle, &suction, &surface_tension];
+        let s = slices(&arrs)?;
+        let out = par_map(py, s[0].len(), |i| {
+            ly.rupture_distance(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i])
+                .map(|d| d.unwrap_or(f64::NAN))
+        })?;
+        Ok(out.into_pyarray(py))
+    })
 }
 
 /// Meridian profile of one stable bridge: `(z, y)` arrays [m], empty if none exists.
@@ -166,12 +170,14 @@ fn profile_exact<'py>(
     Bound<'py, numpy::PyArray1<f64>>,
     Bound<'py, numpy::PyArray1<f64>>,
 )> {
-    let pts = LaplaceYoung::default()
-        .profile(r1, r2, distance, contact_angle, suction, surface_tension)
-        .map_err(invalid)?;
-    let z: Vec<f64> = pts.iter().map(|p| p[0]).collect();
-    let y: Vec<f64> = pts.iter().map(|p| p[1]).collect();
-    Ok((z.into_pyarray(py), y.into_pyarray(py)))
+    entry("profile_exact", || {
+        let pts = LaplaceYoung::default()
+            .profile(r1, r2, distance, contact_angle, suction, surface_tension)
+            .map_err(invalid)?;
+        let z: Vec<f64> = pts.iter().map(|p| p[0]).collect();
+        let y: Vec<f64> = pts.iter().map(|p| p[1]).collect();
+        Ok((z.into_pyarray(py), y.into_pyarray(py)))
+    })
 }
 
 /// A bridge table for one contact angle (see `pendular.capillary.BridgeTable`).
@@ -193,66 +199,74 @@ impl PyBridgeTable {
         cache_dir: Option<std::path::PathBuf>,
         use_cache: bool,
     ) -> PyResult<Self> {
-        let spec = TableSpec::new(contact_angle, ratio, suction_star);
-        let (table, from_cache) = py
-            .detach(|| {
-                if use_cache {
-                    table_cache::load_or_build(spec, cache_dir.as_deref())
-                } else {
-                    CoreTable::build(spec).map(|t| (t, false))
-                }
-            })
-            .map_err(invalid)?;
-        Ok(Self { table, from_cache })
+        entry("BridgeTable()", || {
+            let spec = TableSpec::new(contact_angle, ratio, suction_star);
+            let (table, from_cache) = py
+                .detach(|| {
+                    if use_cache {
+                        table_cache::load_or_build(spec, cache_dir.as_deref())
+                    } else {
+                        CoreTable::build(spec).map(|t| (t, false))
+                    }
+                })
+                .map_err(invalid)?;
+            Ok(Self { table, from_cache })
+        })
     }
 
     /// Contact angle [rad].
     #[getter]
-    fn contact_angle(&self) -> f64 {
-        self.table.spec.theta
+    fn contact_angle(&self) -> PyResult<f64> {
+        entry("BridgeTable.contact_angle", || Ok(self.table.spec.theta))
     }
     /// Radius ratio range R2/R1.
     #[getter]
-    fn ratio(&self) -> (f64, f64) {
-        self.table.spec.ratio
+    fn ratio(&self) -> PyResult<(f64, f64)> {
+        entry("BridgeTable.ratio", || Ok(self.table.spec.ratio))
     }
     /// Dimensionless suction range uc R1 / gamma.
     #[getter]
-    fn suction_star(&self) -> (f64, f64) {
-        self.table.spec.suction_star
+    fn suction_star(&self) -> PyResult<(f64, f64)> {
+        entry("BridgeTable.suction_star", || {
+            Ok(self.table.spec.suction_star)
+        })
     }
     /// Grid nodes (ratio, ln suction, t).
     #[getter]
-    fn nodes(&self) -> (usize, usize, usize) {
-        self.table.spec.nodes
+    fn nodes(&self) -> PyResult<(usize, usize, usize)> {
+        entry("BridgeTable.nodes", || Ok(self.table.spec.nodes))
     }
     /// Seconds the build took (0.0 when loaded from the cache).
     #[getter]
-    fn build_seconds(&self) -> f64 {
-        self.table.build_seconds
+    fn build_seconds(&self) -> PyResult<f64> {
+        entry("BridgeTable.build_seconds", || Ok(self.table.build_seconds))
     }
     /// Whether the table was read from the disk cache.
     #[getter]
-    fn from_cache(&self) -> bool {
-        self.from_cache
+    fn from_cache(&self) -> PyResult<bool> {
+        entry("BridgeTable.from_cache", || Ok(self.from_cache))
     }
     /// Measured max relative error per quantity (dict), plus `rupture_distance`, `points`.
     #[getter]
     fn errors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        let e = &self.table.max_relative_error;
-        for (n, v) in QUANTITY_NAMES.iter().zip(e.max) {
-            d.set_item(*n, v)?;
-        }
-        d.set_item("rupture_distance", e.rupture_distance)?;
-        d.set_item("points", e.points)?;
-        Ok(d)
+        entry("BridgeTable.errors", || {
+            let d = PyDict::new(py);
+            let e = &self.table.max_relative_error;
+            for (n, v) in QUANTITY_NAMES.iter().zip(e.max) {
+                d.set_item(*n, v)?;
+            }
+            d.set_item("rupture_distance", e.rupture_distance)?;
+            d.set_item("points", e.points)?;
+            Ok(d)
+        })
     }
     /// Largest measured relative error of force and volume.
     #[getter]
-    fn max_relative_error(&self) -> f64 {
-        let e = &self.table.max_relative_error;
-        e.force().max(e.volume())
+    fn max_relative_error(&self) -> PyResult<f64> {
+        entry("BridgeTable.max_relative_error", || {
+            let e = &self.table.max_relative_error;
+            Ok(e.force().max(e.volume()))
+        })
     }
 
     /// Table solve of broadcast 1-D arrays; exact fallback outside the domain.
@@ -265,13 +279,15 @@ impl PyBridgeTable {
         suction: PyReadonlyArray1<'py, f64>,
         surface_tension: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let arrs = [&r1, &r2, &distance, &suction, &surface_tension];
-        let s = slices(&arrs)?;
-        let t = &self.table;
-        let out = par_map(py, s[0].len(), |i| {
-            t.solve(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i])
-        })?;
-        bridges_to_dict(py, &out)
+        entry("BridgeTable.solve", || {
+            let arrs = [&r1, &r2, &distance, &suction, &surface_tension];
+            let s = slices(&arrs)?;
+            let t = &self.table;
+            let out = par_map(py, s[0].len(), |i| {
+                t.solve(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i])
+            })?;
+            bridges_to_dict(py, &out)
+        })
     }
 
     /// Interpolated rupture distance [m]; NaN outside the ratio/suction range.
@@ -283,16 +299,18 @@ impl PyBridgeTable {
         suction: PyReadonlyArray1<'py, f64>,
         surface_tension: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
-        let arrs = [&r1, &r2, &suction, &surface_tension];
-        let s = slices(&arrs)?;
-        let out: Vec<f64> = (0..s[0].len())
-            .map(|i| {
-                self.table
-                    .rupture_distance(s[0][i], s[1][i], s[2][i], s[3][i])
-                    .unwrap_or(f64::NAN)
-            })
-            .collect();
-        Ok(out.into_pyarray(py))
+        entry("BridgeTable.rupture_distance", || {
+            let arrs = [&r1, &r2, &suction, &surface_tension];
+            let s = slices(&arrs)?;
+            let out: Vec<f64> = (0..s[0].len())
+                .map(|i| {
+                    self.table
+                        .rupture_distance(s[0][i], s[1][i], s[2][i], s[3][i])
+                        .unwrap_or(f64::NAN)
+                })
+                .collect();
+            Ok(out.into_pyarray(py))
+        })
     }
 }
 

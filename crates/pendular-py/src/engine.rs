@@ -1,6 +1,6 @@
 //! Bindings of the DEM engine: `Material`, `Packing`, `Simulation`. Conversions and
 //! wrappers only; the physics is in `pendular-core`.
-use crate::errors::{catch, failed, guard, invalid};
+use crate::errors::{catch, entry, failed, guard, invalid};
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
 use pendular_core::contact::Material;
@@ -105,21 +105,25 @@ impl PyStabilityLimits {
         max_kinetic_growth: Option<f64>,
         check_every: Option<u64>,
     ) -> PyResult<Self> {
-        let d = StabilityLimits::default();
-        let l = StabilityLimits {
-            max_step_displacement: max_step_displacement.unwrap_or(d.max_step_displacement),
-            max_overlap: max_overlap.unwrap_or(d.max_overlap),
-            max_kinetic_growth: max_kinetic_growth.unwrap_or(d.max_kinetic_growth),
-            check_every: check_every.unwrap_or(d.check_every),
-        };
-        l.check().map_err(invalid)?;
-        Ok(l.into())
+        entry("StabilityLimits()", || {
+            let d = StabilityLimits::default();
+            let l = StabilityLimits {
+                max_step_displacement: max_step_displacement.unwrap_or(d.max_step_displacement),
+                max_overlap: max_overlap.unwrap_or(d.max_overlap),
+                max_kinetic_growth: max_kinetic_growth.unwrap_or(d.max_kinetic_growth),
+                check_every: check_every.unwrap_or(d.check_every),
+            };
+            l.check().map_err(invalid)?;
+            Ok(l.into())
+        })
     }
-    fn __repr__(&self) -> String {
-        format!(
+    fn __repr__(&self) -> PyResult<String> {
+        entry("StabilityLimits.__repr__", || {
+            Ok(format!(
             "StabilityLimits(max_step_displacement={}, max_overlap={}, max_kinetic_growth={}, check_every={})",
             self.max_step_displacement, self.max_overlap, self.max_kinetic_growth, self.check_every
-        )
+        ))
+        })
     }
 }
 
@@ -135,36 +139,41 @@ impl PyMaterial {
     #[new]
     #[pyo3(signature = (kn_over_d=10e6, kt_over_kn=0.21, friction_deg=20.0, density=2500.0))]
     fn new(kn_over_d: f64, kt_over_kn: f64, friction_deg: f64, density: f64) -> PyResult<Self> {
-        Ok(Self {
-            inner: Material::new(kn_over_d, kt_over_kn, friction_deg, density).map_err(invalid)?,
+        entry("Material()", || {
+            Ok(Self {
+                inner: Material::new(kn_over_d, kt_over_kn, friction_deg, density)
+                    .map_err(invalid)?,
+            })
         })
     }
     /// kn / D [Pa].
     #[getter]
-    fn kn_over_d(&self) -> f64 {
-        self.inner.kn_over_d
+    fn kn_over_d(&self) -> PyResult<f64> {
+        entry("Material.kn_over_d", || Ok(self.inner.kn_over_d))
     }
     /// kt / kn [-].
     #[getter]
-    fn kt_over_kn(&self) -> f64 {
-        self.inner.kt_over_kn
+    fn kt_over_kn(&self) -> PyResult<f64> {
+        entry("Material.kt_over_kn", || Ok(self.inner.kt_over_kn))
     }
     /// Friction angle [deg].
     #[getter]
-    fn friction_deg(&self) -> f64 {
-        self.inner.friction_deg
+    fn friction_deg(&self) -> PyResult<f64> {
+        entry("Material.friction_deg", || Ok(self.inner.friction_deg))
     }
     /// Density [kg/m3].
     #[getter]
-    fn density(&self) -> f64 {
-        self.inner.density
+    fn density(&self) -> PyResult<f64> {
+        entry("Material.density", || Ok(self.inner.density))
     }
-    fn __repr__(&self) -> String {
-        let m = self.inner;
-        format!(
-            "Material(kn_over_d={}, kt_over_kn={}, friction_deg={}, density={})",
-            m.kn_over_d, m.kt_over_kn, m.friction_deg, m.density
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        entry("Material.__repr__", || {
+            let m = self.inner;
+            Ok(format!(
+                "Material(kn_over_d={}, kt_over_kn={}, friction_deg={}, density={})",
+                m.kn_over_d, m.kt_over_kn, m.friction_deg, m.density
+            ))
+        })
     }
 }
 
@@ -187,10 +196,12 @@ impl PyPacking {
         seed: u64,
         solid_fraction: f64,
     ) -> PyResult<Self> {
-        let p = py
-            .detach(|| catch(|| Packing::random(n, d_min, d_max, seed, solid_fraction)))
-            .map_err(failed("Packing.random"))?;
-        Ok(Self { inner: p })
+        entry("Packing.random", || {
+            let p = py
+                .detach(|| catch(|| Packing::random(n, d_min, d_max, seed, solid_fraction)))
+                .map_err(failed("Packing.random"))?;
+            Ok(Self { inner: p })
+        })
     }
     #[staticmethod]
     #[pyo3(signature = (centers, radii, cell, overlap_tolerance=0.02))]
@@ -200,49 +211,59 @@ impl PyPacking {
         cell: PyReadonlyArray1<'_, f64>,
         overlap_tolerance: f64,
     ) -> PyResult<Self> {
-        let c = read_vec3s("centers", &centers)?;
-        let r: Vec<f64> = radii.as_array().to_vec();
-        let l = cell.as_array();
-        if l.len() != 3 {
-            return Err(invalid(InvalidInput::new(
-                "cell",
-                format!("has {} entries; expected 3 edge lengths (m)", l.len()),
-            )));
-        }
-        let p = guard("Packing.from_arrays", || {
-            Packing::from_arrays(c, r, [l[0], l[1], l[2]], overlap_tolerance)
-        })?;
-        Ok(Self { inner: p })
+        entry("Packing.from_arrays", || {
+            let c = read_vec3s("centers", &centers)?;
+            let r: Vec<f64> = radii.as_array().to_vec();
+            let l = cell.as_array();
+            if l.len() != 3 {
+                return Err(invalid(InvalidInput::new(
+                    "cell",
+                    format!("has {} entries; expected 3 edge lengths (m)", l.len()),
+                )));
+            }
+            let p = guard("Packing.from_arrays", || {
+                Packing::from_arrays(c, r, [l[0], l[1], l[2]], overlap_tolerance)
+            })?;
+            Ok(Self { inner: p })
+        })
     }
     #[staticmethod]
     #[pyo3(signature = (path, overlap_tolerance=0.02))]
     fn load(path: PathBuf, overlap_tolerance: f64) -> PyResult<Self> {
-        Ok(Self {
-            inner: guard("Packing.load", || {
-                io::load_packing(&path, overlap_tolerance)
-            })?,
+        entry("Packing.load", || {
+            Ok(Self {
+                inner: guard("Packing.load", || {
+                    io::load_packing(&path, overlap_tolerance)
+                })?,
+            })
         })
     }
     fn save(&self, path: PathBuf) -> PyResult<()> {
-        guard("Packing.save", || io::save_packing(&self.inner, &path))
+        entry("Packing.save", || {
+            guard("Packing.save", || io::save_packing(&self.inner, &path))
+        })
     }
     #[getter]
-    fn centers<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        vec3s(py, &self.inner.centers)
+    fn centers<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        entry("Packing.centers", || Ok(vec3s(py, &self.inner.centers)))
     }
     #[getter]
-    fn radii<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.radii)
+    fn radii<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        entry("Packing.radii", || {
+            Ok(PyArray1::from_slice(py, &self.inner.radii))
+        })
     }
     #[getter]
-    fn cell<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.cell)
+    fn cell<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        entry("Packing.cell", || {
+            Ok(PyArray1::from_slice(py, &self.inner.cell))
+        })
     }
-    fn solid_volume(&self) -> f64 {
-        self.inner.solid_volume()
+    fn solid_volume(&self) -> PyResult<f64> {
+        entry("Packing.solid_volume", || Ok(self.inner.solid_volume()))
     }
-    fn __len__(&self) -> usize {
-        self.inner.len()
+    fn __len__(&self) -> PyResult<usize> {
+        entry("Packing.__len__", || Ok(self.inner.len()))
     }
 }
 
@@ -311,27 +332,31 @@ impl PySimulation {
         search_fraction: f64,
         threads: Option<usize>,
     ) -> PyResult<Self> {
-        let opts = SimOptions {
-            damping,
-            dt_safety,
-            dt,
-            density_scaling,
-            skin,
-            search_gap,
-            search_fraction,
-            threads,
-        };
-        let (pk, m) = (packing.inner.clone(), material.inner);
-        let sim = py
-            .detach(move || catch(|| Simulation::new(&pk, m, opts)))
-            .map_err(failed("Simulation"))?;
-        Ok(Self { inner: sim })
+        entry("Simulation()", || {
+            let opts = SimOptions {
+                damping,
+                dt_safety,
+                dt,
+                density_scaling,
+                skin,
+                search_gap,
+                search_fraction,
+                threads,
+            };
+            let (pk, m) = (packing.inner.clone(), material.inner);
+            let sim = py
+                .detach(move || catch(|| Simulation::new(&pk, m, opts)))
+                .map_err(failed("Simulation"))?;
+            Ok(Self { inner: sim })
+        })
     }
 
     fn run(&mut self, py: Python<'_>, steps: u64) -> PyResult<()> {
-        let sim = &mut self.inner;
-        py.detach(move || catch(|| sim.run(steps)))
-            .map_err(failed("Simulation.run"))
+        entry("Simulation.run", || {
+            let sim = &mut self.inner;
+            py.detach(move || catch(|| sim.run(steps)))
+                .map_err(failed("Simulation.run"))
+        })
     }
 
     #[pyo3(signature = (stress, void_ratio=None, compaction_friction_deg=None, unbalanced_tol=0.01, stress_tol=0.005, friction_factor=0.9, void_ratio_tol=0.002, inertial_number=0.01, check_every=200, max_steps=3_000_000, callback=None))]
@@ -351,43 +376,45 @@ impl PySimulation {
         max_steps: u64,
         callback: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let opts = IsotropicOptions {
-            stress,
-            void_ratio,
-            compaction_friction_deg,
-            unbalanced_tol,
-            stress_tol,
-            friction_factor,
-            void_ratio_tol,
-            inertial_number,
-            check_every,
-            max_steps,
-        };
-        let mut pc = PyCallback {
-            py,
-            cb: callback,
-            err: None,
-        };
-        let mut f = |p: &Progress<'_>| pc.call(p);
-        let inner = &mut self.inner;
-        let rep = guard("Simulation.compress_isotropic", || {
-            inner.compress_isotropic(&opts, Some(&mut f))
-        })?;
-        if let Some(e) = pc.err {
-            return Err(e);
-        }
-        let d = PyDict::new(py);
-        d.set_item("steps", rep.steps)?;
-        d.set_item("void_ratio", rep.void_ratio)?;
-        d.set_item("coordination", rep.coordination)?;
-        d.set_item("stress_Pa", mat3(py, &rep.stress))?;
-        d.set_item("unbalanced_force", rep.unbalanced)?;
-        d.set_item("compaction_friction_deg", rep.compaction_friction_deg)?;
-        d.set_item("converged", rep.converged)?;
-        d.set_item("interrupted", rep.interrupted)?;
-        d.set_item("stop_reason", rep.stop.describe())?;
-        d.set_item("density_scaling", self.inner.options().density_scaling)?;
-        Ok(d)
+        entry("Simulation.compress_isotropic", || {
+            let opts = IsotropicOptions {
+                stress,
+                void_ratio,
+                compaction_friction_deg,
+                unbalanced_tol,
+                stress_tol,
+                friction_factor,
+                void_ratio_tol,
+                inertial_number,
+                check_every,
+                max_steps,
+            };
+            let mut pc = PyCallback {
+                py,
+                cb: callback,
+                err: None,
+            };
+            let mut f = |p: &Progress<'_>| pc.call(p);
+            let inner = &mut self.inner;
+            let rep = guard("Simulation.compress_isotropic", || {
+                inner.compress_isotropic(&opts, Some(&mut f))
+            })?;
+            if let Some(e) = pc.err {
+                return Err(e);
+            }
+            let d = PyDict::new(py);
+            d.set_item("steps", rep.steps)?;
+            d.set_item("void_ratio", rep.void_ratio)?;
+            d.set_item("coordination", rep.coordination)?;
+            d.set_item("stress_Pa", mat3(py, &rep.stress))?;
+            d.set_item("unbalanced_force", rep.unbalanced)?;
+            d.set_item("compaction_friction_deg", rep.compaction_friction_deg)?;
+            d.set_item("converged", rep.converged)?;
+            d.set_item("interrupted", rep.interrupted)?;
+            d.set_item("stop_reason", rep.stop.describe())?;
+            d.set_item("density_scaling", self.inner.options().density_scaling)?;
+            Ok(d)
+        })
     }
 
     #[pyo3(signature = (axial_strain=0.45, lateral_stress=10e3, strain_rate=None, inertial_number=1e-3, record_every=None, callback=None))]
@@ -402,45 +429,47 @@ impl PySimulation {
         record_every: Option<u64>,
         callback: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let opts = TriaxialOptions {
-            axial_strain,
-            lateral_stress,
-            strain_rate,
-            inertial_number,
-            record_every,
-        };
-        let mut pc = PyCallback {
-            py,
-            cb: callback,
-            err: None,
-        };
-        let mut f = |p: &Progress<'_>| pc.call(p);
-        let inner = &mut self.inner;
-        let ts = guard("Simulation.triaxial", || {
-            inner.triaxial(&opts, Some(&mut f))
-        })?;
-        if let Some(e) = pc.err {
-            return Err(e);
-        }
-        let d = PyDict::new(py);
-        d.set_item("step", Array1::from(ts.step.clone()).into_pyarray(py))?;
-        d.set_item("time_s", PyArray1::from_slice(py, &ts.time))?;
-        d.set_item("axial_strain", PyArray1::from_slice(py, &ts.axial_strain))?;
-        d.set_item(
-            "volumetric_strain",
-            PyArray1::from_slice(py, &ts.volumetric_strain),
-        )?;
-        d.set_item("stress_Pa", mat3s(py, &ts.stress))?;
-        d.set_item("contact_stress_Pa", mat3s(py, &ts.contact_stress))?;
-        d.set_item("void_ratio", PyArray1::from_slice(py, &ts.void_ratio))?;
-        d.set_item("coordination", PyArray1::from_slice(py, &ts.coordination))?;
-        d.set_item("fabric", mat3s(py, &ts.fabric))?;
-        d.set_item("unbalanced_force", PyArray1::from_slice(py, &ts.unbalanced))?;
-        d.set_item("cell_m", vec3s(py, &ts.cell))?;
-        d.set_item("strain_rate_per_s", ts.strain_rate)?;
-        d.set_item("interrupted", ts.interrupted)?;
-        d.set_item("density_scaling", self.inner.options().density_scaling)?;
-        Ok(d)
+        entry("Simulation.triaxial", || {
+            let opts = TriaxialOptions {
+                axial_strain,
+                lateral_stress,
+                strain_rate,
+                inertial_number,
+                record_every,
+            };
+            let mut pc = PyCallback {
+                py,
+                cb: callback,
+                err: None,
+            };
+            let mut f = |p: &Progress<'_>| pc.call(p);
+            let inner = &mut self.inner;
+            let ts = guard("Simulation.triaxial", || {
+                inner.triaxial(&opts, Some(&mut f))
+            })?;
+            if let Some(e) = pc.err {
+                return Err(e);
+            }
+            let d = PyDict::new(py);
+            d.set_item("step", Array1::from(ts.step.clone()).into_pyarray(py))?;
+            d.set_item("time_s", PyArray1::from_slice(py, &ts.time))?;
+            d.set_item("axial_strain", PyArray1::from_slice(py, &ts.axial_strain))?;
+            d.set_item(
+                "volumetric_strain",
+                PyArray1::from_slice(py, &ts.volumetric_strain),
+            )?;
+            d.set_item("stress_Pa", mat3s(py, &ts.stress))?;
+            d.set_item("contact_stress_Pa", mat3s(py, &ts.contact_stress))?;
+            d.set_item("void_ratio", PyArray1::from_slice(py, &ts.void_ratio))?;
+            d.set_item("coordination", PyArray1::from_slice(py, &ts.coordination))?;
+            d.set_item("fabric", mat3s(py, &ts.fabric))?;
+            d.set_item("unbalanced_force", PyArray1::from_slice(py, &ts.unbalanced))?;
+            d.set_item("cell_m", vec3s(py, &ts.cell))?;
+            d.set_item("strain_rate_per_s", ts.strain_rate)?;
+            d.set_item("interrupted", ts.interrupted)?;
+            d.set_item("density_scaling", self.inner.options().density_scaling)?;
+            Ok(d)
+        })
     }
 
     /// Set the control of one axis: exactly one of `stress` [Pa] or `strain_rate` [1/s].
@@ -451,142 +480,186 @@ impl PySimulation {
         stress: Option<f64>,
         strain_rate: Option<f64>,
     ) -> PyResult<()> {
-        let c = match (stress, strain_rate) {
-            (Some(s), None) => AxisControl::Stress(s),
-            (None, Some(r)) => AxisControl::StrainRate(r),
-            _ => {
-                return Err(PyValueError::new_err(
-                    "set_axis_control: give exactly one of stress (Pa) or strain_rate (1/s)",
-                ))
-            }
-        };
-        self.inner.set_axis_control(axis, c).map_err(invalid)
+        entry("Simulation.set_axis_control", || {
+            let c =
+                match (stress, strain_rate) {
+                    (Some(s), None) => AxisControl::Stress(s),
+                    (None, Some(r)) => AxisControl::StrainRate(r),
+                    _ => return Err(PyValueError::new_err(
+                        "set_axis_control: give exactly one of stress (Pa) or strain_rate (1/s)",
+                    )),
+                };
+            self.inner.set_axis_control(axis, c).map_err(invalid)
+        })
     }
-    fn axis_controls(&self) -> Vec<(String, f64)> {
-        self.inner
-            .controller()
-            .axes
-            .iter()
-            .map(|a| match a {
-                AxisControl::Stress(s) => ("stress".to_string(), *s),
-                AxisControl::StrainRate(r) => ("strain_rate".to_string(), *r),
-            })
-            .collect()
+    fn axis_controls(&self) -> PyResult<Vec<(String, f64)>> {
+        entry("Simulation.axis_controls", || {
+            Ok(self
+                .inner
+                .controller()
+                .axes
+                .iter()
+                .map(|a| match a {
+                    AxisControl::Stress(s) => ("stress".to_string(), *s),
+                    AxisControl::StrainRate(r) => ("strain_rate".to_string(), *r),
+                })
+                .collect())
+        })
     }
     fn set_max_strain_rate(&mut self, rate: f64) -> PyResult<()> {
-        self.inner.set_max_strain_rate(rate).map_err(invalid)
+        entry("Simulation.set_max_strain_rate", || {
+            self.inner.set_max_strain_rate(rate).map_err(invalid)
+        })
     }
     #[getter]
-    fn stability_limits(&self) -> PyStabilityLimits {
-        self.inner.stability_limits().into()
+    fn stability_limits(&self) -> PyResult<PyStabilityLimits> {
+        entry("Simulation.stability_limits", || {
+            Ok(self.inner.stability_limits().into())
+        })
     }
     #[setter]
     fn set_stability_limits(&mut self, l: PyRef<'_, PyStabilityLimits>) -> PyResult<()> {
-        self.inner
-            .set_stability_limits(StabilityLimits {
-                max_step_displacement: l.max_step_displacement,
-                max_overlap: l.max_overlap,
-                max_kinetic_growth: l.max_kinetic_growth,
-                check_every: l.check_every,
-            })
-            .map_err(invalid)
+        entry("Simulation.set_stability_limits", || {
+            self.inner
+                .set_stability_limits(StabilityLimits {
+                    max_step_displacement: l.max_step_displacement,
+                    max_overlap: l.max_overlap,
+                    max_kinetic_growth: l.max_kinetic_growth,
+                    check_every: l.check_every,
+                })
+                .map_err(invalid)
+        })
     }
     #[getter]
-    fn max_strain_rate(&self) -> f64 {
-        self.inner.controller().max_strain_rate
+    fn max_strain_rate(&self) -> PyResult<f64> {
+        entry("Simulation.max_strain_rate", || {
+            Ok(self.inner.controller().max_strain_rate)
+        })
     }
     #[getter]
-    fn strain_rate<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.controller().rates)
+    fn strain_rate<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        entry("Simulation.strain_rate", || {
+            Ok(PyArray1::from_slice(py, &self.inner.controller().rates))
+        })
     }
     #[getter]
-    fn friction_deg(&self) -> f64 {
-        self.inner.friction_deg()
+    fn friction_deg(&self) -> PyResult<f64> {
+        entry("Simulation.friction_deg", || Ok(self.inner.friction_deg()))
     }
     #[setter]
     fn set_friction_deg(&mut self, v: f64) -> PyResult<()> {
-        self.inner.set_friction(v).map_err(invalid)
+        entry("Simulation.set_friction_deg", || {
+            self.inner.set_friction(v).map_err(invalid)
+        })
     }
     #[getter]
-    fn damping(&self) -> f64 {
-        self.inner.options().damping
+    fn damping(&self) -> PyResult<f64> {
+        entry("Simulation.damping", || Ok(self.inner.options().damping))
     }
     #[setter]
     fn set_damping(&mut self, v: f64) -> PyResult<()> {
-        self.inner.set_damping(v).map_err(invalid)
+        entry("Simulation.set_damping", || {
+            self.inner.set_damping(v).map_err(invalid)
+        })
     }
     #[getter]
-    fn density_scaling(&self) -> f64 {
-        self.inner.options().density_scaling
+    fn density_scaling(&self) -> PyResult<f64> {
+        entry("Simulation.density_scaling", || {
+            Ok(self.inner.options().density_scaling)
+        })
     }
     #[getter]
-    fn threads(&self) -> Option<usize> {
-        self.inner.options().threads
+    fn threads(&self) -> PyResult<Option<usize>> {
+        entry("Simulation.threads", || Ok(self.inner.options().threads))
     }
     #[setter]
     fn set_threads(&mut self, t: Option<usize>) -> PyResult<()> {
-        self.inner.set_threads(t).map_err(invalid)
+        entry("Simulation.set_threads", || {
+            self.inner.set_threads(t).map_err(invalid)
+        })
     }
     #[getter]
-    fn material(&self) -> PyMaterial {
-        PyMaterial {
-            inner: self.inner.material(),
-        }
+    fn material(&self) -> PyResult<PyMaterial> {
+        entry("Simulation.material", || {
+            Ok(PyMaterial {
+                inner: self.inner.material(),
+            })
+        })
     }
 
     #[pyo3(signature = (part="total"))]
     fn stress<'py>(&self, py: Python<'py>, part: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let s = if part == "total" {
-            self.inner.stress()
-        } else {
-            self.inner.stress_part(part).map_err(invalid)?
-        };
-        Ok(mat3(py, &s))
+        entry("Simulation.stress", || {
+            let s = if part == "total" {
+                self.inner.stress()
+            } else {
+                self.inner.stress_part(part).map_err(invalid)?
+            };
+            Ok(mat3(py, &s))
+        })
     }
-    fn part_names(&self) -> Vec<&'static str> {
-        self.inner.part_names()
+    fn part_names(&self) -> PyResult<Vec<&'static str>> {
+        entry("Simulation.part_names", || Ok(self.inner.part_names()))
     }
-    fn void_ratio(&self) -> f64 {
-        self.inner.void_ratio()
+    fn void_ratio(&self) -> PyResult<f64> {
+        entry("Simulation.void_ratio", || Ok(self.inner.void_ratio()))
     }
-    fn coordination(&self) -> f64 {
-        self.inner.coordination()
+    fn coordination(&self) -> PyResult<f64> {
+        entry("Simulation.coordination", || Ok(self.inner.coordination()))
     }
-    fn contact_count(&self) -> usize {
-        self.inner.contact_count()
+    fn contact_count(&self) -> PyResult<usize> {
+        entry("Simulation.contact_count", || {
+            Ok(self.inner.contact_count())
+        })
     }
-    fn fabric<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat3(py, &self.inner.fabric())
+    fn fabric<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        entry("Simulation.fabric", || Ok(mat3(py, &self.inner.fabric())))
     }
-    fn unbalanced_force(&self) -> f64 {
-        self.inner.unbalanced_force()
+    fn unbalanced_force(&self) -> PyResult<f64> {
+        entry("Simulation.unbalanced_force", || {
+            Ok(self.inner.unbalanced_force())
+        })
     }
-    fn kinetic_energy(&self) -> f64 {
-        self.inner.kinetic_energy()
+    fn kinetic_energy(&self) -> PyResult<f64> {
+        entry("Simulation.kinetic_energy", || {
+            Ok(self.inner.kinetic_energy())
+        })
     }
-    fn packing(&self) -> PyPacking {
-        PyPacking {
-            inner: self.inner.packing(),
-        }
+    fn packing(&self) -> PyResult<PyPacking> {
+        entry("Simulation.packing", || {
+            Ok(PyPacking {
+                inner: self.inner.packing(),
+            })
+        })
     }
-    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        vec3s(py, &self.inner.positions())
+    fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        entry("Simulation.positions", || {
+            Ok(vec3s(py, &self.inner.positions()))
+        })
     }
-    fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        vec3s(py, &self.inner.velocities())
+    fn velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        entry("Simulation.velocities", || {
+            Ok(vec3s(py, &self.inner.velocities()))
+        })
     }
-    fn angular_velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        vec3s(py, &self.inner.angular_velocities())
+    fn angular_velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        entry("Simulation.angular_velocities", || {
+            Ok(vec3s(py, &self.inner.angular_velocities()))
+        })
     }
-    fn forces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        vec3s(py, &self.inner.forces())
+    fn forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        entry("Simulation.forces", || Ok(vec3s(py, &self.inner.forces())))
     }
-    fn radii<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.inner.radii())
+    fn radii<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        entry("Simulation.radii", || {
+            Ok(PyArray1::from_vec(py, self.inner.radii()))
+        })
     }
     fn set_velocities(&mut self, v: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
-        let v = read_vec3s("velocities", &v)?;
-        self.inner.set_velocities(&v).map_err(invalid)
+        entry("Simulation.set_velocities", || {
+            let v = read_vec3s("velocities", &v)?;
+            self.inner.set_velocities(&v).map_err(invalid)
+        })
     }
     #[pyo3(signature = (part="contact", active_only=true))]
     fn interactions<'py>(
@@ -595,114 +668,126 @@ impl PySimulation {
         part: &str,
         active_only: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let recs = self
-            .inner
-            .interactions(part, active_only)
-            .map_err(invalid)?;
-        let n = recs.len();
-        let d = PyDict::new(py);
-        d.set_item(
-            "i",
-            Array1::from_iter(recs.iter().map(|r| r.i as i64)).into_pyarray(py),
-        )?;
-        d.set_item(
-            "j",
-            Array1::from_iter(recs.iter().map(|r| r.j as i64)).into_pyarray(py),
-        )?;
-        let sh: Vec<i64> = recs
-            .iter()
-            .flat_map(|r| r.shift.map(|s| s as i64))
-            .collect();
-        d.set_item(
-            "shift",
-            Array2::from_shape_vec((n, 3), sh)
-                .expect("n x 3")
-                .into_pyarray(py),
-        )?;
-        d.set_item(
-            "branch_m",
-            vec3s(py, &recs.iter().map(|r| r.branch).collect::<Vec<_>>()),
-        )?;
-        d.set_item(
-            "gap_m",
-            Array1::from_iter(recs.iter().map(|r| r.gap)).into_pyarray(py),
-        )?;
-        let forces: Vec<Vec3> = recs.iter().map(|r| r.force.force).collect();
-        let normals: Vec<Vec3> = recs
-            .iter()
-            .map(|r| {
-                let l = (r.branch[0] * r.branch[0]
-                    + r.branch[1] * r.branch[1]
-                    + r.branch[2] * r.branch[2])
-                    .sqrt();
-                [r.branch[0] / l, r.branch[1] / l, r.branch[2] / l]
-            })
-            .collect();
-        let fn_: Vec<f64> = forces
-            .iter()
-            .zip(&normals)
-            .map(|(f, n)| f[0] * n[0] + f[1] * n[1] + f[2] * n[2])
-            .collect();
-        let ft: Vec<Vec3> = forces
-            .iter()
-            .zip(&normals)
-            .zip(&fn_)
-            .map(|((f, n), s)| [f[0] - s * n[0], f[1] - s * n[1], f[2] - s * n[2]])
-            .collect();
-        d.set_item("force_N", vec3s(py, &forces))?;
-        d.set_item("normal_force_N", PyArray1::from_vec(py, fn_))?;
-        d.set_item("tangential_force_N", vec3s(py, &ft))?;
-        d.set_item(
-            "active",
-            Array1::from_iter(recs.iter().map(|r| r.force.active)).into_pyarray(py),
-        )?;
-        Ok(d)
+        entry("Simulation.interactions", || {
+            let recs = self
+                .inner
+                .interactions(part, active_only)
+                .map_err(invalid)?;
+            let n = recs.len();
+            let d = PyDict::new(py);
+            d.set_item(
+                "i",
+                Array1::from_iter(recs.iter().map(|r| r.i as i64)).into_pyarray(py),
+            )?;
+            d.set_item(
+                "j",
+                Array1::from_iter(recs.iter().map(|r| r.j as i64)).into_pyarray(py),
+            )?;
+            let sh: Vec<i64> = recs
+                .iter()
+                .flat_map(|r| r.shift.map(|s| s as i64))
+                .collect();
+            d.set_item(
+                "shift",
+                Array2::from_shape_vec((n, 3), sh)
+                    .expect("n x 3")
+                    .into_pyarray(py),
+            )?;
+            d.set_item(
+                "branch_m",
+                vec3s(py, &recs.iter().map(|r| r.branch).collect::<Vec<_>>()),
+            )?;
+            d.set_item(
+                "gap_m",
+                Array1::from_iter(recs.iter().map(|r| r.gap)).into_pyarray(py),
+            )?;
+            let forces: Vec<Vec3> = recs.iter().map(|r| r.force.force).collect();
+            let normals: Vec<Vec3> = recs
+                .iter()
+                .map(|r| {
+                    let l = (r.branch[0] * r.branch[0]
+                        + r.branch[1] * r.branch[1]
+                        + r.branch[2] * r.branch[2])
+                        .sqrt();
+                    [r.branch[0] / l, r.branch[1] / l, r.branch[2] / l]
+                })
+                .collect();
+            let fn_: Vec<f64> = forces
+                .iter()
+                .zip(&normals)
+                .map(|(f, n)| f[0] * n[0] + f[1] * n[1] + f[2] * n[2])
+                .collect();
+            let ft: Vec<Vec3> = forces
+                .iter()
+                .zip(&normals)
+                .zip(&fn_)
+                .map(|((f, n), s)| [f[0] - s * n[0], f[1] - s * n[1], f[2] - s * n[2]])
+                .collect();
+            d.set_item("force_N", vec3s(py, &forces))?;
+            d.set_item("normal_force_N", PyArray1::from_vec(py, fn_))?;
+            d.set_item("tangential_force_N", vec3s(py, &ft))?;
+            d.set_item(
+                "active",
+                Array1::from_iter(recs.iter().map(|r| r.force.active)).into_pyarray(py),
+            )?;
+            Ok(d)
+        })
     }
     #[getter]
-    fn step_count(&self) -> u64 {
-        self.inner.step_count()
+    fn step_count(&self) -> PyResult<u64> {
+        entry("Simulation.step_count", || Ok(self.inner.step_count()))
     }
     #[getter]
-    fn time(&self) -> f64 {
-        self.inner.time()
+    fn time(&self) -> PyResult<f64> {
+        entry("Simulation.time", || Ok(self.inner.time()))
     }
     #[getter]
-    fn dt(&self) -> f64 {
-        self.inner.dt()
+    fn dt(&self) -> PyResult<f64> {
+        entry("Simulation.dt", || Ok(self.inner.dt()))
     }
     #[getter]
-    fn cell<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.cell())
+    fn cell<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        entry("Simulation.cell", || {
+            Ok(PyArray1::from_slice(py, &self.inner.cell()))
+        })
     }
     #[getter]
-    fn n_particles(&self) -> usize {
-        self.inner.len()
+    fn n_particles(&self) -> PyResult<usize> {
+        entry("Simulation.n_particles", || Ok(self.inner.len()))
     }
     #[getter]
-    fn neighbor_builds(&self) -> u64 {
-        self.inner.neighbor_builds()
+    fn neighbor_builds(&self) -> PyResult<u64> {
+        entry("Simulation.neighbor_builds", || {
+            Ok(self.inner.neighbor_builds())
+        })
     }
     #[getter]
-    fn pair_count(&self) -> usize {
-        self.inner.pair_count()
+    fn pair_count(&self) -> PyResult<usize> {
+        entry("Simulation.pair_count", || Ok(self.inner.pair_count()))
     }
     fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        let sim = &self.inner;
-        py.detach(move || catch(|| sim.save(&path)))
-            .map_err(failed("Simulation.save"))
+        entry("Simulation.save", || {
+            let sim = &self.inner;
+            py.detach(move || catch(|| sim.save(&path)))
+                .map_err(failed("Simulation.save"))
+        })
     }
     #[staticmethod]
     #[pyo3(signature = (path, threads=None))]
     fn load(py: Python<'_>, path: PathBuf, threads: Option<usize>) -> PyResult<Self> {
-        let sim = py
-            .detach(move || catch(|| io::load_state(&path, &registered_parts, threads)))
-            .map_err(failed("Simulation.load"))?;
-        Ok(Self { inner: sim })
+        entry("Simulation.load", || {
+            let sim = py
+                .detach(move || catch(|| io::load_state(&path, &registered_parts, threads)))
+                .map_err(failed("Simulation.load"))?;
+            Ok(Self { inner: sim })
+        })
     }
-    fn copy(&self) -> Self {
-        Self {
-            inner: self.inner.clone(),
-        }
+    fn copy(&self) -> PyResult<Self> {
+        entry("Simulation.copy", || {
+            Ok(Self {
+                inner: self.inner.clone(),
+            })
+        })
     }
 }
 

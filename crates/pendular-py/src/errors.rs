@@ -7,11 +7,17 @@
 //! | `Error::Corrupt` | `pendular.CorruptFileError` (a `ValueError`), with `path` and `what` |
 //! | `Error::Numerical` | `pendular.SimulationError` (a `RuntimeError`), with `step`, `item`, `quantity`, `value`, `limit`, `hint` |
 //! | a panic in Rust | `pendular.SimulationError` naming the call that failed (the process lives on) |
+//!
+//! Every `#[pyfunction]` and `#[pymethods]` body runs inside [`entry`], so that no panic
+//! reaches Python as PyO3's `PanicException` (a `BaseException`, which `except
+//! Exception` misses); `tests/test_robustness.py` checks the sources for it.
 use pendular_core::{Error, NumericalTrouble};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
 
 /// The class `name` of `pendular.errors`, or `fallback` when that module cannot be
 /// imported (the extension used on its own).
@@ -108,18 +114,19 @@ pub enum Failure {
     Panic(String),
 }
 
+fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
 /// Run `f`, catching a panic (which must never reach Python as `PanicException`).
 pub fn catch<T, E: Into<Error>>(f: impl FnOnce() -> Result<T, E>) -> Result<T, Failure> {
     match catch_unwind(AssertUnwindSafe(f)) {
         Ok(r) => r.map_err(|e| Failure::Core(e.into())),
-        Err(payload) => {
-            let msg = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            Err(Failure::Panic(msg))
-        }
+        Err(payload) => Err(Failure::Panic(panic_message(payload))),
     }
 }
 
@@ -150,11 +157,53 @@ pub fn guard<T, E: Into<Error>>(what: &str, f: impl FnOnce() -> Result<T, E>) ->
     catch(f).map_err(failed(what))
 }
 
+/// Whether an entry is armed to panic (`_panic_on_entry`): one relaxed load per call
+/// when not.
+static ARMED: AtomicBool = AtomicBool::new(false);
+static ARMED_NAME: Mutex<String> = Mutex::new(String::new());
+
+/// The body `f` of the binding `what` (`"Class.method"`, `"Class()"` for a constructor,
+/// `"function"`), with any Rust panic inside it turned into `pendular.SimulationError`
+/// naming `what`.
+pub fn entry<T>(what: &str, f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    let body = || {
+        if ARMED.load(Ordering::Relaxed) {
+            let mut name = ARMED_NAME.lock().unwrap_or_else(|e| e.into_inner());
+            if *name == what {
+                name.clear();
+                ARMED.store(false, Ordering::Relaxed);
+                drop(name);
+                panic!("panic injected by _panic_on_entry");
+            }
+        }
+        f()
+    };
+    match catch_unwind(AssertUnwindSafe(body)) {
+        Ok(r) => r,
+        Err(payload) => Err(failed(what)(Failure::Panic(panic_message(payload)))),
+    }
+}
+
 /// Panics inside the guard, to test that a panic reaches Python as a
 /// `pendular.SimulationError` naming the call (`_core._panic_for_tests`).
 #[pyfunction]
 pub fn _panic_for_tests(message: &str) -> PyResult<()> {
-    guard("_panic_for_tests", || -> Result<(), Error> {
-        panic!("{message}")
+    entry("_panic_for_tests", || {
+        guard("_panic_for_tests", || -> Result<(), Error> {
+            panic!("{message}")
+        })
+    })
+}
+
+/// Arms the binding named `what` (as [`entry`] names it) to panic at its next call, or
+/// disarms with `None`: tests prove with it that an entry is guarded.
+#[pyfunction]
+#[pyo3(signature = (what=None))]
+pub fn _panic_on_entry(what: Option<String>) -> PyResult<()> {
+    entry("_panic_on_entry", || {
+        let mut name = ARMED_NAME.lock().unwrap_or_else(|e| e.into_inner());
+        ARMED.store(what.is_some(), Ordering::Relaxed);
+        *name = what.unwrap_or_default();
+        Ok(())
     })
 }

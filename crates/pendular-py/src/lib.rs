@@ -12,6 +12,7 @@ mod wet;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(errors::_panic_for_tests, m)?)?;
+    m.add_function(wrap_pyfunction!(errors::_panic_on_entry, m)?)?;
     capillary::register(m)?;
     engine::register(m)?;
     wet::register(m)?;

@@ -1,7 +1,7 @@
 //! Bindings of the wet engine: the capillary analysis of a packing and the suction of a
 //! simulation. Conversions only; the physics is in `pendular-core`.
 use crate::engine::{PyPacking, PySimulation};
-use crate::errors::{catch, failed, invalid};
+use crate::errors::{catch, entry, failed, invalid};
 use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray2};
 use pendular_core::analysis::capillary_state as cs;
@@ -133,21 +133,23 @@ fn capillary_state<'py>(
     exact: bool,
     cache_dir: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let s = settings(suction, surface_tension, contact_angle, rule, overlap)?;
-    let pk = &packing.inner;
-    let st = py
-        .detach(|| {
-            catch(|| {
-                let solver = if exact {
-                    Solver::default()
-                } else {
-                    cs::table_solver(pk, &s, cache_dir.as_deref())?
-                };
-                cs::analyse(pk, &s, &solver)
+    entry("capillary_state", || {
+        let s = settings(suction, surface_tension, contact_angle, rule, overlap)?;
+        let pk = &packing.inner;
+        let st = py
+            .detach(|| {
+                catch(|| {
+                    let solver = if exact {
+                        Solver::default()
+                    } else {
+                        cs::table_solver(pk, &s, cache_dir.as_deref())?
+                    };
+                    cs::analyse(pk, &s, &solver)
+                })
             })
-        })
-        .map_err(failed("capillary_state"))?;
-    state_dict(py, &st)
+            .map_err(failed("capillary_state"))?;
+        state_dict(py, &st)
+    })
 }
 
 /// Impose or change the suction of a simulation (see `Simulation.set_suction`).
@@ -164,17 +166,21 @@ fn sim_set_suction(
     overlap: &str,
     cache_dir: Option<PathBuf>,
 ) -> PyResult<()> {
-    let s = settings(suction, surface_tension, contact_angle, rule, overlap)?;
-    let inner = &mut sim.inner;
-    py.detach(move || catch(|| inner.set_suction(s, cache_dir.as_deref())))
-        .map_err(failed("Simulation.set_suction"))
+    entry("sim_set_suction", || {
+        let s = settings(suction, surface_tension, contact_angle, rule, overlap)?;
+        let inner = &mut sim.inner;
+        py.detach(move || catch(|| inner.set_suction(s, cache_dir.as_deref())))
+            .map_err(failed("Simulation.set_suction"))
+    })
 }
 
 /// Remove the suction (dry again); returns whether one was set.
 #[pyfunction]
-fn sim_remove_suction(py: Python<'_>, mut sim: PyRefMut<'_, PySimulation>) -> bool {
-    let inner = &mut sim.inner;
-    py.detach(move || inner.remove_suction())
+fn sim_remove_suction(py: Python<'_>, mut sim: PyRefMut<'_, PySimulation>) -> PyResult<bool> {
+    entry("sim_remove_suction", || {
+        let inner = &mut sim.inner;
+        Ok(py.detach(move || inner.remove_suction()))
+    })
 }
 
 /// The capillary settings of a simulation as a dict, or None when dry.
@@ -183,17 +189,19 @@ fn sim_capillary_settings<'py>(
     py: Python<'py>,
     sim: PyRef<'_, PySimulation>,
 ) -> PyResult<Option<Bound<'py, PyDict>>> {
-    let Some(law) = sim.inner.capillary_law() else {
-        return Ok(None);
-    };
-    let s = &law.settings;
-    let d = PyDict::new(py);
-    settings_items(&d, s)?;
-    d.set_item("max_rupture_distance", law.max_rupture_distance)?;
-    d.set_item("table_force_error", law.table.max_relative_error.force())?;
-    d.set_item("table_volume_error", law.table.max_relative_error.volume())?;
-    d.set_item("n_bridges", sim.inner.bridge_count())?;
-    Ok(Some(d))
+    entry("sim_capillary_settings", || {
+        let Some(law) = sim.inner.capillary_law() else {
+            return Ok(None);
+        };
+        let s = &law.settings;
+        let d = PyDict::new(py);
+        settings_items(&d, s)?;
+        d.set_item("max_rupture_distance", law.max_rupture_distance)?;
+        d.set_item("table_force_error", law.table.max_relative_error.force())?;
+        d.set_item("table_volume_error", law.table.max_relative_error.volume())?;
+        d.set_item("n_bridges", sim.inner.bridge_count())?;
+        Ok(Some(d))
+    })
 }
 
 /// Capillary analysis of a simulation's current bridges (see `Simulation.capillary_state`).
@@ -204,23 +212,25 @@ fn sim_capillary_state<'py>(
     sim: PyRef<'_, PySimulation>,
     exact: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let inner = &sim.inner;
-    let st = py
-        .detach(|| {
-            catch(|| {
-                let solver = if exact {
-                    Solver::default()
-                } else {
-                    match inner.capillary_law() {
-                        Some(l) => Solver::Table(l.table.clone()),
-                        None => Solver::default(),
-                    }
-                };
-                inner.capillary_state(&solver)
+    entry("sim_capillary_state", || {
+        let inner = &sim.inner;
+        let st = py
+            .detach(|| {
+                catch(|| {
+                    let solver = if exact {
+                        Solver::default()
+                    } else {
+                        match inner.capillary_law() {
+                            Some(l) => Solver::Table(l.table.clone()),
+                            None => Solver::default(),
+                        }
+                    };
+                    inner.capillary_state(&solver)
+                })
             })
-        })
-        .map_err(failed("Simulation.capillary_state"))?;
-    state_dict(py, &st)
+            .map_err(failed("Simulation.capillary_state"))?;
+        state_dict(py, &st)
+    })
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

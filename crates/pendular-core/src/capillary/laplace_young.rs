@@ -700,31 +700,48 @@ impl LaplaceYoung {
 
     fn rupture_scan(&self, p: &Dimensionless) -> Option<Rupture> {
         // Fallback, so robustness over speed: a geometric grid of filling angles from
-        // 1e-4 rad to the admissible limit (near theta = 90 deg bridges at low suction
-        // only exist at very small filling angles), then the first rising-to-falling pair
-        // of consecutive valid shots brackets the maximum.
-        let mut found = None;
-        self.scan_family(p, |sa, sb| {
-            if sa.ddistance_ddelta1 > 0.0 && sb.ddistance_ddelta1 <= 0.0 {
-                found = Some((*sa, *sb));
-                true
-            } else {
-                false
+        // 1e-4 rad to the admissible limit, then the first rising-to-falling pair of
+        // consecutive valid shots brackets the maximum. Within about 0.01 deg of 90 deg,
+        // and at very large suction (uc R1 / gamma above about 1e7), the maximum lies
+        // below 1e-4 rad: a walk whose first shot is already falling (or that has no
+        // pair at all) starts again 100 times lower, down to 1e-12 rad.
+        let mut start = 1e-4;
+        loop {
+            let mut found = None;
+            let mut first_slope = None;
+            self.scan_family(p, start, |sa, sb| {
+                first_slope.get_or_insert(sa.ddistance_ddelta1);
+                if sa.ddistance_ddelta1 > 0.0 && sb.ddistance_ddelta1 <= 0.0 {
+                    found = Some((*sa, *sb));
+                    true
+                } else {
+                    false
+                }
+            });
+            if let Some((sa, sb)) = found {
+                return self.refine_rupture(p, sa, sb);
             }
-        });
-        let (sa, sb) = found?;
-        self.refine_rupture(p, sa, sb)
+            if first_slope.is_some_and(|d| d > 0.0) || start < 1e-11 {
+                return None;
+            }
+            start *= 0.01;
+        }
     }
 
     /// Walk the pendular solution family on a geometric grid of filling angles from
-    /// 1e-4 rad (a vanishing bridge) upwards, calling `stop` on consecutive shots until it
+    /// `start` rad (a vanishing bridge) upwards, calling `stop` on consecutive shots until it
     /// returns true. The walk ends where the family ends: a failed shot after valid ones,
     /// or a jump to another family ([`continuous`]). A family whose first shot is not a
     /// vanishing bridge (volume above 1e-6 R1^3) is not the pendular one: no walk.
-    fn scan_family(&self, p: &Dimensionless, mut stop: impl FnMut(&Shot, &Shot) -> bool) {
+    fn scan_family(
+        &self,
+        p: &Dimensionless,
+        start: f64,
+        mut stop: impl FnMut(&Shot, &Shot) -> bool,
+    ) {
         let lim = delta1_limit(p);
         let mut prev: Option<Shot> = None;
-        let mut a = 1e-4;
+        let mut a = start;
         while a < lim {
             let cur = shoot(p, a, self.tol);
             match (prev, cur) {
@@ -1004,7 +1021,7 @@ impl LaplaceYoung {
     /// geometric scan grid, then bisection with Newton steps.
     fn solve_monotone(&self, p: &Dimensionless, target: f64) -> Option<Shot> {
         let mut bracket = None;
-        self.scan_family(p, |sa, sb| {
+        self.scan_family(p, 1e-4, |sa, sb| {
             if (sa.distance - target) * (sb.distance - target) <= 0.0 {
                 bracket = Some((*sa, *sb));
                 true
@@ -1043,9 +1060,11 @@ impl LaplaceYoung {
     }
 
     /// Rupture distance `d_rupt` [m] at imposed suction, or `None` where no rupture
-    /// maximum exists in the admissible filling angles (only at negative suction, where
-    /// the family can grow monotonically until its meniscus would overhang; bridges then
-    /// exist up to that end, see [`LaplaceYoung::solve_dimensionless`]).
+    /// maximum exists in the admissible filling angles. Finite over the whole domain:
+    /// near 90 deg and at very large suction `d_rupt` becomes tiny and is exact only to
+    /// round-off in the centre distance, about `1e-15 (R1 + R2)` absolute. `None` only
+    /// at negative suction, where the family can grow monotonically until its meniscus
+    /// would overhang; bridges then exist up to that end, see [`LaplaceYoung::solve_dimensionless`]).
     pub fn rupture_distance(
         &self,
         r1: f64,
@@ -1055,7 +1074,20 @@ impl LaplaceYoung {
         gamma: f64,
     ) -> Result<Option<f64>, InvalidInput> {
         let (p, rs, _) = nondimensionalise(r1, r2, theta, uc, gamma)?;
-        Ok(self.rupture_dimensionless(&p).map(|r| r.distance * rs))
+        match self.rupture_dimensionless(&p) {
+            Some(r) => Ok(Some(r.distance * rs)),
+            // Every family at u >= 0 has a maximum (the scan reaches 1e-12 rad); should
+            // one be missed, say so rather than answer "no rupture".
+            None if p.suction >= 0.0 => Err(InvalidInput::new(
+                "contact_angle",
+                format!(
+                    "is {theta} rad with uc R1/gamma = {:e}: no rupture maximum found down \
+                     to filling angles of 1e-12 rad (a bug: please report the inputs)",
+                    p.suction
+                ),
+            )),
+            None => Ok(None),
+        }
     }
 
     /// The meridian profile of the stable bridge as `(z, y)` points [m]: `z` along the
