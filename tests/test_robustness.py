@@ -6,6 +6,7 @@ caught the class it names; the fuzz tests print their counts (``pytest -s``)."""
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
 import subprocess
@@ -373,6 +374,98 @@ def fake_args(tmp_path, out, **kw):
 @pytest.fixture
 def fake_experiment(monkeypatch):
     monkeypatch.setattr(R, "get_experiment", lambda name: TR.FakeWalk)
+
+
+def test_a_paused_isotropic_compression_resumes_to_the_bit(tmp_path):
+    """Paused every 3 checks, the simulation and the undo snapshot saved and reloaded at
+    each pause (as a checkpoint does), the compression ends in the same state, byte for
+    byte, as compress_isotropic run in one go, with the same report."""
+    pk = pendular.Packing.random(n=150, d_min=0.25e-3, d_max=0.30e-3, seed=3)
+    args = dict(stress=10e3, void_ratio=0.62, max_steps=60_000)
+    ref = pendular.Simulation(pk, MAT)
+    rep_ref = ref.compress_isotropic(**args)
+    sim = pendular.Simulation(pk, MAT)
+    comp = pendular.IsotropicCompression(sim, **args)
+    pauses = undos = 0
+    while (rep := comp.advance(max_checks=3)) is None:
+        pauses += 1
+        sim.save(tmp_path / "s.sim")
+        undo = comp.undo
+        if undo is not None:
+            undos += 1
+            undo.save(tmp_path / "u.sim")
+            undo = pendular.Simulation.load(tmp_path / "u.sim")
+        state = comp.state
+        sim = pendular.Simulation.load(tmp_path / "s.sim")
+        comp = pendular.IsotropicCompression(sim, **args, state=state, undo=undo)
+    assert pauses > 5 and undos > 0, (pauses, undos)  # the undo path was exercised
+    ref.save(tmp_path / "ref.sim")
+    sim.save(tmp_path / "end.sim")
+    assert (tmp_path / "ref.sim").read_bytes() == (tmp_path / "end.sim").read_bytes()
+    assert {k: v for k, v in rep.items() if k != "stress_Pa"} == {
+        k: v for k, v in rep_ref.items() if k != "stress_Pa"
+    }
+    with pytest.raises(ValueError, match="^undo: is not given"):
+        pendular.IsotropicCompression(
+            sim,
+            **args,
+            state=pendular._core.IsotropicState(
+                **{**_state_dict(state), "undo_friction_deg": 10.0}
+            ),
+            undo=None,
+        )
+
+
+def _state_dict(state) -> dict:
+    return pendular.IsotropicCompression.state_to_dict(state)
+
+
+def test_a_kill_in_the_prepare_stage_resumes_from_its_checkpoint(tmp_path, monkeypatch):
+    """The prepare stage (isotropic compression) checkpoints: a run killed in it (here
+    by KeyboardInterrupt at the first tick after a checkpoint that holds an undo
+    snapshot, so that work after the checkpoint is lost) resumes from that checkpoint,
+    mid-compression, and ends with the same final state file, byte for byte, and the
+    same table as an uninterrupted run."""
+    from pendular.experiments.isotropic_hydraulic import IsotropicHydraulic
+
+    class PrepareOnly(IsotropicHydraulic):
+        def stages(self):
+            return ["prepare"]
+
+    def config():
+        cfg = C.load_config(HERE.parent / "experiments" / "isotropic_hydraulic.toml", quick=True)
+        cfg.values["packing"]["n"] = 150
+        cfg.values["output"].update(checkpoint_every=1000, vtk_every=0, figures=False)
+        return cfg
+
+    R.Runner(PrepareOnly(config()), tmp_path / "full", quiet=True).run()
+
+    armed = []
+    checkpoint, tick = R.Runner.checkpoint, R.StageContext.tick
+
+    def checkpoint_spy(self, sim, step, stage_complete):
+        checkpoint(self, sim, step, stage_complete)
+        iso = self.ctx.state.get("isotropic")
+        if not stage_complete and iso and iso["undo_friction_deg"] is not None:
+            armed.append(step)
+
+    def tick_kill(self, sim, step):
+        if armed:
+            raise KeyboardInterrupt
+        tick(self, sim, step)
+
+    monkeypatch.setattr(R.Runner, "checkpoint", checkpoint_spy)
+    monkeypatch.setattr(R.StageContext, "tick", tick_kill)
+    with pytest.raises(R.RunInterrupted, match="stage 'prepare'"):
+        R.Runner(PrepareOnly(config()), tmp_path / "cut", quiet=True).run()
+    monkeypatch.undo()
+    marker = json.loads((tmp_path / "cut" / "state" / R.MARKER).read_text())
+    assert marker["stage"] == "prepare" and not marker["stage_complete"]
+    assert marker["step"] == armed[-1] > 0
+    assert marker["stage_state"]["isotropic"]["undo_friction_deg"] is not None
+    R.Runner(PrepareOnly(config()), tmp_path / "cut", resume=True, quiet=True).run()
+    for name in ("final.sim", "timeseries.csv"):
+        assert (tmp_path / "cut" / name).read_bytes() == (tmp_path / "full" / name).read_bytes()
 
 
 def test_a_non_empty_folder_that_is_not_a_run_is_refused(tmp_path, fake_experiment):

@@ -15,12 +15,13 @@ from ._core import __version__
 from .errors import CorruptFileError, SimulationError
 from .material import Material
 from .packing import Packing
-from .simulation import Simulation
+from .simulation import IsotropicCompression, Simulation
 from .wet import CapillaryState, capillary_state
 
 __all__ = [
     "__version__",
     "CorruptFileError",
+    "IsotropicCompression",
     "Material",
     "Packing",
     "Simulation",

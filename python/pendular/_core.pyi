@@ -196,3 +196,60 @@ def sim_set_suction(
 def sim_remove_suction(sim: Simulation) -> bool: ...
 def sim_capillary_settings(sim: Simulation) -> dict | None: ...
 def sim_capillary_state(sim: Simulation, exact: bool = True) -> dict: ...
+
+class IsotropicState:
+    """Where an isotropic compression stands between two checks (frozen)."""
+
+    def __init__(
+        self,
+        *,
+        start_step: int,
+        working_friction_deg: float,
+        friction_deg: float,
+        factor: float,
+        refinements: int,
+        unreachable: bool,
+        equilibrium: bool,
+        undo_friction_deg: float | None,
+        undo_count: int,
+    ) -> None: ...
+    start_step: int  # step count when the compression began
+    working_friction_deg: float  # [deg], restored after compaction
+    friction_deg: float  # [deg], current compaction friction
+    factor: float  # [-], on tan(phi) per friction decrease
+    refinements: int  # undos so far
+    unreachable: bool  # target void ratio out of reach
+    equilibrium: bool  # compaction over, finding equilibrium
+    undo_friction_deg: float | None  # [deg], friction of the undo snapshot if one is held
+    undo_count: int  # undo snapshots taken so far
+
+class IsotropicCompression:
+    """Simulation.compress_isotropic in checkpointable pieces."""
+
+    def __init__(
+        self,
+        sim: Simulation,
+        stress: float,
+        void_ratio: float | None = None,
+        compaction_friction_deg: float | None = None,
+        unbalanced_tol: float = 0.01,
+        stress_tol: float = 0.005,
+        friction_factor: float = 0.9,
+        void_ratio_tol: float = 0.002,
+        inertial_number: float = 0.01,
+        check_every: int = 200,
+        max_steps: int = 3_000_000,
+        *,
+        state: IsotropicState | None = None,
+        undo: Simulation | None = None,
+    ) -> None: ...
+    def advance(
+        self,
+        sim: Simulation,
+        max_checks: int | None = None,
+        callback: Callable[[dict], Any] | None = None,
+    ) -> dict[str, Any] | None: ...  # the report, or None when paused
+    @property
+    def state(self) -> IsotropicState: ...
+    @property
+    def undo(self) -> Simulation | None: ...  # a copy of the undo snapshot

@@ -436,6 +436,111 @@ def _count(name: str, v) -> int:
     return int(v)
 
 
+#: The fields of ``IsotropicState`` (what a checkpoint stores of a compression).
+ISOTROPIC_STATE_FIELDS = (
+    "start_step",
+    "working_friction_deg",
+    "friction_deg",
+    "factor",
+    "refinements",
+    "unreachable",
+    "equilibrium",
+    "undo_friction_deg",
+    "undo_count",
+)
+
+
+class IsotropicCompression:
+    """``Simulation.compress_isotropic`` in pieces that can be checkpointed: the same
+    compression (same options, same result to the bit), paused every ``max_checks``
+    checks by ``advance``, with ``state`` (an ``IsotropicState``: step count at the start,
+    working and current friction [deg], decrease factor, undo count...) and ``undo``
+    (the state before the last friction decrease, a Simulation, or None) to save with
+    the simulation. ``IsotropicCompression(sim, ..., state=s, undo=u)`` on the
+    simulation saved at that moment continues exactly where it paused.
+
+    >>> pk = Packing.random(n=100, d_min=0.25e-3, d_max=0.30e-3, seed=1)
+    >>> sim = Simulation(pk, Material())
+    >>> c = IsotropicCompression(sim, 10e3, max_steps=1000)
+    >>> c.advance(max_checks=2) is None, sim.step_count
+    (True, 400)
+    """
+
+    def __init__(
+        self,
+        sim: Simulation,
+        stress: float,
+        void_ratio: float | None = None,
+        *,
+        compaction_friction_deg: float | None = None,
+        unbalanced_tol: float = 0.01,
+        stress_tol: float = 0.005,
+        friction_factor: float = 0.9,
+        void_ratio_tol: float = 0.002,
+        inertial_number: float = 0.01,
+        check_every: int = 200,
+        max_steps: int = 3_000_000,
+        state: _core.IsotropicState | None = None,
+        undo: Simulation | None = None,
+    ):
+        self.sim = sim
+        self._c = _core.IsotropicCompression(
+            sim._inner,
+            float(stress),
+            None if void_ratio is None else float(void_ratio),
+            None if compaction_friction_deg is None else float(compaction_friction_deg),
+            float(unbalanced_tol),
+            float(stress_tol),
+            float(friction_factor),
+            float(void_ratio_tol),
+            float(inertial_number),
+            _count("check_every", check_every),
+            _count("max_steps", max_steps),
+            state=state,
+            undo=None if undo is None else undo._inner,
+        )
+
+    def advance(
+        self,
+        max_checks: int | None = None,
+        callback: ProgressCallback | None = None,
+        progress: bool = False,
+    ) -> dict | None:
+        """Go on until the compression ends (its report: the dict of
+        ``Simulation.compress_isotropic``) or ``max_checks`` more checks are done
+        (None: paused; save ``sim``, ``state`` and ``undo`` to resume)."""
+        cb, close = _compose(callback, progress, None, "compress")
+        try:
+            return self._c.advance(
+                self.sim._inner,
+                None if max_checks is None else _count("max_checks", max_checks),
+                cb,
+            )
+        finally:
+            close()
+
+    @property
+    def state(self) -> _core.IsotropicState:
+        """Where the compression stands (see the class docstring)."""
+        return self._c.state
+
+    @property
+    def undo(self) -> Simulation | None:
+        """A copy of the undo snapshot, or None."""
+        u = self._c.undo
+        return None if u is None else Simulation._wrap(u)
+
+    @staticmethod
+    def state_to_dict(state: _core.IsotropicState) -> dict:
+        """``state`` as a JSON-able dict (floats round-trip exactly through JSON)."""
+        return {k: getattr(state, k) for k in ISOTROPIC_STATE_FIELDS}
+
+    @staticmethod
+    def state_from_dict(d: dict) -> _core.IsotropicState:
+        """The ``IsotropicState`` of ``state_to_dict``."""
+        return _core.IsotropicState(**{k: d[k] for k in ISOTROPIC_STATE_FIELDS})
+
+
 def _compose(callback, progress: bool, total, desc):
     """Combine a user callback and an optional tqdm bar into one callback."""
     if not progress:

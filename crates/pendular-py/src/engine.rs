@@ -46,7 +46,7 @@ fn vec3s<'py>(py: Python<'py>, v: &[Vec3]) -> Bound<'py, PyArray2<f64>> {
         .into_pyarray(py)
 }
 
-fn mat3<'py>(py: Python<'py>, m: &Mat3) -> Bound<'py, PyArray2<f64>> {
+pub(crate) fn mat3<'py>(py: Python<'py>, m: &Mat3) -> Bound<'py, PyArray2<f64>> {
     let flat: Vec<f64> = m.iter().flatten().copied().collect();
     Array2::from_shape_vec((3, 3), flat)
         .expect("3 x 3")
@@ -283,14 +283,14 @@ fn progress_dict<'py>(py: Python<'py>, p: &Progress<'_>) -> PyResult<Bound<'py, 
 
 /// Calls the Python callback (if any) with a progress dict and checks for Ctrl-C; the
 /// first Python error stops the experiment and is raised afterwards.
-struct PyCallback<'py> {
-    py: Python<'py>,
-    cb: Option<Bound<'py, PyAny>>,
-    err: Option<PyErr>,
+pub(crate) struct PyCallback<'py> {
+    pub py: Python<'py>,
+    pub cb: Option<Bound<'py, PyAny>>,
+    pub err: Option<PyErr>,
 }
 
 impl<'py> PyCallback<'py> {
-    fn call(&mut self, p: &Progress<'_>) -> bool {
+    pub fn call(&mut self, p: &Progress<'_>) -> bool {
         if let Err(e) = self.py.check_signals() {
             self.err = Some(e);
             return false;
@@ -402,18 +402,7 @@ impl PySimulation {
             if let Some(e) = pc.err {
                 return Err(e);
             }
-            let d = PyDict::new(py);
-            d.set_item("steps", rep.steps)?;
-            d.set_item("void_ratio", rep.void_ratio)?;
-            d.set_item("coordination", rep.coordination)?;
-            d.set_item("stress_Pa", mat3(py, &rep.stress))?;
-            d.set_item("unbalanced_force", rep.unbalanced)?;
-            d.set_item("compaction_friction_deg", rep.compaction_friction_deg)?;
-            d.set_item("converged", rep.converged)?;
-            d.set_item("interrupted", rep.interrupted)?;
-            d.set_item("stop_reason", rep.stop.describe())?;
-            d.set_item("density_scaling", self.inner.options().density_scaling)?;
-            Ok(d)
+            crate::isotropic::report_dict(py, &rep, &self.inner)
         })
     }
 

@@ -5,6 +5,7 @@ use pyo3::prelude::*;
 mod capillary;
 mod engine;
 mod errors;
+mod isotropic;
 mod wet;
 
 /// The compiled extension module `pendular._core`.
@@ -15,6 +16,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(errors::_panic_on_entry, m)?)?;
     capillary::register(m)?;
     engine::register(m)?;
+    isotropic::register(m)?;
     wet::register(m)?;
     Ok(())
 }

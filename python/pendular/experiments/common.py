@@ -164,8 +164,34 @@ def quasi_static_rate(cfg, sim, stress: float) -> float:
 def prepare_isotropic(sim, cfg, ctx, stress: float) -> dict:
     """Compress isotropically to ``stress`` [Pa] at the config's void ratio (friction
     lowered during compaction, then restored to Table 1's) and equilibrate. Records one
-    equilibrium row. Raises RuntimeError if it does not converge within max_steps."""
+    equilibrium row. Raises RuntimeError if it does not converge within max_steps.
+
+    Resumable: with ``[output] checkpoint_every``, the compression pauses about every
+    that many steps for the runner's checkpoint, with its state in ``ctx.state`` and its
+    undo snapshot (the state before the last friction decrease) in one of two snapshot
+    slots, written before the checkpoint that names it; a resumed run continues from the
+    checkpoint to the same final state, to the bit."""
+    from ..simulation import IsotropicCompression
+
     eq = cfg.equilibrium
+    args = dict(
+        unbalanced_tol=eq.unbalanced_force, stress_tol=eq.stress_tolerance, max_steps=eq.max_steps
+    )
+    saved = ctx.state.get("isotropic")
+    if saved is None:
+        comp = IsotropicCompression(sim, stress, cfg.packing.void_ratio, **args)
+    else:
+        held = saved["undo_friction_deg"] is not None
+        comp = IsotropicCompression(
+            sim,
+            stress,
+            cfg.packing.void_ratio,
+            **args,
+            state=IsotropicCompression.state_from_dict(saved),
+            undo=ctx.load_snapshot(f"isotropic-undo-{ctx.state['undo_slot']}") if held else None,
+        )
+    every = ctx.checkpoint_every
+    checks = max(1, every // CHECK_EVERY) if every else None
     with ctx.progress(None, "isotropic compression", unit="check") as bar:
 
         def cb(info):
@@ -177,14 +203,25 @@ def prepare_isotropic(sim, cfg, ctx, stress: float) -> dict:
             )
             return None
 
-        rep = sim.compress_isotropic(
-            stress,
-            cfg.packing.void_ratio,
-            unbalanced_tol=eq.unbalanced_force,
-            stress_tol=eq.stress_tolerance,
-            max_steps=eq.max_steps,
-            callback=cb,
-        )
+        while True:
+            rep = comp.advance(max_checks=checks, callback=cb)
+            if rep is not None:
+                break
+            st = comp.state
+            new_undo = st.undo_friction_deg is not None and st.undo_count != (saved or {}).get(
+                "undo_count"
+            )
+            saved = IsotropicCompression.state_to_dict(st)
+            ctx.state["isotropic"] = saved
+            if new_undo:
+                # The other slot: the one the last checkpoint names stays valid until
+                # the checkpoint below names this one.
+                slot = 1 - ctx.state.get("undo_slot", 1)
+                ctx.save_snapshot(f"isotropic-undo-{slot}", comp.undo)
+                ctx.state["undo_slot"] = slot
+                ctx.checkpoint(sim)
+            else:
+                ctx.tick(sim, sim.step_count)
     if not rep["converged"]:
         raise RuntimeError(
             f"isotropic compression to {stress:g} Pa did not converge: "

@@ -246,6 +246,17 @@ class StageContext:
         """A progress bar (quiet if the runner is); ``initial`` for a resumed stage."""
         return Progress(total, desc or self.stage, unit, quiet=self._r.quiet, initial=initial)
 
+    @property
+    def checkpoint_every(self) -> int:
+        """``[output] checkpoint_every`` [steps]; 0: checkpoints only at stage ends."""
+        return self._r.checkpoint_every
+
+    def checkpoint(self, sim) -> None:
+        """Write a mid-stage checkpoint now (e.g. right after saving a snapshot that
+        ``state`` now names, so that the marker never names a snapshot not yet written)."""
+        self._r._sim = sim
+        self._r.checkpoint(sim, _sim_step(sim, self._r.last_ckpt_step), stage_complete=False)
+
     def save_snapshot(self, name: str, sim) -> None:
         """Save ``sim`` as the named snapshot (atomically); it survives resumes."""
         self._r._save_sim(sim, self._r.state_dir / f"snap-{name}.sim")

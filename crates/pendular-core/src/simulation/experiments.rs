@@ -193,6 +193,295 @@ pub struct TimeSeries {
     pub interrupted: bool,
 }
 
+fn check_isotropic(opts: &IsotropicOptions) -> Result<(), Error> {
+    if !(opts.stress.is_finite() && opts.stress > 0.0) {
+        return Err(InvalidInput::new(
+            "stress",
+            format!("is {} Pa; valid range > 0, finite", opts.stress),
+        )
+        .into());
+    }
+    if let Some(e) = opts.void_ratio {
+        if !(e.is_finite() && e > 0.0) {
+            return Err(InvalidInput::new(
+                "void_ratio",
+                format!("is {e}; valid range > 0, finite"),
+            )
+            .into());
+        }
+    }
+    if let Some(f) = opts.compaction_friction_deg {
+        crate::contact::check_friction("compaction_friction_deg", f)?;
+    }
+    for (name, v, lo, hi) in [
+        ("unbalanced_tol", opts.unbalanced_tol, 0.0, 1.0),
+        ("stress_tol", opts.stress_tol, 0.0, 1.0),
+        ("friction_factor", opts.friction_factor, 0.0, 1.0),
+        ("void_ratio_tol", opts.void_ratio_tol, 0.0, 1.0),
+        ("inertial_number", opts.inertial_number, 0.0, 1.0),
+    ] {
+        if !(v.is_finite() && v > lo && v < hi) {
+            return Err(
+                InvalidInput::new(name, format!("is {v}; valid range ({lo}, {hi})")).into(),
+            );
+        }
+    }
+    if opts.check_every == 0 {
+        return Err(InvalidInput::new("check_every", "is 0; valid range >= 1").into());
+    }
+    Ok(())
+}
+
+/// Where an isotropic compression stands between two checks: with the simulation's own
+/// state (which holds the servo-control and the current friction) and the undo snapshot,
+/// everything that decides the rest of it. A checkpoint saves it; [`IsotropicCompression::resume`]
+/// continues from it exactly as the uninterrupted compression would have.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IsotropicState {
+    /// Step count when the compression began.
+    pub start_step: u64,
+    /// The friction angle restored after compaction [deg].
+    pub working_friction_deg: f64,
+    /// The current compaction friction angle [deg].
+    pub friction_deg: f64,
+    /// The current factor on `tan(phi)` of a friction decrease (its square root after
+    /// each undo).
+    pub factor: f64,
+    /// Undos so far (at most [`MAX_FRICTION_REFINEMENTS`]).
+    pub refinements: u32,
+    /// The target void ratio was found out of reach (compaction ended frictionless).
+    pub unreachable: bool,
+    /// Compaction is over and the working friction restored: finding equilibrium.
+    pub equilibrium: bool,
+    /// Friction [deg] of the undo snapshot, when one is held (the state before the last
+    /// friction decrease).
+    pub undo_friction_deg: Option<f64>,
+    /// Undo snapshots taken so far: a new value means a new snapshot to save.
+    pub undo_count: u64,
+}
+
+/// An isotropic compression in progress (see [`Simulation::compress_isotropic`]).
+#[derive(Clone)]
+pub struct IsotropicCompression {
+    opts: IsotropicOptions,
+    state: IsotropicState,
+    undo: Option<Box<Simulation>>,
+}
+
+impl IsotropicCompression {
+    /// Continue a compression from `state` (as [`IsotropicCompression::state`] gave it,
+    /// with the simulation saved at the same moment) and its undo snapshot, given exactly
+    /// when `state.undo_friction_deg` is.
+    pub fn resume(
+        opts: &IsotropicOptions,
+        state: IsotropicState,
+        undo: Option<Simulation>,
+    ) -> Result<Self, Error> {
+        check_isotropic(opts)?;
+        if state.undo_friction_deg.is_some() != undo.is_some() {
+            return Err(InvalidInput::new(
+                "undo",
+                format!(
+                    "is {}given but the state's undo_friction_deg is {:?}: the snapshot is \
+                     needed exactly when the state holds one",
+                    if undo.is_some() { "" } else { "not " },
+                    state.undo_friction_deg
+                ),
+            )
+            .into());
+        }
+        for (name, v) in [
+            ("working_friction_deg", state.working_friction_deg),
+            ("friction_deg", state.friction_deg),
+        ] {
+            crate::contact::check_friction(name, v)?;
+        }
+        if !(state.factor > 0.0 && state.factor < 1.0)
+            || state.refinements > MAX_FRICTION_REFINEMENTS
+        {
+            return Err(InvalidInput::new(
+                "state",
+                format!(
+                    "factor {} (valid (0, 1)) or refinements {} (valid <= {MAX_FRICTION_REFINEMENTS}) out of range",
+                    state.factor, state.refinements
+                ),
+            )
+            .into());
+        }
+        Ok(Self {
+            opts: *opts,
+            state,
+            undo: undo.map(Box::new),
+        })
+    }
+
+    /// The state to checkpoint (with the simulation and [`IsotropicCompression::undo`]).
+    pub fn state(&self) -> IsotropicState {
+        self.state
+    }
+
+    /// The undo snapshot, when one is held.
+    pub fn undo(&self) -> Option<&Simulation> {
+        self.undo.as_deref()
+    }
+
+    /// Run the compression on `sim` (the simulation it began on) until it ends, giving
+    /// its report, or until `max_checks` more checks (of `opts.check_every` steps each)
+    /// are done, giving `None`: the state is then checkpointable and a later call goes on
+    /// exactly as if there had been no pause.
+    pub fn advance(
+        &mut self,
+        sim: &mut Simulation,
+        mut callback: Option<Callback<'_>>,
+        max_checks: Option<u64>,
+    ) -> Result<Option<IsotropicReport>, Error> {
+        let opts = self.opts;
+        let start = self.state.start_step;
+        let lower = opts.void_ratio.is_some() && opts.compaction_friction_deg.is_none();
+        // Never more than `max_steps` steps in all.
+        let chunk = |s: &Simulation| opts.check_every.min(opts.max_steps - (s.step - start));
+        let equilibrated = |s: &Simulation| {
+            s.unbalanced_force() < opts.unbalanced_tol
+                && s.stress_error(opts.stress) < opts.stress_tol
+        };
+        let settled = |s: &Simulation| {
+            s.unbalanced_force() < opts.unbalanced_tol
+                && s.stress_error(opts.stress) < 2.0 * opts.stress_tol
+        };
+        let mut checks = 0u64;
+        let paused = |checks: u64| max_checks.is_some_and(|m| checks >= m);
+        let st = &mut self.state;
+        // Compaction.
+        while !st.equilibrium {
+            if sim.step - start >= opts.max_steps {
+                break;
+            }
+            if paused(checks) {
+                return Ok(None);
+            }
+            checks += 1;
+            sim.run(chunk(sim))?;
+            if let Some(cb) = callback.as_mut() {
+                if !cb(&sim.progress("compaction", -1.0)) {
+                    sim.set_friction(st.working_friction_deg)?;
+                    return Ok(Some(report(
+                        sim,
+                        start,
+                        st.friction_deg,
+                        false,
+                        IsotropicStop::Interrupted,
+                    )));
+                }
+            }
+            let too_loose = opts.void_ratio.is_some_and(|e| sim.void_ratio() > e);
+            let too_dense = opts
+                .void_ratio
+                .is_some_and(|e| sim.void_ratio() < e - opts.void_ratio_tol);
+            if lower && too_dense && st.refinements < MAX_FRICTION_REFINEMENTS && settled(sim) {
+                if let (Some(state), Some(f)) = (self.undo.take(), st.undo_friction_deg.take()) {
+                    // Undo the decrease that overshot; retry from there with a smaller one.
+                    *sim = *state;
+                    st.friction_deg = f;
+                    st.factor = st.factor.sqrt();
+                    st.refinements += 1;
+                    sim.set_friction(st.friction_deg)?;
+                    continue;
+                }
+            }
+            if lower && too_loose {
+                // Lower friction only once the packing has settled at the target stress,
+                // so each decrease acts on a jammed state.
+                if settled(sim) {
+                    if st.friction_deg < 1e-3 {
+                        // Unreachable even frictionless: keep the densest state.
+                        st.unreachable = true;
+                        break;
+                    }
+                    // Smaller decrements close to the target limit the undershoot.
+                    let close = sim.void_ratio() - opts.void_ratio.unwrap_or(0.0) < 0.02;
+                    let f = if close { st.factor.sqrt() } else { st.factor };
+                    // The state before this decrease, with its friction: restored when it
+                    // overshoots the target void ratio, so the final packing lands within
+                    // `void_ratio_tol` of the target instead of a whole friction step below.
+                    self.undo = Some(Box::new(sim.clone()));
+                    st.undo_friction_deg = Some(st.friction_deg);
+                    st.undo_count += 1;
+                    let t = st.friction_deg.to_radians().tan() * f;
+                    st.friction_deg = if t.atan().to_degrees() < 1e-3 {
+                        0.0
+                    } else {
+                        t.atan().to_degrees()
+                    };
+                    sim.set_friction(st.friction_deg)?;
+                }
+                continue;
+            }
+            if equilibrated(sim) {
+                break;
+            }
+        }
+        if !st.equilibrium {
+            // Restore the working friction, find equilibrium again.
+            sim.set_friction(st.working_friction_deg)?;
+            st.equilibrium = true;
+        }
+        let stop = loop {
+            if sim.step - start >= opts.max_steps {
+                break IsotropicStop::MaxSteps;
+            }
+            if equilibrated(sim) {
+                break if st.unreachable {
+                    IsotropicStop::VoidRatioUnreachable
+                } else {
+                    IsotropicStop::Converged
+                };
+            }
+            if paused(checks) {
+                return Ok(None);
+            }
+            checks += 1;
+            sim.run(chunk(sim))?;
+            if let Some(cb) = callback.as_mut() {
+                if !cb(&sim.progress("equilibrium", -1.0)) {
+                    break IsotropicStop::Interrupted;
+                }
+            }
+        };
+        let stop = if st.unreachable && stop == IsotropicStop::MaxSteps {
+            IsotropicStop::VoidRatioUnreachable
+        } else {
+            stop
+        };
+        Ok(Some(report(
+            sim,
+            start,
+            st.friction_deg,
+            stop == IsotropicStop::Converged,
+            stop,
+        )))
+    }
+}
+
+fn report(
+    sim: &Simulation,
+    start: u64,
+    friction: f64,
+    converged: bool,
+    stop: IsotropicStop,
+) -> IsotropicReport {
+    IsotropicReport {
+        steps: sim.step - start,
+        void_ratio: sim.void_ratio(),
+        coordination: sim.coordination(),
+        stress: sim.stress(),
+        unbalanced: sim.unbalanced_force(),
+        compaction_friction_deg: friction,
+        converged,
+        interrupted: stop == IsotropicStop::Interrupted,
+        stop,
+    }
+}
+
 impl Simulation {
     fn progress<'a>(&self, stage: &'a str, fraction: f64) -> Progress<'a> {
         Progress {
@@ -223,48 +512,29 @@ impl Simulation {
     /// void ratio and no compaction friction, friction is lowered step by step (each time
     /// the packing is near equilibrium and still too loose) until the void ratio reaches
     /// the target; then the working friction is restored and equilibrium found again.
+    /// [`Simulation::begin_isotropic`] and [`IsotropicCompression::advance`] do the same
+    /// in pieces that can be checkpointed.
     pub fn compress_isotropic(
         &mut self,
         opts: &IsotropicOptions,
-        mut callback: Option<Callback<'_>>,
+        callback: Option<Callback<'_>>,
     ) -> Result<IsotropicReport, Error> {
-        if !(opts.stress.is_finite() && opts.stress > 0.0) {
-            return Err(InvalidInput::new(
-                "stress",
-                format!("is {} Pa; valid range > 0, finite", opts.stress),
-            )
-            .into());
+        let mut c = self.begin_isotropic(opts)?;
+        match c.advance(self, callback, None)? {
+            Some(rep) => Ok(rep),
+            None => unreachable!("advance without max_checks runs to the end"),
         }
-        if let Some(e) = opts.void_ratio {
-            if !(e.is_finite() && e > 0.0) {
-                return Err(InvalidInput::new(
-                    "void_ratio",
-                    format!("is {e}; valid range > 0, finite"),
-                )
-                .into());
-            }
-        }
-        if let Some(f) = opts.compaction_friction_deg {
-            crate::contact::check_friction("compaction_friction_deg", f)?;
-        }
-        for (name, v, lo, hi) in [
-            ("unbalanced_tol", opts.unbalanced_tol, 0.0, 1.0),
-            ("stress_tol", opts.stress_tol, 0.0, 1.0),
-            ("friction_factor", opts.friction_factor, 0.0, 1.0),
-            ("void_ratio_tol", opts.void_ratio_tol, 0.0, 1.0),
-            ("inertial_number", opts.inertial_number, 0.0, 1.0),
-        ] {
-            if !(v.is_finite() && v > lo && v < hi) {
-                return Err(
-                    InvalidInput::new(name, format!("is {v}; valid range ({lo}, {hi})")).into(),
-                );
-            }
-        }
-        if opts.check_every == 0 {
-            return Err(InvalidInput::new("check_every", "is 0; valid range >= 1").into());
-        }
+    }
+
+    /// Start an isotropic compression (see [`Simulation::compress_isotropic`]): validate
+    /// `opts` and set the servo-control, the strain-rate bound and the compaction friction
+    /// on this simulation; [`IsotropicCompression::advance`] then runs it.
+    pub fn begin_isotropic(
+        &mut self,
+        opts: &IsotropicOptions,
+    ) -> Result<IsotropicCompression, Error> {
+        check_isotropic(opts)?;
         let working = self.friction_deg();
-        let start = self.step;
         let rate = quasi_static_strain_rate(
             opts.inertial_number,
             self.d_mean(),
@@ -275,114 +545,22 @@ impl Simulation {
         for k in 0..3 {
             self.set_axis_control(k, AxisControl::Stress(opts.stress))?;
         }
-        let mut friction = opts.compaction_friction_deg.unwrap_or(working);
+        let friction = opts.compaction_friction_deg.unwrap_or(working);
         self.set_friction(friction)?;
-        let lower = opts.void_ratio.is_some() && opts.compaction_friction_deg.is_none();
-        let mut interrupted = false;
-        let mut converged = false;
-        let mut unreachable = false;
-        // Never more than `max_steps` steps in all.
-        let chunk = |s: &Simulation| opts.check_every.min(opts.max_steps - (s.step - start));
-        let equilibrated = |s: &Simulation| {
-            s.unbalanced_force() < opts.unbalanced_tol
-                && s.stress_error(opts.stress) < opts.stress_tol
-        };
-        let settled = |s: &Simulation| {
-            s.unbalanced_force() < opts.unbalanced_tol
-                && s.stress_error(opts.stress) < 2.0 * opts.stress_tol
-        };
-        // The state before the last friction decrease, with its friction: restored when that
-        // decrease overshoots the target void ratio, so the final packing lands within
-        // `void_ratio_tol` of the target instead of a whole friction step below it.
-        let mut before_decrease: Option<(Box<Simulation>, f64)> = None;
-        let mut factor = opts.friction_factor;
-        let mut refinements = 0;
-        // Compaction.
-        while self.step - start < opts.max_steps {
-            self.run(chunk(self))?;
-            if let Some(cb) = callback.as_mut() {
-                if !cb(&self.progress("compaction", -1.0)) {
-                    interrupted = true;
-                    break;
-                }
-            }
-            let too_loose = opts.void_ratio.is_some_and(|e| self.void_ratio() > e);
-            let too_dense = opts
-                .void_ratio
-                .is_some_and(|e| self.void_ratio() < e - opts.void_ratio_tol);
-            if lower && too_dense && refinements < MAX_FRICTION_REFINEMENTS && settled(self) {
-                if let Some((state, f)) = before_decrease.take() {
-                    // Undo the decrease that overshot; retry from there with a smaller one.
-                    *self = *state;
-                    friction = f;
-                    factor = factor.sqrt();
-                    refinements += 1;
-                    self.set_friction(friction)?;
-                    continue;
-                }
-            }
-            if lower && too_loose {
-                // Lower friction only once the packing has settled at the target stress,
-                // so each decrease acts on a jammed state.
-                if settled(self) {
-                    if friction < 1e-3 {
-                        // Unreachable even frictionless: keep the densest state.
-                        unreachable = true;
-                        break;
-                    }
-                    // Smaller decrements close to the target limit the undershoot.
-                    let close = self.void_ratio() - opts.void_ratio.unwrap_or(0.0) < 0.02;
-                    let f = if close { factor.sqrt() } else { factor };
-                    before_decrease = Some((Box::new(self.clone()), friction));
-                    let t = friction.to_radians().tan() * f;
-                    friction = if t.atan().to_degrees() < 1e-3 {
-                        0.0
-                    } else {
-                        t.atan().to_degrees()
-                    };
-                    self.set_friction(friction)?;
-                }
-                continue;
-            }
-            if equilibrated(self) {
-                break;
-            }
-        }
-        // Restore the working friction, find equilibrium again.
-        self.set_friction(working)?;
-        if !interrupted {
-            while self.step - start < opts.max_steps {
-                if equilibrated(self) {
-                    converged = !unreachable;
-                    break;
-                }
-                self.run(chunk(self))?;
-                if let Some(cb) = callback.as_mut() {
-                    if !cb(&self.progress("equilibrium", -1.0)) {
-                        interrupted = true;
-                        break;
-                    }
-                }
-            }
-        }
-        Ok(IsotropicReport {
-            steps: self.step - start,
-            void_ratio: self.void_ratio(),
-            coordination: self.coordination(),
-            stress: self.stress(),
-            unbalanced: self.unbalanced_force(),
-            compaction_friction_deg: friction,
-            converged,
-            interrupted,
-            stop: if interrupted {
-                IsotropicStop::Interrupted
-            } else if unreachable {
-                IsotropicStop::VoidRatioUnreachable
-            } else if converged {
-                IsotropicStop::Converged
-            } else {
-                IsotropicStop::MaxSteps
+        Ok(IsotropicCompression {
+            opts: *opts,
+            state: IsotropicState {
+                start_step: self.step,
+                working_friction_deg: working,
+                friction_deg: friction,
+                factor: opts.friction_factor,
+                refinements: 0,
+                unreachable: false,
+                equilibrium: false,
+                undo_friction_deg: None,
+                undo_count: 0,
             },
+            undo: None,
         })
     }
 
