@@ -288,7 +288,7 @@ def test_stability_limits_are_parameters():
 @given(
     theta=st.one_of(
         st.floats(0.0, np.pi / 2, exclude_max=True),
-        st.floats(1e-12, 1e-2).map(lambda e: np.pi / 2 - e),  # within 0.6 deg of 90 deg
+        st.floats(1e-16, 1e-2).map(lambda e: np.pi / 2 - e),  # within 0.6 deg of 90 deg
     ),
     u=st.one_of(st.floats(-0.1, 1e3), st.floats(1e3, 1e9)),  # uc R1 / gamma
     ratio=st.floats(1.0, 10.0),
@@ -301,11 +301,13 @@ def test_rupture_distance_is_finite_or_a_clear_error(theta, u, ratio):
     try:
         d = pendular.capillary.rupture_distance(r1, ratio * r1, u * gamma / r1, gamma, theta)
     except ValueError as e:
-        assert str(e).split(":")[0] in {"contact_angle", "suction", "r1", "r2"}, e
+        # The documented refusal: within 1e-9 rad of 90 deg (d_rupt below round-off).
+        assert str(e).startswith("contact_angle: ") and np.pi / 2 - theta < 1e-9, e
         return
     assert np.isfinite(d) or u < 0, (theta, u, ratio, d)
     if np.isfinite(d):
-        assert d >= 0.0
+        # Round-off of a centre distance: d_rupt can come out below 0 by about that much.
+        assert d >= -2e-15 * (r1 + ratio * r1), d
 
 
 def test_an_impossible_void_ratio_is_not_converged_and_max_steps_holds():

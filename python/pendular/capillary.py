@@ -139,7 +139,8 @@ def rupture_distance(r1, r2, suction, surface_tension=WATER_SURFACE_TENSION, con
     """Rupture distance d_rupt [m] at imposed suction: the largest distance where the
     bridge exists (where the stable and unstable solutions meet). Broadcasts; finite for
     every suction >= 0 and contact angle in [0, pi/2) rad (near pi/2 tiny, exact to about
-    1e-15 (r1 + r2) m); NaN only where no rupture maximum exists (strongly negative
+    1e-15 (r1 + r2) m; within 1e-9 rad of pi/2 possibly a ValueError naming
+    contact_angle); NaN only where no rupture maximum exists (strongly negative
     suction)."""
     shape, (a, b, th, uc, g) = _broadcast(
         r1=r1, r2=r2, contact_angle=contact_angle, suction=suction, surface_tension=surface_tension

@@ -9,6 +9,7 @@ use pendular_core::io::{self, crc32c, state_from_bytes, state_to_bytes};
 use pendular_core::packing::{Packing, SplitMix64};
 use pendular_core::simulation::{SimOptions, Simulation};
 use pendular_core::Error;
+use std::f64::consts::PI;
 use std::path::Path;
 
 fn table1() -> Material {
@@ -533,4 +534,14 @@ fn rupture_distance_is_finite_near_90_deg_and_at_large_suction() {
         }
     }
     assert!(resolved > 100, "{resolved}");
+    // Within 1e-9 rad of 90 deg: a value or the documented refusal naming contact_angle.
+    for u in [0.0, 1.0, 3.46e5, 1e9] {
+        for eps in [1e-10, 1e-12, 1e-14] {
+            match ly.rupture_distance(r1, 2.0 * r1, PI / 2.0 - eps, u * gamma / r1, gamma) {
+                Ok(Some(d)) => assert!(d.is_finite() && d.abs() < 1e-14 * r1, "{eps} {u}: {d}"),
+                Ok(None) => panic!("{eps} {u}: None"),
+                Err(e) => assert_eq!(e.parameter, "contact_angle", "{e}"),
+            }
+        }
+    }
 }

@@ -606,6 +606,10 @@ fn continuous(a: &Shot, b: &Shot) -> bool {
         <= 0.5 * dd.abs().max(predicted.abs()) + 1e-3 * (b.delta1 - a.delta1).abs()
 }
 
+/// Distance to 90 deg [rad] below which `rupture_distance` may answer that the rupture
+/// distance is below round-off instead of a value.
+pub const MIN_RUPTURE_ANGLE_TO_90: f64 = 1e-9;
+
 /// Upper limit of `delta1` that can still give a bridge: the contact line must stay on the
 /// near side of sphere 1 with room for the contact angle.
 fn delta1_limit(p: &Dimensionless) -> f64 {
@@ -704,7 +708,7 @@ impl LaplaceYoung {
         // consecutive valid shots brackets the maximum. Within about 0.01 deg of 90 deg,
         // and at very large suction (uc R1 / gamma above about 1e7), the maximum lies
         // below 1e-4 rad: a walk whose first shot is already falling (or that has no
-        // pair at all) starts again 100 times lower, down to 1e-12 rad.
+        // pair at all) starts again 100 times lower, down to 1e-16 rad.
         let mut start = 1e-4;
         loop {
             let mut found = None;
@@ -721,7 +725,7 @@ impl LaplaceYoung {
             if let Some((sa, sb)) = found {
                 return self.refine_rupture(p, sa, sb);
             }
-            if first_slope.is_some_and(|d| d > 0.0) || start < 1e-11 {
+            if first_slope.is_some_and(|d| d > 0.0) || start < 1e-15 {
                 return None;
             }
             start *= 0.01;
@@ -1076,13 +1080,27 @@ impl LaplaceYoung {
         let (p, rs, _) = nondimensionalise(r1, r2, theta, uc, gamma)?;
         match self.rupture_dimensionless(&p) {
             Some(r) => Ok(Some(r.distance * rs)),
-            // Every family at u >= 0 has a maximum (the scan reaches 1e-12 rad); should
-            // one be missed, say so rather than answer "no rupture".
+            // Within 1e-9 rad of 90 deg d_rupt is below the round-off of a centre
+            // distance (it scales as (pi/2 - theta)^2 R1) and the maximum can lie below
+            // the smallest filling angle searched: no meaningful value exists.
+            None if p.suction >= 0.0 && PI / 2.0 - theta < MIN_RUPTURE_ANGLE_TO_90 => {
+                Err(InvalidInput::new(
+                    "contact_angle",
+                    format!(
+                        "is {theta} rad, {:e} rad from pi/2, where the rupture distance is \
+                         below the round-off of a centre distance (1e-15 (R1 + R2)); valid \
+                         range for rupture_distance [0, pi/2 - {MIN_RUPTURE_ANGLE_TO_90:e}] rad",
+                        PI / 2.0 - theta
+                    ),
+                ))
+            }
+            // Every other family at u >= 0 has a maximum; should one be missed, say so
+            // rather than answer "no rupture".
             None if p.suction >= 0.0 => Err(InvalidInput::new(
                 "contact_angle",
                 format!(
                     "is {theta} rad with uc R1/gamma = {:e}: no rupture maximum found down \
-                     to filling angles of 1e-12 rad (a bug: please report the inputs)",
+                     to filling angles of 1e-16 rad (a bug: please report the inputs)",
                     p.suction
                 ),
             )),
