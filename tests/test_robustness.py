@@ -169,6 +169,7 @@ def test_a_panic_in_sampled_bindings_is_a_simulation_error_naming_it(tmp_path):
     inner = sim._inner
     a = np.array([1e-4])
     table = _core.BridgeTable(np.radians(10), (1.0, 1.2), (1.0, 2.0), use_cache=False)
+    comp = _core.IsotropicCompression(pendular.Simulation(small_packing(), MAT)._inner, 10e3)
     calls = {
         "Simulation.void_ratio": lambda: inner.void_ratio(),
         "Simulation.step_count": lambda: inner.step_count,
@@ -182,6 +183,7 @@ def test_a_panic_in_sampled_bindings_is_a_simulation_error_naming_it(tmp_path):
         "profile_exact": lambda: _core.profile_exact(1e-4, 1e-4, 1e-6, 0.0, 1e3, 0.073),
         "BridgeTable.errors": lambda: table.errors,
         "sim_capillary_settings": lambda: _core.sim_capillary_settings(inner),
+        "IsotropicCompression.state": lambda: comp.state,
     }
     try:
         for name, call in calls.items():
