@@ -167,9 +167,11 @@ def rupture_distance(
     contact_angle: ArrayQuantity | None = None,
 ) -> Any:
     """Rupture distance d_rupt [m] at imposed suction: the largest distance where the
-    bridge exists (where the stable and unstable solutions meet). Broadcasts; NaN only
-    where no rupture maximum exists (strongly negative suction). Defaults as
-    :func:`solve`."""
+    bridge exists (where the stable and unstable solutions meet). Broadcasts; finite for
+    every suction >= 0 and contact angle in [0, pi/2) rad (near pi/2 tiny, exact to about
+    1e-15 (r1 + r2) m; within 1e-9 rad of pi/2 possibly a ValueError naming
+    contact_angle); NaN only where no rupture maximum exists (strongly negative
+    suction). Defaults as :func:`solve`."""
     shape, (a, b, th, uc, g) = _broadcast(
         r1=(r1, "length"),
         r2=(r2, "length"),

@@ -497,6 +497,111 @@ def _count(name: str, v: int | None) -> int | None:
     return int(v)
 
 
+#: The fields of ``IsotropicState`` (what a checkpoint stores of a compression).
+ISOTROPIC_STATE_FIELDS = (
+    "start_step",
+    "working_friction_deg",
+    "friction_deg",
+    "factor",
+    "refinements",
+    "unreachable",
+    "equilibrium",
+    "undo_friction_deg",
+    "undo_count",
+)
+
+
+class IsotropicCompression:
+    """``Simulation.compress_isotropic`` in pieces that can be checkpointed: the same
+    compression (same options and defaults: ``stress`` [Pa], ``compaction_friction_angle``
+    [rad] or a string ``"2 deg"``, ``None`` the engine's default; same result to the
+    bit), paused every ``max_checks`` checks by ``advance``, with ``state`` (an ``IsotropicState``: step count at the start,
+    working and current friction [deg], decrease factor, undo count...) and ``undo``
+    (the state before the last friction decrease, a Simulation, or None) to save with
+    the simulation. ``IsotropicCompression(sim, ..., state=s, undo=u)`` on the
+    simulation saved at that moment continues exactly where it paused.
+
+    >>> pk = Packing.random(n=100, d_min=0.25e-3, d_max=0.30e-3, seed=1)
+    >>> sim = Simulation(pk, Material())
+    >>> c = IsotropicCompression(sim, 10e3, max_steps=1000)
+    >>> c.advance(max_checks=2) is None, sim.step_count
+    (True, 400)
+    """
+
+    def __init__(
+        self,
+        sim: Simulation,
+        stress: Quantity,
+        void_ratio: float | None = None,
+        *,
+        compaction_friction_angle: Quantity | None = None,
+        unbalanced_tol: float | None = None,
+        stress_tol: float | None = None,
+        friction_factor: float | None = None,
+        void_ratio_tol: float | None = None,
+        inertial_number: float | None = None,
+        check_every: int | None = None,
+        max_steps: int | None = None,
+        state: _core.IsotropicState | None = None,
+        undo: Simulation | None = None,
+    ):
+        self.sim = sim
+        self._c = _core.IsotropicCompression(
+            sim._inner,
+            quantity("stress", stress, "pressure"),
+            optional("void_ratio", void_ratio, "dimensionless"),
+            compaction_friction_deg=friction_degrees(
+                "compaction_friction_angle", compaction_friction_angle
+            ),
+            unbalanced_tol=optional("unbalanced_tol", unbalanced_tol, "dimensionless"),
+            stress_tol=optional("stress_tol", stress_tol, "dimensionless"),
+            friction_factor=optional("friction_factor", friction_factor, "dimensionless"),
+            void_ratio_tol=optional("void_ratio_tol", void_ratio_tol, "dimensionless"),
+            inertial_number=optional("inertial_number", inertial_number, "dimensionless"),
+            check_every=_count("check_every", check_every),
+            max_steps=_count("max_steps", max_steps),
+            state=state,
+            undo=None if undo is None else undo._inner,
+        )
+
+    def advance(
+        self,
+        max_checks: int | None = None,
+        callback: ProgressCallback | None = None,
+        progress: bool = False,
+    ) -> _core.IsotropicReport | None:
+        """Go on until the compression ends (its ``pendular._core.IsotropicReport``, as
+        ``Simulation.compress_isotropic`` returns it) or ``max_checks`` more checks are
+        done (None: paused; save ``sim``, ``state`` and ``undo`` to resume).
+        ``callback(info: pendular._core.Progress)`` as in ``compress_isotropic``."""
+        cb, close = _compose(callback, progress, None, "compress")
+        try:
+            return self._c.advance(self.sim._inner, _count("max_checks", max_checks), cb)
+        finally:
+            close()
+
+    @property
+    def state(self) -> _core.IsotropicState:
+        """Where the compression stands (see the class docstring)."""
+        return self._c.state
+
+    @property
+    def undo(self) -> Simulation | None:
+        """A copy of the undo snapshot, or None."""
+        u = self._c.undo
+        return None if u is None else Simulation._wrap(u)
+
+    @staticmethod
+    def state_to_dict(state: _core.IsotropicState) -> dict[str, Any]:
+        """``state`` as a JSON-able dict (floats round-trip exactly through JSON)."""
+        return {k: getattr(state, k) for k in ISOTROPIC_STATE_FIELDS}
+
+    @staticmethod
+    def state_from_dict(d: dict[str, Any]) -> _core.IsotropicState:
+        """The ``IsotropicState`` of ``state_to_dict``."""
+        return _core.IsotropicState(**{k: d[k] for k in ISOTROPIC_STATE_FIELDS})
+
+
 def _compose(
     callback: ProgressCallback | None, progress: bool, total: float | None, desc: str
 ) -> tuple[ProgressCallback | None, Callable[[], None]]:

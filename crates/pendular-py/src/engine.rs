@@ -9,7 +9,9 @@ use pendular_core::control::AxisControl;
 use pendular_core::geometry::{dot, Vec3};
 use pendular_core::io;
 use pendular_core::packing::{Packing, DEFAULT_OVERLAP_TOLERANCE, DEFAULT_SOLID_FRACTION};
-use pendular_core::simulation::experiments::{IsotropicOptions, Progress, TriaxialOptions};
+use pendular_core::simulation::experiments::{
+    IsotropicOptions, IsotropicReport, Progress, TriaxialOptions,
+};
 use pendular_core::simulation::PairPart;
 use pendular_core::simulation::{SimOptions, Simulation, StabilityLimits};
 use pendular_core::InvalidInput;
@@ -420,6 +422,24 @@ impl PyIsotropicReport {
     }
 }
 
+impl PyIsotropicReport {
+    /// The report of a finished compression on a simulation with `density_scaling` [-].
+    pub(crate) fn of(py: Python<'_>, rep: &IsotropicReport, density_scaling: f64) -> Self {
+        Self {
+            steps: rep.steps,
+            void_ratio: rep.void_ratio,
+            coordination: rep.coordination,
+            stress: mat3(py, &rep.stress).unbind(),
+            unbalanced_force: rep.unbalanced,
+            compaction_friction_angle: rep.compaction_friction_deg.to_radians(),
+            converged: rep.converged,
+            interrupted: rep.interrupted,
+            stop_reason: rep.stop.describe().to_string(),
+            density_scaling,
+        }
+    }
+}
+
 /// Time series of `Simulation.triaxial` (one entry per record; numpy arrays).
 #[pyclass(name = "TriaxialSeries", module = "pendular._core", frozen, get_all)]
 pub struct PyTriaxialSeries {
@@ -534,14 +554,14 @@ impl PyInteractions {
 
 /// Calls the Python callback (if any) with a progress dict and checks for Ctrl-C; the
 /// first Python error stops the experiment and is raised afterwards.
-struct PyCallback<'py> {
-    py: Python<'py>,
-    cb: Option<Bound<'py, PyAny>>,
-    err: Option<PyErr>,
+pub(crate) struct PyCallback<'py> {
+    pub py: Python<'py>,
+    pub cb: Option<Bound<'py, PyAny>>,
+    pub err: Option<PyErr>,
 }
 
 impl<'py> PyCallback<'py> {
-    fn call(&mut self, p: &Progress<'_>) -> bool {
+    pub fn call(&mut self, p: &Progress<'_>) -> bool {
         if let Err(e) = self.py.check_signals() {
             self.err = Some(e);
             return false;
@@ -624,19 +644,18 @@ impl PySimulation {
         max_steps: Option<u64>,
         callback: Option<Bound<'py, PyAny>>,
     ) -> PyResult<PyIsotropicReport> {
-        let d = IsotropicOptions::new(stress);
-        let opts = IsotropicOptions {
+        let opts = crate::isotropic::options(
             stress,
             void_ratio,
             compaction_friction_deg,
-            unbalanced_tol: unbalanced_tol.unwrap_or(d.unbalanced_tol),
-            stress_tol: stress_tol.unwrap_or(d.stress_tol),
-            friction_factor: friction_factor.unwrap_or(d.friction_factor),
-            void_ratio_tol: void_ratio_tol.unwrap_or(d.void_ratio_tol),
-            inertial_number: inertial_number.unwrap_or(d.inertial_number),
-            check_every: check_every.unwrap_or(d.check_every),
-            max_steps: max_steps.unwrap_or(d.max_steps),
-        };
+            unbalanced_tol,
+            stress_tol,
+            friction_factor,
+            void_ratio_tol,
+            inertial_number,
+            check_every,
+            max_steps,
+        );
         let mut pc = PyCallback {
             py,
             cb: callback,
@@ -650,18 +669,11 @@ impl PySimulation {
         if let Some(e) = pc.err {
             return Err(e);
         }
-        Ok(PyIsotropicReport {
-            steps: rep.steps,
-            void_ratio: rep.void_ratio,
-            coordination: rep.coordination,
-            stress: mat3(py, &rep.stress).unbind(),
-            unbalanced_force: rep.unbalanced,
-            compaction_friction_angle: rep.compaction_friction_deg.to_radians(),
-            converged: rep.converged,
-            interrupted: rep.interrupted,
-            stop_reason: rep.stop.describe().to_string(),
-            density_scaling: self.inner.options().density_scaling,
-        })
+        Ok(PyIsotropicReport::of(
+            py,
+            &rep,
+            self.inner.options().density_scaling,
+        ))
     }
 
     #[pyo3(signature = (axial_strain=None, lateral_stress=None, *, strain_rate=None, inertial_number=None, record_every=None, callback=None))]
