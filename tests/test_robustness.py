@@ -184,7 +184,7 @@ def test_a_panic_in_sampled_bindings_is_a_simulation_error_naming_it(tmp_path):
         "solve_exact": lambda: _core.solve_exact(a, a, a * 0.01, a * 0, a * 1e3, a * 0.073),
         "profile_exact": lambda: _core.profile_exact(1e-4, 1e-4, 1e-6, 0.0, 1e3, 0.073),
         "BridgeTable.errors": lambda: table.errors,
-        "sim_capillary_settings": lambda: _core.sim_capillary_settings(inner),
+        "Simulation.capillary_settings": lambda: inner.capillary_settings,
         "IsotropicCompression.state": lambda: comp.state,
     }
     try:
