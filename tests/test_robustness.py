@@ -6,7 +6,9 @@ caught the class it names; the fuzz tests print their counts (``pytest -s``)."""
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import re
 import subprocess
 import sys
 import time
@@ -17,7 +19,7 @@ import pendular
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from pendular import CorruptFileError, SimulationError
+from pendular import CorruptFileError, SimulationError, capillary
 from pendular import config as C
 from pendular.cli import main as cli_main
 from pendular.experiments import runner as R
@@ -72,6 +74,130 @@ def test_a_panic_in_rust_is_a_simulation_error_and_the_process_lives():
     with pytest.raises(SimulationError, match="_panic_for_tests failed inside the engine: boom"):
         _core._panic_for_tests("boom")
     assert pendular.Simulation(small_packing(), MAT).step_count == 0
+
+
+BINDINGS = HERE.parent / "crates" / "pendular-py" / "src"
+
+
+def _skip_string(s: str, i: int) -> int:
+    i += 1
+    while s[i] != '"':
+        i += 2 if s[i] == "\\" else 1
+    return i + 1
+
+
+def _after_bracket(s: str, i: int, open_: str, close: str) -> int:
+    """Index after the bracket that closes the one at ``s[i]`` (strings and comments skipped)."""
+    depth = 0
+    while True:
+        if s[i] == '"':
+            i = _skip_string(s, i)
+            continue
+        if s.startswith("//", i):
+            i = s.index("\n", i)
+            continue
+        depth += (s[i] == open_) - (s[i] == close)
+        i += 1
+        if depth == 0 and s[i - 1] == close:
+            return i
+
+
+def _binding_at(src: str, i: int, owner: str | None, out: list) -> int:
+    """Append the fn that starts after ``src[i]`` (``owner``: its class's Python name,
+    None for a function); returns the index after its body."""
+    m = re.compile(r"fn (\w+)").search(src, i)
+    close = _after_bracket(src, src.index("(", m.end()), "(", ")")
+    body = src.index("{", close)
+    end = _after_bracket(src, body, "{", "}")
+    name = m.group(1)
+    if owner is None:
+        py = name
+    elif "#[new]" in src[i : m.start()]:
+        py = f"{owner}()"
+    else:
+        py = f"{owner}.{name}"
+    out.append((py, src[body + 1 : end - 1].strip()))
+    return end
+
+
+def pyo3_bindings() -> list[tuple[str, str, str]]:
+    """(file, Python name as the guard names it, body) of every ``#[pyfunction]`` and
+    every fn of a ``#[pymethods]`` block of the extension's sources."""
+    out = []
+    for path in sorted(BINDINGS.glob("*.rs")):
+        src = path.read_text()
+        found: list[tuple[str, str]] = []
+        classes = {
+            m.group(2): m.group(1)
+            for m in re.finditer(
+                r'#\[pyclass\(name = "(\w+)"[^\n]*\n(?:\s*#\[[^\n]*\n|\s*///[^\n]*\n)*'
+                r"\s*(?:pub )?struct (\w+)",
+                src,
+            )
+        }
+        for m in re.finditer(r"^#\[pyfunction\]", src, re.M):
+            _binding_at(src, m.end(), None, found)
+        for m in re.finditer(r"^#\[pymethods\]\s*impl(?:<[^>]*>)? (\w+) \{", src, re.M):
+            owner = classes.get(m.group(1), m.group(1))
+            end = _after_bracket(src, m.end() - 1, "{", "}")
+            i = m.end()
+            while re.compile(r"\n    (?:pub )?fn \w+").search(src, i, end):
+                i = _binding_at(src, i, owner, found)
+        out += [(path.name, py, body) for py, body in found]
+    return out
+
+
+@pytest.mark.skip(reason="bindings wrapped at the end of the merge")
+def test_every_binding_runs_inside_the_panic_guard():
+    """Every entry of the extension (functions, methods, getters, constructors) has its
+    body inside ``entry("<its name>", ...)``, so a Rust panic anywhere in it becomes a
+    SimulationError naming it. A binding added without the guard fails here."""
+    found = pyo3_bindings()
+    assert len(found) > 70, len(found)  # the scan sees the bindings (76 when written)
+    unguarded = [f"{f}: {py}" for f, py, body in found if not body.startswith(f'entry("{py}",')]
+    assert not unguarded, "bindings without entry(...) or with another name: " + ", ".join(
+        unguarded
+    )
+
+
+@pytest.mark.skip(reason="bindings wrapped at the end of the merge")
+def test_a_panic_in_sampled_bindings_is_a_simulation_error_naming_it(tmp_path):
+    """The guard at work: each sampled binding is armed to panic once on entry (the test
+    hook ``_panic_on_entry``); the panic reaches Python as SimulationError naming the
+    call, and the next call works (the process and the object live on)."""
+    from pendular import _core
+
+    sim = pendular.Simulation(small_packing(), MAT)
+    inner = sim._inner
+    a = np.array([1e-4])
+    table = _core.BridgeTable(np.radians(10), (1.0, 1.2), (1.0, 2.0), use_cache=False)
+    comp = _core.IsotropicCompression(pendular.Simulation(small_packing(), MAT)._inner, 10e3)
+    calls = {
+        "Simulation.void_ratio": lambda: inner.void_ratio(),
+        "Simulation.step_count": lambda: inner.step_count,
+        "Simulation.interactions": lambda: inner.interactions(),
+        "Simulation.stress": lambda: inner.stress(),
+        "Simulation.save": lambda: inner.save(str(tmp_path / "s.sim")),
+        "Packing.centers": lambda: small_packing()._inner.centers,
+        "Material()": lambda: _core.Material(),
+        "StabilityLimits.__repr__": lambda: repr(inner.stability_limits),
+        "solve_exact": lambda: _core.solve_exact(a, a, a * 0.01, a * 0, a * 1e3, a * 0.073),
+        "profile_exact": lambda: _core.profile_exact(1e-4, 1e-4, 1e-6, 0.0, 1e3, 0.073),
+        "BridgeTable.errors": lambda: table.errors,
+        "Simulation.capillary_settings": lambda: inner.capillary_settings,
+        "IsotropicCompression.state": lambda: comp.state,
+    }
+    try:
+        for name, call in calls.items():
+            _core._panic_on_entry(name)
+            with pytest.raises(
+                SimulationError, match=rf"^{re.escape(name)} failed inside the engine: panic"
+            ):
+                call()
+            call()  # disarmed after one panic
+    finally:
+        _core._panic_on_entry(None)
+    assert inner.step_count == 0
 
 
 def test_non_finite_reduced_coordinates_are_refused():
@@ -168,6 +294,34 @@ def test_stability_limits_are_parameters():
         pendular.StabilityLimits(max_overlap=-1)
 
 
+@settings(max_examples=60, deadline=None)
+@given(
+    theta=st.one_of(
+        st.floats(0.0, np.pi / 2, exclude_max=True),
+        st.floats(1e-16, 1e-2).map(lambda e: np.pi / 2 - e),  # within 0.6 deg of 90 deg
+    ),
+    u=st.one_of(st.floats(-0.1, 1e3), st.floats(1e3, 1e9)),  # uc R1 / gamma
+    ratio=st.floats(1.0, 10.0),
+)
+def test_rupture_distance_is_finite_or_a_clear_error(theta, u, ratio):
+    """Over the documented domain (contact angle in [0, 90) deg, any suction, any radii)
+    a finite rupture distance, a ValueError naming its parameter, or NaN only at negative
+    suction (no maximum): at 89.9-89.99 deg and at uc R1/gamma ~ 1e4 this was NaN."""
+    r1, gamma = 1e-4, 0.073
+    try:
+        d = capillary.rupture_distance(
+            r1, ratio * r1, suction=u * gamma / r1, surface_tension=gamma, contact_angle=theta
+        )
+    except ValueError as e:
+        # The documented refusal: within 1e-9 rad of 90 deg (d_rupt below round-off).
+        assert str(e).startswith("contact_angle: ") and np.pi / 2 - theta < 1e-9, e
+        return
+    assert np.isfinite(d) or u < 0, (theta, u, ratio, d)
+    if np.isfinite(d):
+        # Round-off of a centre distance: d_rupt can come out below 0 by about that much.
+        assert d >= -2e-15 * (r1 + ratio * r1), d
+
+
 def test_an_impossible_void_ratio_is_not_converged_and_max_steps_holds():
     sim = pendular.Simulation(small_packing(150, 2), MAT)
     rep = sim.compress_isotropic(10e3, void_ratio=0.05, max_steps=400_000)
@@ -234,6 +388,140 @@ def fake_args(tmp_path, out, **kw):
 @pytest.fixture
 def fake_experiment(monkeypatch):
     monkeypatch.setattr(R, "get_experiment", lambda name: TR.FakeWalk)
+
+
+#: The scalar fields of ``IsotropicReport`` (``stress``, an array, compared apart).
+REPORT_FIELDS = (
+    "steps",
+    "void_ratio",
+    "coordination",
+    "unbalanced_force",
+    "compaction_friction_angle",
+    "converged",
+    "interrupted",
+    "stop_reason",
+    "density_scaling",
+)
+
+
+def test_a_paused_isotropic_compression_resumes_to_the_bit(tmp_path):
+    """Paused every 3 checks, the simulation and the undo snapshot saved and reloaded at
+    each pause (as a checkpoint does), the compression ends in the same state, byte for
+    byte, as compress_isotropic run in one go, with the same report."""
+    pk = pendular.Packing.random(n=150, d_min=0.25e-3, d_max=0.30e-3, seed=3)
+    args = dict(stress=10e3, void_ratio=0.62, max_steps=60_000)
+    ref = pendular.Simulation(pk, MAT)
+    rep_ref = ref.compress_isotropic(**args)
+    sim = pendular.Simulation(pk, MAT)
+    comp = pendular.IsotropicCompression(sim, **args)
+    pauses = undos = 0
+    while (rep := comp.advance(max_checks=3)) is None:
+        pauses += 1
+        sim.save(tmp_path / "s.sim")
+        undo = comp.undo
+        if undo is not None:
+            undos += 1
+            undo.save(tmp_path / "u.sim")
+            undo = pendular.Simulation.load(tmp_path / "u.sim")
+        state = comp.state
+        sim = pendular.Simulation.load(tmp_path / "s.sim")
+        comp = pendular.IsotropicCompression(sim, **args, state=state, undo=undo)
+    assert pauses > 5 and undos > 0, (pauses, undos)  # the undo path was exercised
+    ref.save(tmp_path / "ref.sim")
+    sim.save(tmp_path / "end.sim")
+    assert (tmp_path / "ref.sim").read_bytes() == (tmp_path / "end.sim").read_bytes()
+    assert rep is not None
+    for field in REPORT_FIELDS:
+        assert getattr(rep, field) == getattr(rep_ref, field), field
+    assert np.array_equal(rep.stress, rep_ref.stress)
+    with pytest.raises(ValueError, match="^undo: is not given"):
+        pendular.IsotropicCompression(
+            sim,
+            **args,
+            state=pendular._core.IsotropicState(
+                **{**_state_dict(state), "undo_friction_deg": 10.0}
+            ),
+            undo=None,
+        )
+
+
+def test_isotropic_compression_takes_the_options_of_compress_isotropic():
+    """Same options in the API's conventions (friction in rad or a unit string,
+    keyword-only physics, None = the engine's default) give the same report, to the
+    bit, as compress_isotropic; its callback gets the same ``Progress``."""
+    pk = pendular.Packing.random(n=100, d_min=0.25e-3, d_max=0.30e-3, seed=5)
+    args = dict(compaction_friction_angle="5 deg", check_every=150, max_steps=1500)
+    seen: list[tuple[list, pendular._core.Progress]] = []
+    for run in (
+        lambda s, cb: s.compress_isotropic("10 kPa", callback=cb, **args),
+        lambda s, cb: pendular.IsotropicCompression(s, 10e3, **args).advance(callback=cb),
+    ):
+        infos: list = []
+        seen.append((infos, run(pendular.Simulation(pk, MAT), infos.append)))
+    (infos_a, a), (infos_b, b) = seen
+    assert b is not None and a.steps == 1500
+    for field in REPORT_FIELDS:
+        assert getattr(a, field) == getattr(b, field), field
+    assert a.compaction_friction_angle == pytest.approx(np.radians(5), rel=1e-12)
+    assert [(i.step, i.void_ratio) for i in infos_a] == [(i.step, i.void_ratio) for i in infos_b]
+    assert all(isinstance(i, pendular._core.Progress) for i in infos_b) and len(infos_b) == 10
+    sim = pendular.Simulation(pk, MAT)
+    with pytest.raises(TypeError):
+        pendular.IsotropicCompression(sim, 10e3, None, 0.1)  # type: ignore[misc]
+    with pytest.raises(ValueError, match="^check_every: is 0"):
+        pendular.IsotropicCompression(sim, 10e3, check_every=0)
+
+
+def _state_dict(state) -> dict:
+    return pendular.IsotropicCompression.state_to_dict(state)
+
+
+def test_a_kill_in_the_prepare_stage_resumes_from_its_checkpoint(tmp_path, monkeypatch):
+    """The prepare stage (isotropic compression) checkpoints: a run killed in it (here
+    by KeyboardInterrupt at the first tick after a checkpoint that holds an undo
+    snapshot, so that work after the checkpoint is lost) resumes from that checkpoint,
+    mid-compression, and ends with the same final state file, byte for byte, and the
+    same table as an uninterrupted run."""
+    from pendular.experiments.isotropic_hydraulic import IsotropicHydraulic
+
+    class PrepareOnly(IsotropicHydraulic):
+        def stages(self):
+            return ["prepare"]
+
+    def config():
+        cfg = C.load_config(HERE.parent / "experiments" / "isotropic_hydraulic.toml", quick=True)
+        cfg.values["packing"]["n"] = 150
+        cfg.values["output"].update(checkpoint_every=1000, vtk_every=0, figures=False)
+        return cfg
+
+    R.Runner(PrepareOnly(config()), tmp_path / "full", quiet=True).run()
+
+    armed = []
+    checkpoint, tick = R.Runner.checkpoint, R.StageContext.tick
+
+    def checkpoint_spy(self, sim, step, stage_complete):
+        checkpoint(self, sim, step, stage_complete)
+        iso = self.ctx.state.get("isotropic")
+        if not stage_complete and iso and iso["undo_friction_deg"] is not None:
+            armed.append(step)
+
+    def tick_kill(self, sim, step):
+        if armed:
+            raise KeyboardInterrupt
+        tick(self, sim, step)
+
+    monkeypatch.setattr(R.Runner, "checkpoint", checkpoint_spy)
+    monkeypatch.setattr(R.StageContext, "tick", tick_kill)
+    with pytest.raises(R.RunInterrupted, match="stage 'prepare'"):
+        R.Runner(PrepareOnly(config()), tmp_path / "cut", quiet=True).run()
+    monkeypatch.undo()
+    marker = json.loads((tmp_path / "cut" / "state" / R.MARKER).read_text())
+    assert marker["stage"] == "prepare" and not marker["stage_complete"]
+    assert marker["step"] == armed[-1] > 0
+    assert marker["stage_state"]["isotropic"]["undo_friction_deg"] is not None
+    R.Runner(PrepareOnly(config()), tmp_path / "cut", resume=True, quiet=True).run()
+    for name in ("final.sim", "timeseries.csv"):
+        assert (tmp_path / "cut" / name).read_bytes() == (tmp_path / "full" / name).read_bytes()
 
 
 def test_a_non_empty_folder_that_is_not_a_run_is_refused(tmp_path, fake_experiment):

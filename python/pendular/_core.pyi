@@ -47,9 +47,12 @@ __all__ = [
     "_panic_for_tests",
     "capillary_state",
     "StabilityLimits",
+    "IsotropicState",
+    "IsotropicCompression",
     "_panic_for_tests",
     "quasi_static_path_exact",
     "solve_pinned_exact",
+    "_panic_on_entry",
 ]
 
 __version__: str
@@ -169,6 +172,9 @@ class Packing:
     def __len__(self) -> int: ...
 
 def _panic_for_tests(message: str) -> None: ...  # raises SimulationError (test hook)
+def _panic_on_entry(
+    what: str | None = None,
+) -> None: ...  # arms the binding `what` to panic once (test hook)
 
 @final
 class StabilityLimits:
@@ -812,3 +818,72 @@ def capillary_state(
     exact: bool = True,
     cache_dir: _StrPath | None = None,
 ) -> CapillaryState: ...
+
+@final
+class IsotropicState:
+    """Where an isotropic compression stands between two checks (frozen); friction in
+    [deg] as the core holds it, so that a checkpoint restores it to the bit."""
+
+    def __new__(
+        cls,
+        *,
+        start_step: int,
+        working_friction_deg: float,
+        friction_deg: float,
+        factor: float,
+        refinements: int,
+        unreachable: bool,
+        equilibrium: bool,
+        undo_friction_deg: float | None,
+        undo_count: int,
+    ) -> IsotropicState: ...
+    @property
+    def start_step(self) -> int: ...  # step count when the compression began
+    @property
+    def working_friction_deg(self) -> float: ...  # [deg], restored after compaction
+    @property
+    def friction_deg(self) -> float: ...  # [deg], current compaction friction
+    @property
+    def factor(self) -> float: ...  # [-], on tan(phi) per friction decrease
+    @property
+    def refinements(self) -> int: ...  # undos so far
+    @property
+    def unreachable(self) -> bool: ...  # target void ratio out of reach
+    @property
+    def equilibrium(self) -> bool: ...  # compaction over, finding equilibrium
+    @property
+    def undo_friction_deg(self) -> float | None: ...  # [deg], of the undo snapshot if held
+    @property
+    def undo_count(self) -> int: ...  # undo snapshots taken so far
+
+@final
+class IsotropicCompression:
+    """Simulation.compress_isotropic in checkpointable pieces."""
+
+    def __new__(
+        cls,
+        sim: Simulation,
+        stress: float,
+        void_ratio: float | None = None,
+        *,
+        compaction_friction_deg: float | None = None,
+        unbalanced_tol: float | None = None,
+        stress_tol: float | None = None,
+        friction_factor: float | None = None,
+        void_ratio_tol: float | None = None,
+        inertial_number: float | None = None,
+        check_every: int | None = None,
+        max_steps: int | None = None,
+        state: IsotropicState | None = None,
+        undo: Simulation | None = None,
+    ) -> IsotropicCompression: ...
+    def advance(
+        self,
+        sim: Simulation,
+        max_checks: int | None = None,
+        callback: Callable[[Progress], object] | None = None,
+    ) -> IsotropicReport | None: ...  # the report, or None when paused
+    @property
+    def state(self) -> IsotropicState: ...
+    @property
+    def undo(self) -> Simulation | None: ...  # a copy of the undo snapshot

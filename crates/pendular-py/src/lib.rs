@@ -6,6 +6,7 @@ mod capillary;
 mod convert;
 mod engine;
 mod errors;
+mod isotropic;
 mod wet;
 
 /// The compiled extension module `pendular._core`.
@@ -13,8 +14,10 @@ mod wet;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(errors::_panic_for_tests, m)?)?;
+    m.add_function(wrap_pyfunction!(errors::_panic_on_entry, m)?)?;
     capillary::register(m)?;
     engine::register(m)?;
+    isotropic::register(m)?;
     wet::register(m)?;
     Ok(())
 }
