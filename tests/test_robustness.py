@@ -147,7 +147,6 @@ def pyo3_bindings() -> list[tuple[str, str, str]]:
     return out
 
 
-@pytest.mark.skip(reason="bindings wrapped at the end of the merge")
 def test_every_binding_runs_inside_the_panic_guard():
     """Every entry of the extension (functions, methods, getters, constructors) has its
     body inside ``entry("<its name>", ...)``, so a Rust panic anywhere in it becomes a
@@ -160,7 +159,6 @@ def test_every_binding_runs_inside_the_panic_guard():
     )
 
 
-@pytest.mark.skip(reason="bindings wrapped at the end of the merge")
 def test_a_panic_in_sampled_bindings_is_a_simulation_error_naming_it(tmp_path):
     """The guard at work: each sampled binding is armed to panic once on entry (the test
     hook ``_panic_on_entry``); the panic reaches Python as SimulationError naming the

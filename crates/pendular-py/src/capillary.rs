@@ -1,6 +1,6 @@
 //! Bindings of the capillary bridge solver and table: conversions only, no physics.
 //! Arrays arrive flattened and already broadcast by `pendular.capillary`.
-use crate::errors::invalid;
+use crate::errors::{entry, invalid};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pendular_core::capillary::laplace_young::{Branch, Bridge, LaplaceYoung};
 use pendular_core::capillary::pinned::{Control, Line, PathPoint};
@@ -111,28 +111,30 @@ fn solve_exact<'py>(
     stable: bool,
     tol: Option<f64>,
 ) -> PyResult<PyBridgeArrays> {
-    let ly = match tol {
-        Some(t) => LaplaceYoung::with_tolerance(t).map_err(invalid)?,
-        None => LaplaceYoung::default(),
-    };
-    let arrs = [
-        &r1,
-        &r2,
-        &distance,
-        &contact_angle,
-        &suction,
-        &surface_tension,
-    ];
-    let s = slices(&arrs)?;
-    let branch = if stable {
-        Branch::Stable
-    } else {
-        Branch::Unstable
-    };
-    let out = par_map(py, s[0].len(), |i| {
-        ly.solve_branch(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i], branch)
-    })?;
-    Ok(bridge_arrays(py, &out))
+    entry("solve_exact", || {
+        let ly = match tol {
+            Some(t) => LaplaceYoung::with_tolerance(t).map_err(invalid)?,
+            None => LaplaceYoung::default(),
+        };
+        let arrs = [
+            &r1,
+            &r2,
+            &distance,
+            &contact_angle,
+            &suction,
+            &surface_tension,
+        ];
+        let s = slices(&arrs)?;
+        let branch = if stable {
+            Branch::Stable
+        } else {
+            Branch::Unstable
+        };
+        let out = par_map(py, s[0].len(), |i| {
+            ly.solve_branch(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i], branch)
+        })?;
+        Ok(bridge_arrays(py, &out))
+    })
 }
 
 /// Rupture distance [m] of broadcast 1-D arrays; NaN where no rupture maximum exists
@@ -146,14 +148,16 @@ fn rupture_distance_exact<'py>(
     suction: PyReadonlyArray1<'py, f64>,
     surface_tension: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
-    let ly = LaplaceYoung::default();
-    let arrs = [&r1, &r2, &contact_angle, &suction, &surface_tension];
-    let s = slices(&arrs)?;
-    let out = par_map(py, s[0].len(), |i| {
-        ly.rupture_distance(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i])
-            .map(|d| d.unwrap_or(f64::NAN))
-    })?;
-    Ok(out.into_pyarray(py))
+    entry("rupture_distance_exact", || {
+        let ly = LaplaceYoung::default();
+        let arrs = [&r1, &r2, &contact_angle, &suction, &surface_tension];
+        let s = slices(&arrs)?;
+        let out = par_map(py, s[0].len(), |i| {
+            ly.rupture_distance(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i])
+                .map(|d| d.unwrap_or(f64::NAN))
+        })?;
+        Ok(out.into_pyarray(py))
+    })
 }
 
 /// Constant-volume bridges as flat numpy arrays, one entry per input element (reshaped
@@ -188,27 +192,29 @@ fn solve_volume_exact<'py>(
     surface_tension: PyReadonlyArray1<'py, f64>,
     tol: Option<f64>,
 ) -> PyResult<PyVolumeBridgeArrays> {
-    let ly = match tol {
-        Some(t) => LaplaceYoung::with_tolerance(t).map_err(invalid)?,
-        None => LaplaceYoung::default(),
-    };
-    let arrs = [
-        &r1,
-        &r2,
-        &distance,
-        &contact_angle,
-        &volume,
-        &surface_tension,
-    ];
-    let s = slices(&arrs)?;
-    let out = par_map(py, s[0].len(), |i| {
-        ly.solve_volume(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i])
-    })?;
-    let bridges: Vec<Bridge> = out.iter().map(|v| v.bridge).collect();
-    Ok(PyVolumeBridgeArrays {
-        bridge: Py::new(py, bridge_arrays(py, &bridges))?,
-        suction: PyArray1::from_iter(py, out.iter().map(|v| v.suction)).unbind(),
-        suction_stable: PyArray1::from_iter(py, out.iter().map(|v| v.suction_stable)).unbind(),
+    entry("solve_volume_exact", || {
+        let ly = match tol {
+            Some(t) => LaplaceYoung::with_tolerance(t).map_err(invalid)?,
+            None => LaplaceYoung::default(),
+        };
+        let arrs = [
+            &r1,
+            &r2,
+            &distance,
+            &contact_angle,
+            &volume,
+            &surface_tension,
+        ];
+        let s = slices(&arrs)?;
+        let out = par_map(py, s[0].len(), |i| {
+            ly.solve_volume(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i])
+        })?;
+        let bridges: Vec<Bridge> = out.iter().map(|v| v.bridge).collect();
+        Ok(PyVolumeBridgeArrays {
+            bridge: Py::new(py, bridge_arrays(py, &bridges))?,
+            suction: PyArray1::from_iter(py, out.iter().map(|v| v.suction)).unbind(),
+            suction_stable: PyArray1::from_iter(py, out.iter().map(|v| v.suction_stable)).unbind(),
+        })
     })
 }
 
@@ -223,14 +229,16 @@ fn rupture_distance_volume_exact<'py>(
     volume: PyReadonlyArray1<'py, f64>,
     surface_tension: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let ly = LaplaceYoung::default();
-    let arrs = [&r1, &r2, &contact_angle, &volume, &surface_tension];
-    let s = slices(&arrs)?;
-    let out = par_map(py, s[0].len(), |i| {
-        ly.rupture_distance_volume(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i])
-            .map(|d| d.unwrap_or(f64::NAN))
-    })?;
-    Ok(out.into_pyarray(py))
+    entry("rupture_distance_volume_exact", || {
+        let ly = LaplaceYoung::default();
+        let arrs = [&r1, &r2, &contact_angle, &volume, &surface_tension];
+        let s = slices(&arrs)?;
+        let out = par_map(py, s[0].len(), |i| {
+            ly.rupture_distance_volume(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i])
+                .map(|d| d.unwrap_or(f64::NAN))
+        })?;
+        Ok(out.into_pyarray(py))
+    })
 }
 
 /// A meridian profile: axial and radial coordinates [m].
@@ -251,24 +259,26 @@ fn profile_exact<'py>(
     surface_tension: f64,
     stable: bool,
 ) -> PyResult<Profile<'py>> {
-    let pts = LaplaceYoung::default()
-        .profile_branch(
-            r1,
-            r2,
-            distance,
-            contact_angle,
-            suction,
-            surface_tension,
-            if stable {
-                Branch::Stable
-            } else {
-                Branch::Unstable
-            },
-        )
-        .map_err(invalid)?;
-    let z: Vec<f64> = pts.iter().map(|p| p[0]).collect();
-    let y: Vec<f64> = pts.iter().map(|p| p[1]).collect();
-    Ok((z.into_pyarray(py), y.into_pyarray(py)))
+    entry("profile_exact", || {
+        let pts = LaplaceYoung::default()
+            .profile_branch(
+                r1,
+                r2,
+                distance,
+                contact_angle,
+                suction,
+                surface_tension,
+                if stable {
+                    Branch::Stable
+                } else {
+                    Branch::Unstable
+                },
+            )
+            .map_err(invalid)?;
+        let z: Vec<f64> = pts.iter().map(|p| p[0]).collect();
+        let y: Vec<f64> = pts.iter().map(|p| p[1]).collect();
+        Ok((z.into_pyarray(py), y.into_pyarray(py)))
+    })
 }
 
 /// A bridge table for one contact angle (see `pendular.capillary.BridgeTable`).
@@ -290,67 +300,75 @@ impl PyBridgeTable {
         cache_dir: Option<std::path::PathBuf>,
         use_cache: bool,
     ) -> PyResult<Self> {
-        let spec = TableSpec::new(contact_angle, ratio, suction_star);
-        let (table, from_cache) = py
-            .detach(|| {
-                if use_cache {
-                    table_cache::load_or_build(spec, cache_dir.as_deref())
-                } else {
-                    CoreTable::build(spec).map(|t| (t, false))
-                }
-            })
-            .map_err(invalid)?;
-        Ok(Self { table, from_cache })
+        entry("BridgeTable()", || {
+            let spec = TableSpec::new(contact_angle, ratio, suction_star);
+            let (table, from_cache) = py
+                .detach(|| {
+                    if use_cache {
+                        table_cache::load_or_build(spec, cache_dir.as_deref())
+                    } else {
+                        CoreTable::build(spec).map(|t| (t, false))
+                    }
+                })
+                .map_err(invalid)?;
+            Ok(Self { table, from_cache })
+        })
     }
 
     /// Contact angle [rad].
     #[getter]
-    fn contact_angle(&self) -> f64 {
-        self.table.spec.theta
+    fn contact_angle(&self) -> PyResult<f64> {
+        entry("BridgeTable.contact_angle", || Ok(self.table.spec.theta))
     }
     /// Radius ratio range R2/R1.
     #[getter]
-    fn ratio(&self) -> (f64, f64) {
-        self.table.spec.ratio
+    fn ratio(&self) -> PyResult<(f64, f64)> {
+        entry("BridgeTable.ratio", || Ok(self.table.spec.ratio))
     }
     /// Dimensionless suction range uc R1 / gamma.
     #[getter]
-    fn suction_star(&self) -> (f64, f64) {
-        self.table.spec.suction_star
+    fn suction_star(&self) -> PyResult<(f64, f64)> {
+        entry("BridgeTable.suction_star", || {
+            Ok(self.table.spec.suction_star)
+        })
     }
     /// Grid nodes (ratio, ln suction, t).
     #[getter]
-    fn nodes(&self) -> (usize, usize, usize) {
-        self.table.spec.nodes
+    fn nodes(&self) -> PyResult<(usize, usize, usize)> {
+        entry("BridgeTable.nodes", || Ok(self.table.spec.nodes))
     }
     /// Seconds the build took (0.0 when loaded from the cache).
     #[getter]
-    fn build_seconds(&self) -> f64 {
-        self.table.build_seconds
+    fn build_seconds(&self) -> PyResult<f64> {
+        entry("BridgeTable.build_seconds", || Ok(self.table.build_seconds))
     }
     /// Whether the table was read from the disk cache.
     #[getter]
     #[allow(clippy::wrong_self_convention)] // a Python property, not a conversion
-    fn from_cache(&self) -> bool {
-        self.from_cache
+    fn from_cache(&self) -> PyResult<bool> {
+        entry("BridgeTable.from_cache", || Ok(self.from_cache))
     }
     /// Measured max relative error per quantity (dict), plus `rupture_distance`, `points`.
     #[getter]
     fn errors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        let e = &self.table.max_relative_error;
-        for (n, v) in QUANTITY_NAMES.iter().zip(e.max) {
-            d.set_item(*n, v)?;
-        }
-        d.set_item("rupture_distance", e.rupture_distance)?;
-        d.set_item("points", e.points)?;
-        Ok(d)
+        entry("BridgeTable.errors", || {
+            let d = PyDict::new(py);
+            let e = &self.table.max_relative_error;
+            for (n, v) in QUANTITY_NAMES.iter().zip(e.max) {
+                d.set_item(*n, v)?;
+            }
+            d.set_item("rupture_distance", e.rupture_distance)?;
+            d.set_item("points", e.points)?;
+            Ok(d)
+        })
     }
     /// Largest measured relative error of force and volume.
     #[getter]
-    fn max_relative_error(&self) -> f64 {
-        let e = &self.table.max_relative_error;
-        e.force().max(e.volume())
+    fn max_relative_error(&self) -> PyResult<f64> {
+        entry("BridgeTable.max_relative_error", || {
+            let e = &self.table.max_relative_error;
+            Ok(e.force().max(e.volume()))
+        })
     }
 
     /// Table solve of broadcast 1-D arrays; exact fallback outside the domain.
@@ -363,13 +381,15 @@ impl PyBridgeTable {
         suction: PyReadonlyArray1<'py, f64>,
         surface_tension: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<PyBridgeArrays> {
-        let arrs = [&r1, &r2, &distance, &suction, &surface_tension];
-        let s = slices(&arrs)?;
-        let t = &self.table;
-        let out = par_map(py, s[0].len(), |i| {
-            t.solve(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i])
-        })?;
-        Ok(bridge_arrays(py, &out))
+        entry("BridgeTable.solve", || {
+            let arrs = [&r1, &r2, &distance, &suction, &surface_tension];
+            let s = slices(&arrs)?;
+            let t = &self.table;
+            let out = par_map(py, s[0].len(), |i| {
+                t.solve(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i])
+            })?;
+            Ok(bridge_arrays(py, &out))
+        })
     }
 
     /// Interpolated rupture distance [m]; NaN outside the ratio/suction range.
@@ -381,16 +401,18 @@ impl PyBridgeTable {
         suction: PyReadonlyArray1<'py, f64>,
         surface_tension: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
-        let arrs = [&r1, &r2, &suction, &surface_tension];
-        let s = slices(&arrs)?;
-        let out: Vec<f64> = (0..s[0].len())
-            .map(|i| {
-                self.table
-                    .rupture_distance(s[0][i], s[1][i], s[2][i], s[3][i])
-                    .unwrap_or(f64::NAN)
-            })
-            .collect();
-        Ok(out.into_pyarray(py))
+        entry("BridgeTable.rupture_distance", || {
+            let arrs = [&r1, &r2, &suction, &surface_tension];
+            let s = slices(&arrs)?;
+            let out: Vec<f64> = (0..s[0].len())
+                .map(|i| {
+                    self.table
+                        .rupture_distance(s[0][i], s[1][i], s[2][i], s[3][i])
+                        .unwrap_or(f64::NAN)
+                })
+                .collect();
+            Ok(out.into_pyarray(py))
+        })
     }
 }
 
@@ -442,45 +464,51 @@ impl PyVolumeTable {
         ratio: (f64, f64),
         volume_star: (f64, f64),
     ) -> PyResult<Self> {
-        let spec = VolumeTableSpec::new(contact_angle, ratio, volume_star);
-        let table = py.detach(|| VolumeTable::build(spec)).map_err(invalid)?;
-        Ok(Self { table })
+        entry("VolumeTable()", || {
+            let spec = VolumeTableSpec::new(contact_angle, ratio, volume_star);
+            let table = py.detach(|| VolumeTable::build(spec)).map_err(invalid)?;
+            Ok(Self { table })
+        })
     }
     /// Contact angle [rad].
     #[getter]
-    fn contact_angle(&self) -> f64 {
-        self.table.spec.theta
+    fn contact_angle(&self) -> PyResult<f64> {
+        entry("VolumeTable.contact_angle", || Ok(self.table.spec.theta))
     }
     /// Radius ratio range R2/R1.
     #[getter]
-    fn ratio(&self) -> (f64, f64) {
-        self.table.spec.ratio
+    fn ratio(&self) -> PyResult<(f64, f64)> {
+        entry("VolumeTable.ratio", || Ok(self.table.spec.ratio))
     }
     /// Dimensionless volume range V/R1^3.
     #[getter]
-    fn volume_star(&self) -> (f64, f64) {
-        self.table.spec.volume_star
+    fn volume_star(&self) -> PyResult<(f64, f64)> {
+        entry("VolumeTable.volume_star", || {
+            Ok(self.table.spec.volume_star)
+        })
     }
     /// Grid nodes (ratio, ln volume, tau).
     #[getter]
-    fn nodes(&self) -> (usize, usize, usize) {
-        self.table.spec.nodes
+    fn nodes(&self) -> PyResult<(usize, usize, usize)> {
+        entry("VolumeTable.nodes", || Ok(self.table.spec.nodes))
     }
     /// Seconds the build took.
     #[getter]
-    fn build_seconds(&self) -> f64 {
-        self.table.build_seconds
+    fn build_seconds(&self) -> PyResult<f64> {
+        entry("VolumeTable.build_seconds", || Ok(self.table.build_seconds))
     }
     /// Measured max relative errors of force, suction and rupture distance.
     #[getter]
-    fn errors(&self) -> PyVolumeTableErrors {
-        let e = &self.table.max_relative_error;
-        PyVolumeTableErrors {
-            force: e.force,
-            suction: e.suction,
-            rupture_distance: e.rupture_distance,
-            points: e.points,
-        }
+    fn errors(&self) -> PyResult<PyVolumeTableErrors> {
+        entry("VolumeTable.errors", || {
+            let e = &self.table.max_relative_error;
+            Ok(PyVolumeTableErrors {
+                force: e.force,
+                suction: e.suction,
+                rupture_distance: e.rupture_distance,
+                points: e.points,
+            })
+        })
     }
 
     /// Table lookup of broadcast 1-D arrays: force [N] and suction [Pa]; `in_domain`
@@ -494,22 +522,24 @@ impl PyVolumeTable {
         volume: PyReadonlyArray1<'py, f64>,
         surface_tension: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<PyVolumeLookupArrays> {
-        let arrs = [&r1, &r2, &distance, &volume, &surface_tension];
-        let s = slices(&arrs)?;
-        let t = &self.table;
-        let q: Vec<_> = (0..s[0].len())
-            .map(|i| t.force_suction(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i]))
-            .collect();
-        let inside: Vec<bool> = q.iter().map(|x| x.is_ok()).collect();
-        let found: Vec<Option<(f64, f64)>> = q.into_iter().map(|x| x.ok().flatten()).collect();
-        let col = |g: fn(&Option<(f64, f64)>) -> f64| {
-            PyArray1::from_iter(py, found.iter().map(g)).unbind()
-        };
-        Ok(PyVolumeLookupArrays {
-            exists: PyArray1::from_iter(py, found.iter().map(|x| x.is_some())).unbind(),
-            in_domain: PyArray1::from_iter(py, inside).unbind(),
-            force: col(|x| x.map_or(0.0, |f| f.0)),
-            suction: col(|x| x.map_or(0.0, |f| f.1)),
+        entry("VolumeTable.lookup", || {
+            let arrs = [&r1, &r2, &distance, &volume, &surface_tension];
+            let s = slices(&arrs)?;
+            let t = &self.table;
+            let q: Vec<_> = (0..s[0].len())
+                .map(|i| t.force_suction(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i]))
+                .collect();
+            let inside: Vec<bool> = q.iter().map(|x| x.is_ok()).collect();
+            let found: Vec<Option<(f64, f64)>> = q.into_iter().map(|x| x.ok().flatten()).collect();
+            let col = |g: fn(&Option<(f64, f64)>) -> f64| {
+                PyArray1::from_iter(py, found.iter().map(g)).unbind()
+            };
+            Ok(PyVolumeLookupArrays {
+                exists: PyArray1::from_iter(py, found.iter().map(|x| x.is_some())).unbind(),
+                in_domain: PyArray1::from_iter(py, inside).unbind(),
+                force: col(|x| x.map_or(0.0, |f| f.0)),
+                suction: col(|x| x.map_or(0.0, |f| f.1)),
+            })
         })
     }
 
@@ -521,16 +551,18 @@ impl PyVolumeTable {
         r2: PyReadonlyArray1<'py, f64>,
         volume: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let arrs = [&r1, &r2, &volume];
-        let s = slices(&arrs)?;
-        let out: Vec<f64> = (0..s[0].len())
-            .map(|i| {
-                self.table
-                    .rupture_distance(s[0][i], s[1][i], s[2][i])
-                    .unwrap_or(f64::NAN)
-            })
-            .collect();
-        Ok(out.into_pyarray(py))
+        entry("VolumeTable.rupture_distance", || {
+            let arrs = [&r1, &r2, &volume];
+            let s = slices(&arrs)?;
+            let out: Vec<f64> = (0..s[0].len())
+                .map(|i| {
+                    self.table
+                        .rupture_distance(s[0][i], s[1][i], s[2][i])
+                        .unwrap_or(f64::NAN)
+                })
+                .collect();
+            Ok(out.into_pyarray(py))
+        })
     }
 }
 
@@ -554,58 +586,60 @@ fn quasi_static_path_exact<'py>(
     initial_angle: f64,
     tol: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let ly = match tol {
-        Some(t) => LaplaceYoung::with_tolerance(t).map_err(invalid)?,
-        None => LaplaceYoung::default(),
-    };
-    let control = match (volume, suction) {
-        (Some(v), None) => Control::Volume(v),
-        (None, Some(u)) => Control::Suction(u),
-        _ => {
-            return Err(PyValueError::new_err(
-                "volume, suction: give exactly one of them",
-            ))
-        }
-    };
-    let ds = distances.as_slice()?.to_vec();
-    let pts = py
-        .detach(|| {
-            ly.quasi_static_path(
-                r1,
-                r2,
-                &ds,
-                control,
-                surface_tension,
-                receding_angle,
-                advancing_angle,
-                initial_angle,
-            )
-        })
-        .map_err(invalid)?;
-    let pts: Vec<PathPoint> = pts.into_iter().filter(|p| p.requested).collect();
-    let d = PyDict::new(py);
-    let col = |f: &dyn Fn(&PathPoint) -> f64| pts.iter().map(f).collect::<Vec<f64>>();
-    let flag = |f: &dyn Fn(&PathPoint) -> bool| pts.iter().map(f).collect::<Vec<bool>>();
-    d.set_item("distance", col(&|p| p.distance).into_pyarray(py))?;
-    d.set_item("exists", flag(&|p| p.bridge.exists).into_pyarray(py))?;
-    d.set_item("force", col(&|p| p.bridge.force).into_pyarray(py))?;
-    d.set_item("suction", col(&|p| p.suction).into_pyarray(py))?;
-    d.set_item("volume", col(&|p| p.bridge.volume).into_pyarray(py))?;
-    d.set_item("area", col(&|p| p.bridge.area).into_pyarray(py))?;
-    d.set_item("delta1", col(&|p| p.bridge.delta1).into_pyarray(py))?;
-    d.set_item("delta2", col(&|p| p.bridge.delta2).into_pyarray(py))?;
-    d.set_item(
-        "contact_angle1",
-        col(&|p| p.contact_angle1).into_pyarray(py),
-    )?;
-    d.set_item(
-        "contact_angle2",
-        col(&|p| p.contact_angle2).into_pyarray(py),
-    )?;
-    d.set_item("pinned1", flag(&|p| p.pinned1).into_pyarray(py))?;
-    d.set_item("pinned2", flag(&|p| p.pinned2).into_pyarray(py))?;
-    d.set_item("work", col(&|p| p.work).into_pyarray(py))?;
-    Ok(d)
+    entry("quasi_static_path_exact", || {
+        let ly = match tol {
+            Some(t) => LaplaceYoung::with_tolerance(t).map_err(invalid)?,
+            None => LaplaceYoung::default(),
+        };
+        let control = match (volume, suction) {
+            (Some(v), None) => Control::Volume(v),
+            (None, Some(u)) => Control::Suction(u),
+            _ => {
+                return Err(PyValueError::new_err(
+                    "volume, suction: give exactly one of them",
+                ))
+            }
+        };
+        let ds = distances.as_slice()?.to_vec();
+        let pts = py
+            .detach(|| {
+                ly.quasi_static_path(
+                    r1,
+                    r2,
+                    &ds,
+                    control,
+                    surface_tension,
+                    receding_angle,
+                    advancing_angle,
+                    initial_angle,
+                )
+            })
+            .map_err(invalid)?;
+        let pts: Vec<PathPoint> = pts.into_iter().filter(|p| p.requested).collect();
+        let d = PyDict::new(py);
+        let col = |f: &dyn Fn(&PathPoint) -> f64| pts.iter().map(f).collect::<Vec<f64>>();
+        let flag = |f: &dyn Fn(&PathPoint) -> bool| pts.iter().map(f).collect::<Vec<bool>>();
+        d.set_item("distance", col(&|p| p.distance).into_pyarray(py))?;
+        d.set_item("exists", flag(&|p| p.bridge.exists).into_pyarray(py))?;
+        d.set_item("force", col(&|p| p.bridge.force).into_pyarray(py))?;
+        d.set_item("suction", col(&|p| p.suction).into_pyarray(py))?;
+        d.set_item("volume", col(&|p| p.bridge.volume).into_pyarray(py))?;
+        d.set_item("area", col(&|p| p.bridge.area).into_pyarray(py))?;
+        d.set_item("delta1", col(&|p| p.bridge.delta1).into_pyarray(py))?;
+        d.set_item("delta2", col(&|p| p.bridge.delta2).into_pyarray(py))?;
+        d.set_item(
+            "contact_angle1",
+            col(&|p| p.contact_angle1).into_pyarray(py),
+        )?;
+        d.set_item(
+            "contact_angle2",
+            col(&|p| p.contact_angle2).into_pyarray(py),
+        )?;
+        d.set_item("pinned1", flag(&|p| p.pinned1).into_pyarray(py))?;
+        d.set_item("pinned2", flag(&|p| p.pinned2).into_pyarray(py))?;
+        d.set_item("work", col(&|p| p.work).into_pyarray(py))?;
+        Ok(d)
+    })
 }
 
 /// One bridge with each contact line pinned at a filling angle or sliding at a contact
@@ -627,50 +661,60 @@ fn solve_pinned_exact<'py>(
     delta2: Option<f64>,
     contact_angle2: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let control = match (volume, suction) {
-        (Some(v), None) => Control::Volume(v),
-        (None, Some(u)) => Control::Suction(u),
-        _ => {
-            return Err(PyValueError::new_err(
-                "volume, suction: give exactly one of them",
-            ))
-        }
-    };
-    let line = |k: u8, d: Option<f64>, t: Option<f64>| match (d, t) {
-        (Some(d), None) => Ok(Line::Pinned(d)),
-        (None, Some(t)) => Ok(Line::Sliding(t)),
-        _ => Err(PyValueError::new_err(format!(
-            "delta{k}, contact_angle{k}: give exactly one of them (pinned at a filling angle, \
+    entry("solve_pinned_exact", || {
+        let control = match (volume, suction) {
+            (Some(v), None) => Control::Volume(v),
+            (None, Some(u)) => Control::Suction(u),
+            _ => {
+                return Err(PyValueError::new_err(
+                    "volume, suction: give exactly one of them",
+                ))
+            }
+        };
+        let line = |k: u8, d: Option<f64>, t: Option<f64>| match (d, t) {
+            (Some(d), None) => Ok(Line::Pinned(d)),
+            (None, Some(t)) => Ok(Line::Sliding(t)),
+            _ => Err(PyValueError::new_err(format!(
+                "delta{k}, contact_angle{k}: give exactly one of them (pinned at a filling angle, \
              or sliding at a contact angle)"
-        ))),
-    };
-    let (l1, l2) = (
-        line(1, delta1, contact_angle1)?,
-        line(2, delta2, contact_angle2)?,
-    );
-    let pt = py
-        .detach(|| {
-            LaplaceYoung::default().solve_pinned(r1, r2, distance, control, surface_tension, l1, l2)
-        })
-        .map_err(invalid)?
-        .unwrap_or(PathPoint {
-            distance,
-            ..PathPoint::default()
-        });
-    let d = PyDict::new(py);
-    d.set_item("distance", pt.distance)?;
-    d.set_item("exists", pt.bridge.exists)?;
-    d.set_item("force", pt.bridge.force)?;
-    d.set_item("suction", pt.suction)?;
-    d.set_item("volume", pt.bridge.volume)?;
-    d.set_item("area", pt.bridge.area)?;
-    d.set_item("delta1", pt.bridge.delta1)?;
-    d.set_item("delta2", pt.bridge.delta2)?;
-    d.set_item("contact_angle1", pt.contact_angle1)?;
-    d.set_item("contact_angle2", pt.contact_angle2)?;
-    d.set_item("pinned1", pt.bridge.exists && pt.pinned1)?;
-    d.set_item("pinned2", pt.bridge.exists && pt.pinned2)?;
-    Ok(d)
+            ))),
+        };
+        let (l1, l2) = (
+            line(1, delta1, contact_angle1)?,
+            line(2, delta2, contact_angle2)?,
+        );
+        let pt = py
+            .detach(|| {
+                LaplaceYoung::default().solve_pinned(
+                    r1,
+                    r2,
+                    distance,
+                    control,
+                    surface_tension,
+                    l1,
+                    l2,
+                )
+            })
+            .map_err(invalid)?
+            .unwrap_or(PathPoint {
+                distance,
+                ..PathPoint::default()
+            });
+        let d = PyDict::new(py);
+        d.set_item("distance", pt.distance)?;
+        d.set_item("exists", pt.bridge.exists)?;
+        d.set_item("force", pt.bridge.force)?;
+        d.set_item("suction", pt.suction)?;
+        d.set_item("volume", pt.bridge.volume)?;
+        d.set_item("area", pt.bridge.area)?;
+        d.set_item("delta1", pt.bridge.delta1)?;
+        d.set_item("delta2", pt.bridge.delta2)?;
+        d.set_item("contact_angle1", pt.contact_angle1)?;
+        d.set_item("contact_angle2", pt.contact_angle2)?;
+        d.set_item("pinned1", pt.bridge.exists && pt.pinned1)?;
+        d.set_item("pinned2", pt.bridge.exists && pt.pinned2)?;
+        Ok(d)
+    })
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

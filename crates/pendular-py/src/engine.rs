@@ -1,7 +1,7 @@
 //! Bindings of the DEM engine: `Material`, `Packing`, `Simulation`. Conversions and
 //! wrappers only; the physics is in `pendular-core`.
 use crate::convert::{deprecated_item, mat3, mat3s, read_vec3s, shifts, vec3s};
-use crate::errors::{catch, failed, guard, invalid};
+use crate::errors::{catch, entry, failed, guard, invalid};
 use numpy::{PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
 use pendular_core::capillary::law as cap;
 use pendular_core::contact::Material;
@@ -131,8 +131,10 @@ impl PyDefaults {
 
 #[pymethods]
 impl PyDefaults {
-    fn __repr__(&self) -> String {
-        "pendular._core.DEFAULTS (the engine's defaults)".to_string()
+    fn __repr__(&self) -> PyResult<String> {
+        entry("Defaults.__repr__", || {
+            Ok("pendular._core.DEFAULTS (the engine's defaults)".to_string())
+        })
     }
 }
 
@@ -170,21 +172,25 @@ impl PyStabilityLimits {
         max_kinetic_growth: Option<f64>,
         check_every: Option<u64>,
     ) -> PyResult<Self> {
-        let d = StabilityLimits::default();
-        let l = StabilityLimits {
-            max_step_displacement: max_step_displacement.unwrap_or(d.max_step_displacement),
-            max_overlap: max_overlap.unwrap_or(d.max_overlap),
-            max_kinetic_growth: max_kinetic_growth.unwrap_or(d.max_kinetic_growth),
-            check_every: check_every.unwrap_or(d.check_every),
-        };
-        l.check().map_err(invalid)?;
-        Ok(l.into())
+        entry("StabilityLimits()", || {
+            let d = StabilityLimits::default();
+            let l = StabilityLimits {
+                max_step_displacement: max_step_displacement.unwrap_or(d.max_step_displacement),
+                max_overlap: max_overlap.unwrap_or(d.max_overlap),
+                max_kinetic_growth: max_kinetic_growth.unwrap_or(d.max_kinetic_growth),
+                check_every: check_every.unwrap_or(d.check_every),
+            };
+            l.check().map_err(invalid)?;
+            Ok(l.into())
+        })
     }
-    fn __repr__(&self) -> String {
-        format!(
+    fn __repr__(&self) -> PyResult<String> {
+        entry("StabilityLimits.__repr__", || {
+            Ok(format!(
             "StabilityLimits(max_step_displacement={}, max_overlap={}, max_kinetic_growth={}, check_every={})",
             self.max_step_displacement, self.max_overlap, self.max_kinetic_growth, self.check_every
-        )
+        ))
+        })
     }
 }
 
@@ -205,43 +211,47 @@ impl PyMaterial {
         friction_deg: Option<f64>,
         density: Option<f64>,
     ) -> PyResult<Self> {
-        let d = Material::default();
-        Ok(Self {
-            inner: Material::new(
-                kn_over_d.unwrap_or(d.kn_over_d),
-                kt_over_kn.unwrap_or(d.kt_over_kn),
-                friction_deg.unwrap_or(d.friction_deg),
-                density.unwrap_or(d.density),
-            )
-            .map_err(invalid)?,
+        entry("Material()", || {
+            let d = Material::default();
+            Ok(Self {
+                inner: Material::new(
+                    kn_over_d.unwrap_or(d.kn_over_d),
+                    kt_over_kn.unwrap_or(d.kt_over_kn),
+                    friction_deg.unwrap_or(d.friction_deg),
+                    density.unwrap_or(d.density),
+                )
+                .map_err(invalid)?,
+            })
         })
     }
     /// kn / D [Pa].
     #[getter]
-    fn kn_over_d(&self) -> f64 {
-        self.inner.kn_over_d
+    fn kn_over_d(&self) -> PyResult<f64> {
+        entry("Material.kn_over_d", || Ok(self.inner.kn_over_d))
     }
     /// kt / kn [-].
     #[getter]
-    fn kt_over_kn(&self) -> f64 {
-        self.inner.kt_over_kn
+    fn kt_over_kn(&self) -> PyResult<f64> {
+        entry("Material.kt_over_kn", || Ok(self.inner.kt_over_kn))
     }
     /// Friction angle [deg].
     #[getter]
-    fn friction_deg(&self) -> f64 {
-        self.inner.friction_deg
+    fn friction_deg(&self) -> PyResult<f64> {
+        entry("Material.friction_deg", || Ok(self.inner.friction_deg))
     }
     /// Density [kg/m3].
     #[getter]
-    fn density(&self) -> f64 {
-        self.inner.density
+    fn density(&self) -> PyResult<f64> {
+        entry("Material.density", || Ok(self.inner.density))
     }
-    fn __repr__(&self) -> String {
-        let m = self.inner;
-        format!(
-            "Material(kn_over_d={}, kt_over_kn={}, friction_deg={}, density={})",
-            m.kn_over_d, m.kt_over_kn, m.friction_deg, m.density
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        entry("Material.__repr__", || {
+            let m = self.inner;
+            Ok(format!(
+                "Material(kn_over_d={}, kt_over_kn={}, friction_deg={}, density={})",
+                m.kn_over_d, m.kt_over_kn, m.friction_deg, m.density
+            ))
+        })
     }
 }
 
@@ -264,11 +274,13 @@ impl PyPacking {
         seed: u64,
         solid_fraction: Option<f64>,
     ) -> PyResult<Self> {
-        let solid_fraction = solid_fraction.unwrap_or(DEFAULT_SOLID_FRACTION);
-        let p = py
-            .detach(|| catch(|| Packing::random(n, d_min, d_max, seed, solid_fraction)))
-            .map_err(failed("Packing.random"))?;
-        Ok(Self { inner: p })
+        entry("Packing.random", || {
+            let solid_fraction = solid_fraction.unwrap_or(DEFAULT_SOLID_FRACTION);
+            let p = py
+                .detach(|| catch(|| Packing::random(n, d_min, d_max, seed, solid_fraction)))
+                .map_err(failed("Packing.random"))?;
+            Ok(Self { inner: p })
+        })
     }
     #[staticmethod]
     #[pyo3(signature = (centers, radii, cell, overlap_tolerance=None))]
@@ -278,49 +290,59 @@ impl PyPacking {
         cell: PyReadonlyArray1<'_, f64>,
         overlap_tolerance: Option<f64>,
     ) -> PyResult<Self> {
-        let overlap_tolerance = overlap_tolerance.unwrap_or(DEFAULT_OVERLAP_TOLERANCE);
-        let c = read_vec3s("centers", &centers)?;
-        let r: Vec<f64> = radii.as_array().to_vec();
-        let l = cell.as_array();
-        if l.len() != 3 {
-            return Err(invalid(InvalidInput::new(
-                "cell",
-                format!("has {} entries; expected 3 edge lengths (m)", l.len()),
-            )));
-        }
-        let p = guard("Packing.from_arrays", || {
-            Packing::from_arrays(c, r, [l[0], l[1], l[2]], overlap_tolerance)
-        })?;
-        Ok(Self { inner: p })
+        entry("Packing.from_arrays", || {
+            let overlap_tolerance = overlap_tolerance.unwrap_or(DEFAULT_OVERLAP_TOLERANCE);
+            let c = read_vec3s("centers", &centers)?;
+            let r: Vec<f64> = radii.as_array().to_vec();
+            let l = cell.as_array();
+            if l.len() != 3 {
+                return Err(invalid(InvalidInput::new(
+                    "cell",
+                    format!("has {} entries; expected 3 edge lengths (m)", l.len()),
+                )));
+            }
+            let p = guard("Packing.from_arrays", || {
+                Packing::from_arrays(c, r, [l[0], l[1], l[2]], overlap_tolerance)
+            })?;
+            Ok(Self { inner: p })
+        })
     }
     #[staticmethod]
     #[pyo3(signature = (path, overlap_tolerance=None))]
     fn load(path: PathBuf, overlap_tolerance: Option<f64>) -> PyResult<Self> {
-        let tol = overlap_tolerance.unwrap_or(DEFAULT_OVERLAP_TOLERANCE);
-        Ok(Self {
-            inner: guard("Packing.load", || io::load_packing(&path, tol))?,
+        entry("Packing.load", || {
+            let tol = overlap_tolerance.unwrap_or(DEFAULT_OVERLAP_TOLERANCE);
+            Ok(Self {
+                inner: guard("Packing.load", || io::load_packing(&path, tol))?,
+            })
         })
     }
     fn save(&self, path: PathBuf) -> PyResult<()> {
-        guard("Packing.save", || io::save_packing(&self.inner, &path))
+        entry("Packing.save", || {
+            guard("Packing.save", || io::save_packing(&self.inner, &path))
+        })
     }
     #[getter]
-    fn centers<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        vec3s(py, &self.inner.centers)
+    fn centers<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        entry("Packing.centers", || Ok(vec3s(py, &self.inner.centers)))
     }
     #[getter]
-    fn radii<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.radii)
+    fn radii<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        entry("Packing.radii", || {
+            Ok(PyArray1::from_slice(py, &self.inner.radii))
+        })
     }
     #[getter]
-    fn cell<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.cell)
+    fn cell<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        entry("Packing.cell", || {
+            Ok(PyArray1::from_slice(py, &self.inner.cell))
+        })
     }
-    fn solid_volume(&self) -> f64 {
-        self.inner.solid_volume()
+    fn solid_volume(&self) -> PyResult<f64> {
+        entry("Packing.solid_volume", || Ok(self.inner.solid_volume()))
     }
-    fn __len__(&self) -> usize {
-        self.inner.len()
+    fn __len__(&self) -> PyResult<usize> {
+        entry("Packing.__len__", || Ok(self.inner.len()))
     }
 }
 
@@ -346,23 +368,27 @@ pub struct PyProgress {
 #[pymethods]
 impl PyProgress {
     fn __getitem__<'py>(slf: &Bound<'py, Self>, key: &str) -> PyResult<Bound<'py, PyAny>> {
-        if key == "friction_deg" {
-            let deg = slf.get().friction_angle.to_degrees();
-            deprecated_item(slf.as_any(), "Progress", "friction_angle", &[])?;
-            return Ok(deg.into_pyobject(slf.py())?.into_any());
-        }
-        deprecated_item(
-            slf.as_any(),
-            "Progress",
-            key,
-            &[("mean_stress_Pa", "mean_stress")],
-        )
+        entry("Progress.__getitem__", || {
+            if key == "friction_deg" {
+                let deg = slf.get().friction_angle.to_degrees();
+                deprecated_item(slf.as_any(), "Progress", "friction_angle", &[])?;
+                return Ok(deg.into_pyobject(slf.py())?.into_any());
+            }
+            deprecated_item(
+                slf.as_any(),
+                "Progress",
+                key,
+                &[("mean_stress_Pa", "mean_stress")],
+            )
+        })
     }
-    fn __repr__(&self) -> String {
-        format!(
+    fn __repr__(&self) -> PyResult<String> {
+        entry("Progress.__repr__", || {
+            Ok(format!(
             "Progress(stage={:?}, step={}, mean_stress={:.6} Pa, void_ratio={:.4}, unbalanced_force={:.3e})",
             self.stage, self.step, self.mean_stress, self.void_ratio, self.unbalanced_force
-        )
+        ))
+        })
     }
 }
 
@@ -409,28 +435,32 @@ pub struct PyIsotropicReport {
 #[pymethods]
 impl PyIsotropicReport {
     fn __getitem__<'py>(slf: &Bound<'py, Self>, key: &str) -> PyResult<Bound<'py, PyAny>> {
-        if key == "compaction_friction_deg" {
-            let deg = slf.get().compaction_friction_angle.to_degrees();
+        entry("IsotropicReport.__getitem__", || {
+            if key == "compaction_friction_deg" {
+                let deg = slf.get().compaction_friction_angle.to_degrees();
+                deprecated_item(
+                    slf.as_any(),
+                    "IsotropicReport",
+                    "compaction_friction_angle",
+                    &[],
+                )?;
+                return Ok(deg.into_pyobject(slf.py())?.into_any());
+            }
             deprecated_item(
                 slf.as_any(),
                 "IsotropicReport",
-                "compaction_friction_angle",
-                &[],
-            )?;
-            return Ok(deg.into_pyobject(slf.py())?.into_any());
-        }
-        deprecated_item(
-            slf.as_any(),
-            "IsotropicReport",
-            key,
-            &[("stress_Pa", "stress")],
-        )
+                key,
+                &[("stress_Pa", "stress")],
+            )
+        })
     }
-    fn __repr__(&self) -> String {
-        format!(
-            "IsotropicReport(steps={}, void_ratio={:.4}, coordination={:.3}, converged={})",
-            self.steps, self.void_ratio, self.coordination, self.converged
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        entry("IsotropicReport.__repr__", || {
+            Ok(format!(
+                "IsotropicReport(steps={}, void_ratio={:.4}, coordination={:.3}, converged={})",
+                self.steps, self.void_ratio, self.coordination, self.converged
+            ))
+        })
     }
 }
 
@@ -502,29 +532,35 @@ pub struct PyTriaxialSeries {
 #[pymethods]
 impl PyTriaxialSeries {
     fn __getitem__<'py>(slf: &Bound<'py, Self>, key: &str) -> PyResult<Bound<'py, PyAny>> {
-        deprecated_item(
-            slf.as_any(),
-            "TriaxialSeries",
-            key,
-            &[
-                ("time_s", "time"),
-                ("stress_Pa", "stress"),
-                ("contact_stress_Pa", "contact_stress"),
-                ("cell_m", "cell"),
-                ("strain_rate_per_s", "strain_rate"),
-            ],
-        )
+        entry("TriaxialSeries.__getitem__", || {
+            deprecated_item(
+                slf.as_any(),
+                "TriaxialSeries",
+                key,
+                &[
+                    ("time_s", "time"),
+                    ("stress_Pa", "stress"),
+                    ("contact_stress_Pa", "contact_stress"),
+                    ("cell_m", "cell"),
+                    ("strain_rate_per_s", "strain_rate"),
+                ],
+            )
+        })
     }
-    fn __len__(&self, py: Python<'_>) -> usize {
-        numpy::PyUntypedArrayMethods::len(self.time.bind(py))
+    fn __len__(&self, py: Python<'_>) -> PyResult<usize> {
+        entry("TriaxialSeries.__len__", || {
+            Ok(numpy::PyUntypedArrayMethods::len(self.time.bind(py)))
+        })
     }
-    fn __repr__(&self, py: Python<'_>) -> String {
-        format!(
-            "TriaxialSeries(records={}, strain_rate={:.4e} 1/s, interrupted={})",
-            numpy::PyUntypedArrayMethods::len(self.time.bind(py)),
-            self.strain_rate,
-            self.interrupted
-        )
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        entry("TriaxialSeries.__repr__", || {
+            Ok(format!(
+                "TriaxialSeries(records={}, strain_rate={:.4e} 1/s, interrupted={})",
+                numpy::PyUntypedArrayMethods::len(self.time.bind(py)),
+                self.strain_rate,
+                self.interrupted
+            ))
+        })
     }
 }
 
@@ -554,27 +590,33 @@ pub struct PyInteractions {
 #[pymethods]
 impl PyInteractions {
     fn __getitem__<'py>(slf: &Bound<'py, Self>, key: &str) -> PyResult<Bound<'py, PyAny>> {
-        deprecated_item(
-            slf.as_any(),
-            "Interactions",
-            key,
-            &[
-                ("branch_m", "branch"),
-                ("gap_m", "gap"),
-                ("force_N", "force"),
-                ("normal_force_N", "normal_force"),
-                ("tangential_force_N", "tangential_force"),
-            ],
-        )
+        entry("Interactions.__getitem__", || {
+            deprecated_item(
+                slf.as_any(),
+                "Interactions",
+                key,
+                &[
+                    ("branch_m", "branch"),
+                    ("gap_m", "gap"),
+                    ("force_N", "force"),
+                    ("normal_force_N", "normal_force"),
+                    ("tangential_force_N", "tangential_force"),
+                ],
+            )
+        })
     }
-    fn __len__(&self, py: Python<'_>) -> usize {
-        numpy::PyUntypedArrayMethods::len(self.gap.bind(py))
+    fn __len__(&self, py: Python<'_>) -> PyResult<usize> {
+        entry("Interactions.__len__", || {
+            Ok(numpy::PyUntypedArrayMethods::len(self.gap.bind(py)))
+        })
     }
-    fn __repr__(&self, py: Python<'_>) -> String {
-        format!(
-            "Interactions(n={})",
-            numpy::PyUntypedArrayMethods::len(self.gap.bind(py))
-        )
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        entry("Interactions.__repr__", || {
+            Ok(format!(
+                "Interactions(n={})",
+                numpy::PyUntypedArrayMethods::len(self.gap.bind(py))
+            ))
+        })
     }
 }
 
@@ -629,28 +671,32 @@ impl PySimulation {
         search_fraction: Option<f64>,
         threads: Option<usize>,
     ) -> PyResult<Self> {
-        let d = SimOptions::default();
-        let opts = SimOptions {
-            damping: damping.unwrap_or(d.damping),
-            dt_safety: dt_safety.unwrap_or(d.dt_safety),
-            dt,
-            density_scaling: density_scaling.unwrap_or(d.density_scaling),
-            skin,
-            search_gap: search_gap.unwrap_or(d.search_gap),
-            search_fraction: search_fraction.unwrap_or(d.search_fraction),
-            threads,
-        };
-        let (pk, m) = (packing.inner.clone(), material.inner);
-        let sim = py
-            .detach(move || catch(|| Simulation::new(&pk, m, opts)))
-            .map_err(failed("Simulation"))?;
-        Ok(Self { inner: sim })
+        entry("Simulation()", || {
+            let d = SimOptions::default();
+            let opts = SimOptions {
+                damping: damping.unwrap_or(d.damping),
+                dt_safety: dt_safety.unwrap_or(d.dt_safety),
+                dt,
+                density_scaling: density_scaling.unwrap_or(d.density_scaling),
+                skin,
+                search_gap: search_gap.unwrap_or(d.search_gap),
+                search_fraction: search_fraction.unwrap_or(d.search_fraction),
+                threads,
+            };
+            let (pk, m) = (packing.inner.clone(), material.inner);
+            let sim = py
+                .detach(move || catch(|| Simulation::new(&pk, m, opts)))
+                .map_err(failed("Simulation"))?;
+            Ok(Self { inner: sim })
+        })
     }
 
     fn run(&mut self, py: Python<'_>, steps: u64) -> PyResult<()> {
-        let sim = &mut self.inner;
-        py.detach(move || catch(|| sim.run(steps)))
-            .map_err(failed("Simulation.run"))
+        entry("Simulation.run", || {
+            let sim = &mut self.inner;
+            py.detach(move || catch(|| sim.run(steps)))
+                .map_err(failed("Simulation.run"))
+        })
     }
 
     #[pyo3(signature = (stress, void_ratio=None, *, compaction_friction_deg=None, unbalanced_tol=None, stress_tol=None, friction_factor=None, void_ratio_tol=None, inertial_number=None, check_every=None, max_steps=None, callback=None))]
@@ -670,36 +716,38 @@ impl PySimulation {
         max_steps: Option<u64>,
         callback: Option<Bound<'py, PyAny>>,
     ) -> PyResult<PyIsotropicReport> {
-        let opts = crate::isotropic::options(
-            stress,
-            void_ratio,
-            compaction_friction_deg,
-            unbalanced_tol,
-            stress_tol,
-            friction_factor,
-            void_ratio_tol,
-            inertial_number,
-            check_every,
-            max_steps,
-        );
-        let mut pc = PyCallback {
-            py,
-            cb: callback,
-            err: None,
-        };
-        let mut f = |p: &Progress<'_>| pc.call(p);
-        let inner = &mut self.inner;
-        let rep = guard("Simulation.compress_isotropic", || {
-            inner.compress_isotropic(&opts, Some(&mut f))
-        })?;
-        if let Some(e) = pc.err {
-            return Err(e);
-        }
-        Ok(PyIsotropicReport::of(
-            py,
-            &rep,
-            self.inner.options().density_scaling,
-        ))
+        entry("Simulation.compress_isotropic", || {
+            let opts = crate::isotropic::options(
+                stress,
+                void_ratio,
+                compaction_friction_deg,
+                unbalanced_tol,
+                stress_tol,
+                friction_factor,
+                void_ratio_tol,
+                inertial_number,
+                check_every,
+                max_steps,
+            );
+            let mut pc = PyCallback {
+                py,
+                cb: callback,
+                err: None,
+            };
+            let mut f = |p: &Progress<'_>| pc.call(p);
+            let inner = &mut self.inner;
+            let rep = guard("Simulation.compress_isotropic", || {
+                inner.compress_isotropic(&opts, Some(&mut f))
+            })?;
+            if let Some(e) = pc.err {
+                return Err(e);
+            }
+            Ok(PyIsotropicReport::of(
+                py,
+                &rep,
+                self.inner.options().density_scaling,
+            ))
+        })
     }
 
     #[pyo3(signature = (axial_strain=None, lateral_stress=None, *, strain_rate=None, inertial_number=None, record_every=None, callback=None))]
@@ -714,50 +762,52 @@ impl PySimulation {
         record_every: Option<u64>,
         callback: Option<Bound<'py, PyAny>>,
     ) -> PyResult<PyTriaxialSeries> {
-        let d = TriaxialOptions::default();
-        let opts = TriaxialOptions {
-            axial_strain: axial_strain.unwrap_or(d.axial_strain),
-            lateral_stress: lateral_stress.unwrap_or(d.lateral_stress),
-            strain_rate,
-            inertial_number: inertial_number.unwrap_or(d.inertial_number),
-            record_every,
-        };
-        let mut pc = PyCallback {
-            py,
-            cb: callback,
-            err: None,
-        };
-        let mut f = |p: &Progress<'_>| pc.call(p);
-        let inner = &mut self.inner;
-        let ts = guard("Simulation.triaxial", || {
-            inner.triaxial(&opts, Some(&mut f))
-        })?;
-        if let Some(e) = pc.err {
-            return Err(e);
-        }
-        let f = |v: &[f64]| PyArray1::from_slice(py, v).unbind();
-        let liquid = crate::wet::liquid_series(py, &ts.liquid);
-        Ok(PyTriaxialSeries {
-            step: PyArray1::from_slice(py, &ts.step).unbind(),
-            time: f(&ts.time),
-            axial_strain: f(&ts.axial_strain),
-            volumetric_strain: f(&ts.volumetric_strain),
-            stress: mat3s(py, &ts.stress).unbind(),
-            contact_stress: mat3s(py, &ts.contact_stress).unbind(),
-            void_ratio: f(&ts.void_ratio),
-            coordination: f(&ts.coordination),
-            fabric: mat3s(py, &ts.fabric).unbind(),
-            unbalanced_force: f(&ts.unbalanced),
-            cell: vec3s(py, &ts.cell).unbind(),
-            suction: liquid.suction,
-            liquid_total: liquid.liquid_total,
-            liquid_bridges: liquid.liquid_bridges,
-            liquid_films: liquid.liquid_films,
-            n_formed: liquid.n_formed,
-            n_ruptured: liquid.n_ruptured,
-            strain_rate: ts.strain_rate,
-            interrupted: ts.interrupted,
-            density_scaling: self.inner.options().density_scaling,
+        entry("Simulation.triaxial", || {
+            let d = TriaxialOptions::default();
+            let opts = TriaxialOptions {
+                axial_strain: axial_strain.unwrap_or(d.axial_strain),
+                lateral_stress: lateral_stress.unwrap_or(d.lateral_stress),
+                strain_rate,
+                inertial_number: inertial_number.unwrap_or(d.inertial_number),
+                record_every,
+            };
+            let mut pc = PyCallback {
+                py,
+                cb: callback,
+                err: None,
+            };
+            let mut f = |p: &Progress<'_>| pc.call(p);
+            let inner = &mut self.inner;
+            let ts = guard("Simulation.triaxial", || {
+                inner.triaxial(&opts, Some(&mut f))
+            })?;
+            if let Some(e) = pc.err {
+                return Err(e);
+            }
+            let f = |v: &[f64]| PyArray1::from_slice(py, v).unbind();
+            let liquid = crate::wet::liquid_series(py, &ts.liquid);
+            Ok(PyTriaxialSeries {
+                step: PyArray1::from_slice(py, &ts.step).unbind(),
+                time: f(&ts.time),
+                axial_strain: f(&ts.axial_strain),
+                volumetric_strain: f(&ts.volumetric_strain),
+                stress: mat3s(py, &ts.stress).unbind(),
+                contact_stress: mat3s(py, &ts.contact_stress).unbind(),
+                void_ratio: f(&ts.void_ratio),
+                coordination: f(&ts.coordination),
+                fabric: mat3s(py, &ts.fabric).unbind(),
+                unbalanced_force: f(&ts.unbalanced),
+                cell: vec3s(py, &ts.cell).unbind(),
+                suction: liquid.suction,
+                liquid_total: liquid.liquid_total,
+                liquid_bridges: liquid.liquid_bridges,
+                liquid_films: liquid.liquid_films,
+                n_formed: liquid.n_formed,
+                n_ruptured: liquid.n_ruptured,
+                strain_rate: ts.strain_rate,
+                interrupted: ts.interrupted,
+                density_scaling: self.inner.options().density_scaling,
+            })
         })
     }
 
@@ -769,142 +819,186 @@ impl PySimulation {
         stress: Option<f64>,
         strain_rate: Option<f64>,
     ) -> PyResult<()> {
-        let c = match (stress, strain_rate) {
-            (Some(s), None) => AxisControl::Stress(s),
-            (None, Some(r)) => AxisControl::StrainRate(r),
-            _ => {
-                return Err(PyValueError::new_err(
-                    "set_axis_control: give exactly one of stress (Pa) or strain_rate (1/s)",
-                ))
-            }
-        };
-        self.inner.set_axis_control(axis, c).map_err(invalid)
+        entry("Simulation.set_axis_control", || {
+            let c =
+                match (stress, strain_rate) {
+                    (Some(s), None) => AxisControl::Stress(s),
+                    (None, Some(r)) => AxisControl::StrainRate(r),
+                    _ => return Err(PyValueError::new_err(
+                        "set_axis_control: give exactly one of stress (Pa) or strain_rate (1/s)",
+                    )),
+                };
+            self.inner.set_axis_control(axis, c).map_err(invalid)
+        })
     }
-    fn axis_controls(&self) -> Vec<(String, f64)> {
-        self.inner
-            .controller()
-            .axes
-            .iter()
-            .map(|a| match a {
-                AxisControl::Stress(s) => ("stress".to_string(), *s),
-                AxisControl::StrainRate(r) => ("strain_rate".to_string(), *r),
-            })
-            .collect()
+    fn axis_controls(&self) -> PyResult<Vec<(String, f64)>> {
+        entry("Simulation.axis_controls", || {
+            Ok(self
+                .inner
+                .controller()
+                .axes
+                .iter()
+                .map(|a| match a {
+                    AxisControl::Stress(s) => ("stress".to_string(), *s),
+                    AxisControl::StrainRate(r) => ("strain_rate".to_string(), *r),
+                })
+                .collect())
+        })
     }
     fn set_max_strain_rate(&mut self, rate: f64) -> PyResult<()> {
-        self.inner.set_max_strain_rate(rate).map_err(invalid)
+        entry("Simulation.set_max_strain_rate", || {
+            self.inner.set_max_strain_rate(rate).map_err(invalid)
+        })
     }
     #[getter]
-    fn stability_limits(&self) -> PyStabilityLimits {
-        self.inner.stability_limits().into()
+    fn stability_limits(&self) -> PyResult<PyStabilityLimits> {
+        entry("Simulation.stability_limits", || {
+            Ok(self.inner.stability_limits().into())
+        })
     }
     #[setter]
     fn set_stability_limits(&mut self, l: PyRef<'_, PyStabilityLimits>) -> PyResult<()> {
-        self.inner
-            .set_stability_limits(StabilityLimits {
-                max_step_displacement: l.max_step_displacement,
-                max_overlap: l.max_overlap,
-                max_kinetic_growth: l.max_kinetic_growth,
-                check_every: l.check_every,
-            })
-            .map_err(invalid)
+        entry("Simulation.set_stability_limits", || {
+            self.inner
+                .set_stability_limits(StabilityLimits {
+                    max_step_displacement: l.max_step_displacement,
+                    max_overlap: l.max_overlap,
+                    max_kinetic_growth: l.max_kinetic_growth,
+                    check_every: l.check_every,
+                })
+                .map_err(invalid)
+        })
     }
     #[getter]
-    fn max_strain_rate(&self) -> f64 {
-        self.inner.controller().max_strain_rate
+    fn max_strain_rate(&self) -> PyResult<f64> {
+        entry("Simulation.max_strain_rate", || {
+            Ok(self.inner.controller().max_strain_rate)
+        })
     }
     #[getter]
-    fn strain_rate<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.controller().rates)
+    fn strain_rate<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        entry("Simulation.strain_rate", || {
+            Ok(PyArray1::from_slice(py, &self.inner.controller().rates))
+        })
     }
     #[getter]
-    fn friction_deg(&self) -> f64 {
-        self.inner.friction_deg()
+    fn friction_deg(&self) -> PyResult<f64> {
+        entry("Simulation.friction_deg", || Ok(self.inner.friction_deg()))
     }
     #[setter]
     fn set_friction_deg(&mut self, v: f64) -> PyResult<()> {
-        self.inner.set_friction(v).map_err(invalid)
+        entry("Simulation.set_friction_deg", || {
+            self.inner.set_friction(v).map_err(invalid)
+        })
     }
     #[getter]
-    fn damping(&self) -> f64 {
-        self.inner.options().damping
+    fn damping(&self) -> PyResult<f64> {
+        entry("Simulation.damping", || Ok(self.inner.options().damping))
     }
     #[setter]
     fn set_damping(&mut self, v: f64) -> PyResult<()> {
-        self.inner.set_damping(v).map_err(invalid)
+        entry("Simulation.set_damping", || {
+            self.inner.set_damping(v).map_err(invalid)
+        })
     }
     #[getter]
-    fn density_scaling(&self) -> f64 {
-        self.inner.options().density_scaling
+    fn density_scaling(&self) -> PyResult<f64> {
+        entry("Simulation.density_scaling", || {
+            Ok(self.inner.options().density_scaling)
+        })
     }
     #[getter]
-    fn threads(&self) -> Option<usize> {
-        self.inner.options().threads
+    fn threads(&self) -> PyResult<Option<usize>> {
+        entry("Simulation.threads", || Ok(self.inner.options().threads))
     }
     #[setter]
     fn set_threads(&mut self, t: Option<usize>) -> PyResult<()> {
-        self.inner.set_threads(t).map_err(invalid)
+        entry("Simulation.set_threads", || {
+            self.inner.set_threads(t).map_err(invalid)
+        })
     }
     #[getter]
-    fn material(&self) -> PyMaterial {
-        PyMaterial {
-            inner: self.inner.material(),
-        }
+    fn material(&self) -> PyResult<PyMaterial> {
+        entry("Simulation.material", || {
+            Ok(PyMaterial {
+                inner: self.inner.material(),
+            })
+        })
     }
 
     #[pyo3(signature = (part="total"))]
     fn stress<'py>(&self, py: Python<'py>, part: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let s = if part == "total" {
-            self.inner.stress()
-        } else {
-            self.inner.stress_part(part).map_err(invalid)?
-        };
-        Ok(mat3(py, &s))
+        entry("Simulation.stress", || {
+            let s = if part == "total" {
+                self.inner.stress()
+            } else {
+                self.inner.stress_part(part).map_err(invalid)?
+            };
+            Ok(mat3(py, &s))
+        })
     }
-    fn part_names(&self) -> Vec<&'static str> {
-        self.inner.part_names()
+    fn part_names(&self) -> PyResult<Vec<&'static str>> {
+        entry("Simulation.part_names", || Ok(self.inner.part_names()))
     }
-    fn void_ratio(&self) -> f64 {
-        self.inner.void_ratio()
+    fn void_ratio(&self) -> PyResult<f64> {
+        entry("Simulation.void_ratio", || Ok(self.inner.void_ratio()))
     }
-    fn coordination(&self) -> f64 {
-        self.inner.coordination()
+    fn coordination(&self) -> PyResult<f64> {
+        entry("Simulation.coordination", || Ok(self.inner.coordination()))
     }
-    fn contact_count(&self) -> usize {
-        self.inner.contact_count()
+    fn contact_count(&self) -> PyResult<usize> {
+        entry("Simulation.contact_count", || {
+            Ok(self.inner.contact_count())
+        })
     }
-    fn fabric<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat3(py, &self.inner.fabric())
+    fn fabric<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        entry("Simulation.fabric", || Ok(mat3(py, &self.inner.fabric())))
     }
-    fn unbalanced_force(&self) -> f64 {
-        self.inner.unbalanced_force()
+    fn unbalanced_force(&self) -> PyResult<f64> {
+        entry("Simulation.unbalanced_force", || {
+            Ok(self.inner.unbalanced_force())
+        })
     }
-    fn kinetic_energy(&self) -> f64 {
-        self.inner.kinetic_energy()
+    fn kinetic_energy(&self) -> PyResult<f64> {
+        entry("Simulation.kinetic_energy", || {
+            Ok(self.inner.kinetic_energy())
+        })
     }
-    fn packing(&self) -> PyPacking {
-        PyPacking {
-            inner: self.inner.packing(),
-        }
+    fn packing(&self) -> PyResult<PyPacking> {
+        entry("Simulation.packing", || {
+            Ok(PyPacking {
+                inner: self.inner.packing(),
+            })
+        })
     }
-    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        vec3s(py, &self.inner.positions())
+    fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        entry("Simulation.positions", || {
+            Ok(vec3s(py, &self.inner.positions()))
+        })
     }
-    fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        vec3s(py, &self.inner.velocities())
+    fn velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        entry("Simulation.velocities", || {
+            Ok(vec3s(py, &self.inner.velocities()))
+        })
     }
-    fn angular_velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        vec3s(py, &self.inner.angular_velocities())
+    fn angular_velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        entry("Simulation.angular_velocities", || {
+            Ok(vec3s(py, &self.inner.angular_velocities()))
+        })
     }
-    fn forces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        vec3s(py, &self.inner.forces())
+    fn forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        entry("Simulation.forces", || Ok(vec3s(py, &self.inner.forces())))
     }
-    fn radii<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.inner.radii())
+    fn radii<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        entry("Simulation.radii", || {
+            Ok(PyArray1::from_vec(py, self.inner.radii()))
+        })
     }
     fn set_velocities(&mut self, v: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
-        let v = read_vec3s("velocities", &v)?;
-        self.inner.set_velocities(&v).map_err(invalid)
+        entry("Simulation.set_velocities", || {
+            let v = read_vec3s("velocities", &v)?;
+            self.inner.set_velocities(&v).map_err(invalid)
+        })
     }
     #[pyo3(signature = (part="contact", active_only=true))]
     fn interactions(
@@ -913,89 +1007,101 @@ impl PySimulation {
         part: &str,
         active_only: bool,
     ) -> PyResult<PyInteractions> {
-        let recs = self
-            .inner
-            .interactions(part, active_only)
-            .map_err(invalid)?;
-        let forces: Vec<Vec3> = recs.iter().map(|r| r.force.force).collect();
-        let normals: Vec<Vec3> = recs
-            .iter()
-            .map(|r| {
-                let l = dot(r.branch, r.branch).sqrt();
-                [r.branch[0] / l, r.branch[1] / l, r.branch[2] / l]
+        entry("Simulation.interactions", || {
+            let recs = self
+                .inner
+                .interactions(part, active_only)
+                .map_err(invalid)?;
+            let forces: Vec<Vec3> = recs.iter().map(|r| r.force.force).collect();
+            let normals: Vec<Vec3> = recs
+                .iter()
+                .map(|r| {
+                    let l = dot(r.branch, r.branch).sqrt();
+                    [r.branch[0] / l, r.branch[1] / l, r.branch[2] / l]
+                })
+                .collect();
+            let fn_: Vec<f64> = forces
+                .iter()
+                .zip(&normals)
+                .map(|(f, n)| dot(*f, *n))
+                .collect();
+            let ft: Vec<Vec3> = forces
+                .iter()
+                .zip(&normals)
+                .zip(&fn_)
+                .map(|((f, n), s)| [f[0] - s * n[0], f[1] - s * n[1], f[2] - s * n[2]])
+                .collect();
+            let ints = |g: &dyn Fn(&pendular_core::simulation::InteractionRecord) -> u32| {
+                PyArray1::from_iter(py, recs.iter().map(|r| i64::from(g(r)))).unbind()
+            };
+            Ok(PyInteractions {
+                i: ints(&|r| r.i),
+                j: ints(&|r| r.j),
+                shift: shifts(py, &recs.iter().map(|r| r.shift).collect::<Vec<_>>()).unbind(),
+                branch: vec3s(py, &recs.iter().map(|r| r.branch).collect::<Vec<_>>()).unbind(),
+                gap: PyArray1::from_iter(py, recs.iter().map(|r| r.gap)).unbind(),
+                force: vec3s(py, &forces).unbind(),
+                normal_force: PyArray1::from_vec(py, fn_).unbind(),
+                tangential_force: vec3s(py, &ft).unbind(),
+                active: PyArray1::from_iter(py, recs.iter().map(|r| r.force.active)).unbind(),
             })
-            .collect();
-        let fn_: Vec<f64> = forces
-            .iter()
-            .zip(&normals)
-            .map(|(f, n)| dot(*f, *n))
-            .collect();
-        let ft: Vec<Vec3> = forces
-            .iter()
-            .zip(&normals)
-            .zip(&fn_)
-            .map(|((f, n), s)| [f[0] - s * n[0], f[1] - s * n[1], f[2] - s * n[2]])
-            .collect();
-        let ints = |g: &dyn Fn(&pendular_core::simulation::InteractionRecord) -> u32| {
-            PyArray1::from_iter(py, recs.iter().map(|r| i64::from(g(r)))).unbind()
-        };
-        Ok(PyInteractions {
-            i: ints(&|r| r.i),
-            j: ints(&|r| r.j),
-            shift: shifts(py, &recs.iter().map(|r| r.shift).collect::<Vec<_>>()).unbind(),
-            branch: vec3s(py, &recs.iter().map(|r| r.branch).collect::<Vec<_>>()).unbind(),
-            gap: PyArray1::from_iter(py, recs.iter().map(|r| r.gap)).unbind(),
-            force: vec3s(py, &forces).unbind(),
-            normal_force: PyArray1::from_vec(py, fn_).unbind(),
-            tangential_force: vec3s(py, &ft).unbind(),
-            active: PyArray1::from_iter(py, recs.iter().map(|r| r.force.active)).unbind(),
         })
     }
     #[getter]
-    fn step_count(&self) -> u64 {
-        self.inner.step_count()
+    fn step_count(&self) -> PyResult<u64> {
+        entry("Simulation.step_count", || Ok(self.inner.step_count()))
     }
     #[getter]
-    fn time(&self) -> f64 {
-        self.inner.time()
+    fn time(&self) -> PyResult<f64> {
+        entry("Simulation.time", || Ok(self.inner.time()))
     }
     #[getter]
-    fn dt(&self) -> f64 {
-        self.inner.dt()
+    fn dt(&self) -> PyResult<f64> {
+        entry("Simulation.dt", || Ok(self.inner.dt()))
     }
     #[getter]
-    fn cell<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.cell())
+    fn cell<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        entry("Simulation.cell", || {
+            Ok(PyArray1::from_slice(py, &self.inner.cell()))
+        })
     }
     #[getter]
-    fn n_particles(&self) -> usize {
-        self.inner.len()
+    fn n_particles(&self) -> PyResult<usize> {
+        entry("Simulation.n_particles", || Ok(self.inner.len()))
     }
     #[getter]
-    fn neighbor_builds(&self) -> u64 {
-        self.inner.neighbor_builds()
+    fn neighbor_builds(&self) -> PyResult<u64> {
+        entry("Simulation.neighbor_builds", || {
+            Ok(self.inner.neighbor_builds())
+        })
     }
     #[getter]
-    fn pair_count(&self) -> usize {
-        self.inner.pair_count()
+    fn pair_count(&self) -> PyResult<usize> {
+        entry("Simulation.pair_count", || Ok(self.inner.pair_count()))
     }
     fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        let sim = &self.inner;
-        py.detach(move || catch(|| sim.save(&path)))
-            .map_err(failed("Simulation.save"))
+        entry("Simulation.save", || {
+            let sim = &self.inner;
+            py.detach(move || catch(|| sim.save(&path)))
+                .map_err(failed("Simulation.save"))
+        })
     }
     #[staticmethod]
     #[pyo3(signature = (path, threads=None))]
     fn load(py: Python<'_>, path: PathBuf, threads: Option<usize>) -> PyResult<Self> {
-        let sim = py
-            .detach(move || catch(|| io::load_state(&path, &known_parts, threads)))
-            .map_err(failed("Simulation.load"))?;
-        Ok(Self { inner: sim })
+        entry("Simulation.load", || {
+            let sim = py
+                .detach(move || catch(|| io::load_state(&path, &known_parts, threads)))
+                .map_err(failed("Simulation.load"))?;
+            Ok(Self { inner: sim })
+        })
     }
-    fn copy(&self) -> Self {
-        Self {
-            inner: self.inner.clone(),
-        }
+    fn copy(&self) -> PyResult<Self> {
+        entry("Simulation.copy", || {
+            Ok(Self {
+                inner: self.inner.clone(),
+            })
+        })
     }
 
     /// Impose or change a uniform suction (see `pendular.Simulation.set_suction`);
@@ -1012,18 +1118,24 @@ impl PySimulation {
         overlap: Option<&str>,
         cache_dir: Option<PathBuf>,
     ) -> PyResult<()> {
-        let s = crate::wet::settings(suction, surface_tension, contact_angle, rule, overlap)?;
-        crate::wet::set_suction(py, &mut self.inner, s, cache_dir)
+        entry("Simulation.set_suction", || {
+            let s = crate::wet::settings(suction, surface_tension, contact_angle, rule, overlap)?;
+            crate::wet::set_suction(py, &mut self.inner, s, cache_dir)
+        })
     }
     /// Remove the capillary law (dry again); returns whether one was set.
-    fn remove_suction(&mut self, py: Python<'_>) -> bool {
-        let inner = &mut self.inner;
-        py.detach(move || inner.remove_suction())
+    fn remove_suction(&mut self, py: Python<'_>) -> PyResult<bool> {
+        entry("Simulation.remove_suction", || {
+            let inner = &mut self.inner;
+            Ok(py.detach(move || inner.remove_suction()))
+        })
     }
     /// The capillary law's settings, or None when dry.
     #[getter]
-    fn capillary_settings(&self) -> Option<crate::wet::PyCapillarySettings> {
-        crate::wet::capillary_settings(&self.inner)
+    fn capillary_settings(&self) -> PyResult<Option<crate::wet::PyCapillarySettings>> {
+        entry("Simulation.capillary_settings", || {
+            Ok(crate::wet::capillary_settings(&self.inner))
+        })
     }
     /// Capillary analysis of the current bridges (exactly re-solved, or by the table).
     #[pyo3(signature = (exact=true))]
@@ -1032,7 +1144,9 @@ impl PySimulation {
         py: Python<'_>,
         exact: bool,
     ) -> PyResult<crate::wet::PyCapillaryState> {
-        crate::wet::sim_capillary_state(py, &self.inner, exact)
+        entry("Simulation.capillary_state", || {
+            crate::wet::sim_capillary_state(py, &self.inner, exact)
+        })
     }
     /// Fix the total liquid volume `volume` [m^3] (see `pendular.Simulation.set_liquid`):
     /// one uniform suction solved so that the bridges hold it, every `solve_every` steps,
@@ -1054,16 +1168,19 @@ impl PySimulation {
         rule: Option<&str>,
         cache_dir: Option<PathBuf>,
     ) -> PyResult<crate::wet::PySuctionSolve> {
-        let range = suction_range.unwrap_or(cap::DEFAULT_SUCTION_RANGE);
-        let start = suction_start.unwrap_or_else(|| (range.0 * range.1).sqrt());
-        let s = crate::wet::settings(start, surface_tension, contact_angle, rule, Some("zero"))?;
-        let w = crate::wet::water(
-            volume,
-            solve_every.unwrap_or(cap::DEFAULT_SOLVE_EVERY),
-            tolerance.unwrap_or(cap::DEFAULT_WATER_TOLERANCE),
-            range,
-        )?;
-        crate::wet::set_water_content(py, &mut self.inner, s, w, cache_dir)
+        entry("Simulation.set_water_content", || {
+            let range = suction_range.unwrap_or(cap::DEFAULT_SUCTION_RANGE);
+            let start = suction_start.unwrap_or_else(|| (range.0 * range.1).sqrt());
+            let s =
+                crate::wet::settings(start, surface_tension, contact_angle, rule, Some("zero"))?;
+            let w = crate::wet::water(
+                volume,
+                solve_every.unwrap_or(cap::DEFAULT_SOLVE_EVERY),
+                tolerance.unwrap_or(cap::DEFAULT_WATER_TOLERANCE),
+                range,
+            )?;
+            crate::wet::set_water_content(py, &mut self.inner, s, w, cache_dir)
+        })
     }
     /// The liquid volumes [m^3] the bridges of the current state can hold at fixed water
     /// content: `(at the largest suction of suction_range [Pa], at the smallest)`. The
@@ -1078,32 +1195,38 @@ impl PySimulation {
         rule: Option<&str>,
         cache_dir: Option<PathBuf>,
     ) -> PyResult<(f64, f64)> {
-        let suction_range = suction_range.unwrap_or(cap::DEFAULT_SUCTION_RANGE);
-        let s = crate::wet::settings(
-            suction_range.0,
-            surface_tension,
-            contact_angle,
-            rule,
-            Some("zero"),
-        )?;
-        // Any admissible target: the capacity does not depend on it.
-        let w = crate::wet::water(1.0, 1, 1e-10, suction_range)?;
-        crate::wet::water_capacity(py, &self.inner, s, w, cache_dir)
+        entry("Simulation.water_capacity", || {
+            let suction_range = suction_range.unwrap_or(cap::DEFAULT_SUCTION_RANGE);
+            let s = crate::wet::settings(
+                suction_range.0,
+                surface_tension,
+                contact_angle,
+                rule,
+                Some("zero"),
+            )?;
+            // Any admissible target: the capacity does not depend on it.
+            let w = crate::wet::water(1.0, 1, 1e-10, suction_range)?;
+            crate::wet::water_capacity(py, &self.inner, s, w, cache_dir)
+        })
     }
     /// Bridges `(formed, ruptured)` by the suction solves since the previous call, or None
     /// outside the water-content mode (the mark is part of the state).
-    fn take_bridge_events(&mut self) -> Option<(u64, u64)> {
-        self.inner.take_bridge_events()
+    fn take_bridge_events(&mut self) -> PyResult<Option<(u64, u64)>> {
+        entry("Simulation.take_bridge_events", || {
+            Ok(self.inner.take_bridge_events())
+        })
     }
     /// Wall time [s] per stage of the step since the last reset; `reset=True` zeroes the
     /// timers after reading them.
     #[pyo3(signature = (reset=false))]
-    fn stage_times(&mut self, reset: bool) -> crate::wet::PyStageTimes {
-        let t = self.inner.stage_times();
-        if reset {
-            self.inner.reset_stage_times();
-        }
-        t.into()
+    fn stage_times(&mut self, reset: bool) -> PyResult<crate::wet::PyStageTimes> {
+        entry("Simulation.stage_times", || {
+            let t = self.inner.stage_times();
+            if reset {
+                self.inner.reset_stage_times();
+            }
+            Ok(t.into())
+        })
     }
 }
 

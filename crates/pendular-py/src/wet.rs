@@ -3,7 +3,7 @@
 //! physics is in `pendular-core`.
 use crate::convert::{deprecated_item, mat3, shifts, vec3s};
 use crate::engine::PyPacking;
-use crate::errors::{catch, failed, invalid};
+use crate::errors::{catch, entry, failed, invalid};
 use numpy::{PyArray1, PyArray2};
 use pendular_core::analysis::capillary_state as cs;
 use pendular_core::analysis::capillary_state::{CapillaryState, Solver};
@@ -92,13 +92,17 @@ pub struct PyCapillarySettings {
 #[pymethods]
 impl PyCapillarySettings {
     fn __getitem__<'py>(slf: &Bound<'py, Self>, key: &str) -> PyResult<Bound<'py, PyAny>> {
-        deprecated_item(slf.as_any(), "CapillarySettings", key, &[])
+        entry("PyCapillarySettings.__getitem__", || {
+            deprecated_item(slf.as_any(), "CapillarySettings", key, &[])
+        })
     }
-    fn __repr__(&self) -> String {
-        format!(
+    fn __repr__(&self) -> PyResult<String> {
+        entry("PyCapillarySettings.__repr__", || {
+            Ok(format!(
             "CapillarySettings(mode={:?}, suction={} Pa, surface_tension={} N/m, contact_angle={} rad, rule={:?}, overlap={:?}, n_bridges={})",
             self.mode, self.suction, self.surface_tension, self.contact_angle, self.rule, self.overlap, self.n_bridges
-        )
+        ))
+        })
     }
 }
 
@@ -184,10 +188,14 @@ pub struct PyBridgeColumns {
 #[pymethods]
 impl PyBridgeColumns {
     fn __getitem__<'py>(slf: &Bound<'py, Self>, key: &str) -> PyResult<Bound<'py, PyAny>> {
-        deprecated_item(slf.as_any(), "BridgeColumns", key, &[])
+        entry("BridgeColumns.__getitem__", || {
+            deprecated_item(slf.as_any(), "BridgeColumns", key, &[])
+        })
     }
-    fn __len__(&self, py: Python<'_>) -> usize {
-        numpy::PyUntypedArrayMethods::len(self.gap.bind(py))
+    fn __len__(&self, py: Python<'_>) -> PyResult<usize> {
+        entry("BridgeColumns.__len__", || {
+            Ok(numpy::PyUntypedArrayMethods::len(self.gap.bind(py)))
+        })
     }
 }
 
@@ -336,21 +344,23 @@ fn capillary_state(
     exact: bool,
     cache_dir: Option<PathBuf>,
 ) -> PyResult<PyCapillaryState> {
-    let s = settings(suction, surface_tension, contact_angle, rule, overlap)?;
-    let pk = &packing.inner;
-    let st = py
-        .detach(|| {
-            catch(|| {
-                let solver = if exact {
-                    Solver::default()
-                } else {
-                    cs::table_solver(pk, &s, cache_dir.as_deref())?
-                };
-                cs::analyse(pk, &s, &solver)
+    entry("capillary_state", || {
+        let s = settings(suction, surface_tension, contact_angle, rule, overlap)?;
+        let pk = &packing.inner;
+        let st = py
+            .detach(|| {
+                catch(|| {
+                    let solver = if exact {
+                        Solver::default()
+                    } else {
+                        cs::table_solver(pk, &s, cache_dir.as_deref())?
+                    };
+                    cs::analyse(pk, &s, &solver)
+                })
             })
-        })
-        .map_err(failed("capillary_state"))?;
-    state(py, &st)
+            .map_err(failed("capillary_state"))?;
+        state(py, &st)
+    })
 }
 
 /// `Simulation.set_suction`.
@@ -411,11 +421,13 @@ pub struct PySuctionSolve {
 
 #[pymethods]
 impl PySuctionSolve {
-    fn __repr__(&self) -> String {
-        format!(
+    fn __repr__(&self) -> PyResult<String> {
+        entry("SuctionSolve.__repr__", || {
+            Ok(format!(
             "SuctionSolve(suction={} Pa, held={} m^3, unheld={} m^3, bridges={}, formed={}, ruptured={}, evaluations={})",
             self.suction, self.held, self.unheld, self.bridges, self.formed, self.ruptured, self.evaluations
-        )
+        ))
+        })
     }
 }
 
