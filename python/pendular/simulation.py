@@ -497,7 +497,13 @@ class Simulation:
                     "(give saturation or volume)"
                 )
             _check_liquid_amount(given, sat, vol)
-            # Part of the bridge_volume work: until it is merged this raises AttributeError.
+            if not hasattr(self, "_set_liquid_bridge_volume"):
+                raise NotImplementedError(
+                    "mode: 'bridge_volume' (per-bridge constant volumes with liquid films) "
+                    "is not available yet; the constant-volume solver exists "
+                    "(pendular.capillary.solve_volume), the engine mode does not. Use "
+                    "'water_content' (fixed total liquid, one uniform suction) or 'suction'"
+                )
             return self._set_liquid_bridge_volume(  # type: ignore[attr-defined, no-any-return]
                 surface_tension=gamma,
                 contact_angle=theta,
