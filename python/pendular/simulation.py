@@ -504,7 +504,7 @@ class Simulation:
                     "(pendular.capillary.solve_volume), the engine mode does not. Use "
                     "'water_content' (fixed total liquid, one uniform suction) or 'suction'"
                 )
-            return self._set_liquid_bridge_volume(  # type: ignore[attr-defined, no-any-return]
+            return self._set_liquid_bridge_volume(  # type: ignore[no-any-return]
                 surface_tension=gamma,
                 contact_angle=theta,
                 saturation=sat,
