@@ -15,7 +15,9 @@ import numpy as np
 import pytest
 from pendular.io import atomic
 
-PYTHON_DIR = Path(__file__).resolve().parents[1] / "python"
+# The folder holding the package under test (the installed one, with its compiled
+# extension), for the child processes.
+PYTHON_DIR = Path(atomic.__file__).resolve().parents[2]
 
 
 def test_write_and_read_back(tmp_path):
