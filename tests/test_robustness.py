@@ -704,3 +704,38 @@ def test_a_corrupt_pvd_is_a_corrupt_file_error(tmp_path):
         p.write_text(text)
         with pytest.raises(CorruptFileError, match="spheres.pvd: not a valid ParaView"):
             PvdIndex(p)
+
+
+def test_every_temporary_file_writer_gives_usual_permissions():
+    """Files pendular writes through a temporary name (``mkstemp`` makes them 0600) get
+    the permissions a plain ``open()`` would: every ``mkstemp`` in the package is followed
+    by ``usual_permissions`` in the same function (the write probe of config.py, which is
+    removed at once, excepted)."""
+    import ast
+
+    root = Path(pendular.__file__).resolve().parent
+    missing = []
+    for path in sorted(root.rglob("*.py")):
+        tree = ast.parse(path.read_text())
+        for fn in ast.walk(tree):
+            if not isinstance(fn, ast.FunctionDef | ast.AsyncFunctionDef):
+                continue
+            names = {
+                n.attr if isinstance(n, ast.Attribute) else n.id
+                for n in ast.walk(fn)
+                if isinstance(n, ast.Attribute | ast.Name)
+            }
+            if "mkstemp" in names and "usual_permissions" not in names:
+                missing.append(f"{path.relative_to(root)}:{fn.name}")
+    assert missing == ["config.py:" + _probe_function()], missing
+
+
+def _probe_function() -> str:
+    """The name of config.py's function that probes a folder for writing."""
+    import ast
+
+    src = (Path(pendular.__file__).resolve().parent / "config.py").read_text()
+    for fn in ast.walk(ast.parse(src)):
+        if isinstance(fn, ast.FunctionDef) and ".write-test." in ast.get_source_segment(src, fn):
+            return fn.name
+    raise AssertionError("config.py: no write probe found")

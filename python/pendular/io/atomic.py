@@ -69,10 +69,7 @@ def atomic_open(
             yield f
             f.flush()
             os.fsync(f.fileno())
-        # mkstemp creates 0600; give the file the permissions a plain open() would.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
+        usual_permissions(tmp)
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
@@ -108,6 +105,14 @@ def save_npz(path: str | os.PathLike, **arrays) -> None:
     """``numpy.savez`` of ``arrays`` to ``path`` atomically."""
     with atomic_open(path, "wb") as f:
         np.savez(f, **arrays)
+
+
+def usual_permissions(path: str | os.PathLike) -> None:
+    """Give ``path`` the permissions a plain ``open()`` would (``0o666`` less the
+    umask): ``mkstemp`` creates its files ``0600``."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(path, 0o666 & ~umask)
 
 
 def savefig(fig, path: str | os.PathLike, **kwargs) -> None:

@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import fsync_dir
+from .atomic import fsync_dir, usual_permissions
 from .spheres import FormatError, Spheres
 
 __all__ = ["GsdTrajectory", "make_frame", "read_frame", "write_frame", "BOND_TYPES"]
@@ -183,6 +183,7 @@ class GsdTrajectory:
                     out.append(new_frame)
             with open(tmp, "rb") as fh:
                 os.fsync(fh.fileno())
+            usual_permissions(tmp)
             os.replace(tmp, self.path)
         except BaseException:
             if os.path.exists(tmp):
