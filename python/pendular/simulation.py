@@ -220,18 +220,18 @@ class Simulation:
         cb, close = _compose(callback, progress, None, "compress")
         try:
             return self._inner.compress_isotropic(
-                quantity("stress", stress, "pressure"),
-                optional("void_ratio", void_ratio, "dimensionless"),
-                compaction_friction_deg=friction_degrees(
-                    "compaction_friction_angle", compaction_friction_angle
+                **_isotropic_options(
+                    stress,
+                    void_ratio,
+                    compaction_friction_angle,
+                    unbalanced_tol,
+                    stress_tol,
+                    friction_factor,
+                    void_ratio_tol,
+                    inertial_number,
+                    check_every,
+                    max_steps,
                 ),
-                unbalanced_tol=optional("unbalanced_tol", unbalanced_tol, "dimensionless"),
-                stress_tol=optional("stress_tol", stress_tol, "dimensionless"),
-                friction_factor=optional("friction_factor", friction_factor, "dimensionless"),
-                void_ratio_tol=optional("void_ratio_tol", void_ratio_tol, "dimensionless"),
-                inertial_number=optional("inertial_number", inertial_number, "dimensionless"),
-                check_every=_count("check_every", check_every),
-                max_steps=_count("max_steps", max_steps),
                 callback=cb,
             )
         finally:
@@ -941,18 +941,18 @@ class IsotropicCompression:
         self.sim = sim
         self._c = _core.IsotropicCompression(
             sim._inner,
-            quantity("stress", stress, "pressure"),
-            optional("void_ratio", void_ratio, "dimensionless"),
-            compaction_friction_deg=friction_degrees(
-                "compaction_friction_angle", compaction_friction_angle
+            **_isotropic_options(
+                stress,
+                void_ratio,
+                compaction_friction_angle,
+                unbalanced_tol,
+                stress_tol,
+                friction_factor,
+                void_ratio_tol,
+                inertial_number,
+                check_every,
+                max_steps,
             ),
-            unbalanced_tol=optional("unbalanced_tol", unbalanced_tol, "dimensionless"),
-            stress_tol=optional("stress_tol", stress_tol, "dimensionless"),
-            friction_factor=optional("friction_factor", friction_factor, "dimensionless"),
-            void_ratio_tol=optional("void_ratio_tol", void_ratio_tol, "dimensionless"),
-            inertial_number=optional("inertial_number", inertial_number, "dimensionless"),
-            check_every=_count("check_every", check_every),
-            max_steps=_count("max_steps", max_steps),
             state=state,
             undo=None if undo is None else undo._inner,
         )
@@ -993,6 +993,37 @@ class IsotropicCompression:
     def state_from_dict(d: dict[str, Any]) -> _core.IsotropicState:
         """The ``IsotropicState`` of ``state_to_dict``."""
         return _core.IsotropicState(**{k: d[k] for k in ISOTROPIC_STATE_FIELDS})
+
+
+def _isotropic_options(
+    stress: Quantity,
+    void_ratio: Quantity | None,
+    compaction_friction_angle: Quantity | None,
+    unbalanced_tol: Quantity | None,
+    stress_tol: Quantity | None,
+    friction_factor: Quantity | None,
+    void_ratio_tol: Quantity | None,
+    inertial_number: Quantity | None,
+    check_every: int | None,
+    max_steps: int | None,
+) -> dict[str, Any]:
+    """The engine's keyword arguments of an isotropic compression (``compress_isotropic``
+    and ``IsotropicCompression`` take the same options): SI values, friction in deg as the
+    engine keeps it, ``None`` = the engine's default."""
+    return dict(
+        stress=quantity("stress", stress, "pressure"),
+        void_ratio=optional("void_ratio", void_ratio, "dimensionless"),
+        compaction_friction_deg=friction_degrees(
+            "compaction_friction_angle", compaction_friction_angle
+        ),
+        unbalanced_tol=optional("unbalanced_tol", unbalanced_tol, "dimensionless"),
+        stress_tol=optional("stress_tol", stress_tol, "dimensionless"),
+        friction_factor=optional("friction_factor", friction_factor, "dimensionless"),
+        void_ratio_tol=optional("void_ratio_tol", void_ratio_tol, "dimensionless"),
+        inertial_number=optional("inertial_number", inertial_number, "dimensionless"),
+        check_every=_count("check_every", check_every),
+        max_steps=_count("max_steps", max_steps),
+    )
 
 
 def _compose(
