@@ -269,12 +269,3 @@ def test_set_liquid_takes_unit_strings_and_the_engine_defaults(packing, drained_
     assert a.bridge_events() == pendular.simulation.BridgeEvents(
         a.capillary_settings.formed, a.capillary_settings.ruptured
     )
-
-
-def test_bridge_volume_mode_is_refused_clearly_until_it_exists(packing):
-    """The per-bridge constant-volume mode is not built: a checked call says so and names
-    the modes that exist (never an AttributeError from inside the package)."""
-    sim = Simulation(packing, Material())
-    with pytest.raises(NotImplementedError, match="'bridge_volume'.*'water_content'"):
-        sim.set_liquid("bridge_volume", saturation=0.01)
-    assert sim.capillary_settings is None

@@ -438,6 +438,20 @@ class Simulation:
         cache_dir: _StrPath | None = None,
     ) -> tuple[float, float]: ...  # [m^3]
     def take_bridge_events(self) -> tuple[int, int] | None: ...
+    def set_bridge_volumes(
+        self,
+        *,
+        volume: float | None = None,
+        min_bridge_volume: float | None = None,
+        max_bridge_volume: float | None = None,
+        distribution: float | None = None,
+        surface_tension: float | None = None,
+        contact_angle: float | None = None,
+        cache_dir: _StrPath | None = None,
+    ) -> tuple[int, float, float, float]: ...
+    def film_volumes(self) -> _F64 | None: ...  # [m^3]
+    def liquid_balance_volumes(self) -> tuple[float, float, float] | None: ...  # [m^3]
+    def mean_bridge_suction(self) -> float | None: ...  # [Pa]
     def stage_times(self, reset: bool = False) -> StageTimes: ...
 
 @final
@@ -669,6 +683,12 @@ class CapillarySettings:
     def solves(self) -> int | None: ...
     @property
     def evaluations(self) -> int | None: ...
+    @property
+    def min_bridge_volume(self) -> float | None: ...  # [m^3]
+    @property
+    def max_bridge_volume(self) -> float | None: ...  # [m^3]
+    @property
+    def distribution(self) -> float | None: ...
     def __getitem__(self, key: str, /) -> Any: ...  # deprecated dict access
 
 @final

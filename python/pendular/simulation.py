@@ -440,9 +440,23 @@ class Simulation:
           the range's largest and smallest suction. Returns the first solve, a
           :class:`SuctionSolve` (``n_merged_menisci > 0``, pairs of bridges whose caps
           meet, also warns: the liquid is leaving the pendular regime).
-        - ``"bridge_volume"``: each bridge keeps its own volume (liquid migration through
-          per-particle films): ``saturation`` or ``volume`` and the options of that mode,
-          handled by ``_set_liquid_bridge_volume``.
+        - ``"bridge_volume"``: each bridge keeps the liquid volume it formed with (its
+          force and suction those of the exact constant-volume bridge at its distance,
+          from an error-controlled volume table; rupture at its constant-volume rupture
+          distance); liquid not in a bridge sits in per-particle films
+          (:meth:`film_volumes`). Bridges form at contacts only (``rule`` must be
+          ``"contact"`` or None, ``overlap`` ``"zero"``). Without ``saturation`` or
+          ``volume`` every bridge of the current wet state keeps the liquid it holds
+          (films empty); with one of them that liquid is spread in films uniform per unit
+          surface and every contact bridged with ``film_i / z_i + film_j / z_j``. Migration
+          (Mani et al. 2012; the MercuryDPM model of Roy, Luding & Weinhart 2016): a
+          ruptured bridge's liquid goes half to each particle, a fraction
+          ``distribution`` (default 1) of each half in equal shares to that particle's
+          other bridges, the rest to its film; a new contact forms a bridge from the two
+          films (all of their liquid up to ``max_bridge_volume`` [m^3], default
+          ``0.05 R_min^3``; none below ``min_bridge_volume`` [m^3], default
+          ``1e-4 R_min^3``). The liquid is conserved to round-off (:meth:`liquid_balance`);
+          details in ``docs/theory/bridge_volume.md``. Returns None.
 
         ``surface_tension`` gamma [N/m] > 0 (default 0.073); ``contact_angle`` theta
         [rad] in [0, pi/2) (default 10 deg).
@@ -496,22 +510,38 @@ class Simulation:
                     "water_content: not an input of mode 'bridge_volume' "
                     "(give saturation or volume)"
                 )
-            _check_liquid_amount(given, sat, vol)
-            if not hasattr(self, "_set_liquid_bridge_volume"):
-                raise NotImplementedError(
-                    "mode: 'bridge_volume' (per-bridge constant volumes with liquid films) "
-                    "is not available yet; the constant-volume solver exists "
-                    "(pendular.capillary.solve_volume), the engine mode does not. Use "
-                    "'water_content' (fixed total liquid, one uniform suction) or 'suction'"
+            _unused(
+                mode,
+                {
+                    "solid_density": solid_density,
+                    "suction_start": suction_start,
+                    "solve_every": solve_every,
+                    "tolerance": tolerance,
+                    "suction_range": suction_range,
+                },
+            )
+            if given:
+                _check_liquid_amount(given, sat, vol)
+            if rule not in (None, "contact"):
+                raise ValueError(
+                    f"rule: is {rule!r}; mode 'bridge_volume' needs 'contact' (bridges form "
+                    "from the films at contacts; a film model gives no volume for a bridge "
+                    "forming at a distance)"
                 )
-            return self._set_liquid_bridge_volume(  # type: ignore[no-any-return]
+            if overlap not in (None, "zero"):
+                raise ValueError(
+                    f"overlap: is {overlap!r}; mode 'bridge_volume' needs 'zero' (its volume "
+                    "table has no overlapped bridges)"
+                )
+            self._set_liquid_bridge_volume(
                 surface_tension=gamma,
                 contact_angle=theta,
                 saturation=sat,
                 volume=vol,
-                rule=rule,
+                cache_dir=cache_dir,
                 **bridge_volume_options,
             )
+            return None
         _unused(mode, bridge_volume_options)
         if overlap not in (None, "zero"):
             raise ValueError(
@@ -602,6 +632,78 @@ class Simulation:
             )
         return SuctionSolve.from_core(out, n)
 
+    def _set_liquid_bridge_volume(
+        self,
+        *,
+        surface_tension: float,
+        contact_angle: float,
+        saturation: float | None,
+        volume: float | None,
+        cache_dir: str | os.PathLike[str] | None = None,
+        min_bridge_volume: Quantity | None = None,
+        max_bridge_volume: Quantity | None = None,
+        distribution: float | None = None,
+        **unknown: Any,
+    ) -> None:
+        """The ``"bridge_volume"`` mode (see :meth:`set_liquid`)."""
+        if unknown:
+            name = sorted(unknown)[0]
+            raise ValueError(
+                f"{name}: is {unknown[name]!r}; not an input of mode 'bridge_volume' (its "
+                "options: min_bridge_volume, max_bridge_volume, distribution)"
+            )
+        r_min = float(np.min(np.asarray(self.radii())))
+        v_min = _positive("min_bridge_volume", min_bridge_volume, "volume", 1e-4 * r_min**3)
+        v_max = _positive("max_bridge_volume", max_bridge_volume, "volume", 0.05 * r_min**3)
+        if not v_max > v_min:
+            raise ValueError(
+                f"max_bridge_volume: is {v_max} m^3; valid range > min_bridge_volume ({v_min} m^3)"
+            )
+        chi = 1.0 if distribution is None else float(distribution)
+        if not (np.isfinite(chi) and 0.0 <= chi <= 1.0):
+            raise ValueError(f"distribution: is {distribution}; valid range [0, 1]")
+        total: float | None = None
+        if saturation is not None:
+            total = saturation * _void_volume(self)
+        elif volume is not None:
+            total = float(volume)
+        if total is not None:
+            n_c = int(self._inner.contact_count())
+            cap = n_c * v_max
+            if total > cap:
+                name = "saturation" if saturation is not None else "volume"
+                value = saturation if saturation is not None else volume
+                raise ValueError(
+                    f"{name}: is {value}; {total:.6g} m^3 of liquid exceeds what the "
+                    f"{n_c} contacts of this state can hold in pendular bridges "
+                    f"({n_c} x max_bridge_volume = {cap:.6g} m^3): valid range "
+                    f"(0, {cap:.6g}] m^3"
+                )
+        elif self.capillary_settings is None:
+            raise ValueError(
+                "saturation/volume: none given and the state holds no bridges to keep "
+                "(no liquid is set): give saturation or volume"
+            )
+        self._inner.set_bridge_volumes(
+            volume=total,
+            min_bridge_volume=v_min,
+            max_bridge_volume=v_max,
+            distribution=chi,
+            surface_tension=surface_tension,
+            contact_angle=contact_angle,
+            cache_dir=None if cache_dir is None else os.fspath(cache_dir),
+        )
+
+    def film_volumes(self) -> np.ndarray:
+        """Film volume per particle (N,) [m^3]: the liquid on each particle that is in no
+        bridge (the ``"bridge_volume"`` mode). ValueError in other modes."""
+        f = self._inner.film_volumes()
+        if f is None:
+            raise ValueError(
+                "film_volumes: the liquid mode is not 'bridge_volume' (no films are tracked)"
+            )
+        return f
+
     def suction(self) -> float:
         """The current suction [Pa]: the imposed one (mode ``"suction"``), the solved
         uniform one (``"water_content"``), or the volume-weighted mean over bridges
@@ -609,8 +711,6 @@ class Simulation:
         s = self.capillary_settings
         if s is None:
             raise ValueError("suction: no liquid is set on this simulation (call set_liquid)")
-        if s.mode == "bridge_volume":
-            return self._bridge_volume_mean_suction()  # type: ignore[attr-defined, no-any-return]
         return float(s.suction)
 
     def liquid_balance(self) -> LiquidBalance:
@@ -625,7 +725,9 @@ class Simulation:
         - ``"suction"`` (drained: liquid exchanged with a reservoir at the imposed
           suction): ``total = bridges`` = the liquid in the engine's bridges now, films 0,
           error 0.
-        - ``"bridge_volume"``: the balance of that mode (``_liquid_balance_bridge_volume``).
+        - ``"bridge_volume"``: ``total`` the liquid the mode started with, ``bridges`` the
+          sum of the bridges' volumes, ``films`` the sum of the particles' films; liquid
+          is only moved between them, so ``error`` is round-off.
         """
         s = self.capillary_settings
         if s is None:
@@ -633,7 +735,10 @@ class Simulation:
                 "liquid_balance: no liquid is set on this simulation (call set_liquid)"
             )
         if s.mode == "bridge_volume":
-            return self._liquid_balance_bridge_volume()  # type: ignore[attr-defined, no-any-return]
+            b = self._inner.liquid_balance_volumes()
+            assert b is not None
+            total, bridges, films = b
+            return LiquidBalance(total, bridges, films, bridges + films - total)
         if s.mode == "water_content":
             assert s.target is not None and s.held is not None and s.unheld is not None
             total, bridges, films = s.target, s.held, s.unheld
@@ -643,20 +748,21 @@ class Simulation:
         return LiquidBalance(total, bridges, films, bridges + films - total)
 
     def bridge_events(self) -> BridgeEvents | None:
-        """Bridges ``formed`` and ``ruptured`` by the suction solves of the
-        ``"water_content"`` mode since it was set (cumulative counts; the number of
-        solves is ``capillary_settings.solves``). None in other modes."""
+        """Bridges ``formed`` and ``ruptured`` since the liquid mode was set (cumulative
+        counts): by the suction solves of the ``"water_content"`` mode (the number of
+        solves is ``capillary_settings.solves``), or by the liquid exchange of the
+        ``"bridge_volume"`` mode. None in the ``"suction"`` mode."""
         s = self.capillary_settings
-        if s is None or s.mode != "water_content":
+        if s is None or s.mode not in ("water_content", "bridge_volume"):
             return None
         assert s.formed is not None and s.ruptured is not None
         return BridgeEvents(int(s.formed), int(s.ruptured))
 
     def take_bridge_events(self) -> BridgeEvents | None:
-        """Bridges ``formed`` and ``ruptured`` by the suction solves since the previous
-        call (the first: since the mode was set); the mark is part of the state (state
-        files keep it, so a resumed time series counts the same). None outside the
-        ``"water_content"`` mode."""
+        """Bridges ``formed`` and ``ruptured`` since the previous call (the first: since
+        the mode was set), by the suction solves (``"water_content"``) or the liquid
+        exchange (``"bridge_volume"``); the mark is part of the state (state files keep
+        it, so a resumed time series counts the same). None in the ``"suction"`` mode."""
         ev = self._inner.take_bridge_events()
         return None if ev is None else BridgeEvents(int(ev[0]), int(ev[1]))
 

@@ -1209,6 +1209,57 @@ impl PySimulation {
             crate::wet::water_capacity(py, &self.inner, s, w, cache_dir)
         })
     }
+    /// Set the `bridge_volume` mode (see `pendular.Simulation.set_liquid`): `volume` [m^3]
+    /// spread in films and contact bridges, or None: the current bridges keep their
+    /// liquid. Returns `(bridges, liquid in bridges [m^3], in films [m^3], total [m^3])`.
+    #[pyo3(signature = (*, volume=None, min_bridge_volume=None, max_bridge_volume=None, distribution=None, surface_tension=None, contact_angle=None, cache_dir=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn set_bridge_volumes(
+        &mut self,
+        py: Python<'_>,
+        volume: Option<f64>,
+        min_bridge_volume: Option<f64>,
+        max_bridge_volume: Option<f64>,
+        distribution: Option<f64>,
+        surface_tension: Option<f64>,
+        contact_angle: Option<f64>,
+        cache_dir: Option<PathBuf>,
+    ) -> PyResult<(usize, f64, f64, f64)> {
+        entry("Simulation.set_bridge_volumes", || {
+            crate::wet::set_bridge_volumes(
+                py,
+                &mut self.inner,
+                volume,
+                min_bridge_volume,
+                max_bridge_volume,
+                distribution,
+                surface_tension,
+                contact_angle,
+                cache_dir,
+            )
+        })
+    }
+    /// Film volume per particle (N,) [m^3], or None outside the `bridge_volume` mode.
+    fn film_volumes<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        entry("Simulation.film_volumes", || {
+            Ok(self.inner.film_volumes().map(|v| PyArray1::from_vec(py, v)))
+        })
+    }
+    /// The `bridge_volume` mode's liquid `(total, in bridges, in films)` [m^3], or None.
+    fn liquid_balance_volumes(&self) -> PyResult<Option<(f64, f64, f64)>> {
+        entry("Simulation.liquid_balance_volumes", || {
+            Ok(self
+                .inner
+                .liquid_balance_volumes()
+                .map(|b| (b.total, b.bridges, b.films)))
+        })
+    }
+    /// Volume-weighted mean suction of the bridges [Pa] (`bridge_volume` mode), or None.
+    fn mean_bridge_suction(&self) -> PyResult<Option<f64>> {
+        entry("Simulation.mean_bridge_suction", || {
+            Ok(self.inner.mean_bridge_suction())
+        })
+    }
     /// Bridges `(formed, ruptured)` by the suction solves since the previous call, or None
     /// outside the water-content mode (the mark is part of the state).
     fn take_bridge_events(&mut self) -> PyResult<Option<(u64, u64)>> {

@@ -11,7 +11,13 @@ use pendular_core::capillary::law::{
     BridgeRule, CapillaryLaw, CapillarySettings, OverlapRule, WaterContent, DEFAULT_CONTACT_ANGLE,
     DEFAULT_SURFACE_TENSION,
 };
-use pendular_core::simulation::{LiquidRecord, Simulation, StageTimes, SuctionSolve};
+use pendular_core::capillary::volume_law::{
+    MigrationRules, VolumeBridgeLaw, DEFAULT_DISTRIBUTION, DEFAULT_MAX_VOLUME_STAR,
+    DEFAULT_MIN_VOLUME_STAR,
+};
+use pendular_core::simulation::{
+    InitialLiquid, LiquidRecord, Simulation, StageTimes, SuctionSolve,
+};
 use pyo3::prelude::*;
 use std::path::PathBuf;
 
@@ -87,6 +93,13 @@ pub struct PyCapillarySettings {
     solves: Option<u64>,
     /// Water content: volume evaluations (passes over the bridges) of the last solve.
     evaluations: Option<u32>,
+    /// Bridge volume: smallest volume a bridge forms with [m^3]; None in other modes.
+    min_bridge_volume: Option<f64>,
+    /// Bridge volume: largest volume a bridge holds [m^3]; None in other modes.
+    max_bridge_volume: Option<f64>,
+    /// Bridge volume: fraction of a ruptured bridge's half refilling the particle's other
+    /// bridges [-]; None in other modes.
+    distribution: Option<f64>,
 }
 
 #[pymethods]
@@ -135,6 +148,42 @@ impl PyCapillarySettings {
             ruptured: w.map(|w| w.ruptured),
             solves: w.map(|w| w.solves),
             evaluations: w.map(|w| w.evaluations),
+            min_bridge_volume: None,
+            max_bridge_volume: None,
+            distribution: None,
+        }
+    }
+
+    /// The `bridge_volume` mode: `suction` is the volume-weighted mean over the bridges,
+    /// `target` the sample's liquid, `held` the liquid in bridges, `unheld` in films,
+    /// `formed`/`ruptured` the exchange's counts; the table errors are the volume table's
+    /// (force, and its suction error in place of the volume error: volumes are exact).
+    pub fn of_volume(sim: &Simulation, law: &VolumeBridgeLaw) -> Self {
+        let b = sim.liquid_balance_volumes();
+        Self {
+            suction: sim.mean_bridge_suction().unwrap_or(0.0),
+            surface_tension: law.surface_tension,
+            contact_angle: law.contact_angle,
+            rule: BridgeRule::Contact.name(),
+            overlap: OverlapRule::Zero.name(),
+            max_rupture_distance: law.max_rupture_distance,
+            table_force_error: law.table.max_relative_error.force,
+            table_volume_error: law.table.max_relative_error.suction,
+            n_bridges: sim.bridge_count(),
+            mode: "bridge_volume",
+            target: Some(law.total),
+            solve_every: None,
+            tolerance: None,
+            suction_range: None,
+            held: b.map(|b| b.bridges),
+            unheld: b.map(|b| b.films),
+            formed: Some(law.formed),
+            ruptured: Some(law.ruptured),
+            solves: None,
+            evaluations: None,
+            min_bridge_volume: Some(law.rules.min_volume),
+            max_bridge_volume: Some(law.rules.max_volume),
+            distribution: Some(law.rules.distribution),
         }
     }
 }
@@ -376,8 +425,45 @@ pub fn set_suction(
 
 /// `Simulation.capillary_settings`.
 pub fn capillary_settings(sim: &Simulation) -> Option<PyCapillarySettings> {
+    if let Some(law) = sim.bridge_volume_law() {
+        return Some(PyCapillarySettings::of_volume(sim, law));
+    }
     sim.capillary_law()
         .map(|law| PyCapillarySettings::of(law, sim.bridge_count()))
+}
+
+/// `Simulation.set_bridge_volumes`: `volume` [m^3] spread in films (None: the current
+/// bridges keep their liquid); volumes in [m^3]; None takes the default (the rule
+/// volumes relative to the smallest radius cubed).
+#[allow(clippy::too_many_arguments)]
+pub fn set_bridge_volumes(
+    py: Python<'_>,
+    sim: &mut Simulation,
+    volume: Option<f64>,
+    min_bridge_volume: Option<f64>,
+    max_bridge_volume: Option<f64>,
+    distribution: Option<f64>,
+    surface_tension: Option<f64>,
+    contact_angle: Option<f64>,
+    cache_dir: Option<PathBuf>,
+) -> PyResult<(usize, f64, f64, f64)> {
+    let r_min = sim.radii().iter().cloned().fold(f64::INFINITY, f64::min);
+    let r3 = r_min * r_min * r_min;
+    let rules = MigrationRules::new(
+        min_bridge_volume.unwrap_or(DEFAULT_MIN_VOLUME_STAR * r3),
+        max_bridge_volume.unwrap_or(DEFAULT_MAX_VOLUME_STAR * r3),
+        distribution.unwrap_or(DEFAULT_DISTRIBUTION),
+    )
+    .map_err(invalid)?;
+    let gamma = surface_tension.unwrap_or(DEFAULT_SURFACE_TENSION);
+    let theta = contact_angle.unwrap_or(DEFAULT_CONTACT_ANGLE);
+    let initial = volume.map_or(InitialLiquid::Current, InitialLiquid::Films);
+    let out = py
+        .detach(move || {
+            catch(|| sim.set_bridge_volumes(gamma, theta, rules, initial, cache_dir.as_deref()))
+        })
+        .map_err(failed("Simulation.set_bridge_volumes"))?;
+    Ok((out.bridges, out.in_bridges, out.in_films, out.total))
 }
 
 /// `Simulation.capillary_state`: the engine's bridges, re-solved exactly or by its table.

@@ -685,6 +685,12 @@ pub fn part_factory(
     if name != CapillaryLaw::NAME {
         return None;
     }
+    // The `bridge_volume` mode's law shares the name; its parameters carry a tag.
+    if let Some(v) = super::volume_law::law_from_params(params, None) {
+        return Some(v.map(|law| {
+            Box::new(crate::simulation::LawSlot::new(law)) as Box<dyn crate::simulation::PairPart>
+        }));
+    }
     Some(law_from_params(params, None).map(|law| {
         Box::new(crate::simulation::LawSlot::new(law)) as Box<dyn crate::simulation::PairPart>
     }))

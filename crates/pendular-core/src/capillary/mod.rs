@@ -6,9 +6,11 @@
 //! - [`volume_table`]: an error-controlled table of constant-volume bridges.
 //! - [`pinned`]: contact-angle hysteresis: pinned contact lines, quasi-static paths.
 //! - [`law`]: the bridge as a pair law of the DEM engine (rules, overlap convention).
+//! - [`volume_law`]: constant-volume bridges with liquid films (the `bridge_volume` mode).
 pub mod laplace_young;
 pub mod law;
 pub mod pinned;
 pub mod table;
 pub mod volume;
+pub mod volume_law;
 pub mod volume_table;

@@ -380,3 +380,106 @@ impl VolumeTable {
         rep
     }
 }
+
+/// The engine's side of the table: a force-only lookup and the stored arrays (for the
+/// disk cache, [`crate::io::volume_table_cache`]).
+impl VolumeTable {
+    /// Force norm \[N\] of the constant-volume bridge at surface distance `distance` \[m\]
+    /// (`0 <= d`), `Ok(None)` beyond its interpolated rupture distance `rupture` \[m\]
+    /// (from [`VolumeTable::rupture_distance`], which the caller caches per bridge),
+    /// [`OutOfDomain`] outside the box. As [`VolumeTable::force_suction`] without the
+    /// suction interpolation: the same force bits.
+    #[inline]
+    pub fn force(
+        &self,
+        r1: f64,
+        r2: f64,
+        distance: f64,
+        volume: f64,
+        rupture: f64,
+        gamma: f64,
+    ) -> Result<Option<f64>, OutOfDomain> {
+        let rs = r1.min(r2);
+        if !(rs > 0.0 && gamma > 0.0) {
+            return Err(OutOfDomain);
+        }
+        let inv = 1.0 / rs;
+        let (ra, rb) = self.spec.ratio;
+        let (va, vb) = self.spec.volume_star;
+        let (r, v) = (r1.max(r2) * inv, volume * inv * inv * inv);
+        if !(r >= ra * (1.0 - 1e-12)
+            && r <= rb * (1.0 + 1e-12)
+            && v >= va * (1.0 - 1e-12)
+            && v <= vb * (1.0 + 1e-12))
+        {
+            return Err(OutOfDomain);
+        }
+        let (r, lv) = (r.clamp(ra, rb), v.ln().clamp(self.ln_v.0, self.ln_v.1));
+        let (d, dr) = (distance * inv, rupture * inv);
+        if d.is_nan() || d < 0.0 {
+            return Err(OutOfDomain);
+        }
+        if d > dr {
+            return Ok(None);
+        }
+        let tau = FRAC_2_PI * (d / dr).sqrt().asin();
+        Ok(Some(self.interp(&self.force, r, lv, tau) * gamma * rs))
+    }
+
+    /// The stored arrays `(rupture, force, suction)` (see the struct's fields).
+    pub fn arrays(&self) -> (&[f64], &[f64], &[f64]) {
+        (&self.rupture, &self.force, &self.suction)
+    }
+
+    /// A table from its spec (the final resolution), error report and arrays, as
+    /// [`VolumeTable::arrays`] gave them; error when the sizes do not match the spec.
+    pub fn from_parts(
+        spec: VolumeTableSpec,
+        errors: VolumeErrorReport,
+        rupture: Vec<f64>,
+        force: Vec<f64>,
+        suction: Vec<f64>,
+    ) -> Result<Self, InvalidInput> {
+        spec.validate()?;
+        let (nr, nv, nt) = spec.nodes;
+        let (nrf, nvf) = ((nr - 1) * RUPT_REFINE + 1, (nv - 1) * RUPT_REFINE + 1);
+        if rupture.len() != nrf * nvf
+            || force.len() != nr * nv * nt
+            || suction.len() != force.len()
+            || !rupture
+                .iter()
+                .chain(&force)
+                .chain(&suction)
+                .all(|x| x.is_finite())
+        {
+            return Err(InvalidInput::new(
+                "table",
+                format!(
+                    "volume table arrays ({}, {}, {}) do not match nodes {:?}, or are not finite",
+                    rupture.len(),
+                    force.len(),
+                    suction.len(),
+                    spec.nodes
+                ),
+            ));
+        }
+        let (ra, rb) = spec.ratio;
+        let (la, lb) = (spec.volume_star.0.ln(), spec.volume_star.1.ln());
+        Ok(Self {
+            spec,
+            max_relative_error: errors,
+            build_seconds: 0.0,
+            rupture,
+            force,
+            suction,
+            ln_v: (la, lb),
+            axes: [
+                Axis::new(ra, rb, nr),
+                Axis::new(la, lb, nv),
+                Axis::new(0.0, 1.0, nt),
+                Axis::new(ra, rb, nrf),
+                Axis::new(la, lb, nvf),
+            ],
+        })
+    }
+}

@@ -74,6 +74,11 @@ pub trait PairLaw: Send + Sync + Clone + 'static {
     /// Whether [`Self::acted`] answering `Some(false)` means the history is the default
     /// one; the pass then skips comparing a resting pair's history before resetting it.
     const IDLE_IS_DEFAULT: bool = false;
+    /// Whether a pair whose history is not the default one is still evaluated beyond
+    /// [`Self::range`] (instead of reset): for a law whose history holds something that
+    /// must not vanish (the liquid of a constant-volume bridge), so that
+    /// [`Self::evaluate`] sees the pair leave and can hand it on.
+    const EVALUATE_BEYOND_RANGE: bool = false;
 
     /// Largest surface gap \[m\] at which the law can act on a pair of radii `r1`, `r2`
     /// \[m\]; the neighbour search covers it. Must not decrease with the radii. Contract:
@@ -113,6 +118,10 @@ pub trait PairLaw: Send + Sync + Clone + 'static {
     fn history_from_f64(v: &[f64]) -> Self::History;
     /// The law's parameters as numbers, recorded in state files.
     fn params_to_f64(&self) -> Vec<f64>;
+    /// The particles were reordered (a neighbour rebuild's spatial sort): new particle
+    /// `k` is old particle `perm[k]`. A law holding per-particle data reorders it;
+    /// default: none held.
+    fn permute_particles(&mut self, _perm: &[u32]) {}
 }
 
 /// Mechanical parameters of the solid (Table 1 of Duriez et al. 2017, plus a density

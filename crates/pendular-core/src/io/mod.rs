@@ -44,6 +44,7 @@
 //! Saving everything the next step reads makes a resumed run bit-identical.
 
 pub mod table_cache;
+pub mod volume_table_cache;
 use crate::contact::{Material, PairForce};
 use crate::control::AxisControl;
 use crate::error::Error;

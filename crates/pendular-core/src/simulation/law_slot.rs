@@ -153,6 +153,9 @@ pub trait PairPart: Send + Sync {
     ) -> Result<(), InvalidInput>;
     /// The law's parameters (for state files).
     fn params_to_f64(&self) -> Vec<f64>;
+    /// The particles were reordered: new particle `k` is old particle `perm[k]`
+    /// ([`PairLaw::permute_particles`]).
+    fn permute_particles(&mut self, perm: &[u32]);
     /// For downcasting to the concrete `LawSlot<L>`.
     fn as_any(&self) -> &dyn Any;
     /// For downcasting to the concrete `LawSlot<L>`.
@@ -245,7 +248,10 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
     fn pair_force(&self, k: usize, g: &PairGeometry) -> PairForce {
         let reach = g.r1 + g.r2 + self.law.range(g.r1, g.r2);
         // Beyond the range the pass did not evaluate the pair (nothing acts there).
-        if dot(g.branch, g.branch) >= reach * reach || k >= self.history.len() {
+        if k >= self.history.len()
+            || (dot(g.branch, g.branch) >= reach * reach
+                && !(L::EVALUATE_BEYOND_RANGE && self.history[k] != L::History::default()))
+        {
             return PairForce::default();
         }
         let f = self.law.result(g, &self.history[k]);
@@ -348,6 +354,9 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
     fn params_to_f64(&self) -> Vec<f64> {
         self.law.params_to_f64()
     }
+    fn permute_particles(&mut self, perm: &[u32]) {
+        self.law.permute_particles(perm);
+    }
     fn as_any(&self) -> &dyn Any {
         self
     }
@@ -444,10 +453,13 @@ pub(crate) fn coloured_pass<A: PairLaw, B: PairLaw, const HB: bool>(
             ];
             let d2 = dot(br, br);
             let reach_a = r1 + r2 + la.range(r1, r2);
-            let in_a = d2 < reach_a * reach_a;
+            // SAFETY: pair `k` belongs to slab `s` only (read of its own history).
+            let in_a = d2 < reach_a * reach_a
+                || (A::EVALUATE_BEYOND_RANGE && unsafe { *ha.at(k) } != A::History::default());
             let in_b = HB && {
                 let reach_b = r1 + r2 + lb.range(r1, r2);
                 d2 < reach_b * reach_b
+                    || (B::EVALUATE_BEYOND_RANGE && unsafe { *hb.at(k) } != B::History::default())
             };
             // SAFETY (every `at` below): pair `k` belongs to slab `s` only, and particles
             // `i`, `j` to slabs no other slab of this colour touches (SlabSchedule).

@@ -15,12 +15,14 @@
 //! Every reduction has a fixed order, so results are bit-identical for any thread count.
 pub mod experiments;
 pub mod law_slot;
+mod liquid;
 #[cfg(test)]
 mod pass_tests;
 pub mod team;
 mod wet;
 
 pub use law_slot::{LawSlot, PairPart, PassContext};
+pub use liquid::{Exchange, InitialLiquid, VolumeBalance, VolumeStart};
 pub use wet::{LiquidRecord, SuctionSolve};
 
 use crate::analysis::stress as st;
@@ -572,6 +574,9 @@ impl Simulation {
     }
 
     fn rebuild(&mut self) {
+        // A bridge the last pass found ruptured hands its liquid on before the list can
+        // drop it (the `bridge_volume` mode; no-op otherwise).
+        self.exchange_liquid();
         let n = self.p.radius.len();
         let wraps = neighbor::wrap_positions(&mut self.p.pos);
         let r_max = self.p.radius.iter().cloned().fold(0.0, f64::max);
@@ -598,6 +603,9 @@ impl Simulation {
             self.p.angvel = pm(&self.p.angvel);
             self.p.force = pm(&self.p.force);
             self.p.torque = pm(&self.p.torque);
+            for e in &mut self.extras {
+                e.permute_particles(&perm);
+            }
         }
         let cell = self.cell;
         let ranges: Vec<&dyn PairPart> = std::iter::once(&self.contact as &dyn PairPart)
@@ -650,6 +658,12 @@ impl Simulation {
     /// The coloured pass adding every law's pair forces into `p.force`, `p.torque`
     /// (which the caller has zeroed).
     fn pair_pass(&mut self, team: &team::Team) {
+        // What the last pass found moves the liquid first (the `bridge_volume` mode).
+        if !self.extras.is_empty() {
+            let t = Instant::now();
+            self.exchange_liquid();
+            self.timers.liquid += t.elapsed().as_secs_f64();
+        }
         let t0 = Instant::now();
         // The particle sums are written while the rest of the state is read: take them out
         // for the pass (no copy: a move of two vectors).

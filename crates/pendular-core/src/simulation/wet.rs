@@ -61,6 +61,8 @@ impl Simulation {
             });
             Ok(())
         } else {
+            // Another capillary law (the `bridge_volume` mode's) is replaced.
+            self.extras.retain(|e| e.name() != CapillaryLaw::NAME);
             // The rebuild asks every part about the old pairs' histories, so a new part
             // starts with one (empty) history per listed pair.
             let mut slot = LawSlot::new(law);
@@ -103,6 +105,9 @@ impl Simulation {
     /// microstructure tensors, both capillary stresses, liquid and void volumes,
     /// saturation, and the contact stress of the simulation. Error if no suction is set.
     pub fn capillary_state(&self, solver: &Solver) -> Result<CapillaryState, InvalidInput> {
+        if let Some(st) = self.volume_capillary_state() {
+            return st;
+        }
         let law = self.capillary_law().ok_or_else(|| {
             InvalidInput::new(
                 "suction",
@@ -292,6 +297,9 @@ impl Simulation {
 
     /// The liquid of the current state ([`LiquidRecord`]); `None` when dry.
     pub fn liquid_record(&self) -> Option<LiquidRecord> {
+        if let Some(r) = self.volume_liquid_record() {
+            return Some(r);
+        }
         let slot = self.part::<CapillaryLaw>()?;
         let law = &slot.law;
         let ctx = self.context();
@@ -344,6 +352,12 @@ impl Simulation {
     /// first call: since the mode was set), for per-record counts; `None` outside the
     /// `water_content` mode. The mark lives in the law, so state files keep it.
     pub fn take_bridge_events(&mut self) -> Option<(u64, u64)> {
+        if let Some(slot) = self.part_mut::<crate::capillary::volume_law::VolumeBridgeLaw>() {
+            let l = &mut slot.law;
+            let out = (l.formed - l.events_mark.0, l.ruptured - l.events_mark.1);
+            l.events_mark = (l.formed, l.ruptured);
+            return Some(out);
+        }
         let slot = self.part_mut::<CapillaryLaw>()?;
         let w = slot.law.water.as_mut()?;
         let out = (w.formed - w.events_mark.0, w.ruptured - w.events_mark.1);

@@ -1,0 +1,443 @@
+//! Constant-volume capillary bridges as a pair law, with liquid migration through
+//! per-particle films (the `bridge_volume` liquid mode).
+//!
+//! Every bridge keeps the liquid volume `V` [m^3] it formed with; its force is that of the
+//! exact constant-volume Laplace-Young bridge at its distance (from the error-controlled
+//! [`VolumeTable`]), its suction follows from `V` and the distance, and it ruptures at
+//! its constant-volume rupture distance `d_rV(R1, R2, theta, V)`. Liquid that is not in a
+//! bridge sits in a *film* on a particle (a volume per particle, no force). Bridges form
+//! at contacts only (the `contact` rule): the distance at which a bridge of a given volume
+//! would form between separated particles is not defined by a film model.
+//!
+//! # Migration rules ([`MigrationRules`])
+//! After each force pass the engine runs one serial *exchange* over the pair list, in
+//! its order (so the result does not depend on the number of threads):
+//! 1. Ruptures (pairs the pass found beyond `d_rV`): the bridge's volume is split
+//!    equally between its two particles (Mani, Kadau & Herrmann 2012; Roy, Luding &
+//!    Weinhart's MercuryDPM `LiquidMigrationWillet` model, Roy et al. 2016). Each half
+//!    goes, for a fraction `distribution` (chi), in equal shares to the particle's other
+//!    bridges (refilling them, each capped at `max_volume`, the excess to the film), and
+//!    for `1 - chi` (or all of it, when the particle has no other bridge) to the
+//!    particle's film.
+//! 2. Formations (touching pairs without a bridge): the two films together give
+//!    `avail = film_1 + film_2`; no bridge when `avail <= min_volume`; the whole of
+//!    `avail` when `avail <= max_volume`; else `max_volume`, taken from each film in
+//!    proportion to its volume (the MercuryDPM rule).
+//!
+//! A formed bridge acts from the next step on; a ruptured one stops acting at the step
+//! that finds it beyond `d_rV`. Liquid is only moved, never created: bridges plus films
+//! equal the initial liquid to round-off ([`crate::simulation::Simulation::liquid_balance_volumes`]).
+//!
+//! # Initial distribution
+//! Either the bridges of the current wet state keep the liquid they hold (films empty),
+//! or a given total is spread in films uniform per unit surface (`film_i` proportional
+//! to `R_i^2`) and every contact is bridged with the shares `film_i / z_i + film_j / z_j`
+//! (`z` the particle's number of contacts), capped at `max_volume`; shares that would make
+//! a bridge below `min_volume` stay in the films.
+use super::laplace_young::check_theta;
+use super::volume_table::{VolumeTable, VolumeTableSpec};
+use crate::contact::{PairForce, PairGeometry, PairLaw};
+use crate::InvalidInput;
+use std::path::Path;
+use std::sync::Arc;
+
+/// Default smallest bridge volume over `R_min^3` [-] (`R_min` the packing's smallest
+/// radius): below it a bridge does not form and the liquid stays in the films. At 10 deg
+/// a bridge of `1e-4 R^3` between equal touching spheres has a filling angle of 5.3 deg.
+pub const DEFAULT_MIN_VOLUME_STAR: f64 = 1e-4;
+
+/// Default largest bridge volume over `R_min^3` [-]: a bridge never holds more. At 10 deg
+/// `0.05 R^3` between equal touching spheres has a filling angle of 27.6 deg, below the
+/// angle (about 30 deg) at which the menisci of a sphere with six contacts meet.
+pub const DEFAULT_MAX_VOLUME_STAR: f64 = 0.05;
+
+/// Default `distribution` (chi) [-]: the whole half of a ruptured bridge goes to the
+/// particle's other bridges (MercuryDPM's default).
+pub const DEFAULT_DISTRIBUTION: f64 = 1.0;
+
+/// The rules of liquid migration (module documentation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MigrationRules {
+    /// Smallest volume a bridge forms with [m^3], > 0.
+    pub min_volume: f64,
+    /// Largest volume a bridge holds [m^3], > `min_volume`.
+    pub max_volume: f64,
+    /// Fraction of a ruptured bridge's half refilling the particle's other bridges [-], in
+    /// `[0, 1]`; the rest goes to its film.
+    pub distribution: f64,
+}
+
+impl MigrationRules {
+    /// Validated rules; errors name the parameter (`min_bridge_volume`,
+    /// `max_bridge_volume`, `distribution`), its value and the valid range.
+    pub fn new(min_volume: f64, max_volume: f64, distribution: f64) -> Result<Self, InvalidInput> {
+        if !(min_volume.is_finite() && min_volume > 0.0) {
+            return Err(InvalidInput::new(
+                "min_bridge_volume",
+                format!("is {min_volume} m^3; valid range > 0, finite"),
+            ));
+        }
+        if !(max_volume.is_finite() && max_volume > min_volume) {
+            return Err(InvalidInput::new(
+                "max_bridge_volume",
+                format!(
+                    "is {max_volume} m^3; valid range > min_bridge_volume ({min_volume} m^3), finite"
+                ),
+            ));
+        }
+        if !(0.0..=1.0).contains(&distribution) {
+            return Err(InvalidInput::new(
+                "distribution",
+                format!("is {distribution}; valid range [0, 1]"),
+            ));
+        }
+        Ok(Self {
+            min_volume,
+            max_volume,
+            distribution,
+        })
+    }
+}
+
+/// What the pass found for a pair, for the exchange that follows it.
+pub const EVENT_NONE: u8 = 0;
+/// A touching pair without a bridge: a bridge may form from the films.
+pub const EVENT_FORM: u8 = 1;
+/// A bridge beyond its rupture distance: its liquid returns.
+pub const EVENT_RUPTURE: u8 = 2;
+
+/// History of one pair: its bridge's liquid volume (0: no bridge), what the last pass
+/// found (an `EVENT_*`), and two caches of the bridge's volume (the rupture distance and
+/// the force at contact, 0 when not known; the exchange clears them when it changes the
+/// volume; not written to state files, recomputed to the same bits).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct VolumeBridgeState {
+    /// Liquid volume of the bridge [m^3]; 0 when the pair has none.
+    pub volume: f64,
+    /// Cached rupture distance of this volume \[m\] (0: not yet known).
+    pub rupture: f64,
+    /// Cached force norm at `d = 0` \[N\] (0: not yet known).
+    pub force_at_contact: f64,
+    /// What the last pass found (`EVENT_NONE`, `EVENT_FORM`, `EVENT_RUPTURE`).
+    pub event: u8,
+}
+
+/// The constant-volume bridge law with its films (module documentation).
+#[derive(Debug, Clone)]
+pub struct VolumeBridgeLaw {
+    /// Surface tension \[N/m\].
+    pub surface_tension: f64,
+    /// Contact angle \[rad\].
+    pub contact_angle: f64,
+    /// Migration rules.
+    pub rules: MigrationRules,
+    /// The constant-volume table of the hot loop (shared, read-only).
+    pub table: Arc<VolumeTable>,
+    /// Radius range `[r_min, r_max]` \[m\] the table covers.
+    pub radius_range: (f64, f64),
+    /// Bridge volumes `[v_lo, v_hi]` [m^3] the table covers for every radius pair.
+    pub volume_range: (f64, f64),
+    /// Upper bound of the rupture distance over the radii and volumes \[m\]: the range.
+    pub max_rupture_distance: f64,
+    /// Film volume per particle [m^3] (simulation order).
+    pub films: Vec<f64>,
+    /// The liquid the sample holds [m^3] (set with the mode; bridges + films equal it).
+    pub total: f64,
+    /// Bridges formed since the mode was set.
+    pub formed: u64,
+    /// Bridges ruptured since the mode was set.
+    pub ruptured: u64,
+    /// `(formed, ruptured)` at the last
+    /// [`crate::simulation::Simulation::take_bridge_events`].
+    pub events_mark: (u64, u64),
+}
+
+/// The volume table spec of the law for radii in `[r_min, r_max]` \[m\] and bridge volumes
+/// in `[v_lo, v_hi]` [m^3]: radius ratio `[1, 1.01 r_max / r_min]`, `V/R1^3` (R1 the
+/// smaller radius of a pair) over `[v_lo / r_max^3 / 1.01, 1.01 v_hi / r_min^3]`.
+pub fn volume_table_spec(
+    contact_angle: f64,
+    r_min: f64,
+    r_max: f64,
+    v_lo: f64,
+    v_hi: f64,
+) -> Result<VolumeTableSpec, InvalidInput> {
+    if !(r_min.is_finite() && r_min > 0.0 && r_max.is_finite() && r_max >= r_min) {
+        return Err(InvalidInput::new(
+            "radii",
+            format!("range [{r_min}, {r_max}] m; need 0 < r_min <= r_max, finite"),
+        ));
+    }
+    let lo = v_lo / (r_max * r_max * r_max) / 1.01;
+    let hi = 1.01 * v_hi / (r_min * r_min * r_min);
+    if !(lo > 0.0 && hi <= 0.5 && hi > lo) {
+        return Err(InvalidInput::new(
+            "max_bridge_volume",
+            format!(
+                "bridge volumes [{v_lo}, {v_hi}] m^3 give V/R1^3 in [{lo}, {hi}] over radii [{r_min}, {r_max}] m; valid: 0 < V/R1^3 <= 0.5 (0.5 R1^3 is far beyond the pendular regime)"
+            ),
+        ));
+    }
+    let spec = VolumeTableSpec::new(contact_angle, (1.0, 1.01 * r_max / r_min), (lo, hi));
+    spec.validate()?;
+    Ok(spec)
+}
+
+impl VolumeBridgeLaw {
+    /// The law for `n` particles with radii in `[r_min, r_max]` \[m\], whose bridges hold
+    /// between `v_lo` and `v_hi` [m^3] (`rules.max_volume` at least, and whatever initial
+    /// bridges hold): the table from the disk cache (`cache_dir`, default
+    /// [`crate::io::table_cache::default_cache_dir`]) or built there. Films are empty and
+    /// the total 0 until the simulation sets them.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        surface_tension: f64,
+        contact_angle: f64,
+        rules: MigrationRules,
+        n: usize,
+        (r_min, r_max): (f64, f64),
+        (v_lo, v_hi): (f64, f64),
+        cache_dir: Option<&Path>,
+    ) -> Result<Self, InvalidInput> {
+        if !(surface_tension.is_finite() && surface_tension > 0.0) {
+            return Err(InvalidInput::new(
+                "surface_tension",
+                format!("is {surface_tension} N/m; valid range > 0, finite"),
+            ));
+        }
+        check_theta(contact_angle)?;
+        let v_lo = v_lo.min(rules.min_volume);
+        let v_hi = v_hi.max(rules.max_volume);
+        let spec = volume_table_spec(contact_angle, r_min, r_max, v_lo, v_hi)?;
+        let (table, _) = crate::io::volume_table_cache::load_or_build(spec, cache_dir)?;
+        // The rupture distance grows with the radii and the volume: the largest volume
+        // over a grid of radius pairs, with a 1 % margin (as the suction law).
+        let mut dmax: f64 = 0.0;
+        let m = 6;
+        for a in 0..m {
+            for b in a..m {
+                let r1 = r_min + (r_max - r_min) * a as f64 / (m - 1) as f64;
+                let r2 = r_min + (r_max - r_min) * b as f64 / (m - 1) as f64;
+                let d = table.rupture_distance(r1, r2, v_hi).ok_or_else(|| {
+                    InvalidInput::new(
+                        "table",
+                        format!("no rupture distance for radii {r1}, {r2} m, volume {v_hi} m^3"),
+                    )
+                })?;
+                dmax = dmax.max(d);
+            }
+        }
+        Ok(Self {
+            surface_tension,
+            contact_angle,
+            rules,
+            table: Arc::new(table),
+            radius_range: (r_min, r_max),
+            volume_range: (v_lo, v_hi),
+            max_rupture_distance: 1.01 * dmax,
+            films: vec![0.0; n],
+            total: 0.0,
+            formed: 0,
+            ruptured: 0,
+            events_mark: (0, 0),
+        })
+    }
+
+    /// Rupture distance \[m\] of a bridge of volume `v` [m^3] between radii `r1`, `r2`
+    /// \[m\] (the table; 0 outside it, which makes the bridge rupture at once).
+    #[inline]
+    pub fn rupture_distance(&self, r1: f64, r2: f64, v: f64) -> f64 {
+        self.table.rupture_distance(r1, r2, v).unwrap_or(0.0)
+    }
+
+    /// Force norm \[N\] and suction \[Pa\] of a bridge of volume `v` [m^3] at surface
+    /// distance `d >= 0` \[m\] (the table; an exact solve outside it); `None` beyond
+    /// rupture.
+    pub fn force_suction(&self, r1: f64, r2: f64, d: f64, v: f64) -> Option<(f64, f64)> {
+        match self.table.force_suction(r1, r2, d, v, self.surface_tension) {
+            Ok(x) => x,
+            Err(_) => super::laplace_young::LaplaceYoung::default()
+                .solve_volume(r1, r2, d, self.contact_angle, v, self.surface_tension)
+                .ok()
+                .filter(|b| b.bridge.exists)
+                .map(|b| (b.bridge.force, b.suction)),
+        }
+    }
+
+    /// Liquid in films [m^3] (summed in particle order).
+    pub fn film_total(&self) -> f64 {
+        self.films.iter().sum()
+    }
+
+    const PARAMS: usize = 14;
+}
+
+impl PairLaw for VolumeBridgeLaw {
+    type History = VolumeBridgeState;
+    // The same stress part as the suction law: one "capillary" part whatever the mode.
+    const NAME: &'static str = "capillary";
+    const HISTORY_LEN: usize = 2;
+    const HAS_TORQUE: bool = false;
+    const EVALUATE_BEYOND_RANGE: bool = true;
+
+    fn range(&self, _r1: f64, _r2: f64) -> f64 {
+        self.max_rupture_distance
+    }
+
+    #[inline(always)]
+    fn evaluate(&self, g: &PairGeometry, h: &mut VolumeBridgeState) -> PairForce {
+        if h.volume <= 0.0 {
+            let e = if g.gap <= 0.0 { EVENT_FORM } else { EVENT_NONE };
+            if h.event != e {
+                h.event = e;
+            }
+            return PairForce::default();
+        }
+        if h.rupture == 0.0 {
+            h.rupture = self.rupture_distance(g.r1, g.r2, h.volume);
+        }
+        if g.gap > h.rupture {
+            h.event = EVENT_RUPTURE;
+            return PairForce::default();
+        }
+        h.event = EVENT_NONE;
+        let d = g.gap.max(0.0);
+        let f = if d == 0.0 && h.force_at_contact > 0.0 {
+            h.force_at_contact
+        } else {
+            let f = match self
+                .table
+                .force(g.r1, g.r2, d, h.volume, h.rupture, self.surface_tension)
+            {
+                Ok(f) => f,
+                Err(_) => self.exact_force(g.r1, g.r2, d, h.volume),
+            };
+            let Some(f) = f else {
+                h.event = EVENT_RUPTURE;
+                return PairForce::default();
+            };
+            if d == 0.0 {
+                h.force_at_contact = f;
+            }
+            f
+        };
+        let e = g.normal;
+        PairForce {
+            force: [-f * e[0], -f * e[1], -f * e[2]],
+            torque1: [0.0; 3],
+            torque2: [0.0; 3],
+            stiffness: 0.0,
+            active: true,
+        }
+    }
+
+    fn acted(&self, h: &VolumeBridgeState) -> Option<bool> {
+        Some(h.volume > 0.0 && h.event != EVENT_RUPTURE)
+    }
+
+    fn flip_history(h: &VolumeBridgeState) -> VolumeBridgeState {
+        *h
+    }
+
+    fn history_to_f64(h: &VolumeBridgeState, out: &mut Vec<f64>) {
+        out.push(h.volume);
+        out.push(h.event as f64);
+    }
+
+    fn history_from_f64(v: &[f64]) -> VolumeBridgeState {
+        VolumeBridgeState {
+            volume: v[0],
+            event: v[1] as u8,
+            ..Default::default()
+        }
+    }
+
+    /// `[-1 (the tag of this law: the suction law's first value is a suction > 0), gamma,
+    /// theta, min_volume, max_volume, distribution, r_min, r_max, v_lo, v_hi, total,
+    /// formed, ruptured, events_mark.0, events_mark.1]` then the films (simulation order).
+    fn params_to_f64(&self) -> Vec<f64> {
+        let mut p = vec![
+            -1.0,
+            self.surface_tension,
+            self.contact_angle,
+            self.rules.min_volume,
+            self.rules.max_volume,
+            self.rules.distribution,
+            self.radius_range.0,
+            self.radius_range.1,
+            self.volume_range.0,
+            self.volume_range.1,
+            self.total,
+            self.formed as f64,
+            self.ruptured as f64,
+            self.events_mark.0 as f64,
+            self.events_mark.1 as f64,
+        ];
+        p.extend_from_slice(&self.films);
+        p
+    }
+
+    fn permute_particles(&mut self, perm: &[u32]) {
+        if self.films.len() == perm.len() {
+            self.films = perm.iter().map(|&o| self.films[o as usize]).collect();
+        }
+    }
+}
+
+impl VolumeBridgeLaw {
+    // Out of line: outside the table (rare) an exact solve of tens of microseconds.
+    #[inline(never)]
+    fn exact_force(&self, r1: f64, r2: f64, d: f64, v: f64) -> Option<f64> {
+        super::laplace_young::LaplaceYoung::default()
+            .solve_volume(r1, r2, d, self.contact_angle, v, self.surface_tension)
+            .ok()
+            .filter(|b| b.bridge.exists)
+            .map(|b| b.bridge.force)
+    }
+}
+
+/// Rebuild the law from its recorded parameters ([`PairLaw::params_to_f64`]); `None`
+/// when they are not this law's (no leading tag).
+pub fn law_from_params(
+    p: &[f64],
+    cache_dir: Option<&Path>,
+) -> Option<Result<VolumeBridgeLaw, InvalidInput>> {
+    if p.first() != Some(&-1.0) {
+        return None;
+    }
+    Some((|| {
+        if p.len() < VolumeBridgeLaw::PARAMS + 1 {
+            return Err(InvalidInput::new(
+                "state",
+                format!(
+                    "bridge-volume law: {} parameters, expected at least {}",
+                    p.len(),
+                    VolumeBridgeLaw::PARAMS + 1
+                ),
+            ));
+        }
+        let rules = MigrationRules::new(p[3], p[4], p[5])?;
+        let films = p[VolumeBridgeLaw::PARAMS + 1..].to_vec();
+        if films.iter().any(|f| !f.is_finite()) {
+            return Err(InvalidInput::new(
+                "state",
+                "bridge-volume law: a film is not finite",
+            ));
+        }
+        let mut law = VolumeBridgeLaw::new(
+            p[1],
+            p[2],
+            rules,
+            films.len(),
+            (p[6], p[7]),
+            (p[8], p[9]),
+            cache_dir,
+        )?;
+        law.films = films;
+        law.total = p[10];
+        law.formed = p[11] as u64;
+        law.ruptured = p[12] as u64;
+        law.events_mark = (p[13] as u64, p[14] as u64);
+        Ok(law)
+    })())
+}

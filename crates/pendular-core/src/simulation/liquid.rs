@@ -1,0 +1,514 @@
+//! The `bridge_volume` liquid mode on the simulation: setting it, the liquid exchange
+//! between bridges and films (after each force pass's events), and its audit.
+//!
+//! The rules are those of [`crate::capillary::volume_law`]. The exchange runs at the
+//! start of every force pass (and before every neighbour rebuild, so that no bridge the
+//! last pass ruptured can leave the pair list with its liquid): it applies what the
+//! previous pass found (ruptures, touching pairs without a bridge), serially in pair-list
+//! order, so the result is the same bits for any number of threads.
+use super::law_slot::pair_geometry;
+use super::wet::LiquidRecord;
+use super::{LawSlot, PairPart, Simulation};
+use crate::analysis::capillary_state::{self, CapillaryState, PairSpec};
+use crate::capillary::laplace_young::LaplaceYoung;
+use crate::capillary::law::{BridgeRule, CapillaryLaw, CapillarySettings, OverlapRule};
+use crate::capillary::volume_law::{
+    MigrationRules, VolumeBridgeLaw, VolumeBridgeState, EVENT_FORM, EVENT_NONE, EVENT_RUPTURE,
+};
+use crate::contact::PairLaw;
+use crate::InvalidInput;
+use std::path::Path;
+
+/// Where the liquid of the `bridge_volume` mode starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum InitialLiquid {
+    /// Every bridge of the current wet state keeps the liquid it holds (its table volume
+    /// at its distance and the current suction); films empty. Error when dry.
+    Current,
+    /// This total [m^3] spread in films uniform per unit surface, then every contact
+    /// bridged with the shares `film_i / z_i + film_j / z_j` (capped at the largest
+    /// bridge volume; shares below the smallest stay in the films).
+    Films(f64),
+}
+
+/// What setting the `bridge_volume` mode found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VolumeStart {
+    /// Bridges formed [-].
+    pub bridges: usize,
+    /// Liquid in bridges [m^3].
+    pub in_bridges: f64,
+    /// Liquid in films [m^3].
+    pub in_films: f64,
+    /// The sample's liquid [m^3].
+    pub total: f64,
+}
+
+/// The liquid audit of the `bridge_volume` mode [m^3].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VolumeBalance {
+    /// The liquid the mode started with.
+    pub total: f64,
+    /// Liquid in bridges now (including bridges the last pass found beyond rupture, whose
+    /// liquid the next exchange returns).
+    pub bridges: f64,
+    /// Liquid in films now.
+    pub films: f64,
+}
+
+/// What one exchange did.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Exchange {
+    /// Bridges formed.
+    pub formed: usize,
+    /// Bridges ruptured.
+    pub ruptured: usize,
+}
+
+fn slot_mut(extras: &mut [Box<dyn PairPart>]) -> Option<&mut LawSlot<VolumeBridgeLaw>> {
+    extras
+        .iter_mut()
+        .find_map(|e| e.as_any_mut().downcast_mut::<LawSlot<VolumeBridgeLaw>>())
+}
+
+impl Simulation {
+    /// The `bridge_volume` law, when that mode is set.
+    pub fn bridge_volume_law(&self) -> Option<&VolumeBridgeLaw> {
+        self.part::<VolumeBridgeLaw>().map(|s| &s.law)
+    }
+
+    /// Set the `bridge_volume` mode (replacing any capillary law): surface tension
+    /// `gamma` \[N/m\], contact angle `theta` \[rad\], migration `rules`, the liquid from
+    /// `initial`; the volume table from the disk cache in `cache_dir` (or built there).
+    /// Bridges form at contacts only, solved at `d = max(gap, 0)` (the `zero` overlap
+    /// convention). Errors (state unchanged): invalid inputs, a dry state with
+    /// [`InitialLiquid::Current`], a total that is not finite and positive.
+    pub fn set_bridge_volumes(
+        &mut self,
+        gamma: f64,
+        theta: f64,
+        rules: MigrationRules,
+        initial: InitialLiquid,
+        cache_dir: Option<&Path>,
+    ) -> Result<VolumeStart, InvalidInput> {
+        let n = self.len();
+        let (r_min, r_max) = self
+            .p
+            .radius
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)));
+        let ctx = self.context();
+        let np = ctx.pairs.len();
+        let mut volumes = vec![0.0f64; np];
+        let mut films = vec![0.0f64; n];
+        let total;
+        match initial {
+            InitialLiquid::Current => {
+                let slot = self.part::<CapillaryLaw>().ok_or_else(|| {
+                    InvalidInput::new(
+                        "volume",
+                        "is not given and the state holds no bridges to keep (no suction is set): give saturation or volume",
+                    )
+                })?;
+                let law = &slot.law;
+                let s = &law.settings;
+                for (k, (p, h)) in ctx.pairs.iter().zip(&slot.history).enumerate() {
+                    if !h.bridged {
+                        continue;
+                    }
+                    let g = pair_geometry(&ctx, p);
+                    let d = s.overlap.solve_distance(g.gap);
+                    let v = match law
+                        .table
+                        .volume(g.r1, g.r2, d, s.suction, s.surface_tension)
+                    {
+                        Ok(v) => v,
+                        Err(()) => LaplaceYoung::default()
+                            .solve(g.r1, g.r2, d, s.contact_angle, s.suction, s.surface_tension)
+                            .ok()
+                            .filter(|b| b.exists)
+                            .map(|b| b.volume),
+                    };
+                    volumes[k] = v.unwrap_or(0.0);
+                }
+                total = volumes.iter().sum::<f64>();
+                if !(total > 0.0) {
+                    return Err(InvalidInput::new(
+                        "volume",
+                        "is not given and the current state has no bridge: give saturation or volume",
+                    ));
+                }
+            }
+            InitialLiquid::Films(v) => {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(InvalidInput::new(
+                        "volume",
+                        format!("is {v} m^3; valid range > 0, finite"),
+                    ));
+                }
+                total = v;
+                let area: f64 = self.p.radius.iter().map(|r| r * r).sum();
+                for (f, r) in films.iter_mut().zip(&self.p.radius) {
+                    *f = v * (r * r) / area;
+                }
+                let touching: Vec<bool> = ctx
+                    .pairs
+                    .iter()
+                    .map(|p| p.i != p.j && pair_geometry(&ctx, p).gap <= 0.0)
+                    .collect();
+                let mut z = vec![0u32; n];
+                for (p, _) in ctx.pairs.iter().zip(&touching).filter(|(_, t)| **t) {
+                    z[p.i as usize] += 1;
+                    z[p.j as usize] += 1;
+                }
+                let share: Vec<f64> = films
+                    .iter()
+                    .zip(&z)
+                    .map(|(f, &zi)| if zi > 0 { f / zi as f64 } else { 0.0 })
+                    .collect();
+                for (k, p) in ctx.pairs.iter().enumerate() {
+                    if !touching[k] {
+                        continue;
+                    }
+                    let (i, j) = (p.i as usize, p.j as usize);
+                    let want = share[i] + share[j];
+                    if want < rules.min_volume {
+                        continue;
+                    }
+                    let scale = if want > rules.max_volume {
+                        rules.max_volume / want
+                    } else {
+                        1.0
+                    };
+                    let (ti, tj) = (share[i] * scale, share[j] * scale);
+                    films[i] -= ti;
+                    films[j] -= tj;
+                    volumes[k] = ti + tj;
+                }
+                // A film emptied by its z shares may end a few ulps below zero.
+                for f in &mut films {
+                    if *f < 0.0 {
+                        *f = 0.0;
+                    }
+                }
+            }
+        }
+        let bridged = volumes.iter().filter(|v| **v > 0.0);
+        let v_lo = bridged.clone().cloned().fold(f64::INFINITY, f64::min);
+        let v_hi = bridged.cloned().fold(0.0f64, f64::max);
+        let v_lo = if v_lo.is_finite() {
+            v_lo
+        } else {
+            rules.min_volume
+        };
+        let mut law = VolumeBridgeLaw::new(
+            gamma,
+            theta,
+            rules,
+            n,
+            (r_min, r_max),
+            (v_lo, v_hi),
+            cache_dir,
+        )?;
+        law.films = films;
+        law.total = total;
+        let in_bridges: f64 = volumes.iter().sum();
+        let start = VolumeStart {
+            bridges: volumes.iter().filter(|v| **v > 0.0).count(),
+            in_bridges,
+            in_films: law.film_total(),
+            total,
+        };
+        let mut slot = LawSlot::new(law);
+        slot.history = volumes
+            .iter()
+            .map(|&v| VolumeBridgeState {
+                volume: v,
+                ..Default::default()
+            })
+            .collect();
+        // Replace the capillary part (one "capillary" part in every mode).
+        let before: Vec<Box<dyn PairPart>> = self.extras.clone_parts();
+        self.extras.retain(|e| e.name() != VolumeBridgeLaw::NAME);
+        if let Err(e) = self.add_pair_part(Box::new(slot)) {
+            self.extras = before;
+            self.nl.ref_positions.clear();
+            self.in_pool(|s| {
+                s.rebuild();
+                s.compute_forces(&super::team::Team::serial());
+            });
+            return Err(e);
+        }
+        Ok(start)
+    }
+
+    /// Apply what the last force pass found to the liquid (the `bridge_volume` mode;
+    /// no-op otherwise): ruptures first, then formations, each in pair-list order (module
+    /// documentation of [`crate::capillary::volume_law`]).
+    pub(crate) fn exchange_liquid(&mut self) -> Exchange {
+        let pairs = &self.nl.pairs;
+        let Some(slot) = slot_mut(&mut self.extras) else {
+            return Exchange::default();
+        };
+        let law = &mut slot.law;
+        let hist = &mut slot.history;
+        let m = hist.len().min(pairs.len());
+        let (mut any_rupture, mut any_form) = (false, false);
+        for h in &hist[..m] {
+            any_rupture |= h.event == EVENT_RUPTURE;
+            any_form |= h.event == EVENT_FORM;
+        }
+        let mut out = Exchange::default();
+        if !(any_rupture || any_form) {
+            return out;
+        }
+        let rules = law.rules;
+        let films = &mut law.films;
+        if any_rupture {
+            // Each particle's bridges (pair indices, in pair order): compressed rows.
+            let n = films.len();
+            let mut start = vec![0u32; n + 1];
+            for (p, h) in pairs[..m].iter().zip(&hist[..m]) {
+                if h.volume > 0.0 {
+                    start[p.i as usize + 1] += 1;
+                    start[p.j as usize + 1] += 1;
+                }
+            }
+            for a in 0..n {
+                start[a + 1] += start[a];
+            }
+            let mut fill = start.clone();
+            let mut rows = vec![0u32; start[n] as usize];
+            for (k, (p, h)) in pairs[..m].iter().zip(&hist[..m]).enumerate() {
+                if h.volume > 0.0 {
+                    for a in [p.i as usize, p.j as usize] {
+                        rows[fill[a] as usize] = k as u32;
+                        fill[a] += 1;
+                    }
+                }
+            }
+            for k in 0..m {
+                if hist[k].event != EVENT_RUPTURE {
+                    continue;
+                }
+                let v = hist[k].volume;
+                hist[k] = VolumeBridgeState::default();
+                out.ruptured += 1;
+                if !(v > 0.0) {
+                    continue;
+                }
+                let half = 0.5 * v;
+                let p = pairs[k];
+                for (a, share) in [(p.i as usize, half), (p.j as usize, v - half)] {
+                    let row = &rows[start[a] as usize..start[a + 1] as usize];
+                    let takes = |b: &VolumeBridgeState| b.volume > 0.0 && b.event != EVENT_RUPTURE;
+                    let count = row.iter().filter(|&&b| takes(&hist[b as usize])).count();
+                    if count == 0 {
+                        films[a] += share;
+                        continue;
+                    }
+                    let to_bridges = rules.distribution * share;
+                    let per = to_bridges / count as f64;
+                    let mut given = 0.0;
+                    let mut excess = 0.0;
+                    let mut left = count;
+                    for &b in row {
+                        let hb = &mut hist[b as usize];
+                        if !takes(hb) {
+                            continue;
+                        }
+                        left -= 1;
+                        // The last share is what is left, so the shares add up to
+                        // `to_bridges` exactly.
+                        let add = if left == 0 { to_bridges - given } else { per };
+                        given += add;
+                        if hb.volume >= rules.max_volume {
+                            excess += add;
+                            continue;
+                        }
+                        let new = hb.volume + add;
+                        if new > rules.max_volume {
+                            excess += new - rules.max_volume;
+                            hb.volume = rules.max_volume;
+                        } else {
+                            hb.volume = new;
+                        }
+                        hb.rupture = 0.0;
+                        hb.force_at_contact = 0.0;
+                    }
+                    films[a] += (share - to_bridges) + excess;
+                }
+            }
+        }
+        for k in 0..m {
+            if hist[k].event != EVENT_FORM {
+                continue;
+            }
+            hist[k].event = EVENT_NONE;
+            let p = pairs[k];
+            let (i, j) = (p.i as usize, p.j as usize);
+            if i == j || hist[k].volume > 0.0 {
+                continue;
+            }
+            let (fi, fj) = (films[i], films[j]);
+            let avail = fi + fj;
+            if !(avail > rules.min_volume) {
+                continue;
+            }
+            let v = if avail <= rules.max_volume {
+                films[i] = 0.0;
+                films[j] = 0.0;
+                avail
+            } else {
+                let ti = (rules.max_volume * (fi / avail)).min(fi);
+                let tj = (rules.max_volume - ti).min(fj);
+                films[i] = fi - ti;
+                films[j] = fj - tj;
+                ti + tj
+            };
+            hist[k] = VolumeBridgeState {
+                volume: v,
+                ..Default::default()
+            };
+            out.formed += 1;
+        }
+        law.formed += out.formed as u64;
+        law.ruptured += out.ruptured as u64;
+        out
+    }
+
+    /// The liquid audit of the `bridge_volume` mode (`None` in other modes): the total it
+    /// started with, what the bridges and the films hold now (each summed in its order).
+    pub fn liquid_balance_volumes(&self) -> Option<VolumeBalance> {
+        let slot = self.part::<VolumeBridgeLaw>()?;
+        Some(VolumeBalance {
+            total: slot.law.total,
+            bridges: slot.history.iter().map(|h| h.volume).sum(),
+            films: slot.law.film_total(),
+        })
+    }
+
+    /// Film volume per particle [m^3], in the user's particle order (`None` outside the
+    /// `bridge_volume` mode).
+    pub fn film_volumes(&self) -> Option<Vec<f64>> {
+        let law = self.bridge_volume_law()?;
+        Some(self.user_order(&law.films))
+    }
+
+    /// Each active bridge of the `bridge_volume` mode as (pair index, volume [m^3], force
+    /// \[N\], suction \[Pa\]) at the current state (table values), in pair order.
+    fn volume_bridges(&self) -> Vec<(usize, f64, f64, f64)> {
+        let Some(slot) = self.part::<VolumeBridgeLaw>() else {
+            return Vec::new();
+        };
+        let ctx = self.context();
+        let law = &slot.law;
+        ctx.pairs
+            .iter()
+            .zip(&slot.history)
+            .enumerate()
+            .filter(|(_, (_, h))| law.acted(h) == Some(true))
+            .filter_map(|(k, (p, h))| {
+                let g = pair_geometry(&ctx, p);
+                law.force_suction(g.r1, g.r2, g.gap.max(0.0), h.volume)
+                    .map(|(f, u)| (k, h.volume, f, u))
+            })
+            .collect()
+    }
+
+    /// The volume-weighted mean suction \[Pa\] of the bridges of the `bridge_volume` mode
+    /// (`None` outside it; 0 without bridges).
+    pub fn mean_bridge_suction(&self) -> Option<f64> {
+        self.bridge_volume_law()?;
+        let (mut vu, mut v) = (0.0, 0.0);
+        for (_, vb, _, u) in self.volume_bridges() {
+            vu += vb * u;
+            v += vb;
+        }
+        Some(if v > 0.0 { vu / v } else { 0.0 })
+    }
+
+    /// The liquid record of the `bridge_volume` mode (a time series row).
+    pub(crate) fn volume_liquid_record(&self) -> Option<LiquidRecord> {
+        let law = self.bridge_volume_law()?;
+        let b = self.liquid_balance_volumes()?;
+        Some(LiquidRecord {
+            suction: self.mean_bridge_suction().unwrap_or(0.0),
+            bridges: b.bridges,
+            total: b.total,
+            films: b.films,
+            formed: law.formed,
+            ruptured: law.ruptured,
+        })
+    }
+
+    /// Capillary analysis of the `bridge_volume` mode: every bridge solved exactly at its
+    /// own volume ([`LaplaceYoung::solve_volume`]), Eq. 25 summed bridge by bridge with
+    /// each bridge's suction; the state's representative suction is the volume-weighted
+    /// mean.
+    pub(crate) fn volume_capillary_state(&self) -> Option<Result<CapillaryState, InvalidInput>> {
+        let slot = self.part::<VolumeBridgeLaw>()?;
+        let law = &slot.law;
+        Some((|| {
+            let recs = self.interactions(VolumeBridgeLaw::NAME, true)?;
+            let ctx = self.context();
+            // The volumes of the active pairs, in the order `interactions` lists them.
+            let volumes: Vec<f64> = ctx
+                .pairs
+                .iter()
+                .enumerate()
+                .filter(|(k, p)| slot.pair_force(*k, &pair_geometry(&ctx, p)).active)
+                .map(|(k, _)| slot.history[k].volume)
+                .collect();
+            debug_assert_eq!(volumes.len(), recs.len());
+            let pairs: Vec<PairSpec> = recs
+                .iter()
+                .map(|r| PairSpec {
+                    i: r.i,
+                    j: r.j,
+                    shift: r.shift,
+                })
+                .collect();
+            let mean = self.mean_bridge_suction().unwrap_or(0.0);
+            let settings = CapillarySettings {
+                suction: if mean > 0.0 { mean } else { 1.0 },
+                surface_tension: law.surface_tension,
+                contact_angle: law.contact_angle,
+                rule: BridgeRule::Contact,
+                overlap: OverlapRule::Zero,
+            };
+            let ly = LaplaceYoung::default();
+            let solve = |k: usize, r1: f64, r2: f64, d: f64| {
+                let vb = ly.solve_volume(
+                    r1,
+                    r2,
+                    d,
+                    law.contact_angle,
+                    volumes[k],
+                    law.surface_tension,
+                )?;
+                Ok(vb.bridge.exists.then_some((vb.bridge, vb.suction)))
+            };
+            let mut st = capillary_state::analyse_pairs_by(
+                &self.packing(),
+                &settings,
+                &pairs,
+                &solve,
+                true,
+            )?;
+            st.sigma_cont = Some(self.contact_stress());
+            Ok(st)
+        })())
+    }
+}
+
+/// Clone every part (for restoring the parts after a failed replacement).
+trait CloneParts {
+    fn clone_parts(&self) -> Vec<Box<dyn PairPart>>;
+}
+
+impl CloneParts for Vec<Box<dyn PairPart>> {
+    fn clone_parts(&self) -> Vec<Box<dyn PairPart>> {
+        self.iter().map(|e| e.clone_box()).collect()
+    }
+}
