@@ -222,6 +222,13 @@ def test_undrained_triaxial_quick(tmp_path):
     wc = st == "triaxial_water_content_uc4000Pa"
     assert np.all(t["liquid_total_m3"][wc] == t["liquid_total_m3"][wc][0])
     assert np.max(np.abs(t["liquid_bridges_m3"][wc] / t["liquid_total_m3"][wc] - 1)) < 1e-4
+    # Bridge volumes kept: the same start (the drained bridges' liquid), the suction then
+    # each bridge's own, the liquid only moved between bridges and films (round-off).
+    kept = s["bridge_volume 4000"]
+    assert kept["suction_start_Pa"] == pytest.approx(4000.0, rel=1e-3)
+    assert kept["liquid_balance_max_rel_error"] <= 1e-12
+    bv = st == "triaxial_bridge_volume_uc4000Pa"
+    assert t["liquid_total_m3"][bv][0] == pytest.approx(t["liquid_total_m3"][wc][0], rel=1e-12)
 
 
 def test_merged_menisci_are_reported_not_silently_pendular(packing):

@@ -108,9 +108,11 @@ def set_mode(sim, cfg, mode: str, suction: float) -> None:
     if mode == "suction":
         return
     c = cfg.capillary
-    volume = sim.capillary_state(exact=False).liquid_volume
-    common = dict(surface_tension=c.surface_tension, contact_angle=c.contact_angle, rule=c.rule)
     if mode == "water_content":
+        volume = sim.capillary_state(exact=False).liquid_volume
+        common = dict(
+            surface_tension=c.surface_tension, contact_angle=c.contact_angle, rule=c.rule
+        )
         # The suction may fall as contacts open and rise as new ones form: a range of a
         # decade below to two above the start (the neighbour range is the rupture
         # distance at its lower end).
@@ -123,7 +125,10 @@ def set_mode(sim, cfg, mode: str, suction: float) -> None:
             **common,
         )
     else:
-        sim.set_liquid(mode, volume=volume, **common)
+        # Each bridge keeps the liquid it holds in the drained state; films start empty.
+        sim.set_liquid(
+            mode, surface_tension=c.surface_tension, contact_angle=c.contact_angle, rule=c.rule
+        )
 
 
 def _curves(table) -> dict:
