@@ -1,15 +1,17 @@
-"""Step cost of the fixed-water-content mode against the drained mode, one run.
+"""Step cost of the fixed-liquid modes against the drained mode, one run.
 
 The same packing (default: the 8000-sphere Table 1 packing), the same material and
 loading (triaxial-like: y shortened at a constant strain rate, x and z fixed), one
 thread: a drained simulation at ``--suction`` (contact rule) and ``water_content``
 simulations holding the drained state's liquid, solved every k steps for each
-``--every``. Interleaved repeats; process CPU time per step (best of the repeats) and
+``--every``, and a ``bridge_volume`` simulation in which every bridge keeps the
+drained state's liquid (its liquid exchange, the serial pass over the pairs' events,
+timed in the ``liquid`` stage). Interleaved repeats; process CPU time per step (best of the repeats) and
 the ratio to the drained step; the wall time of the suction solves per step from the
 engine's stage timers. One JSON line per case, then a summary table.
 
     python3 benchmarks/water_content_bench.py [--packing P] [--steps 200] [--repeats 3]
-        [--every 1 10 20] [--suction 4000]
+        [--every 1 10 20] [--suction 4000] [--rate -5]
 """
 
 from __future__ import annotations
@@ -46,6 +48,10 @@ def main() -> None:
         s = pendular.Simulation(pk, pendular.Material(), threads=1)
         s.set_liquid("water_content", volume=volume, solve_every=k, **common)
         sims[f"water_content k={k}"] = s
+    bv = pendular.Simulation(pk, pendular.Material(), threads=1)
+    bv.set_liquid("suction", suction=a.suction, **common)
+    bv.set_liquid("bridge_volume", surface_tension=0.073, contact_angle=th)
+    sims["bridge_volume"] = bv
     for s in sims.values():
         s.set_axis_control(1, strain_rate=a.rate)
         s.run(20)
