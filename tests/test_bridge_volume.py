@@ -264,3 +264,35 @@ def test_a_dry_state_needs_an_amount(packing):
         sim.set_liquid("bridge_volume")
     with pytest.raises(ValueError, match="film_volumes: the liquid mode is not"):
         sim.film_volumes()
+
+
+def test_tensile_strength_quick(tmp_path):
+    """The tension tests of experiments/tensile_strength.toml, quick variant: a tensile
+    peak at each saturation, the liquid held at its target, Rumpf's estimate beside."""
+    import json
+
+    from pendular import config as C
+    from pendular.experiments.runner import Runner, get_experiment
+    from pendular.io.table import read_table
+
+    cfg = C.load_config(REPO / "experiments" / "tensile_strength.toml", quick=True)
+    Runner(get_experiment(cfg.experiment)(cfg), tmp_path, quiet=True).run()
+    assert (tmp_path / "tensile_strength.png").stat().st_size > 0
+    s = json.loads((tmp_path / "summary.json").read_text())
+    pts = s["points"]
+    assert [p["saturation_target"] for p in pts] == cfg.capillary.saturations
+    for p in pts:
+        # A free-standing wet sample fails in tension: a peak of axial tension, of the
+        # order of Rumpf's estimate (same order: it assumes every bond at its contact
+        # force and an isotropic bond network).
+        assert p["tensile_strength_Pa"] > 0.0
+        assert 0.1 < p["tensile_strength_Pa"] / p["rumpf_Pa"] < 3.0
+        # The relaxed state holds the liquid it was given: Sr changes only with the
+        # void volume (the relaxation from 10 kPa moves it by about 1 %).
+        assert p["saturation_start"] == pytest.approx(p["saturation_target"], rel=0.05)
+    # Less liquid, higher suction: the suction falls as Sr rises.
+    assert pts[0]["suction_start_Pa"] > pts[-1]["suction_start_Pa"]
+    t = read_table(tmp_path / "timeseries.csv")
+    tens = np.char.startswith(t["stage"].astype(str), "tension_")
+    err = np.abs(t["liquid_error_m3"][tens] / t["liquid_total_m3"][tens])
+    assert np.max(err) < 1e-4  # the water-content drift between solves (20 steps)

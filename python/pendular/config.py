@@ -1071,6 +1071,141 @@ _add(
     )
 )
 
+
+def _tensile_capillary() -> dict[str, Key]:
+    keys = {k: v for k, v in _capillary("equilibrium", [1e3]).items() if k != "suctions"}
+    keys["saturations"] = Key(
+        "saturations",
+        "floats",
+        "degrees of saturation Sr = V_liquid / V_void, one tension test each (the pendular "
+        "regime: 1e-4 to about 0.1)",
+        [1e-4, 3e-4, 1e-3, 3e-3, 0.01, 0.03, 0.1],
+        "dimensionless",
+        lo=0,
+        lo_open=True,
+        hi=1,
+    )
+    keys["mode"] = Key(
+        "mode",
+        "str",
+        "how the liquid is held: 'water_content' (total fixed, one uniform suction solved) "
+        "or 'bridge_volume' (films shared by the contacts, each bridge keeps its liquid)",
+        "water_content",
+        choices=("water_content", "bridge_volume"),
+    )
+    keys["solve_every"] = Key(
+        "solve_every",
+        "int",
+        "steps between two suction solves of the water_content mode",
+        20,
+        lo=1,
+        hi=10_000,
+    )
+    keys["suction_range"] = Key(
+        "suction_range",
+        "floats",
+        "admissible suctions (min, max) of the water_content solve",
+        [300.0, 3e6],
+        "pressure",
+        lo=0,
+        lo_open=True,
+    )
+    return keys
+
+
+def _tensile_loading() -> dict[str, Key]:
+    return {
+        k.name: k
+        for k in [
+            _f(
+                "preparation_stress",
+                "pressure",
+                10e3,
+                "isotropic stress of the dry preparation (as the paper's samples)",
+                lo=0,
+                lo_open=True,
+            ),
+            _f(
+                "lateral_stress",
+                "pressure",
+                0.0,
+                "total stress on every axis before the test and on x, z during it (0: a "
+                "free-standing sample held by its capillary cohesion)",
+                lo=0,
+            ),
+            _f(
+                "reference_stress",
+                "pressure",
+                1e3,
+                "stress scale of the inertial number that sets the extension rate",
+                lo=0,
+                lo_open=True,
+            ),
+            _f(
+                "max_strain",
+                "dimensionless",
+                0.03,
+                "largest axial extension (the test stops earlier once the stress has fallen)",
+                lo=0,
+                lo_open=True,
+                hi=0.5,
+            ),
+            _f(
+                "stop_fraction",
+                "dimensionless",
+                0.5,
+                "stop when the axial tension is back below this fraction of its peak",
+                lo=0,
+                hi=1,
+                hi_open=True,
+            ),
+            _f(
+                "strain_rate",
+                "rate",
+                None,
+                "axial extension rate; if unset, it follows from inertial_number",
+                lo=0,
+                lo_open=True,
+            ),
+            _f(
+                "inertial_number",
+                "dimensionless",
+                1e-3,
+                "I = strain_rate d_mean sqrt(density/reference_stress)",
+                lo=0,
+                lo_open=True,
+                hi=0.1,
+            ),
+        ]
+    }
+
+
+def _range_check(values, explicit):
+    c = values.get("capillary")
+    if c and "suction_range" in c:
+        r = c["suction_range"]
+        if len(r) != 2 or not r[0] < r[1]:
+            return ("capillary", "suction_range", f"is {r}; expected (min, max) with min < max")
+    return None
+
+
+_add(
+    Schema(
+        "tensile_strength",
+        "Tensile strength against water content (issue 10): tension tests of the periodic "
+        "wet sample at fixed liquid, from Sr = 0.01 % to the end of the pendular regime.",
+        {
+            "packing": _packing(1000),
+            "material": _material(),
+            "capillary": _tensile_capillary(),
+            "loading": _tensile_loading(),
+            "equilibrium": _equilibrium(),
+            "output": _output("tensile_strength"),
+        },
+        [_psd_check, _shear_rate_check, _range_check],
+    )
+)
+
 _add(
     Schema(
         "single_bridge",

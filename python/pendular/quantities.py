@@ -330,6 +330,27 @@ _SCALARS = [
         r"$n_{merged}$",
         "int",
     ),
+    # Tension tests (pendular.experiments.tensile_strength).
+    Quantity(
+        "saturation_target",
+        "",
+        "degree of saturation the liquid was fixed at (Sr of the config)",
+        r"$S_r^0$",
+    ),
+    Quantity(
+        "saturation_start",
+        "",
+        "degree of saturation of the state at the start of the extension",
+        r"$S_r$",
+    ),
+    Quantity(
+        "rumpf_Pa",
+        "Pa",
+        "Rumpf's (1958) tensile strength (1 - n) k F / (pi d^2) of the starting state",
+        r"$\sigma_t^{Rumpf}$",
+    ),
+    Quantity("mean_bridge_force_N", "N", "mean capillary force of the bridges", r"$\bar F$"),
+    Quantity("bridges_per_particle", "", "bridges per particle 2 n_b / N", r"$k$"),
     # Experiment tables (pendular.experiments.common.state_row).
     Quantity(
         "equilibrium",

@@ -110,9 +110,7 @@ def set_mode(sim, cfg, mode: str, suction: float) -> None:
     c = cfg.capillary
     if mode == "water_content":
         volume = sim.capillary_state(exact=False).liquid_volume
-        common = dict(
-            surface_tension=c.surface_tension, contact_angle=c.contact_angle, rule=c.rule
-        )
+        common = dict(surface_tension=c.surface_tension, contact_angle=c.contact_angle, rule=c.rule)
         # The suction may fall as contacts open and rise as new ones form: a range of a
         # decade below to two above the start (the neighbour range is the rupture
         # distance at its lower end).
