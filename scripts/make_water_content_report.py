@@ -1,13 +1,14 @@
 #!/usr/bin/env python3
-"""Generate docs/water_content.md (and docs/figures/undrained_triaxial.png) from the
-undrained triaxial run.
+"""Generate docs/water_content.md (and docs/figures/undrained_triaxial.png,
+docs/figures/tensile_strength.png) from the undrained triaxial and tensile strength runs.
 
     python scripts/make_water_content_report.py [--run runs/undrained_triaxial]
-        [--out docs/water_content.md]
+        [--tensile runs/tensile_strength] [--out docs/water_content.md]
 
-Reads the run folder written by ``pendular run experiments/undrained_triaxial.toml --out
-<run>``: ``config.resolved.toml``, ``run.json``, ``summary.json`` and the figure. A
-missing run or curve is reported as such; nothing is made up.
+Reads the run folders written by ``pendular run experiments/undrained_triaxial.toml --out
+<run>`` and ``pendular run experiments/tensile_strength.toml --out <tensile>``:
+``config.resolved.toml``, ``run.json``, ``summary.json`` and the figures. A missing run
+or curve is reported as such; nothing is made up.
 """
 
 from __future__ import annotations
@@ -42,6 +43,7 @@ WHAT = {
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--run", default=str(ROOT / "runs" / "undrained_triaxial"))
+    ap.add_argument("--tensile", default=str(ROOT / "runs" / "tensile_strength"))
     ap.add_argument("--out", default=str(ROOT / "docs" / "water_content.md"))
     a = ap.parse_args()
     run, out = Path(a.run), Path(a.out)
@@ -56,6 +58,7 @@ def main() -> None:
     summary_file = run / "summary.json"
     if not summary_file.exists():
         lines += [f"No run found in `{run}` (no `summary.json`): nothing to report.", ""]
+        lines += tensile_section(Path(a.tensile), out)
         write_text(out, "\n".join(lines))
         return
     s = json.loads(summary_file.read_text())
@@ -112,10 +115,81 @@ def main() -> None:
         "",
         "Modes: " + "; ".join(f"`{m}`: {WHAT[m]}" for m in MODES) + ".",
         "The liquid balance error is `|bridges + films - total| / total` over the records",
-        "(the water-content solve's residual; drained: 0 by definition).",
+        "(the water-content solve's residual and drift between solves; bridge volumes: the",
+        "round-off of the liquid exchange; drained: 0 by definition).",
         "",
     ]
+    lines += tensile_section(Path(a.tensile), out)
     write_text(out, "\n".join(lines))
+
+
+def tensile_section(run: Path, out: Path) -> list[str]:
+    """The tensile-strength section, from the run in ``run`` (or a line saying none)."""
+    lines = ["## Tensile strength against water content", ""]
+    summary_file = run / "summary.json"
+    if not summary_file.exists():
+        return lines + [f"No run found in `{run}` (no `summary.json`): nothing to report.", ""]
+    s = json.loads(summary_file.read_text())
+    cfg = tomllib.loads((run / "config.resolved.toml").read_text())
+    info = json.loads((run / "run.json").read_text()) if (run / "run.json").exists() else {}
+    cap, load, pk = cfg["capillary"], cfg["loading"], cfg["packing"]
+    lines += [
+        f"- {pk['n']} spheres (Table 1, seed {pk['seed']}), prepared dry at "
+        f"{load['preparation_stress'] / 1e3:g} kPa; per degree of saturation the liquid "
+        f"fixed (mode `{cap['mode']}`"
+        + (f", rule `{cap['rule']}`" if cap["mode"] == "water_content" else "")
+        + f"), relaxed to {load['lateral_stress']:g} Pa total stress, then extended along y "
+        f"(x, z at {load['lateral_stress']:g} Pa) until the axial tension fell back to "
+        f"{load['stop_fraction']:g} of its peak (at most {100 * load['max_strain']:g} %).",
+        "- Tensile strength: the peak of `-Sigma_yy`. Rumpf (1958): `(1 - n) k F / (pi d^2)` "
+        "from the starting state (porosity n, bridges per particle k, mean bridge force F, "
+        "mean diameter d).",
+    ]
+    wall = (info.get("wall_s") or {}).get("total")
+    if wall:
+        lines.append(f"- Wall time {wall:.0f} s on a shared 2-vCPU machine.")
+    fig = run / "tensile_strength.png"
+    if fig.exists():
+        (out.parent / "figures").mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(fig, out.parent / "figures" / "tensile_strength.png")
+        lines += ["", "![tensile strength](figures/tensile_strength.png)"]
+    lines += [
+        "",
+        "| Sr [%] | suction [kPa] | bridges per particle | mean bridge force [uN] "
+        "| strength [kPa] | Rumpf [kPa] | strength / Rumpf | strain at peak [%] "
+        "| merged menisci |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for p in s["points"]:
+        lines.append(
+            f"| {100 * p['saturation_start']:.3g} | {p['suction_start_Pa'] / 1e3:.4g} "
+            f"| {p['bridges_per_particle']:.3g} | {1e6 * p['mean_bridge_force_N']:.3g} "
+            f"| {p['tensile_strength_Pa'] / 1e3:.4g} | {p['rumpf_Pa'] / 1e3:.4g} "
+            f"| {p['tensile_strength_Pa'] / p['rumpf_Pa']:.3g} "
+            f"| {100 * p['strain_at_peak']:.3g} | {p['n_merged_menisci']} |"
+        )
+    pts = s["points"]
+    if len(pts) >= 2:
+        lo, hi = pts[0], pts[-1]
+        mid = max(pts, key=lambda p: p["tensile_strength_Pa"])
+        lines += [
+            "",
+            f"From Sr = {100 * lo['saturation_start']:.3g} % to "
+            f"{100 * hi['saturation_start']:.3g} % the strength goes from "
+            f"{lo['tensile_strength_Pa'] / 1e3:.3g} to {hi['tensile_strength_Pa'] / 1e3:.3g} "
+            f"kPa (largest {mid['tensile_strength_Pa'] / 1e3:.3g} kPa at Sr = "
+            f"{100 * mid['saturation_start']:.3g} %), while the suction falls from "
+            f"{lo['suction_start_Pa'] / 1e3:.3g} to {hi['suction_start_Pa'] / 1e3:.3g} kPa. "
+            "Measurements on wet glass beads (Pierrat & Caram 1997; Richefeu, El Youssoufi "
+            "& Radjai 2006) show a steep rise at very low water content and then a plateau: "
+            "the bridge force at contact, about `2 pi R* gamma cos(theta)`, depends little "
+            "on the bridge volume, so once every contact is bridged the strength saturates "
+            "(the measured rise comes from surface roughness, which delays the formation of "
+            "full bridges at the lowest contents: smooth spheres, as here, bridge every "
+            "contact from the first drop, and their strength starts on the plateau).",
+            "",
+        ]
+    return lines
 
 
 if __name__ == "__main__":
