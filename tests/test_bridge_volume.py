@@ -88,6 +88,14 @@ def test_liquid_is_conserved_with_the_same_bits_for_any_thread_count(packing):
     for other in runs[1:]:
         for a, b in zip(runs[0], other, strict=True):
             assert np.array_equal(a, b)
+    # Eq. 25 summed bridge by bridge, each with its own suction (they now spread over
+    # hundreds of Pa), equals Eq. 32 up to the zero-overlap convention, whose bound is the
+    # largest overlap ratio (``max_overlap_ratio``, 3.3e-4 here; measured 6e-5); the
+    # volume-weighted mean suction in place of each bridge's misses by 3e-2.
+    st = sim.capillary_state()
+    assert np.ptp(st.bridges.suction) > 500.0
+    gap = np.linalg.norm(st.sigma_cap - st.sigma_cap_dem) / np.linalg.norm(st.sigma_cap)
+    assert gap <= st.max_overlap_ratio
 
 
 def test_films_spread_by_surface_then_shared_by_the_contacts(packing):
