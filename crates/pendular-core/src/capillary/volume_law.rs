@@ -352,12 +352,12 @@ impl PairLaw for VolumeBridgeLaw {
         }
     }
 
-    /// `[-1 (the tag of this law: the suction law's first value is a suction > 0), gamma,
+    /// `[PARAMS_TAG (the suction law's first value is a suction > 0), gamma,
     /// theta, min_volume, max_volume, distribution, r_min, r_max, v_lo, v_hi, total,
     /// formed, ruptured, events_mark.0, events_mark.1]` then the films (simulation order).
     fn params_to_f64(&self) -> Vec<f64> {
         let mut p = vec![
-            -1.0,
+            PARAMS_TAG,
             self.surface_tension,
             self.contact_angle,
             self.rules.min_volume,
@@ -396,13 +396,17 @@ impl VolumeBridgeLaw {
     }
 }
 
+/// First recorded parameter of this law (`-2^60`): no suction (the suction law's first
+/// parameter, > 0) can take it, so a state file's "capillary" record says which law it is.
+pub const PARAMS_TAG: f64 = -1_152_921_504_606_846_976.0;
+
 /// Rebuild the law from its recorded parameters ([`PairLaw::params_to_f64`]); `None`
 /// when they are not this law's (no leading tag).
 pub fn law_from_params(
     p: &[f64],
     cache_dir: Option<&Path>,
 ) -> Option<Result<VolumeBridgeLaw, InvalidInput>> {
-    if p.first() != Some(&-1.0) {
+    if p.first().map(|x| x.to_bits()) != Some(PARAMS_TAG.to_bits()) {
         return None;
     }
     Some((|| {

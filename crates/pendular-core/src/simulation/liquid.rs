@@ -253,18 +253,22 @@ impl Simulation {
         let law = &mut slot.law;
         let hist = &mut slot.history;
         let m = hist.len().min(pairs.len());
-        let (mut any_rupture, mut any_form) = (false, false);
-        for h in &hist[..m] {
-            any_rupture |= h.event == EVENT_RUPTURE;
-            any_form |= h.event == EVENT_FORM;
+        // One read of the marks: the events, in pair order.
+        let (mut ruptures, mut forms) = (Vec::new(), Vec::new());
+        for (k, h) in hist[..m].iter().enumerate() {
+            match h.event {
+                EVENT_RUPTURE => ruptures.push(k as u32),
+                EVENT_FORM => forms.push(k as u32),
+                _ => {}
+            }
         }
         let mut out = Exchange::default();
-        if !(any_rupture || any_form) {
+        if ruptures.is_empty() && forms.is_empty() {
             return out;
         }
         let rules = law.rules;
         let films = &mut law.films;
-        if any_rupture {
+        if !ruptures.is_empty() {
             // Each particle's bridges (pair indices, in pair order): compressed rows.
             let n = films.len();
             let mut start = vec![0u32; n + 1];
@@ -287,10 +291,8 @@ impl Simulation {
                     }
                 }
             }
-            for k in 0..m {
-                if hist[k].event != EVENT_RUPTURE {
-                    continue;
-                }
+            for &k in &ruptures {
+                let k = k as usize;
                 let v = hist[k].volume;
                 hist[k] = VolumeBridgeState::default();
                 out.ruptured += 1;
@@ -340,10 +342,8 @@ impl Simulation {
                 }
             }
         }
-        for k in 0..m {
-            if hist[k].event != EVENT_FORM {
-                continue;
-            }
+        for &k in &forms {
+            let k = k as usize;
             hist[k].event = EVENT_NONE;
             let p = pairs[k];
             let (i, j) = (p.i as usize, p.j as usize);
