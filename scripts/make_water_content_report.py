@@ -171,24 +171,42 @@ def tensile_section(run: Path, out: Path) -> list[str]:
     pts = s["points"]
     if len(pts) >= 2:
         lo, hi = pts[0], pts[-1]
-        mid = max(pts, key=lambda p: p["tensile_strength_Pa"])
+        dec = [p for p in pts if p["saturation_target"] <= 10.0 * lo["saturation_target"]][-1]
+        ratio = [p["tensile_strength_Pa"] / p["rumpf_Pa"] for p in pts]
+        merged = [p for p in pts if p["n_merged_menisci"] > 0]
         lines += [
             "",
             f"From Sr = {100 * lo['saturation_start']:.3g} % to "
-            f"{100 * hi['saturation_start']:.3g} % the strength goes from "
-            f"{lo['tensile_strength_Pa'] / 1e3:.3g} to {hi['tensile_strength_Pa'] / 1e3:.3g} "
-            f"kPa (largest {mid['tensile_strength_Pa'] / 1e3:.3g} kPa at Sr = "
-            f"{100 * mid['saturation_start']:.3g} %), while the suction falls from "
-            f"{lo['suction_start_Pa'] / 1e3:.3g} to {hi['suction_start_Pa'] / 1e3:.3g} kPa. "
-            "Measurements on wet glass beads (Pierrat & Caram 1997; Richefeu, El Youssoufi "
-            "& Radjai 2006) show a steep rise at very low water content and then a plateau: "
-            "the bridge force at contact, about `2 pi R* gamma cos(theta)`, depends little "
-            "on the bridge volume, so once every contact is bridged the strength saturates "
-            "(the measured rise comes from surface roughness, which delays the formation of "
-            "full bridges at the lowest contents: smooth spheres, as here, bridge every "
-            "contact from the first drop, and their strength starts on the plateau).",
-            "",
+            f"{100 * hi['saturation_start']:.3g} % the suction falls from "
+            f"{lo['suction_start_Pa'] / 1e3:.3g} to {hi['suction_start_Pa'] / 1e3:.3g} kPa and "
+            f"the strength goes from {lo['tensile_strength_Pa'] / 1e3:.3g} to "
+            f"{hi['tensile_strength_Pa'] / 1e3:.3g} kPa: "
+            f"{100 * (dec['tensile_strength_Pa'] / lo['tensile_strength_Pa'] - 1):.0f} % over "
+            f"the first decade (to Sr = {100 * dec['saturation_start']:.3g} %), "
+            f"{100 * (hi['tensile_strength_Pa'] / dec['tensile_strength_Pa'] - 1):.0f} % over "
+            "the rest. The bridge force at contact depends little on the bridge volume (it "
+            "tends to `2 pi R* gamma cos(theta)` for small bridges and falls slowly as they "
+            "grow), so the strength follows the number of bridges and the distance they "
+            "hold over, both of which grow with the liquid. Measurements on wet glass beads "
+            "(Pierrat & Caram 1997; Richefeu, El Youssoufi & Radjai 2006) show the same "
+            "shape with a steeper rise at the lowest contents, which those authors relate to "
+            "surface roughness (the liquid first fills asperities before it bridges the "
+            "contacts): the spheres here are smooth and every contact holds a bridge from "
+            "the first drop, so that rise is absent by construction.",
+            f"Rumpf's estimate is {1 / max(ratio):.2g} to {1 / min(ratio):.2g} times the DEM "
+            "strength: it counts every bond at its full contact force, all failing at once, "
+            "while the sample fails progressively along a localized band.",
         ]
+        if merged:
+            lines.append(
+                "At Sr = "
+                + ", ".join(f"{100 * p['saturation_start']:.3g} %" for p in merged)
+                + " neighbouring menisci meet ("
+                + ", ".join(str(p["n_merged_menisci"]) for p in merged)
+                + " pairs): the pendular regime ends there, and those points are pendular "
+                "bridges beyond their range of validity."
+            )
+        lines.append("")
     return lines
 
 

@@ -350,6 +350,15 @@ _SCALARS = [
         r"$\sigma_t^{Rumpf}$",
     ),
     Quantity("mean_bridge_force_N", "N", "mean capillary force of the bridges", r"$\bar F$"),
+    Quantity(
+        "tensile_peak_Pa",
+        "Pa",
+        "largest axial tension -Sigma_yy of the extension so far (the tensile strength)",
+        r"$\sigma_t$",
+    ),
+    Quantity(
+        "strain_at_peak", "", "axial extension at the largest tension", r"$\varepsilon_{peak}$"
+    ),
     Quantity("bridges_per_particle", "", "bridges per particle 2 n_b / N", r"$k$"),
     # Experiment tables (pendular.experiments.common.state_row).
     Quantity(

@@ -12,7 +12,8 @@ Stages (``<sr>`` the degree of saturation of ``[capillary] saturations``):
    rate with x and z held at that total stress, until the axial total stress has passed
    its most tensile value and come back to ``stop_fraction`` of it (or ``max_strain``).
 
-The tensile strength is ``-min Sigma_yy`` over the extension (compression positive). Its
+The tensile strength is ``-min Sigma_yy`` over the extension (compression positive),
+watched every ``PEAK_EVERY`` steps (column ``tensile_peak_Pa`` of the stage's last row). Its
 estimate by Rumpf (1958) from the state at the start of the extension is
 ``sigma_t = (1 - n) k F / (pi d^2)``, ``n`` the porosity, ``k`` the bridges per particle
 (``2 N_bridges / N``), ``F`` their mean force and ``d`` the mean diameter.
@@ -33,6 +34,10 @@ from ..io.atomic import write_text
 from . import common as W
 
 __all__ = ["TensileStrength", "EXPERIMENT", "summary", "rumpf"]
+
+
+#: Steps between two looks at the axial stress during the extension.
+PEAK_EVERY = 10
 
 
 def sr_tag(sr: float) -> str:
@@ -204,17 +209,26 @@ def extend(sim, cfg, ctx, sr: float) -> None:
         while True:
             strain = sim.cell[1] / ly0 - 1.0
             s_yy = float(sim.stress()[1, 1])
-            peak = min(ctx.state.get("peak", 0.0), s_yy)
-            ctx.state["peak"] = peak
-            if strain >= ld.max_strain:
+            if s_yy < ctx.state.get("peak", 0.0):
+                ctx.state["peak"] = s_yy
+                ctx.state["peak_strain"] = strain
+            peak = ctx.state.get("peak", 0.0)
+            if strain >= ld.max_strain or (-peak > floor and s_yy > ld.stop_fraction * peak):
                 break
-            if -peak > floor and s_yy > ld.stop_fraction * peak:
-                break
-            sim.run(every - sim.step_count % every)
-            bar.set(100.0 * strain)
-            bar.set_postfix(s_yy=f"{s_yy:.4g}")
-            ctx.record(row(sim, cfg, sr, ctx, extra={"equilibrium": 0, "strain_rate_per_s": rate}))
+            # The stress is watched every PEAK_EVERY steps (the peak comes within a few
+            # hundred steps at the lowest contents), a row written every record_every.
+            sim.run(PEAK_EVERY - sim.step_count % PEAK_EVERY)
+            if sim.step_count % every < PEAK_EVERY:
+                bar.set(100.0 * strain)
+                bar.set_postfix(s_yy=f"{s_yy:.4g}")
+                ctx.record(
+                    row(sim, cfg, sr, ctx, extra={"equilibrium": 0, "strain_rate_per_s": rate})
+                )
             ctx.tick(sim, sim.step_count)
+    out = row(sim, cfg, sr, ctx, extra={"equilibrium": 0, "strain_rate_per_s": rate})
+    out["tensile_peak_Pa"] = -ctx.state.get("peak", 0.0)
+    out["strain_at_peak"] = ctx.state.get("peak_strain", 0.0)
+    ctx.record(out)
     sim.set_axis_control(1, strain_rate=0.0)
 
 
@@ -234,7 +248,10 @@ def summary(table, cfg) -> dict:
             continue
         s = np.asarray(t["sigma_yy_Pa"], dtype=float)
         eqm = np.asarray(t["equilibrium"]) == 1
-        k = int(np.argmin(s))
+        # The stage's last row carries the peak watched every PEAK_EVERY steps.
+        peak = np.asarray(t.get("tensile_peak_Pa", -s), dtype=float)
+        at = np.asarray(t.get("strain_at_peak", t["axial_strain"]), dtype=float)
+        k = int(np.nanargmax(peak))
         first = {
             c: float(np.asarray(t[c], dtype=float)[eqm][0])
             for c in (
@@ -252,8 +269,8 @@ def summary(table, cfg) -> dict:
                 "saturation_target": sr,
                 "saturation_start": first["saturation_start"],
                 "suction_start_Pa": first["suction_Pa"],
-                "tensile_strength_Pa": float(-s[k]),
-                "strain_at_peak": float(np.asarray(t["axial_strain"], dtype=float)[k]),
+                "tensile_strength_Pa": float(peak[k]),
+                "strain_at_peak": float(at[k]),
                 "rumpf_Pa": first["rumpf_Pa"],
                 "n_bridges_start": int(first["n_bridges"]),
                 "mean_bridge_force_N": first["mean_bridge_force_N"],
