@@ -105,10 +105,11 @@ fn fuzzed_state_files_never_load_and_never_panic() {
     eprintln!("state fuzz: {flips} bit flips, {cuts} truncations, all refused");
 }
 
-/// Offsets in the body (module doc of `io`): counts 0..24, cell 24..48, material 48..80,
-/// damping 80, dt_safety 88, dt flag 96, dt 97, density scaling 105, skin 113, search gap
-/// 121, fraction 129, dt 137, step 145, time 153, axes 161..188, max rate 188, relaxation
-/// 196, rates 204, integral 228, ids 252.
+/// Offsets in a version 3 body (module doc of `io`): counts 0..24, cell 24..48, cell
+/// matrix 48..120, material 120..152, damping 152, dt_safety 160, dt flag 168, dt 169,
+/// density scaling 177, skin 185, search gap 193, fraction 201, dt 209, step 217, time
+/// 225, components 233..287, spin 287..311, max rate 311, relaxation 319, rates 327,
+/// integral 375, flips 423..432, ids 432.
 fn put_f64(b: &mut [u8], at: usize, v: f64) {
     b[BODY + at..BODY + at + 8].copy_from_slice(&v.to_le_bytes());
 }
@@ -124,29 +125,29 @@ fn edited_fields_are_refused_with_what_is_wrong() {
     let sim = wet_sim();
     let good = state_to_bytes(&sim);
     let n = sim.len();
-    let ids = 252;
+    let ids = 432;
     let radius = ids + 4 * n;
     let mass = radius + 8 * n;
     let pos = mass + 16 * n;
     let vel = pos + 24 * n;
     let cases: Vec<(&str, Edit, &str)> = vec![
-        ("dt <= 0", Box::new(|b| put_f64(b, 137, -1e-7)), "time step"),
+        ("dt <= 0", Box::new(|b| put_f64(b, 209, -1e-7)), "time step"),
         (
             "dt NaN",
-            Box::new(|b| put_f64(b, 137, f64::NAN)),
+            Box::new(|b| put_f64(b, 209, f64::NAN)),
             "time step",
         ),
         (
             "NaN friction",
-            Box::new(|b| put_f64(b, 64, f64::NAN)),
+            Box::new(|b| put_f64(b, 136, f64::NAN)),
             "material",
         ),
         (
             "negative density",
-            Box::new(|b| put_f64(b, 72, -2500.0)),
+            Box::new(|b| put_f64(b, 144, -2500.0)),
             "material",
         ),
-        ("damping 2", Box::new(|b| put_f64(b, 80, 2.0)), "damping"),
+        ("damping 2", Box::new(|b| put_f64(b, 152, 2.0)), "damping"),
         (
             "negative mass",
             Box::new(move |b| put_f64(b, mass, -1e-9)),
@@ -177,12 +178,12 @@ fn edited_fields_are_refused_with_what_is_wrong() {
         ),
         (
             "NaN max rate",
-            Box::new(|b| put_f64(b, 188, f64::NAN)),
+            Box::new(|b| put_f64(b, 311, f64::NAN)),
             "max_strain_rate",
         ),
         (
             "NaN servo rate",
-            Box::new(|b| put_f64(b, 204, f64::NAN)),
+            Box::new(|b| put_f64(b, 327, f64::NAN)),
             "strain rates",
         ),
         (
@@ -231,7 +232,7 @@ fn edited_fields_are_refused_with_what_is_wrong() {
     // A repeated pair: copy pair 1 over pair 2 (pairs follow the reference positions).
     let np = sim.pair_count();
     assert!(np > 3);
-    let pairs = vel + 24 * n * 4 + 8 + 8 + 8 + 24 + 24 * n;
+    let pairs = vel + 24 * n * 4 + 8 + 8 + 8 + 24 + 72 + 24 * n;
     let mut b = good.clone();
     let p0: Vec<u8> = b[BODY + pairs..BODY + pairs + 20].to_vec();
     b[BODY + pairs + 20..BODY + pairs + 40].copy_from_slice(&p0);
@@ -267,7 +268,7 @@ fn edited_fields_are_refused_with_what_is_wrong() {
 }
 
 #[test]
-fn version_1_files_load_and_resume_bit_identically() {
+fn version_1_and_2_files_load_and_resume_bit_identically() {
     let pk = Packing::random(80, 0.25e-3, 0.30e-3, 3, 0.3).unwrap();
     let mut sim = Simulation::new(&pk, table1(), SimOptions::default()).unwrap();
     for k in 0..3 {
@@ -275,19 +276,27 @@ fn version_1_files_load_and_resume_bit_identically() {
             .unwrap();
     }
     sim.run(400).unwrap();
-    let v2 = state_to_bytes(&sim);
+    // Version 2 (orthorhombic cell, three axes) as the previous build wrote it.
+    let v2 = io::state_to_bytes_version(&sim, 2).unwrap();
+    assert_eq!(u32::from_le_bytes(v2[16..20].try_into().unwrap()), 2);
     // Version 1: magic, version 1, then the same body, no length or checksum.
     let mut v1 = v2[..16].to_vec();
     v1.extend_from_slice(&1u32.to_le_bytes());
     v1.extend_from_slice(&v2[BODY..]);
+    assert_eq!(v1, io::state_to_bytes_version(&sim, 1).unwrap());
+    let v3 = state_to_bytes(&sim);
     let mut a = load(&v1).unwrap();
     let mut b = load(&v2).unwrap();
+    let mut c = load(&v3).unwrap();
     sim.run(200).unwrap();
     a.run(200).unwrap();
     b.run(200).unwrap();
+    c.run(200).unwrap();
     assert_eq!(sim.positions(), a.positions());
     assert_eq!(sim.positions(), b.positions());
+    assert_eq!(sim.positions(), c.positions());
     assert_eq!(sim.stress(), a.stress());
+    assert_eq!(sim.stress(), b.stress());
     // A version 1 file with trailing bytes is refused too.
     v1.push(0);
     assert!(load(&v1).err().unwrap().to_string().contains("trailing"));

@@ -836,13 +836,83 @@ impl PySimulation {
             Ok(self
                 .inner
                 .controller()
-                .axes
+                .axes()
                 .iter()
                 .map(|a| match a {
                     AxisControl::Stress(s) => ("stress".to_string(), *s),
                     AxisControl::StrainRate(r) => ("strain_rate".to_string(), *r),
                 })
                 .collect())
+        })
+    }
+    /// Set the control of all six components (see `pendular.Simulation.set_cell_control`).
+    #[pyo3(signature = (*, stress=None, strain_rate=None, spin=None, max_strain_rate=None))]
+    fn set_cell_control(
+        &mut self,
+        stress: Option<std::collections::HashMap<String, f64>>,
+        strain_rate: Option<std::collections::HashMap<String, f64>>,
+        spin: Option<std::collections::HashMap<String, f64>>,
+        max_strain_rate: Option<f64>,
+    ) -> PyResult<()> {
+        entry("Simulation.set_cell_control", || {
+            let c = crate::cell::control(stress, strain_rate, spin, max_strain_rate)?;
+            self.inner.set_cell_control(&c).map_err(invalid)
+        })
+    }
+    fn cell_control(&self) -> PyResult<crate::cell::ControlTuple> {
+        entry("Simulation.cell_control", || {
+            Ok(crate::cell::control_tuple(&self.inner))
+        })
+    }
+    #[getter]
+    fn cell_matrix<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        entry("Simulation.cell_matrix", || {
+            Ok(mat3(py, &self.inner.cell_matrix()))
+        })
+    }
+    fn set_cell_matrix(&mut self, h: Vec<Vec<f64>>) -> PyResult<()> {
+        entry("Simulation.set_cell_matrix", || {
+            let m = crate::cell::read_mat3("h", h)?;
+            self.inner.set_cell_matrix(m).map_err(invalid)
+        })
+    }
+    #[getter]
+    fn velocity_gradient<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        entry("Simulation.velocity_gradient", || {
+            Ok(mat3(py, &self.inner.velocity_gradient()))
+        })
+    }
+    /// Progress record of a stage (for paths driven from Python).
+    #[pyo3(signature = (stage, fraction=None))]
+    fn progress_record(&self, stage: &str, fraction: Option<f64>) -> PyResult<PyProgress> {
+        entry("Simulation.progress_record", || {
+            let p = self.inner.progress_record(stage, fraction.unwrap_or(-1.0));
+            Ok(PyProgress::of(&p))
+        })
+    }
+    /// Quasi-static strain rate [1/s] of an inertial number at a stress [Pa].
+    fn quasi_static_rate(&self, inertial_number: f64, stress: f64) -> PyResult<f64> {
+        entry("Simulation.quasi_static_rate", || {
+            self.inner
+                .quasi_static_rate(inertial_number, stress)
+                .map_err(invalid)
+        })
+    }
+    #[getter]
+    fn flip_count(&self) -> PyResult<u64> {
+        entry("Simulation.flip_count", || Ok(self.inner.flip_count()))
+    }
+    #[getter]
+    fn flips_enabled(&self) -> PyResult<bool> {
+        entry("Simulation.flips_enabled", || {
+            Ok(self.inner.flips_enabled())
+        })
+    }
+    #[setter]
+    fn set_flips_enabled(&mut self, on: bool) -> PyResult<()> {
+        entry("Simulation.set_flips_enabled", || {
+            self.inner.set_flips_enabled(on);
+            Ok(())
         })
     }
     fn set_max_strain_rate(&mut self, rate: f64) -> PyResult<()> {
@@ -878,7 +948,10 @@ impl PySimulation {
     #[getter]
     fn strain_rate<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         entry("Simulation.strain_rate", || {
-            Ok(PyArray1::from_slice(py, &self.inner.controller().rates))
+            Ok(PyArray1::from_slice(
+                py,
+                &self.inner.controller().rates[..3],
+            ))
         })
     }
     #[getter]

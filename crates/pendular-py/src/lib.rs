@@ -3,6 +3,7 @@
 use pyo3::prelude::*;
 
 mod capillary;
+mod cell;
 mod convert;
 mod engine;
 mod errors;

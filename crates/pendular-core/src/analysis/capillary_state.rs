@@ -362,6 +362,19 @@ pub fn analyse_pairs(
     analyse_pairs_by(packing, settings, pairs, &uniform, solver.is_exact())
 }
 
+/// [`analyse_pairs`] in the periodic cell `cell` (any parallelepiped, e.g. a
+/// simulation's tilted cell; the packing's own `cell` edges are not used).
+pub fn analyse_pairs_with_cell(
+    packing: &Packing,
+    cell: &PeriodicCell,
+    settings: &CapillarySettings,
+    pairs: &[PairSpec],
+    solver: &Solver,
+) -> Result<CapillaryState, InvalidInput> {
+    let uniform = uniform_solve(settings, solver);
+    analyse_pairs_in_cell(packing, cell, settings, pairs, &uniform, solver.is_exact())
+}
+
 /// [`analyse_pairs`] with each pair's bridge and suction from `solve` (non-uniform
 /// suction: bridges of given volume, each with its own suction); `exact` records
 /// whether `solve` is exact. Eq. 25 is summed bridge by bridge with each suction; the
@@ -374,6 +387,19 @@ pub fn analyse_pairs_by(
     exact: bool,
 ) -> Result<CapillaryState, InvalidInput> {
     let cell = PeriodicCell::new(packing.cell)?;
+    analyse_pairs_in_cell(packing, &cell, settings, pairs, solve, exact)
+}
+
+/// [`analyse_pairs_by`] in the periodic cell `cell` (any parallelepiped; the packing's
+/// own `cell` edges are not used): the simulation's capillary state in a tilted cell.
+pub fn analyse_pairs_in_cell(
+    packing: &Packing,
+    cell: &PeriodicCell,
+    settings: &CapillarySettings,
+    pairs: &[PairSpec],
+    solve: &PairSolve<'_>,
+    exact: bool,
+) -> Result<CapillaryState, InvalidInput> {
     let n = packing.radii.len() as u32;
     if let Some(p) = pairs.iter().find(|p| p.i >= n || p.j >= n || p.i == p.j) {
         return Err(InvalidInput::new(
@@ -389,7 +415,7 @@ pub fn analyse_pairs_by(
         .iter()
         .map(|c| cell.to_reduced(*c))
         .collect();
-    analyse_candidates(packing, &reduced, &cell, settings, pairs, solve, exact)
+    analyse_candidates(packing, &reduced, cell, settings, pairs, solve, exact)
 }
 
 fn analyse_candidates(
@@ -492,13 +518,13 @@ fn analyse_candidates(
         }
     }
     // Contacts, lenses, fabric: every overlapping pair of the packing.
-    let (_, _, touching) = pair_search(packing, 0.0)?;
+    let (touching, _) = build_pairs(reduced, radii, cell, &|_: f64, _: f64| 0.0, 0.0);
     let mut lens = 0.0;
     let mut fabric = ZERO_MAT;
     let mut nc = 0usize;
     for p in &touching {
         let (i, j) = (p.i as usize, p.j as usize);
-        let b = cell.branch(reduced[i], reduced[j], p.shift);
+        let b = cell.branch(reduced[i], reduced[j], p.shift());
         let dc = dot(b, b).sqrt();
         if dc < radii[i] + radii[j] {
             lens += lens_volume(radii[i], radii[j], dc);

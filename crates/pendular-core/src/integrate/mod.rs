@@ -4,7 +4,7 @@
 //! Velocities are *fluctuating* velocities: the affine velocity field of the deforming
 //! cell is carried by the reduced coordinates (see [`crate::geometry`]), so a particle at
 //! rest relative to the mean deformation has zero velocity here.
-use crate::geometry::Vec3;
+use crate::geometry::{PeriodicCell, Vec3};
 
 /// Default Cundall local damping coefficient (YADE's default; 0.2).
 pub const DEFAULT_DAMPING: f64 = 0.2;
@@ -48,8 +48,9 @@ pub fn cundall_damp(a: Vec3, v: Vec3, dt: f64, lambda: f64) -> Vec3 {
     out
 }
 
-/// One kick-drift of one particle: `v += a dt` (damped), `s += v dt / L` with `L` the
-/// cell edges after this step's deformation \[m\]; likewise `w += alpha dt`.
+/// One kick-drift of one particle: `v += a dt` (damped), `s += H^-1 (v dt)` with `H` the
+/// cell after this step's deformation (`s_k += v_k dt / L_k` in an orthorhombic cell, the
+/// same bits); likewise `w += alpha dt`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn leapfrog(
@@ -60,7 +61,7 @@ pub fn leapfrog(
     torque: Vec3,
     inv_mass: f64,
     inv_inertia: f64,
-    lengths: Vec3,
+    cell: &PeriodicCell,
     dt: f64,
     lambda: f64,
 ) {
@@ -87,6 +88,9 @@ pub fn leapfrog(
     for k in 0..3 {
         v[k] += a[k] * dt;
         w[k] += al[k] * dt;
-        s[k] += v[k] * dt / lengths[k];
+    }
+    let ds = cell.solve([v[0] * dt, v[1] * dt, v[2] * dt]);
+    for k in 0..3 {
+        s[k] += ds[k];
     }
 }

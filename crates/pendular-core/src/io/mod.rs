@@ -41,6 +41,17 @@
 //! results (force on 2 N, torque on 1 and 2 N m recomputed from the force and the
 //! geometry, informational: a load does not read them back; stiffness N/m, `u8` active), the
 //! law's stress part (9 `f64`, Pa) and stiffness (3 `f64`, Pa); finally `END\n`.
+//!
+//! # Version 3 (the general cell)
+//! The header as version 2 (with version 3); the body as version 2 with these changes:
+//! after the cell edges (then the diagonal of `H`), the cell matrix `H` (9 `f64`, m, row
+//! by row); the controller has six components (xx, yy, zz, yz, zx, xy: kind and value
+//! each), then the spin (3 `f64`, 1/s), max strain rate, relaxation steps, six rates and
+//! six integral parts, then the flips (`u8` enabled, `u64` count); after the neighbour
+//! list's reference edges, its reference cell matrix (9 `f64`); each law's stiffness
+//! has six components (3 normal, 3 shear, Pa). A version 1 or 2 file loads as an
+//! orthorhombic cell with the shear components at a fixed zero strain rate.
+//!
 //! Saving everything the next step reads makes a resumed run bit-identical.
 
 pub mod table_cache;
@@ -61,8 +72,9 @@ pub const PACKING_MAGIC: &str = "# pendular-packing v1";
 pub const PACKING_COLUMNS: &str = "x_m,y_m,z_m,radius_m";
 const STATE_MAGIC: &[u8; 16] = b"PENDULAR-STATE\n\0";
 /// Version of the state file format written by this build. Version 1 files (no
-/// checksum) are still read, and checked field by field like version 2 ones.
-pub const STATE_VERSION: u32 = 2;
+/// checksum) and version 2 files (orthorhombic cell, three-axis controller) are still
+/// read, and checked field by field like version 3 ones.
+pub const STATE_VERSION: u32 = 3;
 /// Bytes before the body of a version 2 state file: magic, version, body length, CRC.
 const STATE_HEADER_V2: usize = 16 + 4 + 8 + 4;
 
@@ -485,6 +497,9 @@ impl<'a> R<'a> {
     fn v3(&mut self) -> Result<Vec3, String> {
         Ok([self.f()?, self.f()?, self.f()?])
     }
+    fn mat3(&mut self) -> Result<crate::geometry::Mat3, String> {
+        Ok([self.v3()?, self.v3()?, self.v3()?])
+    }
     fn v3s(&mut self, n: usize) -> Result<Vec<Vec3>, String> {
         (0..n).map(|_| self.v3()).collect()
     }
@@ -499,7 +514,12 @@ fn all_finite(what: &str, v: impl IntoIterator<Item = f64>) -> Result<(), String
     Ok(())
 }
 
-fn write_part(w: &mut W, part: &dyn PairPart, ctx: &crate::simulation::PassContext<'_>) {
+fn write_part(
+    w: &mut W,
+    part: &dyn PairPart,
+    ctx: &crate::simulation::PassContext<'_>,
+    version: u32,
+) {
     let name = part.name().as_bytes();
     w.u32(name.len() as u32);
     w.0.extend_from_slice(name);
@@ -518,29 +538,69 @@ fn write_part(w: &mut W, part: &dyn PairPart, ctx: &crate::simulation::PassConte
     for row in part.stress() {
         w.fs(&row);
     }
-    w.fs(&part.stiffness());
+    let k = part.stiffness();
+    w.fs(if version >= 3 { &k[..] } else { &k[..3] });
 }
 
 /// The whole simulation state as bytes (format in the module doc).
 pub fn state_to_bytes(sim: &Simulation) -> Vec<u8> {
-    let body = state_body(sim);
+    state_to_bytes_version(sim, STATE_VERSION).expect("the current version holds any state")
+}
+
+/// The state as bytes in format `version` (1, 2 or 3): an older version holds only an
+/// orthorhombic cell whose shear components are at a fixed zero strain rate, with no
+/// spin (an error otherwise). For files older builds read, and for the tests of the
+/// loading of old files.
+pub fn state_to_bytes_version(sim: &Simulation, version: u32) -> Result<Vec<u8>, InvalidInput> {
+    if !(1..=STATE_VERSION).contains(&version) {
+        return Err(InvalidInput::new(
+            "version",
+            format!("is {version}; valid range 1..={STATE_VERSION}"),
+        ));
+    }
+    if version < 3 {
+        let c = sim.cell_control();
+        let sheared = c.components[3..]
+            .iter()
+            .any(|a| *a != AxisControl::StrainRate(0.0))
+            || c.spin != [0.0; 3];
+        if !sim.cell_is_orthorhombic() || sheared {
+            return Err(InvalidInput::new(
+                "version",
+                format!("is {version}; versions before 3 hold only an orthorhombic cell with no shear control"),
+            ));
+        }
+    }
+    let body = state_body(sim, version);
+    if version == 1 {
+        let mut out = STATE_MAGIC.to_vec();
+        out.extend_from_slice(&1u32.to_le_bytes());
+        out.extend_from_slice(&body);
+        return Ok(out);
+    }
     let mut out = Vec::with_capacity(STATE_HEADER_V2 + body.len());
     out.extend_from_slice(STATE_MAGIC);
-    out.extend_from_slice(&STATE_VERSION.to_le_bytes());
+    out.extend_from_slice(&version.to_le_bytes());
     out.extend_from_slice(&(body.len() as u64).to_le_bytes());
     out.extend_from_slice(&crc32c(&body).to_le_bytes());
     out.extend_from_slice(&body);
-    out
+    Ok(out)
 }
 
-/// Everything after the header: the same bytes as the body of a version 1 file.
-fn state_body(sim: &Simulation) -> Vec<u8> {
+/// Everything after the header (versions 1 and 2 have the same body).
+fn state_body(sim: &Simulation, version: u32) -> Vec<u8> {
+    let v3 = version >= 3;
     let mut w = W(Vec::new());
     let n = sim.p.radius.len();
     w.u64(n as u64);
     w.u64(sim.nl.pairs.len() as u64);
     w.u64(1 + sim.extras.len() as u64);
-    w.fs(&sim.cell.lengths);
+    w.fs(&sim.cell.lengths());
+    if v3 {
+        for row in sim.cell.h {
+            w.fs(&row);
+        }
+    }
     let m = sim.material;
     w.fs(&[m.kn_over_d, m.kt_over_kn, m.friction_deg, m.density]);
     let o = sim.opts;
@@ -556,21 +616,29 @@ fn state_body(sim: &Simulation) -> Vec<u8> {
     w.f(sim.dt);
     w.u64(sim.step);
     w.f(sim.time);
-    for a in sim.control.axes {
+    for a in &sim.control.components[..if v3 { 6 } else { 3 }] {
         match a {
             AxisControl::StrainRate(r) => {
                 w.u8(0);
-                w.f(r)
+                w.f(*r)
             }
             AxisControl::Stress(s) => {
                 w.u8(1);
-                w.f(s)
+                w.f(*s)
             }
         }
     }
+    let nc = if v3 { 6 } else { 3 };
+    if v3 {
+        w.fs(&sim.control.spin);
+    }
     w.fs(&[sim.control.max_strain_rate, sim.control.relaxation_steps]);
-    w.fs(&sim.control.rates);
-    w.fs(&sim.control.integral);
+    w.fs(&sim.control.rates[..nc]);
+    w.fs(&sim.control.integral[..nc]);
+    if v3 {
+        w.u8(sim.flips.enabled as u8);
+        w.u64(sim.flips.count);
+    }
     for &id in &sim.p.ids {
         w.u32(id);
     }
@@ -585,7 +653,12 @@ fn state_body(sim: &Simulation) -> Vec<u8> {
     w.f(sim.nl.skin);
     w.f(sim.nl.max_cutoff);
     w.u64(sim.nl.builds);
-    w.fs(&sim.nl.ref_lengths);
+    w.fs(&sim.nl.ref_cell.lengths());
+    if v3 {
+        for row in sim.nl.ref_cell.h {
+            w.fs(&row);
+        }
+    }
     w.v3s(&sim.nl.ref_positions);
     for p in &sim.nl.pairs {
         w.u32(p.i);
@@ -595,9 +668,9 @@ fn state_body(sim: &Simulation) -> Vec<u8> {
         }
     }
     let ctx = sim.context();
-    write_part(&mut w, &sim.contact, &ctx);
+    write_part(&mut w, &sim.contact, &ctx, version);
     for e in &sim.extras {
-        write_part(&mut w, e.as_ref(), &ctx);
+        write_part(&mut w, e.as_ref(), &ctx, version);
     }
     w.0.extend_from_slice(b"END\n");
     w.0
@@ -632,7 +705,7 @@ pub fn state_from_bytes(
     let version = u32::from_le_bytes(bytes[16..20].try_into().unwrap());
     let body = match version {
         1 => &bytes[20..],
-        2 => {
+        2 | 3 => {
             if bytes.len() < STATE_HEADER_V2 {
                 return Err(corrupt("truncated header".into()));
             }
@@ -655,12 +728,12 @@ pub fn state_from_bytes(
         }
         v => {
             return Err(corrupt(format!(
-                "state file version {v}; this build reads versions 1 and {STATE_VERSION}"
+                "state file version {v}; this build reads versions 1 to {STATE_VERSION}"
             )))
         }
     };
     let mut r = R { b: body, at: 0 };
-    let sim = read_body(&mut r, factory, threads).map_err(|e| match e {
+    let sim = read_body(&mut r, factory, threads, version).map_err(|e| match e {
         BodyError::Corrupt(what) => corrupt(what),
         BodyError::Other(e) => e,
     })?;
@@ -693,7 +766,9 @@ fn read_body(
     r: &mut R<'_>,
     factory: PartFactory<'_>,
     threads: Option<usize>,
+    version: u32,
 ) -> Result<Simulation, BodyError> {
+    let v3 = version >= 3;
     // Smallest bytes per particle and per pair (for the count checks).
     let n = r.count("particle", 4 + 8 * 3 + 8 * 3 * 6)?;
     let np = r.count("pair", 20)?;
@@ -705,6 +780,7 @@ fn read_body(
         return Err(format!("{n} particles, beyond the u32 index range").into());
     }
     let cell = r.v3()?;
+    let h = if v3 { Some(r.mat3()?) } else { None };
     let (kn_over_d, kt_over_kn, friction_deg, density) = (r.f()?, r.f()?, r.f()?, r.f()?);
     let material = field(
         "material",
@@ -742,8 +818,8 @@ fn read_body(
     if !(time.is_finite() && time >= 0.0) {
         return Err(format!("time {time} s; valid range >= 0, finite").into());
     }
-    let mut axes = [AxisControl::StrainRate(0.0); 3];
-    for (k, a) in axes.iter_mut().enumerate() {
+    let mut axes = [AxisControl::StrainRate(0.0); 6];
+    for (k, a) in axes.iter_mut().enumerate().take(if v3 { 6 } else { 3 }) {
         let kind = r.u8()?;
         let v = r.f()?;
         *a = match kind {
@@ -753,12 +829,25 @@ fn read_body(
         };
         field("control", crate::control::CellController::check(k, *a))?;
     }
+    let spin = if v3 { r.v3()? } else { [0.0; 3] };
+    all_finite("spin", spin)?;
     let max_rate = r.f()?;
     let relax = r.f()?;
-    let rates = r.v3()?;
-    let integral = r.v3()?;
+    let (mut rates, mut integral) = ([0.0; 6], [0.0; 6]);
+    let nc = if v3 { 6 } else { 3 };
+    rates[..nc].copy_from_slice(&r.fs(nc)?);
+    integral[..nc].copy_from_slice(&r.fs(nc)?);
     all_finite("strain rates", rates)?;
     all_finite("servo integral", integral)?;
+    let mut flips = crate::simulation::FlipState::default();
+    if v3 {
+        flips.enabled = match r.u8()? {
+            0 => false,
+            1 => true,
+            k => return Err(format!("flip flag is {k}; must be 0 or 1").into()),
+        };
+        flips.count = r.u64()?;
+    }
     let ids: Vec<u32> = (0..n).map(|_| r.u32()).collect::<Result<_, _>>()?;
     let mut seen = vec![false; n];
     for &id in &ids {
@@ -790,6 +879,7 @@ fn read_body(
     let max_cutoff = r.f()?;
     let builds = r.u64()?;
     let ref_lengths = r.v3()?;
+    let ref_h = if v3 { Some(r.mat3()?) } else { None };
     if nl_skin.to_bits() != skin.to_bits() {
         return Err(
             format!("neighbour skin {nl_skin} m differs from the option's {skin} m").into(),
@@ -825,13 +915,24 @@ fn read_body(
     }
     // Build a simulation shell from the stored packing (the API's validation of radii,
     // cell and positions), then overwrite its state.
+    // A tilted cell (version 3) is checked as a cell, then the shell is made in a box
+    // of its edge lengths and given the cell below.
+    let the_cell = match h {
+        Some(h) => field("cell matrix", crate::geometry::PeriodicCell::from_matrix(h))?,
+        None => field("cell", crate::geometry::PeriodicCell::new(cell))?,
+    };
+    let box_edges: Vec3 = if the_cell.is_orthorhombic() {
+        the_cell.lengths()
+    } else {
+        std::array::from_fn(|k| crate::geometry::norm(the_cell.edge(k)))
+    };
     let centers: Vec<Vec3> = (0..n)
-        .map(|k| std::array::from_fn(|a| pos[k][a].rem_euclid(1.0) * cell[a]))
+        .map(|k| std::array::from_fn(|a| pos[k][a].rem_euclid(1.0) * box_edges[a]))
         .collect();
     let pk = Packing {
         centers,
         radii: radius.clone(),
-        cell,
+        cell: box_edges,
     };
     let mut sim = Simulation::new(&pk, material, opts).map_err(|e| format!("particles: {e}"))?;
     // Masses and inertias follow from radius and density (as `Simulation::new` computes
@@ -860,7 +961,9 @@ fn read_body(
     sim.dt = dt;
     sim.step = step;
     sim.time = time;
-    sim.control.axes = axes;
+    sim.control.components = axes;
+    sim.control.spin = spin;
+    sim.flips = flips;
     field("max_strain_rate", sim.set_max_strain_rate(max_rate))?;
     field("relaxation_steps", sim.set_relaxation_steps(relax))?;
     sim.control.rates = rates;
@@ -868,10 +971,20 @@ fn read_body(
     sim.nl.skin = nl_skin;
     // Installed as at its build (reference positions and edges), so the slab schedule,
     // hence the order of every force sum, is the one the saved run had.
-    let ref_cell = field(
-        "reference cell",
-        crate::geometry::PeriodicCell::new(ref_lengths),
-    )?;
+    let ref_cell = match ref_h {
+        Some(h) => field(
+            "reference cell",
+            crate::geometry::PeriodicCell::from_matrix(h),
+        )?,
+        None => field(
+            "reference cell",
+            crate::geometry::PeriodicCell::new(ref_lengths),
+        )?,
+    };
+    if !the_cell.is_orthorhombic() {
+        sim.cell = the_cell;
+        field("cell", sim.check_cutoff("cell"))?;
+    }
     sim.nl
         .install(pairs, n, &ref_positions, &ref_cell, max_cutoff);
     sim.nl.builds = builds;
@@ -915,7 +1028,8 @@ fn read_body(
         for row in stress.iter_mut() {
             *row = r.v3()?;
         }
-        let stiff = r.v3()?;
+        let mut stiff = [0.0; 6];
+        stiff[..nc].copy_from_slice(&r.fs(nc)?);
         all_finite(
             &format!("law '{name}' stress"),
             stress.iter().flatten().copied(),

@@ -10,7 +10,7 @@
 //!
 //! Pairs are sorted by `i`, then `j`, then shift, and split into slabs of particles
 //! ([`SlabSchedule`]) for the coloured force pass: deterministic, no atomics.
-use crate::geometry::{dot, wrap_unit, PeriodicCell, Shift, Vec3};
+use crate::geometry::{det, dot, mat_mul, transpose, wrap_unit, Mat3, PeriodicCell, Shift, Vec3};
 use rayon::prelude::*;
 
 /// One listed pair: particles `i < j` and the image shift of `j` (in cell edges). 12
@@ -63,8 +63,8 @@ pub struct NeighborList {
     pub max_cutoff: f64,
     /// Reduced positions when the list was built.
     pub ref_positions: Vec<Vec3>,
-    /// Cell edges when the list was built \[m\].
-    pub ref_lengths: Vec3,
+    /// The cell when the list was built.
+    pub ref_cell: PeriodicCell,
     /// Number of builds so far.
     pub builds: u64,
     /// The slabs of the coloured force pass, made with every build.
@@ -113,7 +113,8 @@ impl SlabSchedule {
 
     /// The schedule for `pairs` (sorted by `i`, CSR offsets `i_offsets`) of particles at
     /// reduced positions `reduced` (wrapped, in the sorted order of the build) in a cell
-    /// of edges `lengths` \[m\], searched with cells of at least `max_cutoff` \[m\]: one slab
+    /// of widths `widths` \[m\] ([`PeriodicCell::widths`]), searched with cells of at
+    /// least `max_cutoff` \[m\]: one slab
     /// per z-layer of the sort grid ([`sort_dims`]), when that is a multiple of 6. Falls
     /// back to a single slab when it is not, when the particles are not in z-layer order
     /// or when some pair breaks the invariant (never wrong, only serial). A pure function
@@ -122,12 +123,12 @@ impl SlabSchedule {
         pairs: &[Pair],
         i_offsets: &[u32],
         reduced: &[Vec3],
-        lengths: Vec3,
+        widths: Vec3,
         max_cutoff: f64,
     ) -> Self {
         let n = reduced.len();
         let single = Self::single(n, pairs.len());
-        let Some(dims) = sort_dims(lengths, max_cutoff, n) else {
+        let Some(dims) = sort_dims(widths, max_cutoff, n) else {
             return single;
         };
         let ns = dims[2];
@@ -175,7 +176,9 @@ impl SlabSchedule {
 /// packing in a 1 m box would otherwise ask for 1024^3 cells).
 pub const MAX_CELLS_PER_PARTICLE: usize = 16;
 
-/// Cells per axis of a grid of cells at least `size` \[m\] wide with at most
+/// Cells per axis of a grid of cells at least `size` \[m\] wide (in a cell of widths
+/// `lengths` \[m\], [`PeriodicCell::widths`]: a grid cell of reduced width `1 / c_k` is
+/// `w_k / c_k` thick, so two points closer than `size` are in neighbouring grid cells) with at most
 /// `27 + MAX_CELLS_PER_PARTICLE n` cells in all (cells are widened to stay under it; wider
 /// cells are still correct, only slower), or `None` when some axis would have fewer
 /// than 3 cells (then the search is all-pairs).
@@ -265,7 +268,7 @@ pub fn build_pairs(
     let n = reduced.len();
     let r_max = radii.iter().cloned().fold(0.0, f64::max);
     let max_cutoff = 2.0 * r_max + range(r_max, r_max) + skin;
-    let l = cell.lengths;
+    let l = cell.widths();
     let cutoff2 = |i: usize, j: usize| {
         let c = radii[i] + radii[j] + range(radii[i], radii[j]) + skin;
         c * c
@@ -331,7 +334,8 @@ pub fn build_pairs(
                 .collect()
         }
         None => {
-            // Small boxes: all pairs, every image that can be within the cutoff.
+            // Small boxes: all pairs, every image that can be within the cutoff (a
+            // point at distance d differs by at most d / w_k in reduced coordinate k).
             let m: [i32; 3] = std::array::from_fn(|k| (max_cutoff / l[k]).ceil() as i32);
             (0..n.div_ceil(CHUNK))
                 .into_par_iter()
@@ -382,34 +386,32 @@ impl NeighborList {
         for k in 0..n {
             i_off[k + 1] += i_off[k];
         }
-        self.schedule = SlabSchedule::new(&pairs, &i_off, reduced, cell.lengths, max_cutoff);
+        self.schedule = SlabSchedule::new(&pairs, &i_off, reduced, cell.widths(), max_cutoff);
         self.pairs = pairs;
         self.i_offsets = i_off;
         self.max_cutoff = max_cutoff;
         self.ref_positions.clear();
         self.ref_positions.extend_from_slice(reduced);
-        self.ref_lengths = cell.lengths;
+        self.ref_cell = *cell;
         self.builds += 1;
     }
 
     /// Whether some pair may have come closer than its listed cutoff minus the skin:
-    /// `2 max|u| + max_cutoff (1 - min_k L_k / L_ref_k) >= skin`, with `u` the
-    /// displacements since the build (in the current cell) \[m\].
+    /// `2 max|u| + max_cutoff (1 - sigma_min(F)) >= skin`, with `u` the displacements
+    /// since the build (in the current cell) \[m\] and `sigma_min(F)` the smallest
+    /// stretch of the cell's deformation since the build, `F = H H_ref^-1` (a branch
+    /// `l_ref` becomes `F l_ref + u_j - u_i`); `min_k L_k / L_ref_k` for orthorhombic
+    /// cells.
     pub fn needs_rebuild(&self, reduced: &[Vec3], cell: &PeriodicCell) -> bool {
         if self.ref_positions.len() != reduced.len() {
             return true;
         }
-        let l = cell.lengths;
         let max_u2 = reduced
             .par_iter()
             .zip(self.ref_positions.par_iter())
             .with_min_len(4096)
             .map(|(s, r)| {
-                let u = [
-                    (s[0] - r[0]) * l[0],
-                    (s[1] - r[1]) * l[1],
-                    (s[2] - r[2]) * l[2],
-                ];
+                let u = cell.to_real([s[0] - r[0], s[1] - r[1], s[2] - r[2]]);
                 dot(u, u)
             })
             .reduce(|| 0.0, f64::max);
@@ -419,12 +421,52 @@ impl NeighborList {
     /// The rebuild test of [`Self::needs_rebuild`] given the largest displacement since
     /// the build `max_u` \[m\] (computed by the caller during integration).
     pub fn exhausted(&self, max_u: f64, cell: &PeriodicCell) -> bool {
-        let mut shrink = 0.0f64;
-        for k in 0..3 {
-            shrink = shrink.max(1.0 - cell.lengths[k] / self.ref_lengths[k]);
-        }
+        let shrink = shrink_bound(cell, &self.ref_cell);
         2.0 * max_u + self.max_cutoff * shrink >= self.skin
     }
+}
+
+/// `max(0, 1 - sigma_min(F))` with `F = H H_ref^-1` the deformation from `reference` to
+/// `cell`: the largest relative shrinkage of any vector. Exact `max_k (1 - L_k / L_ref_k)`
+/// for two orthorhombic cells; otherwise from the smallest eigenvalue of `F^T F`
+/// (closed form for a symmetric 3x3 matrix), lowered by `1e-12` against rounding.
+pub fn shrink_bound(cell: &PeriodicCell, reference: &PeriodicCell) -> f64 {
+    let mut shrink = 0.0f64;
+    if cell.is_orthorhombic() && reference.is_orthorhombic() {
+        let (l, r) = (cell.lengths(), reference.lengths());
+        for k in 0..3 {
+            shrink = shrink.max(1.0 - l[k] / r[k]);
+        }
+        return shrink;
+    }
+    // F^-T = H^-T H_ref^T: columns of F^-1 are solve(H, ref edge); F = H H_ref^-1.
+    // F row by row: F^T = H_ref^-T H^T, column q of F^T solves H_ref^T x = row q of H.
+    let rt = PeriodicCell::from_matrix_unchecked(transpose(&reference.h));
+    let mut f = [[0.0; 3]; 3];
+    for q in 0..3 {
+        f[q] = rt.solve(cell.h[q]);
+    }
+    let c = mat_mul(&transpose(&f), &f);
+    let lam = smallest_symmetric_eigenvalue(&c);
+    (1.0 - (lam.max(0.0)).sqrt() + 1e-12).max(0.0)
+}
+
+/// The smallest eigenvalue of a symmetric 3x3 matrix (trigonometric solution of the
+/// characteristic cubic).
+pub fn smallest_symmetric_eigenvalue(a: &Mat3) -> f64 {
+    let p1 = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+    let q = (a[0][0] + a[1][1] + a[2][2]) / 3.0;
+    if p1 == 0.0 {
+        return a[0][0].min(a[1][1]).min(a[2][2]);
+    }
+    let p2 = (a[0][0] - q).powi(2) + (a[1][1] - q).powi(2) + (a[2][2] - q).powi(2) + 2.0 * p1;
+    let p = (p2 / 6.0).sqrt();
+    let b: Mat3 = std::array::from_fn(|i| {
+        std::array::from_fn(|j| (a[i][j] - if i == j { q } else { 0.0 }) / p)
+    });
+    let r = (det(&b) / 2.0).clamp(-1.0, 1.0);
+    let phi = r.acos() / 3.0;
+    q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos()
 }
 
 /// Wrap reduced positions into `[0, 1)`, returning the integer cell offsets removed.
@@ -522,7 +564,7 @@ mod tests {
         let skin = 0.03e-3;
         let range = |r1: f64, r2: f64| 0.25 * (r1 + r2);
         let (pairs, _) = build_pairs(&reduced, &pk.radii, &cell, &range, skin);
-        assert!(grid_dims(cell.lengths, 0.3e-3 * 1.25 + skin, 1000).is_some());
+        assert!(grid_dims(cell.lengths(), 0.3e-3 * 1.25 + skin, 1000).is_some());
         let mut expect = Vec::new();
         for i in 0..reduced.len() {
             for j in i + 1..reduced.len() {
@@ -541,7 +583,7 @@ mod tests {
         let c2 = PeriodicCell::new(small.cell).unwrap();
         let r2: Vec<Vec3> = small.centers.iter().map(|x| c2.to_reduced(*x)).collect();
         let (p2, mc) = build_pairs(&r2, &small.radii, &c2, &|_, _| 0.0, 0.15e-3);
-        assert!(grid_dims(c2.lengths, mc, 1000).is_none() && mc < 0.5 * c2.lengths[0]);
+        assert!(grid_dims(c2.lengths(), mc, 1000).is_none() && mc < 0.5 * c2.lengths()[0]);
         assert_eq!(p2, brute(&r2, &small.radii, &c2, 0.15e-3));
     }
 }

@@ -165,7 +165,7 @@ impl Packing {
     /// The largest overlap `R1 + R2 - |x2 - x1|` \[m\] over all pairs (minimum image), with
     /// the pair, or `None` when no two spheres overlap. Uses a cell grid: O(N).
     pub fn worst_overlap(&self) -> Option<(usize, usize, f64)> {
-        let cell = PeriodicCell { lengths: self.cell };
+        let cell = PeriodicCell::from_matrix_unchecked(crate::geometry::diag(self.cell));
         let r_max = self.radii.iter().cloned().fold(0.0, f64::max);
         let grid = Grid::new(self.cell, 2.0 * r_max, self.len());
         let mut bins: Vec<Vec<usize>> = vec![Vec::new(); grid.total()];
@@ -265,7 +265,7 @@ impl Packing {
             .sum();
         let l = (vs / solid_fraction).cbrt().max(2.0 * d_max * 1.0001);
         let cell = [l; 3];
-        let pc = PeriodicCell { lengths: cell };
+        let pc = PeriodicCell::from_matrix_unchecked(crate::geometry::diag(cell));
         let grid = Grid::new(cell, d_max, n);
         let mut bins: Vec<Vec<usize>> = vec![Vec::new(); grid.total()];
         let mut reduced: Vec<Vec3> = Vec::with_capacity(n);

@@ -492,7 +492,7 @@ fn report(
 }
 
 impl Simulation {
-    fn progress<'a>(&self, stage: &'a str, fraction: f64) -> Progress<'a> {
+    pub(crate) fn progress<'a>(&self, stage: &'a str, fraction: f64) -> Progress<'a> {
         Progress {
             stage,
             step: self.step,
@@ -504,7 +504,7 @@ impl Simulation {
         }
     }
 
-    fn d_mean(&self) -> f64 {
+    pub(crate) fn d_mean(&self) -> f64 {
         2.0 * self.p.radius.iter().sum::<f64>() / self.len() as f64
     }
 
@@ -574,7 +574,7 @@ impl Simulation {
     }
 
     fn record(&self, ts: &mut TimeSeries, l0: Vec3) {
-        let l = self.cell.lengths;
+        let l = self.cell.lengths();
         ts.step.push(self.step);
         ts.time.push(self.time);
         ts.axial_strain.push(1.0 - l[1] / l0[1]);
@@ -653,16 +653,16 @@ impl Simulation {
         self.set_axis_control(2, AxisControl::Stress(opts.lateral_stress))?;
         self.set_axis_control(1, AxisControl::StrainRate(-rate))?;
         self.set_max_strain_rate(2.0 * rate)?;
-        let l0 = self.cell.lengths;
+        let l0 = self.cell.lengths();
         let mut ts = TimeSeries {
             strain_rate: rate,
             ..Default::default()
         };
         self.record(&mut ts, l0);
         let target_ly = l0[1] * (1.0 - opts.axial_strain);
-        while self.cell.lengths[1] > target_ly {
+        while self.cell.lengths()[1] > target_ly {
             // Steps left to the target at this rate (>= 1), capped at the record interval.
-            let left = (((self.cell.lengths[1] / target_ly).ln() / rate) / self.dt)
+            let left = (((self.cell.lengths()[1] / target_ly).ln() / rate) / self.dt)
                 .ceil()
                 .max(1.0) as u64;
             self.run(left.min(every))?;

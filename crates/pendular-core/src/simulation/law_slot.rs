@@ -12,12 +12,15 @@
 use super::team::Team;
 use super::Shared;
 use crate::contact::{LinearCoulomb, PairForce, PairGeometry, PairLaw};
-use crate::geometry::{add_outer, dot, Mat3, Vec3, ZERO_MAT};
+use crate::geometry::{add_outer, dot, mat_vec, Mat3, Vec3, ZERO_MAT};
 use crate::neighbor::Pair;
 use crate::neighbor::SlabSchedule;
 use crate::InvalidInput;
 use rayon::prelude::*;
 use std::any::Any;
+
+/// Per-slab partial sums of a law: 9 for `sum f ⊗ l`, 6 for the stiffness.
+const PARTIALS: usize = 15;
 
 /// What one pass over the pairs reads: particle state and the cell.
 #[derive(Clone, Copy)]
@@ -32,10 +35,11 @@ pub struct PassContext<'a> {
     pub angvels: &'a [Vec3],
     /// Radii \[m\].
     pub radii: &'a [f64],
-    /// Cell edges \[m\].
-    pub lengths: Vec3,
-    /// Cell strain rates `d ln L / dt` [1/s].
-    pub strain_rate: Vec3,
+    /// Cell matrix `H` \[m\] (columns = edge vectors): branch `l = H (s_j + shift - s_i)`.
+    pub cell: Mat3,
+    /// Velocity gradient of the cell `L` [1/s] (`H' = L H`): the affine part of the
+    /// relative velocity of a pair is `L l`.
+    pub velocity_gradient: Mat3,
     /// Cell volume \[m³\].
     pub volume: f64,
     /// Time step \[s\].
@@ -46,13 +50,12 @@ pub struct PassContext<'a> {
 #[inline(always)]
 pub fn pair_geometry(c: &PassContext<'_>, p: &Pair) -> PairGeometry {
     let (si, sj) = (c.positions[p.i as usize], c.positions[p.j as usize]);
-    let l = c.lengths;
-    let b = [
-        (sj[0] - si[0] + p.shift[0] as f64) * l[0],
-        (sj[1] - si[1] + p.shift[1] as f64) * l[1],
-        (sj[2] - si[2] + p.shift[2] as f64) * l[2],
+    let d = [
+        sj[0] - si[0] + p.shift[0] as f64,
+        sj[1] - si[1] + p.shift[1] as f64,
+        sj[2] - si[2] + p.shift[2] as f64,
     ];
-    geometry_from_branch(c, p, b)
+    geometry_from_branch(c, p, mat_vec(&c.cell, d))
 }
 
 /// Geometry of pair `p` whose branch vector `b` \[m\] is already known.
@@ -63,7 +66,7 @@ pub fn geometry_from_branch(c: &PassContext<'_>, p: &Pair, b: Vec3) -> PairGeome
     let inv = 1.0 / dist;
     let vi = c.velocities[i];
     let vj = c.velocities[j];
-    let e = c.strain_rate;
+    let lb = mat_vec(&c.velocity_gradient, b);
     PairGeometry {
         r1: c.radii[i],
         r2: c.radii[j],
@@ -72,9 +75,9 @@ pub fn geometry_from_branch(c: &PassContext<'_>, p: &Pair, b: Vec3) -> PairGeome
         normal: [b[0] * inv, b[1] * inv, b[2] * inv],
         gap: dist - c.radii[i] - c.radii[j],
         rel_velocity: [
-            vj[0] - vi[0] + e[0] * b[0],
-            vj[1] - vi[1] + e[1] * b[1],
-            vj[2] - vi[2] + e[2] * b[2],
+            vj[0] - vi[0] + lb[0],
+            vj[1] - vi[1] + lb[1],
+            vj[2] - vi[2] + lb[2],
         ],
         angvel1: c.angvels[i],
         angvel2: c.angvels[j],
@@ -131,8 +134,10 @@ pub trait PairPart: Send + Sync {
     fn heap_bytes(&self) -> usize;
     /// This part's Love-Weber stress `(1/V) sum f ⊗ l` from the last pass \[Pa\].
     fn stress(&self) -> Mat3;
-    /// This part's affine stiffness per axis `(1/V) sum k l_a^4 / |l|^2` \[Pa\].
-    fn stiffness(&self) -> Vec3;
+    /// This part's affine stiffness per component ([`crate::control::COMPONENTS`] order):
+    /// `(1/V) sum k l_a^4 / |l|^2` for xx, yy, zz, `(2/V) sum k l_a^2 l_b^2 / |l|^2` for
+    /// yz, zx, xy \[Pa\].
+    fn stiffness(&self) -> [f64; 6];
     /// Carry histories over a neighbour-list rebuild: `mapping[new] = Some((old, flipped))`.
     fn remap(&mut self, mapping: &[Option<(u32, bool)>]);
     /// Whether pair `k` carries a non-default history.
@@ -149,7 +154,7 @@ pub trait PairPart: Send + Sync {
         histories: &[f64],
         forces: Vec<PairForce>,
         stress: Mat3,
-        stiffness: Vec3,
+        stiffness: [f64; 6],
     ) -> Result<(), InvalidInput>;
     /// The law's parameters (for state files).
     fn params_to_f64(&self) -> Vec<f64>;
@@ -171,9 +176,9 @@ pub struct LawSlot<L: PairLaw> {
     /// Per-pair histories (pair-list order): the only per-pair storage; results are
     /// rebuilt from them when asked for ([`PairPart::pair_force`]).
     pub history: Vec<L::History>,
-    partials: Vec<[f64; 12]>,
+    partials: Vec<[f64; PARTIALS]>,
     stress: Mat3,
-    stiffness: Vec3,
+    stiffness: [f64; 6],
 }
 
 impl<L: PairLaw> LawSlot<L> {
@@ -184,7 +189,7 @@ impl<L: PairLaw> LawSlot<L> {
             history: Vec::new(),
             partials: Vec::new(),
             stress: ZERO_MAT,
-            stiffness: [0.0; 3],
+            stiffness: [0.0; 6],
         }
     }
 
@@ -195,9 +200,9 @@ impl<L: PairLaw> LawSlot<L> {
 
     /// Stress and stiffness from the per-slab partial sums, added in slab order.
     fn finish(&mut self, volume: f64) {
-        let mut sum = [0.0f64; 12];
+        let mut sum = [0.0f64; PARTIALS];
         for a in &self.partials {
-            for k in 0..12 {
+            for k in 0..PARTIALS {
                 sum[k] += a[k];
             }
         }
@@ -207,6 +212,7 @@ impl<L: PairLaw> LawSlot<L> {
                 self.stress[p][q] = sum[3 * p + q] * inv_v;
             }
             self.stiffness[p] = sum[9 + p] * inv_v;
+            self.stiffness[3 + p] = 2.0 * sum[12 + p] * inv_v;
         }
     }
 }
@@ -274,12 +280,12 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
     fn heap_bytes(&self) -> usize {
         use std::mem::size_of;
         self.history.capacity() * size_of::<L::History>()
-            + self.partials.capacity() * size_of::<[f64; 12]>()
+            + self.partials.capacity() * size_of::<[f64; PARTIALS]>()
     }
     fn stress(&self) -> Mat3 {
         self.stress
     }
-    fn stiffness(&self) -> Vec3 {
+    fn stiffness(&self) -> [f64; 6] {
         self.stiffness
     }
 
@@ -319,7 +325,7 @@ impl<L: PairLaw> PairPart for LawSlot<L> {
         histories: &[f64],
         forces: Vec<PairForce>,
         stress: Mat3,
-        stiffness: Vec3,
+        stiffness: [f64; 6],
     ) -> Result<(), InvalidInput> {
         if histories.len() != forces.len() * L::HISTORY_LEN {
             return Err(InvalidInput::new(
@@ -414,11 +420,11 @@ pub(crate) fn coloured_pass<A: PairLaw, B: PairLaw, const HB: bool>(
     let ns = sched.slabs();
     a.resize(n);
     a.partials.clear();
-    a.partials.resize(ns, [0.0; 12]);
+    a.partials.resize(ns, [0.0; PARTIALS]);
     if HB {
         b.resize(n);
         b.partials.clear();
-        b.partials.resize(ns, [0.0; 12]);
+        b.partials.resize(ns, [0.0; PARTIALS]);
     }
     let (ha, pa) = (Shared::of(&mut a.history), Shared::of(&mut a.partials));
     let (hb, pb) = (Shared::of(&mut b.history), Shared::of(&mut b.partials));
@@ -429,19 +435,21 @@ pub(crate) fn coloured_pass<A: PairLaw, B: PairLaw, const HB: bool>(
             sched.pair_offsets[s] as usize,
             sched.pair_offsets[s + 1] as usize,
         );
-        let mut acc_a = [0.0f64; 12];
-        let mut acc_b = [0.0f64; 12];
+        let mut acc_a = [0.0f64; PARTIALS];
+        let mut acc_b = [0.0f64; PARTIALS];
         for k in k0..k1 {
             let pr = &c.pairs[k];
             let (i, j) = (pr.i as usize, pr.j as usize);
             let (r1, r2) = (c.radii[i], c.radii[j]);
             let (si, sj) = (c.positions[i], c.positions[j]);
-            let l = c.lengths;
-            let br = [
-                (sj[0] - si[0] + pr.shift[0] as f64) * l[0],
-                (sj[1] - si[1] + pr.shift[1] as f64) * l[1],
-                (sj[2] - si[2] + pr.shift[2] as f64) * l[2],
-            ];
+            let br = mat_vec(
+                &c.cell,
+                [
+                    sj[0] - si[0] + pr.shift[0] as f64,
+                    sj[1] - si[1] + pr.shift[1] as f64,
+                    sj[2] - si[2] + pr.shift[2] as f64,
+                ],
+            );
             let d2 = dot(br, br);
             let reach_a = r1 + r2 + la.range(r1, r2);
             let in_a = d2 < reach_a * reach_a;
@@ -520,7 +528,7 @@ fn reset<L: PairLaw>(law: &L, h: &mut L::History) {
 fn record<L: PairLaw>(
     out: &PairForce,
     g: &PairGeometry,
-    acc: &mut [f64; 12],
+    acc: &mut [f64; PARTIALS],
     f: &mut Vec3,
     t1: &mut Vec3,
     t2: &mut Vec3,
@@ -553,5 +561,9 @@ fn record<L: PairLaw>(
         for p in 0..3 {
             acc[9 + p] += w * b[p] * b[p] * b[p] * b[p];
         }
+        // Shear components yz, zx, xy: w l_a^2 l_b^2 (doubled in `finish`).
+        acc[12] += w * (b[1] * b[1]) * (b[2] * b[2]);
+        acc[13] += w * (b[2] * b[2]) * (b[0] * b[0]);
+        acc[14] += w * (b[0] * b[0]) * (b[1] * b[1]);
     }
 }

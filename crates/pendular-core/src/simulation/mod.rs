@@ -13,6 +13,7 @@
 //!    particles in an order fixed by the pair list, and sum the stress parts.
 //!
 //! Every reduction has a fixed order, so results are bit-identical for any thread count.
+pub mod cell;
 pub mod experiments;
 pub mod law_slot;
 #[cfg(test)]
@@ -20,6 +21,7 @@ mod pass_tests;
 pub mod team;
 mod wet;
 
+pub use cell::FlipState;
 pub use law_slot::{LawSlot, PairPart, PassContext};
 pub use wet::{LiquidRecord, SuctionSolve};
 
@@ -296,8 +298,8 @@ fn pass_context<'a>(
         velocities: &p.vel,
         angvels: &p.angvel,
         radii: &p.radius,
-        lengths: cell.lengths,
-        strain_rate: control.rates,
+        cell: cell.h,
+        velocity_gradient: control.velocity_gradient(),
         volume: cell.volume(),
         dt,
     }
@@ -321,6 +323,8 @@ pub struct Simulation {
     stability: StabilityLimits,
     /// Kinetic energy at the last stability check \[J\] (0: none yet).
     last_kinetic: f64,
+    /// Cell flips (re-mappings to a less tilted equivalent cell) and whether they happen.
+    pub(crate) flips: cell::FlipState,
 }
 
 impl Clone for Simulation {
@@ -341,6 +345,7 @@ impl Clone for Simulation {
             timers: self.timers,
             stability: self.stability,
             last_kinetic: self.last_kinetic,
+            flips: self.flips,
         }
     }
 }
@@ -451,6 +456,7 @@ impl Simulation {
             timers: StageTimes::default(),
             stability: StabilityLimits::default(),
             last_kinetic: 0.0,
+            flips: cell::FlipState::default(),
         };
         sim.check_cutoff("skin")?;
         sim.in_pool(|s| {
@@ -577,7 +583,7 @@ impl Simulation {
         let r_max = self.p.radius.iter().cloned().fold(0.0, f64::max);
         let max_cut = 2.0 * r_max + self.search_range(r_max, r_max) + self.nl.skin;
         // Spatial sort: particles of one grid cell become contiguous in memory.
-        let perm: Vec<u32> = match neighbor::sort_dims(self.cell.lengths, max_cut, n) {
+        let perm: Vec<u32> = match neighbor::sort_dims(self.cell.widths(), max_cut, n) {
             Some(dims) => neighbor::cell_order(&self.p.pos, dims),
             None => (0..n as u32).collect(),
         };
@@ -695,12 +701,10 @@ impl Simulation {
         let t0 = Instant::now();
         let stress = self.stress();
         let stiff = self.servo_stiffness();
-        let rates = self.control.update(&stress, stiff, self.dt);
+        self.control.update(&stress, &stiff, self.dt);
         let dt = self.dt;
-        let mut lengths = self.cell.lengths;
-        for k in 0..3 {
-            lengths[k] *= 1.0 + rates[k] * dt;
-        }
+        let new_cell = cell::deformed(&self.cell, &self.control.velocity_gradient(), dt);
+        let nc = &new_cell;
         let lambda = self.opts.damping;
         let n = self.p.pos.len();
         let refs = &self.nl.ref_positions;
@@ -731,7 +735,7 @@ impl Simulation {
                     *t,
                     1.0 / mass[q],
                     1.0 / inertia[q],
-                    lengths,
+                    nc,
                     dt,
                     lambda,
                 );
@@ -739,11 +743,7 @@ impl Simulation {
                 *t = [0.0; 3];
                 let u2 = if same_len {
                     let r = refs[q];
-                    let u = [
-                        (s[0] - r[0]) * lengths[0],
-                        (s[1] - r[1]) * lengths[1],
-                        (s[2] - r[2]) * lengths[2],
-                    ];
+                    let u = nc.to_real([s[0] - r[0], s[1] - r[1], s[2] - r[2]]);
                     dot(u, u)
                 } else {
                     f64::INFINITY
@@ -752,13 +752,13 @@ impl Simulation {
             }
             mx
         });
-        if !(max_u2.is_finite() && lengths.iter().all(|l| l.is_finite() && *l > 0.0)) {
+        if !(max_u2.is_finite() && cell::valid(&new_cell)) {
             return false;
         }
-        self.cell.lengths = lengths;
+        self.cell = new_cell;
         let t1 = Instant::now();
         self.timers.integrate += (t1 - t0).as_secs_f64();
-        if self.nl.exhausted(max_u2.sqrt(), &self.cell) {
+        if self.flip_if_due() || self.nl.exhausted(max_u2.sqrt(), &self.cell) {
             self.rebuild();
             self.timers.neighbor += t1.elapsed().as_secs_f64();
         }
@@ -839,13 +839,9 @@ impl Simulation {
                 );
             }
         }
-        if let Some(l) = self
-            .cell
-            .lengths
-            .iter()
-            .find(|l| !(l.is_finite() && **l > 0.0))
-        {
-            return trouble("cell".into(), "edge length [m]", *l);
+        if !cell::valid(&self.cell) {
+            let v = self.cell.volume();
+            return trouble("cell".into(), "cell matrix determinant [m^3]", v);
         }
         let bad = self
             .stress()
@@ -869,11 +865,7 @@ impl Simulation {
                 hint: hint.into(),
             };
         let ke = self.kinetic_energy();
-        let undriven = self
-            .control
-            .axes
-            .iter()
-            .all(|a| *a == AxisControl::StrainRate(0.0));
+        let undriven = self.control.is_fixed();
         let prev = std::mem::replace(&mut self.last_kinetic, ke);
         if undriven && prev > 0.0 && (ke > lim.max_kinetic_growth * prev || ke.is_nan()) {
             return Err(trouble(
@@ -927,13 +919,13 @@ impl Simulation {
 
     /// Refuse a neighbour cutoff (largest diameter + interaction range + skin) that
     /// reaches the smallest cell edge: a sphere would then meet its own images.
-    fn check_cutoff(&self, parameter: &str) -> Result<(), InvalidInput> {
+    pub(crate) fn check_cutoff(&self, parameter: &str) -> Result<(), InvalidInput> {
         let r_max = self.p.radius.iter().cloned().fold(0.0, f64::max);
         let range = self.search_range(r_max, r_max);
         let cut = 2.0 * r_max + range + self.nl.skin;
         let edge = self
             .cell
-            .lengths
+            .widths()
             .iter()
             .cloned()
             .fold(f64::INFINITY, f64::min);
@@ -962,7 +954,7 @@ impl Simulation {
             ));
         }
         CellController::check(axis, c)?;
-        self.control.axes[axis] = c;
+        self.control.components[axis] = c;
         Ok(())
     }
     /// The cell controller (axes, limits, current rates).
@@ -1036,9 +1028,10 @@ impl Simulation {
     pub fn time(&self) -> f64 {
         self.time
     }
-    /// Cell edges \[m\].
+    /// Cell edges \[m\]: the diagonal of the cell matrix (the edge lengths of an
+    /// orthorhombic cell; see [`Self::cell_matrix`] for a tilted one).
     pub fn cell(&self) -> Vec3 {
-        self.cell.lengths
+        self.cell.lengths()
     }
     /// The material.
     pub fn material(&self) -> Material {
@@ -1115,7 +1108,7 @@ impl Simulation {
         Packing {
             centers: self.positions(),
             radii: self.radii(),
-            cell: self.cell.lengths,
+            cell: self.cell.lengths(),
         }
     }
 
@@ -1155,11 +1148,11 @@ impl Simulation {
         }
         s
     }
-    fn servo_stiffness(&self) -> Vec3 {
+    fn servo_stiffness(&self) -> [f64; 6] {
         let mut k = self.contact.stiffness();
         for e in &self.extras {
             let ke = e.stiffness();
-            for a in 0..3 {
+            for a in 0..6 {
                 k[a] += ke[a];
             }
         }

@@ -139,7 +139,7 @@ fn an_unsorted_particle_order_falls_back_to_one_slab() {
         &nl.pairs,
         &nl.i_offsets,
         &nl.ref_positions,
-        nl.ref_lengths,
+        nl.ref_cell.widths(),
         nl.max_cutoff,
     );
     assert_eq!(good, nl.schedule);
@@ -159,7 +159,7 @@ fn an_unsorted_particle_order_falls_back_to_one_slab() {
     for k in 0..n as usize {
         off[k + 1] += off[k];
     }
-    let s = SlabSchedule::new(&pairs, &off, &rev, nl.ref_lengths, nl.max_cutoff);
+    let s = SlabSchedule::new(&pairs, &off, &rev, nl.ref_cell.widths(), nl.max_cutoff);
     assert_eq!(s, SlabSchedule::single(n as usize, pairs.len()));
 }
 

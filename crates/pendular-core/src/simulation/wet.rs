@@ -118,8 +118,13 @@ impl Simulation {
                 shift: r.shift,
             })
             .collect();
-        let mut st =
-            capillary_state::analyse_pairs(&self.packing(), &law.settings, &pairs, solver)?;
+        let mut st = capillary_state::analyse_pairs_with_cell(
+            &self.packing(),
+            &self.cell,
+            &law.settings,
+            &pairs,
+            solver,
+        )?;
         st.sigma_cont = Some(self.contact_stress());
         Ok(st)
     }
