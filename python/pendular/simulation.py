@@ -23,6 +23,7 @@ from ._args import (
 )
 from .material import Material
 from .packing import Packing, _float_array
+from .paths import CellPaths
 
 if TYPE_CHECKING:
     from .wet import CapillaryState
@@ -103,7 +104,7 @@ def _progress_bar(total: float | None, desc: str) -> Any:
     return Progress(total, desc, unit="%" if total else "checks")
 
 
-class Simulation:
+class Simulation(CellPaths):
     """A DEM simulation (linear contact with Coulomb friction, Cundall damping,
     leapfrog time stepping; capillary bridges once ``set_suction`` is called) of a
     packing in a periodic cell whose axes are each stress- or

@@ -510,7 +510,7 @@ def vtk_frame(sim) -> dict:
         "time": float(sim.time),
         "centers": x,
         "radii": r,
-        "cell": np.asarray(sim.cell),
+        "cell": np.asarray(sim.cell_matrix),
         "velocity": np.asarray(sim.velocities()),
         "contact_force_norm": fnorm,
         "stress": stress,

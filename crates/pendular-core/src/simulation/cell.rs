@@ -187,7 +187,8 @@ impl Simulation {
 
     /// Set the control of all six components, the spin and (when given) the bound on
     /// the servoed components' rates; errors name the field (see
-    /// [`CellControl::check`]). The servo's integral parts restart from zero.
+    /// [`CellControl::check`]). The servo's integral parts restart from zero; imposed
+    /// rates apply at once (in [`Self::velocity_gradient`]).
     pub fn set_cell_control(&mut self, c: &CellControl) -> Result<(), InvalidInput> {
         c.check()?;
         if let Some(m) = c.max_strain_rate {
@@ -196,6 +197,13 @@ impl Simulation {
         self.control.components = c.components;
         self.control.spin = c.spin;
         self.control.integral = [0.0; 6];
+        // Imposed rates apply now (the velocity gradient reads them); servoed components
+        // keep their current rate until the next step's update.
+        for (k, comp) in c.components.iter().enumerate() {
+            if let AxisControl::StrainRate(r) = comp {
+                self.control.rates[k] = *r;
+            }
+        }
         Ok(())
     }
 

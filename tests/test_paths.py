@@ -1,0 +1,177 @@
+"""The general periodic cell from Python: the six-component control, simple shear and the
+other loading paths, state files and VTK output of a tilted cell."""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pendular
+import pytest
+from pendular import Material, Packing, Simulation
+from pendular.experiments.common import vtk_frame
+from pendular.io.vtk import VtkSeries
+
+D_MIN, D_MAX = 0.25e-3, 0.30e-3
+
+
+@pytest.fixture(scope="module")
+def compressed():
+    """A 250-sphere packing compressed to 10 kPa (the working friction)."""
+    pk = Packing.random(n=250, d_min=D_MIN, d_max=D_MAX, seed=4)
+    sim = Simulation(pk, Material())
+    sim.compress_isotropic(stress=10e3)
+    return sim
+
+
+def test_set_cell_control_refuses_invalid_mixes_with_what_is_wrong(compressed):
+    sim = compressed.copy()
+    with pytest.raises(ValueError, match="xy is given both in stress and in strain_rate"):
+        sim.set_cell_control(stress={"xy": 1e3}, strain_rate={"yx": 0.1})
+    with pytest.raises(ValueError, match="component 'xw'"):
+        sim.set_cell_control(stress={"xw": 1e3})
+    with pytest.raises(ValueError, match=r"max_strain_rate.*\[xy\]"):
+        sim.set_cell_control(stress={"xy": -1e3}, max_strain_rate=math.inf)
+    with pytest.raises(ValueError, match="has no spin"):
+        sim.set_cell_control(spin={"xx": 1.0})
+    with pytest.raises(ValueError, match="component xx"):
+        sim.set_cell_control(stress={"xx": -5.0})
+    # A valid one reads back; units are parsed.
+    sim.set_cell_control(
+        stress={"yy": "10 kPa"}, strain_rate={"xy": 0.5}, spin={"yx": -0.5}, max_strain_rate=3.0
+    )
+    c = sim.cell_control()
+    assert c["yy"] == ("stress", 10e3) and c["xy"] == ("strain_rate", 0.5)
+    assert c["xx"] == ("strain_rate", 0.0) and c["spin"] == (0.0, 0.0, 0.5)
+    assert c["max_strain_rate"] == 3.0
+    # L = D + W: the simple shear v_x = gamma_dot y (yy servoed: its rate is the servo's).
+    lg = sim.velocity_gradient
+    lg[1, 1] = 0.0
+    assert np.array_equal(lg, [[0.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+
+
+def test_simple_shear_holds_the_normal_stress_and_flips_through_large_strain(compressed):
+    sim = compressed.copy()
+    h0 = sim.cell_matrix
+    r = sim.simple_shear(0.8, "10 kPa", inertial_number=1e-2, record_every=200)
+    for key in ["shear_strain", "tau", "sigma_n", "volumetric_strain", "void_ratio",
+                "coordination", "stress_ratio", "stress_contact"]:
+        assert r[key].shape[0] == r["step"].shape[0], key
+    assert r["stress"].shape[1:] == (3, 3) and r["cell_matrix"].shape[1:] == (3, 3)
+    assert r["shear_strain"][-1] == pytest.approx(0.8, abs=r["rate"] * sim.dt)
+    # The tilt gamma Ly / Lx passed 1/2 once.
+    assert sim.flip_count == 1 and r["flips"][-1] == 1
+    # Past gamma = 0.1 the shear stress resists the shear and the servo holds sigma_n:
+    # means over the records, against fluctuations of ~10 % for 250 spheres.
+    late = r["shear_strain"] > 0.1
+    assert np.all(r["tau"][late] > 0.0)
+    assert np.mean(r["sigma_n"][late]) == pytest.approx(10e3, rel=0.05)
+    mu = np.mean(r["stress_ratio"][late])
+    assert 0.2 < mu < 0.7, mu  # dry frictional spheres: 0.3-0.5 (GDR MiDi 2004)
+    # The other normal strains stay fixed: x and z edges keep their lengths.
+    h = sim.cell_matrix
+    assert h[0, 0] == h0[0, 0] and h[2, 2] == h0[2, 2]
+    # Volumetric strain from the cell matrix itself.
+    v = abs(np.linalg.det(r["cell_matrix"][-1]))
+    assert r["volumetric_strain"][-1] == pytest.approx(1 - v / abs(np.linalg.det(h0)), abs=1e-12)
+
+
+def test_constant_volume_simple_shear_keeps_the_volume(compressed):
+    sim = compressed.copy()
+    r = sim.simple_shear(0.3, None, plane="zx", rate=30.0, record_every=200)
+    # The simple shear's cell update is exact (L^2 = 0): the volume changes only by
+    # rounding, 1e-16 per step over ~1e4 steps.
+    assert np.max(np.abs(r["volumetric_strain"])) < 1e-11
+    assert np.mean(r["tau"][r["shear_strain"] > 0.1]) > 0.0
+    assert sim.velocity_gradient.tolist() == np.zeros((3, 3)).tolist()
+
+
+def test_cyclic_simple_shear_returns_to_zero_strain(compressed):
+    sim = compressed.copy()
+    r = sim.cyclic_simple_shear(0.02, 2, 10e3, rate=40.0, record_every=50)
+    g = r["shear_strain"]
+    step = r["rate"] * sim.dt
+    assert np.max(g) == pytest.approx(0.02, abs=2 * step)
+    assert np.min(g) == pytest.approx(-0.02, abs=2 * step)
+    assert abs(g[-1]) < 2 * step and r["cycle"][-1] == pytest.approx(2.0)
+    # The shear stress follows the strain's sign at the peaks.
+    assert r["tau"][np.argmax(g)] > 0.0 > r["tau"][np.argmin(g)]
+
+
+def test_cyclic_triaxial_and_constant_mean_stress(compressed):
+    sim = compressed.copy()
+    r = sim.cyclic_triaxial(0.005, 1, 10e3, rate=20.0, record_every=50)
+    eps = r["axial_strain"]
+    assert np.max(eps) == pytest.approx(0.005, rel=0.02)
+    assert np.min(eps) == pytest.approx(-0.005, rel=0.02)
+    assert r["q"][np.argmax(eps)] > 0.0 > r["q"][np.argmin(eps)]
+    sim = compressed.copy()
+    p0 = float(np.trace(sim.stress())) / 3.0
+    r = sim.constant_mean_stress(0.02, rate=10.0, record_every=100)
+    late = r["axial_strain"] > 0.005
+    # p held within 10 % (servo lag of the lateral targets, 10-step updates).
+    assert np.all(np.abs(r["p"][late] / p0 - 1.0) < 0.1), r["p"][late] / p0
+    assert np.mean(r["q"][late]) > 0.2 * p0
+
+
+def test_true_triaxial_holds_b_and_oedometric_keeps_the_lateral_edges(compressed):
+    sim = compressed.copy()
+    # At I ~ 3e-4 (2 /s) the lateral servo keeps up with the rising s1 (at 10 /s it lags:
+    # b ~ 0.37).
+    r = sim.true_triaxial(0.03, 0.5, 10e3, rate=2.0, record_every=500)
+    late = r["axial_strain"] > 0.01
+    assert np.mean(r["b"][late]) == pytest.approx(0.5, abs=0.1)
+    sim = compressed.copy()
+    h0 = sim.cell_matrix
+    r = sim.oedometric(20e3, rate=5.0, record_every=100)
+    h = sim.cell_matrix
+    assert h[0, 0] == h0[0, 0] and h[2, 2] == h0[2, 2]
+    assert r["sigma_axial"][-1] >= 20e3
+    # K0 of a frictional granular packing: between Jaky's 1 - sin(20 deg) ~ 0.66 for
+    # the contact friction and isotropy (1); loading from an isotropic state it starts
+    # at 1 and decreases.
+    assert 0.3 < r["k0"][-1] < 1.0
+
+
+def test_rotation_of_the_principal_axes_follows_the_target(compressed):
+    sim = compressed.copy()
+    # A stress ratio 12/9 this loose sample holds without flowing.
+    r = sim.rotate_principal_axes(
+        math.radians(30.0), 12e3, 9e3, steps=6000, max_strain_rate=20.0, record_every=500
+    )
+    assert r["angle_target"][-1] == pytest.approx(math.radians(30.0))
+    # Measured major axis within 5 degrees of the target, magnitudes within 10 %, over
+    # the rotation (fluctuations of 250 spheres: a few %).
+    rot = r["angle_target"] > 0.0
+    # An axis is defined modulo pi.
+    miss = (r["angle"][rot] - r["angle_target"][rot] + 0.5 * math.pi) % math.pi - 0.5 * math.pi
+    assert np.all(np.abs(miss) < math.radians(5.0)), np.degrees(miss)
+    assert np.all(np.abs(r["sigma_1"][rot] / 12e3 - 1.0) < 0.1)
+    assert np.all(np.abs(r["sigma_3"][rot] / 9e3 - 1.0) < 0.1)
+
+
+def test_tilted_state_saves_loads_and_writes_vtk(compressed, tmp_path):
+    sim = compressed.copy()
+    sim.simple_shear(0.3, 10e3, rate=40.0)
+    assert sim.cell_matrix[0, 1] != 0.0
+    path = tmp_path / "sheared.state"
+    sim.save(path)
+    back = Simulation.load(path)
+    assert np.array_equal(back.cell_matrix, sim.cell_matrix)
+    assert back.cell_control() == sim.cell_control()
+    sim.run(100)
+    back.run(100)
+    assert np.array_equal(back.positions(), sim.positions())
+    # VTK: the cell's edges are the tilted cell's.
+    series = VtkSeries(tmp_path / "vtk")
+    series.frame(0, **vtk_frame(sim))
+    cell = ET.parse(tmp_path / "vtk" / "cell_000000.vtp").getroot()
+    pts = cell.find(".//Points/DataArray")
+    assert pts is not None and pts.text is not None  # the cell file is ascii
+    h = sim.cell_matrix
+    corners = np.array([[a, b, c] for a in (0, 1) for b in (0, 1) for c in (0, 1)], float)
+    got = np.array(pts.text.split(), float).reshape(8, 3)
+    assert np.allclose(got, corners @ h.T, rtol=0, atol=1e-12)
+    # The module is importable as documented.
+    assert pendular.paths.COMPONENTS == ("xx", "yy", "zz", "yz", "zx", "xy")
