@@ -55,8 +55,16 @@ def test_simple_shear_holds_the_normal_stress_and_flips_through_large_strain(com
     sim = compressed.copy()
     h0 = sim.cell_matrix
     r = sim.simple_shear(0.8, "10 kPa", inertial_number=1e-2, record_every=200)
-    for key in ["shear_strain", "tau", "sigma_n", "volumetric_strain", "void_ratio",
-                "coordination", "stress_ratio", "stress_contact"]:
+    for key in [
+        "shear_strain",
+        "tau",
+        "sigma_n",
+        "volumetric_strain",
+        "void_ratio",
+        "coordination",
+        "stress_ratio",
+        "stress_contact",
+    ]:
         assert r[key].shape[0] == r["step"].shape[0], key
     assert r["stress"].shape[1:] == (3, 3) and r["cell_matrix"].shape[1:] == (3, 3)
     assert r["shear_strain"][-1] == pytest.approx(0.8, abs=r["rate"] * sim.dt)
@@ -175,3 +183,57 @@ def test_tilted_state_saves_loads_and_writes_vtk(compressed, tmp_path):
     assert np.allclose(got, corners @ h.T, rtol=0, atol=1e-12)
     # The module is importable as documented.
     assert pendular.paths.COMPONENTS == ("xx", "yy", "zz", "yz", "zx", "xy")
+
+
+def _energy_error(dt_factor: float) -> tuple[float, float]:
+    """(KE + E_el) change minus the cell's work, and the largest of the three terms, over
+    a strain path of a frictionless sample with damping off, at ``dt_factor`` x the
+    default time step."""
+    mat = Material(friction_angle=0.0)
+    pk = Packing.random(n=150, d_min=D_MIN, d_max=D_MAX, seed=8)
+    base = Simulation(pk, mat)
+    base.compress_isotropic(stress=10e3)
+    sim = Simulation(base.packing(), mat, damping=0.0, dt=base.dt * dt_factor)
+    r = sim.radii()
+    mass = mat.density * 4.0 / 3.0 * np.pi * r**3
+
+    def elastic() -> float:
+        c = sim.interactions("contact")
+        kn = mat.kn_over_d * 4.0 * r[c.i] * r[c.j] / (r[c.i] + r[c.j])
+        return float(np.sum(c.normal_force**2 / (2.0 * kn)))
+
+    # A deviatoric path with a shear, rotation-free: D = diag(-2e, e, e) + D_xy = 2e.
+    e = 40.0
+    sim.set_cell_control(strain_rate={"xx": -2 * e, "yy": e, "zz": e, "xy": 2 * e})
+    d = np.array([[-2 * e, 2 * e, 0.0], [2 * e, e, 0.0], [0.0, 0.0, e]])
+    e_el0 = elastic()  # the spheres start at rest
+    work = 0.0
+    s_prev = sim.stress() * abs(np.linalg.det(sim.cell_matrix))
+    for _ in range(round(4000 / dt_factor)):
+        sim.run(1)
+        s_now = sim.stress() * abs(np.linalg.det(sim.cell_matrix))
+        # Work on the sample: -V sigma : D dt (sigma compression positive, D extension
+        # positive), trapezoid over the step.
+        work -= 0.5 * float(np.sum((s_prev + s_now) * d)) * sim.dt
+        s_prev = s_now
+    d_el = elastic() - e_el0
+    # Leapfrog velocities are mid-step: the kinetic energy at the last step is the one
+    # of the mean of the velocities before and after it (a step with the cell held).
+    va = sim.velocities()
+    sim.set_cell_control()
+    sim.run(1)
+    v = 0.5 * (va + sim.velocities())
+    ke = float(0.5 * np.sum(mass[:, None] * v**2))
+    return ke + d_el - work, max(abs(work), ke, abs(d_el))
+
+
+def test_energy_balance_with_damping_off_converges_at_the_integrators_order():
+    """Frictionless contacts (no dissipation), damping off: the cell's work equals the
+    change of kinetic plus elastic energy up to the leapfrog's error, O(dt^2) (plus the
+    step a contact opens or closes within, where the force is not smooth). Measured: 1e-2
+    of the energies exchanged at the default step, 1e-3 at half of it; asserted: below
+    5e-2, and halving dt divides the error by more than 2.5 (second order: 4)."""
+    err1, scale1 = _energy_error(1.0)
+    err2, scale2 = _energy_error(0.5)
+    assert abs(err1) < 0.05 * scale1, (err1, scale1)
+    assert abs(err1) / abs(err2) > 2.5, (err1, err2)

@@ -353,6 +353,27 @@ class Simulation:
         self, axis: int, *, stress: float | None = None, strain_rate: float | None = None
     ) -> None: ...
     def axis_controls(self) -> list[tuple[str, float]]: ...
+    def set_cell_control(
+        self,
+        *,
+        stress: dict[str, float] | None = None,  # [Pa]
+        strain_rate: dict[str, float] | None = None,  # [1/s]
+        spin: dict[str, float] | None = None,  # [1/s]
+        max_strain_rate: float | None = None,  # [1/s]
+    ) -> None: ...
+    def cell_control(
+        self,
+    ) -> tuple[list[tuple[str, str, float]], tuple[float, float, float], float]: ...
+    @property
+    def cell_matrix(self) -> _F64: ...  # (3, 3) [m], columns = edge vectors
+    def set_cell_matrix(self, h: list[list[float]]) -> None: ...  # [m]
+    @property
+    def velocity_gradient(self) -> _F64: ...  # (3, 3) [1/s]
+    @property
+    def flip_count(self) -> int: ...
+    flips_enabled: bool
+    def progress_record(self, stage: str, fraction: float | None = None) -> Progress: ...
+    def quasi_static_rate(self, inertial_number: float, stress: float) -> float: ...  # [1/s]
     def set_max_strain_rate(self, rate: float) -> None: ...
     stability_limits: StabilityLimits
     @property

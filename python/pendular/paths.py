@@ -387,7 +387,11 @@ class CellPaths:
 
         segments = []
         for _ in range(n_cycles):
-            segments += [(quarter, setter(1.0)), (2 * quarter, setter(-1.0)), (quarter, setter(1.0))]
+            segments += [
+                (quarter, setter(1.0)),
+                (2 * quarter, setter(-1.0)),
+                (quarter, setter(1.0)),
+            ]
         every = self._every(record_every, 4 * quarter * n_cycles)
         rec = _Recorder(self._inner, extra)
         cb, close = self._path_callback(callback, progress, "cyclic_simple_shear")
@@ -426,9 +430,12 @@ class CellPaths:
                 max_strain_rate=2.0 * g_dot,
             )
 
+        def setter(direction: float) -> Callable[[], None]:
+            return lambda: control(direction)
+
         for change, direction in segments_spec:
             n = max(math.ceil(abs(change) / (g_dot * dt)), 1)
-            segs.append((n, (lambda d=direction: control(d))))
+            segs.append((n, setter(direction)))
 
         def between() -> None:
             sx, sz = lateral(self._inner.stress("total"))

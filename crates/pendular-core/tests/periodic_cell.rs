@@ -297,3 +297,125 @@ fn sheared_runs_are_identical_for_one_two_and_three_threads() {
     assert_eq!(runs[0], runs[1]);
     assert_eq!(runs[0], runs[2]);
 }
+
+/// Stress invariants: trace, second invariant of the deviator, determinant.
+fn invariants(s: &pendular_core::geometry::Mat3) -> [f64; 3] {
+    let p = (s[0][0] + s[1][1] + s[2][2]) / 3.0;
+    let mut j2 = 0.0;
+    for a in 0..3 {
+        for b in 0..3 {
+            let d = s[a][b] - if a == b { p } else { 0.0 };
+            j2 += 0.5 * d * d;
+        }
+    }
+    [3.0 * p, j2, pendular_core::geometry::det(s)]
+}
+
+#[test]
+fn a_rigid_rotation_of_the_cell_leaves_invariants_and_force_magnitudes_unchanged() {
+    // Particles frozen (inertia x 1e18 at the unscaled time step: the residual forces
+    // of the just compressed sample move a sphere by 1e-20 m in the run, against 1e-14 m
+    // at the real inertia, 1e-7 of the overlaps), so that the comparison isolates the
+    // cell's kinematics: the rotated geometry, the branch vectors, the pair forces (our
+    // fluctuation velocities carry no Coriolis term: a moving sphere would not turn).
+    for friction in [0.0, 20.0] {
+        let pk = Packing::random(300, 0.25e-3, 0.30e-3, 13, 0.3).unwrap();
+        let m = Material::new(10e6, 0.21, friction, 2500.0).unwrap();
+        let mut sim = Simulation::new(&pk, m, SimOptions::default()).unwrap();
+        for k in 0..3 {
+            sim.set_axis_control(k, AxisControl::Stress(1e4)).unwrap();
+        }
+        sim.set_max_strain_rate(300.0).unwrap();
+        sim.run(3000).unwrap();
+        let dt = sim.dt();
+        let state = io::state_to_bytes(&sim);
+        // Reload with frozen inertia: rebuild from the packing at the same positions.
+        let opts = SimOptions {
+            dt: Some(dt),
+            density_scaling: 1e18,
+            ..SimOptions::default()
+        };
+        let mut b = Simulation::new(&sim.packing(), m, opts).unwrap();
+        drop(state);
+        let steps = 2000u64;
+        let theta = 0.5; // rad, about z
+        let w = theta / (steps as f64 * dt);
+        let mut a = b.clone();
+        // The spheres spin with the cell, so that a rigid rotation does not slide them.
+        a.set_angular_velocities(&vec![[0.0, 0.0, -w]; a.len()])
+            .unwrap();
+        b.set_angular_velocities(&vec![[0.0, 0.0, 0.0]; b.len()])
+            .unwrap();
+        a.set_cell_control(&CellControl {
+            spin: [0.0, 0.0, w],
+            ..Default::default()
+        })
+        .unwrap();
+        a.run(steps).unwrap();
+        b.run(steps).unwrap();
+        // The cell turned by theta about z: W_xy = w is L_xy = w, dx/dt = w y, i.e. a
+        // clockwise turn in x-y (angular velocity -w about z).
+        let h = a.cell_matrix();
+        let l0 = b.cell();
+        // The Cayley step turns by 2 atan(w dt / 2) (the midpoint rule's phase error,
+        // (w dt)^3 / 12 a step, 3e-9 rad in all).
+        let turned = (-h[1][0]).atan2(h[0][0]);
+        let want = steps as f64 * 2.0 * (0.5 * w * dt).atan();
+        assert!((turned - want).abs() < 1e-12, "{turned} vs {want}");
+        assert!((turned - theta).abs() < 1e-8);
+        assert!((pendular_core::geometry::det(&h) / (l0[0] * l0[1] * l0[2]) - 1.0).abs() < 1e-12);
+        let (ia, ib) = (invariants(&a.stress()), invariants(&b.stress()));
+        let mags = |s: &Simulation| {
+            let mut v: Vec<(u32, u32, f64, f64)> = s
+                .interactions("contact", true)
+                .unwrap()
+                .iter()
+                .map(|r| {
+                    let f = r.force.force;
+                    let n = pendular_core::geometry::scale(
+                        r.branch,
+                        1.0 / dot(r.branch, r.branch).sqrt(),
+                    );
+                    let fn_ = dot(f, n);
+                    let ft: Vec3 = std::array::from_fn(|k| f[k] - fn_ * n[k]);
+                    (r.i.min(r.j), r.i.max(r.j), fn_, dot(ft, ft).sqrt())
+                })
+                .collect();
+            v.sort_by(|x, y| (x.0, x.1).cmp(&(y.0, y.1)));
+            v
+        };
+        let (ma, mb) = (mags(&a), mags(&b));
+        assert_eq!(ma.len(), mb.len());
+        let fmax = mb.iter().map(|x| x.2).fold(0.0, f64::max);
+        let (mut dn, mut dt_) = (0.0f64, 0.0f64);
+        for (x, y) in ma.iter().zip(&mb) {
+            assert_eq!((x.0, x.1), (y.0, y.1));
+            dn = dn.max((x.2 - y.2).abs() / fmax);
+            dt_ = dt_.max((x.3 - y.3).abs() / fmax);
+        }
+        let di = (0..3)
+            .map(|k| (ia[k] - ib[k]).abs() / ib[k].abs())
+            .fold(0.0, f64::max);
+        eprintln!(
+            "friction {friction}: normal forces {dn:.2e}, shear forces {dt_:.2e}, invariants {di:.2e} (relative)"
+        );
+        // Rounding of 2000 rotations of the cell (1e-16 each) seen through overlaps of
+        // 1e-3 of the radii: 1e-10 at most.
+        assert!(dn < 1e-9, "normal forces {dn:e}");
+        if friction == 0.0 {
+            // No shear force: what the decomposition into normal and shear parts rounds.
+            assert!(dt_ < 1e-12);
+            assert!(di < 1e-9, "invariants {di:e}");
+        } else {
+            // Frictional contacts, rebuilt fresh from the packing (no shear force yet):
+            // spheres spinning with the cell load no shear spring (the contact point's
+            // velocity, L l - (w1 a1 + w2 a2) x n, vanishes). An existing shear force
+            // would be turned with the normal to first order each step (YADE's
+            // ScGeom::rotate), its magnitude drifting by theta * theta_step / 2 in all
+            // (6e-5 here): the bound asserted.
+            let bound = theta * (w * dt);
+            assert!(dt_ < bound, "shear forces {dt_:e} vs {bound:e}");
+            assert!(di < bound, "invariants {di:e}");
+        }
+    }
+}

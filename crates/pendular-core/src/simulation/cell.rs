@@ -55,23 +55,25 @@ pub(crate) fn deformed(cell: &PeriodicCell, l: &Mat3, dt: f64) -> PeriodicCell {
         }
         return PeriodicCell::from_matrix_unchecked(h);
     }
-    let half = 0.5 * dt;
-    let mut plus = [[0.0; 3]; 3];
+    // H' = H + (I - L dt/2)^-1 (L dt H): the same map as the Cayley form, with the
+    // rounding in the small increment (not in H itself), so that a long rotation keeps
+    // the cell's shape to a few ulps instead of drifting by an ulp a step.
     let mut minus = [[0.0; 3]; 3];
+    let mut ldt = [[0.0; 3]; 3];
     for a in 0..3 {
         for b in 0..3 {
             let id = if a == b { 1.0 } else { 0.0 };
-            plus[a][b] = id + l[a][b] * half;
-            minus[a][b] = id - l[a][b] * half;
+            ldt[a][b] = l[a][b] * dt;
+            minus[a][b] = id - 0.5 * ldt[a][b];
         }
     }
-    let rhs = crate::geometry::mat_mul(&plus, &cell.h);
+    let rhs = crate::geometry::mat_mul(&ldt, &cell.h);
     let m = PeriodicCell::from_matrix_unchecked(minus);
-    let mut h = [[0.0; 3]; 3];
+    let mut h = cell.h;
     for k in 0..3 {
-        let col = m.solve([rhs[0][k], rhs[1][k], rhs[2][k]]);
+        let inc = m.solve([rhs[0][k], rhs[1][k], rhs[2][k]]);
         for a in 0..3 {
-            h[a][k] = col[a];
+            h[a][k] += inc[a];
         }
     }
     PeriodicCell::from_matrix_unchecked(h)
