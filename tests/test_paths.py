@@ -163,6 +163,8 @@ def test_tilted_state_saves_loads_and_writes_vtk(compressed, tmp_path):
     sim = compressed.copy()
     sim.simple_shear(0.3, 10e3, rate=40.0)
     assert sim.cell_matrix[0, 1] != 0.0
+    with pytest.raises(ValueError, match="the cell is tilted"):
+        sim.packing()
     path = tmp_path / "sheared.state"
     sim.save(path)
     back = Simulation.load(path)

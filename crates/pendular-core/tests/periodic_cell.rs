@@ -1,6 +1,8 @@
 //! The general periodic cell: neighbour search in a tilted cell, the flip, affine shear
 //! of a contact-free packing, the six-component servo, state files of a tilted cell,
 //! determinism for any thread count.
+// Index loops over the three axes and over sphere pairs read as the formulas they check.
+#![allow(clippy::needless_range_loop)]
 use pendular_core::contact::Material;
 use pendular_core::control::cell::{CellControl, ShearPlane};
 use pendular_core::control::AxisControl;
@@ -198,7 +200,7 @@ fn a_run_through_a_flip_equals_the_run_without_flips_to_rounding() {
             .iter()
             .map(|r| (r.i.min(r.j), r.i.max(r.j), r.branch, r.force.force))
             .collect();
-        v.sort_by(|x, y| (x.0, x.1).cmp(&(y.0, y.1)));
+        v.sort_by_key(|x| (x.0, x.1));
         v
     };
     let (ka, kb) = (key(&a), key(&b));
@@ -381,7 +383,7 @@ fn a_rigid_rotation_of_the_cell_leaves_invariants_and_force_magnitudes_unchanged
                     (r.i.min(r.j), r.i.max(r.j), fn_, dot(ft, ft).sqrt())
                 })
                 .collect();
-            v.sort_by(|x, y| (x.0, x.1).cmp(&(y.0, y.1)));
+            v.sort_by_key(|x| (x.0, x.1));
             v
         };
         let (ma, mb) = (mags(&a), mags(&b));
@@ -418,4 +420,65 @@ fn a_rigid_rotation_of_the_cell_leaves_invariants_and_force_magnitudes_unchanged
             assert!(di < bound, "invariants {di:e}");
         }
     }
+}
+
+#[test]
+fn wet_shear_through_a_flip_keeps_the_bridges_and_the_capillary_analysis_holds() {
+    use pendular_core::analysis::capillary_state::Solver;
+    use pendular_core::capillary::law::{BridgeRule, CapillarySettings, OverlapRule};
+    let cache = std::env::temp_dir().join(format!("pendular-cell-cache-{}", std::process::id()));
+    let mut sim = dense(300, 17);
+    // Contact rule: bridges form at contact and persist (with their history) until
+    // rupture, so they depend on the history the flip must carry.
+    let s = CapillarySettings::new(
+        4e3,
+        0.073,
+        10f64.to_radians(),
+        BridgeRule::Contact,
+        OverlapRule::Zero,
+    )
+    .unwrap();
+    sim.set_suction(s, Some(&cache)).unwrap();
+    sim.run(300).unwrap();
+    let h0 = sim.cell_matrix();
+    let rate = 0.55 / (3000.0 * sim.dt());
+    sim.set_cell_control(&ShearPlane::parse("xy").unwrap().control(rate, None))
+        .unwrap();
+    let pre = ((0.5 * h0[0][0] / h0[1][1]) / (rate * sim.dt())).floor() as u64 - 30;
+    sim.run(pre).unwrap();
+    let mut a = sim.clone();
+    let mut b = sim;
+    b.set_flips_enabled(false);
+    a.run(200).unwrap();
+    b.run(200).unwrap();
+    assert_eq!((a.flip_count(), b.flip_count()), (1, 0));
+    assert!(a.bridge_count() > 100);
+    assert_eq!(a.bridge_count(), b.bridge_count());
+    let (ca, cb) = (
+        a.stress_part("capillary").unwrap(),
+        b.stress_part("capillary").unwrap(),
+    );
+    let scale = ca.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+    for p in 0..3 {
+        for q in 0..3 {
+            // As the dry flip test: rounding amplified over 200 steps, below 1e-9.
+            assert!((ca[p][q] - cb[p][q]).abs() < 1e-9 * scale, "{ca:?} {cb:?}");
+        }
+    }
+    // The capillary analysis of the tilted state (exact bridges, branches through H) sees
+    // the engine's bridges, and its DEM-form stress is the engine's capillary part to the
+    // table's accuracy (as for an orthorhombic cell, tests/wet_law.rs).
+    assert!(!a.cell_is_orthorhombic());
+    let st = a.capillary_state(&Solver::default()).unwrap();
+    assert_eq!(st.bridges.len(), a.bridge_count());
+    for p in 0..3 {
+        for q in 0..3 {
+            assert!(
+                (st.sigma_cap_dem[p][q] - ca[p][q]).abs() < 1e-3 * scale,
+                "{:?} vs {ca:?}",
+                st.sigma_cap_dem
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&cache);
 }

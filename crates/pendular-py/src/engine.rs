@@ -1039,6 +1039,11 @@ impl PySimulation {
     }
     fn packing(&self) -> PyResult<PyPacking> {
         entry("Simulation.packing", || {
+            if !self.inner.cell_is_orthorhombic() {
+                return Err(PyValueError::new_err(
+                    "packing: the cell is tilted (cell_matrix has off-diagonal entries) and a packing file holds only an orthorhombic box; save the state with Simulation.save instead",
+                ));
+            }
             Ok(PyPacking {
                 inner: self.inner.packing(),
             })

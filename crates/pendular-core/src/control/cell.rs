@@ -157,6 +157,8 @@ impl ShearPlane {
 }
 
 #[cfg(test)]
+// Index loops over the axes read as the formulas they check.
+#[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
     use crate::control::velocity_gradient;

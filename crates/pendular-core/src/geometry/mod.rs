@@ -164,11 +164,12 @@ fn lu_factor(h: &Mat3) -> (Mat3, [usize; 3]) {
             a.swap(best, k);
             perm.swap(best, k);
         }
-        for r in k + 1..3 {
-            let l = a[r][k] / a[k][k];
-            a[r][k] = l;
-            for c in k + 1..3 {
-                a[r][c] -= l * a[k][c];
+        let pivot_row = a[k];
+        for row in a.iter_mut().skip(k + 1) {
+            let l = row[k] / pivot_row[k];
+            row[k] = l;
+            for (x, p) in row.iter_mut().zip(pivot_row.iter()).skip(k + 1) {
+                *x -= l * p;
             }
         }
     }
@@ -333,6 +334,8 @@ pub fn wrap_unit(s: f64) -> (f64, i32) {
 }
 
 #[cfg(test)]
+// Index loops over the axes read as the formulas they check.
+#[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
 

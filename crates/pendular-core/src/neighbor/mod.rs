@@ -442,10 +442,7 @@ pub fn shrink_bound(cell: &PeriodicCell, reference: &PeriodicCell) -> f64 {
     // F^-T = H^-T H_ref^T: columns of F^-1 are solve(H, ref edge); F = H H_ref^-1.
     // F row by row: F^T = H_ref^-T H^T, column q of F^T solves H_ref^T x = row q of H.
     let rt = PeriodicCell::from_matrix_unchecked(transpose(&reference.h));
-    let mut f = [[0.0; 3]; 3];
-    for q in 0..3 {
-        f[q] = rt.solve(cell.h[q]);
-    }
+    let f: Mat3 = std::array::from_fn(|q| rt.solve(cell.h[q]));
     let c = mat_mul(&transpose(&f), &f);
     let lam = smallest_symmetric_eigenvalue(&c);
     (1.0 - (lam.max(0.0)).sqrt() + 1e-12).max(0.0)

@@ -18,7 +18,7 @@ use crate::geometry::{dot, Mat3, PeriodicCell, Vec3};
 use crate::neighbor::Pair;
 use crate::InvalidInput;
 
-/// Tilt beyond which a flip is due ([`Simulation::flip_if_due`]).
+/// Tilt `a_j . a_i / |a_i|^2` beyond which a flip is due (see the module doc).
 pub const FLIP_TILT: f64 = 0.5;
 
 /// Flips so far and whether they are on.
@@ -48,9 +48,10 @@ impl Default for FlipState {
 pub(crate) fn deformed(cell: &PeriodicCell, l: &Mat3, dt: f64) -> PeriodicCell {
     if crate::geometry::is_diagonal(l) {
         let mut h = cell.h;
-        for a in 0..3 {
-            for b in 0..3 {
-                h[a][b] *= 1.0 + l[a][a] * dt;
+        for (a, row) in h.iter_mut().enumerate() {
+            let f = 1.0 + l[a][a] * dt;
+            for v in row.iter_mut() {
+                *v *= f;
             }
         }
         return PeriodicCell::from_matrix_unchecked(h);
@@ -132,13 +133,13 @@ impl Simulation {
     fn apply_flip(&mut self, i: usize, j: usize, n: i32) {
         let nf = n as f64;
         let mut h = self.cell.h;
-        for a in 0..3 {
-            h[a][j] -= nf * h[a][i];
+        for row in h.iter_mut() {
+            row[j] -= nf * row[i];
         }
         self.cell = PeriodicCell::from_matrix_unchecked(h);
         let mut hr = self.nl.ref_cell.h;
-        for a in 0..3 {
-            hr[a][j] -= nf * hr[a][i];
+        for row in hr.iter_mut() {
+            row[j] -= nf * row[i];
         }
         self.nl.ref_cell = PeriodicCell::from_matrix_unchecked(hr);
         for s in self.p.pos.iter_mut() {
