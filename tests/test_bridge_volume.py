@@ -304,3 +304,22 @@ def test_tensile_strength_quick(tmp_path):
     tens = np.char.startswith(t["stage"].astype(str), "tension_")
     err = np.abs(t["liquid_error_m3"][tens] / t["liquid_total_m3"][tens])
     assert np.max(err) < 1e-4  # the water-content drift between solves (20 steps)
+
+
+def test_liquid_is_conserved_through_simple_shear_and_cell_flips(packing):
+    """Bridges across the tilted cell's boundary and through flips (the cell re-mapped
+    past half an edge of tilt) keep their liquid; the exchange sees the same pairs."""
+    sim = _drained(packing)
+    sim.set_liquid("bridge_volume", surface_tension=GAMMA, contact_angle=THETA)
+    total = sim.liquid_balance().total
+    # A fast shear (I = 0.05): this checks bookkeeping, not the quasi-static response.
+    out = sim.simple_shear(0.7, 10e3, inertial_number=0.05)
+    assert out["flips"][-1] >= 1
+    bal = sim.liquid_balance()
+    assert bal.total == total and abs(bal.error) <= 1e-12 * total
+    assert sim.bridge_events().ruptured > 100
+    # The analysis in the tilted cell finds the engine's bridges (each solved exactly at
+    # its volume, 1e-9): their liquid is the balance's (no bridge is pending rupture at
+    # the end of this deterministic run; a pending one holds liquid the analysis skips).
+    st = sim.capillary_state()
+    assert st.liquid_volume == pytest.approx(bal.bridges, rel=1e-6)

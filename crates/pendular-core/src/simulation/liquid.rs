@@ -489,8 +489,9 @@ impl Simulation {
                 )?;
                 Ok(vb.bridge.exists.then_some((vb.bridge, vb.suction)))
             };
-            let mut st = capillary_state::analyse_pairs_by(
+            let mut st = capillary_state::analyse_pairs_in_cell(
                 &self.packing(),
+                &self.cell,
                 &settings,
                 &pairs,
                 &solve,
