@@ -508,3 +508,31 @@ def test_liggghts_reads_what_pendular_writes_and_back(tmp_path):
     assert np.allclose(dump.cell, sph.cell, rtol=5e-6, atol=0)
     d = np.mod(dump.centers - sph.centers + 0.5 * sph.cell, sph.cell) - 0.5 * sph.cell
     assert np.all(np.abs(d) <= 5e-6 * sph.cell)
+
+
+def test_gsd_frame_of_a_tilted_cell_is_the_same_packing_turned():
+    """A tilted cell matrix H becomes HOOMD's upper-triangular box through H = Q R: the
+    box's lattice is R, every centre is Q^T x modulo R (a rigid rotation), and an
+    orthorhombic H gives the edges' frame exactly."""
+    pytest.importorskip("gsd")
+    from pendular.io.gsdfile import make_frame
+
+    rng = np.random.default_rng(3)
+    h = np.array([[2e-3, 0.7e-3, 0.1e-3], [0.2e-3, 2.1e-3, 0.0], [0.0, 0.3e-3, 2.2e-3]])
+    s = rng.random((40, 3))
+    x = s @ h.T
+    f = make_frame(0, 0.0, x, np.full(40, 1e-4), h)
+    lx, ly, lz, xy, xz, yz = f.configuration.box
+    r = np.array([[lx, xy * ly, xz * lz], [0.0, ly, yz * lz], [0.0, 0.0, lz]])
+    q = h @ np.linalg.inv(r)
+    # Q is a rotation (orthogonal, det +1): lengths and the volume are kept.
+    assert np.allclose(q.T @ q, np.eye(3), atol=1e-12) and np.linalg.det(q) == pytest.approx(1.0)
+    assert np.linalg.det(r) == pytest.approx(np.linalg.det(h), rel=1e-12)
+    # Each centre, in the box's lattice (HOOMD's box is centred on the origin), differs
+    # from its reduced position by whole cells.
+    back = np.linalg.solve(r, np.asarray(f.particles.position, dtype=float).T).T + 0.5
+    d = back - s
+    assert np.allclose(d, np.rint(d), atol=1e-5)  # single precision positions
+    edges = make_frame(0, 0.0, x @ np.eye(3), np.full(40, 1e-4), np.diag([2e-3, 2.1e-3, 2.2e-3]))
+    plain = make_frame(0, 0.0, x, np.full(40, 1e-4), [2e-3, 2.1e-3, 2.2e-3])
+    assert list(edges.configuration.box) == list(plain.configuration.box)

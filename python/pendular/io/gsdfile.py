@@ -84,6 +84,31 @@ def _pairs(pairs: Mapping | None, kind: str, suction: float):
     return np.stack([i, j], axis=1), shift, logs
 
 
+def _box(cell, centers) -> tuple[list[float], np.ndarray, np.ndarray]:
+    """HOOMD's box ``[Lx, Ly, Lz, xy, xz, yz]``, the rotation ``Q`` (3, 3) from the
+    simulation's axes to the box's, and the centres in the box's frame, wrapped about its
+    centre. ``cell``: the three edges [m] of an orthorhombic cell, or the cell matrix H
+    (3, 3) [m], columns the edge vectors. A tilted H is written as HOOMD's upper
+    triangular box through ``H = Q R`` (QR, R's diagonal positive): positions,
+    velocities and per-particle stresses are rotated by ``Q^T`` (a rigid rotation: OVITO
+    shows the same packing, turned); an orthorhombic one keeps the axes."""
+    c = np.asarray(cell, dtype=float)
+    x = np.asarray(centers, dtype=float)
+    if c.shape == (3,):
+        return [c[0], c[1], c[2], 0.0, 0.0, 0.0], np.eye(3), np.mod(x, c) - 0.5 * c
+    if c.shape != (3, 3):
+        raise ValueError(f"cell: has shape {c.shape}; expected (3,) edges or (3, 3) matrix")
+    q, rr = np.linalg.qr(c)
+    sign = np.sign(np.diag(rr))
+    sign[sign == 0] = 1.0
+    q, rr = q * sign, (rr.T * sign).T
+    s = np.linalg.solve(c, x.T).T
+    s = np.mod(s, 1.0) - 0.5
+    box = [rr[0, 0], rr[1, 1], rr[2, 2], rr[0, 1] / rr[1, 1], rr[0, 2] / rr[2, 2]]
+    box.append(rr[1, 2] / rr[2, 2])
+    return [float(b) for b in box], q, s @ rr.T
+
+
 def make_frame(
     step: int,
     time: float,
@@ -103,22 +128,22 @@ def make_frame(
     (``pendular.experiments.common.vtk_frame``), plus ``step`` and ``suction`` [Pa]
     (None: dry)."""
     hoomd = _gsd()
-    cell = np.asarray(cell, dtype=float)
-    x = np.mod(np.asarray(centers, dtype=float), cell) - 0.5 * cell
+    box, rot, x = _box(cell, centers)
     r = np.asarray(radii, dtype=float)
     n = len(r)
     f = hoomd.Frame()
     f.configuration.step = int(step)
-    f.configuration.box = [cell[0], cell[1], cell[2], 0.0, 0.0, 0.0]
+    f.configuration.box = box
     f.particles.N = n
     f.particles.types = ["sphere"]
     f.particles.typeid = np.zeros(n, dtype=np.uint32)
     f.particles.position = x
     f.particles.diameter = 2.0 * r
     if velocity is not None:
-        f.particles.velocity = np.asarray(velocity, dtype=float)
+        f.particles.velocity = np.asarray(velocity, dtype=float) @ rot
     if stress is not None:
-        f.log["particles/stress"] = np.asarray(stress, dtype=float).reshape(n, 9)
+        sig = np.asarray(stress, dtype=float).reshape(n, 3, 3)
+        f.log["particles/stress"] = (rot.T @ sig @ rot).reshape(n, 9)
     if contact_force_norm is not None:
         f.log["particles/contact_force_norm"] = np.asarray(contact_force_norm, dtype=float)
     uc = 0.0 if suction is None else float(suction)
