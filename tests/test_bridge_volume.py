@@ -323,3 +323,21 @@ def test_liquid_is_conserved_through_simple_shear_and_cell_flips(packing):
     # the end of this deterministic run; a pending one holds liquid the analysis skips).
     st = sim.capillary_state()
     assert st.liquid_volume == pytest.approx(bal.bridges, rel=1e-6)
+
+
+def test_merged_menisci_are_reported(packing):
+    """At the default largest bridge (0.05 R_min^3, filling angles up to 28 deg) no
+    menisci of this packing meet; with three times that (up to 38 deg) those of contacts
+    closer than twice the filling angle do, which the mode reports (it still solves them
+    as pendular bridges)."""
+    sim = Simulation(packing, Material())
+    r3 = float(np.min(sim.radii())) ** 3
+    sim.set_liquid("bridge_volume", volume=2800 * 0.05 * r3, contact_angle=THETA)
+    assert sim.capillary_state().n_merged_menisci == 0
+    with pytest.warns(UserWarning, match="^n_merged_menisci = [1-9]"):
+        sim.set_liquid(
+            "bridge_volume",
+            volume=2800 * 0.15 * r3,
+            max_bridge_volume=0.15 * r3,
+            contact_angle=THETA,
+        )

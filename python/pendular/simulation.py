@@ -694,6 +694,16 @@ class Simulation(CellPaths):
             contact_angle=contact_angle,
             cache_dir=None if cache_dir is None else os.fspath(cache_dir),
         )
+        n = int(self.capillary_state(exact=False).n_merged_menisci)
+        if n > 0:
+            import warnings
+
+            warnings.warn(
+                f"n_merged_menisci = {n}: that many pairs of menisci meet on a shared sphere "
+                "at the bridges' volumes (funicular onset); they are still solved as separate "
+                "pendular bridges",
+                stacklevel=3,
+            )
 
     def film_volumes(self) -> np.ndarray:
         """Film volume per particle (N,) [m^3]: the liquid on each particle that is in no
