@@ -1035,8 +1035,20 @@ impl LaplaceYoung {
         target: f64,
         branch: Branch,
     ) -> Option<Shot> {
-        match self.rupture_dimensionless(p) {
-            Some(rupt) => self.solve_on_branch(p, &rupt, target, branch, None),
+        self.solve_with_rupture(p, self.rupture_dimensionless(p).as_ref(), target, branch)
+    }
+
+    /// [`Self::solve_dimensionless`] given its rupture search's result `rupt` (that of
+    /// [`Self::rupture_dimensionless`] at `p`): the same operations, so the same bits.
+    pub(crate) fn solve_with_rupture(
+        &self,
+        p: &Dimensionless,
+        rupt: Option<&Rupture>,
+        target: f64,
+        branch: Branch,
+    ) -> Option<Shot> {
+        match rupt {
+            Some(rupt) => self.solve_on_branch(p, rupt, target, branch, None),
             None if branch == Branch::Stable => self.solve_monotone(p, target),
             None => None,
         }

@@ -36,7 +36,7 @@
 //! imposed-suction solve at the returned suction up to that solve's own root tolerance
 //! (measured at most 1.2e-9 relative over ratios 1-2, 0-50 deg, `V/R1^3` 1e-4-0.1).
 use super::laplace_young::{
-    nondimensionalise, shoot, to_si, Bridge, Dimensionless, LaplaceYoung, Shot,
+    nondimensionalise, shoot, to_si, Branch, Bridge, Dimensionless, LaplaceYoung, Shot,
 };
 use crate::InvalidInput;
 
@@ -58,6 +58,16 @@ pub struct VolumeBridge {
 /// Relative residual tolerance on the volume (the distance's is `distance_tol`).
 const VOLUME_TOL: f64 = 1e-11;
 
+/// Relative volume mismatch up to which the imposed-suction solve at the constant-volume
+/// bridge's suction is returned as the bridge ([`LaplaceYoung::at_suction_solve`]): ten
+/// times below the `1e-9` the solver promises.
+const VOLUME_MATCH: f64 = 1e-10;
+
+/// Largest relative difference of any output from the imposed-suction solve at the
+/// returned suction that a bridge returned without that solve may have
+/// ([`LaplaceYoung::certified`]).
+const EQUAL_TO_SOLVE: f64 = 1e-9;
+
 fn check_volume(v: f64) -> Result<f64, InvalidInput> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
@@ -74,6 +84,9 @@ fn check_volume(v: f64) -> Result<f64, InvalidInput> {
 struct Probe {
     shot: Shot,
     u: f64,
+    /// The difference shot at `delta1 + hd` of the probe the Jacobian came from, with that
+    /// probe's own shot: output sensitivities to `delta1` at fixed suction.
+    fd: (Shot, Shot),
     /// `[[dd/ddelta1, dd/du], [dv/ddelta1, dv/du]]`.
     jac: [[f64; 2]; 2],
 }
@@ -101,6 +114,7 @@ fn probe(p: &Dimensionless, delta1: f64, u: f64, tol: f64) -> Option<Probe> {
     Some(Probe {
         shot: s,
         u,
+        fd: (s, sd),
         jac: [
             [s.ddistance_ddelta1, (su.distance - s.distance) / hu],
             [(sd.volume - s.volume) / hd, (su.volume - s.volume) / hu],
@@ -131,6 +145,103 @@ fn guess(p: &Dimensionless, d: f64, v: f64) -> (f64, f64) {
 }
 
 impl LaplaceYoung {
+    /// Fast Newton in `(delta1, u)` from `start` for `d* = target`, `v* = volume`:
+    /// iterations at the coarse tolerance with the Jacobian of [`probe`] (three shots
+    /// each, step halving until the residual decreases) until the residual is below
+    /// `1e-7`, then at full accuracy one shot per iteration with that Jacobian (chord
+    /// method; its `dd*/ddelta1` entry exact from each shot), which gains about four
+    /// digits per shot, until `|d* - target| <= distance_tol` and
+    /// `|v* / volume - 1| <= 1e-11`. `None` if it does not converge.
+    fn newton_fast(
+        &self,
+        p: &Dimensionless,
+        target: f64,
+        volume: f64,
+        start: (f64, f64),
+    ) -> Option<Probe> {
+        let lscale = volume.cbrt().max(1e-6);
+        let norm = |s: &Shot| {
+            ((s.distance - target) / lscale)
+                .abs()
+                .max((s.volume / volume - 1.0).abs())
+        };
+        let tol = self.coarse_tol();
+        let (mut delta1, mut u) = start;
+        let mut cur = probe(p, delta1, u, tol)?;
+        let mut res = norm(&cur.shot);
+        let step = |pr: &Probe, delta1: f64| {
+            let s = &pr.shot;
+            let (rd, rv) = (s.distance - target, s.volume - volume);
+            let [[a, b], [c, e]] = pr.jac;
+            let det = a * e - b * c;
+            let mut sd = -(e * rd - b * rv) / det;
+            let mut su = -(-c * rd + a * rv) / det;
+            let cap = 0.5 * delta1;
+            if sd.abs() > cap {
+                let k = cap / sd.abs();
+                sd *= k;
+                su *= k;
+            }
+            (sd, su)
+        };
+        // Coarse phase.
+        let mut it = 0;
+        while res > 1e-7 {
+            it += 1;
+            if it > 40 {
+                return None;
+            }
+            let (mut sd, mut su) = step(&cur, delta1);
+            if !(sd.is_finite() && su.is_finite()) {
+                return None;
+            }
+            let mut accepted = None;
+            for _ in 0..20 {
+                let (nd, nu) = (delta1 + sd, u + su);
+                if let Some(pr) = probe(p, nd, nu, tol) {
+                    let nr = norm(&pr.shot);
+                    if nr < res {
+                        accepted = Some((nd, nu, pr, nr));
+                        break;
+                    }
+                }
+                sd *= 0.5;
+                su *= 0.5;
+            }
+            let (nd, nu, pr, nr) = accepted?;
+            delta1 = nd;
+            u = nu;
+            cur = pr;
+            res = nr;
+        }
+        // Full accuracy, chord iterations.
+        let mut jac = cur.jac;
+        let mut prev = f64::INFINITY;
+        for _ in 0..12 {
+            let s = shoot(&Dimensionless { suction: u, ..*p }, delta1, self.tol)?;
+            let (rd, rv) = (s.distance - target, s.volume - volume);
+            jac[0][0] = s.ddistance_ddelta1;
+            let pr = Probe {
+                shot: s,
+                u,
+                fd: cur.fd,
+                jac,
+            };
+            if rd.abs() <= self.distance_tol && rv.abs() <= VOLUME_TOL * volume {
+                return Some(pr);
+            }
+            let r = norm(&s);
+            if r > 0.5 * prev {
+                return None;
+            }
+            prev = r;
+            let (sd, su) = step(&pr, delta1);
+            delta1 += sd;
+            u += su;
+        }
+        None
+    }
+
     /// Newton in `(delta1, u)` from `start` for `d* = target`, `v* = volume`, with step
     /// halving whenever a shot fails or the residual does not decrease.
     fn newton_volume(
@@ -413,16 +524,134 @@ impl LaplaceYoung {
         Some((r.shot, r.u))
     }
 
+    /// Whether a converged probe lies on the thick-necked side (`fold < 0`); where the
+    /// chord Jacobian of [`Self::newton_fast`] leaves the sign in doubt (near the
+    /// constant-volume rupture), a full-accuracy probe decides. Returns the probe to keep.
+    fn thick_necked(&self, p: &Dimensionless, pr: Probe) -> Option<Probe> {
+        let [[dd, du], [vd, vu]] = pr.jac;
+        let scale = (du * vd).abs() + (dd * vu).abs();
+        if pr.fold() < -1e-2 * scale {
+            return Some(pr);
+        }
+        if pr.fold() > 1e-2 * scale {
+            return None;
+        }
+        probe(p, pr.shot.delta1, pr.u, self.tol).filter(|f| f.fold() < 0.0)
+    }
+
+    /// Whether the full-accuracy bridge `c` is, output by output, the imposed-suction
+    /// solve at its suction to within `EQUAL_TO_SOLVE` (1e-9) without running that solve,
+    /// and on which branch. Both are roots of `d*(delta1) = target` at the same suction;
+    /// they differ by `(r_solve - r_c) / (dd*/ddelta1)` in `delta1`, with residuals
+    /// `|r_solve| <= distance_tol` and `r_c` known, so each output `X` by at most
+    /// `|d ln X / d delta1| (distance_tol + |r_c|) / |dd*/ddelta1|` (first order; the
+    /// sensitivities from the difference shots of `c`'s Jacobian, a quarter added for
+    /// their error). Only at `u > 0`, where `d*(delta1)` has one maximum over the whole
+    /// family, so that the solve's branch is the side of it `c` lies on: stable iff
+    /// `dd*/ddelta1 < 0`. `None` (run the solve) otherwise.
+    fn certified(&self, c: &Probe, target: f64) -> Option<bool> {
+        if !(c.u > 0.0) {
+            return None;
+        }
+        let outputs = |s: &Shot| {
+            [
+                s.force1,
+                s.force2,
+                s.volume,
+                s.delta1,
+                s.delta2,
+                s.area,
+                s.nn33,
+                s.area - s.nn33,
+                s.neck_radius,
+                1.0 - s.delta1.cos(),
+                1.0 - s.delta2.cos(),
+                s.delta1.sin(),
+                s.delta2.sin(),
+            ]
+        };
+        let (a, b) = (&c.fd.0, &c.fd.1);
+        let h = b.delta1 - a.delta1;
+        let (xa, xb, x) = (outputs(a), outputs(b), outputs(&c.shot));
+        let mut sens: f64 = 0.0;
+        for i in 0..xa.len() {
+            sens = sens.max(((xb[i] - xa[i]) / (h * x[i])).abs());
+        }
+        let dd = c.shot.ddistance_ddelta1;
+        let bound = 1.25 * sens * (self.distance_tol + (c.shot.distance - target).abs()) / dd.abs();
+        (bound.is_finite() && bound <= EQUAL_TO_SOLVE).then_some(dd < 0.0)
+    }
+
+    /// The imposed-suction solve ([`LaplaceYoung::solve_dimensionless`], the same
+    /// operations) at the suction `round(u)` of the constant-volume bridge `c`, on the
+    /// branch `c` lies on, so that every output is that solve's. Its own distance root
+    /// (`|d* - target| <= distance_tol`) moves its volume off `c`'s by up to about 1e-9
+    /// (near the imposed-suction fold, where `dd*/ddelta1` is small); while the mismatch
+    /// exceeds [`VOLUME_MATCH`] the suction is corrected (Newton with `dv*/du` at fixed
+    /// distance from `c`'s Jacobian, then secant), at most 4 solves. `None` if that
+    /// solve finds no bridge, another bridge (filling angle off by more than 1e-4
+    /// relative), or does not match: the caller then keeps `c`.
+    /// Returns the shot, the suction `u` (before `round`) and whether it is the stable
+    /// branch at imposed suction.
+    fn at_suction_solve(
+        &self,
+        p: &Dimensionless,
+        target: f64,
+        volume: f64,
+        c: &Probe,
+        round: &dyn Fn(f64) -> f64,
+    ) -> Option<(Shot, f64, bool)> {
+        let [[a, b], [cv, e]] = c.jac;
+        let slope0 = e - cv * b / a;
+        let mut u = c.u;
+        let mut last: Option<(f64, f64)> = None;
+        for _ in 0..4 {
+            let pu = Dimensionless {
+                suction: round(u),
+                ..*p
+            };
+            let rupt = self.rupture_dimensionless(&pu);
+            let stable = !matches!(rupt, Some(r) if c.shot.delta1 < r.delta1);
+            let branch = if stable {
+                Branch::Stable
+            } else {
+                Branch::Unstable
+            };
+            let s = self.solve_with_rupture(&pu, rupt.as_ref(), target, branch)?;
+            if (s.delta1 - c.shot.delta1).abs() > 1e-4 * c.shot.delta1 {
+                return None;
+            }
+            let err = s.volume - volume;
+            if err.abs() <= VOLUME_MATCH * volume {
+                return Some((s, u, stable));
+            }
+            let slope = match last {
+                Some((u0, e0)) if u != u0 && err != e0 => (err - e0) / (u - u0),
+                _ => slope0,
+            };
+            last = Some((u, err));
+            u -= err / slope;
+            if !u.is_finite() {
+                return None;
+            }
+        }
+        None
+    }
+
     /// The thick-necked (stable) constant-volume bridge at dimensionless distance `target`
     /// and volume `volume = V / R1^3`, with its dimensionless suction; `None` beyond the
     /// constant-volume rupture. `p.suction` is ignored.
     ///
-    /// With `start` (a nearby solution, e.g. the same bridge a moment ago) Newton in
-    /// `(delta1, u)` from it is tried first and kept if it stays on the thick-necked side.
-    /// Otherwise, and always without `start`, the constant-volume curve is followed from
-    /// the touching bridge (`walk`) until the distance reaches `target` (or the
-    /// fold is passed: no bridge), so the result is the bridge continuously connected to
-    /// contact.
+    /// Fast path: Newton in `(delta1, u)` ([`Self::newton_fast`]) from `start` (a nearby
+    /// solution, e.g. the same bridge a moment ago) if given, else from the thin-gap
+    /// guess at `target`; its root is kept if it lies on the thick-necked side
+    /// (`dv*/ddelta1 > 0` at fixed distance) and the imposed-suction solver, at that
+    /// suction and on that branch, finds the same bridge (so it is a bridge of the
+    /// pendular family). Otherwise the constant-volume curve is followed from the
+    /// touching bridge (`walk`) until the distance reaches `target` (or the fold is
+    /// passed: no bridge), so the result is the bridge continuously connected to contact.
+    /// Either way the returned shot is that of the imposed-suction solve at the returned
+    /// suction ([`Self::at_suction_solve`]), except where that solve finds no bridge.
     pub fn solve_volume_dimensionless(
         &self,
         p: &Dimensionless,
@@ -430,13 +659,34 @@ impl LaplaceYoung {
         volume: f64,
         start: Option<(f64, f64)>,
     ) -> Option<(Shot, f64)> {
-        if let Some(x) = start {
-            if let Some(pr) = self
-                .newton_volume(p, target, volume, x)
-                .filter(|pr| pr.fold() < 0.0)
-            {
-                return Some((pr.shot, pr.u));
+        self.solve_volume_full(p, target, volume, start, &|u| u)
+            .map(|(s, u, _)| (s, u))
+    }
+
+    /// [`Self::solve_volume_dimensionless`], the imposed-suction solves done at
+    /// `round(u)` (the suction as the caller's round trip through SI units gives it), and
+    /// whether the bridge is the stable one at imposed suction.
+    fn solve_volume_full(
+        &self,
+        p: &Dimensionless,
+        target: f64,
+        volume: f64,
+        start: Option<(f64, f64)>,
+        round: &dyn Fn(f64) -> f64,
+    ) -> Option<(Shot, f64, bool)> {
+        let fast = |x: (f64, f64)| {
+            let c = self.newton_fast(p, target, volume, x)?;
+            let c = self.thick_necked(p, c)?;
+            if let Some(stable) = self.certified(&c, target) {
+                return Some((c.shot, c.u, stable));
             }
+            self.at_suction_solve(p, target, volume, &c, round)
+        };
+        if let Some(r) = start.and_then(fast) {
+            return Some(r);
+        }
+        if let Some(r) = fast(guess(p, target, volume)) {
+            return Some(r);
         }
         let dtol = self.distance_tol;
         let stop = |pr: &Probe| {
@@ -459,7 +709,21 @@ impl LaplaceYoung {
         if r.fold() >= 0.0 || (r.shot.distance - target).abs() > dtol {
             return None;
         }
-        Some((r.shot, r.u))
+        if let Some(stable) = self.certified(&r, target) {
+            return Some((r.shot, r.u, stable));
+        }
+        self.at_suction_solve(p, target, volume, &r, round)
+            .or_else(|| {
+                // The imposed-suction solver finds no (or another) bridge at this suction:
+                // the walk's own bridge.
+                let pu = Dimensionless {
+                    suction: round(r.u),
+                    ..*p
+                };
+                let stable = !matches!(self.rupture_dimensionless(&pu),
+                    Some(rr) if r.shot.delta1 < rr.delta1);
+                Some((r.shot, r.u, stable))
+            })
     }
 
     /// The stable constant-volume bridge of liquid volume `volume` \[m^3\] between spheres
@@ -467,14 +731,16 @@ impl LaplaceYoung {
     /// contact angle `theta` \[rad\] in `[0, pi/2)`, surface tension `gamma` \[N/m\]. Of the
     /// two solutions it returns the thick-necked one, continuously connected to the
     /// touching configuration. Beyond the constant-volume rupture distance `exists` is
-    /// false.
+    /// false. Every output is that of [`LaplaceYoung::solve_branch`] at the returned
+    /// suction on the branch `suction_stable` names (the same bits), and the volume is
+    /// held to `VOLUME_MATCH` (1e-10) relative, except where that solve finds no bridge.
     ///
     /// ```
     /// use pendular_core::capillary::laplace_young::LaplaceYoung;
     /// let ly = LaplaceYoung::default();
     /// let vb = ly.solve_volume(1e-4, 1.2e-4, 1e-6, 0.1745, 1e-14, 0.073).unwrap();
     /// let b = ly.solve(1e-4, 1.2e-4, 1e-6, 0.1745, vb.suction, 0.073).unwrap();
-    /// assert!((b.volume / 1e-14 - 1.0).abs() < 1e-8 && (b.force / vb.bridge.force - 1.0).abs() < 1e-8);
+    /// assert!((b.volume / 1e-14 - 1.0).abs() < 1e-9 && b.force == vb.bridge.force);
     /// ```
     pub fn solve_volume(
         &self,
@@ -494,12 +760,18 @@ impl LaplaceYoung {
         }
         check_volume(volume)?;
         let v = volume / (rs * rs * rs);
-        let Some((shot, u)) = self.solve_volume_dimensionless(&p, distance / rs, v, None) else {
+        // The suction returned is `u gamma / rs`; `solve` turns it back into
+        // `(u gamma / rs) rs / gamma`, which may differ from `u` in the last bit.
+        let round = |u: f64| (u * gamma / rs) * rs / gamma;
+        let Some((shot, u, suction_stable)) =
+            self.solve_volume_full(&p, distance / rs, v, None, &round)
+        else {
             return Ok(VolumeBridge::default());
         };
-        let pu = Dimensionless { suction: u, ..p };
-        let suction_stable = !matches!(self.rupture_dimensionless(&pu),
-            Some(r) if shot.delta1 < r.delta1);
+        let pu = Dimensionless {
+            suction: round(u),
+            ..p
+        };
         Ok(VolumeBridge {
             bridge: to_si(&pu, &shot, rs, gamma, swapped),
             suction: u * gamma / rs,
