@@ -7,12 +7,102 @@ use std::f64::consts::PI;
 const GAMMA: f64 = 0.073;
 const R1: f64 = 1e-4;
 
-/// Every bridge holds its volume to 1e-9 and is, output by output, the imposed-suction
-/// bridge at its suction (on the branch it reports). That agreement is bounded by the
-/// imposed-suction solve's own root tolerance (`|d - target| <= 1e-11 R1`), which moves
-/// the force of the smallest bridges (V/R1^3 = 1e-4, steep F(d)) by about 1e-9: measured
-/// at most 1.2e-9 over this grid (printed), 5e-9 asserted. At 50 deg and the largest
-/// volumes the imposed-suction solver finds no bridge at some returned (negative)
+/// Largest relative difference over every output of two bridges, and which output.
+fn max_deviation(a: &Bridge, b: &Bridge) -> (f64, &'static str) {
+    let rel = |x: f64, y: f64| {
+        if x == y {
+            0.0
+        } else {
+            (x - y).abs() / y.abs().max(1e-300)
+        }
+    };
+    [
+        (rel(a.force, b.force), "force"),
+        (rel(a.force2, b.force2), "force2"),
+        (rel(a.volume, b.volume), "volume"),
+        (rel(a.delta1, b.delta1), "delta1"),
+        (rel(a.delta2, b.delta2), "delta2"),
+        (rel(a.area, b.area), "area"),
+        (rel(a.neck_radius, b.neck_radius), "neck_radius"),
+        (rel(a.wetted_area1, b.wetted_area1), "wetted_area1"),
+        (rel(a.wetted_area2, b.wetted_area2), "wetted_area2"),
+        (rel(a.contact_line1, b.contact_line1), "contact_line1"),
+        (rel(a.contact_line2, b.contact_line2), "contact_line2"),
+        (rel(a.nn11, b.nn11), "nn11"),
+        (rel(a.nn33, b.nn33), "nn33"),
+    ]
+    .into_iter()
+    .fold((0.0, "none"), |m, x| if x.0 > m.0 { x } else { m })
+}
+
+/// The precision claims on a seeded random sample of the issue's domain: radius ratio
+/// 1-2 (either sphere the larger), contact angle 0-50 deg, `V/R1^3` log-uniform in
+/// 1e-4-0.1, distance uniform from contact to 0.9 of the constant-volume rupture. Each
+/// bridge holds its volume to 1e-9 relative and every output equals the imposed-suction
+/// solve at the returned suction (branch as reported) to 1e-9. Bridges at which that
+/// solve finds none are counted (at most 3 %: all at `uc < 0`).
+#[test]
+fn precision_claims_on_a_seeded_sample() {
+    let ly = LaplaceYoung::default();
+    let mut rng = pendular_core::packing::SplitMix64::new(1010);
+    let (mut n, mut misses) = (0, 0);
+    let (mut worst, mut worst_v): (f64, f64) = (0.0, 0.0);
+    let cases = 150;
+    for _ in 0..cases {
+        let ratio = 1.0 + rng.next_f64();
+        let theta = (50.0 * rng.next_f64()).to_radians();
+        let v = (1e-4f64.ln() + 1e3f64.ln() * rng.next_f64()).exp();
+        let f = 0.9 * rng.next_f64();
+        let (ra, rb) = if rng.next_f64() < 0.5 {
+            (R1, ratio * R1)
+        } else {
+            (ratio * R1, R1)
+        };
+        let vol = v * R1.powi(3);
+        let d = f * ly
+            .rupture_distance_volume(ra, rb, theta, vol, GAMMA)
+            .unwrap()
+            .unwrap();
+        let vb = ly.solve_volume(ra, rb, d, theta, vol, GAMMA).unwrap();
+        let b = vb.bridge;
+        let case = format!("ratio {ratio} theta {theta} v {v} f {f}");
+        assert!(b.exists, "{case}");
+        let ev = (b.volume / vol - 1.0).abs();
+        worst_v = worst_v.max(ev);
+        assert!(ev <= 1e-9, "{case}: volume off by {ev:e}");
+        let branch = if vb.suction_stable {
+            Branch::Stable
+        } else {
+            Branch::Unstable
+        };
+        let s = ly
+            .solve_branch(ra, rb, d, theta, vb.suction, GAMMA, branch)
+            .unwrap();
+        if !s.exists {
+            assert!(vb.suction < 0.0, "{case}");
+            eprintln!("solve finds no bridge at the returned suction: {case}");
+            misses += 1;
+            continue;
+        }
+        let dev = max_deviation(&s, &b);
+        worst = worst.max(dev.0);
+        assert!(dev.0 <= 1e-9, "{case}: {} off by {:e}", dev.1, dev.0);
+        n += 1;
+    }
+    assert_eq!(n + misses, cases);
+    assert!(misses * 100 <= 3 * cases, "{misses} misses");
+    eprintln!(
+        "seeded sample: volume held to {worst_v:.1e}, outputs equal solve to {worst:.1e} \
+         ({n} compared, {misses} without an imposed-suction bridge)"
+    );
+}
+
+/// Every bridge holds its volume to 1e-9 and is, output by output (every field of
+/// `Bridge`), the imposed-suction bridge at its suction (on the branch it reports) to
+/// 1e-9, the issue's bounds. The returned bridge is either that solve's own result (same
+/// bits) or certified within 1e-9 of it by a first-order bound on that solve's root
+/// tolerance (`solve_volume`'s docs); the largest deviation is printed. At 50 deg and the
+/// largest volumes the imposed-suction solver finds no bridge at some returned (negative)
 /// suctions (2 of 240: V/R1^3 = 0.1 at 0.9 of rupture, uc < 0): listed and counted.
 #[test]
 fn volume_held_and_equal_to_suction_solve() {
@@ -59,20 +149,14 @@ fn volume_held_and_equal_to_suction_solve() {
                         misses += 1;
                         continue;
                     }
-                    let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-300);
-                    for (a, e, what) in [
-                        (s.force, b.force, "force"),
-                        (s.volume, b.volume, "volume"),
-                        (s.delta1, b.delta1, "delta1"),
-                        (s.delta2, b.delta2, "delta2"),
-                        (s.area, b.area, "area"),
-                    ] {
-                        worst = worst.max(rel(a, e));
-                        assert!(
-                            rel(a, e) < 5e-9,
-                            "{what}: ratio {ratio} theta {theta} v {v} f {f}: {a} vs {e}"
-                        );
-                    }
+                    let dev = max_deviation(&s, &b);
+                    worst = worst.max(dev.0);
+                    assert!(
+                        dev.0 <= 1e-9,
+                        "{}: ratio {ratio} theta {theta} v {v} f {f}: {:e}",
+                        dev.1,
+                        dev.0
+                    );
                     n += 1;
                 }
                 // Beyond the constant-volume rupture: no bridge.

@@ -663,6 +663,31 @@ impl LaplaceYoung {
             .map(|(s, u, _)| (s, u))
     }
 
+    /// The robust path: the constant-volume curve followed from the touching bridge (or
+    /// from `target` if it is an overlap) until the distance reaches `target`; `None` if
+    /// the fold comes first (beyond rupture) or the curve ends.
+    fn walk_to(&self, p: &Dimensionless, target: f64, volume: f64) -> Option<Probe> {
+        let dtol = self.distance_tol;
+        let stop = |pr: &Probe| {
+            if pr.fold() >= 0.0 {
+                f64::INFINITY
+            } else {
+                pr.shot.distance - target
+            }
+        };
+        let r = self.walk(
+            p,
+            volume,
+            target.min(0.0),
+            &stop,
+            &|_, _, fm| fm.abs() <= dtol,
+            Some(target),
+        )?;
+        // A bracket ended by the fold rather than by the distance: beyond rupture, unless
+        // the refinement found the target on the near side.
+        (r.fold() < 0.0 && (r.shot.distance - target).abs() <= dtol).then_some(r)
+    }
+
     /// [`Self::solve_volume_dimensionless`], the imposed-suction solves done at
     /// `round(u)` (the suction as the caller's round trip through SI units gives it), and
     /// whether the bridge is the stable one at imposed suction.
@@ -688,27 +713,7 @@ impl LaplaceYoung {
         if let Some(r) = fast(guess(p, target, volume)) {
             return Some(r);
         }
-        let dtol = self.distance_tol;
-        let stop = |pr: &Probe| {
-            if pr.fold() >= 0.0 {
-                f64::INFINITY
-            } else {
-                pr.shot.distance - target
-            }
-        };
-        let r = self.walk(
-            p,
-            volume,
-            target.min(0.0),
-            &stop,
-            &|_, _, fm| fm.abs() <= dtol,
-            Some(target),
-        )?;
-        // A bracket ended by the fold rather than by the distance: beyond rupture, unless
-        // the refinement found the target on the near side.
-        if r.fold() >= 0.0 || (r.shot.distance - target).abs() > dtol {
-            return None;
-        }
+        let r = self.walk_to(p, target, volume)?;
         if let Some(stable) = self.certified(&r, target) {
             return Some((r.shot, r.u, stable));
         }
@@ -796,5 +801,67 @@ impl LaplaceYoung {
         Ok(self
             .rupture_volume_dimensionless(&p, v)
             .map(|(s, _)| s.distance * rs))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::packing::SplitMix64;
+
+    /// The fast path (Newton from the thin-gap guess at the target, kept on the
+    /// thick-necked side) returns the bridge the walk from contact reaches, the one
+    /// continuously connected to the touching configuration: same filling angle to 1e-7
+    /// and suction to 1e-6 relative (both are roots to `distance_tol`; near the imposed-
+    /// suction fold a `1e-11` distance residual moves `delta1` by up to ~1e-8), and none
+    /// beyond rupture. Seeded sample over ratios 1-2, 0-50 deg, `V/R1^3` 1e-4-0.1,
+    /// distances from a 2 % overlap to 1.03 `d_rV`; the fast path must take at least 85 %
+    /// of the bridges (it takes all but those within a few % of rupture).
+    #[test]
+    fn fast_path_returns_the_walked_bridge() {
+        let ly = LaplaceYoung::default();
+        let mut rng = SplitMix64::new(77);
+        let (mut fast, mut inside) = (0, 0);
+        let n = 80;
+        for _ in 0..n {
+            let p = Dimensionless {
+                ratio: 1.0 + rng.next_f64(),
+                suction: 0.0,
+                theta: (50.0 * rng.next_f64()).to_radians(),
+            };
+            let v = (1e-4f64.ln() + 1e3f64.ln() * rng.next_f64()).exp();
+            let f = -0.02 + 1.05 * rng.next_f64();
+            let (rupt, _) = ly.rupture_volume_dimensionless(&p, v).unwrap();
+            let target = f * rupt.distance;
+            let case = format!("{p:?} v {v} f {f}");
+            let walked = ly.walk_to(&p, target, v);
+            let got = ly.solve_volume_dimensionless(&p, target, v, None);
+            match (walked, got) {
+                (Some(w), Some((s, u))) => {
+                    inside += 1;
+                    assert!(
+                        (s.delta1 - w.shot.delta1).abs() <= 1e-7 * w.shot.delta1,
+                        "{case}: delta1 {} vs walked {}",
+                        s.delta1,
+                        w.shot.delta1
+                    );
+                    assert!(
+                        (u - w.u).abs() <= 1e-6 * w.u.abs().max(1.0),
+                        "{case}: u {u} vs walked {}",
+                        w.u
+                    );
+                    let quick = ly
+                        .newton_fast(&p, target, v, guess(&p, target, v))
+                        .and_then(|c| ly.thick_necked(&p, c));
+                    if quick.is_some() {
+                        fast += 1;
+                    }
+                }
+                (None, None) => assert!(f > 0.99, "{case}: no bridge inside rupture"),
+                (w, g) => panic!("{case}: walked {:?} vs solved {g:?}", w.map(|w| w.shot)),
+            }
+        }
+        assert!(inside > n / 2, "{inside} of {n}");
+        assert!(fast * 100 >= 85 * inside, "fast path for {fast} of {inside}");
     }
 }
