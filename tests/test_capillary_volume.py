@@ -76,9 +76,10 @@ def test_volume_held_and_outputs_equal_solve_at_the_returned_suction():
             contact_angle=theta,
             stable=stable,
         )
+        # The bound, 1e-9 (certified by solve_volume, or that solve's own bits).
         for name in ("force", "volume", "delta1", "delta2", "area", "neck_radius"):
             rel = np.abs(getattr(s, name) / getattr(b, name)[m] - 1.0)
-            assert rel.max() < 5e-9, (name, rel.max())
+            assert rel.max() <= 1e-9, (name, rel.max())
 
 
 def test_broadcasting_and_beyond_rupture_elementwise():

@@ -23,18 +23,28 @@
 //! constant suction (Lian et al. 1993; Pitois et al. 2000).
 //!
 //! Local tests (`dv*/ddelta1 > 0` at fixed distance) do not single it out: other solution
-//! families exist at the same `(d, V)`. So the solver follows the constant-volume curve
+//! families exist at the same `(d, V)`. The robust path follows the constant-volume curve
 //! from the touching bridge in the direction of growing distance (pseudo-arclength
-//! continuation, [`LaplaceYoung::solve_volume_dimensionless`]) until it reaches the target
-//! distance, and the rupture search follows it to its fold (or to where the pendular
-//! family ends, at larger contact angles). Theory, tests and measured precision:
+//! continuation, `walk`) until it reaches the target distance, and the rupture search
+//! follows it to its fold (or to where the pendular family ends, at larger contact
+//! angles). A solve first tries a fast path, Newton from a thin-gap guess at the target
+//! distance ([`LaplaceYoung::solve_volume_dimensionless`]), whose root is kept only on
+//! the thick-necked side and where the imposed-suction solver (whose family is the
+//! pendular one) agrees with it; the test `fast_path_returns_the_walked_bridge` checks
+//! it returns the walked bridge. Theory, tests and measured precision:
 //! `docs/theory/constant_volume.md`.
 //!
 //! # Precision
 //! Newton stops when `|d* - target| <= 1e-11` (as [`LaplaceYoung::solve`]) and
-//! `|v* / volume - 1| <= 1e-11`; every output is that of the final shot, so it equals the
-//! imposed-suction solve at the returned suction up to that solve's own root tolerance
-//! (measured at most 1.2e-9 relative over ratios 1-2, 0-50 deg, `V/R1^3` 1e-4-0.1).
+//! `|v* / volume - 1| <= 1e-11`. The imposed-suction solve at the returned suction is a
+//! root of the same distance equation to its own `1e-11`, which moves its outputs off
+//! ours by up to about 1e-9 where `dd*/ddelta1` is small (near its fold). So the
+//! returned bridge is either certified within `1e-9` of that solve, output by output, by
+//! a first-order bound (`certified`), or replaced by that solve's own shot (the same
+//! operations, so the same bits), with the suction corrected until its volume is within
+//! `1e-10` (`at_suction_solve`). Measured: volume within 1e-10, outputs within 2.5e-10
+//! of `solve` (tests `volume_held_and_equal_to_suction_solve`,
+//! `precision_claims_on_a_seeded_sample`).
 use super::laplace_young::{
     nondimensionalise, shoot, to_si, Branch, Bridge, Dimensionless, LaplaceYoung, Shot,
 };
@@ -49,7 +59,7 @@ pub struct VolumeBridge {
     /// convex ones (large volumes near contact). 0 when the bridge does not exist.
     pub suction: f64,
     /// Whether this bridge is the stable one at imposed suction
-    /// ([`Branch::Stable`](super::laplace_young::Branch::Stable) of
+    /// ([`Branch::Stable`] of
     /// [`LaplaceYoung::solve_branch`] at `suction`): false between the imposed-suction and
     /// the constant-volume rupture distances, where it is the other branch.
     pub suction_stable: bool,
@@ -642,7 +652,7 @@ impl LaplaceYoung {
     /// and volume `volume = V / R1^3`, with its dimensionless suction; `None` beyond the
     /// constant-volume rupture. `p.suction` is ignored.
     ///
-    /// Fast path: Newton in `(delta1, u)` ([`Self::newton_fast`]) from `start` (a nearby
+    /// Fast path: Newton in `(delta1, u)` (`newton_fast`) from `start` (a nearby
     /// solution, e.g. the same bridge a moment ago) if given, else from the thin-gap
     /// guess at `target`; its root is kept if it lies on the thick-necked side
     /// (`dv*/ddelta1 > 0` at fixed distance) and the imposed-suction solver, at that
@@ -650,8 +660,9 @@ impl LaplaceYoung {
     /// pendular family). Otherwise the constant-volume curve is followed from the
     /// touching bridge (`walk`) until the distance reaches `target` (or the fold is
     /// passed: no bridge), so the result is the bridge continuously connected to contact.
-    /// Either way the returned shot is that of the imposed-suction solve at the returned
-    /// suction ([`Self::at_suction_solve`]), except where that solve finds no bridge.
+    /// Either way the returned shot is certified within 1e-9 of the imposed-suction solve
+    /// at the returned suction (`certified`) or is that solve's own
+    /// (`at_suction_solve`), except where that solve finds no bridge.
     pub fn solve_volume_dimensionless(
         &self,
         p: &Dimensionless,
@@ -736,16 +747,17 @@ impl LaplaceYoung {
     /// contact angle `theta` \[rad\] in `[0, pi/2)`, surface tension `gamma` \[N/m\]. Of the
     /// two solutions it returns the thick-necked one, continuously connected to the
     /// touching configuration. Beyond the constant-volume rupture distance `exists` is
-    /// false. Every output is that of [`LaplaceYoung::solve_branch`] at the returned
-    /// suction on the branch `suction_stable` names (the same bits), and the volume is
-    /// held to `VOLUME_MATCH` (1e-10) relative, except where that solve finds no bridge.
+    /// false. Every output is within 1e-9 relative of [`LaplaceYoung::solve_branch`] at
+    /// the returned suction on the branch `suction_stable` names (certified by a bound, or
+    /// that solve's own bits), and the volume is held to 1e-10 relative; where that solve
+    /// finds no bridge (some `uc < 0` bridges near rupture) the bridge is the walk's own.
     ///
     /// ```
     /// use pendular_core::capillary::laplace_young::LaplaceYoung;
     /// let ly = LaplaceYoung::default();
     /// let vb = ly.solve_volume(1e-4, 1.2e-4, 1e-6, 0.1745, 1e-14, 0.073).unwrap();
     /// let b = ly.solve(1e-4, 1.2e-4, 1e-6, 0.1745, vb.suction, 0.073).unwrap();
-    /// assert!((b.volume / 1e-14 - 1.0).abs() < 1e-9 && b.force == vb.bridge.force);
+    /// assert!((b.volume / 1e-14 - 1.0).abs() < 1e-9 && (b.force / vb.bridge.force - 1.0).abs() < 1e-9);
     /// ```
     pub fn solve_volume(
         &self,
@@ -862,6 +874,9 @@ mod tests {
             }
         }
         assert!(inside > n / 2, "{inside} of {n}");
-        assert!(fast * 100 >= 85 * inside, "fast path for {fast} of {inside}");
+        assert!(
+            fast * 100 >= 85 * inside,
+            "fast path for {fast} of {inside}"
+        );
     }
 }
