@@ -3,8 +3,8 @@
 //! step earlier, as an engine bridge would be solved), the constant-volume rupture, and
 //! the volume table: its build, measured error and force lookup.
 //!
-//! `cargo bench -p pendular-core --bench volume_bench` (everything; `-- --lookup-only`
-//! repeats the lookups 20 instead of 2000 times, for callgrind on `*lookups*`), or
+//! `cargo bench -p pendular-core --bench volume_bench` (everything; `-- --lookup-only`:
+//! 4000 lookups in a coarse table only, for callgrind on `*lookups*`), or
 //! `cargo bench -p pendular-core --bench volume_bench -- --cold-only N` (only `N` cold
 //! solves of the issue's domain, for `valgrind --tool=callgrind --toggle-collect='*cold_solves*'`,
 //! see `benchmarks/volume_solve_bench.sh`). Seeded inputs:
@@ -143,6 +143,33 @@ fn main() {
         return;
     }
 
+    if args.iter().any(|a| a == "--lookup-only") {
+        // A coarse table (no refinement, few error points: quick under callgrind); the
+        // lookup runs the same code, a 4 x 4 x 4 stencil, whatever the node counts.
+        let theta = 10f64.to_radians();
+        let spec = VolumeTableSpec {
+            nodes: (5, 6, 16),
+            target_error: 0.09,
+            check_points: 8,
+            ..VolumeTableSpec::new(theta, (1.0, 1.2), (1e-4, 1e-2))
+        };
+        let table = VolumeTable::build(spec).unwrap();
+        let mut rng = Lcg(2017);
+        let queries: Vec<(f64, f64, f64)> = (0..200)
+            .map(|_| {
+                let r1 = 1.25e-4;
+                let r2 = r1 * (1.0 + 0.2 * rng.next());
+                let vol = (1e-4f64.ln() + 100f64.ln() * rng.next()).exp() * r1.powi(3);
+                let dr = table.rupture_distance(r1, r2, vol).unwrap();
+                (r2, 0.9 * rng.next() * dr, vol)
+            })
+            .collect();
+        let reps = 20;
+        black_box(lookups(&table, &queries, reps));
+        println!("volume table lookups: {}", reps * queries.len());
+        return;
+    }
+
     // Issue domain: per-solve distribution, by sign of the suction.
     let cases = issue_cases(&ly, 200);
     let (times, shots, u) = timed_cold(&ly, &cases);
@@ -209,11 +236,7 @@ fn main() {
         .iter()
         .map(|(p, v, dr, f)| (p.ratio * r1, f * dr * r1, v * r1.powi(3)))
         .collect();
-    let reps = if args.iter().any(|a| a == "--lookup-only") {
-        20
-    } else {
-        2000
-    };
+    let reps = 2000;
     let t = cpu_seconds();
     black_box(lookups(&table, &queries, reps));
     let per_lookup = (cpu_seconds() - t) / (reps * n) as f64;

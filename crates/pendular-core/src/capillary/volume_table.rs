@@ -248,6 +248,31 @@ impl VolumeTable {
         acc * (lv / 3.0).exp()
     }
 
+    /// Force and suction at `(r, ln v, tau)`, one stencil for both (each sum in the
+    /// order of [`Self::interp`], so the same bits as two calls of it).
+    #[inline(always)]
+    fn interp_both(&self, r: f64, lv: f64, t: f64) -> (f64, f64) {
+        let (nv, nt) = (self.axes[1].n_nodes(), self.axes[2].n_nodes());
+        let (i0, wi) = self.axes[0].stencil(r);
+        let (j0, wj) = self.axes[1].stencil(lv);
+        let (k0, wk) = self.axes[2].stencil(t);
+        let (mut of, mut ou) = (0.0, 0.0);
+        for (a, wa) in wi.iter().enumerate() {
+            let (mut rf, mut ru) = (0.0, 0.0);
+            for (b, wb) in wj.iter().enumerate() {
+                let base = ((i0 + a) * nv + j0 + b) * nt + k0;
+                let f = &self.force[base..base + 4];
+                let u = &self.suction[base..base + 4];
+                rf += wb * (wk[0] * f[0] + wk[1] * f[1] + wk[2] * f[2] + wk[3] * f[3]);
+                ru += wb * (wk[0] * u[0] + wk[1] * u[1] + wk[2] * u[2] + wk[3] * u[3]);
+            }
+            of += wa * rf;
+            ou += wa * ru;
+        }
+        (of, ou)
+    }
+
+    #[cfg(test)]
     #[inline(always)]
     fn interp(&self, col: &[f64], r: f64, lv: f64, t: f64) -> f64 {
         let (nv, nt) = (self.axes[1].n_nodes(), self.axes[2].n_nodes());
@@ -322,8 +347,7 @@ impl VolumeTable {
             return Ok(None);
         }
         let tau = FRAC_2_PI * (d / dr).sqrt().asin();
-        let f = self.interp(&self.force, r, lv, tau);
-        let u = self.interp(&self.suction, r, lv, tau);
+        let (f, u) = self.interp_both(r, lv, tau);
         Ok(Some((f * gamma * rs, u * gamma * inv)))
     }
 
@@ -378,5 +402,31 @@ impl VolumeTable {
             rep.points += 1;
         }
         rep
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shared-stencil lookup gives the bits of interpolating each quantity alone.
+    #[test]
+    fn interp_both_is_two_interps() {
+        let spec = VolumeTableSpec {
+            nodes: (5, 6, 16),
+            target_error: 0.09,
+            check_points: 4,
+            ..VolumeTableSpec::new(0.2, (1.0, 1.2), (1e-4, 1e-2))
+        };
+        let t = VolumeTable::build(spec).unwrap();
+        let mut rng = SplitMix64::new(5);
+        for _ in 0..200 {
+            let r = 1.0 + 0.2 * rng.next_f64();
+            let lv = t.ln_v.0 + (t.ln_v.1 - t.ln_v.0) * rng.next_f64();
+            let tau = rng.next_f64();
+            let (f, u) = t.interp_both(r, lv, tau);
+            assert_eq!(f, t.interp(&t.force, r, lv, tau));
+            assert_eq!(u, t.interp(&t.suction, r, lv, tau));
+        }
     }
 }
