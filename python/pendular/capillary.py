@@ -260,10 +260,11 @@ def solve_volume(
     - tol: integration tolerance (default 1e-8).
 
     Of the two bridges of that volume at that distance, the one returned is the stable,
-    thick-necked one, continuously connected to the touching configuration (found by
-    following the constant-volume curve from contact). The returned bridge holds the
-    volume to 1e-9 relative and equals :func:`solve` at the returned ``suction`` (on the
-    branch ``suction_stable`` names) to about 2e-9. Beyond the constant-volume rupture
+    thick-necked one, continuously connected to the touching configuration (Newton from
+    a thin-gap guess, kept if it lies on the thick-necked side and is the imposed-suction
+    solution at its suction; else found by following the constant-volume curve from
+    contact). The returned bridge holds the volume to 1e-9 relative and equals :func:`solve` at the returned ``suction`` (on the branch
+    ``suction_stable`` names) to 1e-9, output by output. Beyond the constant-volume rupture
     distance (:func:`rupture_distance_volume`) ``exists`` is False.
 
     Returns a :class:`VolumeBridge`. Raises ValueError naming the first invalid parameter.
