@@ -70,6 +70,7 @@ def test_committed_configs_load_plain_and_quick():
         "wet_triaxial",
         "undrained_triaxial",
         "tensile_strength",
+        "simple_shear",
     }
     assert {f.stem for f in files} == experiments and experiments <= set(SCHEMAS)
     for f in files:

@@ -375,3 +375,33 @@ def test_make_report_from_quick_runs(tmp_path, critical_quick):
     assert "| void ratio e at 10 kPa | 0.61 |" in md
     assert "![fig08](figures/fig08.png)" in md and (tmp_path / "docs/figures/fig08.png").exists()
     assert "| 11 % |" in md and "![fig07](figures/fig07.png)" in md
+
+
+def test_simple_shear_quick(tmp_path):
+    """experiments/simple_shear.toml, quick variant: dry and 4 kPa simple shear at
+    constant normal stress in the general cell; the normal stress held, dilatancy of the
+    dense sample, a wet sample stronger than the dry one, the figures."""
+    cfg = C.load_config(EXPERIMENTS / "simple_shear.toml", quick=True)
+    Runner(get_experiment(cfg.experiment)(cfg), tmp_path, quiet=True).run()
+    for f in ("simple_shear.png", "simple_shear_microstructure.png", "summary.json"):
+        assert (tmp_path / f).stat().st_size > 0, f
+    s = json.loads((tmp_path / "summary.json").read_text())
+    dry, wet = s["dry"], s["uc4000Pa"]
+    for c in (dry, wet):
+        assert c["shear_strain_final"] == pytest.approx(cfg.loading.shear_strain, rel=1e-3)
+        # The dense sample dilates (1 - V/V0 < 0) and shears at a dry-friction-like ratio.
+        assert c["volumetric_strain_final"] < 0.0
+        assert 0.2 < c["stress_ratio_steady"] < 0.9
+    # Capillary cohesion: at the same total normal stress the wet sample carries more
+    # shear (p_cap ~ -0.8 kPa adds to the 10 kPa on the contacts: ~8 % more).
+    assert wet["stress_ratio_steady"] > dry["stress_ratio_steady"]
+    assert wet["p_cap_steady_Pa"] < 0.0 and 0.0 < wet["saturation_steady"] < 0.1
+    t = read_table(tmp_path / "timeseries.csv")
+    st = t["stage"].astype(str)
+    for stage in ("shear_dry", "shear_uc4000Pa"):
+        sn = np.asarray(t["sigma_n_Pa"], dtype=float)[st == stage] / cfg.loading.normal_stress
+        # The servo holds the normal stress against the dilatancy: in the fast quick shear
+        # (I = 1e-2, ten times the full run's) it lags, 6 % low on average over the
+        # second half and up to ~20 % off as the shear starts (measured).
+        assert abs(np.mean(sn[len(sn) // 2 :]) - 1.0) < 0.1
+        assert np.all(np.abs(sn - 1.0) < 0.3)

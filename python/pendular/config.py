@@ -1206,6 +1206,89 @@ _add(
     )
 )
 
+
+def _shear_capillary() -> dict[str, Key]:
+    keys = _capillary("contact", [4e3, 40e3])
+    keys["dry"] = Key("dry", "bool", "also shear the dry sample (the reference curve)", True)
+    return keys
+
+
+def _shear_loading() -> dict[str, Key]:
+    return {
+        k.name: k
+        for k in [
+            _f(
+                "normal_stress",
+                "pressure",
+                10e3,
+                "total normal stress held on the gradient axis, also the isotropic "
+                "preparation and wetting stress",
+                lo=0,
+                lo_open=True,
+            ),
+            _f(
+                "shear_strain",
+                "dimensionless",
+                2.0,
+                "final shear strain gamma (2 = 200 %)",
+                lo=0,
+                lo_open=True,
+                hi=100,
+            ),
+            Key(
+                "plane",
+                "str",
+                "shear plane: displacement axis then gradient axis ('xy': v_x = gamma_dot y)",
+                "xy",
+                choices=("xy", "yx", "yz", "zy", "zx", "xz"),
+            ),
+            _f(
+                "strain_rate",
+                "rate",
+                None,
+                "shear rate gamma_dot; if unset, it follows from inertial_number",
+                lo=0,
+                lo_open=True,
+            ),
+            _f(
+                "inertial_number",
+                "dimensionless",
+                1e-3,
+                "I = gamma_dot d_mean sqrt(density/normal_stress); quasi-static below 1e-3",
+                lo=0,
+                lo_open=True,
+                hi=0.1,
+            ),
+            _f(
+                "steady_fraction",
+                "dimensionless",
+                0.5,
+                "last fraction of the shear strain averaged as the steady (critical) state",
+                lo=0,
+                lo_open=True,
+                hi=1,
+            ),
+        ]
+    }
+
+
+_add(
+    Schema(
+        "simple_shear",
+        "Simple shear (issue 17): the Table 1 sample, dry and wet (contact rule), sheared at "
+        "constant normal stress to large strains in the general periodic cell.",
+        {
+            "packing": _packing(1000),
+            "material": _material(),
+            "capillary": _shear_capillary(),
+            "loading": _shear_loading(),
+            "equilibrium": _equilibrium(),
+            "output": _output("simple_shear"),
+        },
+        [_psd_check, _shear_rate_check, _suction_check],
+    )
+)
+
 _add(
     Schema(
         "single_bridge",

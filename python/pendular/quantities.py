@@ -330,6 +330,25 @@ _SCALARS = [
         r"$n_{merged}$",
         "int",
     ),
+    # Simple shear (pendular.experiments.simple_shear).
+    Quantity("shear_strain", "", "shear strain gamma of the simple shear", r"$\gamma$"),
+    Quantity(
+        "tau_Pa",
+        "Pa",
+        "shear stress resisting the imposed simple shear, -Sigma_xy for the xy plane",
+        r"$\tau$",
+    ),
+    Quantity(
+        "sigma_n_Pa", "Pa", "total normal stress on the simple shear's gradient axis", r"$\sigma_n$"
+    ),
+    Quantity("shear_stress_ratio", "", "tau / sigma_n", r"$\tau/\sigma_n$"),
+    Quantity(
+        "tau_cap_Pa",
+        "Pa",
+        "capillary part of the shear stress (Eq. 32), -sigma^cap_xy for the xy plane",
+        r"$\tau^{cap}$",
+    ),
+    Quantity("flips", "", "cell flips since the start of the run", "flips", "int"),
     # Tension tests (pendular.experiments.tensile_strength).
     Quantity(
         "saturation_target",

@@ -81,6 +81,7 @@ class SimpleShear(W.DemExperiment):
         replaced = None
         if name.startswith("wet_"):
             uc = self._case(name[len("wet_") :])
+            assert uc is not None  # a wet stage's case has a suction
             if not ctx.state.get("loaded"):
                 sim = replaced = ctx.load_snapshot("isotropic")
                 W.set_suction(sim, cfg, uc)
