@@ -32,6 +32,14 @@ except ModuleNotFoundError:  # Python 3.10
 from pendular.io.atomic import write_text  # noqa: E402
 
 
+def _rel(p: Path) -> str:
+    """``p`` relative to the repository when inside it (generated text names no machine)."""
+    try:
+        return str(p.resolve().relative_to(ROOT))
+    except ValueError:
+        return str(p)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--run", default=str(ROOT / "runs" / "simple_shear"))
@@ -48,7 +56,7 @@ def main() -> None:
     ]
     summary_file = run / "summary.json"
     if not summary_file.exists():
-        lines += [f"No run found in `{run}` (no `summary.json`): nothing to report.", ""]
+        lines += [f"No run found in `{_rel(run)}` (no `summary.json`): nothing to report.", ""]
         write_text(out, "\n".join(lines))
         return
     s = json.loads(summary_file.read_text())

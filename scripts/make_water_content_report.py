@@ -40,6 +40,14 @@ WHAT = {
 }
 
 
+def _rel(p: Path) -> str:
+    """``p`` relative to the repository when inside it (generated text names no machine)."""
+    try:
+        return str(p.resolve().relative_to(ROOT))
+    except ValueError:
+        return str(p)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--run", default=str(ROOT / "runs" / "undrained_triaxial"))
@@ -57,7 +65,7 @@ def main() -> None:
     ]
     summary_file = run / "summary.json"
     if not summary_file.exists():
-        lines += [f"No run found in `{run}` (no `summary.json`): nothing to report.", ""]
+        lines += [f"No run found in `{_rel(run)}` (no `summary.json`): nothing to report.", ""]
         lines += tensile_section(Path(a.tensile), out)
         write_text(out, "\n".join(lines))
         return
@@ -128,7 +136,7 @@ def tensile_section(run: Path, out: Path) -> list[str]:
     lines = ["## Tensile strength against water content", ""]
     summary_file = run / "summary.json"
     if not summary_file.exists():
-        return lines + [f"No run found in `{run}` (no `summary.json`): nothing to report.", ""]
+        return lines + [f"No run found in `{_rel(run)}` (no `summary.json`): nothing to report.", ""]
     s = json.loads(summary_file.read_text())
     cfg = tomllib.loads((run / "config.resolved.toml").read_text())
     info = json.loads((run / "run.json").read_text()) if (run / "run.json").exists() else {}
