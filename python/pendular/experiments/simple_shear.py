@@ -229,21 +229,23 @@ def figure(table, cases, path) -> None:
     panels = [
         ("shear_stress_ratio", r"$\tau / \sigma_n$", 1.0),
         ("volumetric_strain", r"volumetric strain $1 - V/V_0$ [%]", 100.0),
-        ("saturation", r"$S_r$ [%]", 100.0),
+        ("saturation", r"$S_r$ [%] (log)", 100.0),
         ("p_cap_Pa", r"$p^{cap}$ [kPa]", 1e-3),
         ("tau_cap_Pa", r"$\tau^{cap}$ [kPa]", 1e-3),
     ]
     fig, axes = plt.subplots(1, len(panels), figsize=(4.0 * len(panels), 3.6))
-    for uc in cases:
+    for k, uc in enumerate(cases):
         t = _rows(table, f"shear_{SimpleShear.tag(uc)}")
         if "shear_strain" not in t:
             continue
         g = 100.0 * np.asarray(t["shear_strain"], dtype=float)
         for ax, (col, label, scale) in zip(axes, panels, strict=True):
             if col in t and not np.all(np.isnan(np.asarray(t[col], dtype=float))):
-                ax.plot(g, scale * np.asarray(t[col], dtype=float), label=ShearTag.of(uc))
+                y = scale * np.asarray(t[col], dtype=float)
+                ax.plot(g, y, color=f"C{k}", label=ShearTag.of(uc))
             ax.set_xlabel(r"shear strain $\gamma$ [%]")
             ax.set_ylabel(label)
+    axes[2].set_yscale("log")
     axes[0].legend()
     fig.tight_layout()
     savefig(fig, path)
