@@ -71,6 +71,7 @@ def test_committed_configs_load_plain_and_quick():
         "undrained_triaxial",
         "tensile_strength",
         "simple_shear",
+        "cyclic_triaxial",
     }
     assert {f.stem for f in files} == experiments and experiments <= set(SCHEMAS)
     for f in files:

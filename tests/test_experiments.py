@@ -405,3 +405,24 @@ def test_simple_shear_quick(tmp_path):
         # second half and up to ~20 % off as the shear starts (measured).
         assert abs(np.mean(sn[len(sn) // 2 :]) - 1.0) < 0.1
         assert np.all(np.abs(sn - 1.0) < 0.3)
+
+
+def test_cyclic_triaxial_quick(tmp_path):
+    """experiments/cyclic_triaxial.toml, quick variant: three drained strain cycles of the
+    dry and the 4 kPa sample; every cycle completed, the axial strain between its bounds,
+    a compaction accumulating (dense packings contract under small cycles), the figure."""
+    cfg = C.load_config(EXPERIMENTS / "cyclic_triaxial.toml", quick=True)
+    Runner(get_experiment(cfg.experiment)(cfg), tmp_path, quiet=True).run()
+    assert (tmp_path / "cyclic.png").stat().st_size > 0
+    s = json.loads((tmp_path / "summary.json").read_text())
+    a = cfg.loading.amplitudes[0]
+    for case in ("dry", "uc4000Pa"):
+        c = s[f"cyclic_{case}_a0p005"]
+        assert c["cycles"] == cfg.loading.cycles and c["amplitude"] == a
+        assert c["volumetric_strain_last"] >= c["volumetric_strain_cycle1"] > 0.0
+        assert c["q_range_first_Pa"] > 0.0
+    t = read_table(tmp_path / "timeseries.csv")
+    cyc = np.char.startswith(t["stage"].astype(str), "cyclic_")
+    eps = np.asarray(t["axial_strain"], dtype=float)[cyc]
+    # Strain-controlled between -a and +a (one step of overshoot at most).
+    assert eps.max() == pytest.approx(a, rel=2e-2) and eps.min() == pytest.approx(-a, rel=2e-2)

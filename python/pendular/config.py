@@ -1289,6 +1289,68 @@ _add(
     )
 )
 
+
+def _cyclic_loading() -> dict[str, Key]:
+    return {
+        k.name: k
+        for k in [
+            _f(
+                "lateral_stress",
+                "pressure",
+                10e3,
+                "constant lateral total stresses, also the isotropic preparation stress",
+                lo=0,
+                lo_open=True,
+            ),
+            Key(
+                "amplitudes",
+                "floats",
+                "axial strain amplitudes, one run each (cycles between +a and -a)",
+                [0.002, 0.005],
+                "dimensionless",
+                lo=0,
+                lo_open=True,
+                hi=0.2,
+            ),
+            Key("cycles", "int", "cycles per run", 20, lo=1, hi=100_000),
+            _f(
+                "strain_rate",
+                "rate",
+                None,
+                "axial strain rate; if unset, it follows from inertial_number",
+                lo=0,
+                lo_open=True,
+            ),
+            _f(
+                "inertial_number",
+                "dimensionless",
+                1e-3,
+                "I = strain_rate d_mean sqrt(density/lateral_stress)",
+                lo=0,
+                lo_open=True,
+                hi=0.1,
+            ),
+        ]
+    }
+
+
+_add(
+    Schema(
+        "cyclic_triaxial",
+        "Drained cyclic triaxial (issue 17): the Table 1 sample, dry and wet (contact rule), "
+        "strain-controlled cycles about the isotropic state at constant lateral stress.",
+        {
+            "packing": _packing(1000),
+            "material": _material(),
+            "capillary": _shear_capillary(),
+            "loading": _cyclic_loading(),
+            "equilibrium": _equilibrium(),
+            "output": _output("cyclic_triaxial"),
+        },
+        [_psd_check, _shear_rate_check, _suction_check],
+    )
+)
+
 _add(
     Schema(
         "single_bridge",

@@ -349,6 +349,14 @@ _SCALARS = [
         r"$\tau^{cap}$",
     ),
     Quantity("flips", "", "cell flips since the start of the run", "flips", "int"),
+    # Cyclic triaxial (pendular.experiments.cyclic_triaxial).
+    Quantity("cycle", "", "cycles done (fractional within a cycle)", "cycle"),
+    Quantity(
+        "strain_amplitude",
+        "",
+        "axial strain amplitude of the cyclic loading",
+        r"$\varepsilon_a^{amp}$",
+    ),
     # Tension tests (pendular.experiments.tensile_strength).
     Quantity(
         "saturation_target",
