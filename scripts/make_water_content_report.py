@@ -136,7 +136,10 @@ def tensile_section(run: Path, out: Path) -> list[str]:
     lines = ["## Tensile strength against water content", ""]
     summary_file = run / "summary.json"
     if not summary_file.exists():
-        return lines + [f"No run found in `{_rel(run)}` (no `summary.json`): nothing to report.", ""]
+        return lines + [
+            f"No run found in `{_rel(run)}` (no `summary.json`): nothing to report.",
+            "",
+        ]
     s = json.loads(summary_file.read_text())
     cfg = tomllib.loads((run / "config.resolved.toml").read_text())
     info = json.loads((run / "run.json").read_text()) if (run / "run.json").exists() else {}
