@@ -1,9 +1,13 @@
 """Campaign overhead: N quick runs on a W-worker LocalCluster against the ideal.
 
 The ideal is the sum of the same runs' wall times done one after the other in this
-process (``run_task``, the code a worker runs, without Dask), divided by W. The
-campaign's time counts from starting the LocalCluster to the tables and figures being
-written (and again without the cluster's start). Reported per run:
+process (``run_task``, the code a worker runs, without Dask), after a warm-up run in
+the same process (imports, fonts, the capillary table cache), divided by W. The
+campaign's time is that of ``pendular.campaign.run(..., workers=W)`` (what ``pendular
+campaign --workers W`` calls): from the call, which starts its own LocalCluster, to its
+return with the tables and figures written and the cluster closed (and again without
+the cluster's start). Both sides do the same runs with the same outputs (the runs'
+own figures and VTK frames included). Reported per run:
 
 - overhead: ``(W * T_campaign - sum of single-run times) / N``, everything the
   campaign adds, including the slow-down of W runs sharing the machine;
@@ -53,20 +57,23 @@ def serial(camp, out: Path) -> list[float]:
 
 
 def campaign(camp, out: Path, workers: int) -> dict:
-    """Times of the whole campaign [s]: ``total`` (cluster start included), ``start``
-    (the cluster's), ``tasks`` (sum of the run tasks' times inside the workers) and
-    ``gather`` (writing the tables and figures once more, as the campaign's end did)."""
-    import json
+    """Times of the whole campaign [s], as ``pendular campaign --workers W`` does it
+    (``pendular.campaign.run`` with its own LocalCluster, started and closed inside):
+    ``total``, ``start`` (until the cluster is up and the client connected: the
+    dashboard message), ``tasks`` (sum of the run tasks' times inside the workers),
+    ``dispatch``, ``tail`` and ``after_last_task`` (see the module docstring)."""
+    marks: dict[str, float] = {}
 
-    from distributed import Client
+    def log(msg: str) -> None:
+        if "dashboard" in msg:
+            marks["up"] = time.perf_counter()
+            marks["up_unix"] = time.time()
 
     t0 = time.perf_counter()
-    with pc.local_cluster(workers, 1, dashboard_address=":0") as lc, Client(lc) as client:
-        t_start = time.perf_counter() - t0
-        t_submit = time.time()
-        table = pc.run(camp, out, client, quiet=True, log=lambda m: None)
-        t_end = time.time()
+    table = pc.run(camp, out, workers=workers, dashboard_address=":0", quiet=True, log=log)
     total = time.perf_counter() - t0
+    t_start, t_submit = marks["up"] - t0, marks["up_unix"]
+    t_end = time.time()
     assert (table["status"] == "ok").all()
     by_worker: dict[str, list[tuple[float, float]]] = {}
     for f in table["folder"]:

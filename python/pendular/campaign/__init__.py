@@ -26,6 +26,7 @@ from __future__ import annotations
 import sys
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 from .. import config as C
 from ..io.atomic import write_json
@@ -40,7 +41,15 @@ from .execute import (
     run_task,
     submit_all,
 )
-from .results import MANIFEST, CampaignTables, draw_figures, load, write_tables
+from .results import (
+    MANIFEST,
+    CampaignTables,
+    draw_figures,
+    load,
+    read_run,
+    warm_up,
+    write_tables,
+)
 from .spec import Campaign, RunSpec, load_campaign, parse_campaign, statepoint
 
 __all__ = [
@@ -95,25 +104,67 @@ def check_budget(workers: int, threads_per_run: int, cores: int | None = None) -
         )
 
 
+#: What every campaign worker imports before its first run: preloaded once in the
+#: forkserver the local cluster's workers are forked from (see ``local_cluster``).
+WORKER_PRELOAD = (
+    "distributed",
+    "pendular.campaign.execute",
+    "pendular.experiments.runner",
+    "pendular.plots",
+    "matplotlib.pyplot",
+)
+
+
+def _forkserver(preload: tuple[str, ...]) -> None:
+    """Make ``preload`` the modules of this process's forkserver (no effect once it runs).
+
+    Dask picks its own preload list the first time it asks for the forkserver context;
+    asking first and replacing the list keeps its choice from overriding ours."""
+    import multiprocessing
+
+    import dask
+    from distributed.utils import get_mp_context
+
+    with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
+        get_mp_context()
+    multiprocessing.get_context("forkserver").set_forkserver_preload(list(preload))
+
+
 def local_cluster(
-    workers: int | None = None, threads_per_run: int = 1, dashboard_address: str = ":8787"
+    workers: int | None = None,
+    threads_per_run: int = 1,
+    dashboard_address: str = ":8787",
+    preload: tuple[str, ...] = (),
 ):
     """A ``dask.distributed.LocalCluster`` for campaigns: ``workers`` processes (default:
     as many as fit the cores at ``threads_per_run`` each) of one Dask thread each (one
     run at a time), with ``RAYON_NUM_THREADS = threads_per_run`` in their environment.
     dashboard_address: where the dashboard listens (``":0"``: any free port; if the
-    port asked for is taken, Dask picks another and says so)."""
+    port asked for is taken, Dask picks another and says so). preload: modules the
+    workers import before their first run, besides ``WORKER_PRELOAD`` (e.g. the
+    experiment's driver, ``pendular.experiments.<name>``).
+
+    The workers are forked from a forkserver that imported ``WORKER_PRELOAD`` and
+    ``preload`` once (Dask's default starts each by ``spawn``, a fresh interpreter that
+    imports them again, and closes it through the interpreter's teardown): measured in
+    ``benchmarks/RESULTS.md`` (Campaigns), this takes about 1 s of fixed cost per
+    worker off a campaign. A worker that its nanny restarts later (after a crash) is
+    started by Dask's configured method (spawn by default); the runs' results do not
+    depend on how their worker was started."""
+    import dask
     from distributed import LocalCluster
 
     workers = default_workers(threads_per_run) if workers is None else workers
     check_budget(workers, threads_per_run)
-    return LocalCluster(
-        n_workers=workers,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=dashboard_address,
-        env={"RAYON_NUM_THREADS": str(threads_per_run)},
-    )
+    _forkserver(WORKER_PRELOAD + tuple(preload))
+    with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
+        return LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=dashboard_address,
+            env={"RAYON_NUM_THREADS": str(threads_per_run)},
+        )
 
 
 def slurm_cluster(
@@ -167,6 +218,7 @@ def run(
     figures: bool = True,
     quiet: bool = False,
     log=None,
+    dashboard_address: str = ":8787",
 ):
     """Run a campaign; returns its summary table (a pandas DataFrame, one row per run).
 
@@ -178,7 +230,8 @@ def run(
     DIR that already holds runs of this campaign is refused. quick: override the file's
     ``quick``. threads_per_run: engine threads of each run (RAYON_NUM_THREADS).
     figures: draw ``DIR/figures``. quiet: no progress bar. log: where messages go
-    (default stderr).
+    (default stderr). dashboard_address: the own LocalCluster's dashboard
+    (``local_cluster``).
     """
     log = log or (lambda msg: print(msg, file=sys.stderr, flush=True))
     check_budget(1, threads_per_run, cores=threads_per_run)  # an integer >= 1
@@ -193,17 +246,40 @@ def run(
     if client is None and tasks:
         from distributed import Client
 
-        own = local_cluster(workers, threads_per_run)
+        own = local_cluster(
+            workers,
+            threads_per_run,
+            dashboard_address=dashboard_address,
+            preload=(f"pendular.experiments.{camp.experiment}",),
+        )
         client = Client(own)
+    manifest = _manifest(camp)
+    entries = {r["run_id"]: r for r in manifest["runs"]}
+    read: dict[str, tuple[dict, Any]] = {}
+
+    def collect(task: RunTask, res: RunResult) -> None:
+        # Each run's rows as it finishes, while the others still run.
+        read[task.run_id] = read_run(folder, entries[task.run_id], manifest["parameters"])
+
     try:
         if _is_client(client):
             log(f"campaign: Dask dashboard {_dashboard(client)}")
-        results = submit_all(client, tasks, quiet=quiet) if tasks else {}
+        results = (
+            submit_all(
+                client,
+                tasks,
+                quiet=quiet,
+                on_result=collect,
+                on_idle=lambda: warm_up(figures),
+            )
+            if tasks
+            else {}
+        )
     finally:
         if own is not None:
             client.close()
             own.close()
-    tables = finish(camp, folder, figures=figures)
+    tables = finish(camp, folder, figures=figures, read=read)
     failed = [r for r in {**done, **results}.values() if r.status != "ok"]
     log(
         f"campaign: {len(camp.runs) - len(failed)} of {len(camp.runs)} runs ok"
@@ -292,9 +368,15 @@ def plan(camp: Campaign, folder: Path, threads_per_run: int | None):
     return tasks, done
 
 
-def finish(camp: Campaign, folder: Path, figures: bool = True) -> CampaignTables:
-    """Gather the tables (and draw the figures) of the campaign in ``folder``."""
-    tables = write_tables(folder, _manifest(camp))
+def finish(
+    camp: Campaign,
+    folder: Path,
+    figures: bool = True,
+    read: Mapping[str, tuple[dict, Any]] | None = None,
+) -> CampaignTables:
+    """Gather the tables (and draw the figures) of the campaign in ``folder``. read:
+    runs already read (``results.read_run``), the others are read from their folders."""
+    tables = write_tables(folder, _manifest(camp), read)
     if figures:
         draw_figures(tables)
     return tables

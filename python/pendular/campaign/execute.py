@@ -23,7 +23,7 @@ import sys
 import threading
 import time
 import traceback
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -256,14 +256,45 @@ def _lost(task: RunTask, exc: BaseException) -> RunResult:
     return RunResult(task.run_id, "failed", float("nan"), error, tb, len(attempts))
 
 
-def submit_all(executor, tasks: list[RunTask], quiet: bool = False) -> dict[str, RunResult]:
+def _slots(executor) -> int:
+    """How many tasks ``executor`` runs at once (1 when it does not say)."""
+    if _is_dask_client(executor):
+        try:
+            return max(1, sum(executor.nthreads().values()))
+        except Exception:  # a scheduler that does not answer: the campaign says so later
+            return 1
+    return max(1, int(getattr(executor, "_max_workers", 1)))
+
+
+def submit_all(
+    executor,
+    tasks: list[RunTask],
+    quiet: bool = False,
+    on_result: Callable[[RunTask, RunResult], None] | None = None,
+    on_idle: Callable[[], None] | None = None,
+) -> dict[str, RunResult]:
     """Run ``tasks`` on ``executor`` (a ``dask.distributed.Client`` or a
-    ``concurrent.futures.Executor``); a progress bar counts finished runs."""
+    ``concurrent.futures.Executor``); a progress bar counts finished runs.
+
+    on_result: called in this process with each finished task and its result, as it
+    comes (the campaign reads the run's tables then, while the others still run).
+    on_idle: called once, as soon as fewer runs are left than the executor runs at
+    once (a core is free from then on: the campaign warms up its table and figure
+    libraries there rather than after the last run)."""
     results: dict[str, RunResult] = {}
     if not tasks:
         return results
     bar = Progress(len(tasks), "campaign", unit="run", quiet=quiet)
     completed: Iterable[Any]
+    slots = _slots(executor) if on_idle is not None else 0
+    idle_called = False
+
+    def maybe_idle() -> None:
+        nonlocal idle_called
+        if on_idle is not None and not idle_called and len(tasks) - len(results) < slots:
+            idle_called = True
+            on_idle()
+
     try:
         if _is_dask_client(executor):
             from distributed import as_completed
@@ -276,6 +307,7 @@ def submit_all(executor, tasks: list[RunTask], quiet: bool = False) -> dict[str,
         else:
             futures = {executor.submit(run_task, t): t for t in tasks}
             completed = cf.as_completed(futures)
+        maybe_idle()
         for fut in completed:
             task = futures[fut]
             try:
@@ -287,6 +319,9 @@ def submit_all(executor, tasks: list[RunTask], quiet: bool = False) -> dict[str,
             bar.set_postfix(failed=sum(r.status != "ok" for r in results.values()))
             if res.status != "ok":
                 bar.write(f"run {task.run_id} failed: {res.error}")
+            if on_result is not None:
+                on_result(task, res)
+            maybe_idle()
     except BaseException:
         bar.close(interrupted=True)
         raise

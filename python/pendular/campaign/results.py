@@ -26,7 +26,15 @@ from typing import Any
 
 from ..io.atomic import atomic_open, savefig
 
-__all__ = ["CampaignTables", "load", "flatten_summary", "write_tables", "draw_figures"]
+__all__ = [
+    "CampaignTables",
+    "load",
+    "flatten_summary",
+    "read_run",
+    "write_tables",
+    "warm_up",
+    "draw_figures",
+]
 
 SUMMARY = "summary.parquet"
 TIMESERIES = "timeseries.parquet"
@@ -86,52 +94,87 @@ def _write_parquet(df, path: Path) -> None:
         df.to_parquet(f, index=False)
 
 
-def write_tables(folder: Path, manifest: dict) -> CampaignTables:
-    """Gather every run of ``manifest`` (``DIR/campaign.json``) from its folder into
-    ``summary.parquet`` and ``timeseries.parquet``; returns them."""
+def read_run(folder: Path, run: dict, parameters: dict[str, str]) -> tuple[dict, Any]:
+    """One run's summary row and time-series frame (None unless it finished ok), read
+    from its folder: ``run`` is its entry in ``campaign.json``'s ``runs``,
+    ``parameters`` the manifest's ``{key: column}``."""
     import pandas as pd
 
     from ..io.table import read_table
 
+    rf = Path(folder) / run["folder"]
+    status = _read_json(rf / "status.json") or {}
+    state = status.get("status", "new")
+    tb = (rf / "error.txt").read_text() if state == "failed" and (rf / "error.txt").exists() else ""
+    row = {"run": run["run_id"]}
+    pvals = {col: run["parameters"][key] for key, col in parameters.items()}
+    row.update(pvals)
+    row.update(
+        status=state if state in ("ok", "failed") else "not finished",
+        error=status.get("error", ""),
+        traceback=tb,
+        attempts=len(status.get("attempts", [])),
+        wall_s=float(status.get("wall_s", math.nan)),
+        folder=run["folder"],
+    )
+    summary = _read_json(rf / "summary.json") if state == "ok" else None
+    if summary is not None:
+        row.update(flatten_summary(summary))
+    df = None
+    if state == "ok" and (rf / "timeseries.csv").exists():
+        t = read_table(rf / "timeseries.csv")
+        df = pd.DataFrame({k: v for k, v in t.items()})
+        for col, v in reversed(list(pvals.items())):
+            df.insert(0, col, [v] * len(df))
+        df.insert(0, "run", run["run_id"])
+    return row, df
+
+
+def write_tables(
+    folder: Path, manifest: dict, read: Mapping[str, tuple[dict, Any]] | None = None
+) -> CampaignTables:
+    """Gather every run of ``manifest`` (``DIR/campaign.json``) from its folder into
+    ``summary.parquet`` and ``timeseries.parquet``; returns them. read: runs already
+    read by ``read_run`` (``{run_id: (row, frame)}``, taken as they are: a finished
+    run's files do not change), the others are read now."""
+    import pandas as pd
+
     folder = Path(folder)
     params = manifest["parameters"]
+    read = read or {}
     rows, series = [], []
     for run in manifest["runs"]:
-        rf = folder / run["folder"]
-        status = _read_json(rf / "status.json") or {}
-        state = status.get("status", "new")
-        tb = (
-            (rf / "error.txt").read_text()
-            if state == "failed" and (rf / "error.txt").exists()
-            else ""
-        )
-        row = {"run": run["run_id"]}
-        pvals = {col: run["parameters"][key] for key, col in params.items()}
-        row.update(pvals)
-        row.update(
-            status=state if state in ("ok", "failed") else "not finished",
-            error=status.get("error", ""),
-            traceback=tb,
-            attempts=len(status.get("attempts", [])),
-            wall_s=float(status.get("wall_s", math.nan)),
-            folder=run["folder"],
-        )
-        summary = _read_json(rf / "summary.json") if state == "ok" else None
-        if summary is not None:
-            row.update(flatten_summary(summary))
+        row, df = read.get(run["run_id"]) or read_run(folder, run, params)
         rows.append(row)
-        if state == "ok" and (rf / "timeseries.csv").exists():
-            t = read_table(rf / "timeseries.csv")
-            df = pd.DataFrame({k: v for k, v in t.items()})
-            for col, v in reversed(list(pvals.items())):
-                df.insert(0, col, [v] * len(df))
-            df.insert(0, "run", run["run_id"])
+        if df is not None:
             series.append(df)
     summary_df = pd.DataFrame(rows)
     ts_df = pd.concat(series, ignore_index=True) if series else pd.DataFrame({"run": []})
     _write_parquet(summary_df, folder / SUMMARY)
     _write_parquet(ts_df, folder / TIMESERIES)
     return CampaignTables(summary_df, ts_df, list(params.values()), manifest["experiment"], folder)
+
+
+def warm_up(figures: bool = True) -> None:
+    """Import the table writer (pandas, pyarrow) and, with ``figures``, matplotlib with
+    its fonts loaded, so that gathering the tables and drawing the figures after the
+    last run does not pay for them (``pendular.campaign.run`` calls it while the last
+    runs are going, on a core that has no run left)."""
+    import pandas  # noqa: F401
+    import pyarrow.parquet  # noqa: F401
+
+    if figures:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(1, 1))
+        ax.errorbar([1.0, 2.0], [1.0, 2.0], yerr=[0.1, 0.1], label="warm-up")
+        ax.set_xscale("log")
+        ax.legend()
+        fig.canvas.draw()
+        plt.close(fig)
 
 
 def load(folder) -> CampaignTables:
