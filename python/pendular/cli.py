@@ -13,6 +13,7 @@ import importlib
 import os
 import re
 import sys
+from typing import Any
 
 # Subcommands, in the order ``pendular --help`` lists them.
 COMMANDS = ["demo", "bridge", "capillary-state", "run", "convert", "campaign"]
@@ -26,8 +27,9 @@ class _Parser(argparse.ArgumentParser):
     """An ArgumentParser (and, through ``add_subparsers``, subparsers) that reads
     ``-1e-6`` as a value."""
 
-    def __init__(self, *args, **kwargs):
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
+
         self._negative_number_matcher = _NEGATIVE_NUMBER
 
 

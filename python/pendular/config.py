@@ -506,7 +506,7 @@ def _nest(overrides: Mapping[str, Any], path) -> dict:
 
 
 def load_config(
-    path: str | os.PathLike, quick: bool = False, *, overrides: Mapping[str, Any] | None = None
+    path: str | os.PathLike[str], quick: bool = False, *, overrides: Mapping[str, Any] | None = None
 ) -> Config:
     """Read and check a config file; ``quick`` applies its ``[quick.*]`` overrides.
 
@@ -578,7 +578,7 @@ def load_config(
     return Config(schema, path, values, explicit, quick, title)
 
 
-def prepare_output_dir(cfg: Config, out: str | os.PathLike | None = None) -> Path:
+def prepare_output_dir(cfg: Config, out: str | os.PathLike[str] | None = None) -> Path:
     """Create the run's output folder (``out``, else ``[output] dir``) and check that it
     is writable, before any computation. Raises ConfigError naming the option or key."""
     where = "--out" if out is not None else "[output] dir"

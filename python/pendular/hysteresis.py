@@ -16,8 +16,10 @@ bridge of fixed volume (or at imposed suction) along a sequence of distances. Th
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import SupportsFloat
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _core
 
@@ -95,7 +97,7 @@ class PinnedBridge:
     pinned2: bool
 
 
-def _scalar(name: str, value) -> float:
+def _scalar(name: str, value: SupportsFloat | str) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError) as exc:
@@ -104,16 +106,16 @@ def _scalar(name: str, value) -> float:
 
 
 def quasi_static_path(
-    r1,
-    r2,
-    distances,
+    r1: float,
+    r2: float,
+    distances: npt.ArrayLike,
     *,
-    volume=None,
-    suction=None,
-    surface_tension=WATER_SURFACE_TENSION,
-    receding_angle,
-    advancing_angle,
-    initial_angle=None,
+    volume: float | None = None,
+    suction: float | None = None,
+    surface_tension: float = WATER_SURFACE_TENSION,
+    receding_angle: float,
+    advancing_angle: float,
+    initial_angle: float | None = None,
     tol: float | None = None,
 ) -> QuasiStaticPath:
     """Follow one bridge quasi-statically along ``distances`` with contact-angle hysteresis.
@@ -167,22 +169,22 @@ def quasi_static_path(
     return QuasiStaticPath(**{k: np.asarray(v) for k, v in cols.items()})
 
 
-def _optional(name: str, value) -> float | None:
+def _optional(name: str, value: SupportsFloat | str | None) -> float | None:
     return None if value is None else _scalar(name, value)
 
 
 def solve_pinned(
-    r1,
-    r2,
-    distance,
+    r1: float,
+    r2: float,
+    distance: float,
     *,
-    volume=None,
-    suction=None,
-    surface_tension=WATER_SURFACE_TENSION,
-    delta1=None,
-    contact_angle1=None,
-    delta2=None,
-    contact_angle2=None,
+    volume: float | None = None,
+    suction: float | None = None,
+    surface_tension: float = WATER_SURFACE_TENSION,
+    delta1: float | None = None,
+    contact_angle1: float | None = None,
+    delta2: float | None = None,
+    contact_angle2: float | None = None,
 ) -> PinnedBridge:
     """One exact bridge whose contact lines are each pinned or sliding.
 

@@ -14,7 +14,8 @@ from __future__ import annotations
 
 import sys
 import time
-from typing import IO
+from types import TracebackType
+from typing import IO, Any
 
 __all__ = ["Progress", "LOG_EVERY_PERCENT", "LOG_EVERY_S"]
 
@@ -28,7 +29,7 @@ def _num(x: float) -> str:
     return f"{x:.4g}"
 
 
-def _isatty(f) -> bool:
+def _isatty(f: Any) -> bool:
     try:
         return bool(f.isatty())
     except (AttributeError, ValueError):
@@ -50,9 +51,9 @@ class Progress:
         desc: str = "",
         unit: str = "step",
         quiet: bool = False,
-        file: IO | None = None,
+        file: IO[str] | None = None,
         initial: float = 0,
-    ):
+    ) -> None:
         if total is not None and not total > 0:
             raise ValueError(f"Progress: total must be > 0 or None, got {total}")
         self.file = sys.stderr if file is None else file
@@ -64,7 +65,7 @@ class Progress:
         self.closed = False
         self.drawn = not quiet and _isatty(self.file)
         self.logged = not quiet and not self.drawn
-        self._postfix: dict = {}
+        self._postfix: dict[str, object] = {}
         self._next_log = self._log_mark(initial)
         self._last_log_t = self.start
         self._bar = None
@@ -116,7 +117,7 @@ class Progress:
         """Set the count to ``n`` (for progress measured, not counted, e.g. strain)."""
         self.update(n - self.n)
 
-    def set_postfix(self, **values) -> None:
+    def set_postfix(self, **values: object) -> None:
         """Show ``key=value`` pairs after the bar or in the log lines (e.g. the current
         suction, as strings with their units)."""
         self._postfix = dict(values)
@@ -146,5 +147,11 @@ class Progress:
     def __enter__(self) -> Progress:
         return self
 
-    def __exit__(self, exc_type, exc, tb) -> None:
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+
         self.close(interrupted=exc_type is not None)

@@ -135,7 +135,7 @@ def _where(path) -> str:
     return str(path) if path is not None else "campaign"
 
 
-def load_campaign(path: str | os.PathLike, quick: bool | None = None) -> Campaign:
+def load_campaign(path: str | os.PathLike[str], quick: bool | None = None) -> Campaign:
     """Read, expand and check a campaign file. quick: override the file's ``quick``.
 
     Raises ConfigError naming the file (and the run and key) for any problem.
@@ -154,7 +154,7 @@ def load_campaign(path: str | os.PathLike, quick: bool | None = None) -> Campaig
 
 def parse_campaign(
     data: Mapping[str, Any],
-    root: str | os.PathLike = ".",
+    root: str | os.PathLike[str] = ".",
     *,
     path: Path | None = None,
     quick: bool | None = None,

@@ -12,8 +12,10 @@ Example::
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,8 +25,14 @@ from pendular.io.atomic import savefig
 from .. import _core
 from .._args import cli_angle, cli_type
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
-def add_parser(sub):
+    from ..capillary import F64
+    from ..hysteresis import QuasiStaticPath
+
+
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "bridge",
         help="solve one capillary bridge exactly (Laplace-Young) and print or plot it",
@@ -93,7 +101,7 @@ def add_parser(sub):
     return p
 
 
-def _path_distances(args):
+def _path_distances(args: argparse.Namespace) -> F64:
     try:
         corners = [float(x) for x in args.path.split(",")]
     except ValueError as exc:
@@ -108,7 +116,7 @@ def _path_distances(args):
     return np.concatenate(legs)
 
 
-def _loop(args) -> int:
+def _loop(args: argparse.Namespace) -> int:
     from pendular import capillary
 
     if args.receding_deg is None or args.advancing_deg is None:
@@ -160,7 +168,7 @@ def _loop(args) -> int:
     return 0
 
 
-def _plot_loop(args, p, path):
+def _plot_loop(args: argparse.Namespace, p: QuasiStaticPath, path: str) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -184,7 +192,7 @@ def _plot_loop(args, p, path):
     _save_atomic(fig, path)
 
 
-def _save_atomic(fig, path):
+def _save_atomic(fig: Figure, path: str) -> None:
     import matplotlib.pyplot as plt
 
     try:
@@ -193,7 +201,7 @@ def _save_atomic(fig, path):
         plt.close(fig)
 
 
-def _bridge_dict(args):
+def _bridge_dict(args: argparse.Namespace) -> tuple[dict[str, object], float]:
     from pendular import capillary
 
     a = cli_angle(args)
@@ -289,12 +297,13 @@ def _bridge_dict(args):
     return out, theta
 
 
-def _plot(args, theta, path):
+def _plot(args: argparse.Namespace, theta: float, path: str) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import numpy as np
+    from matplotlib.patches import Circle
 
     from pendular import capillary
 
@@ -313,7 +322,7 @@ def _plot(args, theta, path):
     fig, ax = plt.subplots(figsize=(6, 4))
     c2 = args.r1 + args.r2 + args.distance
     for c, r in ((0.0, args.r1), (c2, args.r2)):
-        ax.add_patch(plt.Circle((c, 0.0), r, color="0.75", zorder=1))
+        ax.add_patch(Circle((c, 0.0), r, color="0.75", zorder=1))
     if len(z):
         zz = np.concatenate([z, z[::-1]])
         yy = np.concatenate([y, -y[::-1]])
@@ -341,7 +350,7 @@ def _plot(args, theta, path):
         plt.close(fig)
 
 
-def main(args) -> int:
+def main(args: argparse.Namespace) -> int:
     if args.plot is not None:
         check_output_file(args.plot, "--plot")
     if args.path is not None:

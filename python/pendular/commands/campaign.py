@@ -4,10 +4,11 @@ ADDRESS] [--resume] [--dry-run]`: a parameter sweep of an experiment config on D
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 
-def add_parser(sub):
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "campaign",
         help="run a campaign: a parameter sweep of an experiment config (campaigns/*.toml)",
@@ -53,7 +54,7 @@ def add_parser(sub):
     return p
 
 
-def main(args) -> int:
+def main(args: argparse.Namespace) -> int:
     import pendular.campaign as pc
     from pendular.campaign.spec import describe_runs
 

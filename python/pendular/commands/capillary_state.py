@@ -15,6 +15,7 @@ prints the rows as JSON.
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 
@@ -22,7 +23,7 @@ from .. import _core
 from .._args import cli_angle, cli_type
 
 
-def add_parser(sub):
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "capillary-state",
         help="capillary analysis of a packing file (bridges, saturation, capillary stresses)",
@@ -77,7 +78,7 @@ def add_parser(sub):
     return p
 
 
-def main(args) -> int:
+def main(args: argparse.Namespace) -> int:
     import pendular
     from pendular.commands import check_output_file
     from pendular.io.table import write_table

@@ -13,10 +13,11 @@ Examples::
 
 from __future__ import annotations
 
+import argparse
 import sys
 
 
-def add_parser(sub):
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> argparse.ArgumentParser:
     from pendular.io.spheres import FORMATS
 
     names = ", ".join(f"{k} ({v})" for k, v in FORMATS.items())
@@ -64,7 +65,7 @@ def add_parser(sub):
     return p
 
 
-def main(args) -> int:
+def main(args: argparse.Namespace) -> int:
     from pendular.io import spheres as S
 
     if args.cell is not None and not all(c > 0 for c in args.cell):

@@ -13,9 +13,11 @@ time scale only, since the runs are quasi-static.
 
 from __future__ import annotations
 
+import argparse
 import math
 import sys
 import time
+from typing import TYPE_CHECKING, NoReturn
 
 import numpy as np
 
@@ -24,8 +26,11 @@ from pendular.config import MAX_SUCTION_STAR
 
 from .._args import cli_type
 
+if TYPE_CHECKING:
+    from pendular import Simulation
 
-def add_parser(sub):
+
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "demo",
         help="generate spheres, compress them to 10 kPa toward e = 0.61, then impose a suction",
@@ -65,12 +70,12 @@ def add_parser(sub):
     return p
 
 
-def _check(args) -> None:
+def _check(args: argparse.Namespace) -> None:
     """Every argument checked before any work (a bad wet-stage value would otherwise
     surface only after the dry stage). Raises ValueError naming the option."""
     import math
 
-    def bad(option, value, valid):
+    def bad(option: str, value: object, valid: str) -> NoReturn:
         raise ValueError(f"{option}: is {value}; valid range {valid}")
 
     if args.n < 2:
@@ -105,7 +110,7 @@ def _check(args) -> None:
             bad("--suction", args.suction, f"<= {limit:.4g} Pa (uc R_max / gamma <= 1e6)")
 
 
-def main(args) -> int:
+def main(args: argparse.Namespace) -> int:
     import pendular
 
     _check(args)
@@ -146,7 +151,7 @@ def main(args) -> int:
     return 0 if ok else 1
 
 
-def _wet_stage(sim, args) -> bool:
+def _wet_stage(sim: Simulation, args: argparse.Namespace) -> bool:
     """Impose the suction, re-equilibrate at the same total stress, print the decomposition."""
     t0 = time.perf_counter()
     print(

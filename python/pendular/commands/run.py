@@ -3,8 +3,10 @@ config (``experiments/*.toml``) through the staged runner."""
 
 from __future__ import annotations
 
+import argparse
 
-def add_parser(sub):
+
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> argparse.ArgumentParser:
     from pendular.experiments.runner import add_run_arguments
 
     return add_run_arguments(
@@ -16,7 +18,7 @@ def add_parser(sub):
     )
 
 
-def main(args) -> int:
+def main(args: argparse.Namespace) -> int:
     from pendular.experiments.runner import run_command
 
     return run_command(args)

@@ -274,7 +274,7 @@ def format_yade_table(radius_ratio: float, blocks: Iterable[np.ndarray]) -> str:
 
 
 def write_yade_table(
-    path: str | os.PathLike, radius_ratio: float, blocks: Iterable[np.ndarray]
+    path: str | os.PathLike[str], radius_ratio: float, blocks: Iterable[np.ndarray]
 ) -> str:
     """Write one capillary file atomically (temporary file, then rename); returns the path."""
     path = os.fspath(path)
@@ -287,7 +287,7 @@ def write_yade_table(
 
 
 def write_yade_tables(
-    directory: str | os.PathLike,
+    directory: str | os.PathLike[str],
     contact_angle: float,
     suctions_star: Sequence[float] | npt.NDArray[np.float64] | None = None,
     *,
@@ -336,7 +336,7 @@ def write_yade_tables(
     return paths
 
 
-def read_yade_table(path: str | os.PathLike) -> tuple[float, list[np.ndarray]]:
+def read_yade_table(path: str | os.PathLike[str]) -> tuple[float, list[np.ndarray]]:
     """Read a YADE capillary file the way YADE does; returns (radius_ratio, blocks)."""
     with open(path) as f:
         lines = f.read().split("\n")

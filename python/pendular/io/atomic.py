@@ -15,9 +15,14 @@ import os
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
 
 __all__ = [
     "atomic_open",
@@ -31,7 +36,7 @@ __all__ = [
 ]
 
 
-def fsync_dir(folder: str | os.PathLike) -> None:
+def fsync_dir(folder: str | os.PathLike[str]) -> None:
     """fsync a directory so a rename in it survives a power loss (no-op where unsupported)."""
     try:
         fd = os.open(folder, os.O_RDONLY)
@@ -47,8 +52,11 @@ def fsync_dir(folder: str | os.PathLike) -> None:
 
 @contextlib.contextmanager
 def atomic_open(
-    path: str | os.PathLike, mode: str = "w", encoding: str = "utf-8", newline: str | None = "\n"
-) -> Iterator[IO]:
+    path: str | os.PathLike[str],
+    mode: str = "w",
+    encoding: str = "utf-8",
+    newline: str | None = "\n",
+) -> Iterator[IO[Any]]:
     """Open a temporary file that replaces ``path`` on a clean exit of the ``with`` block.
 
     mode: ``"w"`` (text) or ``"wb"`` (bytes). The parent folder must exist. On an
@@ -78,36 +86,36 @@ def atomic_open(
     fsync_dir(folder)
 
 
-def write_text(path: str | os.PathLike, text: str) -> None:
+def write_text(path: str | os.PathLike[str], text: str) -> None:
     """Write ``text`` (UTF-8, ``\\n`` line ends) to ``path`` atomically."""
     with atomic_open(path, "w") as f:
         f.write(text)
 
 
-def write_bytes(path: str | os.PathLike, data: bytes) -> None:
+def write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
     """Write ``data`` to ``path`` atomically."""
     with atomic_open(path, "wb") as f:
         f.write(data)
 
 
-def write_json(path: str | os.PathLike, obj) -> None:
+def write_json(path: str | os.PathLike[str], obj: object) -> None:
     """Write ``obj`` as indented JSON to ``path`` atomically (NaN refused: not JSON)."""
     write_text(path, json.dumps(obj, indent=2, sort_keys=True, allow_nan=False) + "\n")
 
 
-def save_npy(path: str | os.PathLike, array) -> None:
+def save_npy(path: str | os.PathLike[str], array: npt.ArrayLike) -> None:
     """``numpy.save`` to ``path`` atomically (no ``.npy`` is appended to the name)."""
     with atomic_open(path, "wb") as f:
         np.save(f, np.asarray(array), allow_pickle=False)
 
 
-def save_npz(path: str | os.PathLike, **arrays) -> None:
+def save_npz(path: str | os.PathLike[str], **arrays: Any) -> None:
     """``numpy.savez`` of ``arrays`` to ``path`` atomically."""
     with atomic_open(path, "wb") as f:
         np.savez(f, **arrays)
 
 
-def usual_permissions(path: str | os.PathLike) -> None:
+def usual_permissions(path: str | os.PathLike[str]) -> None:
     """Give ``path`` the permissions a plain ``open()`` would (``0o666`` less the
     umask): ``mkstemp`` creates its files ``0600``."""
     umask = os.umask(0)
@@ -115,7 +123,7 @@ def usual_permissions(path: str | os.PathLike) -> None:
     os.chmod(path, 0o666 & ~umask)
 
 
-def savefig(fig, path: str | os.PathLike, **kwargs) -> None:
+def savefig(fig: Figure, path: str | os.PathLike[str], **kwargs: Any) -> None:
     """``fig.savefig`` to ``path`` atomically; the format is taken from the suffix
     (``.png`` unless ``format=`` is given), since the temporary name has none."""
     kwargs.setdefault("format", Path(path).suffix.lstrip(".") or "png")

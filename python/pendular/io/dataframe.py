@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 from . import table as T
 from .atomic import atomic_open
@@ -12,7 +13,7 @@ from .atomic import atomic_open
 __all__ = ["read_table", "write_parquet"]
 
 
-def _pandas():
+def _pandas() -> Any:
     try:
         import pandas
     except ImportError:
@@ -20,7 +21,7 @@ def _pandas():
     return pandas
 
 
-def read_table(path: str | os.PathLike):
+def read_table(path: str | os.PathLike[str]) -> Any:
     """A time-series or campaign table as a ``pandas.DataFrame``.
 
     path: a ``pendular-timeseries`` CSV (v2 with its ``.meta.json`` sidecar, or v1),
@@ -46,7 +47,7 @@ def read_table(path: str | os.PathLike):
     return df
 
 
-def write_parquet(src: str | os.PathLike, dst: str | os.PathLike | None = None) -> Path:
+def write_parquet(src: str | os.PathLike[str], dst: str | os.PathLike[str] | None = None) -> Path:
     """Write the table ``src`` (CSV) as Parquet to ``dst`` (default: ``src`` with the
     suffix ``.parquet``), atomically, metadata and units kept in ``df.attrs``; needs
     pandas and pyarrow. Returns the Parquet path."""

@@ -38,11 +38,13 @@ import shutil
 import tempfile
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from .atomic import fsync_dir, usual_permissions
-from .spheres import FormatError, Spheres
+from .spheres import F64, FormatError, PathArg, Spheres
 
 __all__ = ["GsdTrajectory", "make_frame", "read_frame", "write_frame", "BOND_TYPES"]
 
@@ -52,7 +54,7 @@ BOND_TYPES = ("contact", "bridge")
 _BOND_LOGS = ("force", "volume", "suction", "delta1", "delta2")
 
 
-def _gsd():
+def _gsd() -> Any:
     try:
         import gsd.hoomd
     except ImportError:
@@ -62,7 +64,9 @@ def _gsd():
     return gsd.hoomd
 
 
-def _pairs(pairs: Mapping | None, kind: str, suction: float):
+def _pairs(
+    pairs: Mapping[str, Any] | None, kind: str, suction: float
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int32], dict[str, F64]]:
     if pairs is None or len(np.atleast_1d(pairs.get("i", []))) == 0:
         z = np.zeros(0)
         return np.zeros((0, 2), np.int64), np.zeros((0, 3), np.int32), {k: z for k in _BOND_LOGS}
@@ -71,7 +75,7 @@ def _pairs(pairs: Mapping | None, kind: str, suction: float):
     shift = np.rint(np.asarray(pairs["shift"], dtype=float)).astype(np.int32).reshape(-1, 3)
     cd = pairs.get("cell_data", {})
     m = len(i)
-    logs = {}
+    logs: dict[str, F64] = {}
     for k in _BOND_LOGS:
         v = cd.get(k)
         if v is None:
@@ -87,18 +91,18 @@ def _pairs(pairs: Mapping | None, kind: str, suction: float):
 def make_frame(
     step: int,
     time: float,
-    centers,
-    radii,
-    cell,
+    centers: npt.ArrayLike,
+    radii: npt.ArrayLike,
+    cell: npt.ArrayLike,
     *,
-    velocity=None,
-    stress=None,
-    contact_force_norm=None,
-    contacts: Mapping | None = None,
-    bridges: Mapping | None = None,
+    velocity: npt.ArrayLike | None = None,
+    stress: npt.ArrayLike | None = None,
+    contact_force_norm: npt.ArrayLike | None = None,
+    contacts: Mapping[str, Any] | None = None,
+    bridges: Mapping[str, Any] | None = None,
     suction: float | None = None,
-    **_,
-):
+    **_: object,
+) -> Any:
     """A ``gsd.hoomd.Frame`` of one state; arguments as ``VtkSeries.frame`` takes them
     (``pendular.experiments.common.vtk_frame``), plus ``step`` and ``suction`` [Pa]
     (None: dry)."""
@@ -150,7 +154,7 @@ class GsdTrajectory:
     path: the ``.gsd`` file. precision: ``"single"`` (HOOMD's schema) or ``"double"``.
     """
 
-    def __init__(self, path: str | os.PathLike, precision: str = "single"):
+    def __init__(self, path: str | os.PathLike[str], precision: str = "single") -> None:
         if precision not in ("single", "double"):
             raise ValueError(f"precision: is {precision!r}; valid: 'single', 'double'")
         self.path = Path(path)
@@ -163,7 +167,7 @@ class GsdTrajectory:
         with _gsd().open(self.path, "r") as t:
             return len(t)
 
-    def _rewrite(self, frames_kept: int | None, new_frame=None) -> None:
+    def _rewrite(self, frames_kept: int | None, new_frame: Any = None) -> None:
         hoomd = _gsd()
         folder = self.path.parent
         fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{self.path.name}.", suffix=".tmp")
@@ -191,7 +195,7 @@ class GsdTrajectory:
             raise
         fsync_dir(folder)
 
-    def append(self, step: int, time: float, **frame) -> None:
+    def append(self, step: int, time: float, **frame: Any) -> None:
         """Append one frame (``make_frame`` arguments)."""
         self._rewrite(None, make_frame(step, time, **frame))
 
@@ -205,7 +209,7 @@ class GsdTrajectory:
             self._rewrite(n_frames)
 
 
-def read_frame(path, frame: int = -1, **_) -> Spheres:
+def read_frame(path: PathArg, frame: int = -1, **_: object) -> Spheres:
     """The spheres of one frame of a GSD file (index ``frame``, negative from the end)."""
     hoomd = _gsd()
     path = Path(path)
@@ -245,7 +249,7 @@ def read_frame(path, frame: int = -1, **_) -> Spheres:
         )
 
 
-def write_frame(path, sph: Spheres, *, precision: str = "single", **_) -> None:
+def write_frame(path: PathArg, sph: Spheres, *, precision: str = "single", **_: object) -> None:
     """Write the spheres as a one-frame GSD file, atomically."""
     path = Path(path)
     cell = sph.require_cell(path)

@@ -35,17 +35,19 @@ tilts are zero) and ``ITEM: ATOMS`` with columns ``id`` (optional), positions as
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 
 from .atomic import write_text
-from .spheres import FormatError, Spheres
+from .spheres import F64, I64, FormatError, PathArg, Spheres
 
 __all__ = ["read_data", "write_data", "read_dump", "write_dump"]
 
 
-def _float(path, lineno: int, token: str, what: str) -> float:
+def _float(path: PathArg, lineno: int, token: str, what: str) -> float:
     try:
         v = float(token)
     except ValueError:
@@ -55,14 +57,14 @@ def _float(path, lineno: int, token: str, what: str) -> float:
     return v
 
 
-def _int(path, lineno: int, token: str, what: str) -> int:
+def _int(path: PathArg, lineno: int, token: str, what: str) -> int:
     try:
         return int(token)
     except ValueError:
         raise FormatError(path, lineno, f"{what}: {token!r} is not an integer") from None
 
 
-def _lines(path: Path):
+def _lines(path: Path) -> list[str]:
     try:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
@@ -70,7 +72,7 @@ def _lines(path: Path):
     return text.splitlines()
 
 
-def _check_positive(path, lineno, name, values):
+def _check_positive(path: PathArg, lineno: int | None, name: str, values: Iterable[float]) -> None:
     for k, v in enumerate(values):
         if not v > 0:
             raise FormatError(path, lineno, f"{name} of atom {k + 1} is {v}; must be > 0")
@@ -87,7 +89,7 @@ _HEADER_KEYS = (
 )
 
 
-def read_data(path, **_) -> Spheres:
+def read_data(path: PathArg, **_: object) -> Spheres:
     """Read a LAMMPS/LIGGGHTS data file with ``atom_style sphere`` (SI units)."""
     path = Path(path)
     lines = _lines(path)
@@ -217,13 +219,13 @@ def read_data(path, **_) -> Spheres:
     )
 
 
-def _check_unique(path, line, ids):
+def _check_unique(path: PathArg, line: int | None, ids: npt.ArrayLike) -> None:
     u, counts = np.unique(ids, return_counts=True)
     if np.any(counts > 1):
         raise FormatError(path, line, f"atom id {int(u[counts > 1][0])} appears twice")
 
 
-def _defaults(sph: Spheres, density):
+def _defaults(sph: Spheres, density: float | None) -> tuple[I64, I64, F64 | None]:
     n = len(sph)
     ids = sph.ids if sph.ids is not None else np.arange(1, n + 1)
     types = sph.types if sph.types is not None else np.ones(n, dtype=np.int64)
@@ -238,7 +240,7 @@ def _defaults(sph: Spheres, density):
     return ids, types, rho
 
 
-def write_data(path, sph: Spheres, *, density: float | None = 2500.0, **_) -> None:
+def write_data(path: PathArg, sph: Spheres, *, density: float | None = 2500.0, **_: object) -> None:
     """Write a LAMMPS data file (``atom_style sphere``, SI units, box from 0 to L).
 
     density: solid density [kg/m^3] for spheres that carry none (default 2500, the
@@ -274,7 +276,7 @@ def write_data(path, sph: Spheres, *, density: float | None = 2500.0, **_) -> No
 
 
 # ----------------------------------------------------------------------------- dump
-def _dump_frames(path: Path, lines: list[str]):
+def _dump_frames(path: Path, lines: list[str]) -> list[int]:
     """(line index of each ``ITEM: TIMESTEP``)."""
     starts = [k for k, line in enumerate(lines) if line.startswith("ITEM: TIMESTEP")]
     if not starts:
@@ -282,14 +284,14 @@ def _dump_frames(path: Path, lines: list[str]):
     return starts
 
 
-def _expect(path, lines, k, prefix):
+def _expect(path: PathArg, lines: list[str], k: int, prefix: str) -> str:
     if k >= len(lines) or not lines[k].startswith(prefix):
         got = lines[k] if k < len(lines) else "end of file"
         raise FormatError(path, k + 1, f"expected {prefix!r}, got {got!r}")
     return lines[k]
 
 
-def read_dump(path, frame: int = -1, **_) -> Spheres:
+def read_dump(path: PathArg, frame: int = -1, **_: object) -> Spheres:
     """Read one frame of a LAMMPS/LIGGGHTS ``dump custom`` file (index ``frame``,
     negative from the end: -1 the last)."""
     path = Path(path)
@@ -336,7 +338,12 @@ def read_dump(path, frame: int = -1, **_) -> Spheres:
     head = _expect(path, lines, k + 8, "ITEM: ATOMS")
     cols = head.split()[2:]
     col = {c: m for m, c in enumerate(cols)}
-    for kind in (("x", "y", "z"), ("xu", "yu", "zu"), ("xs", "ys", "zs")):
+    kinds: tuple[tuple[str, str, str], ...] = (
+        ("x", "y", "z"),
+        ("xu", "yu", "zu"),
+        ("xs", "ys", "zs"),
+    )
+    for kind in kinds:
         if all(c in col for c in kind):
             pos_cols, scaled = kind, kind[0] == "xs"
             break
@@ -377,7 +384,10 @@ def read_dump(path, frame: int = -1, **_) -> Spheres:
     ids = data[:, col["id"]].astype(np.int64) if "id" in col else np.arange(1, n + 1)
     _check_unique(path, k + 9, ids)
     order = np.argsort(ids, kind="stable")
-    get = lambda c: data[order, col[c]] if c in col else None  # noqa: E731
+
+    def get(c: str) -> F64 | None:
+        return data[order, col[c]] if c in col else None
+
     vel = (
         data[np.ix_(order, np.array([col["vx"], col["vy"], col["vz"]]))]
         if all(c in col for c in ("vx", "vy", "vz"))
@@ -396,7 +406,7 @@ def read_dump(path, frame: int = -1, **_) -> Spheres:
     )
 
 
-def write_dump(path, sph: Spheres, **_) -> None:
+def write_dump(path: PathArg, sph: Spheres, **_: object) -> None:
     """Write one frame as a ``dump custom`` text file: ``id type x y z radius`` (+
     ``density``, ``vx vy vz`` when the spheres carry them), periodic box ``pp pp pp``
     from 0 to L."""

@@ -19,10 +19,24 @@ on all three axes; centres are given in ``[0, L)`` (other codes' boxes starting 
 from __future__ import annotations
 
 import os
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
+
+if TYPE_CHECKING:
+    from ..packing import Packing
+    from ..simulation import Simulation
+
+#: A file path argument.
+PathArg = str | os.PathLike[str]
+F64 = npt.NDArray[np.float64]
+
+I64 = npt.NDArray[np.int64]
+
 
 __all__ = [
     "Spheres",
@@ -38,7 +52,7 @@ class FormatError(ValueError):
     """A malformed or unsupported file: the message starts with ``path:line:`` (line 1
     based; no line where the fault is the file as a whole)."""
 
-    def __init__(self, path, line: int | None, message: str):
+    def __init__(self, path: str | os.PathLike[str], line: int | None, message: str) -> None:
         self.path = str(path)
         self.line = line
         where = f"{self.path}:{line}" if line is not None else self.path
@@ -56,16 +70,16 @@ class Spheres:
     velocity: (N, 3) [m/s] (None: unknown). timestep: the frame's step number, if any.
     """
 
-    centers: np.ndarray
-    radii: np.ndarray
-    cell: np.ndarray | None = None
-    ids: np.ndarray | None = None
-    types: np.ndarray | None = None
-    density: np.ndarray | None = None
-    velocity: np.ndarray | None = None
+    centers: F64
+    radii: F64
+    cell: F64 | None = None
+    ids: I64 | None = None
+    types: I64 | None = None
+    density: F64 | None = None
+    velocity: F64 | None = None
     timestep: int | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         c = np.asarray(self.centers, dtype=float)
         r = np.asarray(self.radii, dtype=float)
         if c.ndim != 2 or c.shape[1] != 3:
@@ -98,12 +112,12 @@ class Spheres:
         return len(self.radii)
 
     @classmethod
-    def from_packing(cls, packing) -> Spheres:
+    def from_packing(cls, packing: Packing) -> Spheres:
         """The spheres and cell of a ``pendular.Packing``."""
         return cls(np.array(packing.centers), np.array(packing.radii), np.array(packing.cell))
 
     @classmethod
-    def from_simulation(cls, sim) -> Spheres:
+    def from_simulation(cls, sim: Simulation) -> Spheres:
         """The spheres, cell, velocities and density of a ``pendular.Simulation``."""
         r = np.asarray(sim.radii())
         rho = getattr(getattr(sim, "material", None), "density", None)
@@ -116,14 +130,14 @@ class Spheres:
             timestep=int(sim.step_count),
         )
 
-    def with_cell(self, cell) -> Spheres:
+    def with_cell(self, cell: Sequence[float] | npt.NDArray[np.floating[Any]]) -> Spheres:
         """The same spheres in the box ``cell`` (3 edge lengths [m]), centres wrapped."""
         c = np.asarray(cell, dtype=float)
         if c.shape != (3,) or not np.all(np.isfinite(c)) or np.any(c <= 0):
             raise ValueError(f"cell: is {cell}; valid range: 3 edge lengths > 0 m")
         return replace(self, centers=np.mod(self.centers, c), cell=c)
 
-    def require_cell(self, path) -> np.ndarray:
+    def require_cell(self, path: str | os.PathLike[str]) -> F64:
         """The cell, or a FormatError saying that ``path`` (the file being written)
         cannot be written without one and how to give it."""
         if self.cell is None:
@@ -136,7 +150,7 @@ class Spheres:
             )
         return self.cell
 
-    def to_packing(self, overlap_tolerance: float = 0.02):
+    def to_packing(self, overlap_tolerance: float = 0.02) -> Packing:
         """A ``pendular.Packing`` (needs the compiled extension and a cell); centres are
         wrapped into the box, overlaps above ``overlap_tolerance (R1 + R2)`` refused."""
         from ..packing import Packing
@@ -146,7 +160,7 @@ class Spheres:
         return Packing.from_arrays(self.centers, self.radii, self.cell, overlap_tolerance)
 
 
-def _pendular_read(path: Path, **_):
+def _pendular_read(path: Path, **_: object) -> Spheres:
     from ..packing import Packing
 
     try:
@@ -156,25 +170,31 @@ def _pendular_read(path: Path, **_):
     return Spheres.from_packing(pk)
 
 
-def _pendular_write(path: Path, sph: Spheres, **_):
+def _pendular_write(path: Path, sph: Spheres, **_: object) -> None:
     from ..packing import Packing
 
     cell = sph.require_cell(path)
     Packing.from_arrays(sph.centers, sph.radii, cell, overlap_tolerance=0.999).save(path)
 
 
-def _vtu_read(path: Path, **_):
+def _vtu_read(path: Path, **_: object) -> Spheres:
     raise FormatError(path, None, "the vtu format is write-only (ParaView output)")
 
 
-def _vtu_write(path: Path, sph: Spheres, **_):
+def _vtu_write(path: Path, sph: Spheres, **_: object) -> None:
     from .vtk import write_spheres_vtu
 
     cell = sph.require_cell(path)
     write_spheres_vtu(path, sph.centers, sph.radii, cell=cell, velocity=sph.velocity)
 
 
-def _registry():
+#: A format's reader ``(path, *, frame, ...) -> Spheres`` and writer
+#: ``(path, spheres, **options) -> None``.
+Reader = Callable[..., Spheres]
+Writer = Callable[..., None]
+
+
+def _registry() -> dict[str, tuple[Reader, Writer]]:
     from . import gsdfile, lammps, yade
 
     return {
@@ -198,7 +218,7 @@ FORMATS = {
 }
 
 
-def format_of(path, format: str | None = None) -> str:
+def format_of(path: str | os.PathLike[str], format: str | None = None) -> str:
     """The format name of ``path``: ``format`` if given (checked), else from the suffix
     (``.lammpstrj`` is read as a dump too)."""
     if format is not None:
@@ -218,10 +238,10 @@ def format_of(path, format: str | None = None) -> str:
 
 
 def read(
-    path: str | os.PathLike,
+    path: str | os.PathLike[str],
     *,
     format: str | None = None,
-    cell=None,
+    cell: Sequence[float] | npt.NDArray[np.floating[Any]] | None = None,
     frame: int = -1,
 ) -> Spheres:
     """Read spheres from ``path``.
@@ -242,15 +262,24 @@ def read(
     return sph
 
 
-def write(path: str | os.PathLike, spheres, *, format: str | None = None, **options) -> None:
+def write(
+    path: str | os.PathLike[str],
+    spheres: Spheres | Packing | Simulation,
+    *,
+    format: str | None = None,
+    **options: object,
+) -> None:
     """Write ``spheres`` (a Spheres, a ``pendular.Packing`` or a ``pendular.Simulation``)
     to ``path`` atomically, in ``format`` (default: from the suffix). Options go to the
     format's writer (``density`` [kg/m^3] for LAMMPS data when the spheres have none)."""
     path = Path(path)
     name = format_of(path, format)
     if not isinstance(spheres, Spheres):
-        if hasattr(spheres, "positions"):
-            spheres = Spheres.from_simulation(spheres)
-        else:
+        from ..packing import Packing
+
+        if isinstance(spheres, Packing):
             spheres = Spheres.from_packing(spheres)
+        else:
+            spheres = Spheres.from_simulation(spheres)
+
     _registry()[name][1](path, spheres, **options)

@@ -37,8 +37,10 @@ import math
 import os
 from collections.abc import Iterable, Mapping
 from pathlib import Path
+from typing import Any, SupportsFloat
 
 import numpy as np
+import numpy.typing as npt
 
 from .. import quantities as Q
 from .atomic import write_text
@@ -59,17 +61,25 @@ FORMAT = "pendular-timeseries v2"
 FORMAT_LINE = "# pendular-timeseries v1"
 
 
-def sidecar_path(path: str | os.PathLike) -> Path:
+def sidecar_path(path: str | os.PathLike[str]) -> Path:
     """The metadata JSON of the table ``path`` (``x.csv`` -> ``x.meta.json``)."""
     path = Path(path)
     return path.with_name(path.stem + ".meta.json")
 
 
-class Table(dict):
+#: A column of a table: float64, int64 or str values.
+Column = npt.NDArray[Any]
+
+
+class Table(dict[str, Column]):
     """Columns of a time-series table: ``{name: numpy array}``, plus ``.meta``
     (the ``# key value`` header lines as a dict of strings)."""
 
-    def __init__(self, columns=(), meta: Mapping[str, str] | None = None):
+    def __init__(
+        self,
+        columns: Mapping[str, Column] | Iterable[tuple[str, Column]] = (),
+        meta: Mapping[str, str] | None = None,
+    ) -> None:
         super().__init__(columns)
         self.meta = dict(meta or {})
 
@@ -78,13 +88,13 @@ class Table(dict):
         """Number of rows (0 for a table without columns)."""
         return len(next(iter(self.values()))) if self else 0
 
-    def where(self, mask) -> Table:
+    def where(self, mask: npt.ArrayLike) -> Table:
         """A new Table with the rows where the boolean ``mask`` is true."""
         mask = np.asarray(mask, dtype=bool)
         return Table({k: v[mask] for k, v in self.items()}, self.meta)
 
 
-def _format_value(name: str, v, row_index: int) -> str:
+def _format_value(name: str, v: object, row_index: int) -> str:
     if v is None:
         return ""
     if isinstance(v, str):
@@ -98,6 +108,8 @@ def _format_value(name: str, v, row_index: int) -> str:
     if isinstance(v, (int, np.integer)):
         return str(int(v))
     try:
+        if not isinstance(v, SupportsFloat):
+            raise TypeError
         x = float(v)
     except (TypeError, ValueError):
         raise ValueError(
@@ -120,8 +132,11 @@ class TimeSeries:
     """
 
     def __init__(
-        self, path: str | os.PathLike, meta: Mapping[str, object] | None = None, strict: bool = True
-    ):
+        self,
+        path: str | os.PathLike[str],
+        meta: Mapping[str, object] | None = None,
+        strict: bool = True,
+    ) -> None:
         self.path = Path(path)
         self.meta: dict[str, str] = {}
         for k, v in (meta or {}).items():
@@ -130,7 +145,7 @@ class TimeSeries:
         self.columns: list[str] = []
         self.rows: list[dict[str, str]] = []
 
-    def set_meta(self, key: str, value) -> None:
+    def set_meta(self, key: str, value: object) -> None:
         """Set one header line ``# key value``."""
         key = str(key)
         if not key or any(c.isspace() for c in key) or key in ("column", "pendular-timeseries"):
@@ -179,7 +194,7 @@ class TimeSeries:
             w.writerow([r.get(c, "") for c in self.columns])
         return buf.getvalue()
 
-    def sidecar(self) -> dict:
+    def sidecar(self) -> dict[str, Any]:
         """The sidecar JSON's content: format, metadata, each column's unit and
         description (None for a column that ``pendular.quantities`` does not know)."""
         cols = {}
@@ -204,7 +219,7 @@ class TimeSeries:
         )
 
     @classmethod
-    def open(cls, path: str | os.PathLike, strict: bool = True) -> TimeSeries:
+    def open(cls, path: str | os.PathLike[str], strict: bool = True) -> TimeSeries:
         """Reopen an existing table to append to it (a resumed run)."""
         columns, raw, meta = _read_raw(Path(path))
         ts = cls(path, meta, strict=strict)
@@ -213,7 +228,7 @@ class TimeSeries:
         return ts
 
 
-def _read_raw(path: Path):
+def _read_raw(path: Path) -> tuple[list[str], list[list[str]], dict[str, str]]:
     if not path.is_file():
         raise ValueError(f"{path}: no such file")
     text = path.read_text(encoding="utf-8")
@@ -259,7 +274,7 @@ def _read_raw(path: Path):
     return columns, raw, meta
 
 
-def _parse(columns, raw, meta) -> Table:
+def _parse(columns: list[str], raw: list[list[str]], meta: Mapping[str, str]) -> Table:
     out = Table(meta=meta)
     for k, c in enumerate(columns):
         vals = [r[k] for r in raw]
@@ -280,7 +295,7 @@ def _parse(columns, raw, meta) -> Table:
     return out
 
 
-def read_table(path: str | os.PathLike) -> Table:
+def read_table(path: str | os.PathLike[str]) -> Table:
     """Read a time-series table: a Table ``{column: array}`` with ``.meta``.
 
     Float columns give float64 arrays (empty fields NaN), int columns int64 (float64
@@ -292,7 +307,7 @@ def read_table(path: str | os.PathLike) -> Table:
 
 
 def write_table(
-    path: str | os.PathLike,
+    path: str | os.PathLike[str],
     table: Mapping[str, object],
     meta: Mapping[str, object] | None = None,
     strict: bool = True,

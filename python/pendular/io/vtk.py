@@ -31,10 +31,13 @@ import os
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from .atomic import write_text
+from .spheres import F64, PathArg
 
 __all__ = [
     "write_spheres_vtu",
@@ -55,7 +58,7 @@ _VTK_TYPES = {
 }
 
 
-def _cell_matrix(cell) -> np.ndarray:
+def _cell_matrix(cell: npt.ArrayLike) -> F64:
     c = np.asarray(cell, dtype=float)
     if c.shape == (3,):
         H = np.diag(c)
@@ -68,7 +71,13 @@ def _cell_matrix(cell) -> np.ndarray:
     return H
 
 
-def _check(name: str, a, shape_tail: tuple, n: int | None, dtype=float) -> np.ndarray:
+def _check(
+    name: str,
+    a: npt.ArrayLike,
+    shape_tail: tuple[int, ...],
+    n: int | None,
+    dtype: npt.DTypeLike = float,
+) -> npt.NDArray[Any]:
     arr = np.asarray(a, dtype=dtype)
     if (
         arr.ndim != 1 + len(shape_tail)
@@ -82,7 +91,9 @@ def _check(name: str, a, shape_tail: tuple, n: int | None, dtype=float) -> np.nd
     return arr
 
 
-def _data_array(parent, name: str | None, data: np.ndarray, encoding: str, ncomp: int = 1):
+def _data_array(
+    parent: ET.Element, name: str | None, data: npt.NDArray[Any], encoding: str, ncomp: int = 1
+) -> ET.Element:
     data = np.ascontiguousarray(data)
     if data.dtype == np.bool_:
         data = data.astype(np.uint8)
@@ -117,7 +128,7 @@ def _vtkfile(kind: str) -> ET.Element:
     )
 
 
-def _write_xml(path, root: ET.Element) -> None:
+def _write_xml(path: PathArg, root: ET.Element) -> None:
     ET.indent(root, space=" ")
     write_text(path, '<?xml version="1.0"?>\n' + ET.tostring(root, encoding="unicode") + "\n")
 
@@ -127,7 +138,9 @@ def _check_encoding(encoding: str) -> None:
         raise ValueError(f"encoding must be 'binary' or 'ascii', got {encoding!r}")
 
 
-def _add_arrays(parent, arrays: Mapping[str, np.ndarray], n: int, where: str, encoding: str):
+def _add_arrays(
+    parent: ET.Element, arrays: Mapping[str, npt.ArrayLike], n: int, where: str, encoding: str
+) -> None:
     for name, a in arrays.items():
         arr = np.asarray(a)
         if arr.shape[:1] != (n,):
@@ -138,7 +151,7 @@ def _add_arrays(parent, arrays: Mapping[str, np.ndarray], n: int, where: str, en
         _data_array(parent, name, arr.reshape(n, ncomp) if arr.ndim > 1 else arr, encoding, ncomp)
 
 
-def _wrap(centers: np.ndarray, H: np.ndarray):
+def _wrap(centers: F64, H: F64) -> tuple[F64, npt.NDArray[np.int64]]:
     """Wrapped centres and the integer image k with centers = wrapped + H k."""
     frac = np.linalg.solve(H, centers.T).T
     k = np.floor(frac)
@@ -146,15 +159,15 @@ def _wrap(centers: np.ndarray, H: np.ndarray):
 
 
 def write_spheres_vtu(
-    path,
-    centers,
-    radii,
+    path: PathArg,
+    centers: npt.ArrayLike,
+    radii: npt.ArrayLike,
     *,
-    cell=None,
-    velocity=None,
-    contact_force_norm=None,
-    stress=None,
-    point_data=None,
+    cell: npt.ArrayLike | None = None,
+    velocity: npt.ArrayLike | None = None,
+    contact_force_norm: npt.ArrayLike | None = None,
+    stress: npt.ArrayLike | None = None,
+    point_data: Mapping[str, npt.ArrayLike] | None = None,
     encoding: str = "binary",
     wrap: bool = True,
 ) -> None:
@@ -176,7 +189,7 @@ def write_spheres_vtu(
         if cell is None:
             raise ValueError("write_spheres_vtu: wrap=True needs the cell")
         x, _ = _wrap(x, _cell_matrix(cell))
-    pd = {"radius": r}
+    pd: dict[str, npt.ArrayLike] = {"radius": r}
     if velocity is not None:
         pd["velocity"] = _check("velocity", velocity, (3,), n)
     if contact_force_norm is not None:
@@ -208,7 +221,14 @@ def write_spheres_vtu(
     _write_xml(path, root)
 
 
-def pair_segments(centers, cell, i, j, shift, wrap: bool = True):
+def pair_segments(
+    centers: npt.ArrayLike,
+    cell: npt.ArrayLike,
+    i: npt.ArrayLike,
+    j: npt.ArrayLike,
+    shift: npt.ArrayLike,
+    wrap: bool = True,
+) -> tuple[F64, npt.NDArray[np.int64], npt.NDArray[np.int64]]:
     """Line segments drawing pairs (i, j) across periodic images.
 
     centers (N, 3) [m]; cell (3,) or (3, 3) [m]; i, j (M,) sphere indices; shift (M, 3)
@@ -251,7 +271,16 @@ def pair_segments(centers, cell, i, j, shift, wrap: bool = True):
 
 
 def write_pairs_vtp(
-    path, centers, cell, i, j, shift, *, cell_data=None, encoding: str = "binary", wrap: bool = True
+    path: PathArg,
+    centers: npt.ArrayLike,
+    cell: npt.ArrayLike,
+    i: npt.ArrayLike,
+    j: npt.ArrayLike,
+    shift: npt.ArrayLike,
+    *,
+    cell_data: Mapping[str, npt.ArrayLike] | None = None,
+    encoding: str = "binary",
+    wrap: bool = True,
 ) -> None:
     """Write pairs (bridges or contacts) as line cells of a ``.vtp``.
 
@@ -298,7 +327,7 @@ def write_pairs_vtp(
 write_bridges_vtp = write_pairs_vtp
 
 
-def write_cell_vtp(path, cell, encoding: str = "ascii") -> None:
+def write_cell_vtp(path: PathArg, cell: npt.ArrayLike, encoding: str = "ascii") -> None:
     """Write the periodic cell's 12 edges (box from the origin) as a ``.vtp``."""
     _check_encoding(encoding)
     H = _cell_matrix(cell)
@@ -336,7 +365,7 @@ class PvdIndex:
     drops entries past a checkpoint. File names are stored relative to the index's folder.
     """
 
-    def __init__(self, path):
+    def __init__(self, path: PathArg) -> None:
         self.path = Path(path)
         self.entries: list[tuple[float, str]] = []
         if self.path.exists():
@@ -355,7 +384,7 @@ class PvdIndex:
                     "start the series afresh"
                 ) from None
 
-    def add(self, time: float, file) -> None:
+    def add(self, time: float, file: PathArg) -> None:
         """Add (or replace, for the same file) one entry, then rewrite the index."""
         t = float(time)
         if not np.isfinite(t):
@@ -390,7 +419,7 @@ class VtkSeries:
     and adds them to ``spheres.pvd``, ``cell.pvd``, ``bridges.pvd``, ``contacts.pvd``.
     """
 
-    def __init__(self, folder, encoding: str = "binary"):
+    def __init__(self, folder: PathArg, encoding: str = "binary") -> None:
         _check_encoding(encoding)
         self.folder = Path(folder)
         self.folder.mkdir(parents=True, exist_ok=True)
@@ -419,16 +448,16 @@ class VtkSeries:
         self,
         index: int,
         time: float,
-        centers,
-        radii,
-        cell,
+        centers: npt.ArrayLike,
+        radii: npt.ArrayLike,
+        cell: npt.ArrayLike,
         *,
-        velocity=None,
-        contact_force_norm=None,
-        stress=None,
-        point_data=None,
-        bridges: Mapping | None = None,
-        contacts: Mapping | None = None,
+        velocity: npt.ArrayLike | None = None,
+        contact_force_norm: npt.ArrayLike | None = None,
+        stress: npt.ArrayLike | None = None,
+        point_data: Mapping[str, npt.ArrayLike] | None = None,
+        bridges: Mapping[str, Any] | None = None,
+        contacts: Mapping[str, Any] | None = None,
     ) -> None:
         """Write frame ``index`` at simulated ``time`` [s].
 

@@ -26,12 +26,12 @@ from pathlib import Path
 import numpy as np
 
 from .atomic import write_text as _write_text
-from .spheres import FormatError, Spheres
+from .spheres import FormatError, PathArg, Spheres
 
 __all__ = ["read_text", "write_text"]
 
 
-def read_text(path, **_) -> Spheres:
+def read_text(path: PathArg, **_: object) -> Spheres:
     """Read a YADE ``x_y_z_r`` text file (cell from a ``# cell`` line, else None)."""
     path = Path(path)
     try:
@@ -71,7 +71,7 @@ def read_text(path, **_) -> Spheres:
     return Spheres(centers, a[:, 3], cell)
 
 
-def _number(path, k, token, what):
+def _number(path: PathArg, k: int, token: str, what: str) -> float:
     try:
         v = float(token)
     except ValueError:
@@ -81,7 +81,7 @@ def _number(path, k, token, what):
     return v
 
 
-def write_text(path, sph: Spheres, **_) -> None:
+def write_text(path: PathArg, sph: Spheres, **_: object) -> None:
     """Write a YADE ``x_y_z_r`` file with a ``# cell`` line (``%.17g``: exact)."""
     path = Path(path)
     cell = sph.require_cell(path)
