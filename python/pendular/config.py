@@ -37,7 +37,7 @@ import os
 import re
 import tempfile
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -179,7 +179,7 @@ def _dimension_name(dims: tuple[int, ...]) -> str:
     return f"dimension m^{dims[0]} kg^{dims[1]} s^{dims[2]} rad^{dims[3]}"
 
 
-def parse_quantity(value, dimension: str) -> float:
+def parse_quantity(value: object, dimension: str) -> float:
     """``value`` (a number in SI, or a string ``"<number> <unit>"``) in SI as a float.
 
     Raises ValueError (without file context) for a bool, an unreadable string or a
@@ -262,6 +262,16 @@ class Key:
         return msg
 
 
+#: A config's values, ``{section: {key: value}}`` (SI units).
+Values = dict[str, dict[str, Any]]
+#: The ``(section, key)`` pairs a file (or an override) gave.
+Explicit = set[tuple[str, str]]
+#: A cross-key check's verdict: None, or ``(section, key, message)``.
+CheckResult = tuple[str, str, str] | None
+#: A cross-key check.
+Check = Callable[[Values, Explicit], CheckResult]
+
+
 @dataclass
 class Schema:
     """An experiment's keys by section, plus cross-key ``checks``.
@@ -273,7 +283,7 @@ class Schema:
     experiment: str
     doc: str
     sections: dict[str, dict[str, Key]]
-    checks: list[Callable] = field(default_factory=list)
+    checks: list[Check] = field(default_factory=list)
 
 
 @dataclass
@@ -281,18 +291,18 @@ class Section:
     """Read-only attribute access to one section's values (``cfg.packing.n``)."""
 
     _name: str
-    _values: dict
+    _values: dict[str, Any]
 
-    def __getattr__(self, key):
+    def __getattr__(self, key: str) -> Any:
         try:
             return self._values[key]
         except KeyError:
             raise AttributeError(f"config section [{self._name}] has no key {key!r}") from None
 
-    def __getitem__(self, key):
+    def __getitem__(self, key: str) -> Any:
         return self._values[key]
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, Any]:
         """The section's values, SI units."""
         return dict(self._values)
 
@@ -306,8 +316,14 @@ class Config:
     """
 
     def __init__(
-        self, schema: Schema, path: Path, values: dict, explicit: set, quick: bool, title: str = ""
-    ):
+        self,
+        schema: Schema,
+        path: Path,
+        values: Values,
+        explicit: Explicit,
+        quick: bool,
+        title: str = "",
+    ) -> None:
         self.schema = schema
         self.experiment = schema.experiment
         self.path = path
@@ -316,7 +332,7 @@ class Config:
         self.quick = quick
         self.title = title
 
-    def __getattr__(self, name):
+    def __getattr__(self, name: str) -> Section:
         values = self.__dict__.get("values", {})
         if name in values:
             return Section(name, values[name])
@@ -348,7 +364,7 @@ class Config:
         return hashlib.sha256(body.encode()).hexdigest()
 
 
-def _toml_value(v) -> str:
+def _toml_value(v: object) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, int):
@@ -363,7 +379,7 @@ def _toml_value(v) -> str:
 
 
 # ------------------------------------------------------------------------- loading
-def _err(path, where: str, msg: str) -> ConfigError:
+def _err(path: object, where: str, msg: str) -> ConfigError:
     return ConfigError(f"{path}: {where}: {msg}")
 
 
@@ -371,7 +387,7 @@ def _where(section: str | None, key: str) -> str:
     return f"[{section}] {key}" if section else key
 
 
-def _convert(key: Key, raw, path, section) -> Any:
+def _convert(key: Key, raw: object, path: object, section: str | None) -> Any:
     where = _where(section, key.name)
     try:
         if key.kind == "bool":
@@ -435,7 +451,7 @@ def _convert(key: Key, raw, path, section) -> Any:
     raise AssertionError(f"schema error: key {key.name} has unknown kind {key.kind}")
 
 
-def _unknown(path, where_prefix: str, name: str, valid) -> ConfigError:
+def _unknown(path: object, where_prefix: str, name: str, valid: Iterable[str]) -> ConfigError:
     close = difflib.get_close_matches(name, list(valid), n=1)
     hint = f"; did you mean {close[0]!r}?" if close else ""
     what = f"unknown key {name!r} in {where_prefix}" if where_prefix else f"unknown key {name!r}"
@@ -458,7 +474,14 @@ RENAMED_KEYS: dict[str, tuple[str, Callable[[object], object] | None]] = {
 }
 
 
-def _read_sections(schema: Schema, data: Mapping, path, values, explicit, prefix=""):
+def _read_sections(
+    schema: Schema,
+    data: Mapping[str, Any],
+    path: object,
+    values: Values,
+    explicit: Explicit,
+    prefix: str = "",
+) -> None:
     for sec, body in data.items():
         if sec not in schema.sections:
             raise _unknown(
@@ -491,9 +514,9 @@ def _read_sections(schema: Schema, data: Mapping, path, values, explicit, prefix
             explicit.add((sec, k))
 
 
-def _nest(overrides: Mapping[str, Any], path) -> dict:
+def _nest(overrides: Mapping[str, Any], path: object) -> Values:
     """``{"section.key": v}`` as ``{section: {key: v}}``."""
-    nested: dict = {}
+    nested: Values = {}
     for dotted, v in overrides.items():
         sec, dot, key = str(dotted).partition(".")
         if not dot or not sec or not key or "." in key:
@@ -555,7 +578,7 @@ def load_config(
     values = {
         sec: {k: key.default for k, key in keys.items()} for sec, keys in schema.sections.items()
     }
-    explicit: set = set()
+    explicit: Explicit = set()
     _read_sections(schema, data, path, values, explicit)
     quick_values: dict[str, dict[str, Any]] = {sec: {} for sec in schema.sections}
     _read_sections(schema, quick_data, path, quick_values, set(), prefix="quick.")
@@ -642,7 +665,7 @@ def describe(experiment: str) -> str:
 
 
 # ------------------------------------------------------------------------- schemas
-def _f(name, dim, default, doc, **kw) -> Key:
+def _f(name: str, dim: str, default: Any, doc: str, **kw: Any) -> Key:
     return Key(name, "float", doc, default, dim, **kw)
 
 
@@ -743,7 +766,7 @@ def _material() -> dict[str, Key]:
     }
 
 
-def _capillary(rule: str, suctions_default, single: bool = False) -> dict[str, Key]:
+def _capillary(rule: str, suctions_default: list[float], single: bool = False) -> dict[str, Key]:
     keys = [
         _f(
             "surface_tension",
@@ -876,14 +899,14 @@ def _equilibrium() -> dict[str, Key]:
     }
 
 
-def _shear_rate_check(values, explicit):
+def _shear_rate_check(values: Values, explicit: Explicit) -> CheckResult:
     ld = values["loading"]
     if ld.get("strain_rate") is not None and ("loading", "inertial_number") in explicit:
         return ("loading", "strain_rate", "give strain_rate or inertial_number, not both")
     return None
 
 
-def _psd_check(values, explicit):
+def _psd_check(values: Values, explicit: Explicit) -> CheckResult:
     p = values.get("packing")
     if p and p["d_min"] > p["d_max"]:
         return ("packing", "d_min", f"d_min = {p['d_min']:g} m exceeds d_max = {p['d_max']:g} m")
@@ -896,7 +919,7 @@ def _psd_check(values, explicit):
 MAX_SUCTION_STAR = 1e6
 
 
-def _suction_check(values, explicit):
+def _suction_check(values: Values, explicit: Explicit) -> CheckResult:
     p, c = values.get("packing"), values.get("capillary")
     if not (p and c):
         return None

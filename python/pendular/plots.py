@@ -27,13 +27,26 @@ mm^2, suctions in kPa.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
+from types import ModuleType
+from typing import TYPE_CHECKING, Any, TypeGuard
 
 import numpy as np
 
 from . import quantities as Q
 from .io.atomic import savefig
+from .io.spheres import PathArg
+from .quantities import F64
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+#: A table: ``{column: values}`` (a ``pendular.io.table.Table``, a dict of arrays).
+Table = Mapping[str, Any]
+#: One table (split by suction where it has several), ``{label: table}``, or
+#: ``[(label, table), ...]``.
+Tables = Table | Mapping[str, Table] | Iterable[tuple[str, Table]]
 
 __all__ = [
     "fig04",
@@ -63,7 +76,7 @@ _TERM_LABEL = {
 }
 
 
-def _plt():
+def _plt() -> ModuleType:
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -72,7 +85,7 @@ def _plt():
     return plt
 
 
-def _col(table: Mapping, name: str, fig: str) -> np.ndarray:
+def _col(table: Table, name: str, fig: str) -> F64:
     if name not in table:
         raise ValueError(
             f"{fig}: column {name!r} missing from the table "
@@ -81,22 +94,26 @@ def _col(table: Mapping, name: str, fig: str) -> np.ndarray:
     return np.asarray(table[name], dtype=float)
 
 
-def _is_table(obj) -> bool:
+def _is_table(obj: object) -> TypeGuard[Table]:
     return isinstance(obj, Mapping) and not all(isinstance(v, Mapping) for v in obj.values())
 
 
-def split_by(table: Mapping, column: str = "suction_Pa", fmt=lambda v: f"$u_c$ = {v / 1e3:g} kPa"):
+def split_by(
+    table: Table,
+    column: str = "suction_Pa",
+    fmt: Callable[[Any], str] = lambda v: f"$u_c$ = {v / 1e3:g} kPa",
+) -> dict[str, Table]:
     """``{label: sub-table}`` with the rows of each distinct value of ``column``, in order
     of first appearance."""
     key = np.asarray(table[column])
-    out = {}
+    out: dict[str, Table] = {}
     for v in dict.fromkeys(key.tolist()):
         mask = key == v
         out[fmt(v)] = {k: np.asarray(a)[mask] for k, a in table.items()}
     return out
 
 
-def _series(data, fig: str, split: str | None = None) -> list[tuple[str, Mapping]]:
+def _series(data: Tables, fig: str, split: str | None = None) -> list[tuple[str, Table]]:
     if _is_table(data):
         if split and split in data and len(np.unique(np.asarray(data[split]))) > 1:
             return list(split_by(data, split).items())
@@ -111,13 +128,13 @@ def _series(data, fig: str, split: str | None = None) -> list[tuple[str, Mapping
         ) from None
 
 
-def _ratio(t: np.ndarray, m: np.ndarray) -> np.ndarray:
+def _ratio(t: F64, m: F64) -> F64:
     """t/m where m != 0, NaN (not drawn) where there is no microstructure (dry rows)."""
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(m != 0, t / m, np.nan)
 
 
-def _finish(fig, path, title: str) -> Path:
+def _finish(fig: Figure, path: PathArg, title: str) -> Path:
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     savefig(fig, path, dpi=130)
@@ -125,7 +142,7 @@ def _finish(fig, path, title: str) -> Path:
     return Path(path)
 
 
-def _micro_grid(table, path, fig_name: str, title: str, x: str) -> Path:
+def _micro_grid(table: Table, path: PathArg, fig_name: str, title: str, x: str) -> Path:
     plt = _plt()
     fig, axes = plt.subplots(2, 2, figsize=(9, 7))
     xs = _col(table, x, fig_name)
@@ -146,7 +163,7 @@ def _micro_grid(table, path, fig_name: str, title: str, x: str) -> Path:
     return _finish(fig, path, title)
 
 
-def _x_axis(x: str):
+def _x_axis(x: str) -> tuple[float, str]:
     if x == "saturation":
         return 100.0, r"$S_r$ [%]"
     if x == "suction_Pa":
@@ -156,7 +173,7 @@ def _x_axis(x: str):
     return 1.0, Q.label(x)
 
 
-def fig04(table, path) -> Path:
+def fig04(table: Table, path: PathArg) -> Path:
     """Fig. 4: m and t of mu_Vw, mu_Ssw, mu_Snw, mu_Gamma vs Sr, isotropic sample
     (t stays near 0: the isotropic microstructure is spherical, Eq. 37)."""
     return _micro_grid(
@@ -168,7 +185,7 @@ def fig04(table, path) -> Path:
     )
 
 
-def _with_terms(table, fig: str):
+def _with_terms(table: Table, fig: str) -> dict[str, Any]:
     t = dict(table)
     if not all(f"p_cap_{k}_Pa" in t for k, *_ in _MICRO):
         if "surface_tension_N_per_m" not in t:
@@ -181,7 +198,7 @@ def _with_terms(table, fig: str):
     return t
 
 
-def _cap_panels(table, path, fig_name: str, title: str, deviatoric: bool) -> Path:
+def _cap_panels(table: Table, path: PathArg, fig_name: str, title: str, deviatoric: bool) -> Path:
     plt = _plt()
     t = _with_terms(table, fig_name)
     sr = _col(t, "saturation", fig_name) * 100
@@ -217,7 +234,7 @@ def _cap_panels(table, path, fig_name: str, title: str, deviatoric: bool) -> Pat
     return _finish(fig, path, title)
 
 
-def fig05(table, path) -> Path:
+def fig05(table: Table, path: PathArg) -> Path:
     """Fig. 5: (a) the four contributions -(1/V) tr/3 of uc mu_Vw, uc mu_Ssw, gamma mu_Snw,
     gamma mu_Gamma to p_cap vs Sr; (b) p_cap vs Sr against Bishop's -uc Sr."""
     return _cap_panels(
@@ -229,7 +246,7 @@ def fig05(table, path) -> Path:
     )
 
 
-def fig06(table, path, x: str = "saturation") -> Path:
+def fig06(table: Table, path: PathArg, x: str = "saturation") -> Path:
     """Fig. 6: m and t of each microstructure tensor at critical state, vs Sr (or
     ``x="suction_Pa"``)."""
     return _micro_grid(
@@ -241,7 +258,7 @@ def fig06(table, path, x: str = "saturation") -> Path:
     )
 
 
-def fig07(table, path) -> Path:
+def fig07(table: Table, path: PathArg) -> Path:
     """Fig. 7: t/m of mu_Ssw and t_F/m_F (= 3 t_F) of the fabric vs suction, and the
     relative difference of the two (the paper: within 11 % at uc = 40 kPa)."""
     plt = _plt()
@@ -269,7 +286,7 @@ def fig07(table, path) -> Path:
     )
 
 
-def fig08(table, path) -> Path:
+def fig08(table: Table, path: PathArg) -> Path:
     """Fig. 8: t/m of mu_Snw of one bridge vs d* = d/R2, one curve per uc* (columns
     ``uc_star``, ``d_star``, ``m_snw_m2``, ``t_snw_m2``; t along the bridge axis, here y)."""
     plt = _plt()
@@ -305,7 +322,7 @@ def fig08(table, path) -> Path:
     )
 
 
-def fig09(table, path, bridges: Mapping | None = None) -> Path:
+def fig09(table: Table, path: PathArg, bridges: Table | None = None) -> Path:
     """Fig. 9: t/m of mu_Snw, (a) per bridge (``bridges``: one row per bridge and suction,
     columns ``suction_Pa``, ``m_snw_m2``, ``t_snw_m2`` in the sample frame), (b) for the
     whole sample (``table``) vs suction: the paper finds it nearly spherical at this scale."""
@@ -347,7 +364,7 @@ def fig09(table, path, bridges: Mapping | None = None) -> Path:
     return _finish(fig, path, r"Fig. 9: deviatoric nature of $\mu_{Snw}$ at critical state")
 
 
-def fig10(table, path) -> Path:
+def fig10(table: Table, path: PathArg) -> Path:
     """Fig. 10: critical state, (a) q_cap and its four contributions vs Sr; (b) p_cap,
     Bishop's -uc Sr and q_cap vs Sr."""
     return _cap_panels(
@@ -363,7 +380,7 @@ def fig10(table, path) -> Path:
 PAPER_SR_BANDS = {4000: (0.028, 0.036), 40000: (0.0006, 0.0009)}
 
 
-def fig11(tables, path) -> Path:
+def fig11(tables: Tables, path: PathArg) -> Path:
     """Fig. 11: wet triaxial compressions, one curve per run: (a) q, (b) volumetric
     strain, (c) p_cap (solid) and q_cap (dashed), (d) Sr (with the paper's ranges at 4
     and 40 kPa shaded), all vs axial strain."""
@@ -408,7 +425,7 @@ def fig11(tables, path) -> Path:
     return _finish(fig, path, "Fig. 11: triaxial compressions in triphasic conditions")
 
 
-def fig12(tables, path) -> Path:
+def fig12(tables: Tables, path: PathArg) -> Path:
     """Fig. 12: wet triaxials, t/m vs axial strain: (a) fabric (t_F/m_F, dashed) and
     mu_Ssw (solid); (b) mu_Snw (solid) and mu_Gamma (dotted)."""
     plt = _plt()

@@ -43,6 +43,11 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
+
+#: A float64 array.
+F64 = npt.NDArray[np.float64]
+
 
 __all__ = [
     "Quantity",
@@ -477,7 +482,7 @@ def label(name: str, unit: str | None = None) -> str:
     return f"{sym} [{u}]" if u else f"{sym} [-]"
 
 
-def flatten_tensor(prefix: str, tensor) -> dict[str, np.ndarray | float]:
+def flatten_tensor(prefix: str, tensor: npt.ArrayLike) -> dict[str, F64 | float]:
     """Nine columns ``{<prefix>_xx[_unit]: T[..., 0, 0], ...}`` from ``tensor``.
 
     tensor: shape (3, 3) (one row: floats come back) or (n, 3, 3) (n rows: arrays).
@@ -496,7 +501,7 @@ def flatten_tensor(prefix: str, tensor) -> dict[str, np.ndarray | float]:
     return {c: flat[:, k].copy() for k, c in enumerate(cols)}
 
 
-def unflatten_tensor(table: Mapping[str, np.ndarray], prefix: str) -> np.ndarray:
+def unflatten_tensor(table: Mapping[str, npt.ArrayLike], prefix: str) -> F64:
     """The (n, 3, 3) tensor of ``prefix`` rebuilt from its nine columns in ``table``.
 
     Raises ValueError naming the first missing column.
@@ -509,19 +514,21 @@ def unflatten_tensor(table: Mapping[str, np.ndarray], prefix: str) -> np.ndarray
     return stacked.reshape(stacked.shape[:-1] + (3, 3))
 
 
-def mean_scalar(tensor) -> np.ndarray:
+def mean_scalar(tensor: npt.ArrayLike) -> F64:
     """m = tr(T)/3 (Eq. 38), for T of shape (..., 3, 3); same unit as T."""
     t = np.asarray(tensor, dtype=float)
-    return np.trace(t, axis1=-2, axis2=-1) / 3.0
+    m: F64 = np.trace(t, axis1=-2, axis2=-1) / 3.0
+    return m
 
 
-def deviatoric_scalar(tensor) -> np.ndarray:
+def deviatoric_scalar(tensor: npt.ArrayLike) -> F64:
     """t = T_yy - (T_xx + T_zz)/2 (Eq. 44 under axisymmetry about y), shape (..., 3, 3)."""
     t = np.asarray(tensor, dtype=float)
-    return t[..., 1, 1] - 0.5 * (t[..., 0, 0] + t[..., 2, 2])
+    d: F64 = t[..., 1, 1] - 0.5 * (t[..., 0, 0] + t[..., 2, 2])
+    return d
 
 
-def deviatoric_norm(tensor) -> np.ndarray:
+def deviatoric_norm(tensor: npt.ArrayLike) -> F64:
     """``sqrt(3/2) |T - m I|`` of the symmetric part, signed by T_yy - (T_xx + T_zz)/2.
 
     Equals ``deviatoric_scalar`` for a tensor axisymmetric about y; it differs (it is
@@ -531,10 +538,11 @@ def deviatoric_norm(tensor) -> np.ndarray:
     sym = 0.5 * (t + np.swapaxes(t, -1, -2))
     dev = sym - mean_scalar(sym)[..., None, None] * np.eye(3)
     norm = np.sqrt(1.5 * np.sum(dev * dev, axis=(-2, -1)))
-    return np.where(deviatoric_scalar(t) < 0, -norm, norm)
+    signed: F64 = np.where(deviatoric_scalar(t) < 0, -norm, norm)
+    return signed
 
 
-def add_tensor_scalars(table: dict) -> list[str]:
+def add_tensor_scalars(table: dict[str, Any]) -> list[str]:
     """Add ``m``/``t`` columns (``TENSORS`` names) for every complete tensor in ``table``.
 
     Works on a dict of columns (arrays or floats); returns the names added or updated.
@@ -558,7 +566,12 @@ def add_tensor_scalars(table: dict) -> list[str]:
     return added
 
 
-def capillary_contributions(suction, surface_tension, volume, mu: Mapping[str, np.ndarray]):
+def capillary_contributions(
+    suction: float | npt.NDArray[np.floating[Any]],
+    surface_tension: float,
+    volume: float | npt.NDArray[np.floating[Any]],
+    mu: Mapping[str, npt.ArrayLike],
+) -> dict[str, F64]:
     """The four terms of Eq. (25): ``{"vw": -(uc/V) mu_vw, "ssw": ..., "snw": -(gamma/V)
     mu_snw, "gamma": ...}``, each a tensor in Pa with the shape of its ``mu``.
 
@@ -579,7 +592,7 @@ def capillary_contributions(suction, surface_tension, volume, mu: Mapping[str, n
     return out
 
 
-def add_capillary_contributions(table: dict, surface_tension: float) -> list[str]:
+def add_capillary_contributions(table: dict[str, Any], surface_tension: float) -> list[str]:
     """Add ``p_cap_<k>_Pa`` and ``q_cap_<k>_Pa`` (k in vw, ssw, snw, gamma) and
     ``p_bishop_Pa`` to ``table`` from its ``m_*``/``t_*``, ``suction_Pa``, ``volume_m3``
     and ``saturation`` columns (Eq. 25 term by term; m and t are linear, so the terms add
@@ -637,9 +650,9 @@ def check_names(names: Iterable[str]) -> None:
 
 def make_row(
     values: Mapping[str, object],
-    tensors: Mapping[str, object] | None = None,
+    tensors: Mapping[str, npt.ArrayLike] | None = None,
     surface_tension: float | None = None,
-) -> dict:
+) -> dict[str, Any]:
     """One table row from scalar ``values`` and 3x3 ``tensors`` keyed by ``TENSORS``
     prefix: the tensors flattened into their nine columns, their ``m``/``t`` scalars,
     ``stress_ratio_cont``, and, when ``surface_tension`` [N/m] is given and the row has
@@ -648,7 +661,7 @@ def make_row(
 
     Every name is checked against the registry (ValueError with the closest match).
     """
-    row: dict = dict(values)
+    row: dict[str, Any] = dict(values)
     for prefix, T in (tensors or {}).items():
         row.update(flatten_tensor(prefix, T))
     add_tensor_scalars(row)
@@ -721,7 +734,9 @@ def from_engine_record(
     return out
 
 
-def bridge_mu_snw(area, nn11, nn33, axis) -> np.ndarray:
+def bridge_mu_snw(
+    area: npt.ArrayLike, nn11: npt.ArrayLike, nn33: npt.ArrayLike, axis: npt.ArrayLike
+) -> F64:
     """mu_Snw of single bridges, ``Sm I - [nn33 e(x)e + nn11 (I - e(x)e)]`` (the integral
     of ``I - n (x) n`` over the meniscus), shape (..., 3, 3) [m^2].
 
@@ -737,4 +752,5 @@ def bridge_mu_snw(area, nn11, nn33, axis) -> np.ndarray:
     sm, n11, n33 = (np.asarray(a, dtype=float)[..., None, None] for a in (area, nn11, nn33))
     ee = e[..., :, None] * e[..., None, :]
     eye = np.eye(3)
-    return sm * eye - (n33 * ee + n11 * (eye - ee))
+    mu: F64 = sm * eye - (n33 * ee + n11 * (eye - ee))
+    return mu

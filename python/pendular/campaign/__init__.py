@@ -23,15 +23,18 @@ whose worker died is rescheduled by Dask and resumes from its own checkpoint.
 
 from __future__ import annotations
 
+import os
 import sys
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypeGuard
+
 
 from .. import config as C
 from ..io.atomic import write_json
 from .execute import (
     RUN_DIR,
+    ExecutorLike,
     RunResult,
     RunTask,
     available_cores,
@@ -51,6 +54,13 @@ from .results import (
     write_tables,
 )
 from .spec import Campaign, RunSpec, load_campaign, parse_campaign, statepoint
+
+if TYPE_CHECKING:
+    from dask_jobqueue.slurm import SLURMCluster
+    from distributed import Client, LocalCluster
+
+#: What ``run`` takes as a campaign: a file, its parsed TOML (a mapping) or a Campaign.
+CampaignSource = str | os.PathLike[str] | Mapping[str, Any] | Campaign
 
 __all__ = [
     "Campaign",
@@ -76,7 +86,7 @@ __all__ = [
 ]
 
 
-def _campaign(file_or_spec, quick: bool | None) -> Campaign:
+def _campaign(file_or_spec: CampaignSource, quick: bool | None) -> Campaign:
     if isinstance(file_or_spec, Campaign):
         return file_or_spec
     if isinstance(file_or_spec, Mapping):
@@ -135,7 +145,7 @@ def local_cluster(
     threads_per_run: int = 1,
     dashboard_address: str = ":8787",
     preload: tuple[str, ...] = (),
-):
+) -> LocalCluster:
     """A ``dask.distributed.LocalCluster`` for campaigns: ``workers`` processes (default:
     as many as fit the cores at ``threads_per_run`` each) of one Dask thread each (one
     run at a time), with ``RAYON_NUM_THREADS = threads_per_run`` in their environment.
@@ -175,8 +185,8 @@ def slurm_cluster(
     walltime: str = "04:00:00",
     queue: str | None = None,
     account: str | None = None,
-    **kwargs,
-):
+    **kwargs: Any,
+) -> SLURMCluster:
     """A ``dask_jobqueue.SLURMCluster`` whose jobs each hold ``runs_per_job`` worker
     processes of one run at a time, ``threads_per_run`` cores per run, and
     ``RAYON_NUM_THREADS`` set in the job script. Scale it (``cluster.scale(jobs=J)``
@@ -184,7 +194,7 @@ def slurm_cluster(
     memory: per job (SLURM's ``--mem``). walltime: per job (``HH:MM:SS``); a run cut
     by its job's end is rescheduled and resumes from its checkpoint. Other keywords go
     to ``SLURMCluster`` (needs ``pip install 'pendular[cluster]'``)."""
-    from dask_jobqueue import SLURMCluster
+    from dask_jobqueue.slurm import SLURMCluster
 
     if int(runs_per_job) != runs_per_job or runs_per_job < 1:
         raise ValueError(f"runs_per_job: is {runs_per_job!r}; valid range: integer >= 1")
@@ -207,9 +217,9 @@ def slurm_cluster(
 
 
 def run(
-    file_or_spec,
-    out,
-    client=None,
+    file_or_spec: CampaignSource,
+    out: str | os.PathLike[str],
+    client: ExecutorLike | None = None,
     *,
     resume: bool = False,
     quick: bool | None = None,
@@ -217,9 +227,9 @@ def run(
     threads_per_run: int = 1,
     figures: bool = True,
     quiet: bool = False,
-    log=None,
+    log: Callable[[str], None] | None = None,
     dashboard_address: str = ":8787",
-):
+) -> Any:
     """Run a campaign; returns its summary table (a pandas DataFrame, one row per run).
 
     file_or_spec: a campaign file, its parsed dict (``base`` relative to the working
@@ -242,7 +252,7 @@ def run(
         f"campaign: {len(camp.runs)} runs of {camp.experiment} in {folder / RUN_DIR}"
         f" ({len(done)} already finished, {len(tasks)} to run)"
     )
-    own = None
+    own = own_client = None
     if client is None and tasks:
         from distributed import Client
 
@@ -252,10 +262,10 @@ def run(
             dashboard_address=dashboard_address,
             preload=(f"pendular.experiments.{camp.experiment}",),
         )
-        client = Client(own)
+        client = own_client = Client(own)
     manifest = _manifest(camp)
     entries = {r["run_id"]: r for r in manifest["runs"]}
-    read: dict[str, tuple[dict, Any]] = {}
+    read: dict[str, tuple[dict[str, Any], Any]] = {}
 
     def collect(task: RunTask, res: RunResult) -> None:
         # Each run's rows as it finishes, while the others still run.
@@ -264,20 +274,18 @@ def run(
     try:
         if _is_client(client):
             log(f"campaign: Dask dashboard {_dashboard(client)}")
-        results = (
-            submit_all(
+        results: dict[str, RunResult] = {}
+        if tasks and client is not None:  # (client is None only when nothing is to run)
+            results = submit_all(
                 client,
                 tasks,
                 quiet=quiet,
                 on_result=collect,
                 on_idle=lambda: warm_up(figures),
             )
-            if tasks
-            else {}
-        )
     finally:
-        if own is not None:
-            client.close()
+        if own is not None and own_client is not None:
+            own_client.close()
             own.close()
     tables = finish(camp, folder, figures=figures, read=read)
     failed = [r for r in {**done, **results}.values() if r.status != "ok"]
@@ -289,11 +297,11 @@ def run(
     return tables.summary
 
 
-def _is_client(obj) -> bool:
+def _is_client(obj: object) -> TypeGuard[Client]:
     return hasattr(obj, "dashboard_link") and hasattr(obj, "scheduler_info")
 
 
-def _dashboard(client) -> str:
+def _dashboard(client: Client) -> str:
     """``at <address>``, or why there is none (a scheduler started without one, or
     without bokeh installed)."""
     try:
@@ -304,7 +312,7 @@ def _dashboard(client) -> str:
     return f"at {client.dashboard_link}"
 
 
-def _manifest(camp: Campaign) -> dict:
+def _manifest(camp: Campaign) -> dict[str, Any]:
     return {
         "experiment": camp.experiment,
         "base": str(camp.base),
@@ -324,7 +332,7 @@ def _manifest(camp: Campaign) -> dict:
     }
 
 
-def prepare(camp: Campaign, out, resume: bool = False) -> Path:
+def prepare(camp: Campaign, out: str | os.PathLike[str] | None, resume: bool = False) -> Path:
     """Create DIR (checked writable), refuse it if it holds runs of this campaign and
     ``resume`` is false, write ``campaign.json`` and each run's ``statepoint.json``."""
     if out is None:
@@ -346,9 +354,12 @@ def prepare(camp: Campaign, out, resume: bool = False) -> Path:
     return folder
 
 
-def plan(camp: Campaign, folder: Path, threads_per_run: int | None):
+def plan(
+    camp: Campaign, folder: Path, threads_per_run: int | None
+) -> tuple[list[RunTask], dict[str, RunResult]]:
     """(tasks to run, {run_id: RunResult} of the runs already finished)."""
-    tasks, done = [], {}
+    tasks: list[RunTask] = []
+    done: dict[str, RunResult] = {}
     for s in camp.runs:
         rf = folder / RUN_DIR / s.run_id
         if run_state(rf) == "ok":
@@ -372,7 +383,7 @@ def finish(
     camp: Campaign,
     folder: Path,
     figures: bool = True,
-    read: Mapping[str, tuple[dict, Any]] | None = None,
+    read: Mapping[str, tuple[dict[str, Any], Any]] | None = None,
 ) -> CampaignTables:
     """Gather the tables (and draw the figures) of the campaign in ``folder``. read:
     runs already read (``results.read_run``), the others are read from their folders."""
@@ -382,6 +393,6 @@ def finish(
     return tables
 
 
-def failures(table) -> int:
+def failures(table: Any) -> int:
     """How many runs of a summary table did not finish ok."""
     return int((table["status"] != "ok").sum())

@@ -23,14 +23,21 @@ import sys
 import threading
 import time
 import traceback
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, TextIO, TypeAlias, TypeGuard
 
 from .. import config as C
 from ..io.atomic import write_json, write_text
 from ..progress import Progress
+
+if TYPE_CHECKING:
+    from distributed import Client
+
+#: Where a campaign's runs go: a ``dask.distributed.Client`` or any
+#: ``concurrent.futures.Executor``.
+ExecutorLike: TypeAlias = "Client | cf.Executor"
 
 __all__ = ["RunTask", "RunResult", "run_task", "run_state", "default_workers", "available_cores"]
 
@@ -49,7 +56,7 @@ class RunTask:
 
     base: str
     quick: bool
-    overrides: dict
+    overrides: dict[str, Any]
     folder: str
     run_id: str
     config_sha256: str
@@ -89,7 +96,7 @@ def default_workers(threads_per_run: int) -> int:
     return max(1, available_cores() // threads_per_run)
 
 
-def _read_json(path: Path):
+def _read_json(path: Path) -> Any:
     import json
 
     try:
@@ -104,7 +111,7 @@ def run_state(folder: Path) -> str:
     folder = Path(folder)
     status = _read_json(folder / "status.json")
     if status is not None and status.get("status") in ("ok", "failed"):
-        return status["status"]
+        return str(status["status"])
     started = (
         (folder / "state" / "checkpoint.json").exists()
         or (folder / "timeseries.csv").exists()
@@ -118,23 +125,24 @@ class _ThreadRouted:
     the stream it replaced: runs in the threads of one process (a thread pool executor,
     a Dask worker with several threads) each keep their own log."""
 
-    def __init__(self, fallback):
+    def __init__(self, fallback: TextIO) -> None:
         self._fallback = fallback
         self._local = threading.local()
 
-    def _target(self):
-        return getattr(self._local, "target", None) or self._fallback
+    def _target(self) -> TextIO:
+        target: TextIO | None = getattr(self._local, "target", None)
+        return target or self._fallback
 
-    def write(self, text):
+    def write(self, text: str) -> int:
         return self._target().write(text)
 
-    def flush(self):
-        return self._target().flush()
+    def flush(self) -> None:
+        self._target().flush()
 
-    def isatty(self):
+    def isatty(self) -> bool:
         return False
 
-    def __getattr__(self, name):
+    def __getattr__(self, name: str) -> Any:
         return getattr(self._target(), name)
 
 
@@ -142,9 +150,9 @@ _ROUTE_LOCK = threading.Lock()
 
 
 @contextlib.contextmanager
-def _output_to(stream):
+def _output_to(stream: TextIO) -> Iterator[None]:
     """Send this thread's sys.stdout and sys.stderr writes to ``stream``."""
-    routers = []
+    routers: list[_ThreadRouted] = []
     with _ROUTE_LOCK:
         for name in ("stdout", "stderr"):
             current = getattr(sys, name)
@@ -256,18 +264,18 @@ def _lost(task: RunTask, exc: BaseException) -> RunResult:
     return RunResult(task.run_id, "failed", float("nan"), error, tb, len(attempts))
 
 
-def _slots(executor) -> int:
+def _slots(executor: ExecutorLike) -> int:
     """How many tasks ``executor`` runs at once (1 when it does not say)."""
     if _is_dask_client(executor):
         try:
-            return max(1, sum(executor.nthreads().values()))
+            return max(1, int(sum(executor.nthreads().values())))
         except Exception:  # a scheduler that does not answer: the campaign says so later
             return 1
     return max(1, int(getattr(executor, "_max_workers", 1)))
 
 
 def submit_all(
-    executor,
+    executor: ExecutorLike,
     tasks: list[RunTask],
     quiet: bool = False,
     on_result: Callable[[RunTask, RunResult], None] | None = None,
@@ -286,7 +294,10 @@ def submit_all(
         return results
     bar = Progress(len(tasks), "campaign", unit="run", quiet=quiet)
     completed: Iterable[Any]
+    # Dask's or concurrent.futures' Futures (both have the .result() used below).
+    futures: dict[Any, RunTask]
     slots = _slots(executor) if on_idle is not None else 0
+
     idle_called = False
 
     def maybe_idle() -> None:
@@ -329,7 +340,7 @@ def submit_all(
     return results
 
 
-def _is_dask_client(executor) -> bool:
+def _is_dask_client(executor: object) -> TypeGuard[Client]:
     try:
         from distributed import Client
     except ImportError:

@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping
+import os
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -71,11 +72,15 @@ class CampaignTables:
     folder: Path
 
 
-def flatten_summary(obj, prefix: str = "") -> dict[str, float]:
+def flatten_summary(
+    obj: Mapping[str, Any] | list[Any] | tuple[Any, ...], prefix: str = ""
+) -> dict[str, float]:
     """``summary.json`` as ``{dotted name: number}``: nested dicts join their keys with
     ``.``, lists use the item's index; None becomes NaN; strings are left out."""
     out: dict[str, float] = {}
-    items = obj.items() if isinstance(obj, Mapping) else enumerate(obj)
+    items: Iterable[tuple[object, Any]] = (
+        obj.items() if isinstance(obj, Mapping) else enumerate(obj)
+    )
     for k, v in items:
         name = f"{prefix}{k}"
         if isinstance(v, (Mapping, list, tuple)):
@@ -89,12 +94,14 @@ def flatten_summary(obj, prefix: str = "") -> dict[str, float]:
     return out
 
 
-def _write_parquet(df, path: Path) -> None:
+def _write_parquet(df: Any, path: Path) -> None:
     with atomic_open(path, "wb") as f:
         df.to_parquet(f, index=False)
 
 
-def read_run(folder: Path, run: dict, parameters: dict[str, str]) -> tuple[dict, Any]:
+def read_run(
+    folder: Path, run: Mapping[str, Any], parameters: Mapping[str, str]
+) -> tuple[dict[str, Any], Any]:
     """One run's summary row and time-series frame (None unless it finished ok), read
     from its folder: ``run`` is its entry in ``campaign.json``'s ``runs``,
     ``parameters`` the manifest's ``{key: column}``."""
@@ -131,7 +138,9 @@ def read_run(folder: Path, run: dict, parameters: dict[str, str]) -> tuple[dict,
 
 
 def write_tables(
-    folder: Path, manifest: dict, read: Mapping[str, tuple[dict, Any]] | None = None
+    folder: Path,
+    manifest: Mapping[str, Any],
+    read: Mapping[str, tuple[dict[str, Any], Any]] | None = None,
 ) -> CampaignTables:
     """Gather every run of ``manifest`` (``DIR/campaign.json``) from its folder into
     ``summary.parquet`` and ``timeseries.parquet``; returns them. read: runs already
@@ -177,7 +186,7 @@ def warm_up(figures: bool = True) -> None:
         plt.close(fig)
 
 
-def load(folder) -> CampaignTables:
+def load(folder: str | os.PathLike[str]) -> CampaignTables:
     """The tables of the campaign in ``folder`` (as written by ``pendular campaign``)."""
     import pandas as pd
 
@@ -197,7 +206,7 @@ def load(folder) -> CampaignTables:
     )
 
 
-def _read_json(path: Path):
+def _read_json(path: Path) -> Any:
     try:
         return json.loads(Path(path).read_text())
     except (OSError, ValueError):
@@ -215,7 +224,7 @@ def _label(col: str) -> tuple[str, float]:
     return col, 1.0
 
 
-def _groups(df, keys: list[str]):
+def _groups(df: Any, keys: list[str]) -> Iterator[tuple[str, Any]]:
     """(label, sub-frame) for each combination of ``keys``' values (one group if none)."""
     if not keys:
         yield "", df
@@ -230,7 +239,7 @@ def _groups(df, keys: list[str]):
         yield ", ".join(parts), sub
 
 
-def _curve_groups(columns) -> dict[str, list[str]]:
+def _curve_groups(columns: Iterable[str]) -> dict[str, list[str]]:
     """``{group: [index, ...]}`` for summary records that carry a suction
     (``<group>.<index>.suction_Pa``), e.g. the hydraulic loading's points."""
     out: dict[str, list[str]] = {}

@@ -119,7 +119,7 @@ def column_name(experiment: str, key: str) -> str:
     return key + (_SUFFIX[spec.dim] if spec.kind in ("float", "floats") else "")
 
 
-def _flatten(table: Mapping, prefix: str = "") -> dict[str, Any]:
+def _flatten(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     """Nested TOML tables (``capillary.contact_angle = ...`` parses as one) as dotted keys."""
     out: dict[str, Any] = {}
     for k, v in table.items():
@@ -131,7 +131,7 @@ def _flatten(table: Mapping, prefix: str = "") -> dict[str, Any]:
     return out
 
 
-def _where(path) -> str:
+def _where(path: object) -> str:
     return str(path) if path is not None else "campaign"
 
 
@@ -288,7 +288,7 @@ def parse_campaign(
     return Campaign(path, base, base_cfg.experiment, use_quick, varied, specs, title)
 
 
-def _seeds(data: Mapping, where: str, owner: Mapping[str, str]) -> list[int] | None:
+def _seeds(data: Mapping[str, Any], where: str, owner: Mapping[str, str]) -> list[int] | None:
     repeats, seeds = data.get("repeats"), data.get("seeds")
     if repeats is None and seeds is None:
         return None
@@ -320,7 +320,7 @@ def _seeds(data: Mapping, where: str, owner: Mapping[str, str]) -> list[int] | N
     return list(range(1, repeats + 1))
 
 
-def statepoint(campaign: Campaign, spec: RunSpec) -> dict:
+def statepoint(campaign: Campaign, spec: RunSpec) -> dict[str, Any]:
     """The run's statepoint (written as ``statepoint.json`` in its folder): experiment,
     base file, quick, and its parameters in SI (angles in rad)."""
     return {
@@ -332,7 +332,7 @@ def statepoint(campaign: Campaign, spec: RunSpec) -> dict:
     }
 
 
-def _json_value(v):
+def _json_value(v: object) -> object:
     if isinstance(v, float) and not math.isfinite(v):
         raise ValueError(f"non-finite parameter {v!r}")
     return list(v) if isinstance(v, tuple) else v

@@ -10,14 +10,22 @@ uninterrupted one (``pendular.experiments.runner``).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from typing import Any
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from .. import _core
 from .. import quantities as Q
-from .runner import Experiment
+from ..quantities import F64
+from .runner import Experiment, StageContext
+
+if TYPE_CHECKING:
+    from ..config import Config
+    from ..simulation import Simulation
+    from ..wet import CapillaryState
 
 __all__ = [
     "DemExperiment",
@@ -42,19 +50,19 @@ class DemExperiment(Experiment):
     ``[material]`` and ``[equilibrium]``, checkpointed as a state file, drawn in VTK by
     :func:`vtk_frame`. Subclasses give ``stages()`` and ``run_stage()``."""
 
-    def create(self, ctx):
+    def create(self, ctx: StageContext) -> Simulation:
         return build_simulation(self.config)
 
-    def load(self, path):
+    def load(self, path: Path) -> Simulation:
         import pendular
 
         return pendular.Simulation.load(path)
 
-    def vtk_data(self, sim):
+    def vtk_data(self, sim: Simulation) -> dict[str, Any]:
         return vtk_frame(sim)
 
 
-def equilibrium_rows(table, stage: str) -> dict:
+def equilibrium_rows(table: Mapping[str, Any], stage: str) -> dict[str, Any]:
     """The rows of a run's table recorded in equilibrium (``equilibrium == 1``) during
     ``stage``, every column filtered alike."""
     st = np.asarray(table["stage"]) if "stage" in table else np.array([])
@@ -64,7 +72,7 @@ def equilibrium_rows(table, stage: str) -> dict:
 
 
 # ----------------------------------------------------------------------- building
-def build_simulation(cfg):
+def build_simulation(cfg: Config) -> Simulation:
     """The Simulation of a config's ``[packing]``, ``[material]`` and ``[equilibrium]``:
     a loose random packing (seeded) or the ``[packing] file``, Table 1 material."""
     import pendular
@@ -83,12 +91,12 @@ def build_simulation(cfg):
     return pendular.Simulation(pk, mat, damping=m.damping, dt_safety=cfg.equilibrium.dt_safety)
 
 
-def d_mean(sim) -> float:
+def d_mean(sim: Simulation) -> float:
     """Mean diameter [m]."""
     return float(2.0 * np.mean(sim.radii()))
 
 
-def quasi_static_rate(cfg, sim, stress: float) -> float:
+def quasi_static_rate(cfg: Config, sim: Simulation, stress: float) -> float:
     """The axial strain rate [1/s]: ``[loading] strain_rate`` if given, else from the
     inertial number, ``I / (d_mean sqrt(rho / stress))`` (GDR MiDi 2004)."""
     ld = cfg.loading
@@ -97,7 +105,9 @@ def quasi_static_rate(cfg, sim, stress: float) -> float:
     return float(ld.inertial_number / (d_mean(sim) * math.sqrt(cfg.material.density / stress)))
 
 
-def prepare_isotropic(sim, cfg, ctx, stress: float) -> _core.IsotropicReport:
+def prepare_isotropic(
+    sim: Simulation, cfg: Config, ctx: StageContext, stress: float
+) -> _core.IsotropicReport:
     """Compress isotropically to ``stress`` [Pa] at the config's void ratio (friction
     lowered during compaction, then restored to Table 1's) and equilibrate. Records one
     equilibrium row. Raises RuntimeError if it does not converge within max_steps.
@@ -128,7 +138,7 @@ def prepare_isotropic(sim, cfg, ctx, stress: float) -> _core.IsotropicReport:
     checks = max(1, every // CHECK_EVERY) if every else None
     with ctx.progress(None, "isotropic compression", unit="check") as bar:
 
-        def cb(info):
+        def cb(info: _core.Progress) -> None:
             bar.update(1)
             bar.set_postfix(
                 e=f"{info.void_ratio:.4f}",
@@ -172,7 +182,7 @@ def prepare_isotropic(sim, cfg, ctx, stress: float) -> _core.IsotropicReport:
 
 
 # ------------------------------------------------------------------ control loops
-def equilibrium_error(sim, targets: Mapping[int, float]) -> float:
+def equilibrium_error(sim: Simulation, targets: Mapping[int, float]) -> float:
     """Largest ``|Sigma_kk / target - 1|`` over the stress-controlled axes ``targets``
     ({axis: target stress [Pa]})."""
     s = sim.stress()
@@ -184,7 +194,13 @@ CHECK_EVERY = 200
 
 
 def equilibrate(
-    sim, cfg, ctx, targets: Mapping[int, float], record=None, desc="equilibrium", min_steps: int = 0
+    sim: Simulation,
+    cfg: Config,
+    ctx: StageContext,
+    targets: Mapping[int, float],
+    record: Callable[[Simulation], None] | None = None,
+    desc: str = "equilibrium",
+    min_steps: int = 0,
 ) -> int:
     """Run with axes ``targets`` ({axis: stress [Pa]}) stress-controlled (the others keep
     their control) until the unbalanced force ratio and the stress errors are below the
@@ -195,7 +211,7 @@ def equilibrate(
     eq = cfg.equilibrium
     for k, t in targets.items():
         sim.set_axis_control(k, stress=t)
-    start = ctx.state.setdefault("eq_start", sim.step_count)
+    start = int(ctx.state.setdefault("eq_start", sim.step_count))
     every = cfg.output.record_every
     with ctx.progress(None, desc, unit="check") as bar:
         while True:
@@ -228,7 +244,13 @@ def equilibrate(
 
 
 def triaxial(
-    sim, cfg, ctx, record, lateral_stress: float, axial_strain: float, rate: float
+    sim: Simulation,
+    cfg: Config,
+    ctx: StageContext,
+    record: Callable[[Simulation, F64], None],
+    lateral_stress: float,
+    axial_strain: float,
+    rate: float,
 ) -> None:
     """Strain-controlled compression along y at ``rate`` [1/s] (``d ln Ly/dt = -rate``)
     with x and z servoed to ``lateral_stress`` [Pa], to the axial strain ``1 - Ly/Ly0``
@@ -265,22 +287,22 @@ def triaxial(
     sim.set_axis_control(1, strain_rate=0.0)
 
 
-def _q(sim) -> float:
+def _q(sim: Simulation) -> float:
     s = sim.stress()
     return float(s[1, 1] - 0.5 * (s[0, 0] + s[2, 2]))
 
 
 # -------------------------------------------------------------------- wet stages
 def hydraulic_loading(
-    sim,
-    cfg,
-    ctx,
+    sim: Simulation,
+    cfg: Config,
+    ctx: StageContext,
     targets: Mapping[int, float],
     rule: str,
     *,
     record_transient: bool = False,
-    before=None,
-    after=None,
+    before: Callable[[Simulation], None] | None = None,
+    after: Callable[[Simulation, float], None] | None = None,
 ) -> None:
     """The resumable hydraulic-loading stage of the wet experiments: for each suction of
     ``cfg.capillary.suctions`` [Pa] (resuming at ``ctx.state['k']``), set it once (rule
@@ -305,7 +327,7 @@ def hydraulic_loading(
             if before is not None:
                 before(sim)
 
-            def record(s, uc=uc):
+            def record(s: Simulation, uc: float = uc) -> None:
                 ctx.record(state_row(s, cfg, uc, l0=l0, extra={"equilibrium": 0}))
 
             equilibrate(
@@ -326,7 +348,7 @@ def hydraulic_loading(
             ctx.tick(sim, sim.step_count)
 
 
-def set_suction(sim, cfg, suction: float, rule: str | None = None) -> None:
+def set_suction(sim: Simulation, cfg: Config, suction: float, rule: str | None = None) -> None:
     """``sim.set_suction`` with the config's gamma, theta, rule and overlap convention."""
     c = cfg.capillary
     sim.set_suction(
@@ -338,7 +360,7 @@ def set_suction(sim, cfg, suction: float, rule: str | None = None) -> None:
     )
 
 
-def capillary_columns(state) -> tuple[dict, dict]:
+def capillary_columns(state: CapillaryState) -> tuple[dict[str, Any], dict[str, F64]]:
     """(scalar columns, tensors by prefix) of a :class:`pendular.wet.CapillaryState`."""
     scalars = {
         "n_bridges": int(state.n_bridges),
@@ -356,7 +378,7 @@ def capillary_columns(state) -> tuple[dict, dict]:
     return scalars, tensors
 
 
-def liquid_columns(sim, state=None) -> dict:
+def liquid_columns(sim: Simulation, state: CapillaryState | None = None) -> dict[str, Any]:
     """The liquid columns of a wet state (any mode): ``liquid_mode``, ``suction_Pa`` (the
     mode's current suction), ``liquid_total_m3``, ``liquid_bridges_m3``,
     ``liquid_films_m3``, ``liquid_error_m3`` (``Simulation.liquid_balance``),
@@ -385,13 +407,13 @@ def liquid_columns(sim, state=None) -> dict:
 
 
 def state_row(
-    sim,
-    cfg=None,
+    sim: Simulation,
+    cfg: Config | None = None,
     suction: float | None = None,
-    extra: Mapping | None = None,
-    l0=None,
+    extra: Mapping[str, Any] | None = None,
+    l0: npt.ArrayLike | None = None,
     v0: float | None = None,
-) -> dict:
+) -> dict[str, Any]:
     """One table row of the current state: cell, void ratio, coordination, stresses
     (net total, contact), fabric, unbalanced force; strains from ``l0`` (cell edges at
     the loading's start [m]) and ``v0`` (its volume [m^3]); with ``suction`` [Pa] and the
@@ -429,7 +451,10 @@ def state_row(
     }
     gamma = None
     if suction is not None:
+        if cfg is None:
+            raise ValueError("state_row: a wet row (suction given) needs cfg, for its gamma")
         state = sim.capillary_state()
+
         sc, tc = capillary_columns(state)
         vals.update(sc)
         tensors.update(tc)
@@ -441,7 +466,7 @@ def state_row(
     return Q.make_row(vals, tensors, surface_tension=gamma)
 
 
-def bridge_rows(sim, cfg, suction: float) -> dict[str, np.ndarray]:
+def bridge_rows(sim: Simulation, cfg: Config, suction: float) -> dict[str, npt.NDArray[Any]]:
     """Per-bridge columns at the current state (for Fig. 9(a)): the particle indices
     ``i``, ``j`` and the image shift ``shift_x/y/z`` of j (``l = x_j + L shift - x_i``),
     suction, distance,
@@ -482,7 +507,7 @@ def bridge_rows(sim, cfg, suction: float) -> dict[str, np.ndarray]:
 
 
 # ------------------------------------------------------------------------- VTK
-def vtk_frame(sim) -> dict:
+def vtk_frame(sim: Simulation) -> dict[str, Any]:
     """Keyword arguments of ``VtkSeries.frame`` for the current state: spheres with
     radius, velocity, the sum of contact-force norms and the per-particle stress
     ``(1/V_p) sum f (x) l / 2`` [Pa] over the sphere's contacts and bridges (each pair's

@@ -22,13 +22,20 @@ their contributions vs Sr). ``summary.json``: the numbers the report compares.
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .. import plots
 from ..io.atomic import write_text
 from ..io.table import TimeSeries, read_table
+from ..quantities import F64
 from . import common as W
+from .runner import StageContext
+
+if TYPE_CHECKING:
+    from ..simulation import Simulation
 
 __all__ = ["CriticalState", "EXPERIMENT", "summary"]
 
@@ -38,10 +45,10 @@ class CriticalState(W.DemExperiment):
 
     name = "critical_state"
 
-    def stages(self):
+    def stages(self) -> list[str]:
         return ["prepare", "triaxial", "hydraulic"]
 
-    def run_stage(self, name, sim, ctx):
+    def run_stage(self, name: str, sim: Simulation, ctx: StageContext) -> Simulation | None:
         cfg = self.config
         lat = cfg.loading.lateral_stress
         if name == "prepare":
@@ -51,7 +58,7 @@ class CriticalState(W.DemExperiment):
         if name == "triaxial":
             rate = ctx.state.setdefault("rate", W.quasi_static_rate(cfg, sim, lat))
 
-            def record(s, l0):
+            def record(s: Simulation, l0: F64) -> None:
                 ctx.record(
                     W.state_row(s, l0=l0, extra={"equilibrium": 0, "strain_rate_per_s": rate})
                 )
@@ -61,7 +68,7 @@ class CriticalState(W.DemExperiment):
         # hydraulic: the axial strain held, the lateral stresses servoed
         bridges = _bridge_table(ctx, reset=not ctx.resumed)
 
-        def add_bridges(s, uc):
+        def add_bridges(s: Simulation, uc: float) -> None:
             rows = W.bridge_rows(s, cfg, uc)
             for n in range(len(rows["suction_Pa"])):
                 bridges.append({c: v[n] for c, v in rows.items()})
@@ -78,7 +85,7 @@ class CriticalState(W.DemExperiment):
         )
         return None
 
-    def finish(self, sim, ctx):
+    def finish(self, sim: Simulation, ctx: StageContext) -> None:
         t = ctx.table()
         wet = W.equilibrium_rows(t, "hydraulic")
         if len(wet.get("step", [])) == 0:
@@ -91,7 +98,7 @@ class CriticalState(W.DemExperiment):
         write_text(ctx.out / "summary.json", json.dumps(summary(t), indent=2) + "\n")
 
 
-def _bridge_table(ctx, reset: bool) -> TimeSeries:
+def _bridge_table(ctx: StageContext, reset: bool) -> TimeSeries:
     """``bridges.csv``: reopened on a resume (rows of the suctions done are kept, the
     suction being redone is dropped), started afresh otherwise."""
     path = ctx.out / "bridges.csv"
@@ -105,13 +112,13 @@ def _bridge_table(ctx, reset: bool) -> TimeSeries:
     return TimeSeries(path, {"experiment": "critical_state", "content": "one_row_per_bridge"})
 
 
-def summary(table) -> dict:
+def summary(table: Mapping[str, Any]) -> dict[str, Any]:
     """The numbers of Section 4.2 from a run's table: the critical state reached (q/p,
     e, fabric), and per suction Sr, t/m of mu_Ssw and of the fabric with their relative
     difference (the paper: 11 % at 40 kPa), t/m of mu_Snw (sample sphericity), p_cap,
     q_cap, -uc Sr and the trace-identity residual."""
     tri = {k: np.asarray(v)[np.asarray(table["stage"]) == "triaxial"] for k, v in table.items()}
-    out: dict = {}
+    out: dict[str, Any] = {}
     if len(tri.get("step", [])):
         last = {k: v[-1] for k, v in tri.items()}
         n_end = max(1, len(tri["step"]) // 10)

@@ -25,12 +25,19 @@ Python API: ``pendular.experiments.isotropic_hydraulic.run(config_path, out, qui
 from __future__ import annotations
 
 import json
+import os
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .. import plots
 from ..io.atomic import write_text
 from . import common as W
+from .runner import StageContext
+
+if TYPE_CHECKING:
+    from ..simulation import Simulation
 
 __all__ = ["IsotropicHydraulic", "EXPERIMENT", "summary", "run"]
 
@@ -40,10 +47,10 @@ class IsotropicHydraulic(W.DemExperiment):
 
     name = "isotropic_hydraulic"
 
-    def stages(self):
+    def stages(self) -> list[str]:
         return ["prepare", "hydraulic"]
 
-    def run_stage(self, name, sim, ctx):
+    def run_stage(self, name: str, sim: Simulation, ctx: StageContext) -> Simulation | None:
         cfg = self.config
         stress = cfg.loading.stress
         if name == "prepare":
@@ -60,7 +67,7 @@ class IsotropicHydraulic(W.DemExperiment):
         )
         return None
 
-    def finish(self, sim, ctx):
+    def finish(self, sim: Simulation, ctx: StageContext) -> None:
         t = ctx.table()
         wet = W.equilibrium_rows(t, "hydraulic")
         if len(wet.get("step", [])) == 0:
@@ -70,12 +77,12 @@ class IsotropicHydraulic(W.DemExperiment):
         write_text(ctx.out / "summary.json", json.dumps(summary(t), indent=2) + "\n")
 
 
-def summary(table) -> dict:
+def summary(table: Mapping[str, Any]) -> dict[str, Any]:
     """The isotropic state (e, Z, stress) and per suction Sr, number of bridges, p_cap
     (Eq. 25), p_cap_DEM (Eq. 32), -uc Sr, t/m of each microstructure tensor, the total
     stress held and the trace-identity residual."""
     dry = W.equilibrium_rows(table, "prepare")
-    out: dict = {}
+    out: dict[str, Any] = {}
     if len(dry.get("step", [])):
         out["isotropic"] = {
             "void_ratio": float(dry["void_ratio"][-1]),
@@ -109,14 +116,21 @@ def summary(table) -> dict:
     return out
 
 
-def run(config_path, out=None, quick: bool = False, resume: bool = False, quiet: bool = False):
+def run(
+    config_path: str | os.PathLike[str],
+    out: str | os.PathLike[str] | None = None,
+    quick: bool = False,
+    resume: bool = False,
+    quiet: bool = False,
+) -> Simulation:
     """Run Experiment 1 from Python: ``run("experiments/isotropic_hydraulic.toml",
     "runs/iso")``; returns the final Simulation (the outputs are in ``out``)."""
     from .. import config as C
     from .runner import Runner
 
     cfg = C.load_config(config_path, quick=quick)
-    return Runner(IsotropicHydraulic(cfg), out, resume=resume, quiet=quiet).run()
+    sim: Simulation = Runner(IsotropicHydraulic(cfg), out, resume=resume, quiet=quiet).run()
+    return sim
 
 
 EXPERIMENT = IsotropicHydraulic

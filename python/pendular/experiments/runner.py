@@ -83,12 +83,13 @@ import shlex
 import shutil
 import sys
 import time
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from .. import config as C
 from ..io.atomic import fsync_dir, write_json, write_text
-from ..io.table import TimeSeries
+from ..io.table import Table, TimeSeries
 from ..io.vtk import VtkSeries
 from ..progress import Progress
 
@@ -168,6 +169,12 @@ def software_version() -> str:
             return "unknown"
 
 
+#: What a driver advances through its stages: a ``pendular.Simulation``, or a driver's
+#: own state object with ``save(path)`` (and ``step_count`` or ``step`` for the
+#: checkpoints' step numbers). Duck-typed: each driver knows its own.
+Sim = Any
+
+
 class Experiment:
     """Base class of experiment drivers; see the module docstring for the contract.
 
@@ -177,32 +184,32 @@ class Experiment:
     #: The ``experiment`` name of the configs this driver runs.
     name: str = ""
 
-    def __init__(self, config):
+    def __init__(self, config: C.Config) -> None:
         self.config = config
 
     def stages(self) -> list[str]:
         """The ordered stage names (identifiers; they appear in the table's ``stage``)."""
         raise NotImplementedError
 
-    def create(self, ctx: StageContext):
+    def create(self, ctx: StageContext) -> Sim:
         """Build the initial simulation (called once, on a fresh run)."""
         raise NotImplementedError
 
-    def load(self, path: Path):
+    def load(self, path: Path) -> Sim:
         """Rebuild a simulation from a file written by its ``save(path)``."""
         raise NotImplementedError
 
-    def run_stage(self, name: str, sim, ctx: StageContext):
+    def run_stage(self, name: str, sim: Sim, ctx: StageContext) -> Sim | None:
         """Advance ``sim`` through stage ``name``; may return a replacement simulation
         (e.g. one loaded from a snapshot), else None."""
         raise NotImplementedError
 
-    def vtk_data(self, sim) -> dict | None:
+    def vtk_data(self, sim: Sim) -> dict[str, Any] | None:
         """Keyword arguments of ``VtkSeries.frame`` (centers, radii, cell, ...) for the
         current state, or None for no VTK output (the default)."""
         return None
 
-    def finish(self, sim, ctx: StageContext) -> None:
+    def finish(self, sim: Sim, ctx: StageContext) -> None:
         """After the last stage: draw the figures (``ctx.table()``, ``ctx.out``)."""
 
 
@@ -214,7 +221,7 @@ class StageContext:
     stage). resumed: whether this stage continues from a mid-stage checkpoint.
     """
 
-    def __init__(self, runner: Runner):
+    def __init__(self, runner: Runner) -> None:
         self._r = runner
         self.out: Path = runner.out
         self.config = runner.experiment.config
@@ -222,27 +229,29 @@ class StageContext:
         self.state: dict[str, Any] = {}
         self.resumed = False
 
-    def record(self, row: dict) -> None:
+    def record(self, row: Mapping[str, object]) -> None:
         """Append one row to the time-series table (``stage`` is added)."""
         self._r.table.append({"stage": self.stage, **row})
 
-    def table(self):
+    def table(self) -> Table:
         """The table recorded so far, as a ``Table`` of numpy arrays."""
         return self._r.table.to_table()
 
-    def tick(self, sim, step: int) -> None:
+    def tick(self, sim: Sim, step: int) -> None:
         """Call after each chunk of steps: checkpoints and writes VTK frames when a
         multiple of ``checkpoint_every`` / ``vtk_every`` has been passed since the last."""
         self._r._tick(sim, int(step))
 
-    def vtk(self, sim) -> None:
+    def vtk(self, sim: Sim) -> None:
         """Write a VTK frame of the current state now (e.g. at each equilibrium of a
         hydraulic loading), whatever ``vtk_every`` says; none if the driver has no
         ``vtk_data``. Like every frame, it is dropped on resume if it came after the last
         checkpoint (the resumed run writes it again)."""
         self._r._vtk_frame(sim, _sim_step(sim, self._r.last_vtk_step))
 
-    def progress(self, total, desc: str = "", unit: str = "step", initial: float = 0) -> Progress:
+    def progress(
+        self, total: float | None, desc: str = "", unit: str = "step", initial: float = 0
+    ) -> Progress:
         """A progress bar (quiet if the runner is); ``initial`` for a resumed stage."""
         return Progress(total, desc or self.stage, unit, quiet=self._r.quiet, initial=initial)
 
@@ -251,18 +260,18 @@ class StageContext:
         """``[output] checkpoint_every`` [steps]; 0: checkpoints only at stage ends."""
         return self._r.checkpoint_every
 
-    def checkpoint(self, sim) -> None:
+    def checkpoint(self, sim: Sim) -> None:
         """Write a mid-stage checkpoint now (e.g. right after saving a snapshot that
         ``state`` now names, so that the marker never names a snapshot not yet written)."""
         self._r._sim = sim
         self._r.checkpoint(sim, _sim_step(sim, self._r.last_ckpt_step), stage_complete=False)
 
-    def save_snapshot(self, name: str, sim) -> None:
+    def save_snapshot(self, name: str, sim: Sim) -> None:
         """Save ``sim`` as the named snapshot (atomically); it survives resumes."""
         self._r._save_sim(sim, self._r.state_dir / f"snap-{name}.sim")
         self._r.snapshots = sorted(set(self._r.snapshots) | {name})
 
-    def load_snapshot(self, name: str):
+    def load_snapshot(self, name: str) -> Sim:
         """The simulation saved as snapshot ``name``."""
         if name not in self._r.snapshots:
             raise ValueError(f"no snapshot {name!r} (saved: {self._r.snapshots})")
@@ -286,12 +295,12 @@ class Runner:
     def __init__(
         self,
         experiment: Experiment,
-        out,
+        out: str | os.PathLike[str] | None,
         resume: bool = False,
         quiet: bool = False,
         argv: list[str] | None = None,
         force: bool = False,
-    ):
+    ) -> None:
         self.experiment = experiment
         cfg = experiment.config
         self.out = C.prepare_output_dir(cfg, out)
@@ -353,7 +362,7 @@ class Runner:
         self._sim = None
 
     # ----------------------------------------------------------------- checkpoints
-    def _save_sim(self, sim, path: Path) -> None:
+    def _save_sim(self, sim: Sim, path: Path) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f".{path.name}.partial")
         sim.save(str(tmp))
@@ -367,7 +376,7 @@ class Runner:
             self.vtk = VtkSeries(self.out / "vtk", self.vtk_encoding)
         return self.vtk
 
-    def _vtk_frame(self, sim, step: int) -> None:
+    def _vtk_frame(self, sim: Sim, step: int) -> None:
         data = self.experiment.vtk_data(sim)
         if data is None:
             return
@@ -379,7 +388,7 @@ class Runner:
             self.gsd.append(step, time_s, suction=_suction(sim), **data)
         self.last_vtk_step = step
 
-    def checkpoint(self, sim, step: int, stage_complete: bool) -> None:
+    def checkpoint(self, sim: Sim, step: int, stage_complete: bool) -> None:
         """Write a checkpoint now (the table, the simulation, then the marker)."""
         self.state_dir.mkdir(exist_ok=True)
         self.table.flush()
@@ -419,7 +428,7 @@ class Runner:
             wall[name] = wall.get(name, 0.0) + time.monotonic() - self._stage_t0
         return wall
 
-    def _tick(self, sim, step: int) -> None:
+    def _tick(self, sim: Sim, step: int) -> None:
         self._sim = sim
         if self.vtk_every and step // self.vtk_every > self.last_vtk_step // self.vtk_every:
             self._vtk_frame(sim, step)
@@ -455,7 +464,7 @@ class Runner:
             ),
         )
 
-    def _fresh(self):
+    def _fresh(self) -> tuple[Sim, int]:
         # Whatever a run that died before its first checkpoint left (VTK frames, a
         # table) is not part of any valid state: start from an empty series.
         if (self.out / "timeseries.csv").exists():
@@ -467,7 +476,7 @@ class Runner:
         self._write_run_files()
         return self.experiment.create(self.ctx), 0
 
-    def _start(self):
+    def _start(self) -> tuple[Sim, int]:
         """(sim, first stage index) for a fresh or resumed run."""
         cfg = self.experiment.config
         marker_path = self.state_dir / MARKER
@@ -521,7 +530,7 @@ class Runner:
         return sim, index
 
     # ----------------------------------------------------------------- run
-    def run(self):
+    def run(self) -> Sim:
         """Run (or resume) every stage, then ``finish``; returns the final simulation.
         Ctrl-C raises :class:`RunInterrupted` with where the run stopped."""
         try:
@@ -537,7 +546,7 @@ class Runner:
             )
             raise RunInterrupted(f"interrupted in {where}{at}; {ckpt}") from None
 
-    def _run(self):
+    def _run(self) -> Sim:
         sim, first = self._start()
         self._sim = sim
         stages = list(self.experiment.stages())
@@ -620,7 +629,7 @@ def _git_commit() -> str:
         return "unknown"
 
 
-def _suction(sim) -> float | None:
+def _suction(sim: Sim) -> float | None:
     """The simulation's suction [Pa], or None when dry (or not a pendular.Simulation)."""
     settings = getattr(sim, "capillary_settings", None)
     if settings is None:
@@ -633,7 +642,7 @@ def _suction(sim) -> float | None:
     return None if v is None else float(v)
 
 
-def _sim_step(sim, default: int) -> int:
+def _sim_step(sim: Sim, default: int) -> int:
     """The simulation's step counter (``pendular.Simulation.step_count``, or ``step``)."""
     for name in ("step_count", "step"):
         v = getattr(sim, name, None)

@@ -22,6 +22,8 @@ No DEM: the "simulation" the runner checkpoints is the list of curves done so fa
 from __future__ import annotations
 
 import json
+import os
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -30,7 +32,7 @@ import numpy as np
 from .. import capillary, plots
 from .. import quantities as Q
 from ..io.atomic import write_text
-from .runner import Experiment
+from .runner import Experiment, StageContext
 
 __all__ = ["SingleBridge", "EXPERIMENT", "distances", "bridge_curve"]
 
@@ -96,14 +98,14 @@ def bridge_curve(
 class _Curves:
     """The runner's "simulation": which curves are done (their rows are in the table)."""
 
-    def __init__(self, done: int = 0):
+    def __init__(self, done: int = 0) -> None:
         self.step_count = done
 
-    def save(self, path) -> None:
+    def save(self, path: str | os.PathLike[str]) -> None:
         Path(path).write_text(json.dumps({"curves_done": self.step_count}) + "\n")
 
     @classmethod
-    def load(cls, path) -> _Curves:
+    def load(cls, path: str | os.PathLike[str]) -> _Curves:
         return cls(int(json.loads(Path(path).read_text())["curves_done"]))
 
 
@@ -112,16 +114,16 @@ class SingleBridge(Experiment):
 
     name = "single_bridge"
 
-    def stages(self):
+    def stages(self) -> list[str]:
         return ["curves"]
 
-    def create(self, ctx):
+    def create(self, ctx: StageContext) -> _Curves:
         return _Curves()
 
-    def load(self, path):
+    def load(self, path: Path) -> _Curves:
         return _Curves.load(path)
 
-    def run_stage(self, name, sim, ctx):
+    def run_stage(self, name: str, sim: _Curves, ctx: StageContext) -> None:
         b = self.config.bridge
         r1, r2 = b.r1, b.r1 * b.radius_ratio
         levels = list(b.uc_star)
@@ -138,13 +140,13 @@ class SingleBridge(Experiment):
                 ctx.tick(sim, sim.step_count)
         return None
 
-    def finish(self, sim, ctx):
+    def finish(self, sim: _Curves, ctx: StageContext) -> None:
         t = ctx.table()
         plots.fig08(t, ctx.out / "fig08.png")
         write_text(ctx.out / "summary.json", json.dumps(summary(t), indent=2) + "\n")
 
 
-def summary(table) -> dict:
+def summary(table: Mapping[str, Any]) -> dict[str, Any]:
     """Per curve: uc*, rupture d*, t/m at contact and at rupture (the numbers Fig. 8
     shows), for the report."""
     uc = np.asarray(table["uc_star"])

@@ -25,11 +25,20 @@ balance error over the path.
 from __future__ import annotations
 
 import json
+import os
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..io.atomic import write_text
+from ..quantities import F64
 from . import common as W
+from .runner import StageContext
+
+if TYPE_CHECKING:
+    from ..config import Config
+    from ..simulation import Simulation
 from .wet_triaxial import stage_tag
 
 __all__ = ["UndrainedTriaxial", "EXPERIMENT", "summary"]
@@ -40,7 +49,7 @@ class UndrainedTriaxial(W.DemExperiment):
 
     name = "undrained_triaxial"
 
-    def stages(self):
+    def stages(self) -> list[str]:
         c = self.config.capillary
         out = ["prepare"] + [f"wet_{stage_tag(uc)}" for uc in c.suctions]
         for uc in c.suctions:
@@ -50,10 +59,10 @@ class UndrainedTriaxial(W.DemExperiment):
     def _suction(self, tag: str) -> float:
         for uc in self.config.capillary.suctions:
             if stage_tag(uc) == tag:
-                return uc
+                return float(uc)
         raise ValueError(f"stage tag {tag!r} matches no suction of the config")
 
-    def run_stage(self, name, sim, ctx):
+    def run_stage(self, name: str, sim: Simulation, ctx: StageContext) -> Simulation | None:
         cfg = self.config
         c = cfg.capillary
         lat = cfg.loading.lateral_stress
@@ -83,7 +92,7 @@ class UndrainedTriaxial(W.DemExperiment):
             ctx.state["loaded"] = True
         rate = ctx.state.setdefault("rate", W.quasi_static_rate(cfg, sim, lat))
 
-        def record(s, l0):
+        def record(s: Simulation, l0: F64) -> None:
             ctx.record(
                 W.state_row(s, cfg, uc, l0=l0, extra={"equilibrium": 0, "strain_rate_per_s": rate})
             )
@@ -91,7 +100,7 @@ class UndrainedTriaxial(W.DemExperiment):
         W.triaxial(sim, cfg, ctx, record, lat, cfg.loading.axial_strain, rate)
         return replaced
 
-    def finish(self, sim, ctx):
+    def finish(self, sim: Simulation, ctx: StageContext) -> None:
         t = ctx.table()
         curves = _curves(t)
         if not curves:
@@ -101,7 +110,7 @@ class UndrainedTriaxial(W.DemExperiment):
         write_text(ctx.out / "summary.json", json.dumps(summary(t), indent=2) + "\n")
 
 
-def set_mode(sim, cfg, mode: str, suction: float) -> None:
+def set_mode(sim: Simulation, cfg: Config, mode: str, suction: float) -> None:
     """Put the liquid of a drained wet state (at ``suction`` [Pa]) into ``mode``: the
     liquid it holds becomes the fixed total (``water_content``) or the bridges' own
     volumes (``bridge_volume``); ``suction`` leaves it drained."""
@@ -126,11 +135,11 @@ def set_mode(sim, cfg, mode: str, suction: float) -> None:
         sim.set_liquid(mode, volume=volume, **common)
 
 
-def _curves(table) -> dict:
+def _curves(table: Mapping[str, Any]) -> dict[tuple[str, float], dict[str, Any]]:
     """``{(mode, suction): sub-table}`` of the triaxial stages, in stage order; the
     suction [Pa] is the stage's nominal one (the wet state's)."""
     st = np.asarray(table["stage"]).astype(str)
-    out = {}
+    out: dict[tuple[str, float], dict[str, Any]] = {}
     for s in dict.fromkeys(st.tolist()):
         if not s.startswith("triaxial_"):
             continue
@@ -141,7 +150,7 @@ def _curves(table) -> dict:
     return out
 
 
-def summary(table) -> dict:
+def summary(table: Mapping[str, Any]) -> dict[str, Any]:
     """Per curve ``"<mode> <suction at start, Pa>"``: suction and Sr at start and end, peak
     and final q, final p_cap and q_cap, the largest |liquid balance error| / total."""
     out = {}
@@ -165,7 +174,9 @@ def summary(table) -> dict:
     return out
 
 
-def figure(curves: dict, path) -> None:
+def figure(
+    curves: Mapping[tuple[str, float], Mapping[str, Any]], path: str | os.PathLike[str]
+) -> None:
     """Suction, Sr, q, p_cap and q_cap against axial strain, one curve per (mode,
     suction): solid drained, dashed fixed water content, dotted fixed bridge volumes."""
     import matplotlib

@@ -25,12 +25,19 @@ suction) and fig12 (t/m of the fabric, mu_Ssw, mu_Snw, mu_Gamma vs axial strain)
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .. import plots
 from ..io.atomic import write_text
+from ..quantities import F64
 from . import common as W
+from .runner import StageContext
+
+if TYPE_CHECKING:
+    from ..simulation import Simulation
 
 __all__ = ["WetTriaxial", "EXPERIMENT", "stage_tag", "summary"]
 
@@ -45,7 +52,7 @@ class WetTriaxial(W.DemExperiment):
 
     name = "wet_triaxial"
 
-    def stages(self):
+    def stages(self) -> list[str]:
         out = ["prepare"]
         for uc in self.config.capillary.suctions:
             out += [f"wet_{stage_tag(uc)}", f"triaxial_{stage_tag(uc)}"]
@@ -55,10 +62,10 @@ class WetTriaxial(W.DemExperiment):
         tag = stage.split("_", 1)[1]
         for uc in self.config.capillary.suctions:
             if stage_tag(uc) == tag:
-                return uc
+                return float(uc)
         raise ValueError(f"stage {stage!r} matches no suction of the config")
 
-    def run_stage(self, name, sim, ctx):
+    def run_stage(self, name: str, sim: Simulation, ctx: StageContext) -> Simulation | None:
         cfg = self.config
         lat = cfg.loading.lateral_stress
         if name == "prepare":
@@ -80,7 +87,7 @@ class WetTriaxial(W.DemExperiment):
             return replaced
         rate = ctx.state.setdefault("rate", W.quasi_static_rate(cfg, sim, lat))
 
-        def record(s, l0):
+        def record(s: Simulation, l0: F64) -> None:
             ctx.record(
                 W.state_row(s, cfg, uc, l0=l0, extra={"equilibrium": 0, "strain_rate_per_s": rate})
             )
@@ -88,7 +95,7 @@ class WetTriaxial(W.DemExperiment):
         W.triaxial(sim, cfg, ctx, record, lat, cfg.loading.axial_strain, rate)
         return None
 
-    def finish(self, sim, ctx):
+    def finish(self, sim: Simulation, ctx: StageContext) -> None:
         t = ctx.table()
         paths = _triaxial_rows(t)
         if not paths:
@@ -101,10 +108,10 @@ class WetTriaxial(W.DemExperiment):
         )
 
 
-def _triaxial_rows(table) -> dict:
+def _triaxial_rows(table: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
     """``{"uc = 4 kPa": sub-table}`` of the triaxial stages' rows, in config order."""
     st = np.asarray(table["stage"])
-    out = {}
+    out: dict[str, dict[str, Any]] = {}
     for s in dict.fromkeys(st.tolist()):
         if not s.startswith("triaxial_"):
             continue
@@ -114,14 +121,14 @@ def _triaxial_rows(table) -> dict:
     return out
 
 
-def summary(table, lateral_stress: float | None = None) -> dict:
+def summary(table: Mapping[str, Any], lateral_stress: float | None = None) -> dict[str, Any]:
     """Per suction: Sr range along the path (the paper: [2.8 %, 3.6 %] at 4 kPa, [0.06 %,
     0.09 %] at 40 kPa), peak and final q, q_cap extremes, p_cap range, the final t/m of
     the fabric and of each microstructure tensor, and the lateral stress error."""
-    out = {}
+    out: dict[str, Any] = {}
     for t in _triaxial_rows(table).values():
 
-        def r(a: str, b: str, t: dict = t) -> float | None:
+        def r(a: str, b: str, t: dict[str, Any] = t) -> float | None:
             return float(t[a][-1] / t[b][-1]) if t[b][-1] else None
 
         qcap = t["q_cap_Pa"]
@@ -155,7 +162,7 @@ def summary(table, lateral_stress: float | None = None) -> dict:
     return out
 
 
-def _lateral_error(t, target, from_strain: float):
+def _lateral_error(t: Mapping[str, Any], target: float | None, from_strain: float) -> float | None:
     if not target:
         return None
     m = t["axial_strain"] >= from_strain

@@ -34,6 +34,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Iterable, Sequence
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -86,7 +87,13 @@ def default_suctions_star(
     return np.geomspace(uc_star_min, uc_star_max, int(n))
 
 
-def _check_inputs(radius_ratio, contact_angle, suctions_star, surface_tension, reference_radius):
+def _check_inputs(
+    radius_ratio: float,
+    contact_angle: float,
+    suctions_star: Sequence[float] | npt.NDArray[np.float64],
+    surface_tension: float,
+    reference_radius: float,
+) -> npt.NDArray[np.float64]:
     if not (math.isfinite(radius_ratio) and radius_ratio >= 1.0):
         raise ValueError(
             "radius_ratio must be finite and >= 1 (R2/R1 with R2 the larger), got %r"
@@ -114,7 +121,7 @@ def _check_inputs(radius_ratio, contact_angle, suctions_star, surface_tension, r
     return u
 
 
-def _default_solver():
+def _default_solver() -> Any:
     # Imported here, not at module level: the module is also loaded by file path from the
     # benchmark scripts, where the compiled pendular extension may be absent.
     try:
@@ -136,7 +143,7 @@ def yade_table(
     distances_star: Sequence[float] | None = None,
     surface_tension: float = 0.073,
     reference_radius: float = 1e-3,
-    solver=None,
+    solver: Any = None,
 ) -> list[np.ndarray]:
     """The distance blocks of one YADE capillary file, computed by pendular's bridge solver.
 
@@ -296,7 +303,7 @@ def write_yade_tables(
     n_distances: int = 80,
     surface_tension: float = 0.073,
     reference_radius: float = 1e-3,
-    solver=None,
+    solver: Any = None,
 ) -> list[str]:
     """Write YADE's ten capillary files ``M(r=X)<suffix>`` into ``directory``; returns their paths.
 
