@@ -29,7 +29,6 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeGuard
 
-
 from .. import config as C
 from ..io.atomic import write_json
 from .execute import (
