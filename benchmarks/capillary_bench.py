@@ -64,7 +64,7 @@ def main() -> None:
         f"| table solves from Python, vectorised | {n / t_tab:.3g} /s ({t_tab / n * 1e9:.0f} ns each, incl. numpy) |"
     )
     print(
-        f"| table max relative error (own measure: force, volume) | {table.errors['force']:.1e}, {table.errors['volume']:.1e} |"
+        f"| table max relative error (own measure: force, volume) | {table.errors.force:.1e}, {table.errors.volume:.1e} |"
     )
     print(
         f"| table vs exact on these {ok.sum()} pairs (force, volume) | {err_f:.1e}, {err_v:.1e} |"

@@ -158,7 +158,7 @@ def test_table_error_and_lookups_within_it(table):
     """The table's own measure is below 1e-3 (the requirement); fresh random lookups are
     within twice the reported maximum (a sampled maximum) and within 1e-3."""
     assert table.max_relative_error < 1e-3
-    assert table.errors["points"] > 1900
+    assert table.errors.points > 1900
     rng = np.random.default_rng(7)
     n = 200
     r1 = 1.25e-4
@@ -177,7 +177,34 @@ def test_table_error_and_lookups_within_it(table):
     assert ok.sum() >= n - 2  # only points within the rupture-distance error may differ
     for name in ("force", "volume"):
         rel = np.abs(getattr(tab, name)[ok] / getattr(exact, name)[ok] - 1)
-        assert rel.max() < min(1e-3, 2 * max(table.errors[name], 1e-6)), (name, rel.max())
+        assert rel.max() < min(1e-3, 2 * max(getattr(table.errors, name), 1e-6)), (name, rel.max())
+
+
+def test_table_errors_are_a_frozen_typed_result(table):
+    """``BridgeTable.errors`` is a frozen BridgeTableErrors: one float per tabulated
+    quantity (each a measured relative error, so in [0, 1e-3) for this table, the
+    requirement), the rupture distance's, and an int count of test points; the dict
+    access it replaced still reads the same numbers, with a DeprecationWarning."""
+    import dataclasses
+
+    e = table.errors
+    assert isinstance(e, capillary.BridgeTableErrors)
+    names = [f.name for f in dataclasses.fields(e)]
+    assert names == [
+        "delta1", "delta2", "volume", "area", "force", "nn33", "neck_radius",
+        "rupture_distance", "points",
+    ]  # fmt: skip
+    for n in names[:-1]:
+        v = getattr(e, n)
+        assert isinstance(v, float) and 0.0 <= v < 1e-3, (n, v)
+    assert isinstance(e.points, int) and e.points == table._t.errors["points"]
+    assert max(e.force, e.volume) == table.max_relative_error
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        e.force = 0.0  # type: ignore[misc]
+    with pytest.warns(DeprecationWarning, match=r"errors\['force'\] is deprecated.*errors.force"):
+        assert e["force"] == e.force
+    with pytest.warns(DeprecationWarning), pytest.raises(KeyError):
+        e["no_such_quantity"]
 
 
 def test_table_cache_and_fallback(table, tmp_path):

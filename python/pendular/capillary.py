@@ -32,12 +32,13 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _core
-from ._args import Quantity, keyword_only, quantities, quantity
+from ._args import Quantity, keyword_only, quantities, quantity, warn_renamed
 from .hysteresis import PinnedBridge, QuasiStaticPath, quasi_static_path, solve_pinned  # noqa: F401
 
 __all__ = [
     "Bridge",
     "BridgeTable",
+    "BridgeTableErrors",
     "VolumeBridge",
     "VolumeLookup",
     "VolumeTable",
@@ -344,6 +345,43 @@ def profile(
     return np.asarray(z), np.asarray(y)
 
 
+@dataclass(frozen=True)
+class BridgeTableErrors:
+    """A :class:`BridgeTable`'s own measure of its error: the largest relative error [-]
+    of each tabulated quantity against the exact solver, at seeded off-node points of the
+    table's domain (touching and rupture included), and of the rupture distance.
+
+    delta1, delta2: filling angles. volume: bridge volume. area: meniscus area. force:
+    capillary force. nn33: axial moment of the meniscus normal. neck_radius: the neck
+    radius. rupture_distance: the rupture distance. points: how many test points.
+
+    ``errors["force"]`` (the dict this used to be) still works for one release, with a
+    DeprecationWarning: read ``errors.force``.
+    """
+
+    delta1: float
+    delta2: float
+    volume: float
+    area: float
+    force: float
+    nn33: float
+    neck_radius: float
+    rupture_distance: float
+    points: int
+
+    @classmethod
+    def _from_core(cls, d: dict[str, float]) -> BridgeTableErrors:
+        q = {f.name: float(d[f.name]) for f in fields(cls) if f.name != "points"}
+        return cls(**q, points=int(d["points"]))
+
+    def __getitem__(self, name: str) -> float:
+        warn_renamed(f"BridgeTable.errors[{name!r}]", f"BridgeTable.errors.{name}")
+        if name not in {f.name for f in fields(self)}:
+            raise KeyError(name)
+        value: float = getattr(self, name)
+        return value
+
+
 class BridgeTable:
     """An error-controlled bridge table for one contact angle (built by the exact solver
     in parallel, cached on disk under a key of its parameters).
@@ -362,7 +400,8 @@ class BridgeTable:
 
     Attributes: ``max_relative_error`` (largest measured relative error of force and
     volume against the exact solver at seeded off-node points, rupture included),
-    ``errors`` (per quantity), ``nodes``, ``build_seconds``, ``from_cache``.
+    ``errors`` (per quantity, a :class:`BridgeTableErrors`), ``nodes``,
+    ``build_seconds``, ``from_cache``.
     """
 
     def __init__(
@@ -420,10 +459,10 @@ class BridgeTable:
         return self._t.from_cache
 
     @property
-    def errors(self) -> dict[str, float]:
+    def errors(self) -> BridgeTableErrors:
         """Measured max relative error per quantity, plus ``rupture_distance`` and the
         number of test ``points``."""
-        return self._t.errors
+        return BridgeTableErrors._from_core(self._t.errors)
 
     @property
     def max_relative_error(self) -> float:
