@@ -43,17 +43,60 @@ def _spec(n_runs: int) -> dict:
     return {"base": str(BASE), "quick": True, "seeds": list(range(1, n_runs + 1))}
 
 
-def serial(camp, out: Path) -> list[float]:
-    """Each run's wall time, one after the other, in this process."""
+def serial(camp, out: Path) -> tuple[list[float], list[float]]:
+    """Each run's wall time and CPU time [s], one after the other, in this process."""
     pc.prepare(camp, out)
     tasks, _ = pc.plan(camp, out, threads_per_run=1)
-    times = []
+    times, cpu = [], []
     for t in tasks:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         res = pc.run_task(t)
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
         assert res.status == "ok", res.error
-    return times
+    return times, cpu
+
+
+class _TreeCpu:
+    """CPU time [s] of this process's descendants (the forkserver, the workers),
+    sampled every ``every`` s in a thread: a process's last sample stands for it after it
+    exits (the CPU of its last ``every`` s is missed). Those already running at the start
+    count from their CPU then."""
+
+    def __init__(self, every: float = 0.05):
+        import threading
+
+        import psutil
+
+        self._me = psutil.Process()
+        self._every = every
+        self._start = self._sample()
+        self._last = dict(self._start)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._loop, daemon=True)
+        self._thread.start()
+
+    def _sample(self) -> dict[int, float]:
+        import psutil
+
+        out = {}
+        for p in self._me.children(recursive=True):
+            try:
+                t = p.cpu_times()
+                out[p.pid] = t.user + t.system
+            except psutil.Error:
+                pass
+        return out
+
+    def _loop(self) -> None:
+        while not self._stop.wait(self._every):
+            self._last.update(self._sample())
+
+    def total(self) -> float:
+        self._stop.set()
+        self._thread.join()
+        self._last.update(self._sample())
+        return sum(v - self._start.get(pid, 0.0) for pid, v in self._last.items())
 
 
 def campaign(camp, out: Path, workers: int) -> dict:
@@ -69,15 +112,19 @@ def campaign(camp, out: Path, workers: int) -> dict:
             marks["up"] = time.perf_counter()
             marks["up_unix"] = time.time()
 
-    t0 = time.perf_counter()
+    tree = _TreeCpu()
+    t0, c0 = time.perf_counter(), time.process_time()
     table = pc.run(camp, out, workers=workers, dashboard_address=":0", quiet=True, log=log)
     total = time.perf_counter() - t0
+    cpu = time.process_time() - c0 + tree.total()
     t_start, t_submit = marks["up"] - t0, marks["up_unix"]
     t_end = time.time()
     assert (table["status"] == "ok").all()
     by_worker: dict[str, list[tuple[float, float]]] = {}
+    task_cpu = 0.0
     for f in table["folder"]:
         st = json.loads((out / f / "status.json").read_text())
+        task_cpu += st["task_cpu_s"]
         a = st["attempts"][-1]
         by_worker.setdefault(a["worker"], []).append(
             (a["started_unix_s"], a["started_unix_s"] + st["task_s"])
@@ -103,6 +150,8 @@ def campaign(camp, out: Path, workers: int) -> dict:
         "tail": tail,
         "after_last_task": t_end - last_end,
         "workers_used": len(by_worker),
+        "cpu": cpu,
+        "task_cpu": task_cpu,
     }
 
 
@@ -122,7 +171,7 @@ def main() -> None:
         serial(warm, work / "warm")
         for rep in range(args.repeat):
             load0 = os.getloadavg()[0]
-            t_serial = serial(camp, work / f"serial{rep}")
+            t_serial, cpu_serial = serial(camp, work / f"serial{rep}")
             load1 = os.getloadavg()[0]
             c = campaign(camp, work / f"campaign{rep}", args.workers)
             load2 = os.getloadavg()[0]
@@ -153,6 +202,15 @@ def main() -> None:
                 "tail_per_run_s": round(c["tail"] / n, 3),
                 "after_last_task_s": round(c["after_last_task"], 3),
                 "workers_used": c["workers_used"],
+                # CPU time [s], less sensitive to the other work on a shared machine than
+                # wall time: the serial runs', the whole campaign's (this process, the
+                # forkserver and the workers), the run tasks' inside the workers, and the
+                # machinery's per run (the campaign's CPU outside the tasks)
+                "cpu_serial_s": round(sum(cpu_serial), 3),
+                "cpu_campaign_s": round(c["cpu"], 3),
+                "cpu_tasks_s": round(c["task_cpu"], 3),
+                "cpu_ratio": round(c["cpu"] / sum(cpu_serial), 3),
+                "cpu_machinery_per_run_s": round((c["cpu"] - c["task_cpu"]) / n, 3),
                 "load_1min": [load0, load1, load2],
             }
             if args.json:
@@ -169,8 +227,11 @@ def main() -> None:
                     f"machinery per run {r['machinery_per_run_s']:.2f} s = dispatch "
                     f"{r['dispatch_per_run_s']:.3f} + waiting for the slowest worker "
                     f"{r['tail_per_run_s']:.2f} + tables, figures, close "
-                    f"{r['after_last_task_s']:.1f} s / {n} x {w} (+ rest); load {load0:.1f} / "
-                    f"{load1:.1f} / {load2:.1f}"
+                    f"{r['after_last_task_s']:.1f} s / {n} x {w} (+ rest); CPU: serial "
+                    f"{r['cpu_serial_s']:.1f} s, campaign {r['cpu_campaign_s']:.1f} s (ratio "
+                    f"{r['cpu_ratio']:.3f}), machinery {r['cpu_machinery_per_run_s']:.2f} s per "
+                    f"run; load {load0:.1f} / {load1:.1f} / {load2:.1f}"
+
                 )
     finally:
         shutil.rmtree(work, ignore_errors=True)

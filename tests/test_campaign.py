@@ -268,6 +268,68 @@ def test_retention_campaign_quick(retention):
         assert (out / "figures" / name).stat().st_size > 10_000
 
 
+def test_tables_read_as_runs_finish_equal_those_read_from_the_folders(retention):
+    """``run`` reads each run's rows as it finishes (while the others run); gathering the
+    same campaign folder afresh from disk gives the same tables, bit for bit."""
+    out, table = retention
+    camp = pc.load_campaign(RETENTION, quick=True)
+    before = pc.load(out)
+    again = pc.finish(camp, out, figures=False)
+    assert_frame_equal(again.summary, table)
+    assert_frame_equal(again.timeseries, before.timeseries)
+
+
+def test_local_cluster_workers_are_forked_from_the_preloaded_forkserver(cluster):
+    """The local cluster's workers are children of a forkserver (not of this process),
+    which imported ``WORKER_PRELOAD`` before forking them: a worker has the run's modules
+    without importing them itself; RAYON_NUM_THREADS is still the thread budget."""
+    import psutil
+
+    def probe():
+        return (
+            os.getppid(),
+            all(m in sys.modules for m in pc.WORKER_PRELOAD),
+            os.environ.get("RAYON_NUM_THREADS"),
+        )
+
+    info = cluster.run(probe)
+    assert len(info) == 2
+    for ppid, preloaded, rayon in info.values():
+        assert ppid != os.getpid()
+        assert "forkserver" in " ".join(psutil.Process(ppid).cmdline())
+        assert preloaded and rayon == "1"
+
+
+def test_submit_all_reports_each_result_and_the_first_idle_slot(monkeypatch):
+    """``on_result`` sees every finished task as it comes; ``on_idle`` is called once,
+    as soon as fewer tasks are left than the executor runs at once (here 2 slots:
+    after the 4th of 5 results; with 1 task, before its result)."""
+    import pendular.campaign.execute as E
+
+    def fake(task):
+        time.sleep(0.01 * int(task.run_id[1:]))
+        return E.RunResult(task.run_id, "ok", 0.0)
+
+    monkeypatch.setattr(E, "run_task", fake)
+    for n, idle_after in ((5, 4), (1, 0)):
+        tasks = [E.RunTask("b", True, {}, ".", f"r{k}", "") for k in range(n)]
+        seen: list[tuple[str, str]] = []
+        idle_at: list[int] = []
+
+        def on_result(t, r, seen=seen):
+            seen.append((t.run_id, r.run_id))
+
+        def on_idle(seen=seen, idle_at=idle_at):
+            idle_at.append(len(seen))
+
+        with cf.ThreadPoolExecutor(max_workers=2) as ex:
+            res = E.submit_all(ex, tasks, quiet=True, on_result=on_result, on_idle=on_idle)
+
+        assert sorted(seen) == [(t.run_id, t.run_id) for t in tasks]
+        assert set(res) == {t.run_id for t in tasks}
+        assert idle_at == [idle_after]
+
+
 def test_rerun_without_resume_is_refused(retention, capsys):
     out, _ = retention
     rc = cli.main(["campaign", str(RETENTION), "--quick", "--out", str(out)])

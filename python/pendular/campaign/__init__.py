@@ -72,6 +72,7 @@ __all__ = [
     "run",
     "load",
     "local_cluster",
+    "WORKER_PRELOAD",
     "slurm_cluster",
     "check_budget",
     "available_cores",

@@ -189,7 +189,7 @@ def run_task(task: RunTask) -> RunResult:
     write_json(folder / "status.json", {"status": "running", "attempts": attempts})
     if (folder / "error.txt").exists():
         (folder / "error.txt").unlink()
-    t0 = time.monotonic()
+    t0, cpu0 = time.monotonic(), time.process_time()
     try:
         if task.threads is not None:
             # Read by the engine's thread pool when the process first builds one; a
@@ -224,12 +224,20 @@ def run_task(task: RunTask) -> RunResult:
         return RunResult(task.run_id, "failed", wall, error, tb, len(attempts))
     run = _read_json(folder / "run.json") or {}
     wall = float(run.get("wall_s", {}).get("total", time.monotonic() - t0))
-    # task_s: this attempt's whole time in the worker (config check, imports, run), for
-    # telling the campaign machinery's overhead from the runs' own time.
+    # task_s, task_cpu_s: this attempt's whole time in the worker (config check, imports,
+    # run), wall and CPU (the worker process's), for telling the campaign machinery's
+    # overhead from the runs' own time.
     write_json(
         folder / "status.json",
-        {"status": "ok", "attempts": attempts, "wall_s": wall, "task_s": time.monotonic() - t0},
+        {
+            "status": "ok",
+            "attempts": attempts,
+            "wall_s": wall,
+            "task_s": time.monotonic() - t0,
+            "task_cpu_s": time.process_time() - cpu0,
+        },
     )
+
     return RunResult(task.run_id, "ok", wall, attempts=len(attempts))
 
 
