@@ -125,6 +125,22 @@ WORKER_PRELOAD = (
 )
 
 
+#: Dask settings of the campaign's own LocalCluster. Its scheduler, nannies and workers
+#: otherwise wake up many times a second for work a campaign does not need (each
+#: server's event-loop tick every 20 ms, the workers' statistical profiler every 10 ms,
+#: memory monitors every 100 ms, work stealing every 100 ms: a run per worker, queued
+#: on the scheduler, leaves nothing to steal): about 9 % of a core while the runs go,
+#: taken from them; with these, about 1 % (``benchmarks/RESULTS.md``, Campaigns). The
+#: dashboard still serves the task stream and the workers' load (no profile page).
+CLUSTER_CONFIG: dict[str, object] = {
+    "distributed.admin.tick.interval": "500ms",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.scheduler.work-stealing": False,
+    "distributed.worker.profile.enabled": False,
+    "distributed.worker.memory.monitor-interval": "1s",
+}
+
+
 def _forkserver(preload: tuple[str, ...]) -> None:
     """Make ``preload`` the modules of this process's forkserver (no effect once it runs).
 
@@ -160,14 +176,18 @@ def local_cluster(
     ``benchmarks/RESULTS.md`` (Campaigns), this takes about 1 s of fixed cost per
     worker off a campaign. A worker that its nanny restarts later (after a crash) is
     started by Dask's configured method (spawn by default); the runs' results do not
-    depend on how their worker was started."""
+    depend on how their worker was started. The scheduler, nannies and workers run
+    with ``CLUSTER_CONFIG`` (fewer wake-ups while the runs go)."""
+
     import dask
     from distributed import LocalCluster
 
     workers = default_workers(threads_per_run) if workers is None else workers
     check_budget(workers, threads_per_run)
     _forkserver(WORKER_PRELOAD + tuple(preload))
-    with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
+    with dask.config.set(
+        {**CLUSTER_CONFIG, "distributed.worker.multiprocessing-method": "forkserver"}
+    ):
         return LocalCluster(
             n_workers=workers,
             threads_per_worker=1,
