@@ -59,38 +59,52 @@ def serial(camp, out: Path) -> tuple[list[float], list[float]]:
 
 class _TreeCpu:
     """CPU time [s] of this process's descendants (the forkserver, the workers),
-    sampled every ``every`` s in a thread: a process's last sample stands for it after it
-    exits (the CPU of its last ``every`` s is missed). Those already running at the start
-    count from their CPU then."""
+    sampled in a thread: their list every ``scan`` s, their CPU every ``every`` s; a
+    process's last sample stands for it after it exits (its last ``every`` s are
+    missed). Those already running at the start count from their CPU then. ``own`` is
+    the sampling thread's own CPU time, to take off this process's."""
 
-    def __init__(self, every: float = 0.05):
+    def __init__(self, every: float = 0.25, scan: float = 1.0):
         import threading
 
         import psutil
 
         self._me = psutil.Process()
-        self._every = every
+        self._every, self._scan = every, scan
+        self._procs: dict[int, psutil.Process] = {}
+        self._find()
         self._start = self._sample()
         self._last = dict(self._start)
+        self.own = 0.0
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._loop, daemon=True)
         self._thread.start()
+
+    def _find(self) -> None:
+        for p in self._me.children(recursive=True):
+            self._procs.setdefault(p.pid, p)
 
     def _sample(self) -> dict[int, float]:
         import psutil
 
         out = {}
-        for p in self._me.children(recursive=True):
+        for pid, p in list(self._procs.items()):
             try:
                 t = p.cpu_times()
-                out[p.pid] = t.user + t.system
+                out[pid] = t.user + t.system
             except psutil.Error:
-                pass
+                del self._procs[pid]
         return out
 
     def _loop(self) -> None:
+        t0 = time.thread_time()
+        last_scan = time.monotonic()
         while not self._stop.wait(self._every):
+            if time.monotonic() - last_scan >= self._scan:
+                self._find()
+                last_scan = time.monotonic()
             self._last.update(self._sample())
+        self.own = time.thread_time() - t0
 
     def total(self) -> float:
         self._stop.set()
@@ -116,7 +130,8 @@ def campaign(camp, out: Path, workers: int) -> dict:
     t0, c0 = time.perf_counter(), time.process_time()
     table = pc.run(camp, out, workers=workers, dashboard_address=":0", quiet=True, log=log)
     total = time.perf_counter() - t0
-    cpu = time.process_time() - c0 + tree.total()
+    descendants = tree.total()
+    cpu = time.process_time() - c0 - tree.own + descendants
     t_start, t_submit = marks["up"] - t0, marks["up_unix"]
     t_end = time.time()
     assert (table["status"] == "ok").all()
@@ -152,6 +167,7 @@ def campaign(camp, out: Path, workers: int) -> dict:
         "workers_used": len(by_worker),
         "cpu": cpu,
         "task_cpu": task_cpu,
+        "sampler_cpu": tree.own,
     }
 
 
@@ -211,6 +227,8 @@ def main() -> None:
                 "cpu_tasks_s": round(c["task_cpu"], 3),
                 "cpu_ratio": round(c["cpu"] / sum(cpu_serial), 3),
                 "cpu_machinery_per_run_s": round((c["cpu"] - c["task_cpu"]) / n, 3),
+                # the CPU sampler's own (in this process; taken off cpu_campaign_s)
+                "cpu_sampler_s": round(c["sampler_cpu"], 3),
                 "load_1min": [load0, load1, load2],
             }
             if args.json:
@@ -231,7 +249,6 @@ def main() -> None:
                     f"{r['cpu_serial_s']:.1f} s, campaign {r['cpu_campaign_s']:.1f} s (ratio "
                     f"{r['cpu_ratio']:.3f}), machinery {r['cpu_machinery_per_run_s']:.2f} s per "
                     f"run; load {load0:.1f} / {load1:.1f} / {load2:.1f}"
-
                 )
     finally:
         shutil.rmtree(work, ignore_errors=True)
