@@ -172,13 +172,13 @@ def local_cluster(
 
     The workers are forked from a forkserver that imported ``WORKER_PRELOAD`` and
     ``preload`` once (Dask's default starts each by ``spawn``, a fresh interpreter that
-    imports them again, and closes it through the interpreter's teardown): measured in
-    ``benchmarks/RESULTS.md`` (Campaigns), this takes about 1 s of fixed cost per
-    worker off a campaign. A worker that its nanny restarts later (after a crash) is
-    started by Dask's configured method (spawn by default); the runs' results do not
-    depend on how their worker was started. The scheduler, nannies and workers run
-    with ``CLUSTER_CONFIG`` (fewer wake-ups while the runs go)."""
-
+    imports them again, and closes it through the interpreter's teardown): a 2-worker
+    cluster's start, first-task imports and close took 3.3-4.0 s with spawn and 2.0 s
+    this way (load 2-5; ``benchmarks/RESULTS.md``, Campaigns). A worker that its nanny
+    restarts later (after a crash) is started by Dask's configured method (spawn by
+    default); the runs' results do not depend on how their worker was started. The
+    scheduler, nannies and workers run with ``CLUSTER_CONFIG`` (fewer wake-ups while
+    the runs go)."""
     import dask
     from distributed import LocalCluster
 
