@@ -23,14 +23,17 @@ whose worker died is rescheduled by Dask and resumes from its own checkpoint.
 
 from __future__ import annotations
 
+import os
 import sys
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, TypeGuard
 
 from .. import config as C
 from ..io.atomic import write_json
 from .execute import (
     RUN_DIR,
+    ExecutorLike,
     RunResult,
     RunTask,
     available_cores,
@@ -40,8 +43,23 @@ from .execute import (
     run_task,
     submit_all,
 )
-from .results import MANIFEST, CampaignTables, draw_figures, load, write_tables
+from .results import (
+    MANIFEST,
+    CampaignTables,
+    draw_figures,
+    load,
+    read_run,
+    warm_up,
+    write_tables,
+)
 from .spec import Campaign, RunSpec, load_campaign, parse_campaign, statepoint
+
+if TYPE_CHECKING:
+    from dask_jobqueue.slurm import SLURMCluster
+    from distributed import Client, LocalCluster
+
+#: What ``run`` takes as a campaign: a file, its parsed TOML (a mapping) or a Campaign.
+CampaignSource = str | os.PathLike[str] | Mapping[str, Any] | Campaign
 
 __all__ = [
     "Campaign",
@@ -54,6 +72,7 @@ __all__ = [
     "run",
     "load",
     "local_cluster",
+    "WORKER_PRELOAD",
     "slurm_cluster",
     "check_budget",
     "available_cores",
@@ -67,7 +86,7 @@ __all__ = [
 ]
 
 
-def _campaign(file_or_spec, quick: bool | None) -> Campaign:
+def _campaign(file_or_spec: CampaignSource, quick: bool | None) -> Campaign:
     if isinstance(file_or_spec, Campaign):
         return file_or_spec
     if isinstance(file_or_spec, Mapping):
@@ -95,25 +114,87 @@ def check_budget(workers: int, threads_per_run: int, cores: int | None = None) -
         )
 
 
+#: What every campaign worker imports before its first run: preloaded once in the
+#: forkserver the local cluster's workers are forked from (see ``local_cluster``).
+WORKER_PRELOAD = (
+    "distributed",
+    "pendular.campaign.execute",
+    "pendular.experiments.runner",
+    "pendular.plots",
+    "matplotlib.pyplot",
+)
+
+
+#: Dask settings of the campaign's own LocalCluster. Its scheduler, nannies and workers
+#: otherwise wake up many times a second for work a campaign does not need (each
+#: server's event-loop tick every 20 ms, the workers' statistical profiler every 10 ms,
+#: memory monitors every 100 ms, work stealing every 100 ms: a run per worker, queued
+#: on the scheduler, leaves nothing to steal): about 9 % of a core while the runs go,
+#: taken from them; with these, about 1 % (``benchmarks/RESULTS.md``, Campaigns). The
+#: dashboard still serves the task stream and the workers' load (no profile page).
+CLUSTER_CONFIG: dict[str, object] = {
+    "distributed.admin.tick.interval": "500ms",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.scheduler.work-stealing": False,
+    "distributed.worker.profile.enabled": False,
+    "distributed.worker.memory.monitor-interval": "1s",
+}
+
+
+def _forkserver(preload: tuple[str, ...]) -> None:
+    """Make ``preload`` the modules of this process's forkserver (no effect once it runs).
+
+    Dask picks its own preload list the first time it asks for the forkserver context;
+    asking first and replacing the list keeps its choice from overriding ours."""
+    import multiprocessing
+
+    import dask
+    from distributed.utils import get_mp_context
+
+    with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
+        get_mp_context()
+    multiprocessing.get_context("forkserver").set_forkserver_preload(list(preload))
+
+
 def local_cluster(
-    workers: int | None = None, threads_per_run: int = 1, dashboard_address: str = ":8787"
-):
+    workers: int | None = None,
+    threads_per_run: int = 1,
+    dashboard_address: str = ":8787",
+    preload: tuple[str, ...] = (),
+) -> LocalCluster:
     """A ``dask.distributed.LocalCluster`` for campaigns: ``workers`` processes (default:
     as many as fit the cores at ``threads_per_run`` each) of one Dask thread each (one
     run at a time), with ``RAYON_NUM_THREADS = threads_per_run`` in their environment.
     dashboard_address: where the dashboard listens (``":0"``: any free port; if the
-    port asked for is taken, Dask picks another and says so)."""
+    port asked for is taken, Dask picks another and says so). preload: modules the
+    workers import before their first run, besides ``WORKER_PRELOAD`` (e.g. the
+    experiment's driver, ``pendular.experiments.<name>``).
+
+    The workers are forked from a forkserver that imported ``WORKER_PRELOAD`` and
+    ``preload`` once (Dask's default starts each by ``spawn``, a fresh interpreter that
+    imports them again, and closes it through the interpreter's teardown): a 2-worker
+    cluster's start, first-task imports and close took 3.3-4.0 s with spawn and 2.0 s
+    this way (load 2-5; ``benchmarks/RESULTS.md``, Campaigns). A worker that its nanny
+    restarts later (after a crash) is started by Dask's configured method (spawn by
+    default); the runs' results do not depend on how their worker was started. The
+    scheduler, nannies and workers run with ``CLUSTER_CONFIG`` (fewer wake-ups while
+    the runs go)."""
+    import dask
     from distributed import LocalCluster
 
     workers = default_workers(threads_per_run) if workers is None else workers
     check_budget(workers, threads_per_run)
-    return LocalCluster(
-        n_workers=workers,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=dashboard_address,
-        env={"RAYON_NUM_THREADS": str(threads_per_run)},
-    )
+    _forkserver(WORKER_PRELOAD + tuple(preload))
+    with dask.config.set(
+        {**CLUSTER_CONFIG, "distributed.worker.multiprocessing-method": "forkserver"}
+    ):
+        return LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=dashboard_address,
+            env={"RAYON_NUM_THREADS": str(threads_per_run)},
+        )
 
 
 def slurm_cluster(
@@ -124,8 +205,8 @@ def slurm_cluster(
     walltime: str = "04:00:00",
     queue: str | None = None,
     account: str | None = None,
-    **kwargs,
-):
+    **kwargs: Any,
+) -> SLURMCluster:
     """A ``dask_jobqueue.SLURMCluster`` whose jobs each hold ``runs_per_job`` worker
     processes of one run at a time, ``threads_per_run`` cores per run, and
     ``RAYON_NUM_THREADS`` set in the job script. Scale it (``cluster.scale(jobs=J)``
@@ -133,7 +214,7 @@ def slurm_cluster(
     memory: per job (SLURM's ``--mem``). walltime: per job (``HH:MM:SS``); a run cut
     by its job's end is rescheduled and resumes from its checkpoint. Other keywords go
     to ``SLURMCluster`` (needs ``pip install 'pendular[cluster]'``)."""
-    from dask_jobqueue import SLURMCluster
+    from dask_jobqueue.slurm import SLURMCluster
 
     if int(runs_per_job) != runs_per_job or runs_per_job < 1:
         raise ValueError(f"runs_per_job: is {runs_per_job!r}; valid range: integer >= 1")
@@ -156,9 +237,9 @@ def slurm_cluster(
 
 
 def run(
-    file_or_spec,
-    out,
-    client=None,
+    file_or_spec: CampaignSource,
+    out: str | os.PathLike[str],
+    client: ExecutorLike | None = None,
     *,
     resume: bool = False,
     quick: bool | None = None,
@@ -166,8 +247,9 @@ def run(
     threads_per_run: int = 1,
     figures: bool = True,
     quiet: bool = False,
-    log=None,
-):
+    log: Callable[[str], None] | None = None,
+    dashboard_address: str = ":8787",
+) -> Any:
     """Run a campaign; returns its summary table (a pandas DataFrame, one row per run).
 
     file_or_spec: a campaign file, its parsed dict (``base`` relative to the working
@@ -178,7 +260,8 @@ def run(
     DIR that already holds runs of this campaign is refused. quick: override the file's
     ``quick``. threads_per_run: engine threads of each run (RAYON_NUM_THREADS).
     figures: draw ``DIR/figures``. quiet: no progress bar. log: where messages go
-    (default stderr).
+    (default stderr). dashboard_address: the own LocalCluster's dashboard
+    (``local_cluster``).
     """
     log = log or (lambda msg: print(msg, file=sys.stderr, flush=True))
     check_budget(1, threads_per_run, cores=threads_per_run)  # an integer >= 1
@@ -189,21 +272,42 @@ def run(
         f"campaign: {len(camp.runs)} runs of {camp.experiment} in {folder / RUN_DIR}"
         f" ({len(done)} already finished, {len(tasks)} to run)"
     )
-    own = None
+    own = own_client = None
     if client is None and tasks:
         from distributed import Client
 
-        own = local_cluster(workers, threads_per_run)
-        client = Client(own)
+        own = local_cluster(
+            workers,
+            threads_per_run,
+            dashboard_address=dashboard_address,
+            preload=(f"pendular.experiments.{camp.experiment}",),
+        )
+        client = own_client = Client(own)
+    manifest = _manifest(camp)
+    entries = {r["run_id"]: r for r in manifest["runs"]}
+    read: dict[str, tuple[dict[str, Any], Any]] = {}
+
+    def collect(task: RunTask, res: RunResult) -> None:
+        # Each run's rows as it finishes, while the others still run.
+        read[task.run_id] = read_run(folder, entries[task.run_id], manifest["parameters"])
+
     try:
         if _is_client(client):
             log(f"campaign: Dask dashboard {_dashboard(client)}")
-        results = submit_all(client, tasks, quiet=quiet) if tasks else {}
+        results: dict[str, RunResult] = {}
+        if tasks and client is not None:  # (client is None only when nothing is to run)
+            results = submit_all(
+                client,
+                tasks,
+                quiet=quiet,
+                on_result=collect,
+                on_idle=lambda: warm_up(figures),
+            )
     finally:
-        if own is not None:
-            client.close()
+        if own is not None and own_client is not None:
+            own_client.close()
             own.close()
-    tables = finish(camp, folder, figures=figures)
+    tables = finish(camp, folder, figures=figures, read=read)
     failed = [r for r in {**done, **results}.values() if r.status != "ok"]
     log(
         f"campaign: {len(camp.runs) - len(failed)} of {len(camp.runs)} runs ok"
@@ -213,11 +317,11 @@ def run(
     return tables.summary
 
 
-def _is_client(obj) -> bool:
+def _is_client(obj: object) -> TypeGuard[Client]:
     return hasattr(obj, "dashboard_link") and hasattr(obj, "scheduler_info")
 
 
-def _dashboard(client) -> str:
+def _dashboard(client: Client) -> str:
     """``at <address>``, or why there is none (a scheduler started without one, or
     without bokeh installed)."""
     try:
@@ -228,7 +332,7 @@ def _dashboard(client) -> str:
     return f"at {client.dashboard_link}"
 
 
-def _manifest(camp: Campaign) -> dict:
+def _manifest(camp: Campaign) -> dict[str, Any]:
     return {
         "experiment": camp.experiment,
         "base": str(camp.base),
@@ -248,7 +352,7 @@ def _manifest(camp: Campaign) -> dict:
     }
 
 
-def prepare(camp: Campaign, out, resume: bool = False) -> Path:
+def prepare(camp: Campaign, out: str | os.PathLike[str] | None, resume: bool = False) -> Path:
     """Create DIR (checked writable), refuse it if it holds runs of this campaign and
     ``resume`` is false, write ``campaign.json`` and each run's ``statepoint.json``."""
     if out is None:
@@ -270,9 +374,12 @@ def prepare(camp: Campaign, out, resume: bool = False) -> Path:
     return folder
 
 
-def plan(camp: Campaign, folder: Path, threads_per_run: int | None):
+def plan(
+    camp: Campaign, folder: Path, threads_per_run: int | None
+) -> tuple[list[RunTask], dict[str, RunResult]]:
     """(tasks to run, {run_id: RunResult} of the runs already finished)."""
-    tasks, done = [], {}
+    tasks: list[RunTask] = []
+    done: dict[str, RunResult] = {}
     for s in camp.runs:
         rf = folder / RUN_DIR / s.run_id
         if run_state(rf) == "ok":
@@ -292,14 +399,20 @@ def plan(camp: Campaign, folder: Path, threads_per_run: int | None):
     return tasks, done
 
 
-def finish(camp: Campaign, folder: Path, figures: bool = True) -> CampaignTables:
-    """Gather the tables (and draw the figures) of the campaign in ``folder``."""
-    tables = write_tables(folder, _manifest(camp))
+def finish(
+    camp: Campaign,
+    folder: Path,
+    figures: bool = True,
+    read: Mapping[str, tuple[dict[str, Any], Any]] | None = None,
+) -> CampaignTables:
+    """Gather the tables (and draw the figures) of the campaign in ``folder``. read:
+    runs already read (``results.read_run``), the others are read from their folders."""
+    tables = write_tables(folder, _manifest(camp), read)
     if figures:
         draw_figures(tables)
     return tables
 
 
-def failures(table) -> int:
+def failures(table: Any) -> int:
     """How many runs of a summary table did not finish ok."""
     return int((table["status"] != "ok").sum())

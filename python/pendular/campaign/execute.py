@@ -23,14 +23,21 @@ import sys
 import threading
 import time
 import traceback
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, TextIO, TypeAlias, TypeGuard
 
 from .. import config as C
 from ..io.atomic import write_json, write_text
 from ..progress import Progress
+
+if TYPE_CHECKING:
+    from distributed import Client
+
+#: Where a campaign's runs go: a ``dask.distributed.Client`` or any
+#: ``concurrent.futures.Executor``.
+ExecutorLike: TypeAlias = "Client | cf.Executor"
 
 __all__ = ["RunTask", "RunResult", "run_task", "run_state", "default_workers", "available_cores"]
 
@@ -49,7 +56,7 @@ class RunTask:
 
     base: str
     quick: bool
-    overrides: dict
+    overrides: dict[str, Any]
     folder: str
     run_id: str
     config_sha256: str
@@ -89,7 +96,7 @@ def default_workers(threads_per_run: int) -> int:
     return max(1, available_cores() // threads_per_run)
 
 
-def _read_json(path: Path):
+def _read_json(path: Path) -> Any:
     import json
 
     try:
@@ -104,7 +111,7 @@ def run_state(folder: Path) -> str:
     folder = Path(folder)
     status = _read_json(folder / "status.json")
     if status is not None and status.get("status") in ("ok", "failed"):
-        return status["status"]
+        return str(status["status"])
     started = (
         (folder / "state" / "checkpoint.json").exists()
         or (folder / "timeseries.csv").exists()
@@ -118,23 +125,24 @@ class _ThreadRouted:
     the stream it replaced: runs in the threads of one process (a thread pool executor,
     a Dask worker with several threads) each keep their own log."""
 
-    def __init__(self, fallback):
+    def __init__(self, fallback: TextIO) -> None:
         self._fallback = fallback
         self._local = threading.local()
 
-    def _target(self):
-        return getattr(self._local, "target", None) or self._fallback
+    def _target(self) -> TextIO:
+        target: TextIO | None = getattr(self._local, "target", None)
+        return target or self._fallback
 
-    def write(self, text):
+    def write(self, text: str) -> int:
         return self._target().write(text)
 
-    def flush(self):
-        return self._target().flush()
+    def flush(self) -> None:
+        self._target().flush()
 
-    def isatty(self):
+    def isatty(self) -> bool:
         return False
 
-    def __getattr__(self, name):
+    def __getattr__(self, name: str) -> Any:
         return getattr(self._target(), name)
 
 
@@ -142,9 +150,9 @@ _ROUTE_LOCK = threading.Lock()
 
 
 @contextlib.contextmanager
-def _output_to(stream):
+def _output_to(stream: TextIO) -> Iterator[None]:
     """Send this thread's sys.stdout and sys.stderr writes to ``stream``."""
-    routers = []
+    routers: list[_ThreadRouted] = []
     with _ROUTE_LOCK:
         for name in ("stdout", "stderr"):
             current = getattr(sys, name)
@@ -181,7 +189,7 @@ def run_task(task: RunTask) -> RunResult:
     write_json(folder / "status.json", {"status": "running", "attempts": attempts})
     if (folder / "error.txt").exists():
         (folder / "error.txt").unlink()
-    t0 = time.monotonic()
+    t0, cpu0 = time.monotonic(), time.process_time()
     try:
         if task.threads is not None:
             # Read by the engine's thread pool when the process first builds one; a
@@ -216,12 +224,20 @@ def run_task(task: RunTask) -> RunResult:
         return RunResult(task.run_id, "failed", wall, error, tb, len(attempts))
     run = _read_json(folder / "run.json") or {}
     wall = float(run.get("wall_s", {}).get("total", time.monotonic() - t0))
-    # task_s: this attempt's whole time in the worker (config check, imports, run), for
-    # telling the campaign machinery's overhead from the runs' own time.
+    # task_s, task_cpu_s: this attempt's whole time in the worker (config check, imports,
+    # run), wall and CPU (the worker process's), for telling the campaign machinery's
+    # overhead from the runs' own time.
     write_json(
         folder / "status.json",
-        {"status": "ok", "attempts": attempts, "wall_s": wall, "task_s": time.monotonic() - t0},
+        {
+            "status": "ok",
+            "attempts": attempts,
+            "wall_s": wall,
+            "task_s": time.monotonic() - t0,
+            "task_cpu_s": time.process_time() - cpu0,
+        },
     )
+
     return RunResult(task.run_id, "ok", wall, attempts=len(attempts))
 
 
@@ -256,14 +272,48 @@ def _lost(task: RunTask, exc: BaseException) -> RunResult:
     return RunResult(task.run_id, "failed", float("nan"), error, tb, len(attempts))
 
 
-def submit_all(executor, tasks: list[RunTask], quiet: bool = False) -> dict[str, RunResult]:
+def _slots(executor: ExecutorLike) -> int:
+    """How many tasks ``executor`` runs at once (1 when it does not say)."""
+    if _is_dask_client(executor):
+        try:
+            return max(1, int(sum(executor.nthreads().values())))
+        except Exception:  # a scheduler that does not answer: the campaign says so later
+            return 1
+    return max(1, int(getattr(executor, "_max_workers", 1)))
+
+
+def submit_all(
+    executor: ExecutorLike,
+    tasks: list[RunTask],
+    quiet: bool = False,
+    on_result: Callable[[RunTask, RunResult], None] | None = None,
+    on_idle: Callable[[], None] | None = None,
+) -> dict[str, RunResult]:
     """Run ``tasks`` on ``executor`` (a ``dask.distributed.Client`` or a
-    ``concurrent.futures.Executor``); a progress bar counts finished runs."""
+    ``concurrent.futures.Executor``); a progress bar counts finished runs.
+
+    on_result: called in this process with each finished task and its result, as it
+    comes (the campaign reads the run's tables then, while the others still run).
+    on_idle: called once, as soon as fewer runs are left than the executor runs at
+    once (a core is free from then on: the campaign warms up its table and figure
+    libraries there rather than after the last run)."""
     results: dict[str, RunResult] = {}
     if not tasks:
         return results
     bar = Progress(len(tasks), "campaign", unit="run", quiet=quiet)
     completed: Iterable[Any]
+    # Dask's or concurrent.futures' Futures (both have the .result() used below).
+    futures: dict[Any, RunTask]
+    slots = _slots(executor) if on_idle is not None else 0
+
+    idle_called = False
+
+    def maybe_idle() -> None:
+        nonlocal idle_called
+        if on_idle is not None and not idle_called and len(tasks) - len(results) < slots:
+            idle_called = True
+            on_idle()
+
     try:
         if _is_dask_client(executor):
             from distributed import as_completed
@@ -276,6 +326,7 @@ def submit_all(executor, tasks: list[RunTask], quiet: bool = False) -> dict[str,
         else:
             futures = {executor.submit(run_task, t): t for t in tasks}
             completed = cf.as_completed(futures)
+        maybe_idle()
         for fut in completed:
             task = futures[fut]
             try:
@@ -287,6 +338,9 @@ def submit_all(executor, tasks: list[RunTask], quiet: bool = False) -> dict[str,
             bar.set_postfix(failed=sum(r.status != "ok" for r in results.values()))
             if res.status != "ok":
                 bar.write(f"run {task.run_id} failed: {res.error}")
+            if on_result is not None:
+                on_result(task, res)
+            maybe_idle()
     except BaseException:
         bar.close(interrupted=True)
         raise
@@ -294,7 +348,7 @@ def submit_all(executor, tasks: list[RunTask], quiet: bool = False) -> dict[str,
     return results
 
 
-def _is_dask_client(executor) -> bool:
+def _is_dask_client(executor: object) -> TypeGuard[Client]:
     try:
         from distributed import Client
     except ImportError:

@@ -19,14 +19,23 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping
+import os
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from ..io.atomic import atomic_open, savefig
 
-__all__ = ["CampaignTables", "load", "flatten_summary", "write_tables", "draw_figures"]
+__all__ = [
+    "CampaignTables",
+    "load",
+    "flatten_summary",
+    "read_run",
+    "write_tables",
+    "warm_up",
+    "draw_figures",
+]
 
 SUMMARY = "summary.parquet"
 TIMESERIES = "timeseries.parquet"
@@ -63,11 +72,15 @@ class CampaignTables:
     folder: Path
 
 
-def flatten_summary(obj, prefix: str = "") -> dict[str, float]:
+def flatten_summary(
+    obj: Mapping[str, Any] | list[Any] | tuple[Any, ...], prefix: str = ""
+) -> dict[str, float]:
     """``summary.json`` as ``{dotted name: number}``: nested dicts join their keys with
     ``.``, lists use the item's index; None becomes NaN; strings are left out."""
     out: dict[str, float] = {}
-    items = obj.items() if isinstance(obj, Mapping) else enumerate(obj)
+    items: Iterable[tuple[object, Any]] = (
+        obj.items() if isinstance(obj, Mapping) else enumerate(obj)
+    )
     for k, v in items:
         name = f"{prefix}{k}"
         if isinstance(v, (Mapping, list, tuple)):
@@ -81,51 +94,68 @@ def flatten_summary(obj, prefix: str = "") -> dict[str, float]:
     return out
 
 
-def _write_parquet(df, path: Path) -> None:
+def _write_parquet(df: Any, path: Path) -> None:
     with atomic_open(path, "wb") as f:
         df.to_parquet(f, index=False)
 
 
-def write_tables(folder: Path, manifest: dict) -> CampaignTables:
-    """Gather every run of ``manifest`` (``DIR/campaign.json``) from its folder into
-    ``summary.parquet`` and ``timeseries.parquet``; returns them."""
+def read_run(
+    folder: Path, run: Mapping[str, Any], parameters: Mapping[str, str]
+) -> tuple[dict[str, Any], Any]:
+    """One run's summary row and time-series frame (None unless it finished ok), read
+    from its folder: ``run`` is its entry in ``campaign.json``'s ``runs``,
+    ``parameters`` the manifest's ``{key: column}``."""
     import pandas as pd
 
     from ..io.table import read_table
 
+    rf = Path(folder) / run["folder"]
+    status = _read_json(rf / "status.json") or {}
+    state = status.get("status", "new")
+    tb = (rf / "error.txt").read_text() if state == "failed" and (rf / "error.txt").exists() else ""
+    row = {"run": run["run_id"]}
+    pvals = {col: run["parameters"][key] for key, col in parameters.items()}
+    row.update(pvals)
+    row.update(
+        status=state if state in ("ok", "failed") else "not finished",
+        error=status.get("error", ""),
+        traceback=tb,
+        attempts=len(status.get("attempts", [])),
+        wall_s=float(status.get("wall_s", math.nan)),
+        folder=run["folder"],
+    )
+    summary = _read_json(rf / "summary.json") if state == "ok" else None
+    if summary is not None:
+        row.update(flatten_summary(summary))
+    df = None
+    if state == "ok" and (rf / "timeseries.csv").exists():
+        t = read_table(rf / "timeseries.csv")
+        df = pd.DataFrame({k: v for k, v in t.items()})
+        for col, v in reversed(list(pvals.items())):
+            df.insert(0, col, [v] * len(df))
+        df.insert(0, "run", run["run_id"])
+    return row, df
+
+
+def write_tables(
+    folder: Path,
+    manifest: Mapping[str, Any],
+    read: Mapping[str, tuple[dict[str, Any], Any]] | None = None,
+) -> CampaignTables:
+    """Gather every run of ``manifest`` (``DIR/campaign.json``) from its folder into
+    ``summary.parquet`` and ``timeseries.parquet``; returns them. read: runs already
+    read by ``read_run`` (``{run_id: (row, frame)}``, taken as they are: a finished
+    run's files do not change), the others are read now."""
+    import pandas as pd
+
     folder = Path(folder)
     params = manifest["parameters"]
+    read = read or {}
     rows, series = [], []
     for run in manifest["runs"]:
-        rf = folder / run["folder"]
-        status = _read_json(rf / "status.json") or {}
-        state = status.get("status", "new")
-        tb = (
-            (rf / "error.txt").read_text()
-            if state == "failed" and (rf / "error.txt").exists()
-            else ""
-        )
-        row = {"run": run["run_id"]}
-        pvals = {col: run["parameters"][key] for key, col in params.items()}
-        row.update(pvals)
-        row.update(
-            status=state if state in ("ok", "failed") else "not finished",
-            error=status.get("error", ""),
-            traceback=tb,
-            attempts=len(status.get("attempts", [])),
-            wall_s=float(status.get("wall_s", math.nan)),
-            folder=run["folder"],
-        )
-        summary = _read_json(rf / "summary.json") if state == "ok" else None
-        if summary is not None:
-            row.update(flatten_summary(summary))
+        row, df = read.get(run["run_id"]) or read_run(folder, run, params)
         rows.append(row)
-        if state == "ok" and (rf / "timeseries.csv").exists():
-            t = read_table(rf / "timeseries.csv")
-            df = pd.DataFrame({k: v for k, v in t.items()})
-            for col, v in reversed(list(pvals.items())):
-                df.insert(0, col, [v] * len(df))
-            df.insert(0, "run", run["run_id"])
+        if df is not None:
             series.append(df)
     summary_df = pd.DataFrame(rows)
     ts_df = pd.concat(series, ignore_index=True) if series else pd.DataFrame({"run": []})
@@ -134,7 +164,29 @@ def write_tables(folder: Path, manifest: dict) -> CampaignTables:
     return CampaignTables(summary_df, ts_df, list(params.values()), manifest["experiment"], folder)
 
 
-def load(folder) -> CampaignTables:
+def warm_up(figures: bool = True) -> None:
+    """Import the table writer (pandas, pyarrow) and, with ``figures``, matplotlib with
+    its fonts loaded, so that gathering the tables and drawing the figures after the
+    last run does not pay for them (``pendular.campaign.run`` calls it while the last
+    runs are going, on a core that has no run left)."""
+    import pandas  # noqa: F401
+    import pyarrow.parquet  # noqa: F401
+
+    if figures:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(1, 1))
+        ax.errorbar([1.0, 2.0], [1.0, 2.0], yerr=[0.1, 0.1], label="warm-up")
+        ax.set_xscale("log")
+        ax.legend()
+        fig.canvas.draw()
+        plt.close(fig)
+
+
+def load(folder: str | os.PathLike[str]) -> CampaignTables:
     """The tables of the campaign in ``folder`` (as written by ``pendular campaign``)."""
     import pandas as pd
 
@@ -154,7 +206,7 @@ def load(folder) -> CampaignTables:
     )
 
 
-def _read_json(path: Path):
+def _read_json(path: Path) -> Any:
     try:
         return json.loads(Path(path).read_text())
     except (OSError, ValueError):
@@ -172,7 +224,7 @@ def _label(col: str) -> tuple[str, float]:
     return col, 1.0
 
 
-def _groups(df, keys: list[str]):
+def _groups(df: Any, keys: list[str]) -> Iterator[tuple[str, Any]]:
     """(label, sub-frame) for each combination of ``keys``' values (one group if none)."""
     if not keys:
         yield "", df
@@ -187,7 +239,7 @@ def _groups(df, keys: list[str]):
         yield ", ".join(parts), sub
 
 
-def _curve_groups(columns) -> dict[str, list[str]]:
+def _curve_groups(columns: Iterable[str]) -> dict[str, list[str]]:
     """``{group: [index, ...]}`` for summary records that carry a suction
     (``<group>.<index>.suction_Pa``), e.g. the hydraulic loading's points."""
     out: dict[str, list[str]] = {}

@@ -22,12 +22,18 @@ over the last half of the cycles, and the q range of the first and last cycle.
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .. import quantities as Q
 from ..io.atomic import write_text
 from . import common as W
+from .runner import StageContext
+
+if TYPE_CHECKING:
+    from ..simulation import Simulation
 from .wet_triaxial import stage_tag
 
 __all__ = ["CyclicTriaxial", "EXPERIMENT", "summary"]
@@ -54,7 +60,7 @@ class CyclicTriaxial(W.DemExperiment):
     def runs(self) -> list[tuple[float | None, float]]:
         return [(uc, a) for uc in self.cases() for a in self.config.loading.amplitudes]
 
-    def stages(self):
+    def stages(self) -> list[str]:
         wet = [f"wet_{case_tag(uc)}" for uc in self.cases() if uc is not None]
         cyc = [f"cyclic_{case_tag(uc)}_{amp_tag(a)}" for uc, a in self.runs()]
         return ["prepare"] + wet + cyc
@@ -65,7 +71,7 @@ class CyclicTriaxial(W.DemExperiment):
                 return uc, a
         raise ValueError(f"stage {name!r} matches no run of the config")
 
-    def run_stage(self, name, sim, ctx):
+    def run_stage(self, name: str, sim: Simulation, ctx: StageContext) -> Simulation | None:
         cfg = self.config
         lat = cfg.loading.lateral_stress
         if name == "prepare":
@@ -113,7 +119,7 @@ class CyclicTriaxial(W.DemExperiment):
             ctx.record(row)
         return sim
 
-    def finish(self, sim, ctx):
+    def finish(self, sim: Simulation, ctx: StageContext) -> None:
         t = ctx.table()
         s = summary(t, self.runs())
         write_text(ctx.out / "summary.json", json.dumps(s, indent=2) + "\n")
@@ -121,13 +127,13 @@ class CyclicTriaxial(W.DemExperiment):
             figure(t, self.runs(), self.config.loading.amplitudes, ctx.out / "cyclic.png")
 
 
-def _rows(table, stage: str) -> dict:
+def _rows(table: Mapping[str, Any], stage: str) -> dict[str, Any]:
     st = np.asarray(table["stage"]).astype(str)
     m = st == stage
     return {k: np.asarray(v)[m] for k, v in table.items()}
 
 
-def per_cycle(t: dict) -> tuple[np.ndarray, np.ndarray]:
+def per_cycle(t: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
     """The volumetric strain at the end of each whole cycle (the records closest to the
     integer cycle values): ``(cycles 1..n, strains)``."""
     c = np.asarray(t["cycle"], dtype=float)
@@ -138,7 +144,7 @@ def per_cycle(t: dict) -> tuple[np.ndarray, np.ndarray]:
     return np.arange(1, n + 1), ev[k]
 
 
-def summary(table, runs) -> dict:
+def summary(table: Mapping[str, Any], runs: list[tuple[float | None, float]]) -> dict[str, Any]:
     """Per run: accumulated volumetric strain after the first and last cycle, its rate per
     cycle over the last half, the q range of the first and last cycle."""
     out = {}
@@ -166,7 +172,12 @@ def summary(table, runs) -> dict:
     return out
 
 
-def figure(table, runs, amplitudes, path) -> None:
+def figure(
+    table: Mapping[str, Any],
+    runs: list[tuple[float | None, float]],
+    amplitudes: list[float],
+    path: Any,
+) -> None:
     """Loops at the largest amplitude (first and last cycle), accumulated volumetric
     strain per cycle."""
     import matplotlib

@@ -27,11 +27,18 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..io.atomic import write_text
 from . import common as W
+from .runner import StageContext
+
+if TYPE_CHECKING:
+    from ..config import Config
+    from ..simulation import Simulation
 from .wet_triaxial import stage_tag
 
 __all__ = ["SimpleShear", "EXPERIMENT", "summary"]
@@ -60,7 +67,7 @@ class SimpleShear(W.DemExperiment):
     def tag(uc: float | None) -> str:
         return "dry" if uc is None else stage_tag(uc)
 
-    def stages(self):
+    def stages(self) -> list[str]:
         wet = [f"wet_{self.tag(uc)}" for uc in self.cases() if uc is not None]
         return ["prepare"] + wet + [f"shear_{self.tag(uc)}" for uc in self.cases()]
 
@@ -70,7 +77,7 @@ class SimpleShear(W.DemExperiment):
                 return uc
         raise ValueError(f"stage tag {tag!r} matches no case of the config")
 
-    def run_stage(self, name, sim, ctx):
+    def run_stage(self, name: str, sim: Simulation, ctx: StageContext) -> Simulation | None:
         cfg = self.config
         sn = cfg.loading.normal_stress
         if name == "prepare":
@@ -99,7 +106,7 @@ class SimpleShear(W.DemExperiment):
         shear(sim, cfg, ctx, uc)
         return replaced
 
-    def finish(self, sim, ctx):
+    def finish(self, sim: Simulation, ctx: StageContext) -> None:
         t = ctx.table()
         s = summary(t, self.config, self.cases())
         write_text(ctx.out / "summary.json", json.dumps(s, indent=2) + "\n")
@@ -108,7 +115,7 @@ class SimpleShear(W.DemExperiment):
             figure_microstructure(t, self.cases(), ctx.out / "simple_shear_microstructure.png")
 
 
-def shear(sim, cfg, ctx, uc: float | None) -> None:
+def shear(sim: Simulation, cfg: Config, ctx: StageContext, uc: float | None) -> None:
     """The simple shear of one case, resumable (its start lives in ``ctx.state``)."""
     ld = cfg.loading
     a, b, comp, sign = _plane(ld.plane)
@@ -172,13 +179,13 @@ class ShearTag:
         return "dry" if uc is None else f"{uc / 1e3:g} kPa"
 
 
-def _rows(table, stage: str) -> dict:
+def _rows(table: Mapping[str, Any], stage: str) -> dict[str, Any]:
     st = np.asarray(table["stage"]).astype(str)
     m = st == stage
     return {k: np.asarray(v)[m] for k, v in table.items()}
 
 
-def summary(table, cfg, cases) -> dict:
+def summary(table: Mapping[str, Any], cfg: Config, cases: list[float | None]) -> dict[str, Any]:
     """Per case: peak and steady (mean over the last ``steady_fraction`` of the shear)
     stress ratio, dilatancy, and when wet Sr, p_cap and the capillary shear stress."""
     out = {}
@@ -217,7 +224,7 @@ def summary(table, cfg, cases) -> dict:
     return out
 
 
-def figure(table, cases, path) -> None:
+def figure(table: Mapping[str, Any], cases: list[float | None], path: Any) -> None:
     """tau / sigma_n, volumetric strain, Sr, p_cap and tau_cap against the shear strain."""
     import matplotlib
 
@@ -252,7 +259,7 @@ def figure(table, cases, path) -> None:
     plt.close(fig)
 
 
-def figure_microstructure(table, cases, path) -> None:
+def figure_microstructure(table: Mapping[str, Any], cases: list[float | None], path: Any) -> None:
     """The xy components of the fabric and of the microstructure tensors, each over its
     trace (the anisotropy each carries in the shear plane), against the shear strain."""
     import matplotlib

@@ -27,11 +27,18 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..io.atomic import write_text
 from . import common as W
+from .runner import StageContext
+
+if TYPE_CHECKING:
+    from ..config import Config
+    from ..simulation import Simulation
 
 __all__ = ["TensileStrength", "EXPERIMENT", "summary", "rumpf"]
 
@@ -57,16 +64,16 @@ class TensileStrength(W.DemExperiment):
 
     name = "tensile_strength"
 
-    def stages(self):
+    def stages(self) -> list[str]:
         return ["prepare"] + [f"tension_{sr_tag(sr)}" for sr in self.config.capillary.saturations]
 
     def _saturation(self, tag: str) -> float:
         for sr in self.config.capillary.saturations:
             if sr_tag(sr) == tag:
-                return sr
+                return float(sr)
         raise ValueError(f"stage tag {tag!r} matches no saturation of the config")
 
-    def run_stage(self, name, sim, ctx):
+    def run_stage(self, name: str, sim: Simulation, ctx: StageContext) -> Simulation | None:
         cfg = self.config
         ld = cfg.loading
         if name == "prepare":
@@ -98,7 +105,7 @@ class TensileStrength(W.DemExperiment):
         extend(sim, cfg, ctx, sr)
         return replaced
 
-    def finish(self, sim, ctx):
+    def finish(self, sim: Simulation, ctx: StageContext) -> None:
         t = ctx.table()
         s = summary(t, self.config)
         write_text(ctx.out / "summary.json", json.dumps(s, indent=2) + "\n")
@@ -106,7 +113,7 @@ class TensileStrength(W.DemExperiment):
             figure(t, s, ctx.out / "tensile_strength.png")
 
 
-def set_water(sim, cfg, sr: float) -> None:
+def set_water(sim: Simulation, cfg: Config, sr: float) -> None:
     """Fix the liquid at ``sr`` times the void volume in the config's mode."""
     c = cfg.capillary
     common = dict(surface_tension=c.surface_tension, contact_angle=c.contact_angle)
@@ -124,13 +131,13 @@ def set_water(sim, cfg, sr: float) -> None:
         )
 
 
-def stress_scale(sim) -> float:
+def stress_scale(sim: Simulation) -> float:
     """The stress the tolerances of the relaxation refer to [Pa]: the capillary mean
     stress of the state (a tensile, negative number), 100 Pa at least."""
     return max(100.0, abs(float(np.trace(sim.stress("capillary"))) / 3.0))
 
 
-def relax(sim, cfg, ctx, stress: float) -> None:
+def relax(sim: Simulation, cfg: Config, ctx: StageContext, stress: float) -> None:
     """Every axis servoed to the total stress ``stress`` [Pa] until the unbalanced force
     ratio is below ``[equilibrium] unbalanced_tol`` and every ``|Sigma_kk - stress|`` is
     below ``stress_tol`` times :func:`stress_scale` (an absolute tolerance: the target
@@ -157,7 +164,7 @@ def relax(sim, cfg, ctx, stress: float) -> None:
     del ctx.state["eq_start"]
 
 
-def start_state(sim, st) -> dict:
+def start_state(sim: Simulation, st: Any) -> dict[str, Any]:
     """What Rumpf's estimate reads off the state at the start of the extension."""
     n = len(sim)
     e = float(sim.void_ratio())
@@ -179,7 +186,13 @@ def start_state(sim, st) -> dict:
     }
 
 
-def row(sim, cfg, sr: float, ctx, extra=None) -> dict:
+def row(
+    sim: Simulation,
+    cfg: Config,
+    sr: float,
+    ctx: StageContext,
+    extra: Mapping[str, Any] | None = None,
+) -> dict[str, Any]:
     """A table row: the state row, the liquid columns, the axial strain (extension
     positive) and the target saturation."""
     out = W.state_row(sim, extra=extra)
@@ -190,7 +203,7 @@ def row(sim, cfg, sr: float, ctx, extra=None) -> dict:
     return out
 
 
-def extend(sim, cfg, ctx, sr: float) -> None:
+def extend(sim: Simulation, cfg: Config, ctx: StageContext, sr: float) -> None:
     """Extension along y at the quasi-static rate, x and z at the test stress, until the
     axial stress has come back from its most tensile value to ``stop_fraction`` of it or
     the strain reaches ``max_strain``. Resumable (the peak lives in ``ctx.state``)."""
@@ -232,13 +245,13 @@ def extend(sim, cfg, ctx, sr: float) -> None:
     sim.set_axis_control(1, strain_rate=0.0)
 
 
-def _stage_rows(table, stage: str) -> dict:
+def _stage_rows(table: Mapping[str, Any], stage: str) -> dict[str, Any]:
     st = np.asarray(table["stage"]).astype(str)
     m = st == stage
     return {k: np.asarray(v)[m] for k, v in table.items()}
 
 
-def summary(table, cfg) -> dict:
+def summary(table: Mapping[str, Any], cfg: Config) -> dict[str, Any]:
     """Per saturation: the start (suction, Sr, bridges, Rumpf's estimate), the tensile
     strength ``-min Sigma_yy`` [Pa] and the strain at it; ``points`` lists them in order."""
     pts = []
@@ -282,7 +295,7 @@ def summary(table, cfg) -> dict:
     return {"mode": cfg.capillary.mode, "points": pts}
 
 
-def figure(table, s: dict, path) -> None:
+def figure(table: Mapping[str, Any], s: dict[str, Any], path: Any) -> None:
     """Tensile strength and Rumpf's estimate against Sr; the stress-strain curves."""
     import matplotlib
 
