@@ -177,14 +177,20 @@ def cyclic_section(run: Path, out: Path) -> list[str]:
             f"| {100 * c['volumetric_strain_rate_per_cycle_late']:.2g} "
             f"| {c['q_range_first_Pa'] / 1e3:.3g} | {c['q_range_last_Pa'] / 1e3:.3g} |"
         )
-    lines += [
-        "",
-        "Positive volumetric strain is compaction. The dense sample compacts under cycles",
-        "of small amplitude, most in the first cycle, then at a rate that decays; the wet",
-        "runs compare the same strain path with the capillary stress added to the contact",
-        "network's (drained: the suction stays imposed, bridges formed at contacts).",
-        "",
-    ]
+    lines += ["", "Positive volumetric strain is compaction (drained: the suction stays imposed)."]
+    for amp in load["amplitudes"]:
+        runs = {n: c for n, c in s.items() if c["amplitude"] == amp}
+        parts = []
+        for c in runs.values():
+            frac = c["volumetric_strain_cycle1"] / c["volumetric_strain_last"]
+            who = "dry" if c["suction_Pa"] is None else f"{c['suction_Pa'] / 1e3:g} kPa"
+            parts.append(
+                f"{who}: {100 * frac:.0f} % of the compaction after {c['cycles']} cycles comes "
+                f"from the first, {100 * c['volumetric_strain_rate_per_cycle_late']:.2g} % "
+                "per cycle over the last half"
+            )
+        lines.append(f"At a = {100 * amp:g} %: " + "; ".join(parts) + ".")
+    lines.append("")
     return lines
 
 
