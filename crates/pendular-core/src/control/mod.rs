@@ -124,6 +124,14 @@ impl CellController {
         }
     }
 
+    /// Whether some shear component (yz, zx, xy) is servoed on a stress target (then the
+    /// pair passes sum its affine stiffness).
+    pub fn shear_servoed(&self) -> bool {
+        self.components[3..]
+            .iter()
+            .any(|c| matches!(c, AxisControl::Stress(_)))
+    }
+
     /// The velocity gradient `L = D + W` [1/s] of the current rates and spin.
     pub fn velocity_gradient(&self) -> Mat3 {
         velocity_gradient(&self.rates, self.spin)
@@ -146,12 +154,19 @@ impl CellController {
                     };
                     let err = s - target;
                     let max = self.max_strain_rate;
-                    if stiffness[c] > 0.0 {
+                    // A shear servo switched on since the last pass has no stiffness sum
+                    // yet: the isotropic-fabric value (2/3) sqrt(K_aa K_bb) stands in.
+                    let k_c = if a != b && stiffness[c] == 0.0 {
+                        2.0 / 3.0 * (stiffness[a] * stiffness[b]).sqrt()
+                    } else {
+                        stiffness[c]
+                    };
+                    if k_c > 0.0 {
                         let tau = self.relaxation_steps * dt;
-                        let p = err / (stiffness[c] * tau);
+                        let p = err / (k_c * tau);
                         let raw = p + self.integral[c];
                         if raw.abs() < max {
-                            let di = err * dt / (stiffness[c] * tau * INTEGRAL_TIME_RATIO * tau);
+                            let di = err * dt / (k_c * tau * INTEGRAL_TIME_RATIO * tau);
                             self.integral[c] = (self.integral[c] + di).clamp(-max, max);
                         }
                         (p + self.integral[c]).clamp(-max, max)

@@ -102,6 +102,51 @@ pub struct PeriodicCell {
     /// part on and above it), rows in the order `perm`.
     lu: Mat3,
     perm: [usize; 3],
+    /// The shape of `H`, for the fast paths of [`Self::to_real`] and [`Self::solve`].
+    pub kind: MatKind,
+}
+
+/// The sparsity of a 3x3 matrix, which picks the arithmetic of [`mat_vec_kind`]: a
+/// diagonal matrix (an orthorhombic cell, an axial velocity gradient) needs 3 products, an
+/// upper-triangular one (a cell sheared from an orthorhombic one by `xy`, `xz`, `yz`
+/// simple shears, LAMMPS' convention) 6. Every kind gives the same bits as the full
+/// product: the terms it leaves out are products with exact zeros.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MatKind {
+    /// Off-diagonal entries all zero.
+    Diagonal,
+    /// Entries below the diagonal zero.
+    Upper,
+    /// Anything else.
+    General,
+}
+
+impl MatKind {
+    /// The kind of `m`.
+    pub fn of(m: &Mat3) -> Self {
+        if m[1][0] != 0.0 || m[2][0] != 0.0 || m[2][1] != 0.0 {
+            MatKind::General
+        } else if m[0][1] != 0.0 || m[0][2] != 0.0 || m[1][2] != 0.0 {
+            MatKind::Upper
+        } else {
+            MatKind::Diagonal
+        }
+    }
+}
+
+/// `m v` with the arithmetic of `kind` (which must be `m`'s kind or a more general one):
+/// the same bits as [`mat_vec`], fewer operations.
+#[inline(always)]
+pub fn mat_vec_kind(m: &Mat3, kind: MatKind, v: Vec3) -> Vec3 {
+    match kind {
+        MatKind::Diagonal => [m[0][0] * v[0], m[1][1] * v[1], m[2][2] * v[2]],
+        MatKind::Upper => [
+            m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
+            m[1][1] * v[1] + m[1][2] * v[2],
+            m[2][2] * v[2],
+        ],
+        MatKind::General => mat_vec(m, v),
+    }
 }
 
 /// Determinant of a 3x3 matrix (rule of Sarrus; the diagonal product is evaluated first
@@ -231,7 +276,12 @@ impl PeriodicCell {
     /// [`Self::from_matrix`] without the checks (the caller knows `h` is valid).
     pub fn from_matrix_unchecked(h: Mat3) -> Self {
         let (lu, perm) = lu_factor(&h);
-        Self { h, lu, perm }
+        Self {
+            h,
+            lu,
+            perm,
+            kind: MatKind::of(&h),
+        }
     }
 
     /// Whether the cell is orthorhombic (diagonal `H`).
@@ -274,6 +324,19 @@ impl PeriodicCell {
     /// orthorhombic cell `x_k / L_k` exactly.
     #[inline(always)]
     pub fn solve(&self, x: Vec3) -> Vec3 {
+        // The LU factors of a triangular H are H itself (no pivoting, zero multipliers):
+        // the shortcuts are the general substitution with its zero terms left out.
+        let h = &self.h;
+        match self.kind {
+            MatKind::Diagonal => return [x[0] / h[0][0], x[1] / h[1][1], x[2] / h[2][2]],
+            MatKind::Upper => {
+                let s2 = x[2] / h[2][2];
+                let s1 = (x[1] - h[1][2] * s2) / h[1][1];
+                let s0 = (x[0] - h[0][1] * s1 - h[0][2] * s2) / h[0][0];
+                return [s0, s1, s2];
+            }
+            MatKind::General => {}
+        }
         let (a, p) = (&self.lu, &self.perm);
         let y0 = x[p[0]];
         let y1 = x[p[1]] - a[1][0] * y0;
@@ -292,7 +355,7 @@ impl PeriodicCell {
     /// Real position \[m\] of reduced coordinates `s`: `H s`.
     #[inline(always)]
     pub fn to_real(&self, s: Vec3) -> Vec3 {
-        mat_vec(&self.h, s)
+        mat_vec_kind(&self.h, self.kind, s)
     }
 
     /// Branch vector `l` \[m\] from particle 1 (reduced `s1`) to the image `shift` of
@@ -406,6 +469,27 @@ mod tests {
         }
         let flat = [[1.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0]];
         assert!(PeriodicCell::from_matrix(flat).is_err());
+    }
+
+    #[test]
+    fn the_fast_paths_give_the_bits_of_the_general_arithmetic() {
+        let mats = [
+            diag([1.1, 2.3, 0.7]),
+            [[1.1, 0.3, -0.2], [0.0, 2.3, 0.45], [0.0, 0.0, 0.7]],
+            [[1.1, 0.3, -0.2], [0.1, 2.3, 0.45], [-0.3, 0.2, 0.7]],
+        ];
+        let v = [0.37, -1.91, 0.0062];
+        for m in mats {
+            let c = PeriodicCell::from_matrix(m).unwrap();
+            assert_eq!(c.to_real(v), mat_vec(&m, v));
+            for kind in [MatKind::of(&m), MatKind::General] {
+                assert_eq!(mat_vec_kind(&m, kind, v), mat_vec(&m, v));
+            }
+            // The general LU substitution of the same matrix.
+            let mut general = c;
+            general.kind = MatKind::General;
+            assert_eq!(c.solve(v), general.solve(v), "{:?}", c.kind);
+        }
     }
 
     #[test]

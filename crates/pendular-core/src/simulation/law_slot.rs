@@ -12,7 +12,7 @@
 use super::team::Team;
 use super::Shared;
 use crate::contact::{LinearCoulomb, PairForce, PairGeometry, PairLaw};
-use crate::geometry::{add_outer, dot, mat_vec, Mat3, Vec3, ZERO_MAT};
+use crate::geometry::{add_outer, dot, mat_vec_kind, Mat3, MatKind, Vec3, ZERO_MAT};
 use crate::neighbor::Pair;
 use crate::neighbor::SlabSchedule;
 use crate::InvalidInput;
@@ -40,6 +40,11 @@ pub struct PassContext<'a> {
     /// Velocity gradient of the cell `L` [1/s] (`H' = L H`): the affine part of the
     /// relative velocity of a pair is `L l`.
     pub velocity_gradient: Mat3,
+    /// The shapes of `cell` and `velocity_gradient` (fast paths, same bits).
+    pub kinds: (MatKind, MatKind),
+    /// Whether the pass sums the shear components of the servo stiffness (only when a
+    /// shear component is servoed; otherwise they are left at 0).
+    pub shear_stiffness: bool,
     /// Cell volume \[m³\].
     pub volume: f64,
     /// Time step \[s\].
@@ -55,18 +60,34 @@ pub fn pair_geometry(c: &PassContext<'_>, p: &Pair) -> PairGeometry {
         sj[1] - si[1] + p.shift[1] as f64,
         sj[2] - si[2] + p.shift[2] as f64,
     ];
-    geometry_from_branch(c, p, mat_vec(&c.cell, d))
+    geometry_from_branch(c, p, mat_vec_kind(&c.cell, c.kinds.0, d))
 }
 
 /// Geometry of pair `p` whose branch vector `b` \[m\] is already known.
 #[inline(always)]
 pub fn geometry_from_branch(c: &PassContext<'_>, p: &Pair, b: Vec3) -> PairGeometry {
+    geometry_from_branch_k::<false>(c, p, b)
+}
+
+/// [`geometry_from_branch`]; `DIAG`: the velocity gradient is known to be diagonal (the
+/// pass's orthorhombic instance: three products, no dispatch; the same bits).
+#[inline(always)]
+fn geometry_from_branch_k<const DIAG: bool>(
+    c: &PassContext<'_>,
+    p: &Pair,
+    b: Vec3,
+) -> PairGeometry {
     let (i, j) = (p.i as usize, p.j as usize);
     let dist = dot(b, b).sqrt();
     let inv = 1.0 / dist;
     let vi = c.velocities[i];
     let vj = c.velocities[j];
-    let lb = mat_vec(&c.velocity_gradient, b);
+    let l = &c.velocity_gradient;
+    let lb = if DIAG {
+        [l[0][0] * b[0], l[1][1] * b[1], l[2][2] * b[2]]
+    } else {
+        mat_vec_kind(l, c.kinds.1, b)
+    };
     PairGeometry {
         r1: c.radii[i],
         r2: c.radii[j],
@@ -411,6 +432,25 @@ pub(crate) fn coloured_pass<A: PairLaw, B: PairLaw, const HB: bool>(
     force: &mut [Vec3],
     torque: &mut [Vec3],
 ) {
+    // An orthorhombic cell under an axial velocity gradient with no shear servo
+    // (isotropic, triaxial) gets an instance with the diagonal arithmetic built in and no
+    // shear stiffness; any other case the general one.
+    if c.kinds == (MatKind::Diagonal, MatKind::Diagonal) && !c.shear_stiffness {
+        coloured_pass_k::<A, B, HB, true>(a, b, c, sched, team, force, torque);
+    } else {
+        coloured_pass_k::<A, B, HB, false>(a, b, c, sched, team, force, torque);
+    }
+}
+
+fn coloured_pass_k<A: PairLaw, B: PairLaw, const HB: bool, const DIAG: bool>(
+    a: &mut LawSlot<A>,
+    b: &mut LawSlot<B>,
+    c: &PassContext<'_>,
+    sched: &SlabSchedule,
+    team: &Team,
+    force: &mut [Vec3],
+    torque: &mut [Vec3],
+) {
     let n = c.pairs.len();
     assert!(
         sched.pair_offsets.last().is_some_and(|&e| e as usize == n),
@@ -430,6 +470,7 @@ pub(crate) fn coloured_pass<A: PairLaw, B: PairLaw, const HB: bool>(
     let (hb, pb) = (Shared::of(&mut b.history), Shared::of(&mut b.partials));
     let (pf, pt) = (Shared::of(force), Shared::of(torque));
     let (la, lb) = (&a.law, &b.law);
+    let shear = !DIAG && c.shear_stiffness;
     for_each_slab(sched, team, |s| {
         let (k0, k1) = (
             sched.pair_offsets[s] as usize,
@@ -442,14 +483,17 @@ pub(crate) fn coloured_pass<A: PairLaw, B: PairLaw, const HB: bool>(
             let (i, j) = (pr.i as usize, pr.j as usize);
             let (r1, r2) = (c.radii[i], c.radii[j]);
             let (si, sj) = (c.positions[i], c.positions[j]);
-            let br = mat_vec(
-                &c.cell,
-                [
-                    sj[0] - si[0] + pr.shift[0] as f64,
-                    sj[1] - si[1] + pr.shift[1] as f64,
-                    sj[2] - si[2] + pr.shift[2] as f64,
-                ],
-            );
+            let d = [
+                sj[0] - si[0] + pr.shift[0] as f64,
+                sj[1] - si[1] + pr.shift[1] as f64,
+                sj[2] - si[2] + pr.shift[2] as f64,
+            ];
+            let h = &c.cell;
+            let br = if DIAG {
+                [d[0] * h[0][0], d[1] * h[1][1], d[2] * h[2][2]]
+            } else {
+                mat_vec_kind(h, c.kinds.0, d)
+            };
             let d2 = dot(br, br);
             let reach_a = r1 + r2 + la.range(r1, r2);
             let in_a = d2 < reach_a * reach_a;
@@ -470,16 +514,16 @@ pub(crate) fn coloured_pass<A: PairLaw, B: PairLaw, const HB: bool>(
                 if !(in_a || in_b) {
                     continue;
                 }
-                let g = geometry_from_branch(c, pr, br);
+                let g = geometry_from_branch_k::<DIAG>(c, pr, br);
                 let mut f = [0.0f64; 3];
                 let (mut t1, mut t2) = ([0.0f64; 3], [0.0f64; 3]);
                 if in_a {
                     let out = la.evaluate(&g, ha.at(k));
-                    record::<A>(&out, &g, &mut acc_a, &mut f, &mut t1, &mut t2);
+                    record::<A>(&out, &g, shear, &mut acc_a, &mut f, &mut t1, &mut t2);
                 }
                 if in_b {
                     let out = lb.evaluate(&g, hb.at(k));
-                    record::<B>(&out, &g, &mut acc_b, &mut f, &mut t1, &mut t2);
+                    record::<B>(&out, &g, shear, &mut acc_b, &mut f, &mut t1, &mut t2);
                 }
                 let (fi, fj) = (pf.at(i), pf.at(j));
                 for x in 0..3 {
@@ -528,6 +572,7 @@ fn reset<L: PairLaw>(law: &L, h: &mut L::History) {
 fn record<L: PairLaw>(
     out: &PairForce,
     g: &PairGeometry,
+    shear: bool,
     acc: &mut [f64; PARTIALS],
     f: &mut Vec3,
     t1: &mut Vec3,
@@ -561,9 +606,11 @@ fn record<L: PairLaw>(
         for p in 0..3 {
             acc[9 + p] += w * b[p] * b[p] * b[p] * b[p];
         }
-        // Shear components yz, zx, xy: w l_a^2 l_b^2 (doubled in `finish`).
-        acc[12] += w * (b[1] * b[1]) * (b[2] * b[2]);
-        acc[13] += w * (b[2] * b[2]) * (b[0] * b[0]);
-        acc[14] += w * (b[0] * b[0]) * (b[1] * b[1]);
+        if shear {
+            // Shear components yz, zx, xy: w l_a^2 l_b^2 (doubled in `finish`).
+            acc[12] += w * (b[1] * b[1]) * (b[2] * b[2]);
+            acc[13] += w * (b[2] * b[2]) * (b[0] * b[0]);
+            acc[14] += w * (b[0] * b[0]) * (b[1] * b[1]);
+        }
     }
 }

@@ -300,6 +300,11 @@ fn pass_context<'a>(
         radii: &p.radius,
         cell: cell.h,
         velocity_gradient: control.velocity_gradient(),
+        kinds: (
+            cell.kind,
+            crate::geometry::MatKind::of(&control.velocity_gradient()),
+        ),
+        shear_stiffness: control.shear_servoed(),
         volume: cell.volume(),
         dt,
     }
