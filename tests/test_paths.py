@@ -239,3 +239,20 @@ def test_energy_balance_with_damping_off_converges_at_the_integrators_order():
     err2, scale2 = _energy_error(0.5)
     assert abs(err1) < 0.05 * scale1, (err1, scale1)
     assert abs(err1) / abs(err2) > 2.5, (err1, err2)
+
+
+def test_gsd_frame_of_a_tilted_cell_has_the_tilt_factors(compressed):
+    pytest.importorskip("gsd")
+    from pendular.io.gsdfile import make_frame
+
+    sim = compressed.copy()
+    sim.simple_shear(0.2, 10e3, rate=40.0)
+    h = sim.cell_matrix
+    data = vtk_frame(sim)
+    f = make_frame(sim.step_count, **data)
+    box = np.asarray(f.configuration.box)
+    assert np.allclose(box[:3], np.diag(h), rtol=1e-15)
+    assert box[3] == pytest.approx(h[0, 1] / h[1, 1], rel=1e-15) and box[4] == box[5] == 0.0
+    # Positions centred in the box: reduced coordinates in [-1/2, 1/2).
+    s = np.linalg.solve(h, np.asarray(f.particles.position, dtype=float).T).T
+    assert np.all(s >= -0.5 - 1e-12) and np.all(s < 0.5 + 1e-12)

@@ -104,12 +104,29 @@ def make_frame(
     (None: dry)."""
     hoomd = _gsd()
     cell = np.asarray(cell, dtype=float)
-    x = np.mod(np.asarray(centers, dtype=float), cell) - 0.5 * cell
+    if cell.shape == (3, 3) and np.count_nonzero(cell - np.diag(np.diag(cell))) == 0:
+        cell = np.diag(cell).copy()
+    if cell.shape == (3, 3):
+        # A tilted cell: HOOMD's box holds an upper-triangular H (columns = edges) as
+        # Lx, Ly, Lz and the tilt factors xy, xz, yz (H01 = xy Ly, H02 = xz Lz,
+        # H12 = yz Lz), with positions centred on the origin.
+        h = cell
+        if h[1, 0] != 0.0 or h[2, 0] != 0.0 or h[2, 1] != 0.0:
+            raise ValueError(
+                f"cell: {h.tolist()} is not upper triangular; a GSD box holds only "
+                "Lx, Ly, Lz and the tilts xy, xz, yz"
+            )
+        s = np.linalg.solve(h, np.asarray(centers, dtype=float).T).T
+        x = (np.mod(s, 1.0) - 0.5) @ h.T
+        box = [h[0, 0], h[1, 1], h[2, 2], h[0, 1] / h[1, 1], h[0, 2] / h[2, 2], h[1, 2] / h[2, 2]]
+    else:
+        x = np.mod(np.asarray(centers, dtype=float), cell) - 0.5 * cell
+        box = [cell[0], cell[1], cell[2], 0.0, 0.0, 0.0]
     r = np.asarray(radii, dtype=float)
     n = len(r)
     f = hoomd.Frame()
     f.configuration.step = int(step)
-    f.configuration.box = [cell[0], cell[1], cell[2], 0.0, 0.0, 0.0]
+    f.configuration.box = box
     f.particles.N = n
     f.particles.types = ["sphere"]
     f.particles.typeid = np.zeros(n, dtype=np.uint32)

@@ -41,7 +41,9 @@ pub enum AxisControl {
 /// that component (the stress change per unit strain if every particle followed the cell):
 /// `(1/V) sum_pairs kn l_a^4 / |l|^2` for a normal component, `(2/V) sum kn l_a^2 l_b^2 /
 /// |l|^2` for a shear one (a strain `D_ab = D_ba = e` stretches a pair by
-/// `2 e n_a n_b |l|`), with `tau = relaxation_steps dt` and `tau_i = 10 tau`.
+/// `2 e n_a n_b |l|`; summed by the pair passes only while a shear component is
+/// servoed, the isotropic-fabric value `(2/3) sqrt(K_aa K_bb)` standing in for the first
+/// step), with `tau = relaxation_steps dt` and `tau_i = 10 tau`.
 /// The proportional part alone would leave a steady error `K tau eps_dot` whenever the
 /// component must keep moving (the lateral axes of a triaxial test); the integral part
 /// removes it. For the linearised cell `d sigma/dt = -K_real (eps_dot - eps_dot_eq)` the

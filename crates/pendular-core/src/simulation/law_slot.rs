@@ -66,27 +66,24 @@ pub fn pair_geometry(c: &PassContext<'_>, p: &Pair) -> PairGeometry {
 /// Geometry of pair `p` whose branch vector `b` \[m\] is already known.
 #[inline(always)]
 pub fn geometry_from_branch(c: &PassContext<'_>, p: &Pair, b: Vec3) -> PairGeometry {
-    geometry_from_branch_k::<false>(c, p, b)
+    geometry_from_branch_k::<2>(c, p, b)
 }
 
-/// [`geometry_from_branch`]; `DIAG`: the velocity gradient is known to be diagonal (the
-/// pass's orthorhombic instance: three products, no dispatch; the same bits).
+/// [`geometry_from_branch`] for the pass's instance `K` (see [`coloured_pass`]): 0, the
+/// velocity gradient is diagonal; 1, upper triangular; 2, any (dispatched on its kind).
+/// The same bits in every instance.
 #[inline(always)]
-fn geometry_from_branch_k<const DIAG: bool>(
-    c: &PassContext<'_>,
-    p: &Pair,
-    b: Vec3,
-) -> PairGeometry {
+fn geometry_from_branch_k<const K: u8>(c: &PassContext<'_>, p: &Pair, b: Vec3) -> PairGeometry {
     let (i, j) = (p.i as usize, p.j as usize);
     let dist = dot(b, b).sqrt();
     let inv = 1.0 / dist;
     let vi = c.velocities[i];
     let vj = c.velocities[j];
     let l = &c.velocity_gradient;
-    let lb = if DIAG {
-        [l[0][0] * b[0], l[1][1] * b[1], l[2][2] * b[2]]
-    } else {
-        mat_vec_kind(l, c.kinds.1, b)
+    let lb = match K {
+        0 => [l[0][0] * b[0], l[1][1] * b[1], l[2][2] * b[2]],
+        1 => mat_vec_kind(l, MatKind::Upper, b),
+        _ => mat_vec_kind(l, c.kinds.1, b),
     };
     PairGeometry {
         r1: c.radii[i],
@@ -432,17 +429,20 @@ pub(crate) fn coloured_pass<A: PairLaw, B: PairLaw, const HB: bool>(
     force: &mut [Vec3],
     torque: &mut [Vec3],
 ) {
-    // An orthorhombic cell under an axial velocity gradient with no shear servo
-    // (isotropic, triaxial) gets an instance with the diagonal arithmetic built in and no
-    // shear stiffness; any other case the general one.
+    // Instances with the arithmetic built in: 0, an orthorhombic cell under an axial
+    // velocity gradient with no shear servo (isotropic, triaxial); 1, upper-triangular
+    // cell and gradient (simple shears xy, xz, yz from an orthorhombic cell); 2, any.
+    let tri = |k: MatKind| k != MatKind::General;
     if c.kinds == (MatKind::Diagonal, MatKind::Diagonal) && !c.shear_stiffness {
-        coloured_pass_k::<A, B, HB, true>(a, b, c, sched, team, force, torque);
+        coloured_pass_k::<A, B, HB, 0>(a, b, c, sched, team, force, torque);
+    } else if tri(c.kinds.0) && tri(c.kinds.1) {
+        coloured_pass_k::<A, B, HB, 1>(a, b, c, sched, team, force, torque);
     } else {
-        coloured_pass_k::<A, B, HB, false>(a, b, c, sched, team, force, torque);
+        coloured_pass_k::<A, B, HB, 2>(a, b, c, sched, team, force, torque);
     }
 }
 
-fn coloured_pass_k<A: PairLaw, B: PairLaw, const HB: bool, const DIAG: bool>(
+fn coloured_pass_k<A: PairLaw, B: PairLaw, const HB: bool, const K: u8>(
     a: &mut LawSlot<A>,
     b: &mut LawSlot<B>,
     c: &PassContext<'_>,
@@ -470,7 +470,7 @@ fn coloured_pass_k<A: PairLaw, B: PairLaw, const HB: bool, const DIAG: bool>(
     let (hb, pb) = (Shared::of(&mut b.history), Shared::of(&mut b.partials));
     let (pf, pt) = (Shared::of(force), Shared::of(torque));
     let (la, lb) = (&a.law, &b.law);
-    let shear = !DIAG && c.shear_stiffness;
+    let shear = K != 0 && c.shear_stiffness;
     for_each_slab(sched, team, |s| {
         let (k0, k1) = (
             sched.pair_offsets[s] as usize,
@@ -489,10 +489,10 @@ fn coloured_pass_k<A: PairLaw, B: PairLaw, const HB: bool, const DIAG: bool>(
                 sj[2] - si[2] + pr.shift[2] as f64,
             ];
             let h = &c.cell;
-            let br = if DIAG {
-                [d[0] * h[0][0], d[1] * h[1][1], d[2] * h[2][2]]
-            } else {
-                mat_vec_kind(h, c.kinds.0, d)
+            let br = match K {
+                0 => [d[0] * h[0][0], d[1] * h[1][1], d[2] * h[2][2]],
+                1 => mat_vec_kind(h, MatKind::Upper, d),
+                _ => mat_vec_kind(h, c.kinds.0, d),
             };
             let d2 = dot(br, br);
             let reach_a = r1 + r2 + la.range(r1, r2);
@@ -514,7 +514,7 @@ fn coloured_pass_k<A: PairLaw, B: PairLaw, const HB: bool, const DIAG: bool>(
                 if !(in_a || in_b) {
                     continue;
                 }
-                let g = geometry_from_branch_k::<DIAG>(c, pr, br);
+                let g = geometry_from_branch_k::<K>(c, pr, br);
                 let mut f = [0.0f64; 3];
                 let (mut t1, mut t2) = ([0.0f64; 3], [0.0f64; 3]);
                 if in_a {
