@@ -69,6 +69,7 @@ def test_committed_configs_load_plain_and_quick():
         "single_bridge",
         "wet_triaxial",
         "undrained_triaxial",
+        "simple_shear",
     }
     assert {f.stem for f in files} == experiments and experiments <= set(SCHEMAS)
     for f in files:

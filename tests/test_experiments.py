@@ -375,3 +375,26 @@ def test_make_report_from_quick_runs(tmp_path, critical_quick):
     assert "| void ratio e at 10 kPa | 0.61 |" in md
     assert "![fig08](figures/fig08.png)" in md and (tmp_path / "docs/figures/fig08.png").exists()
     assert "| 11 % |" in md and "![fig07](figures/fig07.png)" in md
+
+
+# ------------------------------------------------------------------ simple shear
+def test_simple_shear_quick(tmp_path):
+    """Dry and wet (4, 40 kPa) simple shears past the first flip: the normal stress held,
+    the shear strain reached, the wet samples stronger, Sr ordered by suction."""
+    out = tmp_path / "ss"
+    _run("simple_shear", out)
+    assert (out / "simple_shear.png").stat().st_size > 0
+    s = json.loads((out / "summary.json").read_text())
+    assert set(s) == {"dry", "uc = 4 kPa", "uc = 40 kPa"}
+    for case in s.values():
+        assert case["shear_strain_final"] == pytest.approx(0.6, rel=1e-3)
+        assert case["flips"] == 1
+        # Servo of the normal stress: mean over the last half within 3 % (300 spheres).
+        assert case["sigma_n_mean_Pa"] == pytest.approx(10e3, rel=0.03)
+    assert 0.2 < s["dry"]["stress_ratio"] < 0.6  # dry frictional spheres
+    # Capillary cohesion: the wet shears resist more at the same normal stress.
+    assert s["uc = 4 kPa"]["stress_ratio"] > s["dry"]["stress_ratio"]
+    assert s["uc = 4 kPa"]["saturation"] > s["uc = 40 kPa"]["saturation"] > 0.0
+    t = read_table(out / "timeseries.csv")
+    st = np.asarray(t["stage"])
+    assert {"prepare", "shear_dry", "shear_uc4000Pa", "shear_uc40000Pa"} <= set(st.tolist())

@@ -1032,6 +1032,74 @@ _add(
 )
 
 
+def _shear_loading(strain: float) -> dict[str, Key]:
+    return {
+        k.name: k
+        for k in [
+            _f(
+                "normal_stress",
+                "pressure",
+                10e3,
+                "normal total stress held on the shear plane (Sigma_yy for plane xy), also "
+                "the isotropic preparation stress",
+                lo=0,
+                lo_open=True,
+            ),
+            _f(
+                "shear_strain",
+                "dimensionless",
+                strain,
+                "final shear strain gamma (2.0: 200 %)",
+                lo=0,
+                lo_open=True,
+                hi=1000.0,
+            ),
+            Key(
+                "plane",
+                "str",
+                "displacement axis then gradient axis (xy: v_x = gamma_dot y)",
+                "xy",
+                choices=("xy", "yx", "yz", "zy", "zx", "xz"),
+            ),
+            _f(
+                "strain_rate",
+                "rate",
+                None,
+                "shear rate gamma_dot; if unset, it follows from inertial_number",
+                lo=0,
+                lo_open=True,
+            ),
+            _f(
+                "inertial_number",
+                "dimensionless",
+                1e-3,
+                "I = gamma_dot d_mean sqrt(density/normal_stress); quasi-static below 1e-3",
+                lo=0,
+                lo_open=True,
+                hi=0.1,
+            ),
+        ]
+    }
+
+
+_add(
+    Schema(
+        "simple_shear",
+        "Simple shear (issue 17): the Table 1 sample sheared dry and at each suction "
+        "(contact rule) under a constant normal stress to a large shear strain.",
+        {
+            "packing": _packing(1000),
+            "material": _material(),
+            "capillary": _capillary("contact", [4e3, 40e3]),
+            "loading": _shear_loading(2.0),
+            "equilibrium": _equilibrium(),
+            "output": _output("simple_shear"),
+        },
+        [_psd_check, _shear_rate_check, _suction_check],
+    )
+)
+
+
 def _undrained_capillary() -> dict[str, Key]:
     keys = _capillary("contact", [4e3, 40e3])
     keys["modes"] = Key(

@@ -233,6 +233,18 @@ _SCALARS = [
         "volumetric strain, contraction positive, 1 - V/V0",
         r"$\varepsilon_v$",
     ),
+    Quantity(
+        "shear_strain", "", "simple shear strain gamma (v_x = gamma_dot y for xy)", r"$\gamma$"
+    ),
+    Quantity(
+        "tau_Pa",
+        "Pa",
+        "shear stress resisting the imposed simple shear (-sigma_xy for xy)",
+        r"$\tau$",
+    ),
+    Quantity("sigma_n_Pa", "Pa", "normal stress on the shear plane", r"$\sigma_n$"),
+    Quantity("stress_ratio", "", "tau / sigma_n of a simple shear", r"$\tau/\sigma_n$"),
+    Quantity("flips", "", "flips of the periodic cell so far", "flips", "int"),
     Quantity("void_ratio", "", "void ratio e = V_voids / V_solid", r"$e$"),
     Quantity("porosity", "", "porosity n = V_voids / V", r"$n$"),
     Quantity("volume_m3", "m^3", "volume V of the periodic cell", r"$V$"),
