@@ -384,6 +384,7 @@ def test_simple_shear_quick(tmp_path):
     out = tmp_path / "ss"
     _run("simple_shear", out)
     assert (out / "simple_shear.png").stat().st_size > 0
+    assert (out / "simple_shear_microstructure.png").stat().st_size > 0
     s = json.loads((out / "summary.json").read_text())
     assert set(s) == {"dry", "uc = 4 kPa", "uc = 40 kPa"}
     for case in s.values():

@@ -18,7 +18,8 @@ resisting the imposed shear, ``-sigma_xy`` for ``xy``), ``sigma_n_Pa``, ``stress
 the volumetric strain from the start of the shear, and the state columns (Sr, p_cap,
 q_cap and the microstructure tensors when wet). Figures: ``simple_shear.png`` (stress
 ratio and volumetric strain against the shear strain, one curve per case; Sr, p_cap and
-q_cap along the wet paths). ``summary.json``: the stress ratio and dilatancy over the last
+q_cap along the wet paths), ``simple_shear_microstructure.png`` (the anisotropy of the
+fabric and of the microstructure tensors, as Fig. 12 for the triaxial). ``summary.json``: the stress ratio and dilatancy over the last
 half of the shear strain per case.
 """
 
@@ -91,6 +92,7 @@ class SimpleShear(W.DemExperiment):
         if not paths or not self.config.output.figures:
             return
         _figure(paths, ctx.out / "simple_shear.png")
+        _microstructure_figure(paths, ctx.out / "simple_shear_microstructure.png")
         write_text(ctx.out / "summary.json", json.dumps(summary(t), indent=2) + "\n")
 
 
@@ -186,6 +188,50 @@ def _figure(paths: dict, path) -> None:
     ax[1, 0].set_ylabel("Sr [%]")
     ax[1, 1].set_ylabel("capillary stress [kPa]")
     for x in ax.flat:
+        x.set_xlabel("shear strain gamma")
+        x.legend(fontsize=7)
+    fig.tight_layout()
+    savefig(fig, path)
+    plt.close(fig)
+
+
+def _anisotropy(t: dict, prefix: str, unit: str = "") -> np.ndarray:
+    """``sqrt(3/2) |T - m I| / m`` of the symmetric part of the tensor recorded as
+    ``<prefix>_<ab><unit>`` columns: a frame-free anisotropy (the triaxial's signed
+    ``t/m`` uses the y axis, which a simple shear's rotating principal axes do not
+    follow)."""
+    ax = "xyz"
+    m3 = np.zeros((len(t["step"]), 3, 3))
+    for a in range(3):
+        for b in range(3):
+            m3[:, a, b] = np.asarray(t[f"{prefix}_{ax[a]}{ax[b]}{unit}"], dtype=float)
+    sym = 0.5 * (m3 + np.transpose(m3, (0, 2, 1)))
+    m = np.trace(sym, axis1=1, axis2=2) / 3.0
+    dev = sym - m[:, None, None] * np.eye(3)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.sqrt(1.5 * np.sum(dev**2, axis=(1, 2))) / np.abs(m)
+
+
+def _microstructure_figure(paths: dict, path) -> None:
+    """As Fig. 12 for the triaxial, with a frame-free anisotropy
+    ``sqrt(3/2) |dev T| / m``: the fabric (dashed) and mu_Ssw (solid); mu_Snw (solid) and
+    mu_Gamma (dotted), against the shear strain, one colour per case (the dry fabric too)."""
+    from ..io.atomic import savefig
+    from ..plots import _plt
+
+    plt = _plt()
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4.2))
+    for k, (label, t) in enumerate(paths.items()):
+        g, color = t["shear_strain"], f"C{k}"
+        a.plot(g, _anisotropy(t, "fabric"), "--", color=color, label=f"fabric, {label}")
+        if label == "dry":
+            continue
+        a.plot(g, _anisotropy(t, "mu_ssw", "_m3"), color=color, label=f"mu_Ssw, {label}")
+        b.plot(g, _anisotropy(t, "mu_snw", "_m2"), color=color, label=f"mu_Snw, {label}")
+        b.plot(g, _anisotropy(t, "mu_gamma", "_m2"), ":", color=color, label=f"mu_Gamma, {label}")
+    a.set_ylabel("sqrt(3/2) |dev| / m")
+    b.set_ylabel("sqrt(3/2) |dev| / m")
+    for x in (a, b):
         x.set_xlabel("shear strain gamma")
         x.legend(fontsize=7)
     fig.tight_layout()
