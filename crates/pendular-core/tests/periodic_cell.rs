@@ -219,6 +219,7 @@ fn a_run_through_a_flip_equals_the_run_without_flips_to_rounding() {
     }
     // 200 steps of a dense packing amplify rounding differences (the two runs sum in
     // different orders after the flip's rebuild) from 1e-16 to below 1e-9.
+    eprintln!("flip vs no flip after 200 steps: force difference / largest force {worst_f:.2e}");
     assert!(
         worst_f < 1e-9,
         "largest force difference / largest force {worst_f:e}"
