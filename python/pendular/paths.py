@@ -16,7 +16,8 @@ variables and the common ones: ``step``, ``time`` [s], ``stress`` (n, 3, 3) [Pa]
 ``stress_<part>`` per stress part (``contact``, ``capillary``, ...), ``volumetric_strain``
 (``1 - V/V0``), ``void_ratio``, ``coordination``, ``fabric`` (n, 3, 3),
 ``unbalanced_force``, ``cell_matrix`` (n, 3, 3) [m], ``flips``; and the scalars ``rate``
-[1/s] and ``interrupted``.
+[1/s] and ``interrupted``. After a path every strain rate and the spin are back at zero;
+the components it servoed stay servoed at their last targets.
 """
 
 from __future__ import annotations
