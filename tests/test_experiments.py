@@ -389,6 +389,8 @@ def test_simple_shear_quick(tmp_path):
     dry, wet = s["dry"], s["uc4000Pa"]
     for c in (dry, wet):
         assert c["shear_strain_final"] == pytest.approx(cfg.loading.shear_strain, rel=1e-3)
+        # Past half an edge of tilt the cell flipped; the shear went on through it.
+        assert c["flips"] == 1
         # The dense sample dilates (1 - V/V0 < 0) and shears at a dry-friction-like ratio.
         assert c["volumetric_strain_final"] < 0.0
         assert 0.2 < c["stress_ratio_steady"] < 0.9
