@@ -276,3 +276,24 @@ def test_set_liquid_takes_unit_strings_and_the_engine_defaults(packing, drained_
     assert a.bridge_events() == pendular.simulation.BridgeEvents(
         a.capillary_settings.formed, a.capillary_settings.ruptured
     )
+
+
+def test_water_content_through_simple_shear_and_a_cell_flip(packing, drained_liquid):
+    """The fixed-water-content mode in the general cell: the suction solves see the same
+    pairs across the tilted boundary and through a flip, and the liquid stays at its
+    target (the solve's tolerance plus the drift between solves)."""
+    sim, _ = _water(packing, drained_liquid, solve_every=10)
+    # A fast shear (I = 0.05): this checks the bookkeeping, not the quasi-static response.
+    out = sim.simple_shear(0.7, 10e3, inertial_number=0.05)
+    assert out["flips"][-1] >= 1
+    bal = sim.liquid_balance()
+    assert bal.total == drained_liquid
+    # At the last solve the bridges held the target to its tolerance (1e-10).
+    assert abs(bal.error) <= 1e-9 * bal.total
+    ev = sim.bridge_events()
+    assert ev.formed > 0 and ev.ruptured > 0
+    # The analysis in the tilted cell finds the engine's bridges at the solved suction:
+    # their liquid is the target within the drift since the last solve (<= 10 steps of a
+    # shear 50 times faster than a quasi-static one: 1.4e-3 measured; 5e-3 bounds it).
+    st = sim.capillary_state(exact=False)
+    assert st.liquid_volume == pytest.approx(drained_liquid, rel=5e-3)
