@@ -580,14 +580,7 @@ impl PairLaw for CapillaryLaw {
         match f {
             Some(f) => {
                 h.bridged = true;
-                let e = g.normal;
-                PairForce {
-                    force: [-f * e[0], -f * e[1], -f * e[2]],
-                    torque1: [0.0; 3],
-                    torque2: [0.0; 3],
-                    stiffness: 0.0,
-                    active: true,
-                }
+                PairForce::attraction(f, g.normal)
             }
             None => {
                 // At fixed water content a bridge beyond rupture pulls no more but keeps

@@ -321,14 +321,7 @@ impl PairLaw for VolumeBridgeLaw {
             }
             f
         };
-        let e = g.normal;
-        PairForce {
-            force: [-f * e[0], -f * e[1], -f * e[2]],
-            torque1: [0.0; 3],
-            torque2: [0.0; 3],
-            stiffness: 0.0,
-            active: true,
-        }
+        PairForce::attraction(f, g.normal)
     }
 
     fn acted(&self, h: &VolumeBridgeState) -> Option<bool> {

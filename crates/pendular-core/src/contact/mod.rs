@@ -56,6 +56,21 @@ pub struct PairForce {
     pub active: bool,
 }
 
+impl PairForce {
+    /// An active central attraction of norm `f` \[N\] along the unit normal `e` (from
+    /// particle 1 to 2): `-f e` on particle 2, no torques, no stiffness (a bridge).
+    #[inline(always)]
+    pub fn attraction(f: f64, e: Vec3) -> Self {
+        Self {
+            force: [-f * e[0], -f * e[1], -f * e[2]],
+            torque1: [0.0; 3],
+            torque2: [0.0; 3],
+            stiffness: 0.0,
+            active: true,
+        }
+    }
+}
+
 /// A pair interaction law. Implementations are small value types holding the law's
 /// parameters; the generic loop is monomorphised over them so `evaluate` inlines.
 pub trait PairLaw: Send + Sync + Clone + 'static {

@@ -53,12 +53,19 @@ fn spec_bytes(spec: &TableSpec) -> Vec<u8> {
 /// Cache key of a spec: hex FNV-1a hash of the format version, the solver tolerance and
 /// the spec (the requested spec, before any refinement the build does).
 pub fn cache_key(spec: &TableSpec) -> String {
+    solver_key(FORMAT_VERSION, &spec_bytes(spec))
+}
+
+/// Hex FNV-1a hash of a cache format `version`, the exact solver's tolerances and a
+/// spec's bytes: the key of every table cache (a changed parameter never reads a stale
+/// table).
+pub(crate) fn solver_key(version: u32, spec: &[u8]) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     let solver = LaplaceYoung::default();
-    let mut bytes = FORMAT_VERSION.to_le_bytes().to_vec();
+    let mut bytes = version.to_le_bytes().to_vec();
     bytes.extend_from_slice(&solver.tol.to_le_bytes());
     bytes.extend_from_slice(&solver.distance_tol.to_le_bytes());
-    bytes.extend(spec_bytes(spec));
+    bytes.extend_from_slice(spec);
     for x in bytes {
         h ^= x as u64;
         h = h.wrapping_mul(0x0000_0100_0000_01b3);
@@ -89,7 +96,8 @@ pub fn default_cache_dir() -> PathBuf {
     std::env::temp_dir().join("pendular")
 }
 
-fn put_f64s(b: &mut Vec<u8>, v: &[f64]) {
+/// Append `v` as its length (u64) then its values (f64, little-endian).
+pub(crate) fn put_f64s(b: &mut Vec<u8>, v: &[f64]) {
     b.extend_from_slice(&(v.len() as u64).to_le_bytes());
     for x in v {
         b.extend_from_slice(&x.to_le_bytes());

@@ -9,7 +9,6 @@
 //! points u64; seed u64), the error report (force, suction, rupture distance as f64,
 //! points u64), the three arrays (u64 length + f64 values), CRC-32C (u32).
 
-use crate::capillary::laplace_young::LaplaceYoung;
 use crate::capillary::volume_table::{VolumeErrorReport, VolumeTable, VolumeTableSpec};
 use crate::InvalidInput;
 use std::path::{Path, PathBuf};
@@ -40,24 +39,8 @@ fn spec_bytes(spec: &VolumeTableSpec) -> Vec<u8> {
 
 /// The file a spec is cached in, under `dir`.
 pub fn cache_path(dir: &Path, spec: &VolumeTableSpec) -> PathBuf {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let solver = LaplaceYoung::default();
-    let mut bytes = FORMAT_VERSION.to_le_bytes().to_vec();
-    bytes.extend_from_slice(&solver.tol.to_le_bytes());
-    bytes.extend_from_slice(&solver.distance_tol.to_le_bytes());
-    bytes.extend(spec_bytes(spec));
-    for x in bytes {
-        h ^= x as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    dir.join(format!("volume-table-v{FORMAT_VERSION}-{h:016x}.bin"))
-}
-
-fn put_f64s(b: &mut Vec<u8>, v: &[f64]) {
-    b.extend_from_slice(&(v.len() as u64).to_le_bytes());
-    for x in v {
-        b.extend_from_slice(&x.to_le_bytes());
-    }
+    let key = super::table_cache::solver_key(FORMAT_VERSION, &spec_bytes(spec));
+    dir.join(format!("volume-table-v{FORMAT_VERSION}-{key}.bin"))
 }
 
 /// Write `table` (built from `requested`) to `path` atomically.
@@ -76,9 +59,9 @@ pub fn save(
     }
     b.extend_from_slice(&(e.points as u64).to_le_bytes());
     let (rupture, force, suction) = table.arrays();
-    put_f64s(&mut b, rupture);
-    put_f64s(&mut b, force);
-    put_f64s(&mut b, suction);
+    for a in [rupture, force, suction] {
+        super::table_cache::put_f64s(&mut b, a);
+    }
     let crc = super::crc32c(&b);
     b.extend_from_slice(&crc.to_le_bytes());
     if let Some(parent) = path.parent() {
@@ -180,4 +163,45 @@ pub fn load_or_build(
     let t = VolumeTable::build(spec)?;
     save(&path, &spec, &t)?;
     Ok((t, false))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small() -> VolumeTableSpec {
+        VolumeTableSpec {
+            nodes: (5, 5, 9),
+            // A coarse table (no refinement: the point is the file, not the accuracy).
+            target_error: 0.09,
+            check_points: 4,
+            ..VolumeTableSpec::new(0.17, (1.0, 1.1), (1e-3, 1e-2))
+        }
+    }
+
+    #[test]
+    fn a_cached_table_comes_back_whole_and_a_corrupt_one_is_rebuilt() {
+        let dir = std::env::temp_dir().join(format!("pendular-vtc-{}", std::process::id()));
+        let spec = small();
+        let (built, cached) = load_or_build(spec, Some(&dir)).unwrap();
+        assert!(!cached);
+        let (again, cached) = load_or_build(spec, Some(&dir)).unwrap();
+        assert!(cached);
+        assert_eq!(again.arrays(), built.arrays());
+        assert_eq!(again.spec, built.spec);
+        assert_eq!(again.max_relative_error, built.max_relative_error);
+        // One flipped bit anywhere: the checksum refuses it, the build replaces it.
+        let path = cache_path(&dir, &spec);
+        let mut b = std::fs::read(&path).unwrap();
+        let k = b.len() / 2;
+        b[k] ^= 0x10;
+        std::fs::write(&path, &b).unwrap();
+        assert!(load(&path, &spec).is_none());
+        let (rebuilt, cached) = load_or_build(spec, Some(&dir)).unwrap();
+        assert!(!cached && rebuilt.arrays() == built.arrays());
+        // Another requested spec never reads this file.
+        let other = VolumeTableSpec { seed: 7, ..spec };
+        assert!(load(&path, &other).is_none());
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }

@@ -228,7 +228,7 @@ impl Simulation {
             })
             .collect();
         // Replace the capillary part (one "capillary" part in every mode).
-        let before: Vec<Box<dyn PairPart>> = self.extras.clone_parts();
+        let before: Vec<Box<dyn PairPart>> = self.extras.iter().map(|e| e.clone_box()).collect();
         self.extras.retain(|e| e.name() != VolumeBridgeLaw::NAME);
         if let Err(e) = self.add_pair_part(Box::new(slot)) {
             self.extras = before;
@@ -500,16 +500,5 @@ impl Simulation {
             st.sigma_cont = Some(self.contact_stress());
             Ok(st)
         })())
-    }
-}
-
-/// Clone every part (for restoring the parts after a failed replacement).
-trait CloneParts {
-    fn clone_parts(&self) -> Vec<Box<dyn PairPart>>;
-}
-
-impl CloneParts for Vec<Box<dyn PairPart>> {
-    fn clone_parts(&self) -> Vec<Box<dyn PairPart>> {
-        self.iter().map(|e| e.clone_box()).collect()
     }
 }
