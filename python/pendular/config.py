@@ -1095,6 +1095,30 @@ _add(
 )
 
 
+def _rate_keys(what: str, stress: str) -> list[Key]:
+    """The loading's rate keys: ``strain_rate`` (``what`` [1/s], unset by default) or the
+    ``inertial_number`` ``I = rate d_mean sqrt(density / <stress>)`` it follows from."""
+    return [
+        _f(
+            "strain_rate",
+            "rate",
+            None,
+            f"{what}; if unset, it follows from inertial_number",
+            lo=0,
+            lo_open=True,
+        ),
+        _f(
+            "inertial_number",
+            "dimensionless",
+            1e-3,
+            f"I = rate d_mean sqrt(density/{stress}); quasi-static below 1e-3",
+            lo=0,
+            lo_open=True,
+            hi=0.1,
+        ),
+    ]
+
+
 def _tensile_capillary() -> dict[str, Key]:
     keys = {k: v for k, v in _capillary("equilibrium", [1e3]).items() if k != "suctions"}
     keys["saturations"] = Key(
@@ -1182,23 +1206,7 @@ def _tensile_loading() -> dict[str, Key]:
                 hi=1,
                 hi_open=True,
             ),
-            _f(
-                "strain_rate",
-                "rate",
-                None,
-                "axial extension rate; if unset, it follows from inertial_number",
-                lo=0,
-                lo_open=True,
-            ),
-            _f(
-                "inertial_number",
-                "dimensionless",
-                1e-3,
-                "I = strain_rate d_mean sqrt(density/reference_stress)",
-                lo=0,
-                lo_open=True,
-                hi=0.1,
-            ),
+            *_rate_keys("axial extension rate", "reference_stress"),
         ]
     }
 
@@ -1265,23 +1273,7 @@ def _shear_loading() -> dict[str, Key]:
                 "xy",
                 choices=("xy", "yx", "yz", "zy", "zx", "xz"),
             ),
-            _f(
-                "strain_rate",
-                "rate",
-                None,
-                "shear rate gamma_dot; if unset, it follows from inertial_number",
-                lo=0,
-                lo_open=True,
-            ),
-            _f(
-                "inertial_number",
-                "dimensionless",
-                1e-3,
-                "I = gamma_dot d_mean sqrt(density/normal_stress); quasi-static below 1e-3",
-                lo=0,
-                lo_open=True,
-                hi=0.1,
-            ),
+            *_rate_keys("shear rate gamma_dot", "normal_stress"),
             _f(
                 "steady_fraction",
                 "dimensionless",
@@ -1336,23 +1328,7 @@ def _cyclic_loading() -> dict[str, Key]:
                 hi=0.2,
             ),
             Key("cycles", "int", "cycles per run", 20, lo=1, hi=100_000),
-            _f(
-                "strain_rate",
-                "rate",
-                None,
-                "axial strain rate; if unset, it follows from inertial_number",
-                lo=0,
-                lo_open=True,
-            ),
-            _f(
-                "inertial_number",
-                "dimensionless",
-                1e-3,
-                "I = strain_rate d_mean sqrt(density/lateral_stress)",
-                lo=0,
-                lo_open=True,
-                hi=0.1,
-            ),
+            *_rate_keys("axial strain rate", "lateral_stress"),
         ]
     }
 
