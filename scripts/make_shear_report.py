@@ -13,9 +13,7 @@ case is reported as such; nothing is made up.
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import shutil
 import sys
 from pathlib import Path
 
@@ -25,20 +23,8 @@ try:
 except ImportError:
     sys.path.insert(0, str(ROOT / "python"))
 
-try:
-    import tomllib
-except ModuleNotFoundError:  # Python 3.10
-    import tomli as tomllib  # type: ignore[no-redef]
-
 from pendular.io.atomic import write_text  # noqa: E402
-
-
-def _rel(p: Path) -> str:
-    """``p`` relative to the repository when inside it (generated text names no machine)."""
-    try:
-        return str(p.resolve().relative_to(ROOT))
-    except ValueError:
-        return str(p)
+from run_files import copy_figure, read_run, rel  # noqa: E402
 
 
 def main() -> None:
@@ -58,13 +44,11 @@ def main() -> None:
     ]
     summary_file = run / "summary.json"
     if not summary_file.exists():
-        lines += [f"No run found in `{_rel(run)}` (no `summary.json`): nothing to report.", ""]
+        lines += [f"No run found in `{rel(run)}` (no `summary.json`): nothing to report.", ""]
         lines += cyclic_section(Path(a.cyclic), out)
         write_text(out, "\n".join(lines))
         return
-    s = json.loads(summary_file.read_text())
-    cfg = tomllib.loads((run / "config.resolved.toml").read_text())
-    info = json.loads((run / "run.json").read_text()) if (run / "run.json").exists() else {}
+    s, cfg, info = read_run(run)
     cap, load, pk = cfg["capillary"], cfg["loading"], cfg["packing"]
     wet = ", ".join(f"{u / 1e3:g} kPa" for u in cap["suctions"])
     lines += [
@@ -84,10 +68,8 @@ def main() -> None:
     wall = (info.get("wall_s") or {}).get("total")
     if wall:
         lines.append(f"- Wall time {wall:.0f} s on a shared 2-vCPU machine.")
-    (out.parent / "figures").mkdir(parents=True, exist_ok=True)
     for name in ("simple_shear.png", "simple_shear_microstructure.png"):
-        if (run / name).exists():
-            shutil.copyfile(run / name, out.parent / "figures" / name)
+        copy_figure(run, name, out)
     lines += [
         "",
         "![simple shear](figures/simple_shear.png)",
@@ -139,12 +121,10 @@ def cyclic_section(run: Path, out: Path) -> list[str]:
     summary_file = run / "summary.json"
     if not summary_file.exists():
         return lines + [
-            f"No run found in `{_rel(run)}` (no `summary.json`): nothing to report.",
+            f"No run found in `{rel(run)}` (no `summary.json`): nothing to report.",
             "",
         ]
-    s = json.loads(summary_file.read_text())
-    cfg = tomllib.loads((run / "config.resolved.toml").read_text())
-    info = json.loads((run / "run.json").read_text()) if (run / "run.json").exists() else {}
+    s, cfg, info = read_run(run)
     cap, load, pk = cfg["capillary"], cfg["loading"], cfg["packing"]
     lines += [
         f"- {pk['n']} spheres (Table 1, seed {pk['seed']}), isotropic at "
@@ -160,9 +140,7 @@ def cyclic_section(run: Path, out: Path) -> list[str]:
     wall = (info.get("wall_s") or {}).get("total")
     if wall:
         lines.append(f"- Wall time {wall:.0f} s on a shared 2-vCPU machine.")
-    if (run / "cyclic.png").exists():
-        (out.parent / "figures").mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(run / "cyclic.png", out.parent / "figures" / "cyclic.png")
+    if copy_figure(run, "cyclic.png", out):
         lines += ["", "![cyclic triaxial](figures/cyclic.png)"]
     lines += [
         "",

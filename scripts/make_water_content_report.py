@@ -14,8 +14,6 @@ or curve is reported as such; nothing is made up.
 from __future__ import annotations
 
 import argparse
-import json
-import shutil
 import sys
 from pathlib import Path
 
@@ -25,12 +23,8 @@ try:
 except ImportError:
     sys.path.insert(0, str(ROOT / "python"))
 
-try:
-    import tomllib
-except ModuleNotFoundError:  # Python 3.10
-    import tomli as tomllib  # type: ignore[no-redef]
-
 from pendular.io.atomic import write_text  # noqa: E402
+from run_files import copy_figure, read_run, rel  # noqa: E402
 
 MODES = ("suction", "water_content", "bridge_volume")
 WHAT = {
@@ -38,14 +32,6 @@ WHAT = {
     "water_content": "the sample's total liquid fixed, one uniform suction solved",
     "bridge_volume": "each bridge keeps its own liquid (films and migration)",
 }
-
-
-def _rel(p: Path) -> str:
-    """``p`` relative to the repository when inside it (generated text names no machine)."""
-    try:
-        return str(p.resolve().relative_to(ROOT))
-    except ValueError:
-        return str(p)
 
 
 def main() -> None:
@@ -65,13 +51,11 @@ def main() -> None:
     ]
     summary_file = run / "summary.json"
     if not summary_file.exists():
-        lines += [f"No run found in `{_rel(run)}` (no `summary.json`): nothing to report.", ""]
+        lines += [f"No run found in `{rel(run)}` (no `summary.json`): nothing to report.", ""]
         lines += tensile_section(Path(a.tensile), out)
         write_text(out, "\n".join(lines))
         return
-    s = json.loads(summary_file.read_text())
-    cfg = tomllib.loads((run / "config.resolved.toml").read_text())
-    info = json.loads((run / "run.json").read_text()) if (run / "run.json").exists() else {}
+    s, cfg, info = read_run(run)
     cap, load, pk = cfg["capillary"], cfg["loading"], cfg["packing"]
     lines += [
         "## The run",
@@ -102,10 +86,7 @@ def main() -> None:
             + "."
         )
     lines += ["", "![undrained triaxial](figures/undrained_triaxial.png)", ""]
-    fig = run / "undrained_triaxial.png"
-    if fig.exists():
-        (out.parent / "figures").mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(fig, out.parent / "figures" / "undrained_triaxial.png")
+    copy_figure(run, "undrained_triaxial.png", out)
     lines += [
         "| mode | uc start [kPa] | uc end [kPa] | Sr start [%] | Sr end [%] | q peak [kPa] "
         "| q end [kPa] | p_cap end [kPa] | q_cap end [kPa] | max liquid balance error |",
@@ -137,12 +118,10 @@ def tensile_section(run: Path, out: Path) -> list[str]:
     summary_file = run / "summary.json"
     if not summary_file.exists():
         return lines + [
-            f"No run found in `{_rel(run)}` (no `summary.json`): nothing to report.",
+            f"No run found in `{rel(run)}` (no `summary.json`): nothing to report.",
             "",
         ]
-    s = json.loads(summary_file.read_text())
-    cfg = tomllib.loads((run / "config.resolved.toml").read_text())
-    info = json.loads((run / "run.json").read_text()) if (run / "run.json").exists() else {}
+    s, cfg, info = read_run(run)
     cap, load, pk = cfg["capillary"], cfg["loading"], cfg["packing"]
     lines += [
         f"- {pk['n']} spheres (Table 1, seed {pk['seed']}), prepared dry at "
@@ -159,10 +138,7 @@ def tensile_section(run: Path, out: Path) -> list[str]:
     wall = (info.get("wall_s") or {}).get("total")
     if wall:
         lines.append(f"- Wall time {wall:.0f} s on a shared 2-vCPU machine.")
-    fig = run / "tensile_strength.png"
-    if fig.exists():
-        (out.parent / "figures").mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(fig, out.parent / "figures" / "tensile_strength.png")
+    if copy_figure(run, "tensile_strength.png", out):
         lines += ["", "![tensile strength](figures/tensile_strength.png)"]
     lines += [
         "",
