@@ -11,7 +11,7 @@ the ratio to the drained step; the wall time of the suction solves per step from
 engine's stage timers. One JSON line per case, then a summary table.
 
     python3 benchmarks/water_content_bench.py [--packing P] [--steps 200] [--repeats 3]
-        [--every 1 10 20] [--suction 4000] [--rate -5]
+        [--every 1 10 20] [--suction 4000] [--rate -5] [--threads 1] [--busy]
 """
 
 from __future__ import annotations
@@ -36,19 +36,25 @@ def main() -> None:
     ap.add_argument("--every", type=int, nargs="+", default=[1, 10, 20])
     ap.add_argument("--suction", type=float, default=4e3)
     ap.add_argument("--rate", type=float, default=-5.0, help="strain rate along y [1/s]")
+    ap.add_argument("--threads", type=int, default=1, help="threads of every simulation")
+    ap.add_argument(
+        "--busy",
+        action="store_true",
+        help="time with a busy process pinned to core 0 (taskset -c 0), as a shared machine",
+    )
     a = ap.parse_args()
     pk = pendular.Packing.load(a.packing)
     th = np.radians(10)
     common = dict(surface_tension=0.073, contact_angle=th, rule="contact")
-    drained = pendular.Simulation(pk, pendular.Material(), threads=1)
+    drained = pendular.Simulation(pk, pendular.Material(), threads=a.threads)
     drained.set_liquid("suction", suction=a.suction, **common)
     volume = drained.capillary_state(exact=False).liquid_volume
     sims = {"drained": drained}
     for k in a.every:
-        s = pendular.Simulation(pk, pendular.Material(), threads=1)
+        s = pendular.Simulation(pk, pendular.Material(), threads=a.threads)
         s.set_liquid("water_content", volume=volume, solve_every=k, **common)
         sims[f"water_content k={k}"] = s
-    bv = pendular.Simulation(pk, pendular.Material(), threads=1)
+    bv = pendular.Simulation(pk, pendular.Material(), threads=a.threads)
     bv.set_liquid("suction", suction=a.suction, **common)
     bv.set_liquid("bridge_volume", surface_tension=0.073, contact_angle=th)
     sims["bridge_volume"] = bv
@@ -57,14 +63,25 @@ def main() -> None:
         s.run(20)
     cpu = {name: [] for name in sims}
     solve = {name: [] for name in sims}
+    wall: dict[str, list[float]] = {}
+    busy = None
+    if a.busy:
+        import subprocess
+        import sys
+
+        busy = subprocess.Popen(["taskset", "-c", "0", sys.executable, "-c", "while True: pass"])
     for _ in range(a.repeats):
         for name, s in sims.items():
             s.stage_times(reset=True)
-            t = time.process_time()
+            t, w = time.process_time(), time.perf_counter()
             s.run(a.steps)
             cpu[name].append((time.process_time() - t) / a.steps)
+            wall.setdefault(name, []).append((time.perf_counter() - w) / a.steps)
             solve[name].append(s.stage_times().liquid / a.steps)
     base = min(cpu["drained"])
+    if busy is not None:
+        busy.kill()
+        busy.wait()
     load = os.getloadavg()
     rows = []
     for name, s in sims.items():
@@ -74,8 +91,12 @@ def main() -> None:
             "n": len(s),
             "steps": a.steps,
             "repeats": a.repeats,
+            "threads": a.threads,
+            "busy_core": a.busy,
             "cpu_ms_per_step": 1e3 * min(cpu[name]),
             "ratio_to_drained": min(cpu[name]) / base,
+            "wall_ms_per_step": 1e3 * min(wall[name]),
+            "wall_ratio_to_drained": min(wall[name]) / min(wall["drained"]),
             "solve_ms_per_step": 1e3 * min(solve[name]),
             "n_bridges": st.n_bridges,
             "listed_pairs": len(s.interactions("capillary", False).i),
@@ -84,11 +105,15 @@ def main() -> None:
         }
         rows.append(row)
         print(json.dumps(row))
-    print("\n| case | CPU ms/step | ratio | suction solve ms/step | bridges | listed pairs |")
-    print("|---|---|---|---|---|---|")
+    print(
+        "\n| case | CPU ms/step | ratio | wall ms/step | wall ratio | liquid stage ms/step "
+        "| bridges | listed pairs |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(
             f"| {r['case']} | {r['cpu_ms_per_step']:.3f} | {r['ratio_to_drained']:.3f} | "
+            f"{r['wall_ms_per_step']:.3f} | {r['wall_ratio_to_drained']:.3f} | "
             f"{r['solve_ms_per_step']:.3f} | {r['n_bridges']} | {r['listed_pairs']} |"
         )
 
