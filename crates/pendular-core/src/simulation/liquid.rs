@@ -246,137 +246,147 @@ impl Simulation {
     /// no-op otherwise): ruptures first, then formations, each in pair-list order (module
     /// documentation of [`crate::capillary::volume_law`]).
     pub(crate) fn exchange_liquid(&mut self) -> Exchange {
-        let pairs = &self.nl.pairs;
         let Some(slot) = slot_mut(&mut self.extras) else {
             return Exchange::default();
         };
-        let law = &mut slot.law;
-        let hist = &mut slot.history;
-        let m = hist.len().min(pairs.len());
-        // One read of the marks: the events, in pair order.
-        let (mut ruptures, mut forms) = (Vec::new(), Vec::new());
-        for (k, h) in hist[..m].iter().enumerate() {
-            match h.event {
-                EVENT_RUPTURE => ruptures.push(k as u32),
-                EVENT_FORM => forms.push(k as u32),
-                _ => {}
-            }
-        }
-        let mut out = Exchange::default();
-        if ruptures.is_empty() && forms.is_empty() {
-            return out;
-        }
-        let rules = law.rules;
-        let films = &mut law.films;
-        if !ruptures.is_empty() {
-            // Each particle's bridges (pair indices, in pair order): compressed rows.
-            let n = films.len();
-            let mut start = vec![0u32; n + 1];
-            for (p, h) in pairs[..m].iter().zip(&hist[..m]) {
-                if h.volume > 0.0 {
-                    start[p.i as usize + 1] += 1;
-                    start[p.j as usize + 1] += 1;
-                }
-            }
-            for a in 0..n {
-                start[a + 1] += start[a];
-            }
-            let mut fill = start.clone();
-            let mut rows = vec![0u32; start[n] as usize];
-            for (k, (p, h)) in pairs[..m].iter().zip(&hist[..m]).enumerate() {
-                if h.volume > 0.0 {
-                    for a in [p.i as usize, p.j as usize] {
-                        rows[fill[a] as usize] = k as u32;
-                        fill[a] += 1;
-                    }
-                }
-            }
-            for &k in &ruptures {
-                let k = k as usize;
-                let v = hist[k].volume;
-                hist[k] = VolumeBridgeState::default();
-                out.ruptured += 1;
-                if !(v > 0.0) {
-                    continue;
-                }
-                let half = 0.5 * v;
-                let p = pairs[k];
-                for (a, share) in [(p.i as usize, half), (p.j as usize, v - half)] {
-                    let row = &rows[start[a] as usize..start[a + 1] as usize];
-                    let takes = |b: &VolumeBridgeState| b.volume > 0.0 && b.event != EVENT_RUPTURE;
-                    let count = row.iter().filter(|&&b| takes(&hist[b as usize])).count();
-                    if count == 0 {
-                        films[a] += share;
-                        continue;
-                    }
-                    let to_bridges = rules.distribution * share;
-                    let per = to_bridges / count as f64;
-                    let mut given = 0.0;
-                    let mut excess = 0.0;
-                    let mut left = count;
-                    for &b in row {
-                        let hb = &mut hist[b as usize];
-                        if !takes(hb) {
-                            continue;
-                        }
-                        left -= 1;
-                        // The last share is what is left, so the shares add up to
-                        // `to_bridges` exactly.
-                        let add = if left == 0 { to_bridges - given } else { per };
-                        given += add;
-                        if hb.volume >= rules.max_volume {
-                            excess += add;
-                            continue;
-                        }
-                        let new = hb.volume + add;
-                        if new > rules.max_volume {
-                            excess += new - rules.max_volume;
-                            hb.volume = rules.max_volume;
-                        } else {
-                            hb.volume = new;
-                        }
-                        hb.rupture = 0.0;
-                        hb.force_at_contact = 0.0;
-                    }
-                    films[a] += (share - to_bridges) + excess;
-                }
-            }
-        }
-        for &k in &forms {
-            let k = k as usize;
-            hist[k].event = EVENT_NONE;
-            let p = pairs[k];
-            let (i, j) = (p.i as usize, p.j as usize);
-            if i == j || hist[k].volume > 0.0 {
-                continue;
-            }
-            let (fi, fj) = (films[i], films[j]);
-            let avail = fi + fj;
-            if !(avail > rules.min_volume) {
-                continue;
-            }
-            let v = if avail <= rules.max_volume {
-                films[i] = 0.0;
-                films[j] = 0.0;
-                avail
-            } else {
-                let ti = (rules.max_volume * (fi / avail)).min(fi);
-                let tj = (rules.max_volume - ti).min(fj);
-                films[i] = fi - ti;
-                films[j] = fj - tj;
-                ti + tj
-            };
-            hist[k] = VolumeBridgeState {
-                volume: v,
-                ..Default::default()
-            };
-            out.formed += 1;
-        }
-        law.formed += out.formed as u64;
-        law.ruptured += out.ruptured as u64;
+        let t = std::time::Instant::now();
+        let out = exchange(slot, &self.nl.pairs);
+        self.timers.liquid += t.elapsed().as_secs_f64();
         out
     }
+}
 
+/// The exchange of [`Simulation::exchange_liquid`] on the slot of the law and the pair
+/// list its histories are aligned with.
+fn exchange(slot: &mut LawSlot<VolumeBridgeLaw>, pairs: &[crate::neighbor::Pair]) -> Exchange {
+    let law = &mut slot.law;
+    let hist = &mut slot.history;
+    let m = hist.len().min(pairs.len());
+    // One read of the marks: the events, in pair order.
+    let (mut ruptures, mut forms) = (Vec::new(), Vec::new());
+    for (k, h) in hist[..m].iter().enumerate() {
+        match h.event {
+            EVENT_RUPTURE => ruptures.push(k as u32),
+            EVENT_FORM => forms.push(k as u32),
+            _ => {}
+        }
+    }
+    let mut out = Exchange::default();
+    if ruptures.is_empty() && forms.is_empty() {
+        return out;
+    }
+    let rules = law.rules;
+    let films = &mut law.films;
+    if !ruptures.is_empty() {
+        // Each particle's bridges (pair indices, in pair order): compressed rows.
+        let n = films.len();
+        let mut start = vec![0u32; n + 1];
+        for (p, h) in pairs[..m].iter().zip(&hist[..m]) {
+            if h.volume > 0.0 {
+                start[p.i as usize + 1] += 1;
+                start[p.j as usize + 1] += 1;
+            }
+        }
+        for a in 0..n {
+            start[a + 1] += start[a];
+        }
+        let mut fill = start.clone();
+        let mut rows = vec![0u32; start[n] as usize];
+        for (k, (p, h)) in pairs[..m].iter().zip(&hist[..m]).enumerate() {
+            if h.volume > 0.0 {
+                for a in [p.i as usize, p.j as usize] {
+                    rows[fill[a] as usize] = k as u32;
+                    fill[a] += 1;
+                }
+            }
+        }
+        for &k in &ruptures {
+            let k = k as usize;
+            let v = hist[k].volume;
+            hist[k] = VolumeBridgeState::default();
+            out.ruptured += 1;
+            if !(v > 0.0) {
+                continue;
+            }
+            let half = 0.5 * v;
+            let p = pairs[k];
+            for (a, share) in [(p.i as usize, half), (p.j as usize, v - half)] {
+                let row = &rows[start[a] as usize..start[a + 1] as usize];
+                let takes = |b: &VolumeBridgeState| b.volume > 0.0 && b.event != EVENT_RUPTURE;
+                let count = row.iter().filter(|&&b| takes(&hist[b as usize])).count();
+                if count == 0 {
+                    films[a] += share;
+                    continue;
+                }
+                let to_bridges = rules.distribution * share;
+                let per = to_bridges / count as f64;
+                let mut given = 0.0;
+                let mut excess = 0.0;
+                let mut left = count;
+                for &b in row {
+                    let hb = &mut hist[b as usize];
+                    if !takes(hb) {
+                        continue;
+                    }
+                    left -= 1;
+                    // The last share is what is left, so the shares add up to
+                    // `to_bridges` exactly.
+                    let add = if left == 0 { to_bridges - given } else { per };
+                    given += add;
+                    if hb.volume >= rules.max_volume {
+                        excess += add;
+                        continue;
+                    }
+                    let new = hb.volume + add;
+                    if new > rules.max_volume {
+                        excess += new - rules.max_volume;
+                        hb.volume = rules.max_volume;
+                    } else {
+                        hb.volume = new;
+                    }
+                    hb.rupture = 0.0;
+                    hb.force_at_contact = 0.0;
+                }
+                films[a] += (share - to_bridges) + excess;
+            }
+        }
+    }
+    for &k in &forms {
+        let k = k as usize;
+        hist[k].event = EVENT_NONE;
+        let p = pairs[k];
+        let (i, j) = (p.i as usize, p.j as usize);
+        if i == j || hist[k].volume > 0.0 {
+            continue;
+        }
+        let (fi, fj) = (films[i], films[j]);
+        let avail = fi + fj;
+        if !(avail > rules.min_volume) {
+            continue;
+        }
+        let v = if avail <= rules.max_volume {
+            films[i] = 0.0;
+            films[j] = 0.0;
+            avail
+        } else {
+            let ti = (rules.max_volume * (fi / avail)).min(fi);
+            let tj = (rules.max_volume - ti).min(fj);
+            films[i] = fi - ti;
+            films[j] = fj - tj;
+            ti + tj
+        };
+        hist[k] = VolumeBridgeState {
+            volume: v,
+            ..Default::default()
+        };
+        out.formed += 1;
+    }
+    law.formed += out.formed as u64;
+    law.ruptured += out.ruptured as u64;
+    out
+}
+
+impl Simulation {
     /// The liquid audit of the `bridge_volume` mode (`None` in other modes): the total it
     /// started with, what the bridges and the films hold now (each summed in its order).
     pub fn liquid_balance_volumes(&self) -> Option<VolumeBalance> {

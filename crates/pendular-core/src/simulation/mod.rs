@@ -669,12 +669,9 @@ impl Simulation {
     /// The coloured pass adding every law's pair forces into `p.force`, `p.torque`
     /// (which the caller has zeroed).
     fn pair_pass(&mut self, team: &team::Team) {
-        // What the last pass found moves the liquid first (the `bridge_volume` mode).
-        if !self.extras.is_empty() {
-            let t = Instant::now();
-            self.exchange_liquid();
-            self.timers.liquid += t.elapsed().as_secs_f64();
-        }
+        // What the last pass found moves the liquid first (the `bridge_volume` mode; it
+        // times itself in the `liquid` stage).
+        self.exchange_liquid();
         let t0 = Instant::now();
         // The particle sums are written while the rest of the state is read: take them out
         // for the pass (no copy: a move of two vectors).
